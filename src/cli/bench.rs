@@ -1,0 +1,88 @@
+//! `gearsweep bench`: times the seed's run (100 s at 20 kHz, rtol 1e-6) with each solver.
+
+use std::time::Instant;
+
+use gearsweep::model::Preset;
+use gearsweep::simulation::{simulate, SimulationOptions};
+use gearsweep::solver::Method;
+
+use super::{BenchArgs, CliError};
+
+/// Median of a non-empty sample.
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// CPU model from /proc/cpuinfo, for the record that goes with the figures.
+fn cpu_model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".to_string())
+}
+
+pub fn run(args: &BenchArgs) -> Result<(), CliError> {
+    if args.repeats == 0 {
+        return Err(CliError::Input("--repeats must be at least 1".into()));
+    }
+    let gearbox = Preset::Seed.params().validate().map_err(CliError::input)?;
+    println!(
+        "machine: {}, {} logical CPUs; one thread per run",
+        cpu_model(),
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    );
+    println!(
+        "case: seed preset, t_end {} s, 20 kHz output, rtol 1e-6, atol 1e-9, {} repeats",
+        args.t_end, args.repeats
+    );
+    for method in [Method::Rk45, Method::Bdf] {
+        let settings = SimulationOptions {
+            t_end: args.t_end,
+            method,
+            ..SimulationOptions::default()
+        }
+        .validate()
+        .map_err(CliError::input)?;
+        let mut total = Vec::new();
+        let mut integration = Vec::new();
+        let mut last = None;
+        for _ in 0..args.repeats {
+            let started = Instant::now();
+            let report =
+                simulate(&gearbox, &settings).map_err(|e| CliError::Internal(e.to_string()))?;
+            total.push(started.elapsed().as_secs_f64());
+            integration.push(report.solver.wall_s);
+            last = Some(report);
+        }
+        let r = last.expect("at least one repeat");
+        let (min, max) = total
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), t| (a.min(*t), b.max(*t)));
+        println!(
+            "{:>5}: median {:.3} s per run (min {:.3}, max {:.3}); integration median {:.3} s; \
+             {} steps, {} rejected, {} rhs evals, {} LU; status {}",
+            method.name(),
+            median(total),
+            min,
+            max,
+            median(integration),
+            r.solver.stats.steps,
+            r.solver.stats.rejected_steps,
+            r.solver.stats.rhs_evals,
+            r.solver.stats.lu_decompositions,
+            r.status.name()
+        );
+    }
+    Ok(())
+}

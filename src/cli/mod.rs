@@ -1,0 +1,189 @@
+//! The command line: argument parsing, dispatch, and turning errors into messages and exit
+//! codes. Exit codes: 0 ok; 1 I/O or internal failure; 2 bad input (nothing is written);
+//! 3 the run itself failed (unstable, non-finite, step underflow), its report still written.
+
+mod bench;
+mod output;
+mod plot;
+mod simulate;
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+use thiserror::Error;
+
+use gearsweep::model::{ParamKey, Preset};
+use gearsweep::simulation::RunStatus;
+
+#[derive(Parser)]
+#[command(
+    name = "gearsweep",
+    version,
+    about = "Torsional dynamics of two-stage spur gearboxes: the seed paper's six-DOF model, its spectra and modes"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulate one gearbox and analyse its spectrum (seed sections 4-5).
+    Simulate(SimulateArgs),
+    /// List the canonical parameter keys with their units and the seed preset's values.
+    Keys,
+    /// Time the seed's 100 s run with each solver and print medians.
+    Bench(BenchArgs),
+}
+
+#[derive(Args)]
+pub struct SimulateArgs {
+    /// Starting gearbox.
+    #[arg(long, default_value = "seed")]
+    pub preset: String,
+    /// Override a parameter, e.g. --set shaft1.stiffness=9000 (repeatable; see `gearsweep keys`).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Simulated time, s [default: 100].
+    #[arg(long, value_name = "S")]
+    pub t_end: Option<f64>,
+    /// Time discarded before the steady window, s [default: t_end - nfft/sample_rate].
+    #[arg(long, value_name = "S")]
+    pub t_settle: Option<f64>,
+    /// Integration method: rk45 or bdf [default: rk45].
+    #[arg(long, value_name = "METHOD")]
+    pub method: Option<String>,
+    /// Relative tolerance [default: 1e-6].
+    #[arg(long, value_name = "R")]
+    pub rtol: Option<f64>,
+    /// Absolute tolerance on angle (rad) and speed (rad/s) deviations [default: 1e-9].
+    #[arg(long, value_name = "A")]
+    pub atol: Option<f64>,
+    /// Output sample rate, Hz [default: 20000].
+    #[arg(long, value_name = "HZ")]
+    pub sample_rate: Option<f64>,
+    /// FFT length in samples [default: 8192].
+    #[arg(long, value_name = "N")]
+    pub nfft: Option<usize>,
+    /// Signal to analyse: speed.driver|pinion1|gear1|pinion2|gear2|load, mesh1.force, mesh2.force
+    /// [default: speed.load].
+    #[arg(long, value_name = "NAME")]
+    pub signal: Option<String>,
+    /// Mesh harmonics reported and labelled [default: 5].
+    #[arg(long, value_name = "H")]
+    pub harmonics: Option<u32>,
+    /// Smallest reported peak relative to the largest [default: 1e-4].
+    #[arg(long, value_name = "REL")]
+    pub peak_threshold: Option<f64>,
+    /// Time series written with --out: window (the FFT window) or full (every sample) [default: window].
+    #[arg(long, value_name = "POLICY")]
+    pub series: Option<String>,
+    /// Amplitude axis of the plots: log or linear [default: log].
+    #[arg(long, value_name = "SCALE", default_value = "log")]
+    pub plot_scale: String,
+    /// Print one JSON object on stdout instead of the text summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write report.json, spectrum.csv, timeseries.csv and two PNG spectra into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub struct BenchArgs {
+    /// Timed repetitions per method (the median is reported).
+    #[arg(long, default_value_t = 5)]
+    pub repeats: usize,
+    /// Simulated time per run, s.
+    #[arg(long, default_value_t = 100.0)]
+    pub t_end: f64,
+}
+
+/// Why the command failed, with its exit code.
+#[derive(Debug, Error)]
+pub enum CliError {
+    /// Bad input: nothing was run or written.
+    #[error("{0}")]
+    Input(String),
+    /// The run ended early; its report was still printed or written.
+    #[error("the run ended with status '{}': {reason}", status.name())]
+    RunFailed { status: RunStatus, reason: String },
+    /// Writing output failed.
+    #[error("{context}: {source}")]
+    Io {
+        context: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{0}")]
+    Internal(String),
+}
+
+impl CliError {
+    pub fn input(e: impl std::fmt::Display) -> CliError {
+        CliError::Input(e.to_string())
+    }
+
+    fn exit_code(&self) -> i32 {
+        match self {
+            CliError::Input(_) => 2,
+            CliError::RunFailed { .. } => 3,
+            CliError::Io { .. } | CliError::Internal(_) => 1,
+        }
+    }
+}
+
+/// Runs the command line and returns the process exit code.
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) {
+                let _ = e.print();
+                return 0;
+            }
+            let text = e.render().to_string();
+            let text = text.strip_prefix("error: ").unwrap_or(&text);
+            eprintln!("Error: {}", text.trim_end());
+            return 2;
+        }
+    };
+    let result = match cli.command {
+        Command::Simulate(args) => simulate::run(&args),
+        Command::Keys => {
+            print_keys();
+            Ok(())
+        }
+        Command::Bench(args) => bench::run(&args),
+    };
+    match result {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("Error: {e}");
+            e.exit_code()
+        }
+    }
+}
+
+fn print_keys() {
+    let seed = Preset::Seed.params();
+    println!("{:<20} {:>12}  {:<12} meaning", "key", "seed", "unit");
+    for key in ParamKey::ALL {
+        let value = key
+            .get(&seed)
+            .map_or_else(|| "-".to_string(), |v| format!("{v}"));
+        println!(
+            "{:<20} {:>12}  {:<12} {}",
+            key.name(),
+            value,
+            key.unit(),
+            key.description()
+        );
+    }
+}

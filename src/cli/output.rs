@@ -1,0 +1,145 @@
+//! The JSON report and the files `simulate --out` writes. Every file is written under a
+//! temporary name and renamed when complete, so an interrupted run leaves no half file.
+
+use std::fmt::Write as _;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use serde_json::{json, Value};
+
+use gearsweep::simulation::SimulationReport;
+
+use super::plot::{plot_spectrum, SpectrumPlot};
+use super::simulate::SimulateJob;
+use super::CliError;
+
+/// The one JSON object `simulate --json` prints and `report.json` holds.
+pub fn report_json(job: &SimulateJob, r: &SimulationReport) -> Value {
+    let params: serde_json::Map<String, Value> = job
+        .params
+        .columns()
+        .into_iter()
+        .map(|(k, v)| (k, json!(v)))
+        .collect();
+    let o = job.settings.options();
+    json!({
+        "gearsweep_version": env!("CARGO_PKG_VERSION"),
+        "preset": job.preset.name(),
+        "parameters": params,
+        "settings": job.settings,
+        "signal": { "name": o.signal.name(), "unit": o.signal.unit() },
+        "status": r.status.name(),
+        "status_reason": r.status_reason,
+        "natural_frequencies_hz": r.modal.natural_frequencies_hz(),
+        "damping_ratios": r.modal.damping_ratios(),
+        "damped_frequencies_hz": r.modal.damped_frequencies_hz(),
+        "mode_shapes": r.modal.modes.iter().map(|m| m.shape).collect::<Vec<_>>(),
+        "rigid_body_mode": r.modal.rigid_body_mode,
+        "mesh_frequencies_hz": r.frequencies.mesh_hz,
+        "frequencies": r.frequencies,
+        "characteristic_frequencies": r.characteristic,
+        "peaks": r.peaks.iter().map(|p| json!({
+            "freq_hz": p.freq_hz,
+            "amplitude": p.amplitude,
+            "rel_amplitude": p.rel_amplitude,
+            "label": p.label,
+        })).collect::<Vec<_>>(),
+        "metrics": r.metrics,
+        "static_loads": r.static_loads,
+        "operating_point": {
+            "driver_torque_nm": job.gearbox.driver_torque,
+            "load_torque_nm": job.gearbox.load_torque,
+            "overall_ratio": job.gearbox.overall_ratio(),
+            "nominal_speeds_rad_s": job.gearbox.nominal_speeds().as_slice(),
+        },
+        "solver": r.solver,
+        "notes": r.notes,
+    })
+}
+
+/// Writes report.json, timeseries.csv and, for a completed run, spectrum.csv and the plots.
+pub fn write_outputs(
+    dir: &Path,
+    job: &SimulateJob,
+    r: &SimulationReport,
+    json: &Value,
+) -> Result<(), CliError> {
+    fs::create_dir_all(dir).map_err(|source| CliError::Io {
+        context: format!("cannot create output directory {}", dir.display()),
+        source,
+    })?;
+    let pretty = serde_json::to_string_pretty(json).expect("report serialises");
+    write_atomic(&dir.join("report.json"), pretty.as_bytes())?;
+
+    let signal = job.settings.options().signal;
+    let mut csv = format!(
+        "t_s,{}_{}\n",
+        signal.name(),
+        signal.unit().replace('/', "_per_")
+    );
+    for (k, v) in r.series.values.iter().enumerate() {
+        let _ = writeln!(csv, "{:.8},{v:.12e}", r.series.time(k));
+    }
+    write_atomic(&dir.join("timeseries.csv"), csv.as_bytes())?;
+
+    let Some(spectrum) = &r.spectrum else {
+        return Ok(());
+    };
+    let rel = spectrum.relative();
+    let mut csv = String::from("freq_hz,amplitude,rel_amplitude\n");
+    for (k, (a, ra)) in spectrum.amplitude.iter().zip(&rel).enumerate() {
+        let _ = writeln!(csv, "{:.6},{a:.9e},{ra:.9e}", spectrum.freq(k));
+    }
+    write_atomic(&dir.join("spectrum.csv"), csv.as_bytes())?;
+
+    for (name, f_max, title) in [
+        (
+            "spectrum_0-1500Hz.png",
+            1500.0,
+            "mesh frequencies and their multiples (cf. seed Fig. 4)",
+        ),
+        (
+            "spectrum_0-500Hz.png",
+            500.0,
+            "gear-generated frequencies (cf. seed Fig. 5)",
+        ),
+    ] {
+        let path = dir.join(name);
+        let tmp = temporary(&path);
+        let plot = SpectrumPlot {
+            spectrum,
+            characteristic: &r.characteristic,
+            peaks: &r.peaks,
+            f_max,
+            title: format!("{}: {} spectrum, {title}", job.preset, signal.description()),
+            scale: job.plot_scale,
+        };
+        plot_spectrum(&tmp, &plot)
+            .map_err(|e| CliError::Internal(format!("plotting {}: {e}", path.display())))?;
+        rename(&tmp, &path)?;
+    }
+    Ok(())
+}
+
+/// Hidden sibling name `.partial-NAME`, keeping the extension (the PNG encoder goes by it).
+fn temporary(path: &Path) -> PathBuf {
+    let name = path.file_name().unwrap_or_default().to_string_lossy();
+    path.with_file_name(format!(".partial-{name}"))
+}
+
+fn rename(from: &Path, to: &Path) -> Result<(), CliError> {
+    fs::rename(from, to).map_err(|source| CliError::Io {
+        context: format!("cannot move {} into place", to.display()),
+        source,
+    })
+}
+
+/// Writes `bytes` to `path` via a temporary file in the same directory and a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
+    let tmp = temporary(path);
+    fs::write(&tmp, bytes).map_err(|source| CliError::Io {
+        context: format!("cannot write {}", tmp.display()),
+        source,
+    })?;
+    rename(&tmp, path)
+}

@@ -1,0 +1,76 @@
+//! cos(2 pi x) for a phase x in cycles, in portable, branch-free arithmetic.
+//!
+//! The mesh stiffness is evaluated at every stage of every step, and the platform `cos` was a
+//! third of a run's time. Reducing the phase first is exact (subtracting an integer), and
+//! cos(2 pi a) = sin(2 pi (1/4 - a)) then needs sin only on [-pi/2, pi/2], where its Taylor
+//! series to x^21 is accurate to 1e-18, well below rounding. No branch depends on the phase,
+//! so nothing is mispredicted, and being plain arithmetic it returns the same bits on every
+//! platform, which keeps results reproducible across machines.
+
+use std::f64::consts::TAU;
+
+/// Taylor coefficients (-1)^k / (2k+1)! of sin, k = 1..=10.
+const SIN_TAYLOR: [f64; 10] = [
+    -1.0 / 6.0,
+    1.0 / 120.0,
+    -1.0 / 5040.0,
+    1.0 / 362_880.0,
+    -1.0 / 39_916_800.0,
+    1.0 / 6_227_020_800.0,
+    -1.0 / 1_307_674_368_000.0,
+    1.0 / 355_687_428_096_000.0,
+    -1.0 / 121_645_100_408_832_000.0,
+    1.0 / 51_090_942_171_709_440_000.0,
+];
+
+/// sin(x) for |x| <= pi/2.
+#[inline]
+fn sin_half_period(x: f64) -> f64 {
+    let z = x * x;
+    let mut p = SIN_TAYLOR[9];
+    for c in SIN_TAYLOR[..9].iter().rev() {
+        p = p * z + c;
+    }
+    x + x * z * p
+}
+
+/// cos(2 pi x), x in cycles.
+#[inline]
+pub fn cos_cycles(x: f64) -> f64 {
+    // Fractional part by truncating cast (f64::round is a library call on baseline x86-64);
+    // exact for |x| < 2^52. cos is even and 1-periodic, so fold it into [0, 1/2].
+    let frac = (x - (x as i64) as f64).abs();
+    let a = frac.min(1.0 - frac);
+    sin_half_period(TAU * (0.25 - a))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn matches_the_platform_cosine_within_an_ulp_or_two() {
+        // Within half a cycle TAU * x is rounded by at most ~3e-16, so the platform cosine is
+        // a fair reference there.
+        let mut worst: f64 = 0.0;
+        for i in 0..=200_000 {
+            let x = -0.5 + i as f64 * 5e-6;
+            worst = worst.max((cos_cycles(x) - (TAU * x).cos()).abs());
+        }
+        assert!(worst < 6e-16, "largest difference {worst:e}");
+        assert!((cos_cycles(0.0) - 1.0).abs() < 2.3e-16);
+        assert!((cos_cycles(0.5) + 1.0).abs() < 2.3e-16);
+        assert!(cos_cycles(0.25).abs() < 1e-16);
+    }
+
+    #[test]
+    fn is_exactly_periodic() {
+        // x and x + n are both exact for these dyadic phases, so the results must be identical.
+        for k in 0..1024 {
+            let x = k as f64 / 1024.0 - 0.5;
+            for n in [1.0, 7.0, 43_733.0, 1.0e6] {
+                assert_eq!(cos_cycles(x + n), cos_cycles(x), "x = {x}, n = {n}");
+            }
+        }
+    }
+}

@@ -1,0 +1,320 @@
+//! The validated six-DOF torsional model of the seed paper (sections 2-4, eqs. 1-16).
+//!
+//! The solver integrates the deviation `q = theta - theta_rigid(t)` from the nominal rigid-body
+//! rotation rather than the absolute angles. Because the rigid-body mode stretches no shaft and
+//! deflects no mesh, `K(t) u = 0` and `C u = 0`, so `q` obeys exactly the same equations
+//! I q'' + C q' + K(t) q = T (14). This is a change of variables, not an approximation: the
+//! absolute angles grow by thousands of radians over a run, and a relative tolerance on them
+//! would swamp the micro-radian deflections that carry the dynamics.
+
+use nalgebra::{SMatrix, SVector};
+use serde::Serialize;
+
+use super::cycles::cos_cycles;
+use super::keys::Dof;
+use super::params::GearboxParams;
+
+/// Degrees of freedom: driver, pinion 1, gear 1, pinion 2, gear 2, load.
+pub const N_DOF: usize = 6;
+/// State size: six angle deviations (rad) then six speed deviations (rad/s).
+pub const N_STATE: usize = 2 * N_DOF;
+
+pub type State = SVector<f64, N_STATE>;
+pub type DofVector = SVector<f64, N_DOF>;
+pub type DofMatrix = SMatrix<f64, N_DOF, N_DOF>;
+pub type StateMatrix = SMatrix<f64, N_STATE, N_STATE>;
+
+/// A flexible shaft between two DOFs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Shaft {
+    pub from: Dof,
+    pub to: Dof,
+    /// Torsional stiffness, N m/rad.
+    pub stiffness: f64,
+    /// Torsional damping, N m s/rad.
+    pub damping: f64,
+}
+
+impl Shaft {
+    /// Torque carried by the shaft, N m (positive when `from` leads `to`).
+    #[inline]
+    pub fn torque(&self, q: &[f64], v: &[f64]) -> f64 {
+        let (a, b) = (self.from.index(), self.to.index());
+        self.stiffness * (q[a] - q[b]) + self.damping * (v[a] - v[b])
+    }
+}
+
+/// One gear stage: the mesh between a pinion and its gear.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Mesh {
+    pub pinion: Dof,
+    pub gear: Dof,
+    pub teeth_pinion: u32,
+    pub teeth_gear: u32,
+    /// Pitch radius of the pinion, m (module * z / 2).
+    pub radius_pinion: f64,
+    /// Pitch radius of the gear, m.
+    pub radius_gear: f64,
+    /// Mean mesh stiffness km, N/m.
+    pub mean_stiffness: f64,
+    /// Stiffness variation amplitude kv, N/m.
+    pub variation: f64,
+    /// Mesh frequency f_m = z_p n_p / 60 (seed eq. 4), Hz.
+    pub frequency_hz: f64,
+}
+
+impl Mesh {
+    /// Mesh stiffness k(t) = km - kv cos(2 pi f_m t) (seed eq. 3), N/m.
+    #[inline]
+    pub fn stiffness(&self, t: f64) -> f64 {
+        self.mean_stiffness - self.variation * cos_cycles(self.frequency_hz * t)
+    }
+
+    /// Deflection along the line of action, delta = R_p theta_p - R_g theta_g (seed eq. 2), m.
+    #[inline]
+    pub fn deflection(&self, q: &[f64]) -> f64 {
+        self.radius_pinion * q[self.pinion.index()] - self.radius_gear * q[self.gear.index()]
+    }
+
+    /// Unit-deflection vector g with delta = g . q; the mesh adds k g g^T to K.
+    pub fn deflection_vector(&self) -> DofVector {
+        let mut g = DofVector::zeros();
+        g[self.pinion.index()] = self.radius_pinion;
+        g[self.gear.index()] = -self.radius_gear;
+        g
+    }
+
+    /// Greatest common factor of the tooth counts, N_A (Winterton).
+    pub fn common_factor(&self) -> u32 {
+        gcd(self.teeth_pinion, self.teeth_gear)
+    }
+}
+
+/// A gearbox whose parameters have all been checked. Built only by
+/// [`GearboxParams::validate`], so every method may assume physical values.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Gearbox {
+    params: GearboxParams,
+    /// Inertias in DOF order, kg m^2.
+    pub inertia: [f64; N_DOF],
+    pub shafts: [Shaft; 3],
+    pub meshes: [Mesh; 2],
+    /// Driver torque T_D = P / omega_D, N m.
+    pub driver_torque: f64,
+    /// Load torque T_L balancing T_D through the overall ratio, N m.
+    pub load_torque: f64,
+    /// Driver speed, rad/s.
+    pub driver_speed: f64,
+    #[serde(skip)]
+    inv_inertia: [f64; N_DOF],
+}
+
+impl Gearbox {
+    pub(crate) fn from_valid_params(p: GearboxParams) -> Gearbox {
+        let module_m = p.module_mm * 1e-3;
+        let teeth = p.teeth.map(|z| z as u32);
+        let radius = teeth.map(|z| module_m * f64::from(z) / 2.0);
+        let shaft = |i: usize, from, to| Shaft {
+            from,
+            to,
+            stiffness: p.shafts[i].stiffness,
+            damping: p.shafts[i].damping,
+        };
+        let driver_speed = p.speed_rpm * std::f64::consts::TAU / 60.0;
+        let pinion2_rpm = p.speed_rpm * f64::from(teeth[0]) / f64::from(teeth[1]);
+        let mesh = |i: usize, pinion, gear, pinion_rpm: f64| {
+            let (zp, zg) = (teeth[2 * i], teeth[2 * i + 1]);
+            let frequency_hz = f64::from(zp) * pinion_rpm / 60.0;
+            Mesh {
+                pinion,
+                gear,
+                teeth_pinion: zp,
+                teeth_gear: zg,
+                radius_pinion: radius[2 * i],
+                radius_gear: radius[2 * i + 1],
+                mean_stiffness: p.meshes[i].stiffness,
+                variation: p.meshes[i].kv_ratio * p.meshes[i].stiffness,
+                frequency_hz,
+            }
+        };
+        let meshes = [
+            mesh(0, Dof::Pinion1, Dof::Gear1, p.speed_rpm),
+            mesh(1, Dof::Pinion2, Dof::Gear2, pinion2_rpm),
+        ];
+        let driver_torque = p.power_w / driver_speed;
+        let ratio = (f64::from(teeth[1]) * f64::from(teeth[3]))
+            / (f64::from(teeth[0]) * f64::from(teeth[2]));
+        Gearbox {
+            inertia: p.inertia,
+            inv_inertia: p.inertia.map(|i| 1.0 / i),
+            shafts: [
+                shaft(0, Dof::Driver, Dof::Pinion1),
+                shaft(1, Dof::Gear1, Dof::Pinion2),
+                shaft(2, Dof::Gear2, Dof::Load),
+            ],
+            meshes,
+            driver_torque,
+            load_torque: driver_torque * ratio,
+            driver_speed,
+            params: p,
+        }
+    }
+
+    /// The parameters this gearbox was built from.
+    pub fn params(&self) -> &GearboxParams {
+        &self.params
+    }
+
+    /// Overall speed-reduction ratio omega_driver / omega_load.
+    pub fn overall_ratio(&self) -> f64 {
+        let [m1, m2] = &self.meshes;
+        (m1.radius_gear * m2.radius_gear) / (m1.radius_pinion * m2.radius_pinion)
+    }
+
+    /// Rigid-body mode u (driver entry 1): the kinematic speed ratios of every DOF.
+    pub fn rigid_body_mode(&self) -> DofVector {
+        let [m1, m2] = &self.meshes;
+        let r1 = m1.radius_pinion / m1.radius_gear;
+        let r2 = r1 * m2.radius_pinion / m2.radius_gear;
+        DofVector::from([1.0, 1.0, r1, r1, r2, r2])
+    }
+
+    /// Nominal speed of every DOF at the operating point, rad/s.
+    pub fn nominal_speeds(&self) -> DofVector {
+        self.rigid_body_mode() * self.driver_speed
+    }
+
+    /// External torque vector T = [T_D, 0, 0, 0, 0, -T_L] (seed eq. 16), N m.
+    pub fn torque_vector(&self) -> DofVector {
+        DofVector::from([self.driver_torque, 0.0, 0.0, 0.0, 0.0, -self.load_torque])
+    }
+
+    /// Inertia matrix I (seed eq. 11).
+    pub fn mass_matrix(&self) -> DofMatrix {
+        DofMatrix::from_diagonal(&DofVector::from(self.inertia))
+    }
+
+    /// Shaft damping matrix C (seed eq. 12).
+    pub fn damping_matrix(&self) -> DofMatrix {
+        self.assemble_shafts(|s| s.damping)
+    }
+
+    /// Stiffness matrix K(t): shafts plus both meshes at time t (seed eqs. 1-3, 13).
+    pub fn stiffness_matrix(&self, t: f64) -> DofMatrix {
+        self.stiffness_with(|m| m.stiffness(t))
+    }
+
+    /// Stiffness matrix with both meshes at their mean stiffness km.
+    pub fn mean_stiffness_matrix(&self) -> DofMatrix {
+        self.stiffness_with(|m| m.mean_stiffness)
+    }
+
+    fn stiffness_with(&self, mesh_k: impl Fn(&Mesh) -> f64) -> DofMatrix {
+        let mut k = self.assemble_shafts(|s| s.stiffness);
+        for m in &self.meshes {
+            let g = m.deflection_vector();
+            k += g * g.transpose() * mesh_k(m);
+        }
+        k
+    }
+
+    fn assemble_shafts(&self, value: impl Fn(&Shaft) -> f64) -> DofMatrix {
+        let mut m = DofMatrix::zeros();
+        for s in &self.shafts {
+            let (a, b, v) = (s.from.index(), s.to.index(), value(s));
+            m[(a, a)] += v;
+            m[(b, b)] += v;
+            m[(a, b)] -= v;
+            m[(b, a)] -= v;
+        }
+        m
+    }
+
+    /// First-order state matrix A(t) with x' = A(t) x + b:
+    /// [[0, 1], [-I^-1 K(t), -I^-1 C]]. It is also the exact Jacobian of [`Self::derivative`].
+    pub fn state_matrix(&self, t: f64) -> StateMatrix {
+        self.state_matrix_for(&self.stiffness_matrix(t))
+    }
+
+    /// State matrix of the mean-stiffness (time-invariant) system.
+    pub fn mean_state_matrix(&self) -> StateMatrix {
+        self.state_matrix_for(&self.mean_stiffness_matrix())
+    }
+
+    fn state_matrix_for(&self, k: &DofMatrix) -> StateMatrix {
+        let inv_m = DofMatrix::from_diagonal(&DofVector::from(self.inv_inertia));
+        let mut a = StateMatrix::zeros();
+        a.fixed_view_mut::<N_DOF, N_DOF>(0, N_DOF)
+            .copy_from(&DofMatrix::identity());
+        a.fixed_view_mut::<N_DOF, N_DOF>(N_DOF, 0)
+            .copy_from(&(-inv_m * k));
+        a.fixed_view_mut::<N_DOF, N_DOF>(N_DOF, N_DOF)
+            .copy_from(&(-inv_m * self.damping_matrix()));
+        a
+    }
+
+    /// Constant part b = [0, I^-1 T] of the state equation.
+    pub fn forcing_vector(&self) -> State {
+        let mut b = State::zeros();
+        let t = self.torque_vector();
+        for i in 0..N_DOF {
+            b[N_DOF + i] = t[i] * self.inv_inertia[i];
+        }
+        b
+    }
+
+    /// Dynamic mesh force W_i = k_i(t) delta_i (seed eq. 1) of mesh `index` (0 or 1), N.
+    #[inline]
+    pub fn mesh_force(&self, index: usize, t: f64, q: &[f64]) -> f64 {
+        let m = &self.meshes[index];
+        m.stiffness(t) * m.deflection(q)
+    }
+
+    /// The state derivative, written term by term as the seed's equations (5)-(10). The chain
+    /// topology is fixed (shafts D-P1, G1-P2, G2-L; meshes P1-G1, P2-G2), so indices are
+    /// literal: this is the innermost function of every run.
+    #[inline]
+    pub fn derivative(&self, t: f64, x: &State) -> State {
+        let [s1, s2, s3] = &self.shafts;
+        let [m1, m2] = &self.meshes;
+        let inv = &self.inv_inertia;
+        let tau1 = s1.stiffness * (x[0] - x[1]) + s1.damping * (x[6] - x[7]);
+        let tau2 = s2.stiffness * (x[2] - x[3]) + s2.damping * (x[8] - x[9]);
+        let tau3 = s3.stiffness * (x[4] - x[5]) + s3.damping * (x[10] - x[11]);
+        let w1 = m1.stiffness(t) * (m1.radius_pinion * x[1] - m1.radius_gear * x[2]);
+        let w2 = m2.stiffness(t) * (m2.radius_pinion * x[3] - m2.radius_gear * x[4]);
+        State::from([
+            x[6],
+            x[7],
+            x[8],
+            x[9],
+            x[10],
+            x[11],
+            (self.driver_torque - tau1) * inv[0],    // (5)
+            (tau1 - w1 * m1.radius_pinion) * inv[1], // (6)
+            (w1 * m1.radius_gear - tau2) * inv[2],   // (7)
+            (tau2 - w2 * m2.radius_pinion) * inv[3], // (8)
+            (w2 * m2.radius_gear - tau3) * inv[4],   // (9)
+            (tau3 - self.load_torque) * inv[5],      // (10)
+        ])
+    }
+}
+
+/// Greatest common divisor.
+pub fn gcd(mut a: u32, mut b: u32) -> u32 {
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    a
+}
+
+impl crate::solver::OdeSystem<N_STATE> for Gearbox {
+    #[inline]
+    fn rhs(&self, t: f64, y: &State) -> State {
+        self.derivative(t, y)
+    }
+
+    fn jacobian(&self, t: f64, _y: &State) -> StateMatrix {
+        self.state_matrix(t)
+    }
+}

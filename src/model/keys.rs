@@ -1,0 +1,297 @@
+//! Canonical parameter keys: the one vocabulary shared by `simulate --set`, study files and
+//! result columns.
+
+use std::fmt;
+
+use super::params::{GearboxParams, Requirement};
+use crate::error::ParamError;
+
+/// Index of a shaft (1-based in key names: `shaft1` couples driver and pinion 1, `shaft2`
+/// gear 1 and pinion 2, `shaft3` gear 2 and the load).
+pub type ShaftIndex = usize;
+/// Index of a mesh (1-based in key names: `mesh1` is stage 1, `mesh2` stage 2).
+pub type MeshIndex = usize;
+
+/// A degree of freedom of the six-DOF model (seed Fig. 3), in state-vector order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Dof {
+    Driver = 0,
+    Pinion1 = 1,
+    Gear1 = 2,
+    Pinion2 = 3,
+    Gear2 = 4,
+    Load = 5,
+}
+
+impl Dof {
+    pub const ALL: [Dof; 6] = [
+        Dof::Driver,
+        Dof::Pinion1,
+        Dof::Gear1,
+        Dof::Pinion2,
+        Dof::Gear2,
+        Dof::Load,
+    ];
+
+    /// Name used in keys and outputs (`driver`, `pinion1`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            Dof::Driver => "driver",
+            Dof::Pinion1 => "pinion1",
+            Dof::Gear1 => "gear1",
+            Dof::Pinion2 => "pinion2",
+            Dof::Gear2 => "gear2",
+            Dof::Load => "load",
+        }
+    }
+
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// One gear whose tooth count is a parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ToothedGear {
+    Pinion1,
+    Gear1,
+    Pinion2,
+    Gear2,
+}
+
+/// A canonical parameter key. `MeshStiffnessBoth` and `MeshKvRatioBoth` are aliases that set
+/// both meshes at once; they have no value of their own.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ParamKey {
+    ModuleMm,
+    Teeth(ToothedGear),
+    Inertia(Dof),
+    ShaftStiffness(ShaftIndex),
+    ShaftDamping(ShaftIndex),
+    MeshStiffness(MeshIndex),
+    MeshKvRatio(MeshIndex),
+    MeshStiffnessBoth,
+    MeshKvRatioBoth,
+    SpeedRpm,
+    PowerW,
+}
+
+impl ParamKey {
+    /// Every key, in documentation order.
+    pub const ALL: [ParamKey; 25] = [
+        ParamKey::ModuleMm,
+        ParamKey::Teeth(ToothedGear::Pinion1),
+        ParamKey::Teeth(ToothedGear::Gear1),
+        ParamKey::Teeth(ToothedGear::Pinion2),
+        ParamKey::Teeth(ToothedGear::Gear2),
+        ParamKey::Inertia(Dof::Driver),
+        ParamKey::Inertia(Dof::Pinion1),
+        ParamKey::Inertia(Dof::Gear1),
+        ParamKey::Inertia(Dof::Pinion2),
+        ParamKey::Inertia(Dof::Gear2),
+        ParamKey::Inertia(Dof::Load),
+        ParamKey::ShaftStiffness(1),
+        ParamKey::ShaftDamping(1),
+        ParamKey::ShaftStiffness(2),
+        ParamKey::ShaftDamping(2),
+        ParamKey::ShaftStiffness(3),
+        ParamKey::ShaftDamping(3),
+        ParamKey::MeshStiffness(1),
+        ParamKey::MeshKvRatio(1),
+        ParamKey::MeshStiffness(2),
+        ParamKey::MeshKvRatio(2),
+        ParamKey::MeshStiffnessBoth,
+        ParamKey::MeshKvRatioBoth,
+        ParamKey::SpeedRpm,
+        ParamKey::PowerW,
+    ];
+
+    /// The canonical spelling, e.g. `shaft2.stiffness`.
+    pub fn name(self) -> String {
+        match self {
+            ParamKey::ModuleMm => "module_mm".into(),
+            ParamKey::Teeth(g) => format!(
+                "teeth.{}",
+                match g {
+                    ToothedGear::Pinion1 => "pinion1",
+                    ToothedGear::Gear1 => "gear1",
+                    ToothedGear::Pinion2 => "pinion2",
+                    ToothedGear::Gear2 => "gear2",
+                }
+            ),
+            ParamKey::Inertia(d) => format!("inertia.{}", d.name()),
+            ParamKey::ShaftStiffness(i) => format!("shaft{i}.stiffness"),
+            ParamKey::ShaftDamping(i) => format!("shaft{i}.damping"),
+            ParamKey::MeshStiffness(i) => format!("mesh{i}.stiffness"),
+            ParamKey::MeshKvRatio(i) => format!("mesh{i}.kv_ratio"),
+            ParamKey::MeshStiffnessBoth => "mesh.stiffness".into(),
+            ParamKey::MeshKvRatioBoth => "mesh.kv_ratio".into(),
+            ParamKey::SpeedRpm => "speed_rpm".into(),
+            ParamKey::PowerW => "power_w".into(),
+        }
+    }
+
+    /// Physical unit of the value.
+    pub fn unit(self) -> &'static str {
+        match self {
+            ParamKey::ModuleMm => "mm",
+            ParamKey::Teeth(_) => "teeth",
+            ParamKey::Inertia(_) => "kg m^2",
+            ParamKey::ShaftStiffness(_) => "N m/rad",
+            ParamKey::ShaftDamping(_) => "N m s/rad",
+            ParamKey::MeshStiffness(_) | ParamKey::MeshStiffnessBoth => "N/m",
+            ParamKey::MeshKvRatio(_) | ParamKey::MeshKvRatioBoth => "1 (kv/km)",
+            ParamKey::SpeedRpm => "rpm",
+            ParamKey::PowerW => "W",
+        }
+    }
+
+    /// One-line meaning.
+    pub fn description(self) -> &'static str {
+        match self {
+            ParamKey::ModuleMm => "gear module (pitch radius = module * teeth / 2), all gears",
+            ParamKey::Teeth(_) => "number of teeth (integer)",
+            ParamKey::Inertia(_) => "polar mass moment of inertia",
+            ParamKey::ShaftStiffness(_) => "torsional stiffness of the shaft",
+            ParamKey::ShaftDamping(_) => "torsional viscous damping of the shaft",
+            ParamKey::MeshStiffness(_) => "mean mesh stiffness km along the line of action",
+            ParamKey::MeshKvRatio(_) => {
+                "mesh stiffness variation kv as a fraction of km (seed eq. 3)"
+            }
+            ParamKey::MeshStiffnessBoth => "sets mesh1.stiffness and mesh2.stiffness",
+            ParamKey::MeshKvRatioBoth => "sets mesh1.kv_ratio and mesh2.kv_ratio",
+            ParamKey::SpeedRpm => "driver (input shaft) speed",
+            ParamKey::PowerW => "transmitted power; driver torque = power / speed",
+        }
+    }
+
+    /// True for the keys that set both meshes and have no column of their own.
+    pub fn is_alias(self) -> bool {
+        matches!(
+            self,
+            ParamKey::MeshStiffnessBoth | ParamKey::MeshKvRatioBoth
+        )
+    }
+
+    /// The physical requirement a value of this key must meet.
+    pub fn requirement(self) -> Requirement {
+        match self {
+            ParamKey::Teeth(_) => Requirement::TeethCount,
+            ParamKey::ShaftDamping(_) => Requirement::NonNegative,
+            ParamKey::MeshKvRatio(_) | ParamKey::MeshKvRatioBoth => Requirement::UnitInterval,
+            _ => Requirement::Positive,
+        }
+    }
+
+    /// Every key that has a value of its own (the aliases excluded): the parameter columns.
+    pub fn columns() -> impl Iterator<Item = ParamKey> {
+        Self::ALL.into_iter().filter(|k| !k.is_alias())
+    }
+
+    /// Parses a canonical key; an unknown key gets the nearest valid spelling and the list.
+    pub fn parse(text: &str) -> Result<ParamKey, ParamError> {
+        let wanted = text.trim();
+        if let Some(k) = Self::ALL.into_iter().find(|k| k.name() == wanted) {
+            return Ok(k);
+        }
+        let names: Vec<String> = Self::ALL.iter().map(|k| k.name()).collect();
+        let suggestion = nearest(wanted, &names).map(str::to_string);
+        Err(ParamError::UnknownKey {
+            key: wanted.to_string(),
+            suggestion,
+            valid: names.join(", "),
+        })
+    }
+
+    /// The value of this key in `params` (`None` for the aliases).
+    pub fn get(self, p: &GearboxParams) -> Option<f64> {
+        Some(match self {
+            ParamKey::ModuleMm => p.module_mm,
+            ParamKey::Teeth(g) => p.teeth[g as usize],
+            ParamKey::Inertia(d) => p.inertia[d.index()],
+            ParamKey::ShaftStiffness(i) => p.shafts[i - 1].stiffness,
+            ParamKey::ShaftDamping(i) => p.shafts[i - 1].damping,
+            ParamKey::MeshStiffness(i) => p.meshes[i - 1].stiffness,
+            ParamKey::MeshKvRatio(i) => p.meshes[i - 1].kv_ratio,
+            ParamKey::MeshStiffnessBoth | ParamKey::MeshKvRatioBoth => return None,
+            ParamKey::SpeedRpm => p.speed_rpm,
+            ParamKey::PowerW => p.power_w,
+        })
+    }
+
+    /// Stores `value` under this key. Values are checked later, by [`GearboxParams::validate`].
+    pub fn set(self, p: &mut GearboxParams, value: f64) {
+        match self {
+            ParamKey::ModuleMm => p.module_mm = value,
+            ParamKey::Teeth(g) => p.teeth[g as usize] = value,
+            ParamKey::Inertia(d) => p.inertia[d.index()] = value,
+            ParamKey::ShaftStiffness(i) => p.shafts[i - 1].stiffness = value,
+            ParamKey::ShaftDamping(i) => p.shafts[i - 1].damping = value,
+            ParamKey::MeshStiffness(i) => p.meshes[i - 1].stiffness = value,
+            ParamKey::MeshKvRatio(i) => p.meshes[i - 1].kv_ratio = value,
+            ParamKey::MeshStiffnessBoth => p.meshes.iter_mut().for_each(|m| m.stiffness = value),
+            ParamKey::MeshKvRatioBoth => p.meshes.iter_mut().for_each(|m| m.kv_ratio = value),
+            ParamKey::SpeedRpm => p.speed_rpm = value,
+            ParamKey::PowerW => p.power_w = value,
+        }
+    }
+}
+
+impl fmt::Display for ParamKey {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.name())
+    }
+}
+
+/// Parses `KEY=VALUE` (the `--set` syntax) into a key and a finite number.
+pub fn parse_assignment(text: &str) -> Result<(ParamKey, f64), ParamError> {
+    let Some((key, value)) = text.split_once('=') else {
+        return Err(ParamError::BadAssignment {
+            text: text.to_string(),
+        });
+    };
+    let key = ParamKey::parse(key)?;
+    let value = parse_number(key, value)?;
+    Ok((key, value))
+}
+
+/// Parses a number for `key`, rejecting text, NaN and infinities.
+pub fn parse_number(key: ParamKey, text: &str) -> Result<f64, ParamError> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err(ParamError::NotANumber {
+            key: key.name(),
+            text: text.trim().to_string(),
+        }),
+    }
+}
+
+/// The candidate closest to `word` by edit distance, if it is close enough to be a typo.
+pub fn nearest<'a>(word: &str, candidates: &'a [String]) -> Option<&'a str> {
+    let best = candidates
+        .iter()
+        .map(|c| (edit_distance(word, c), c))
+        .min_by_key(|(d, _)| *d)?;
+    // A suggestion further away than a third of the word is noise, not help.
+    let limit = (word.chars().count() / 3).max(2);
+    (best.0 <= limit).then_some(best.1.as_str())
+}
+
+/// Levenshtein distance between two strings (characters, not bytes).
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let above = row[j + 1];
+            row[j + 1] = (above + 1)
+                .min(row[j] + 1)
+                .min(diagonal + usize::from(ca != cb));
+            diagonal = above;
+        }
+    }
+    row[b.len()]
+}

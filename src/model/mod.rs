@@ -1,0 +1,23 @@
+//! The gearbox: parameters, the validated six-DOF model, its operating point and its
+//! characteristic frequencies. No I/O.
+
+mod cycles;
+mod frequencies;
+mod gearbox;
+mod keys;
+mod operating_point;
+mod params;
+
+pub use cycles::cos_cycles;
+pub use frequencies::{harmonic_name, CharacteristicFrequencies, FrequencyKind, NamedFrequency};
+pub use gearbox::{
+    gcd, DofMatrix, DofVector, Gearbox, Mesh, Shaft, State, StateMatrix, N_DOF, N_STATE,
+};
+pub use keys::{
+    edit_distance, nearest, parse_assignment, parse_number, Dof, MeshIndex, ParamKey, ShaftIndex,
+    ToothedGear,
+};
+pub use operating_point::StaticLoads;
+pub use params::{
+    GearboxParams, MeshParams, Preset, Requirement, ShaftParams, DEFAULT_KV_RATIO, MIN_TEETH,
+};

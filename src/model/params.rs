@@ -1,0 +1,196 @@
+//! Raw gearbox parameters (what a user wrote) and the presets they start from.
+
+use std::fmt;
+use std::str::FromStr;
+
+use serde::Serialize;
+
+use super::gearbox::Gearbox;
+use super::keys::ParamKey;
+use crate::error::ParamError;
+
+/// Smallest tooth count accepted. Below this a spur gear is not a gear any more; the model
+/// itself would run, but its pitch-radius geometry would be meaningless.
+pub const MIN_TEETH: f64 = 6.0;
+
+/// Default mesh stiffness variation as a fraction of the mean (kv/km). The seed paper gives no
+/// kv; 0.2 is this project's assumption, reported in every output.
+pub const DEFAULT_KV_RATIO: f64 = 0.2;
+
+/// Torsional stiffness and damping of one shaft.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ShaftParams {
+    /// Torsional stiffness, N m/rad.
+    pub stiffness: f64,
+    /// Torsional viscous damping, N m s/rad.
+    pub damping: f64,
+}
+
+/// Mesh stiffness of one stage: k(t) = km - kv cos(2 pi f_m t), kv = kv_ratio * km (seed eq. 3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MeshParams {
+    /// Mean mesh stiffness km along the line of action, N/m.
+    pub stiffness: f64,
+    /// Stiffness variation kv as a fraction of km, dimensionless, in [0, 1).
+    pub kv_ratio: f64,
+}
+
+/// A gearbox as written by a user: every value a plain number, not yet checked. Turn it into a
+/// [`Gearbox`] with [`GearboxParams::validate`]; the numerical core only accepts the latter.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GearboxParams {
+    /// Gear module, mm (all four gears).
+    pub module_mm: f64,
+    /// Tooth counts [pinion 1, gear 1, pinion 2, gear 2]; must be whole numbers.
+    pub teeth: [f64; 4],
+    /// Inertias [driver, pinion 1, gear 1, pinion 2, gear 2, load], kg m^2.
+    pub inertia: [f64; 6],
+    /// Shafts: 1 driver-pinion 1, 2 gear 1-pinion 2, 3 gear 2-load.
+    pub shafts: [ShaftParams; 3],
+    /// Meshes: 1 pinion 1-gear 1, 2 pinion 2-gear 2.
+    pub meshes: [MeshParams; 2],
+    /// Driver speed, rpm.
+    pub speed_rpm: f64,
+    /// Transmitted power, W.
+    pub power_w: f64,
+}
+
+/// Named starting points for a gearbox.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Preset {
+    /// Table 1 of the seed paper (Diehl and Tang's test gearbox), kv/km = 0.2 assumed.
+    Seed,
+}
+
+impl Preset {
+    pub const ALL: [Preset; 1] = [Preset::Seed];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Seed => "seed",
+        }
+    }
+
+    /// The preset's parameters.
+    pub fn params(self) -> GearboxParams {
+        match self {
+            // Seed paper, Table 1 and section 3.
+            Preset::Seed => GearboxParams {
+                module_mm: 1.59,
+                teeth: [32.0, 80.0, 48.0, 64.0],
+                inertia: [7.51e-3, 8.06e-5, 2.97e-3, 4.00e-4, 1.22e-3, 2.73e-5],
+                shafts: [
+                    ShaftParams {
+                        stiffness: 8.20e3,
+                        damping: 0.0926,
+                    },
+                    ShaftParams {
+                        stiffness: 39.9e3,
+                        damping: 1.41,
+                    },
+                    ShaftParams {
+                        stiffness: 12.6e3,
+                        damping: 0.517,
+                    },
+                ],
+                meshes: [MeshParams {
+                    stiffness: 4.62e6,
+                    kv_ratio: DEFAULT_KV_RATIO,
+                }; 2],
+                speed_rpm: 820.0,
+                power_w: 2.2e3,
+            },
+        }
+    }
+}
+
+impl FromStr for Preset {
+    type Err = ParamError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Preset::ALL
+            .into_iter()
+            .find(|p| p.name() == s.trim())
+            .ok_or_else(|| ParamError::UnknownPreset {
+                name: s.to_string(),
+                valid: Preset::ALL.map(|p| p.name()).join(", "),
+            })
+    }
+}
+
+impl fmt::Display for Preset {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// What a parameter value must satisfy to be physical.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Requirement {
+    /// Strictly greater than zero.
+    Positive,
+    /// Zero or greater.
+    NonNegative,
+    /// A whole number of at least [`MIN_TEETH`].
+    TeethCount,
+    /// In [0, 1): kv >= km would make the mesh stiffness negative once per cycle.
+    UnitInterval,
+}
+
+impl Requirement {
+    pub fn holds(self, v: f64) -> bool {
+        v.is_finite()
+            && match self {
+                Requirement::Positive => v > 0.0,
+                Requirement::NonNegative => v >= 0.0,
+                Requirement::TeethCount => v >= MIN_TEETH && v.fract() == 0.0,
+                Requirement::UnitInterval => (0.0..1.0).contains(&v),
+            }
+    }
+}
+
+impl fmt::Display for Requirement {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Requirement::Positive => f.write_str("must be greater than zero"),
+            Requirement::NonNegative => f.write_str("must be zero or greater"),
+            Requirement::TeethCount => {
+                write!(f, "must be a whole number of teeth, at least {MIN_TEETH}")
+            }
+            Requirement::UnitInterval => {
+                f.write_str("must be in [0, 1): kv >= km would make the mesh stiffness negative")
+            }
+        }
+    }
+}
+
+impl GearboxParams {
+    /// Applies `key = value` (no checking until [`validate`](Self::validate)).
+    pub fn set(&mut self, key: ParamKey, value: f64) -> &mut Self {
+        key.set(self, value);
+        self
+    }
+
+    /// Every parameter column as (canonical key, value), aliases excluded.
+    pub fn columns(&self) -> Vec<(String, f64)> {
+        ParamKey::columns()
+            .filter_map(|k| k.get(self).map(|v| (k.name(), v)))
+            .collect()
+    }
+
+    /// Checks every value against its physical requirement and builds the typed model.
+    pub fn validate(&self) -> Result<Gearbox, ParamError> {
+        for key in ParamKey::columns() {
+            let value = key.get(self).expect("non-alias keys have values");
+            let requirement = key.requirement();
+            if !requirement.holds(value) {
+                return Err(ParamError::NonPhysical {
+                    key: key.name(),
+                    value,
+                    requirement,
+                });
+            }
+        }
+        Ok(Gearbox::from_valid_params(self.clone()))
+    }
+}

@@ -1,0 +1,125 @@
+//! What a run returns.
+
+use serde::Serialize;
+
+use super::signal::Signal;
+use crate::modal::ModalAnalysis;
+use crate::model::{CharacteristicFrequencies, FrequencyKind, StaticLoads};
+use crate::solver::{Method, SolverStats, Termination};
+use crate::spectrum::{AmplitudeSpectrum, Peak};
+
+/// How a run ended, as one word and a reason.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunStatus {
+    /// Reached t_end; the spectrum is valid.
+    Ok,
+    /// The response grew without bound (parametric instability or resonance).
+    Unstable,
+    /// The response or the solver produced NaN or infinity.
+    NonFinite,
+    /// The step size underflowed.
+    StepSizeUnderflow,
+    /// The step limit was reached before t_end.
+    MaxSteps,
+}
+
+impl RunStatus {
+    pub fn is_ok(&self) -> bool {
+        matches!(self, RunStatus::Ok)
+    }
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            RunStatus::Ok => "ok",
+            RunStatus::Unstable => "unstable",
+            RunStatus::NonFinite => "non_finite",
+            RunStatus::StepSizeUnderflow => "step_size_underflow",
+            RunStatus::MaxSteps => "max_steps",
+        }
+    }
+}
+
+/// The amplitude found at one characteristic frequency.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CharacteristicAmplitude {
+    pub name: String,
+    pub kind: FrequencyKind,
+    pub freq_hz: f64,
+    /// Amplitude of the windowed signal at exactly this frequency, signal units.
+    pub amplitude: f64,
+    /// Relative to the largest spectral bin.
+    pub rel_amplitude: f64,
+}
+
+/// Samples of the analysed signal.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TimeSeries {
+    pub signal: Signal,
+    /// Time of the first sample, s.
+    pub t0: f64,
+    pub sample_rate_hz: f64,
+    pub values: Vec<f64>,
+}
+
+impl TimeSeries {
+    pub fn time(&self, k: usize) -> f64 {
+        self.t0 + k as f64 / self.sample_rate_hz
+    }
+}
+
+/// Scalar results over the steady window.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SteadyMetrics {
+    /// Window start and end, s.
+    pub window_start_s: f64,
+    pub window_end_s: f64,
+    /// Mean of the analysed signal, signal units.
+    pub signal_mean: f64,
+    /// RMS of the signal's fluctuation about its mean, signal units.
+    pub signal_rms: f64,
+    /// Largest dynamic mesh force [mesh 1, 2], N.
+    pub mesh_force_max: [f64; 2],
+    /// Smallest dynamic mesh force [mesh 1, 2], N (negative: the teeth would separate, which
+    /// this linear model does not represent).
+    pub mesh_force_min: [f64; 2],
+    /// Dynamic factor [mesh 1, 2]: peak mesh force / static mesh force (what AGMA's K_v
+    /// estimates).
+    pub dynamic_factor: [f64; 2],
+    /// Residual of the start-up transient at the window start, exp(-sigma_min t): the slowest
+    /// mode's decay. Above ~1e-3 the spectrum still holds transient content.
+    pub transient_residual: f64,
+}
+
+/// Solver configuration and work.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SolverReport {
+    pub method: Method,
+    pub rtol: f64,
+    pub atol: f64,
+    #[serde(flatten)]
+    pub stats: SolverStats,
+    pub termination: Termination,
+    /// Wall time of the integration, s.
+    pub wall_s: f64,
+}
+
+/// Everything a run produced. When `status` is not ok, `spectrum`, `peaks`,
+/// `characteristic` and `metrics` are empty: nothing is computed from a diverged response.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SimulationReport {
+    pub status: RunStatus,
+    /// Why the run ended early (empty when ok).
+    pub status_reason: String,
+    pub modal: ModalAnalysis,
+    pub frequencies: CharacteristicFrequencies,
+    pub static_loads: StaticLoads,
+    pub characteristic: Vec<CharacteristicAmplitude>,
+    pub peaks: Vec<Peak>,
+    pub spectrum: Option<AmplitudeSpectrum>,
+    pub metrics: Option<SteadyMetrics>,
+    pub series: TimeSeries,
+    pub solver: SolverReport,
+    /// Assumptions and caveats a reader of the results should know.
+    pub notes: Vec<String>,
+}

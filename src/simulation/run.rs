@@ -1,0 +1,281 @@
+//! One run: integrate from the operating state, record the signal on the output grid, guard
+//! against divergence, then analyse the steady window.
+
+use std::ops::ControlFlow;
+use std::time::Instant;
+
+use super::report::{
+    CharacteristicAmplitude, RunStatus, SimulationReport, SolverReport, SteadyMetrics, TimeSeries,
+};
+use super::settings::{SeriesPolicy, SimulationSettings};
+use super::signal::SignalProbe;
+use crate::error::ModalError;
+use crate::modal;
+use crate::model::{CharacteristicFrequencies, Dof, Gearbox, State, N_DOF, N_STATE};
+use crate::solver::{integrate, Bdf, Method, Rk45, SampleGrid, SolveOutcome, Stepper, Termination};
+use crate::spectrum::{find_peaks, label_peaks, LabelSet, SpectrumAnalyzer};
+
+/// Transient residual above which the report warns that the window is not yet steady.
+const TRANSIENT_WARNING: f64 = 1e-3;
+
+/// Note stating the kv assumption, attached to every report.
+pub const KV_ASSUMPTION: &str = "the seed paper gives no mesh stiffness variation kv; \
+    gearsweep assumes kv = 0.2 km unless mesh*.kv_ratio is set";
+
+/// What the observer gathers while the solver runs.
+struct Recorder {
+    window_start: usize,
+    keep_all: bool,
+    values: Vec<f64>,
+    force_max: [f64; 2],
+    force_min: [f64; 2],
+    static_deflection: [f64; 2],
+    nominal_speeds: [f64; N_DOF],
+    divergence_factor: f64,
+}
+
+impl Recorder {
+    fn observe(
+        &mut self,
+        gearbox: &Gearbox,
+        probe: &SignalProbe,
+        k: usize,
+        t: f64,
+        x: &State,
+    ) -> ControlFlow<String> {
+        let q = &x.as_slice()[..N_DOF];
+        for (i, mesh) in gearbox.meshes.iter().enumerate() {
+            let delta = mesh.deflection(q);
+            let limit = self.divergence_factor * self.static_deflection[i].abs();
+            if !delta.is_finite() || (delta - self.static_deflection[i]).abs() > limit {
+                return ControlFlow::Break(format!(
+                    "mesh {} deflection {delta:.3e} m departs from its static value {:.3e} m \
+                     by more than {}x at t = {t:.6} s",
+                    i + 1,
+                    self.static_deflection[i],
+                    self.divergence_factor
+                ));
+            }
+            if k >= self.window_start {
+                let w = mesh.stiffness(t) * delta;
+                self.force_max[i] = self.force_max[i].max(w);
+                self.force_min[i] = self.force_min[i].min(w);
+            }
+        }
+        for d in Dof::ALL {
+            let dv = x[N_DOF + d.index()];
+            let nominal = self.nominal_speeds[d.index()].abs();
+            if !dv.is_finite() || dv.abs() > self.divergence_factor * nominal {
+                return ControlFlow::Break(format!(
+                    "{} speed deviates from its nominal {nominal:.3} rad/s by {dv:.3e} rad/s \
+                     (more than {}x) at t = {t:.6} s",
+                    d.name(),
+                    self.divergence_factor
+                ));
+            }
+        }
+        if self.keep_all || k >= self.window_start {
+            self.values.push(probe.value(gearbox, t, x));
+        }
+        ControlFlow::Continue(())
+    }
+}
+
+fn run_stepper<St: Stepper<N_STATE>>(
+    mut stepper: St,
+    t_end: f64,
+    grid: &SampleGrid,
+    max_steps: u64,
+    mut observe: impl FnMut(usize, f64, &State) -> ControlFlow<String>,
+) -> SolveOutcome {
+    integrate(&mut stepper, t_end, grid, max_steps, &mut observe)
+}
+
+/// Simulates `gearbox` with `settings`: the full pipeline of the seed paper, sections 4-5.
+pub fn simulate(
+    gearbox: &Gearbox,
+    settings: &SimulationSettings,
+) -> Result<SimulationReport, ModalError> {
+    let o = settings.options();
+    let modal = modal::analyse(gearbox)?;
+    let frequencies = CharacteristicFrequencies::of(gearbox);
+    let static_loads = gearbox.static_loads();
+    let grid = SampleGrid::covering(0.0, o.t_end, o.sample_rate_hz);
+    let window_start = grid.count - o.nfft;
+    let probe = SignalProbe::new(o.signal, gearbox);
+    let nominal = gearbox.nominal_speeds();
+    let mut recorder = Recorder {
+        window_start,
+        keep_all: o.series == SeriesPolicy::Full,
+        values: Vec::with_capacity(match o.series {
+            SeriesPolicy::Full => grid.count,
+            SeriesPolicy::Window => o.nfft,
+        }),
+        force_max: [f64::NEG_INFINITY; 2],
+        force_min: [f64::INFINITY; 2],
+        static_deflection: static_loads.mesh_deflection,
+        nominal_speeds: std::array::from_fn(|i| nominal[i]),
+        divergence_factor: o.divergence_factor,
+    };
+    let observe = |k, t, x: &State| recorder.observe(gearbox, &probe, k, t, x);
+    let y0 = gearbox.initial_state();
+    let opts = settings.stepper_options();
+    let started = Instant::now();
+    let outcome = match o.method {
+        Method::Rk45 => run_stepper(
+            Rk45::new(gearbox, 0.0, y0, opts),
+            o.t_end,
+            &grid,
+            o.max_steps,
+            observe,
+        ),
+        Method::Bdf => run_stepper(
+            Bdf::new(gearbox, 0.0, y0, opts),
+            o.t_end,
+            &grid,
+            o.max_steps,
+            observe,
+        ),
+    };
+    let wall_s = started.elapsed().as_secs_f64();
+    let (status, status_reason) = status_of(&outcome.termination);
+    let series_t0 = if recorder.keep_all {
+        0.0
+    } else {
+        grid.time(window_start)
+    };
+    let mut notes = vec![KV_ASSUMPTION.to_string()];
+    let solver = SolverReport {
+        method: o.method,
+        rtol: o.rtol,
+        atol: o.atol,
+        stats: outcome.stats,
+        termination: outcome.termination.clone(),
+        wall_s,
+    };
+    let series = TimeSeries {
+        signal: o.signal,
+        t0: series_t0,
+        sample_rate_hz: o.sample_rate_hz,
+        values: std::mem::take(&mut recorder.values),
+    };
+    let mut report = SimulationReport {
+        status,
+        status_reason,
+        modal,
+        frequencies,
+        static_loads,
+        characteristic: Vec::new(),
+        peaks: Vec::new(),
+        spectrum: None,
+        metrics: None,
+        series,
+        solver,
+        notes: Vec::new(),
+    };
+    if report.status.is_ok() {
+        let start = grid.time(window_start);
+        analyse_window(&mut report, settings, &recorder, start, &mut notes);
+    }
+    report.notes = notes;
+    Ok(report)
+}
+
+fn status_of(t: &Termination) -> (RunStatus, String) {
+    match t {
+        Termination::Completed => (RunStatus::Ok, String::new()),
+        Termination::Stopped { reason, .. } => (RunStatus::Unstable, reason.clone()),
+        Termination::NonFinite { t } => (
+            RunStatus::NonFinite,
+            format!("the solution became NaN or infinite at t = {t:.6} s"),
+        ),
+        Termination::StepSizeUnderflow { t, h } => (
+            RunStatus::StepSizeUnderflow,
+            format!("the step size fell to {h:.3e} s at t = {t:.6} s; the response is likely growing without bound"),
+        ),
+        Termination::MaxSteps { t, limit } => (
+            RunStatus::MaxSteps,
+            format!("stopped after {limit} steps at t = {t:.6} s; raise max_steps or loosen rtol"),
+        ),
+    }
+}
+
+/// Spectrum, characteristic amplitudes, peaks and steady metrics of a completed run.
+fn analyse_window(
+    report: &mut SimulationReport,
+    settings: &SimulationSettings,
+    recorder: &Recorder,
+    window_start_s: f64,
+    notes: &mut Vec<String>,
+) {
+    let o = settings.options();
+    let fs = o.sample_rate_hz;
+    let values = &report.series.values;
+    let window = values[values.len() - o.nfft..].to_vec();
+    let window = window.as_slice();
+    let mut analyzer = SpectrumAnalyzer::new(o.nfft, o.window);
+    let spectrum = analyzer.spectrum(window, fs);
+    let max = spectrum.max_amplitude();
+    let rel = |a: f64| if max > 0.0 { a / max } else { 0.0 };
+    report.characteristic = report
+        .frequencies
+        .named(o.harmonics)
+        .into_iter()
+        .map(|f| {
+            let amplitude = analyzer.amplitude_at(window, fs, f.freq_hz);
+            CharacteristicAmplitude {
+                rel_amplitude: rel(amplitude),
+                name: f.name,
+                kind: f.kind,
+                freq_hz: f.freq_hz,
+                amplitude,
+            }
+        })
+        .collect();
+    let mut peaks = find_peaks(&spectrum, o.peak_threshold, o.max_peaks);
+    let natural = report.modal.damped_frequencies_hz();
+    let labels = LabelSet::new(&report.frequencies, &natural, o.harmonics);
+    label_peaks(&mut peaks, &labels, spectrum.resolution_hz());
+    report.peaks = peaks;
+
+    let mean = window.iter().sum::<f64>() / window.len() as f64;
+    let rms = (window.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / window.len() as f64).sqrt();
+    let static_force = report.static_loads.mesh_force;
+    let transient_residual = (-report.modal.slowest_decay_rate() * window_start_s).exp();
+    if transient_residual > TRANSIENT_WARNING {
+        notes.push(format!(
+            "the start-up transient has decayed only to {transient_residual:.1e} of its initial size \
+             when the window starts at {window_start_s:.3} s; lengthen t_end for a steady spectrum"
+        ));
+    }
+    let highest = report
+        .frequencies
+        .mesh_hz
+        .iter()
+        .fold(0.0f64, |m, f| m.max(*f))
+        * f64::from(o.harmonics);
+    if highest > fs / 2.0 {
+        notes.push(format!(
+            "mesh harmonic {highest:.1} Hz lies above the Nyquist frequency {:.1} Hz: raise sample_rate_hz",
+            fs / 2.0
+        ));
+    }
+    if recorder.force_min.iter().any(|f| *f < 0.0) {
+        notes.push(
+            "a mesh force became negative: the teeth would separate, which this linear model \
+             (no backlash) does not represent"
+                .to_string(),
+        );
+    }
+    report.metrics = Some(SteadyMetrics {
+        window_start_s,
+        window_end_s: window_start_s + (o.nfft - 1) as f64 / fs,
+        signal_mean: mean,
+        signal_rms: rms,
+        mesh_force_max: recorder.force_max,
+        mesh_force_min: recorder.force_min,
+        dynamic_factor: [0, 1].map(|i| recorder.force_max[i] / static_force[i]),
+        transient_residual,
+    });
+    report.spectrum = Some(spectrum);
+}

@@ -1,0 +1,135 @@
+//! The driving loop: steps a [`Stepper`] to the end time and hands the solution at every point
+//! of a fixed output grid to an observer, taken from the step interpolants (the output rate
+//! never forces the step size).
+
+use std::ops::ControlFlow;
+
+use nalgebra::SVector;
+use serde::Serialize;
+
+use super::{DenseOutput, SolverStats, StepError, Stepper};
+
+/// Output times t0 + k / rate, k = 0..count.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleGrid {
+    pub t0: f64,
+    /// Samples per second, Hz.
+    pub rate_hz: f64,
+    pub count: usize,
+}
+
+impl SampleGrid {
+    /// Samples at `rate` per second covering [t0, t_end] (both ends when they fall on the grid).
+    pub fn covering(t0: f64, t_end: f64, rate_hz: f64) -> SampleGrid {
+        // The small allowance keeps t_end itself when (t_end - t0) * rate is whole.
+        let count = ((t_end - t0) * rate_hz * (1.0 + 1e-12)).floor() as usize + 1;
+        SampleGrid { t0, rate_hz, count }
+    }
+
+    #[inline]
+    pub fn time(&self, k: usize) -> f64 {
+        // Division rather than k * dt: 1/rate is inexact, k / rate lands on whole seconds.
+        self.t0 + k as f64 / self.rate_hz
+    }
+}
+
+/// How an integration ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Termination {
+    /// Reached the end time.
+    Completed,
+    /// The step size underflowed at time t (s); the problem is too stiff or singular there.
+    StepSizeUnderflow { t: f64, h: f64 },
+    /// The solution became NaN or infinite at time t (s).
+    NonFinite { t: f64 },
+    /// The step limit was reached at time t (s).
+    MaxSteps { t: f64, limit: u64 },
+    /// The observer stopped the run at time t (s), for the reason given.
+    Stopped { t: f64, reason: String },
+}
+
+impl Termination {
+    pub fn is_completed(&self) -> bool {
+        matches!(self, Termination::Completed)
+    }
+}
+
+/// The outcome of [`integrate`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SolveOutcome {
+    pub termination: Termination,
+    pub stats: SolverStats,
+    /// Time of the last accepted step, s.
+    pub t_reached: f64,
+    /// Samples delivered to the observer.
+    pub samples: usize,
+}
+
+/// Steps `stepper` to `t_end`, calling `observe(k, t_k, y(t_k))` for every grid point in
+/// order. The observer may stop the run with `ControlFlow::Break(reason)`.
+pub fn integrate<const N: usize, St, F>(
+    stepper: &mut St,
+    t_end: f64,
+    grid: &SampleGrid,
+    max_steps: u64,
+    mut observe: F,
+) -> SolveOutcome
+where
+    St: Stepper<N>,
+    F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
+{
+    let mut k = 0;
+    let mut stopped = None;
+    // Grid points at the start time come straight from the initial state.
+    while k < grid.count && grid.time(k) <= stepper.t() {
+        if let ControlFlow::Break(reason) = observe(k, grid.time(k), stepper.y()) {
+            stopped = Some(reason);
+        }
+        k += 1;
+    }
+    let termination = loop {
+        if let Some(reason) = stopped.take() {
+            break Termination::Stopped {
+                t: stepper.t(),
+                reason,
+            };
+        }
+        if stepper.t() >= t_end {
+            break Termination::Completed;
+        }
+        if stepper.stats().steps >= max_steps {
+            break Termination::MaxSteps {
+                t: stepper.t(),
+                limit: max_steps,
+            };
+        }
+        if let Err(e) = stepper.step(t_end) {
+            break match e {
+                StepError::StepSizeUnderflow { t, h } => Termination::StepSizeUnderflow { t, h },
+                StepError::NonFinite { t } => Termination::NonFinite { t },
+            };
+        }
+        let t_new = stepper.t();
+        if k >= grid.count || grid.time(k) > t_new {
+            continue;
+        }
+        let y_end = *stepper.y();
+        let dense = stepper.dense_output();
+        while k < grid.count && grid.time(k) <= t_new {
+            let ts = grid.time(k);
+            let y = if ts == t_new { y_end } else { dense.eval(ts) };
+            k += 1;
+            if let ControlFlow::Break(reason) = observe(k - 1, ts, &y) {
+                stopped = Some(reason);
+                break;
+            }
+        }
+    };
+    SolveOutcome {
+        termination,
+        stats: stepper.stats(),
+        t_reached: stepper.t(),
+        samples: k,
+    }
+}

@@ -1,0 +1,164 @@
+//! Adaptive ODE solvers on nalgebra static types, built the way SciPy's `integrate/_ivp` is:
+//! a stepper advances one accepted step and keeps the interpolant of that step (dense output),
+//! and a separate driving loop ([`integrate`]) steps to the end and samples the interpolant on
+//! a fixed output grid. Tableaus are data ([`tableau`]).
+//!
+//! - [`Rk45`]: explicit Dormand-Prince 5(4) with SciPy's step control and quartic dense output.
+//! - [`Bdf`]: variable-order (1-5) quasi-constant-step BDF with the NDF modification, as in
+//!   SciPy's `BDF` (Shampine and Reichelt, SIAM J. Sci. Comput. 18, 1997).
+
+mod bdf;
+mod driver;
+mod linalg;
+mod norm;
+mod rk45;
+pub mod tableau;
+
+use std::fmt;
+use std::str::FromStr;
+
+use nalgebra::{SMatrix, SVector};
+use serde::{Deserialize, Serialize};
+
+pub use bdf::{Bdf, BdfInterpolant, BDF_MAX_ORDER};
+pub use driver::{integrate, SampleGrid, SolveOutcome, Termination};
+pub use linalg::DenseLu;
+pub use norm::{rms_norm, select_initial_step};
+pub use rk45::{rk_step, Rk45, Rk45Interpolant};
+
+use crate::error::SettingsError;
+
+/// A first-order system y' = f(t, y) of fixed size N.
+pub trait OdeSystem<const N: usize> {
+    /// The right-hand side f(t, y).
+    fn rhs(&self, t: f64, y: &SVector<f64, N>) -> SVector<f64, N>;
+    /// The Jacobian df/dy at (t, y); needed by implicit methods.
+    fn jacobian(&self, t: f64, y: &SVector<f64, N>) -> SMatrix<f64, N, N>;
+}
+
+/// The interpolant of one accepted step.
+pub trait DenseOutput<const N: usize> {
+    /// The solution at `t`, which should lie in the step's interval.
+    fn eval(&self, t: f64) -> SVector<f64, N>;
+}
+
+/// One adaptive method: advances by accepted steps and interpolates within the last one.
+pub trait Stepper<const N: usize> {
+    type Interpolant: DenseOutput<N>;
+    /// Time reached by the last accepted step.
+    fn t(&self) -> f64;
+    /// Solution at [`Self::t`].
+    fn y(&self) -> &SVector<f64, N>;
+    /// Start of the last accepted step.
+    fn t_prev(&self) -> f64;
+    /// Takes one accepted step, never past `t_bound`.
+    fn step(&mut self, t_bound: f64) -> Result<(), StepError>;
+    /// Interpolant over [t_prev, t] (built on demand, hence `&mut`).
+    fn dense_output(&mut self) -> &Self::Interpolant;
+    /// Work counters so far.
+    fn stats(&self) -> SolverStats;
+}
+
+/// Why a stepper could not take a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepError {
+    /// The step size fell below the floating-point resolution of t.
+    StepSizeUnderflow { t: f64, h: f64 },
+    /// The solution or its error estimate became NaN or infinite.
+    NonFinite { t: f64 },
+}
+
+/// The integration method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Explicit Runge-Kutta 5(4), Dormand-Prince (SciPy `RK45`).
+    Rk45,
+    /// Implicit variable-order BDF/NDF 1-5 (SciPy `BDF`).
+    Bdf,
+}
+
+impl Method {
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Rk45 => "rk45",
+            Method::Bdf => "bdf",
+        }
+    }
+}
+
+impl FromStr for Method {
+    type Err = SettingsError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "rk45" => Ok(Method::Rk45),
+            "bdf" => Ok(Method::Bdf),
+            _ => Err(SettingsError::UnknownMethod {
+                name: s.to_string(),
+            }),
+        }
+    }
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// When the BDF stepper evaluates the Jacobian.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JacobianPolicy {
+    /// At every step, at the new time (exact Newton for linear systems; one LU per step).
+    EveryStep,
+    /// Only when Newton fails to converge, as SciPy does.
+    Reuse,
+}
+
+/// Settings shared by the steppers.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StepperOptions {
+    /// Relative tolerance, dimensionless (default 1e-6).
+    pub rtol: f64,
+    /// Absolute tolerance, in the state's units (default 1e-9).
+    pub atol: f64,
+    /// Largest step allowed, s (default unbounded).
+    pub max_step: f64,
+    /// First step size, s; `None` selects it as SciPy does.
+    pub first_step: Option<f64>,
+    /// BDF Jacobian evaluation policy (default [`JacobianPolicy::EveryStep`]).
+    pub jacobian: JacobianPolicy,
+}
+
+impl Default for StepperOptions {
+    fn default() -> Self {
+        StepperOptions {
+            rtol: 1e-6,
+            atol: 1e-9,
+            max_step: f64::INFINITY,
+            first_step: None,
+            jacobian: JacobianPolicy::EveryStep,
+        }
+    }
+}
+
+/// Work done by a solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct SolverStats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected step attempts (error too large or Newton failure).
+    pub rejected_steps: u64,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: u64,
+    /// Jacobian evaluations.
+    pub jacobian_evals: u64,
+    /// LU decompositions.
+    pub lu_decompositions: u64,
+}
+
+/// SciPy's `min_step`: ten units in the last place of t.
+pub(crate) fn min_step(t: f64) -> f64 {
+    10.0 * (t.next_up() - t).abs()
+}

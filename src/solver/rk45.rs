@@ -1,0 +1,234 @@
+//! Explicit Runge-Kutta 5(4) stepper with SciPy's step-size control (`_ivp/rk.py`).
+
+use nalgebra::{SMatrix, SVector};
+
+use super::norm::{error_scale, rms_norm, select_initial_step};
+use super::tableau::{RkTableau, DORMAND_PRINCE_54};
+use super::{min_step, DenseOutput, OdeSystem, SolverStats, StepError, Stepper, StepperOptions};
+
+/// Safety factor on the optimal step-size prediction.
+const SAFETY: f64 = 0.9;
+/// Smallest factor a step may shrink by after a rejection.
+const MIN_FACTOR: f64 = 0.2;
+/// Largest factor a step may grow by after an acceptance.
+const MAX_FACTOR: f64 = 10.0;
+
+const STAGES: usize = 6;
+const K_ROWS: usize = 7;
+const DENSE_TERMS: usize = 4;
+
+/// One step of size `h` from (t, y), the core of the method; usable alone with a fixed step
+/// (the convergence tests do). On entry `k[0]` must hold f(t, y); on return `k` holds every
+/// stage derivative, the last being f(t + h, y_new). Returns (y_new, error estimate), the
+/// estimate being h sum e_i K_i, the difference to the embedded 4th-order solution.
+pub fn rk_step<const N: usize, S: OdeSystem<N>>(
+    sys: &S,
+    tableau: &RkTableau<STAGES, K_ROWS, DENSE_TERMS>,
+    t: f64,
+    y: &SVector<f64, N>,
+    h: f64,
+    k: &mut [SVector<f64, N>; K_ROWS],
+) -> (SVector<f64, N>, SVector<f64, N>) {
+    for s in 1..STAGES {
+        let stage_y = y + combine(&k[..s], &tableau.a[s], h);
+        k[s] = sys.rhs(t + tableau.c[s] * h, &stage_y);
+    }
+    let y_new = y + combine(&k[..STAGES], &tableau.b, h);
+    k[STAGES] = sys.rhs(t + h, &y_new);
+    (y_new, combine(&k[..], &tableau.e, h))
+}
+
+/// h * sum_j w_j k_j, skipping zero weights, as plain element loops the compiler vectorises.
+#[inline(always)]
+fn combine<const N: usize>(k: &[SVector<f64, N>], w: &[f64], h: f64) -> SVector<f64, N> {
+    let mut acc = [0.0; N];
+    for (kj, &wj) in k.iter().zip(w) {
+        if wj != 0.0 {
+            let c = h * wj;
+            for (a, x) in acc.iter_mut().zip(kj.iter()) {
+                *a += c * x;
+            }
+        }
+    }
+    SVector::from(acc)
+}
+
+/// error_norm^exponent for the step-size factor. The factor needs about three digits, and
+/// single-precision `powf` is several times cheaper than double (it was a tenth of a run).
+#[inline]
+fn step_factor_power(error_norm: f64, exponent: f64) -> f64 {
+    f64::from((error_norm as f32).powf(exponent as f32))
+}
+
+/// Quartic interpolant of one Dormand-Prince step (SciPy `RkDenseOutput`).
+#[derive(Debug, Clone)]
+pub struct Rk45Interpolant<const N: usize> {
+    t_old: f64,
+    h: f64,
+    y_old: SVector<f64, N>,
+    /// Q = K^T P.
+    q: SMatrix<f64, N, DENSE_TERMS>,
+}
+
+impl<const N: usize> Rk45Interpolant<N> {
+    fn new(
+        tableau: &RkTableau<STAGES, K_ROWS, DENSE_TERMS>,
+        t_old: f64,
+        h: f64,
+        y_old: SVector<f64, N>,
+        k: &[SVector<f64, N>; K_ROWS],
+    ) -> Self {
+        let mut q = SMatrix::<f64, N, DENSE_TERMS>::zeros();
+        for (kr, p_row) in k.iter().zip(tableau.p.iter()) {
+            for (j, p) in p_row.iter().enumerate() {
+                if *p != 0.0 {
+                    q.column_mut(j).axpy(*p, kr, 1.0);
+                }
+            }
+        }
+        Rk45Interpolant { t_old, h, y_old, q }
+    }
+}
+
+impl<const N: usize> DenseOutput<N> for Rk45Interpolant<N> {
+    #[inline]
+    fn eval(&self, t: f64) -> SVector<f64, N> {
+        let x = (t - self.t_old) / self.h;
+        let p = nalgebra::SVector::<f64, DENSE_TERMS>::new(x, x * x, x * x * x, x * x * x * x);
+        self.y_old + self.q * p * self.h
+    }
+}
+
+/// Dormand-Prince 5(4) with local extrapolation and SciPy's step control.
+pub struct Rk45<'a, S, const N: usize> {
+    sys: &'a S,
+    opts: StepperOptions,
+    t: f64,
+    y: SVector<f64, N>,
+    /// f(t, y), carried over from the last stage (first same as last).
+    f: SVector<f64, N>,
+    t_prev: f64,
+    y_prev: SVector<f64, N>,
+    /// Size of the last accepted step.
+    h_prev: f64,
+    /// Proposed size of the next step.
+    h_abs: f64,
+    /// Stage derivatives of the last accepted step.
+    k: [SVector<f64, N>; K_ROWS],
+    /// Interpolant of the last step, built on first use: most steps at a high output rate
+    /// need one, but building it eagerly would cost every step.
+    dense: Rk45Interpolant<N>,
+    dense_current: bool,
+    stats: SolverStats,
+}
+
+impl<'a, S: OdeSystem<N>, const N: usize> Rk45<'a, S, N> {
+    pub const TABLEAU: RkTableau<STAGES, K_ROWS, DENSE_TERMS> = DORMAND_PRINCE_54;
+
+    pub fn new(sys: &'a S, t0: f64, y0: SVector<f64, N>, opts: StepperOptions) -> Self {
+        let f = sys.rhs(t0, &y0);
+        let mut stats = SolverStats {
+            rhs_evals: 1,
+            ..SolverStats::default()
+        };
+        let h_abs = opts.first_step.unwrap_or_else(|| {
+            stats.rhs_evals += 1;
+            let order = Self::TABLEAU.error_estimator_order;
+            let rhs = |t, y: &SVector<f64, N>| sys.rhs(t, y);
+            select_initial_step(rhs, t0, &y0, &f, order, opts.rtol, opts.atol)
+        });
+        let k = [f; K_ROWS];
+        Rk45 {
+            sys,
+            opts,
+            t: t0,
+            y: y0,
+            f,
+            t_prev: t0,
+            y_prev: y0,
+            h_prev: 0.0,
+            h_abs: h_abs.min(opts.max_step),
+            dense: Rk45Interpolant::new(&Self::TABLEAU, t0, 1.0, y0, &k),
+            dense_current: true,
+            k,
+            stats,
+        }
+    }
+}
+
+impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Rk45<'_, S, N> {
+    type Interpolant = Rk45Interpolant<N>;
+
+    fn t(&self) -> f64 {
+        self.t
+    }
+    fn y(&self) -> &SVector<f64, N> {
+        &self.y
+    }
+    fn t_prev(&self) -> f64 {
+        self.t_prev
+    }
+    fn dense_output(&mut self) -> &Rk45Interpolant<N> {
+        if !self.dense_current {
+            self.dense = Rk45Interpolant::new(
+                &Self::TABLEAU,
+                self.t_prev,
+                self.h_prev,
+                self.y_prev,
+                &self.k,
+            );
+            self.dense_current = true;
+        }
+        &self.dense
+    }
+    fn stats(&self) -> SolverStats {
+        self.stats
+    }
+
+    fn step(&mut self, t_bound: f64) -> Result<(), StepError> {
+        let t = self.t;
+        let floor = min_step(t);
+        let exponent = -1.0 / f64::from(Self::TABLEAU.error_estimator_order + 1);
+        let mut h_abs = self.h_abs.clamp(floor, self.opts.max_step.max(floor));
+        let mut rejected = false;
+        loop {
+            if h_abs < floor {
+                return Err(StepError::StepSizeUnderflow { t, h: h_abs });
+            }
+            let t_new = (t + h_abs).min(t_bound);
+            let h = t_new - t;
+            h_abs = h.abs();
+            self.k[0] = self.f;
+            let (y_new, error) = rk_step(self.sys, &Self::TABLEAU, t, &self.y, h, &mut self.k);
+            self.stats.rhs_evals += STAGES as u64;
+            let scale = error_scale(&self.y, &y_new, self.opts.rtol, self.opts.atol);
+            let error_norm = rms_norm(&error, &scale);
+            if !error_norm.is_finite() {
+                return Err(StepError::NonFinite { t });
+            }
+            if error_norm < 1.0 {
+                let mut factor = if error_norm == 0.0 {
+                    MAX_FACTOR
+                } else {
+                    MAX_FACTOR.min(SAFETY * step_factor_power(error_norm, exponent))
+                };
+                if rejected {
+                    factor = factor.min(1.0);
+                }
+                self.t_prev = t;
+                self.y_prev = self.y;
+                self.h_prev = h;
+                self.dense_current = false;
+                self.t = t_new;
+                self.y = y_new;
+                self.f = self.k[STAGES];
+                self.h_abs = h_abs * factor;
+                self.stats.steps += 1;
+                return Ok(());
+            }
+            h_abs *= MIN_FACTOR.max(SAFETY * step_factor_power(error_norm, exponent));
+            rejected = true;
+            self.stats.rejected_steps += 1;
+        }
+    }
+}

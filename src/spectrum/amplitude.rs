@@ -1,0 +1,125 @@
+//! Single-sided amplitude spectrum in physical units, with an amplitude-corrected window.
+
+use std::sync::Arc;
+
+use rustfft::num_complex::Complex;
+use rustfft::{Fft, FftPlanner};
+use serde::Serialize;
+
+use super::window::{Window, WindowKind};
+
+/// Single-sided amplitude spectrum: `amplitude[k]` is the amplitude (signal units, peak, not
+/// RMS) of the component at `k * sample_rate / nfft` Hz, for k = 0..=nfft/2.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AmplitudeSpectrum {
+    pub sample_rate_hz: f64,
+    pub nfft: usize,
+    pub window: WindowKind,
+    pub amplitude: Vec<f64>,
+}
+
+impl AmplitudeSpectrum {
+    /// Bin spacing, Hz.
+    pub fn resolution_hz(&self) -> f64 {
+        self.sample_rate_hz / self.nfft as f64
+    }
+
+    /// Frequency of bin k, Hz.
+    pub fn freq(&self, k: usize) -> f64 {
+        k as f64 * self.resolution_hz()
+    }
+
+    /// Largest amplitude (the reference of relative amplitudes).
+    pub fn max_amplitude(&self) -> f64 {
+        self.amplitude.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// Amplitudes relative to the largest one (the seed's figures 4 and 5).
+    pub fn relative(&self) -> Vec<f64> {
+        let max = self.max_amplitude();
+        let scale = if max > 0.0 { 1.0 / max } else { 0.0 };
+        self.amplitude.iter().map(|a| a * scale).collect()
+    }
+}
+
+/// Computes spectra of fixed length, reusing the FFT plan and buffers across calls.
+pub struct SpectrumAnalyzer {
+    window: Window,
+    fft: Arc<dyn Fft<f64>>,
+    buffer: Vec<Complex<f64>>,
+    scratch: Vec<Complex<f64>>,
+}
+
+/// Samples between exact re-evaluations of the rotating phasor in [`SpectrumAnalyzer::amplitude_at`],
+/// so its rounding error stays near machine precision.
+const PHASOR_REANCHOR: usize = 256;
+
+impl SpectrumAnalyzer {
+    pub fn new(nfft: usize, window: WindowKind) -> SpectrumAnalyzer {
+        let fft = FftPlanner::new().plan_fft_forward(nfft);
+        let scratch = vec![Complex::default(); fft.get_inplace_scratch_len()];
+        SpectrumAnalyzer {
+            window: Window::new(window, nfft),
+            fft,
+            buffer: vec![Complex::default(); nfft],
+            scratch,
+        }
+    }
+
+    pub fn nfft(&self) -> usize {
+        self.window.len()
+    }
+
+    pub fn window(&self) -> &Window {
+        &self.window
+    }
+
+    /// Spectrum of `signal` (exactly nfft samples at `sample_rate_hz`), mean removed first.
+    pub fn spectrum(&mut self, signal: &[f64], sample_rate_hz: f64) -> AmplitudeSpectrum {
+        let n = self.nfft();
+        assert_eq!(signal.len(), n, "signal length must equal nfft");
+        let mean = signal.iter().sum::<f64>() / n as f64;
+        for ((b, x), w) in self.buffer.iter_mut().zip(signal).zip(&self.window.coeffs) {
+            *b = Complex::new((x - mean) * w, 0.0);
+        }
+        self.fft
+            .process_with_scratch(&mut self.buffer, &mut self.scratch);
+        // A real tone A cos(.) on bin k gives |X_k| = A sum(w) / 2.
+        let two_over_sum = 2.0 / self.window.sum;
+        let amplitude = (0..=n / 2)
+            .map(|k| {
+                let edge = k == 0 || (n % 2 == 0 && k == n / 2);
+                let scale = if edge { 0.5 } else { 1.0 };
+                self.buffer[k].norm() * two_over_sum * scale
+            })
+            .collect();
+        AmplitudeSpectrum {
+            sample_rate_hz,
+            nfft: n,
+            window: self.window.kind,
+            amplitude,
+        }
+    }
+
+    /// Amplitude of the component at exactly `freq_hz` (not rounded to a bin): the windowed
+    /// discrete-time Fourier transform there, mean removed. Exact for a lone tone at that
+    /// frequency; on a bin it equals the FFT's value.
+    pub fn amplitude_at(&self, signal: &[f64], sample_rate_hz: f64, freq_hz: f64) -> f64 {
+        let n = signal.len().min(self.nfft());
+        let mean = signal[..n].iter().sum::<f64>() / n as f64;
+        let omega = -std::f64::consts::TAU * freq_hz / sample_rate_hz;
+        let step = Complex::from_polar(1.0, omega);
+        let mut acc = Complex::new(0.0, 0.0);
+        let mut phasor = Complex::new(1.0, 0.0);
+        for (i, (x, w)) in signal[..n].iter().zip(&self.window.coeffs).enumerate() {
+            if i % PHASOR_REANCHOR == 0 {
+                phasor = Complex::from_polar(1.0, omega * i as f64);
+            }
+            acc += phasor * ((x - mean) * w);
+            phasor *= step;
+        }
+        let nyquist = sample_rate_hz / 2.0;
+        let edge = freq_hz.abs() < 1e-12 || (freq_hz - nyquist).abs() < 1e-12;
+        acc.norm() * 2.0 / self.window.sum * if edge { 0.5 } else { 1.0 }
+    }
+}

@@ -1,0 +1,12 @@
+//! Amplitude spectra of sampled signals, peak detection and labelling with the gear-generated
+//! frequencies (seed section 5). No I/O.
+
+mod amplitude;
+mod labels;
+mod peaks;
+mod window;
+
+pub use amplitude::{AmplitudeSpectrum, SpectrumAnalyzer};
+pub use labels::{label_peaks, FrequencyCandidate, LabelSet};
+pub use peaks::{find_peaks, Peak};
+pub use window::{Window, WindowKind};

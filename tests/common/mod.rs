@@ -1,0 +1,65 @@
+//! Helpers shared by the integration tests: the seed gearbox and exact solutions of the
+//! time-invariant (kv = 0) system.
+#![allow(dead_code)]
+
+use nalgebra::DMatrix;
+
+use gearsweep::model::{Gearbox, ParamKey, Preset, State, N_STATE};
+
+/// The seed gearbox with kv/km set.
+pub fn seed_with_kv(kv_ratio: f64) -> Gearbox {
+    let mut p = Preset::Seed.params();
+    p.set(ParamKey::MeshKvRatioBoth, kv_ratio);
+    p.validate().expect("seed parameters are valid")
+}
+
+/// A start away from equilibrium, so the free response excites every mode.
+pub fn disturbed_state(g: &Gearbox) -> State {
+    let mut x = g.initial_state();
+    x[6 + 1] += 2.0; // pinion 1 speed, rad/s
+    x[6 + 5] -= 1.5; // load speed, rad/s
+    x[2] += 1e-4; // gear 1 angle, rad
+    x
+}
+
+/// Exact solution of x' = A x + b (kv = 0) at time t from x0 at 0, through the matrix
+/// exponential of the augmented system [[A, b], [0, 0]] (no inverse of the singular A).
+pub struct ExactLti {
+    augmented: DMatrix<f64>,
+}
+
+impl ExactLti {
+    pub fn new(g: &Gearbox) -> ExactLti {
+        let a = g.state_matrix(0.0);
+        let b = g.forcing_vector();
+        let mut m = DMatrix::<f64>::zeros(N_STATE + 1, N_STATE + 1);
+        for i in 0..N_STATE {
+            for j in 0..N_STATE {
+                m[(i, j)] = a[(i, j)];
+            }
+            m[(i, N_STATE)] = b[i];
+        }
+        ExactLti { augmented: m }
+    }
+
+    /// State at time t (relative to the start) from x0.
+    pub fn at(&self, x0: &State, t: f64) -> State {
+        let e = (&self.augmented * t).exp();
+        let mut z = nalgebra::DVector::<f64>::zeros(N_STATE + 1);
+        z.rows_mut(0, N_STATE).copy_from(x0);
+        z[N_STATE] = 1.0;
+        let r = e * z;
+        State::from_fn(|i, _| r[i])
+    }
+}
+
+/// RMS of e ./ scale, the solvers' error norm.
+pub fn rms_scaled(e: &State, scale: &State) -> f64 {
+    let s: f64 = (0..N_STATE).map(|i| (e[i] / scale[i]).powi(2)).sum();
+    (s / N_STATE as f64).sqrt()
+}
+
+/// Max-norm difference.
+pub fn max_diff(a: &State, b: &State) -> f64 {
+    (a - b).amax()
+}
