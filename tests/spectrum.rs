@@ -1,0 +1,108 @@
+//! The amplitude spectrum, peak interpolation and labels on signals with known content.
+
+use gearsweep::model::{CharacteristicFrequencies, ParamKey, Preset};
+use gearsweep::spectrum::{find_peaks, label_peaks, LabelSet, SpectrumAnalyzer, WindowKind};
+
+const FS: f64 = 20_000.0;
+const NFFT: usize = 8192;
+
+fn tone(freq: f64, amplitude: f64, phase: f64) -> impl Fn(usize) -> f64 {
+    move |n| amplitude * (std::f64::consts::TAU * freq * n as f64 / FS + phase).cos()
+}
+
+fn sample(f: impl Fn(usize) -> f64) -> Vec<f64> {
+    (0..NFFT).map(f).collect()
+}
+
+#[test]
+fn a_bin_centred_tone_returns_its_amplitude() {
+    let df = FS / NFFT as f64;
+    let freq = 180.0 * df;
+    let x = sample(|n| 3.0 + tone(freq, 0.75, 0.4)(n));
+    let mut a = SpectrumAnalyzer::new(NFFT, WindowKind::Hann);
+    let s = a.spectrum(&x, FS);
+    assert!((s.resolution_hz() - 2.441_406_25).abs() < 1e-12);
+    assert!(
+        (s.amplitude[180] - 0.75).abs() < 1e-9,
+        "{}",
+        s.amplitude[180]
+    );
+    assert!(s.amplitude[0] < 1e-12, "mean removed: {}", s.amplitude[0]);
+    // The Hann leakage stays within the neighbouring bins.
+    assert!(s.amplitude[183] < 1e-12);
+}
+
+#[test]
+fn an_off_bin_tone_is_recovered_within_one_percent() {
+    let mut a = SpectrumAnalyzer::new(NFFT, WindowKind::Hann);
+    for (freq, amp) in [(437.333, 2.0), (262.4, 0.5), (1312.0, 1e-3)] {
+        let x = sample(tone(freq, amp, 1.1));
+        let s = a.spectrum(&x, FS);
+        let peaks = find_peaks(&s, 1e-3, 5);
+        let p = &peaks[0];
+        assert!(
+            (p.freq_hz - freq).abs() < 0.01 * s.resolution_hz(),
+            "{} vs {freq}",
+            p.freq_hz
+        );
+        assert!(
+            (p.amplitude - amp).abs() < 0.01 * amp,
+            "{} vs {amp}",
+            p.amplitude
+        );
+        // Evaluated at the exact frequency the amplitude is exact, whatever the bin.
+        let exact = a.amplitude_at(&x, FS, freq);
+        assert!((exact - amp).abs() < 1e-6 * amp, "{exact} vs {amp}");
+        // The raw bin shows the Hann scalloping loss, up to 15 %: why peaks are interpolated.
+        assert!(s.amplitude[p.bin] < amp * 1.0001 && s.amplitude[p.bin] > 0.84 * amp);
+    }
+}
+
+#[test]
+fn two_tones_are_separated_and_ranked() {
+    let x = sample(|n| tone(262.4, 1.0, 0.0)(n) + tone(524.8, 4.0, 0.3)(n));
+    let mut a = SpectrumAnalyzer::new(NFFT, WindowKind::Hann);
+    let s = a.spectrum(&x, FS);
+    let peaks = find_peaks(&s, 1e-3, 10);
+    assert_eq!(peaks.len(), 2, "{peaks:?}");
+    assert!(
+        (peaks[0].freq_hz - 524.8).abs() < 0.05 && (peaks[0].rel_amplitude - 1.0).abs() < 1e-12
+    );
+    assert!(
+        (peaks[1].rel_amplitude - 0.25).abs() < 0.0025,
+        "{}",
+        peaks[1].rel_amplitude
+    );
+}
+
+#[test]
+fn peaks_get_gear_labels() {
+    let mut p = Preset::Seed.params();
+    p.set(ParamKey::MeshKvRatioBoth, 0.2);
+    let cf = CharacteristicFrequencies::of(&p.validate().unwrap());
+    let (fm1, fm2) = (cf.mesh_hz[0], cf.mesh_hz[1]);
+    let x = sample(|n| {
+        tone(fm1, 1.0, 0.0)(n)
+            + tone(2.0 * fm2, 0.5, 0.0)(n)
+            + tone(fm1 - fm2, 0.2, 0.0)(n)
+            + tone(1000.0, 0.3, 0.0)(n)
+    });
+    let mut a = SpectrumAnalyzer::new(NFFT, WindowKind::Hann);
+    let s = a.spectrum(&x, FS);
+    let mut peaks = find_peaks(&s, 1e-3, 10);
+    let labels = LabelSet::new(&cf, &[], 5);
+    label_peaks(&mut peaks, &labels, s.resolution_hz());
+    let label_at = |f: f64| {
+        peaks
+            .iter()
+            .find(|p| (p.freq_hz - f).abs() < 0.5)
+            .and_then(|p| p.label.clone())
+    };
+    assert_eq!(label_at(fm1).as_deref(), Some("f_m1"));
+    assert_eq!(label_at(2.0 * fm2).as_deref(), Some("2f_m2"));
+    assert_eq!(label_at(fm1 - fm2).as_deref(), Some("f_m1-f_m2"));
+    // 1000 Hz is no gear frequency of the seed: it stays unlabelled.
+    assert_eq!(label_at(1000.0), None);
+    // 3 f_m1 = 5 f_m2 exactly; the simpler name wins.
+    assert_eq!(labels.nearest(3.0 * fm1, 1.0).unwrap().label, "3f_m1");
+}
