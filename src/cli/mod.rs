@@ -29,7 +29,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Simulate one gearbox and analyse its spectrum (seed sections 4-5).
-    Simulate(SimulateArgs),
+    Simulate(Box<SimulateArgs>),
     /// List the canonical parameter keys with their units and the seed preset's values.
     Keys,
     /// Time the seed's 100 s run with each solver and print medians.

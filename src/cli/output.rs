@@ -9,7 +9,7 @@ use serde_json::{json, Value};
 
 use gearsweep::simulation::SimulationReport;
 
-use super::plot::{plot_spectrum, SpectrumPlot};
+use super::plot::{plot_spectrum, MarkSet, SpectrumPlot};
 use super::simulate::SimulateJob;
 use super::CliError;
 
@@ -92,18 +92,41 @@ pub fn write_outputs(
     }
     write_atomic(&dir.join("spectrum.csv"), csv.as_bytes())?;
 
-    for (name, f_max, title) in [
+    let o = job.settings.options();
+    let kv: Vec<String> = job
+        .params
+        .meshes
+        .iter()
+        .map(|m| m.kv_ratio.to_string())
+        .collect();
+    let (w0, w1) = r
+        .metrics
+        .as_ref()
+        .map_or((0.0, 0.0), |m| (m.window_start_s, m.window_end_s));
+    let footnote = format!(
+        "kv/km = {} (the seed gives none; 0.2 assumed by default) | {} rtol {:e} | Hann, nfft {}, \
+         {:.2} Hz/bin, window {w0:.3}-{w1:.3} s | dots: detected peaks",
+        kv.join(", "),
+        o.method,
+        o.rtol,
+        o.nfft,
+        spectrum.resolution_hz(),
+    );
+    let views = [
         (
             "spectrum_0-1500Hz.png",
             1500.0,
             "mesh frequencies and their multiples (cf. seed Fig. 4)",
+            MarkSet::Mesh,
         ),
         (
             "spectrum_0-500Hz.png",
             500.0,
             "gear-generated frequencies (cf. seed Fig. 5)",
+            MarkSet::All,
         ),
-    ] {
+    ];
+    for (name, f_max, title, marks) in views {
         let path = dir.join(name);
         let tmp = temporary(&path);
         let plot = SpectrumPlot {
@@ -112,6 +135,8 @@ pub fn write_outputs(
             peaks: &r.peaks,
             f_max,
             title: format!("{}: {} spectrum, {title}", job.preset, signal.description()),
+            footnote: footnote.clone(),
+            marks,
             scale: job.plot_scale,
         };
         plot_spectrum(&tmp, &plot)

@@ -21,7 +21,7 @@ const HEIGHT: u32 = 900;
 /// Floor of the logarithmic amplitude axis (relative amplitude).
 const LOG_FLOOR: f64 = 1e-7;
 /// Label rows above the spectrum, so neighbouring labels do not overlap.
-const LABEL_ROWS: usize = 4;
+const LABEL_ROWS: usize = 7;
 const FONT: &str = "sans-serif";
 
 /// Amplitude axis of a spectrum plot.
@@ -53,7 +53,20 @@ pub struct SpectrumPlot<'a> {
     pub peaks: &'a [Peak],
     pub f_max: f64,
     pub title: String,
+    /// Small print under the axis: assumptions and analysis settings.
+    pub footnote: String,
+    /// Which characteristic frequencies to mark (all, or only mesh harmonics).
+    pub marks: MarkSet,
     pub scale: AmplitudeScale,
+}
+
+/// The characteristic frequencies a plot marks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MarkSet {
+    /// Mesh frequencies and harmonics only (the wide view, as the seed's Fig. 4).
+    Mesh,
+    /// Every characteristic frequency in range (the close view, as the seed's Fig. 5).
+    All,
 }
 
 fn register_font() {
@@ -80,6 +93,14 @@ pub fn plot_spectrum(path: &Path, plot: &SpectrumPlot) -> PlotResult {
     register_font();
     let root = BitMapBackend::new(path, (WIDTH, HEIGHT)).into_drawing_area();
     root.fill(&WHITE)?;
+    let (w, h) = root.dim_in_pixel();
+    root.draw(&Text::new(
+        plot.footnote.clone(),
+        (20, h as i32 - 28),
+        (FONT, 18).into_font().color(&RGBColor(90, 90, 90)),
+    ))?;
+    let _ = w;
+    let root = root.margin(0, 30, 0, 0);
     match plot.scale {
         AmplitudeScale::Log => {
             let range = (LOG_FLOOR..30.0).log_scale();
@@ -110,8 +131,17 @@ where
         .x_label_area_size(70)
         .y_label_area_size(110)
         .build_cartesian_2d(0.0..plot.f_max, y_range)?;
+    let log = matches!(plot.scale, AmplitudeScale::Log);
     chart
         .configure_mesh()
+        .y_label_formatter(&|v| {
+            if log {
+                format!("{v:.0e}")
+            } else {
+                format!("{v:.2}")
+            }
+        })
+        .x_label_formatter(&|v| format!("{v:.0}"))
         .x_desc("Frequency [Hz]")
         .y_desc("Amplitude relative to largest")
         .axis_desc_style((FONT, 26))
@@ -124,6 +154,7 @@ where
         .characteristic
         .iter()
         .filter(|c| c.freq_hz > 0.0 && c.freq_hz <= plot.f_max)
+        .filter(|c| plot.marks == MarkSet::All || c.kind == FrequencyKind::Mesh)
         .collect();
     let hz_per_px = plot.f_max / f64::from(WIDTH - 150);
     let mut row_end = [f64::NEG_INFINITY; LABEL_ROWS];
@@ -167,12 +198,36 @@ where
             .filter(|p| p.freq_hz <= plot.f_max)
             .map(|p| Circle::new((p.freq_hz, clamp(p.rel_amplitude * top)), 4, BLACK.filled())),
     )?;
+    // Peaks explained by a frequency that has no mark of its own (mesh combinations, natural
+    // frequencies) get their label beside the dot.
+    let marked: Vec<&str> = plot
+        .characteristic
+        .iter()
+        .map(|c| c.name.as_str())
+        .collect();
+    chart.draw_series(
+        plot.peaks
+            .iter()
+            .filter(|p| p.freq_hz <= plot.f_max)
+            .filter_map(|p| p.label.as_ref().map(|l| (p, l)))
+            .filter(|(_, l)| !marked.contains(&l.as_str()))
+            .map(|(p, l)| {
+                Text::new(
+                    l.clone(),
+                    (
+                        p.freq_hz,
+                        clamp(p.rel_amplitude * top) * if log { 1.6 } else { 1.0 },
+                    ),
+                    (FONT, 16).into_font().color(&RGBColor(60, 60, 60)),
+                )
+            }),
+    )?;
     Ok(())
 }
 
 /// Height of label row `row` in data units, just under the top of the axis.
 fn label_height(bottom: f64, top: f64, row: usize, log: bool) -> f64 {
-    let fraction = 0.035 + 0.045 * row as f64;
+    let fraction = 0.03 + 0.034 * row as f64;
     if log {
         let (lb, lt) = (bottom.log10(), top.log10());
         10f64.powf(lt - fraction * (lt - lb))

@@ -44,6 +44,7 @@ fn error_const(k: usize) -> f64 {
 }
 
 /// SciPy `compute_R`: the matrix that rescales differences when h changes by `factor`.
+#[allow(clippy::needless_range_loop)] // index form mirrors SciPy's matrix algebra
 fn compute_r(order: usize, factor: f64) -> Small {
     let mut m = [[0.0; BDF_MAX_ORDER + 1]; BDF_MAX_ORDER + 1];
     for j in 0..=order {
@@ -392,7 +393,7 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Bdf<'_, S, N> {
             self.d[i] += next;
         }
 
-        if self.n_equal_steps >= order + 1 {
+        if self.n_equal_steps > order {
             let norm_at = |k: usize, v: &SVector<f64, N>| rms_norm(&(v * error_const(k)), &scale);
             let error_m = if order > 1 {
                 norm_at(order - 1, &self.d[order])

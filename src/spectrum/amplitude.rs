@@ -74,11 +74,25 @@ impl SpectrumAnalyzer {
         &self.window
     }
 
-    /// Spectrum of `signal` (exactly nfft samples at `sample_rate_hz`), mean removed first.
+    /// Window-weighted mean sum(w x) / sum(w). Removing it zeroes the DC bin exactly; the
+    /// plain mean of a window that holds no whole number of periods is off by up to
+    /// A / (2 pi cycles), and the window would spread that error into the first bins, where
+    /// it would pose as tooth-repeat content.
+    fn weighted_mean(&self, signal: &[f64]) -> f64 {
+        let weighted: f64 = signal
+            .iter()
+            .zip(&self.window.coeffs)
+            .map(|(x, w)| x * w)
+            .sum();
+        weighted / self.window.sum
+    }
+
+    /// Spectrum of `signal` (exactly nfft samples at `sample_rate_hz`), its window-weighted
+    /// mean removed first.
     pub fn spectrum(&mut self, signal: &[f64], sample_rate_hz: f64) -> AmplitudeSpectrum {
         let n = self.nfft();
         assert_eq!(signal.len(), n, "signal length must equal nfft");
-        let mean = signal.iter().sum::<f64>() / n as f64;
+        let mean = self.weighted_mean(signal);
         for ((b, x), w) in self.buffer.iter_mut().zip(signal).zip(&self.window.coeffs) {
             *b = Complex::new((x - mean) * w, 0.0);
         }
@@ -88,7 +102,7 @@ impl SpectrumAnalyzer {
         let two_over_sum = 2.0 / self.window.sum;
         let amplitude = (0..=n / 2)
             .map(|k| {
-                let edge = k == 0 || (n % 2 == 0 && k == n / 2);
+                let edge = k == 0 || (n.is_multiple_of(2) && k == n / 2);
                 let scale = if edge { 0.5 } else { 1.0 };
                 self.buffer[k].norm() * two_over_sum * scale
             })
@@ -106,7 +120,7 @@ impl SpectrumAnalyzer {
     /// frequency; on a bin it equals the FFT's value.
     pub fn amplitude_at(&self, signal: &[f64], sample_rate_hz: f64, freq_hz: f64) -> f64 {
         let n = signal.len().min(self.nfft());
-        let mean = signal[..n].iter().sum::<f64>() / n as f64;
+        let mean = self.weighted_mean(&signal[..n]);
         let omega = -std::f64::consts::TAU * freq_hz / sample_rate_hz;
         let step = Complex::from_polar(1.0, omega);
         let mut acc = Complex::new(0.0, 0.0);
