@@ -40,7 +40,8 @@ pub fn cos_cycles(x: f64) -> f64 {
     // Fractional part by truncating cast (f64::round is a library call on baseline x86-64);
     // exact for |x| < 2^52. cos is even and 1-periodic, so fold it into [0, 1/2].
     let frac = (x - (x as i64) as f64).abs();
-    let a = frac.min(1.0 - frac);
+    let rest = 1.0 - frac;
+    let a = if frac < rest { frac } else { rest };
     sin_half_period(TAU * (0.25 - a))
 }
 

@@ -24,6 +24,27 @@ pub fn error_scale<const N: usize>(
     a.zip_map(b, |x, y| atol + rtol * x.abs().max(y.abs()))
 }
 
+/// RMS of e ./ (atol + rtol max(|a|, |b|)) in one pass: the error norm of a step from a to b.
+#[inline]
+pub fn scaled_rms<const N: usize>(
+    e: &SVector<f64, N>,
+    a: &SVector<f64, N>,
+    b: &SVector<f64, N>,
+    rtol: f64,
+    atol: f64,
+) -> f64 {
+    let mut sum = 0.0;
+    for i in 0..N {
+        let (x, y) = (a[i].abs(), b[i].abs());
+        // A plain comparison, not f64::max: NaN handling is not needed here (a NaN makes
+        // the sum NaN either way) and costs several instructions per element.
+        let m = if x > y { x } else { y };
+        let r = e[i] / (atol + rtol * m);
+        sum += r * r;
+    }
+    (sum / N as f64).sqrt()
+}
+
 /// Empirical first step (Hairer, Norsett and Wanner, "Solving ODEs I", sec. II.4), as SciPy's
 /// `select_initial_step`. `order` is the error estimator's order; `f0 = f(t0, y0)`.
 pub fn select_initial_step<const N: usize>(

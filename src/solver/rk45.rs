@@ -1,8 +1,8 @@
 //! Explicit Runge-Kutta 5(4) stepper with SciPy's step-size control (`_ivp/rk.py`).
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::SVector;
 
-use super::norm::{error_scale, rms_norm, select_initial_step};
+use super::norm::{scaled_rms, select_initial_step};
 use super::tableau::{RkTableau, DORMAND_PRINCE_54};
 use super::{min_step, DenseOutput, OdeSystem, SolverStats, StepError, Stepper, StepperOptions};
 
@@ -60,46 +60,41 @@ fn step_factor_power(error_norm: f64, exponent: f64) -> f64 {
     f64::from((error_norm as f32).powf(exponent as f32))
 }
 
-/// Quartic interpolant of one Dormand-Prince step (SciPy `RkDenseOutput`).
+/// Quartic interpolant of one Dormand-Prince step (SciPy `RkDenseOutput`):
+/// y(t_old + x h) = y_old + h sum_k K_k sum_j P_kj x^(j+1). The weights are evaluated per
+/// output time rather than folding K into Q = K^T P per step: at the usual output rates a
+/// step holds about one sample, and this costs a third of the arithmetic.
 #[derive(Debug, Clone)]
 pub struct Rk45Interpolant<const N: usize> {
     t_old: f64,
     h: f64,
     y_old: SVector<f64, N>,
-    /// Q = K^T P.
-    q: SMatrix<f64, N, DENSE_TERMS>,
-}
-
-impl<const N: usize> Rk45Interpolant<N> {
-    fn new(
-        tableau: &RkTableau<STAGES, K_ROWS, DENSE_TERMS>,
-        t_old: f64,
-        h: f64,
-        y_old: SVector<f64, N>,
-        k: &[SVector<f64, N>; K_ROWS],
-    ) -> Self {
-        let mut q = SMatrix::<f64, N, DENSE_TERMS>::zeros();
-        for (kr, p_row) in k.iter().zip(tableau.p.iter()) {
-            for (j, p) in p_row.iter().enumerate() {
-                if *p != 0.0 {
-                    q.column_mut(j).axpy(*p, kr, 1.0);
-                }
-            }
-        }
-        Rk45Interpolant { t_old, h, y_old, q }
-    }
+    /// Stage derivatives of the step.
+    k: [SVector<f64, N>; K_ROWS],
 }
 
 impl<const N: usize> DenseOutput<N> for Rk45Interpolant<N> {
     #[inline]
     fn eval(&self, t: f64) -> SVector<f64, N> {
         let x = (t - self.t_old) / self.h;
-        let p = nalgebra::SVector::<f64, DENSE_TERMS>::new(x, x * x, x * x * x, x * x * x * x);
-        self.y_old + self.q * p * self.h
+        let mut acc = [0.0; N];
+        for (kr, p) in self.k.iter().zip(DORMAND_PRINCE_54.p.iter()) {
+            let w = x * (p[0] + x * (p[1] + x * (p[2] + x * p[3])));
+            if w != 0.0 {
+                for (a, v) in acc.iter_mut().zip(kr.iter()) {
+                    *a += w * v;
+                }
+            }
+        }
+        self.y_old + SVector::from(acc) * self.h
     }
 }
 
 /// Dormand-Prince 5(4) with local extrapolation and SciPy's step control.
+///
+/// Two interpolant buffers alternate: attempts write their stages into the spare one, and an
+/// accepted step makes it current, so the last step's dense output survives a rejected
+/// attempt and no stage data is copied.
 pub struct Rk45<'a, S, const N: usize> {
     sys: &'a S,
     opts: StepperOptions,
@@ -107,18 +102,10 @@ pub struct Rk45<'a, S, const N: usize> {
     y: SVector<f64, N>,
     /// f(t, y), carried over from the last stage (first same as last).
     f: SVector<f64, N>,
-    t_prev: f64,
-    y_prev: SVector<f64, N>,
-    /// Size of the last accepted step.
-    h_prev: f64,
     /// Proposed size of the next step.
     h_abs: f64,
-    /// Stage derivatives of the last accepted step.
-    k: [SVector<f64, N>; K_ROWS],
-    /// Interpolant of the last step, built on first use: most steps at a high output rate
-    /// need one, but building it eagerly would cost every step.
-    dense: Rk45Interpolant<N>,
-    dense_current: bool,
+    buffers: [Rk45Interpolant<N>; 2],
+    current: usize,
     stats: SolverStats,
 }
 
@@ -137,20 +124,21 @@ impl<'a, S: OdeSystem<N>, const N: usize> Rk45<'a, S, N> {
             let rhs = |t, y: &SVector<f64, N>| sys.rhs(t, y);
             select_initial_step(rhs, t0, &y0, &f, order, opts.rtol, opts.atol)
         });
-        let k = [f; K_ROWS];
+        let empty = Rk45Interpolant {
+            t_old: t0,
+            h: 1.0,
+            y_old: y0,
+            k: [SVector::zeros(); K_ROWS],
+        };
         Rk45 {
             sys,
             opts,
             t: t0,
             y: y0,
             f,
-            t_prev: t0,
-            y_prev: y0,
-            h_prev: 0.0,
             h_abs: h_abs.min(opts.max_step),
-            dense: Rk45Interpolant::new(&Self::TABLEAU, t0, 1.0, y0, &k),
-            dense_current: true,
-            k,
+            buffers: [empty.clone(), empty],
+            current: 0,
             stats,
         }
     }
@@ -166,20 +154,10 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Rk45<'_, S, N> {
         &self.y
     }
     fn t_prev(&self) -> f64 {
-        self.t_prev
+        self.buffers[self.current].t_old
     }
     fn dense_output(&mut self) -> &Rk45Interpolant<N> {
-        if !self.dense_current {
-            self.dense = Rk45Interpolant::new(
-                &Self::TABLEAU,
-                self.t_prev,
-                self.h_prev,
-                self.y_prev,
-                &self.k,
-            );
-            self.dense_current = true;
-        }
-        &self.dense
+        &self.buffers[self.current]
     }
     fn stats(&self) -> SolverStats {
         self.stats
@@ -191,6 +169,7 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Rk45<'_, S, N> {
         let exponent = -1.0 / f64::from(Self::TABLEAU.error_estimator_order + 1);
         let mut h_abs = self.h_abs.clamp(floor, self.opts.max_step.max(floor));
         let mut rejected = false;
+        let spare = 1 - self.current;
         loop {
             if h_abs < floor {
                 return Err(StepError::StepSizeUnderflow { t, h: h_abs });
@@ -198,11 +177,11 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Rk45<'_, S, N> {
             let t_new = (t + h_abs).min(t_bound);
             let h = t_new - t;
             h_abs = h.abs();
-            self.k[0] = self.f;
-            let (y_new, error) = rk_step(self.sys, &Self::TABLEAU, t, &self.y, h, &mut self.k);
+            let k = &mut self.buffers[spare].k;
+            k[0] = self.f;
+            let (y_new, error) = rk_step(self.sys, &Self::TABLEAU, t, &self.y, h, k);
             self.stats.rhs_evals += STAGES as u64;
-            let scale = error_scale(&self.y, &y_new, self.opts.rtol, self.opts.atol);
-            let error_norm = rms_norm(&error, &scale);
+            let error_norm = scaled_rms(&error, &self.y, &y_new, self.opts.rtol, self.opts.atol);
             if !error_norm.is_finite() {
                 return Err(StepError::NonFinite { t });
             }
@@ -215,13 +194,14 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Rk45<'_, S, N> {
                 if rejected {
                     factor = factor.min(1.0);
                 }
-                self.t_prev = t;
-                self.y_prev = self.y;
-                self.h_prev = h;
-                self.dense_current = false;
+                let dense = &mut self.buffers[spare];
+                dense.t_old = t;
+                dense.h = h;
+                dense.y_old = self.y;
+                self.f = dense.k[STAGES];
+                self.current = spare;
                 self.t = t_new;
                 self.y = y_new;
-                self.f = self.k[STAGES];
                 self.h_abs = h_abs * factor;
                 self.stats.steps += 1;
                 return Ok(());
