@@ -10,6 +10,22 @@
 //! - [`simulation`]: one run from settings to report.
 //!
 //! The `gearsweep` binary (files, plots, the command line) sits on top.
+//!
+//! ```
+//! use gearsweep::model::{ParamKey, Preset};
+//! use gearsweep::simulation::{simulate, SimulationOptions};
+//!
+//! // The seed gearbox with a stiffer first shaft, simulated for 2 s.
+//! let mut params = Preset::Seed.params();
+//! params.set(ParamKey::ShaftStiffness(1), 9.0e3);
+//! let gearbox = params.validate()?;
+//! let settings = SimulationOptions { t_end: 2.0, ..Default::default() }.validate()?;
+//! let report = simulate(&gearbox, &settings)?;
+//! assert!(report.status.is_ok());
+//! assert!((report.frequencies.mesh_hz[0] - 437.333).abs() < 1e-3); // 32 teeth at 820 rpm
+//! assert_eq!(report.peaks[0].label.as_deref(), Some("2f_m2"));
+//! # Ok::<(), gearsweep::Error>(())
+//! ```
 
 pub mod error;
 pub mod modal;
