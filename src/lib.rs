@@ -7,7 +7,9 @@
 //! - [`solver`]: RK45 and BDF steppers with dense output and a sampling driver;
 //! - [`spectrum`]: amplitude spectra, peaks and their labels;
 //! - [`modal`]: natural frequencies, mode shapes and damping ratios;
-//! - [`simulation`]: one run from settings to report.
+//! - [`simulation`]: one run from settings to report;
+//! - [`study`]: study files validated into typed studies, variants drawn lazily by index;
+//! - [`sweep`]: one variant's run reduced to a row of metrics.
 //!
 //! The `gearsweep` binary (files, plots, the command line) sits on top.
 //!
@@ -33,5 +35,7 @@ pub mod model;
 pub mod simulation;
 pub mod solver;
 pub mod spectrum;
+pub mod study;
+pub mod sweep;
 
 pub use error::{Error, ModalError, ParamError, SettingsError};

@@ -3,9 +3,11 @@
 //! 3 the run itself failed (unstable, non-finite, step underflow), its report still written.
 
 mod bench;
+mod dataset;
 mod output;
 mod plot;
 mod simulate;
+mod sweep;
 
 use std::path::PathBuf;
 
@@ -34,6 +36,43 @@ enum Command {
     Keys,
     /// Time the seed's 100 s run with each solver and print medians.
     Bench(BenchArgs),
+    /// Validate a study file and print its variants and axes.
+    Check {
+        /// Study file (TOML).
+        study: PathBuf,
+    },
+    /// Run every variant of a study into a Parquet dataset.
+    Run(RunArgs),
+    /// Combine the shard=I folders of a sharded run into one dataset.
+    Merge(MergeArgs),
+}
+
+#[derive(Args)]
+pub struct RunArgs {
+    /// Study file (TOML).
+    pub study: PathBuf,
+    /// Output directory [default: the study's output.dir].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Worker threads [default: all logical CPUs].
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Complete an interrupted run: skip the variants already written.
+    #[arg(long)]
+    pub resume: bool,
+    /// Run the I-th of N disjoint slices (0-based) into DIR/shard=I
+    /// [default: SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT when set].
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// No progress output.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Args)]
+pub struct MergeArgs {
+    /// Dataset directory holding shard=I folders.
+    pub dir: PathBuf,
 }
 
 #[derive(Args)]
@@ -161,6 +200,9 @@ pub fn main() -> i32 {
             Ok(())
         }
         Command::Bench(args) => bench::run(&args),
+        Command::Check { study } => sweep::check(&study),
+        Command::Run(args) => sweep::run(&args),
+        Command::Merge(args) => sweep::merge(&args),
     };
     match result {
         Ok(()) => 0,

@@ -1,0 +1,420 @@
+//! `gearsweep check`, `run` and `merge`: study files to Parquet datasets, across threads,
+//! resumable, in shards.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use indicatif::{ProgressBar, ProgressStyle};
+use polars::prelude::*;
+use rayon::prelude::*;
+use serde_json::json;
+
+use gearsweep::study::{parse_study, sampling::hash_words, AxisDomain, Sampling, Study};
+use gearsweep::sweep::{characteristic_names, run_variant, VariantResult};
+
+use super::dataset::{self, SPECTRA, VARIANTS};
+use super::output::write_atomic;
+use super::{CliError, MergeArgs, RunArgs};
+
+/// Seconds between log lines when stderr is not a terminal.
+const LOG_INTERVAL: Duration = Duration::from_secs(10);
+const MANIFEST: &str = "manifest.json";
+
+/// Reads and validates a study file; errors carry the path and line.
+pub fn load(path: &Path) -> Result<(Study, String), CliError> {
+    let text = std::fs::read_to_string(path).map_err(|source| CliError::Io {
+        context: format!("cannot read study file {}", path.display()),
+        source,
+    })?;
+    let study =
+        parse_study(&text).map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
+    Ok((study, text))
+}
+
+pub fn check(path: &Path) -> Result<(), CliError> {
+    let (study, _) = load(path)?;
+    println!("study '{}': {} variants", study.name, study.variant_count());
+    if !study.description.is_empty() {
+        println!("  {}", study.description);
+    }
+    println!("base: preset {}", study.preset);
+    let sampling = match study.sampling {
+        Sampling::Grid => "full grid".to_string(),
+        Sampling::LatinHypercube { samples, seed } => {
+            format!("latin hypercube, {samples} samples, seed {seed}")
+        }
+        Sampling::Sobol { samples, seed } => format!("sobol, {samples} samples, seed {seed}"),
+        Sampling::Random { samples, seed } => format!("random, {samples} samples, seed {seed}"),
+    };
+    println!("sampling: {sampling}");
+    for (i, a) in study.axes.iter().enumerate() {
+        let domain = match &a.domain {
+            AxisDomain::Points(p) if p.len() <= 6 => format!("{} values {:?}", p.len(), p),
+            AxisDomain::Points(p) => {
+                format!("{} values from {:?} to {:?}", p.len(), p[0], p[p.len() - 1])
+            }
+            AxisDomain::Range {
+                from,
+                to,
+                spacing,
+                count,
+            } => format!(
+                "{from} to {to}, {spacing:?} spacing{}",
+                count.map_or(String::new(), |c| format!(", {c} grid points"))
+            ),
+        };
+        println!("axis {i}: {}: {domain}", a.name());
+    }
+    let o = study.simulation.options();
+    println!(
+        "simulation: {} s, {} rtol {:e}, {} Hz, nfft {}, signal {}",
+        o.t_end, o.method, o.rtol, o.sample_rate_hz, o.nfft, o.signal
+    );
+    println!(
+        "output: {} (spectra: {:?}, {} variants per part)",
+        study.output.dir, study.output.spectra, study.output.chunk_size
+    );
+    Ok(())
+}
+
+/// The I-th of N slices: from `--shard I/N`, else SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT.
+fn shard(arg: Option<&str>) -> Result<Option<(u64, u64)>, CliError> {
+    let text = match arg {
+        Some(s) => s.to_string(),
+        None => match (
+            std::env::var("SLURM_ARRAY_TASK_ID"),
+            std::env::var("SLURM_ARRAY_TASK_COUNT"),
+        ) {
+            (Ok(i), Ok(n)) => format!("{i}/{n}"),
+            _ => return Ok(None),
+        },
+    };
+    let bad = || {
+        CliError::Input(format!(
+            "shard '{text}' is not I/N with 0 <= I < N (for example 0/4)"
+        ))
+    };
+    let (i, n) = text.split_once('/').ok_or_else(bad)?;
+    let (i, n): (u64, u64) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if n == 0 || i >= n {
+        return Err(bad());
+    }
+    Ok(Some((i, n)))
+}
+
+/// Variant indices [lo, hi) of slice i of n.
+fn slice(total: u64, shard: Option<(u64, u64)>) -> (u64, u64) {
+    match shard {
+        None => (0, total),
+        Some((i, n)) => {
+            let at = |k: u64| (u128::from(total) * u128::from(k) / u128::from(n)) as u64;
+            (at(i), at(i + 1))
+        }
+    }
+}
+
+fn study_hash(text: &str) -> String {
+    let words: Vec<u64> = text.bytes().map(u64::from).collect();
+    format!("{:016x}", hash_words(&words))
+}
+
+/// Writes the manifest of a fresh dataset, or checks a resumed one was made by this study.
+fn manifest(
+    dir: &Path,
+    study: &Study,
+    text: &str,
+    shard: Option<(u64, u64)>,
+    range: (u64, u64),
+) -> Result<(), CliError> {
+    let path = dir.join(MANIFEST);
+    let hash = study_hash(text);
+    if path.exists() {
+        let old: serde_json::Value = std::fs::read_to_string(&path)
+            .ok()
+            .and_then(|s| serde_json::from_str(&s).ok())
+            .ok_or_else(|| {
+                CliError::Input(format!(
+                    "{} is unreadable; remove it or choose another --out",
+                    path.display()
+                ))
+            })?;
+        if old["study_hash"] != hash {
+            return Err(CliError::Input(format!(
+                "{} was made by a different version of this study file; resuming would mix settings. Choose another --out",
+                dir.display()
+            )));
+        }
+        return Ok(());
+    }
+    let m = json!({
+        "study": study.name,
+        "study_hash": hash,
+        "variant_count": study.variant_count(),
+        "shard": shard.map(|(i, n)| json!({"index": i, "count": n})),
+        "variant_range": [range.0, range.1],
+        "gearsweep_version": env!("CARGO_PKG_VERSION"),
+    });
+    std::fs::create_dir_all(dir).map_err(|source| CliError::Io {
+        context: format!("cannot create {}", dir.display()),
+        source,
+    })?;
+    write_atomic(
+        &path,
+        serde_json::to_string_pretty(&m).expect("json").as_bytes(),
+    )?;
+    write_atomic(&dir.join("study.toml"), text.as_bytes())
+}
+
+/// Progress on a terminal (a bar) or in a log (a line every LOG_INTERVAL).
+struct Progress {
+    bar: Option<ProgressBar>,
+    quiet: bool,
+    total: u64,
+    done: u64,
+    started: Instant,
+    last_log: Instant,
+}
+
+impl Progress {
+    fn new(total: u64, quiet: bool) -> Progress {
+        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+            let b = ProgressBar::new(total);
+            b.set_style(
+                ProgressStyle::with_template("{bar:40} {pos}/{len} variants  {per_sec}  ETA {eta}")
+                    .expect("template")
+                    .progress_chars("=> "),
+            );
+            b
+        });
+        Progress {
+            bar,
+            quiet,
+            total,
+            done: 0,
+            started: Instant::now(),
+            last_log: Instant::now(),
+        }
+    }
+
+    fn advance(&mut self, n: u64) {
+        self.done += n;
+        if let Some(b) = &self.bar {
+            b.inc(n);
+        } else if !self.quiet
+            && (self.last_log.elapsed() >= LOG_INTERVAL || self.done == self.total)
+        {
+            self.last_log = Instant::now();
+            let rate = self.done as f64 / self.started.elapsed().as_secs_f64().max(1e-9);
+            let eta = (self.total - self.done) as f64 / rate.max(1e-9);
+            eprintln!(
+                "gearsweep run: {}/{} variants ({:.1}%), {rate:.1}/s, ETA {eta:.0} s",
+                self.done,
+                self.total,
+                100.0 * self.done as f64 / self.total.max(1) as f64
+            );
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+pub fn run(args: &RunArgs) -> Result<(), CliError> {
+    let (study, text) = load(&args.study)?;
+    let shard = shard(args.shard.as_deref())?;
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if threads == 0 {
+        return Err(CliError::Input("--threads must be at least 1".into()));
+    }
+    let root = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(&study.output.dir));
+    let dir = match shard {
+        Some((i, _)) => root.join(format!("shard={i}")),
+        None => root.clone(),
+    };
+    let (vdir, sdir) = (dir.join(VARIANTS), dir.join(SPECTRA));
+    let existing = dataset::parts(&vdir)?;
+    if !existing.is_empty() && !args.resume {
+        return Err(CliError::Input(format!(
+            "{} already holds results; pass --resume to complete it, or choose another --out",
+            vdir.display()
+        )));
+    }
+    let (lo, hi) = slice(study.variant_count(), shard);
+    manifest(&dir, &study, &text, shard, (lo, hi))?;
+    dataset::remove_partials(&vdir)?;
+    dataset::remove_partials(&sdir)?;
+    let mut done = vec![false; (hi - lo) as usize];
+    for i in dataset::done_indices(&vdir)? {
+        if (lo..hi).contains(&i) {
+            done[(i - lo) as usize] = true;
+        }
+    }
+    let already = done.iter().filter(|d| **d).count() as u64;
+    if !args.quiet {
+        let which = shard.map_or(String::new(), |(i, n)| {
+            format!(" (shard {i} of {n}: variants {lo}..{hi})")
+        });
+        eprintln!(
+            "gearsweep run: study '{}', {} variants{which}, {already} already done, {threads} threads, output {}",
+            study.name,
+            hi - lo,
+            dir.display()
+        );
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| CliError::Internal(e.to_string()))?;
+    let names = characteristic_names(&study);
+    let mut progress = Progress::new(hi - lo - already, args.quiet);
+    let mut counts: std::collections::BTreeMap<String, u64> = std::collections::BTreeMap::new();
+    let started = Instant::now();
+    let mut todo = (lo..hi).filter(|i| !done[(i - lo) as usize]).peekable();
+    while todo.peek().is_some() {
+        let chunk: Vec<u64> = todo
+            .by_ref()
+            .take(study.output.chunk_size as usize)
+            .collect();
+        // Results come back in index order whatever the threads did.
+        let results: Vec<VariantResult> =
+            pool.install(|| chunk.par_iter().map(|&i| run_variant(&study, i)).collect());
+        let name = dataset::part_name(chunk[0]);
+        if let Some(mut s) = dataset::spectra_frame(&results)? {
+            dataset::write_part(&sdir, &name, &mut s)?;
+        }
+        dataset::write_part(
+            &vdir,
+            &name,
+            &mut dataset::variants_frame(&results, &names)?,
+        )?;
+        for r in &results {
+            *counts.entry(r.row.status.clone()).or_default() += 1;
+        }
+        progress.advance(chunk.len() as u64);
+    }
+    progress.finish();
+    if !args.quiet {
+        let ran: u64 = counts.values().sum();
+        let secs = started.elapsed().as_secs_f64();
+        let summary: Vec<String> = counts.iter().map(|(s, n)| format!("{n} {s}")).collect();
+        eprintln!(
+            "gearsweep run: ran {ran} variants in {secs:.1} s ({:.1}/s){}{}; dataset {}",
+            ran as f64 / secs.max(1e-9),
+            if summary.is_empty() { "" } else { ": " },
+            summary.join(", "),
+            vdir.display()
+        );
+    }
+    Ok(())
+}
+
+/// Shard folders `shard=I` of a dataset, by I.
+fn shard_dirs(root: &Path) -> Result<Vec<(u64, PathBuf)>, CliError> {
+    let mut out = Vec::new();
+    let entries = std::fs::read_dir(root).map_err(|source| CliError::Io {
+        context: format!("cannot list {}", root.display()),
+        source,
+    })?;
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().to_string();
+        if let Some(i) = name
+            .strip_prefix("shard=")
+            .and_then(|i| i.parse::<u64>().ok())
+        {
+            out.push((i, e.path()));
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+pub fn merge(args: &MergeArgs) -> Result<(), CliError> {
+    let root = &args.dir;
+    let shards = shard_dirs(root)?;
+    if shards.is_empty() {
+        return Err(CliError::Input(format!(
+            "{} holds no shard=I folders to merge",
+            root.display()
+        )));
+    }
+    let mut expected: Option<(String, u64, u64)> = None;
+    for (i, dir) in &shards {
+        let m: serde_json::Value = std::fs::read_to_string(dir.join(MANIFEST))
+            .ok()
+            .and_then(|s| serde_json::from_str(&s).ok())
+            .ok_or_else(|| CliError::Input(format!("shard {i} has no readable {MANIFEST}")))?;
+        let key = (
+            m["study_hash"].as_str().unwrap_or_default().to_string(),
+            m["variant_count"].as_u64().unwrap_or(0),
+            m["shard"]["count"].as_u64().unwrap_or(0),
+        );
+        match &expected {
+            None => expected = Some(key),
+            Some(k) if *k != key => {
+                return Err(CliError::Input(format!(
+                    "shard {i} comes from a different study or shard count than shard {}",
+                    shards[0].0
+                )))
+            }
+            _ => {}
+        }
+    }
+    let (hash, total, count) = expected.expect("at least one shard");
+    if shards.len() as u64 != count {
+        let have: Vec<u64> = shards.iter().map(|(i, _)| *i).collect();
+        return Err(CliError::Input(format!(
+            "expected {count} shards, found {have:?}; run the missing ones first"
+        )));
+    }
+    let mut variant_parts = Vec::new();
+    let mut spectra_parts = Vec::new();
+    for (_, dir) in &shards {
+        variant_parts.extend(dataset::parts(&dir.join(VARIANTS))?);
+        spectra_parts.extend(dataset::parts(&dir.join(SPECTRA))?);
+    }
+    let mut variants = dataset::concat_parts(&variant_parts)?
+        .ok_or_else(|| CliError::Input("the shards hold no variants yet".into()))?;
+    variants = variants
+        .sort(["variant_index"], SortMultipleOptions::default())
+        .map_err(|e| CliError::Internal(format!("sorting: {e}")))?;
+    let indices: Vec<u64> = variants
+        .column("variant_index")
+        .and_then(|c| c.u64().cloned())
+        .map_err(|e| CliError::Internal(e.to_string()))?
+        .into_no_null_iter()
+        .collect();
+    let duplicates = indices.windows(2).filter(|w| w[0] == w[1]).count();
+    if duplicates > 0 || indices.len() as u64 != total {
+        return Err(CliError::Input(format!(
+            "the shards hold {} rows ({duplicates} duplicated) of {total} variants; complete them with `gearsweep run --resume --shard I/{count}`",
+            indices.len()
+        )));
+    }
+    let name = dataset::part_name(0);
+    dataset::write_part(&root.join(VARIANTS), &name, &mut variants)?;
+    if let Some(mut spectra) = dataset::concat_parts(&spectra_parts)? {
+        dataset::write_part(&root.join(SPECTRA), &name, &mut spectra)?;
+    }
+    let m = json!({ "study_hash": hash, "variant_count": total, "merged_from_shards": count, "gearsweep_version": env!("CARGO_PKG_VERSION") });
+    write_atomic(
+        &root.join(MANIFEST),
+        serde_json::to_string_pretty(&m).expect("json").as_bytes(),
+    )?;
+    println!(
+        "merged {count} shards: {total} variants into {}",
+        root.join(VARIANTS).display()
+    );
+    Ok(())
+}

@@ -1,0 +1,175 @@
+//! Studies: a base gearbox, the axes to vary, how to sample them, and the settings of every
+//! run. A study file is parsed into [`raw`] structures, validated once into a [`Study`], and
+//! its variants are then drawn lazily by index ([`Study::variant`]). No I/O: the caller reads
+//! the file.
+
+pub mod raw;
+pub mod sampling;
+mod validate;
+mod variant;
+
+use serde::Serialize;
+
+use crate::model::{GearboxParams, ParamKey, Preset};
+use crate::simulation::SimulationSettings;
+
+pub use validate::{parse_study, StudyError};
+pub use variant::{Variant, VariantId};
+
+/// How a continuous range is spaced.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Spacing {
+    Linear,
+    /// Geometric: equal ratios between neighbours (both ends positive).
+    Log,
+}
+
+/// The values an axis takes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AxisDomain {
+    /// Explicit points; each point holds one value per key of the axis.
+    Points(Vec<Vec<f64>>),
+    /// A continuous range: sampled anywhere in [from, to] by lhs/sobol/random, or at `count`
+    /// evenly spaced points on a grid.
+    Range {
+        from: f64,
+        to: f64,
+        spacing: Spacing,
+        count: Option<u64>,
+    },
+}
+
+/// One axis of a study: keys varied together and their domain.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Axis {
+    pub keys: Vec<ParamKey>,
+    pub domain: AxisDomain,
+}
+
+impl Axis {
+    /// Axis name: its keys joined with `+`.
+    pub fn name(&self) -> String {
+        self.keys
+            .iter()
+            .map(|k| k.name())
+            .collect::<Vec<_>>()
+            .join("+")
+    }
+
+    /// Number of grid points (the range's count for a range).
+    pub fn grid_len(&self) -> Option<u64> {
+        match &self.domain {
+            AxisDomain::Points(p) => Some(p.len() as u64),
+            AxisDomain::Range { count, .. } => *count,
+        }
+    }
+
+    /// The `i`-th grid point (one value per key).
+    pub fn grid_point(&self, i: u64) -> Vec<f64> {
+        match &self.domain {
+            AxisDomain::Points(p) => p[i as usize].clone(),
+            AxisDomain::Range { count, .. } => {
+                let n = count.expect("grid axes have a count");
+                let u = if n <= 1 {
+                    0.0
+                } else {
+                    i as f64 / (n - 1) as f64
+                };
+                vec![self.at_fraction(u); self.keys.len()]
+            }
+        }
+    }
+
+    /// The point at fraction u in [0, 1) of the axis (a sampled coordinate).
+    pub fn sampled_point(&self, u: f64) -> Vec<f64> {
+        match &self.domain {
+            AxisDomain::Points(p) => {
+                let i = ((u * p.len() as f64) as usize).min(p.len() - 1);
+                p[i].clone()
+            }
+            AxisDomain::Range { .. } => vec![self.at_fraction(u); self.keys.len()],
+        }
+    }
+
+    fn at_fraction(&self, u: f64) -> f64 {
+        match &self.domain {
+            AxisDomain::Range {
+                from, to, spacing, ..
+            } => match spacing {
+                Spacing::Linear => from + u * (to - from),
+                Spacing::Log => (from.ln() + u * (to.ln() - from.ln())).exp(),
+            },
+            AxisDomain::Points(_) => unreachable!("points have no fraction"),
+        }
+    }
+}
+
+/// How variants are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(tag = "method", rename_all = "snake_case")]
+pub enum Sampling {
+    /// Every combination of every axis's grid points.
+    Grid,
+    /// Latin hypercube: `samples` points, one per stratum of every axis.
+    LatinHypercube { samples: u64, seed: u64 },
+    /// Digitally shifted Sobol sequence (at most 16 axes).
+    Sobol { samples: u64, seed: u64 },
+    /// Independent uniform points.
+    Random { samples: u64, seed: u64 },
+}
+
+/// Which per-variant spectra are written, besides the one-row-per-variant table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SpectraPolicy {
+    /// None (default).
+    None,
+    /// The detected peaks of each variant.
+    Peaks,
+    /// Every bin of each variant's spectrum (nfft/2 + 1 rows per variant).
+    Full,
+}
+
+/// Where results go.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OutputSettings {
+    /// Output directory, as written (relative paths are relative to the working directory).
+    pub dir: String,
+    pub spectra: SpectraPolicy,
+    /// Variants per Parquet part file.
+    pub chunk_size: u64,
+}
+
+/// A validated study. Only [`parse_study`] makes one.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Study {
+    pub name: String,
+    pub description: String,
+    /// Master seed.
+    pub seed: u64,
+    pub preset: Preset,
+    /// Base parameters (preset plus `[base.set]`), already validated.
+    pub base: GearboxParams,
+    pub axes: Vec<Axis>,
+    pub sampling: Sampling,
+    pub simulation: SimulationSettings,
+    pub output: OutputSettings,
+}
+
+impl Study {
+    /// Number of variants.
+    pub fn variant_count(&self) -> u64 {
+        match self.sampling {
+            Sampling::Grid => self
+                .axes
+                .iter()
+                .map(|a| a.grid_len().expect("validated"))
+                .product(),
+            Sampling::LatinHypercube { samples, .. }
+            | Sampling::Sobol { samples, .. }
+            | Sampling::Random { samples, .. } => samples,
+        }
+    }
+}

@@ -1,0 +1,108 @@
+//! The study file as written: serde structures mirroring the TOML, every field optional where
+//! the format allows, nothing checked beyond types. [`super::validate`] turns them into a
+//! [`super::Study`].
+
+use std::collections::BTreeMap;
+
+use serde::Deserialize;
+use toml::Spanned;
+
+/// A whole study file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawStudy {
+    pub study: Spanned<RawHeader>,
+    pub base: Option<RawBase>,
+    #[serde(default)]
+    pub axis: Vec<Spanned<RawAxis>>,
+    pub sampling: Option<Spanned<RawSampling>>,
+    pub simulation: Option<RawSimulation>,
+    pub output: Option<RawOutput>,
+}
+
+/// `[study]`: name, description and the master seed.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawHeader {
+    pub name: Spanned<String>,
+    pub description: Option<String>,
+    /// Master seed of every random choice in the study (default 0).
+    pub seed: Option<u64>,
+}
+
+/// `[base]`: the gearbox every variant starts from.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBase {
+    /// Preset name (default `seed`).
+    pub preset: Option<Spanned<String>>,
+    /// Overrides by canonical key, e.g. `"mesh.kv_ratio" = 0.1`.
+    #[serde(default)]
+    pub set: BTreeMap<Spanned<String>, Spanned<f64>>,
+}
+
+/// One `[[axis]]`: a key (or several keys varied together) and its values.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawAxis {
+    /// One canonical key.
+    pub key: Option<Spanned<String>>,
+    /// Several canonical keys varied together (a coupled axis); `values` then holds lists.
+    pub keys: Option<Vec<Spanned<String>>>,
+    /// Explicit values: numbers, or lists of numbers for a coupled axis.
+    pub values: Option<Spanned<Vec<toml::Value>>>,
+    /// Continuous range start (with `to`).
+    pub from: Option<f64>,
+    /// Continuous range end.
+    pub to: Option<f64>,
+    /// Grid points over [from, to].
+    pub count: Option<u64>,
+    /// `linear` (default) or `log` spacing of [from, to].
+    pub spacing: Option<Spanned<String>>,
+    /// Whole-number range [first, last], inclusive (tooth counts).
+    pub range: Option<Spanned<[i64; 2]>>,
+    /// Step of `range` (default 1).
+    pub step: Option<i64>,
+}
+
+/// `[sampling]`: how variants are drawn from the axes.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSampling {
+    /// `grid` (default), `lhs`, `sobol` or `random`.
+    pub method: Option<Spanned<String>>,
+    /// Number of variants, for lhs, sobol and random.
+    pub samples: Option<u64>,
+    /// Seed of this sampling (default: the study seed).
+    pub seed: Option<u64>,
+}
+
+/// `[simulation]`: the settings of every run (defaults as `gearsweep simulate`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSimulation {
+    pub t_end: Option<f64>,
+    pub t_settle: Option<f64>,
+    pub method: Option<Spanned<String>>,
+    pub rtol: Option<f64>,
+    pub atol: Option<f64>,
+    pub sample_rate_hz: Option<f64>,
+    pub nfft: Option<u64>,
+    pub signal: Option<Spanned<String>>,
+    pub harmonics: Option<u32>,
+    pub peak_threshold: Option<f64>,
+    pub max_peaks: Option<u64>,
+    pub divergence_factor: Option<f64>,
+}
+
+/// `[output]`: where results go and what is kept.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawOutput {
+    /// Output directory (default `results/<study name>`).
+    pub dir: Option<String>,
+    /// Per-variant spectra kept: `none` (default), `peaks` or `full`.
+    pub spectra: Option<Spanned<String>>,
+    /// Variants per Parquet part file (default 1000).
+    pub chunk_size: Option<u64>,
+}

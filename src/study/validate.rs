@@ -1,0 +1,473 @@
+//! Parse and validate a study file once: every error names its key and line, and says what
+//! to do.
+
+use std::ops::Range;
+use std::str::FromStr;
+
+use thiserror::Error;
+use toml::Spanned;
+
+use super::raw::{RawAxis, RawSimulation, RawStudy};
+use super::sampling::SOBOL_MAX_DIMENSIONS;
+use super::{Axis, AxisDomain, OutputSettings, Sampling, Spacing, SpectraPolicy, Study};
+use crate::model::{nearest, ParamKey, Preset, Requirement};
+use crate::simulation::{Signal, SimulationOptions};
+use crate::solver::Method;
+
+/// A study file that cannot be used.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("{}{key}: {message}", line.map_or(String::new(), |l| format!("line {l}: ")))]
+pub struct StudyError {
+    /// 1-based line of the offending entry, when known.
+    pub line: Option<usize>,
+    /// The key or table concerned, e.g. `axis[2].key` or `simulation.nfft`.
+    pub key: String,
+    pub message: String,
+}
+
+/// Default variants per Parquet part.
+const DEFAULT_CHUNK_SIZE: u64 = 1000;
+/// Largest grid accepted; beyond it a study should sample instead.
+const MAX_VARIANTS: u64 = 1 << 40;
+
+struct Source<'a> {
+    text: &'a str,
+}
+
+impl Source<'_> {
+    fn line(&self, span: Range<usize>) -> usize {
+        self.text[..span.start.min(self.text.len())]
+            .matches('\n')
+            .count()
+            + 1
+    }
+
+    fn err(
+        &self,
+        span: Option<Range<usize>>,
+        key: impl Into<String>,
+        message: impl Into<String>,
+    ) -> StudyError {
+        StudyError {
+            line: span.map(|s| self.line(s)),
+            key: key.into(),
+            message: message.into(),
+        }
+    }
+}
+
+/// Turns a TOML or serde error into a located one, with a suggestion for an unknown field.
+fn syntax_error(src: &Source, e: toml::de::Error) -> StudyError {
+    let message = e.message().to_string();
+    let mut key = "study file".to_string();
+    let mut text = message.clone();
+    if let Some(rest) = message.strip_prefix("unknown field `") {
+        let field = rest.split('`').next().unwrap_or_default().to_string();
+        let expected: Vec<String> = rest
+            .split("expected ")
+            .nth(1)
+            .unwrap_or_default()
+            .split('`')
+            .skip(1)
+            .step_by(2)
+            .map(str::to_string)
+            .collect();
+        key.clone_from(&field);
+        text = match nearest(&field, &expected) {
+            Some(s) => format!(
+                "unknown field (did you mean '{s}'?); valid here: {}",
+                expected.join(", ")
+            ),
+            None => format!("unknown field; valid here: {}", expected.join(", ")),
+        };
+    }
+    if key == "study file" {
+        // Name the key of the offending line, when it has one.
+        if let Some(span) = e.span() {
+            let line = src.text[..span.start.min(src.text.len())]
+                .rsplit('\n')
+                .next()
+                .unwrap_or_default();
+            let rest = &src.text[span.start.min(src.text.len())..];
+            let full = format!("{line}{}", rest.split('\n').next().unwrap_or_default());
+            if let Some((k, _)) = full.split_once('=') {
+                key = k.trim().trim_matches('"').to_string();
+            }
+        }
+    }
+    src.err(e.span(), key, text)
+}
+
+/// Parses and validates a study file's text.
+pub fn parse_study(text: &str) -> Result<Study, StudyError> {
+    let src = Source { text };
+    let raw: RawStudy = toml::from_str(text).map_err(|e| syntax_error(&src, e))?;
+    let header = raw.study.get_ref();
+    let name = header.name.get_ref().trim().to_string();
+    if name.is_empty()
+        || !name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+    {
+        return Err(src.err(Some(header.name.span()), "study.name", "must be non-empty and use only letters, digits, '-', '_' or '.' (it names the output folder)"));
+    }
+    let seed = header.seed.unwrap_or(0);
+
+    // Base gearbox.
+    let (preset, mut base) = match &raw.base {
+        Some(b) => {
+            let preset = match &b.preset {
+                Some(p) => Preset::from_str(p.get_ref())
+                    .map_err(|e| src.err(Some(p.span()), "base.preset", e.to_string()))?,
+                None => Preset::Seed,
+            };
+            (preset, preset.params())
+        }
+        None => (Preset::Seed, Preset::Seed.params()),
+    };
+    let mut set_lines = Vec::new();
+    if let Some(b) = &raw.base {
+        for (k, v) in &b.set {
+            let key = ParamKey::parse(k.get_ref()).map_err(|e| {
+                src.err(
+                    Some(k.span()),
+                    format!("base.set.{}", k.get_ref()),
+                    e.to_string(),
+                )
+            })?;
+            base.set(key, *v.get_ref());
+            set_lines.push((key, v.span()));
+        }
+    }
+    base.validate().map_err(|e| {
+        let span = set_lines
+            .iter()
+            .find(|(k, _)| e.to_string().contains(&k.name()))
+            .map(|(_, s)| s.clone());
+        src.err(span, "base", e.to_string())
+    })?;
+
+    // Axes.
+    let mut axes: Vec<Axis> = Vec::new();
+    for (i, a) in raw.axis.iter().enumerate() {
+        let axis = validate_axis(&src, i, a)?;
+        for k in &axis.keys {
+            if let Some(j) = axes
+                .iter()
+                .position(|other| other.keys.iter().any(|o| o == k || overlaps(*o, *k)))
+            {
+                return Err(src.err(Some(a.span()), format!("axis[{i}]"), format!("key {k} is already varied by axis[{j}]; vary each key on one axis (use `keys` to couple keys)")));
+            }
+        }
+        axes.push(axis);
+    }
+
+    // Sampling.
+    let sampling = match &raw.sampling {
+        None => Sampling::Grid,
+        Some(s) => {
+            let r = s.get_ref();
+            let method = r.method.as_ref().map_or("grid", |m| m.get_ref().as_str());
+            let sseed = r.seed.unwrap_or(seed);
+            let samples = |name: &str| {
+                r.samples.filter(|n| *n >= 1).ok_or_else(|| {
+                    src.err(
+                        Some(s.span()),
+                        "sampling.samples",
+                        format!("{name} sampling needs `samples`, a whole number of at least 1"),
+                    )
+                })
+            };
+            match method {
+                "grid" => {
+                    if r.samples.is_some() {
+                        return Err(src.err(Some(s.span()), "sampling.samples", "a grid has as many variants as its axes make; remove `samples` or choose lhs, sobol or random"));
+                    }
+                    Sampling::Grid
+                }
+                "lhs" => Sampling::LatinHypercube {
+                    samples: samples("lhs")?,
+                    seed: sseed,
+                },
+                "sobol" => Sampling::Sobol {
+                    samples: samples("sobol")?,
+                    seed: sseed,
+                },
+                "random" => Sampling::Random {
+                    samples: samples("random")?,
+                    seed: sseed,
+                },
+                other => {
+                    let span = r.method.as_ref().map(|m| m.span());
+                    return Err(src.err(
+                        span,
+                        "sampling.method",
+                        format!("unknown method '{other}'; valid: grid, lhs, sobol, random"),
+                    ));
+                }
+            }
+        }
+    };
+    match sampling {
+        Sampling::Grid => {
+            for (i, a) in axes.iter().enumerate() {
+                if a.grid_len().is_none() {
+                    return Err(src.err(Some(raw.axis[i].span()), format!("axis[{i}]"), "a range on a grid needs `count` (grid points); or sample it with lhs, sobol or random"));
+                }
+            }
+            let total = axes
+                .iter()
+                .try_fold(1u64, |acc, a| acc.checked_mul(a.grid_len().unwrap_or(1)));
+            if total.is_none_or(|t| t > MAX_VARIANTS) {
+                return Err(src.err(None, "axis", "the grid has more than 2^40 variants; sample it with lhs, sobol or random instead"));
+            }
+        }
+        Sampling::Sobol { samples, .. } => {
+            if axes.len() > SOBOL_MAX_DIMENSIONS {
+                return Err(src.err(None, "sampling.method", format!("sobol supports at most {SOBOL_MAX_DIMENSIONS} axes, the study has {}; use lhs", axes.len())));
+            }
+            if samples > 1 << 32 {
+                return Err(src.err(
+                    None,
+                    "sampling.samples",
+                    "sobol supports at most 2^32 samples",
+                ));
+            }
+        }
+        _ => {}
+    }
+
+    // Simulation settings.
+    let simulation = simulation_options(&src, raw.simulation.as_ref())?
+        .validate()
+        .map_err(|e| src.err(None, "simulation", e.to_string()))?;
+
+    // Output.
+    let (dir, spectra, chunk_size) = match &raw.output {
+        None => (None, SpectraPolicy::None, DEFAULT_CHUNK_SIZE),
+        Some(o) => {
+            let spectra = match o.spectra.as_ref().map(|s| (s.get_ref().as_str(), s.span())) {
+                None | Some(("none", _)) => SpectraPolicy::None,
+                Some(("peaks", _)) => SpectraPolicy::Peaks,
+                Some(("full", _)) => SpectraPolicy::Full,
+                Some((other, span)) => {
+                    return Err(src.err(
+                        Some(span),
+                        "output.spectra",
+                        format!("unknown policy '{other}'; valid: none, peaks, full"),
+                    ))
+                }
+            };
+            let chunk = o.chunk_size.unwrap_or(DEFAULT_CHUNK_SIZE);
+            if chunk == 0 {
+                return Err(src.err(None, "output.chunk_size", "must be at least 1"));
+            }
+            (o.dir.clone(), spectra, chunk)
+        }
+    };
+    Ok(Study {
+        output: OutputSettings {
+            dir: dir.unwrap_or_else(|| format!("results/{name}")),
+            spectra,
+            chunk_size,
+        },
+        name,
+        description: header.description.clone().unwrap_or_default(),
+        seed,
+        preset,
+        base,
+        axes,
+        sampling,
+        simulation,
+    })
+}
+
+/// True when setting one key changes the other (an alias and a per-mesh key).
+fn overlaps(a: ParamKey, b: ParamKey) -> bool {
+    use ParamKey::*;
+    matches!(
+        (a, b),
+        (MeshStiffnessBoth, MeshStiffness(_))
+            | (MeshStiffness(_), MeshStiffnessBoth)
+            | (MeshKvRatioBoth, MeshKvRatio(_))
+            | (MeshKvRatio(_), MeshKvRatioBoth)
+    )
+}
+
+fn number(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Integer(i) => Some(*i as f64),
+        toml::Value::Float(f) if f.is_finite() => Some(*f),
+        _ => None,
+    }
+}
+
+fn validate_axis(src: &Source, i: usize, a: &Spanned<RawAxis>) -> Result<Axis, StudyError> {
+    let at = format!("axis[{i}]");
+    let span = Some(a.span());
+    let r = a.get_ref();
+    let parse_key = |k: &Spanned<String>| {
+        ParamKey::parse(k.get_ref())
+            .map_err(|e| src.err(Some(k.span()), format!("{at}.key"), e.to_string()))
+    };
+    let keys: Vec<ParamKey> = match (&r.key, &r.keys) {
+        (Some(k), None) => vec![parse_key(k)?],
+        (None, Some(ks)) if !ks.is_empty() => ks.iter().map(parse_key).collect::<Result<_, _>>()?,
+        _ => {
+            return Err(src.err(
+                span,
+                at,
+                "give exactly one of `key` (one parameter) or `keys` (parameters varied together)",
+            ))
+        }
+    };
+    let forms = [
+        r.values.is_some(),
+        r.from.is_some() || r.to.is_some(),
+        r.range.is_some(),
+    ];
+    if forms.iter().filter(|f| **f).count() != 1 {
+        return Err(src.err(span, at, "give exactly one of `values = [...]`, `from`/`to` (with `count` on a grid) or `range = [first, last]`"));
+    }
+    let domain = if let Some(values) = &r.values {
+        let vspan = Some(values.span());
+        let list = values.get_ref();
+        if list.is_empty() {
+            return Err(src.err(vspan, format!("{at}.values"), "needs at least one value"));
+        }
+        let points: Vec<Vec<f64>> = list
+            .iter()
+            .map(|v| {
+                if keys.len() == 1 {
+                    number(v).map(|x| vec![x])
+                } else {
+                    v.as_array()
+                        .filter(|p| p.len() == keys.len())
+                        .and_then(|p| p.iter().map(number).collect())
+                }
+            })
+            .collect::<Option<_>>()
+            .ok_or_else(|| {
+                let what = if keys.len() == 1 {
+                    "finite numbers".to_string()
+                } else {
+                    format!("lists of {} finite numbers, one per key", keys.len())
+                };
+                src.err(vspan, format!("{at}.values"), format!("must be {what}"))
+            })?;
+        AxisDomain::Points(points)
+    } else if let Some(range) = &r.range {
+        let [first, last] = *range.get_ref();
+        let step = r.step.unwrap_or(1);
+        if step < 1 || last < first {
+            return Err(src.err(
+                Some(range.span()),
+                format!("{at}.range"),
+                "needs first <= last and a step of at least 1",
+            ));
+        }
+        let points: Vec<Vec<f64>> = (first..=last)
+            .step_by(step as usize)
+            .map(|v| vec![v as f64; keys.len()])
+            .collect();
+        AxisDomain::Points(points)
+    } else {
+        let (Some(from), Some(to)) = (r.from, r.to) else {
+            return Err(src.err(span, at, "a range needs both `from` and `to`"));
+        };
+        let spacing = match r.spacing.as_ref().map(|s| (s.get_ref().as_str(), s.span())) {
+            None | Some(("linear", _)) => Spacing::Linear,
+            Some(("log", _)) => Spacing::Log,
+            Some((other, sp)) => {
+                return Err(src.err(
+                    Some(sp),
+                    format!("{at}.spacing"),
+                    format!("unknown spacing '{other}'; valid: linear, log"),
+                ))
+            }
+        };
+        if !(from.is_finite() && to.is_finite()) || from >= to {
+            return Err(src.err(span, at, "needs finite from < to"));
+        }
+        if spacing == Spacing::Log && from <= 0.0 {
+            return Err(src.err(span, at, "log spacing needs from > 0"));
+        }
+        if keys
+            .iter()
+            .any(|k| k.requirement() == Requirement::TeethCount)
+        {
+            return Err(src.err(
+                span,
+                at,
+                "tooth counts are whole numbers: use `range = [first, last]` or `values`",
+            ));
+        }
+        if r.count == Some(0) {
+            return Err(src.err(span, format!("{at}.count"), "must be at least 1"));
+        }
+        AxisDomain::Range {
+            from,
+            to,
+            spacing,
+            count: r.count,
+        }
+    };
+    // Every value the axis can take must be physical for every key.
+    let extremes: Vec<f64> = match &domain {
+        AxisDomain::Points(p) => p.iter().flatten().copied().collect(),
+        AxisDomain::Range { from, to, .. } => vec![*from, *to],
+    };
+    for (j, key) in keys.iter().enumerate() {
+        let req = key.requirement();
+        let bad = match &domain {
+            AxisDomain::Points(p) => p.iter().map(|pt| pt[j]).find(|v| !req.holds(*v)),
+            AxisDomain::Range { .. } => extremes.iter().copied().find(|v| !req.holds(*v)),
+        };
+        if let Some(v) = bad {
+            return Err(src.err(
+                span,
+                format!("{at}.{key}"),
+                format!("value {v} is not physical: it {req}"),
+            ));
+        }
+    }
+    Ok(Axis { keys, domain })
+}
+
+fn simulation_options(
+    src: &Source,
+    raw: Option<&RawSimulation>,
+) -> Result<SimulationOptions, StudyError> {
+    let mut o = SimulationOptions::default();
+    let Some(r) = raw else { return Ok(o) };
+    macro_rules! take {
+        ($field:ident) => {
+            if let Some(v) = r.$field {
+                o.$field = v.into();
+            }
+        };
+    }
+    take!(t_end);
+    take!(rtol);
+    take!(atol);
+    take!(sample_rate_hz);
+    take!(harmonics);
+    take!(peak_threshold);
+    take!(divergence_factor);
+    o.t_settle = r.t_settle;
+    if let Some(n) = r.nfft {
+        o.nfft = n as usize;
+    }
+    if let Some(n) = r.max_peaks {
+        o.max_peaks = n as usize;
+    }
+    if let Some(m) = &r.method {
+        o.method = Method::from_str(m.get_ref())
+            .map_err(|e| src.err(Some(m.span()), "simulation.method", e.to_string()))?;
+    }
+    if let Some(s) = &r.signal {
+        o.signal = Signal::from_str(s.get_ref())
+            .map_err(|e| src.err(Some(s.span()), "simulation.signal", e.to_string()))?;
+    }
+    Ok(o)
+}
