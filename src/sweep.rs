@@ -4,7 +4,7 @@
 use serde::Serialize;
 
 use crate::modal::ModalAnalysis;
-use crate::model::{harmonic_name, CharacteristicFrequencies, ParamKey, N_DOF};
+use crate::model::{harmonic_name, CharacteristicFrequencies, MeshPhase, ParamKey, N_DOF};
 use crate::simulation::{simulate, SimulationReport};
 use crate::study::{SpectraPolicy, Study, VariantId};
 
@@ -59,6 +59,11 @@ pub struct VariantRow {
     pub status_reason: String,
     /// Parameter values in [`ParamKey::columns`] order.
     pub params: Vec<f64>,
+    /// Driver and load torque profiles, as text (`constant`, `sinusoid(a=0.1,f=2Hz,...)`).
+    pub driver_torque_profile: String,
+    pub load_torque_profile: String,
+    /// `time` or `rotation`.
+    pub mesh_phase: String,
     pub natural_hz: [f64; MODES],
     pub damping: [f64; MODES],
     pub resonance: ResonanceMargin,
@@ -116,6 +121,12 @@ pub fn run_variant(study: &Study, index: u64) -> VariantResult {
         status: status.to_string(),
         status_reason: reason,
         params: params.clone(),
+        driver_torque_profile: variant.params.loading.driver.to_string(),
+        load_torque_profile: variant.params.loading.load.to_string(),
+        mesh_phase: match variant.params.mesh_phase {
+            MeshPhase::Time => "time".into(),
+            MeshPhase::Rotation => "rotation".into(),
+        },
         natural_hz: [f64::NAN; MODES],
         damping: [f64::NAN; MODES],
         resonance: ResonanceMargin {

@@ -160,3 +160,109 @@ fn unknown_keys_get_a_suggestion() {
         "the valid keys are listed: {e}"
     );
 }
+
+#[test]
+fn torque_profiles_follow_their_definitions() {
+    use gearsweep::model::TorqueProfile;
+    let step = TorqueProfile::Step {
+        at_s: 1.0,
+        factor: 1.2,
+    };
+    assert_eq!((step.factor(0.999), step.factor(1.0)), (1.0, 1.2));
+    let ramp = TorqueProfile::Ramp {
+        start_s: 1.0,
+        end_s: 3.0,
+        factor: 0.8,
+    };
+    assert_eq!((ramp.factor(0.0), ramp.factor(4.0)), (1.0, 0.8));
+    assert!(close(ramp.factor(2.0), 0.9, 1e-12));
+    let sine = TorqueProfile::Sinusoid {
+        amplitude: 0.1,
+        frequency_hz: 2.0,
+        phase_rad: 0.3,
+    };
+    for t in [0.0, 0.1, 0.77] {
+        let expected = 1.0 + 0.1 * (std::f64::consts::TAU * 2.0 * t + 0.3).sin();
+        assert!((sine.factor(t) - expected).abs() < 1e-14);
+    }
+    let table = TorqueProfile::Table {
+        name: "t".into(),
+        times: vec![0.0, 1.0, 3.0],
+        factors: vec![1.0, 2.0, 0.0],
+    };
+    assert_eq!(
+        (
+            table.factor(-1.0),
+            table.factor(0.5),
+            table.factor(2.0),
+            table.factor(9.0)
+        ),
+        (1.0, 1.5, 1.0, 0.0)
+    );
+    // Gusts: RMS near the requested intensity, nothing above the cut-off, a new seed a new
+    // realisation.
+    let g = TorqueProfile::gusts(0.05, 5.0, 42);
+    let n = 200_000;
+    let rate = 100.0;
+    let x: Vec<f64> = (0..n).map(|i| g.factor(i as f64 / rate) - 1.0).collect();
+    let rms = (x.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
+    assert!((rms - 0.05).abs() < 0.005, "rms {rms}");
+    let mut a =
+        gearsweep::spectrum::SpectrumAnalyzer::new(n, gearsweep::spectrum::WindowKind::Hann);
+    let s = a.spectrum(&x, rate);
+    let above: f64 = (0..s.amplitude.len())
+        .filter(|k| s.freq(*k) > 5.5)
+        .map(|k| s.amplitude[k])
+        .fold(0.0, f64::max);
+    assert!(above < 1e-4, "content above the cut-off {above:e}");
+    assert_ne!(
+        g.factor(0.3),
+        TorqueProfile::gusts(0.05, 5.0, 43).factor(0.3)
+    );
+}
+
+#[test]
+fn rotation_phased_mesh_has_the_exact_jacobian_and_tooth_periodicity() {
+    use gearsweep::model::MeshPhase;
+    use gearsweep::solver::OdeSystem;
+    let mut p = Preset::Seed.params();
+    p.mesh_phase = MeshPhase::Rotation;
+    let g = p.validate().unwrap();
+    let x = disturbed_state(&g);
+    let t = 0.0123;
+    let j = g.jacobian(t, &x);
+    for col in 0..12 {
+        // Steps suited to angles (rad) and speeds (rad/s) respectively.
+        let h = if col < 6 { 1e-9 } else { 1e-5 };
+        let (mut up, mut down) = (x, x);
+        up[col] += h;
+        down[col] -= h;
+        let fd = (g.rhs(t, &up) - g.rhs(t, &down)) / (2.0 * h);
+        for row in 0..12 {
+            let scale = j.column(col).amax().max(1.0);
+            assert!(
+                (fd[row] - j[(row, col)]).abs() < 1e-5 * scale,
+                "J[{row},{col}] {} vs {}",
+                j[(row, col)],
+                fd[row]
+            );
+        }
+    }
+    // The phase follows the pinion: turning it by one tooth pitch leaves the stiffness alone,
+    // half a pitch moves it to the other extreme.
+    let m = &g.meshes[0];
+    let q = x.as_slice()[..6].to_vec();
+    let mut q1 = q.clone();
+    q1[1] += std::f64::consts::TAU / 32.0;
+    assert!((m.stiffness_at(t, &q) - m.stiffness_at(t, &q1)).abs() < 1e-6);
+    let mut half = q.clone();
+    half[1] += std::f64::consts::TAU / 64.0;
+    let (k0, k1) = (
+        m.stiffness_at(t, &q) - m.mean_stiffness,
+        m.stiffness_at(t, &half) - m.mean_stiffness,
+    );
+    assert!((k0 + k1).abs() < 1e-6 * m.variation, "{k0} vs {k1}");
+    // Time phasing: the Jacobian is the seed's state matrix.
+    let tg = seed_with_kv(0.2);
+    assert_eq!(tg.jacobian(t, &x), tg.state_matrix(t));
+}

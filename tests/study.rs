@@ -244,3 +244,65 @@ fn the_shipped_studies_are_valid() {
         assert_eq!(s.variant_count(), count, "{file}");
     }
 }
+
+#[test]
+fn torque_axes_take_profiles_and_reseed_gusts_per_variant() {
+    let text = r#"
+[study]
+name = "tp"
+seed = 5
+[base]
+mesh_phase = "rotation"
+[[axis]]
+torque = "load"
+profiles = [{ kind = "constant" }, { kind = "gusts", intensity = 0.02, cutoff_hz = 4.0 }, { kind = "csv", path = "w.csv" }]
+[[axis]]
+key = "shaft1.stiffness"
+values = [8000.0, 9000.0]
+"#;
+    let read = |path: &str| {
+        if path == "w.csv" {
+            Ok("time_s,factor\n0,1\n1,1.1\n".to_string())
+        } else {
+            Err("no such file".to_string())
+        }
+    };
+    let s = gearsweep::study::parse_study_with(text, &read).unwrap();
+    assert_eq!(s.variant_count(), 6);
+    assert_eq!(s.base.mesh_phase, gearsweep::model::MeshPhase::Rotation);
+    let gust = |i| s.variant(i).params.loading.load.clone();
+    assert!(matches!(
+        gust(2),
+        gearsweep::model::TorqueProfile::Gusts { .. }
+    ));
+    assert_ne!(
+        gust(2).to_string(),
+        gust(3).to_string(),
+        "each variant its own realisation"
+    );
+    assert_eq!(gust(2), gust(2), "and the same one every time");
+    assert_ne!(s.variant(2).id, s.variant(3).id);
+    assert_ne!(
+        s.variant(0).id,
+        s.variant(4).id,
+        "the profile is part of the id"
+    );
+    assert_eq!(s.variant(4).params.loading.load.factor(0.5), 1.05);
+    // Without a reader, and with bad files, the error names the profile.
+    let e = parse_study(text).unwrap_err().to_string();
+    assert!(e.contains("axis[0].profiles[2].path"), "{e}");
+    let bad = |csv: &'static str| {
+        gearsweep::study::parse_study_with(text, &move |_| Ok(csv.to_string()))
+            .unwrap_err()
+            .to_string()
+    };
+    assert!(bad("time_s,factor\n0,1\n0,2\n").contains("times must increase"));
+    assert!(bad("0,1\n").contains("at least two rows"));
+    let e = err(&text.replace("intensity = 0.02", "intensity = -0.02"));
+    assert!(
+        e.contains("axis[0].profiles[1].intensity: must be greater than zero"),
+        "{e}"
+    );
+    let e = err(&text.replace("kind = \"constant\"", "kind = \"steady\""));
+    assert!(e.contains("unknown profile 'steady'"), "{e}");
+}

@@ -62,6 +62,15 @@ pub fn variants_frame(
     for (j, key) in ParamKey::columns().enumerate() {
         cols.push(f(&key.name(), rows.iter().map(|r| r.params[j]).collect()));
     }
+    let text = |name: &str, get: fn(&gearsweep::sweep::VariantRow) -> &String| {
+        Column::new(
+            name.into(),
+            rows.iter().map(|r| get(r).clone()).collect::<Vec<String>>(),
+        )
+    };
+    cols.push(text("driver_torque_profile", |r| &r.driver_torque_profile));
+    cols.push(text("load_torque_profile", |r| &r.load_torque_profile));
+    cols.push(text("mesh_phase", |r| &r.mesh_phase));
     for m in 0..MODES {
         cols.push(f(
             &format!("f_n{}_hz", m + 1),

@@ -117,6 +117,9 @@ pub struct SimulateArgs {
     /// Time series written with --out: window (the FFT window) or full (every sample) [default: window].
     #[arg(long, value_name = "POLICY")]
     pub series: Option<String>,
+    /// Mesh stiffness phase: time (seed eq. 3) or rotation (follows the pinion) [default: time].
+    #[arg(long, value_name = "PHASE")]
+    pub mesh_phase: Option<String>,
     /// Amplitude axis of the plots: log or linear [default: log].
     #[arg(long, value_name = "SCALE", default_value = "log")]
     pub plot_scale: String,

@@ -2,7 +2,7 @@
 
 use std::str::FromStr;
 
-use gearsweep::model::{parse_assignment, Gearbox, GearboxParams, Preset};
+use gearsweep::model::{parse_assignment, Gearbox, GearboxParams, MeshPhase, Preset};
 use gearsweep::simulation::{
     simulate, SeriesPolicy, Signal, SimulationOptions, SimulationReport, SimulationSettings,
 };
@@ -28,6 +28,15 @@ impl SimulateJob {
         for text in &args.set {
             let (key, value) = parse_assignment(text).map_err(CliError::input)?;
             params.set(key, value);
+        }
+        match args.mesh_phase.as_deref() {
+            None | Some("time") => {}
+            Some("rotation") => params.mesh_phase = MeshPhase::Rotation,
+            Some(other) => {
+                return Err(CliError::Input(format!(
+                    "unknown mesh phase '{other}'; valid: time, rotation"
+                )))
+            }
         }
         let gearbox = params.validate().map_err(CliError::input)?;
         let mut o = SimulationOptions::default();

@@ -10,7 +10,7 @@ use polars::prelude::*;
 use rayon::prelude::*;
 use serde_json::json;
 
-use gearsweep::study::{parse_study, sampling::hash_words, AxisDomain, Sampling, Study};
+use gearsweep::study::{parse_study_with, sampling::hash_words, AxisDomain, Sampling, Study};
 use gearsweep::sweep::{characteristic_names, run_variant, VariantResult};
 
 use super::dataset::{self, SPECTRA, VARIANTS};
@@ -27,8 +27,13 @@ pub fn load(path: &Path) -> Result<(Study, String), CliError> {
         context: format!("cannot read study file {}", path.display()),
         source,
     })?;
-    let study =
-        parse_study(&text).map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
+    let folder = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let read = |name: &str| {
+        let file = folder.join(name);
+        std::fs::read_to_string(&file).map_err(|e| format!("cannot read {}: {e}", file.display()))
+    };
+    let study = parse_study_with(&text, &read)
+        .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
     Ok((study, text))
 }
 
@@ -53,6 +58,10 @@ pub fn check(path: &Path) -> Result<(), CliError> {
             AxisDomain::Points(p) if p.len() <= 6 => format!("{} values {:?}", p.len(), p),
             AxisDomain::Points(p) => {
                 format!("{} values from {:?} to {:?}", p.len(), p[0], p[p.len() - 1])
+            }
+            AxisDomain::Profiles { profiles, .. } => {
+                let names: Vec<String> = profiles.iter().map(|p| p.to_string()).collect();
+                format!("{} profiles: {}", profiles.len(), names.join(", "))
             }
             AxisDomain::Range {
                 from,

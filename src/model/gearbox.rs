@@ -12,6 +12,7 @@ use serde::Serialize;
 
 use super::cycles::cos_cycles;
 use super::keys::Dof;
+use super::loads::{Loading, MeshPhase};
 use super::params::GearboxParams;
 
 /// Degrees of freedom: driver, pinion 1, gear 1, pinion 2, gear 2, load.
@@ -61,13 +62,46 @@ pub struct Mesh {
     pub variation: f64,
     /// Mesh frequency f_m = z_p n_p / 60 (seed eq. 4), Hz.
     pub frequency_hz: f64,
+    /// How the stiffness is phased.
+    pub phase: MeshPhase,
 }
 
 impl Mesh {
-    /// Mesh stiffness k(t) = km - kv cos(2 pi f_m t) (seed eq. 3), N/m.
+    /// Mesh stiffness k(t) = km - kv cos(2 pi f_m t) (seed eq. 3) at the nominal phase, N/m.
     #[inline]
     pub fn stiffness(&self, t: f64) -> f64 {
         self.mean_stiffness - self.variation * cos_cycles(self.frequency_hz * t)
+    }
+
+    /// Mesh phase in cycles: f_m t, plus z_p q_p / 2 pi when it follows the rotation.
+    #[inline]
+    fn phase_cycles(&self, t: f64, q: &[f64]) -> f64 {
+        match self.phase {
+            MeshPhase::Time => self.frequency_hz * t,
+            MeshPhase::Rotation => {
+                self.frequency_hz * t
+                    + f64::from(self.teeth_pinion) * q[self.pinion.index()] / std::f64::consts::TAU
+            }
+        }
+    }
+
+    /// Mesh stiffness under the mesh's phase policy, N/m.
+    #[inline]
+    pub fn stiffness_at(&self, t: f64, q: &[f64]) -> f64 {
+        self.mean_stiffness - self.variation * cos_cycles(self.phase_cycles(t, q))
+    }
+
+    /// d k / d q_p: nonzero only when the phase follows the rotation, N/m per rad.
+    fn stiffness_slope(&self, t: f64, q: &[f64]) -> f64 {
+        match self.phase {
+            MeshPhase::Time => 0.0,
+            MeshPhase::Rotation => {
+                // d/dq [-kv cos(2 pi phase)] = kv z sin(2 pi phase), sin x = cos(x - 1/4 cycle).
+                self.variation
+                    * f64::from(self.teeth_pinion)
+                    * cos_cycles(self.phase_cycles(t, q) - 0.25)
+            }
+        }
     }
 
     /// Deflection along the line of action, delta = R_p theta_p - R_g theta_g (seed eq. 2), m.
@@ -103,6 +137,8 @@ pub struct Gearbox {
     pub driver_torque: f64,
     /// Load torque T_L balancing T_D through the overall ratio, N m.
     pub load_torque: f64,
+    /// Torque histories: T_D(t) = driver_torque * loading.driver.factor(t), likewise T_L.
+    pub loading: Loading,
     /// Driver speed, rad/s.
     pub driver_speed: f64,
     #[serde(skip)]
@@ -135,6 +171,7 @@ impl Gearbox {
                 mean_stiffness: p.meshes[i].stiffness,
                 variation: p.meshes[i].kv_ratio * p.meshes[i].stiffness,
                 frequency_hz,
+                phase: p.mesh_phase,
             }
         };
         let meshes = [
@@ -155,6 +192,7 @@ impl Gearbox {
             meshes,
             driver_torque,
             load_torque: driver_torque * ratio,
+            loading: p.loading.clone(),
             driver_speed,
             params: p,
         }
@@ -267,7 +305,36 @@ impl Gearbox {
     #[inline]
     pub fn mesh_force(&self, index: usize, t: f64, q: &[f64]) -> f64 {
         let m = &self.meshes[index];
-        m.stiffness(t) * m.deflection(q)
+        m.stiffness_at(t, q) * m.deflection(q)
+    }
+
+    /// Driver and load torque at time t, N m.
+    #[inline]
+    pub fn torques_at(&self, t: f64) -> (f64, f64) {
+        (
+            self.driver_torque * self.loading.driver.factor(t),
+            self.load_torque * self.loading.load.factor(t),
+        )
+    }
+
+    /// Exact Jacobian of [`Self::derivative`] at (t, x): the state matrix with the meshes'
+    /// stiffness at their phase, plus, when the phase follows the rotation, the term
+    /// delta dk/dq_p from the stiffness moving with the pinion angle.
+    pub fn jacobian_at(&self, t: f64, x: &State) -> StateMatrix {
+        let q = &x.as_slice()[..N_DOF];
+        let mut k = self.assemble_shafts(|s| s.stiffness);
+        for m in &self.meshes {
+            let g = m.deflection_vector();
+            k += g * g.transpose() * m.stiffness_at(t, q);
+            // W = k(q_p) delta: dW/dq_p gains delta dk/dq_p; it acts on both gears through g.
+            let extra = m.deflection(q) * m.stiffness_slope(t, q);
+            if extra != 0.0 {
+                for (i, gi) in g.iter().enumerate() {
+                    k[(i, m.pinion.index())] += gi * extra;
+                }
+            }
+        }
+        self.state_matrix_for(&k)
     }
 
     /// The state derivative, written term by term as the seed's equations (5)-(10). The chain
@@ -281,8 +348,10 @@ impl Gearbox {
         let tau1 = s1.stiffness * (x[0] - x[1]) + s1.damping * (x[6] - x[7]);
         let tau2 = s2.stiffness * (x[2] - x[3]) + s2.damping * (x[8] - x[9]);
         let tau3 = s3.stiffness * (x[4] - x[5]) + s3.damping * (x[10] - x[11]);
-        let w1 = m1.stiffness(t) * (m1.radius_pinion * x[1] - m1.radius_gear * x[2]);
-        let w2 = m2.stiffness(t) * (m2.radius_pinion * x[3] - m2.radius_gear * x[4]);
+        let q = &x.as_slice()[..N_DOF];
+        let w1 = m1.stiffness_at(t, q) * (m1.radius_pinion * x[1] - m1.radius_gear * x[2]);
+        let w2 = m2.stiffness_at(t, q) * (m2.radius_pinion * x[3] - m2.radius_gear * x[4]);
+        let (t_driver, t_load) = self.torques_at(t);
         State::from([
             x[6],
             x[7],
@@ -290,12 +359,12 @@ impl Gearbox {
             x[9],
             x[10],
             x[11],
-            (self.driver_torque - tau1) * inv[0],    // (5)
+            (t_driver - tau1) * inv[0],              // (5)
             (tau1 - w1 * m1.radius_pinion) * inv[1], // (6)
             (w1 * m1.radius_gear - tau2) * inv[2],   // (7)
             (tau2 - w2 * m2.radius_pinion) * inv[3], // (8)
             (w2 * m2.radius_gear - tau3) * inv[4],   // (9)
-            (tau3 - self.load_torque) * inv[5],      // (10)
+            (tau3 - t_load) * inv[5],                // (10)
         ])
     }
 }
@@ -314,7 +383,7 @@ impl crate::solver::OdeSystem<N_STATE> for Gearbox {
         self.derivative(t, y)
     }
 
-    fn jacobian(&self, t: f64, _y: &State) -> StateMatrix {
-        self.state_matrix(t)
+    fn jacobian(&self, t: f64, y: &State) -> StateMatrix {
+        self.jacobian_at(t, y)
     }
 }

@@ -5,6 +5,7 @@ mod cycles;
 mod frequencies;
 mod gearbox;
 mod keys;
+mod loads;
 mod operating_point;
 mod params;
 
@@ -17,6 +18,7 @@ pub use keys::{
     edit_distance, nearest, parse_assignment, parse_number, Dof, MeshIndex, ParamKey, ShaftIndex,
     ToothedGear,
 };
+pub use loads::{Loading, MeshPhase, TorqueProfile};
 pub use operating_point::StaticLoads;
 pub use params::{
     GearboxParams, MeshParams, Preset, Requirement, ShaftParams, DEFAULT_KV_RATIO, MIN_TEETH,

@@ -7,6 +7,7 @@ use serde::Serialize;
 
 use super::gearbox::Gearbox;
 use super::keys::ParamKey;
+use super::loads::{Loading, MeshPhase};
 use crate::error::ParamError;
 
 /// Smallest tooth count accepted. Below this a spur gear is not a gear any more; the model
@@ -53,6 +54,10 @@ pub struct GearboxParams {
     pub speed_rpm: f64,
     /// Transmitted power, W.
     pub power_w: f64,
+    /// Driver and load torque histories (default constant, as the seed).
+    pub loading: Loading,
+    /// Mesh stiffness phasing (default by time, as the seed).
+    pub mesh_phase: MeshPhase,
 }
 
 /// Named starting points for a gearbox.
@@ -100,6 +105,8 @@ impl Preset {
                 }; 2],
                 speed_rpm: 820.0,
                 power_w: 2.2e3,
+                loading: Loading::default(),
+                mesh_phase: MeshPhase::Time,
             },
         }
     }

@@ -10,10 +10,10 @@ mod variant;
 
 use serde::Serialize;
 
-use crate::model::{GearboxParams, ParamKey, Preset};
+use crate::model::{GearboxParams, ParamKey, Preset, TorqueProfile};
 use crate::simulation::SimulationSettings;
 
-pub use validate::{parse_study, StudyError};
+pub use validate::{parse_study, parse_study_with, FileReader, StudyError};
 pub use variant::{Variant, VariantId};
 
 /// How a continuous range is spaced.
@@ -39,6 +39,19 @@ pub enum AxisDomain {
         spacing: Spacing,
         count: Option<u64>,
     },
+    /// Torque histories of the driver or the load (the axis has no keys).
+    Profiles {
+        side: TorqueSide,
+        profiles: Vec<TorqueProfile>,
+    },
+}
+
+/// Which torque a profile axis varies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TorqueSide {
+    Driver,
+    Load,
 }
 
 /// One axis of a study: keys varied together and their domain.
@@ -49,13 +62,17 @@ pub struct Axis {
 }
 
 impl Axis {
-    /// Axis name: its keys joined with `+`.
+    /// Axis name: its keys joined with `+`, or `torque.driver` / `torque.load`.
     pub fn name(&self) -> String {
-        self.keys
-            .iter()
-            .map(|k| k.name())
-            .collect::<Vec<_>>()
-            .join("+")
+        match &self.domain {
+            AxisDomain::Profiles { side, .. } => format!("torque.{}", side.name()),
+            _ => self
+                .keys
+                .iter()
+                .map(|k| k.name())
+                .collect::<Vec<_>>()
+                .join("+"),
+        }
     }
 
     /// Number of grid points (the range's count for a range).
@@ -63,13 +80,14 @@ impl Axis {
         match &self.domain {
             AxisDomain::Points(p) => Some(p.len() as u64),
             AxisDomain::Range { count, .. } => *count,
+            AxisDomain::Profiles { profiles, .. } => Some(profiles.len() as u64),
         }
     }
 
-    /// The `i`-th grid point (one value per key).
-    pub fn grid_point(&self, i: u64) -> Vec<f64> {
+    /// Sets grid point `i` of the axis in `params`.
+    pub fn apply_grid_point(&self, i: u64, params: &mut GearboxParams) {
         match &self.domain {
-            AxisDomain::Points(p) => p[i as usize].clone(),
+            AxisDomain::Points(p) => self.set(params, &p[i as usize]),
             AxisDomain::Range { count, .. } => {
                 let n = count.expect("grid axes have a count");
                 let u = if n <= 1 {
@@ -77,19 +95,31 @@ impl Axis {
                 } else {
                     i as f64 / (n - 1) as f64
                 };
-                vec![self.at_fraction(u); self.keys.len()]
+                self.set(params, &vec![self.at_fraction(u); self.keys.len()]);
+            }
+            AxisDomain::Profiles { side, profiles } => {
+                side.set(params, profiles[i as usize].clone())
             }
         }
     }
 
-    /// The point at fraction u in [0, 1) of the axis (a sampled coordinate).
-    pub fn sampled_point(&self, u: f64) -> Vec<f64> {
+    /// Sets the point at fraction u in [0, 1) of the axis (a sampled coordinate).
+    pub fn apply_sampled_point(&self, u: f64, params: &mut GearboxParams) {
+        let pick = |n: usize| ((u * n as f64) as usize).min(n - 1);
         match &self.domain {
-            AxisDomain::Points(p) => {
-                let i = ((u * p.len() as f64) as usize).min(p.len() - 1);
-                p[i].clone()
+            AxisDomain::Points(p) => self.set(params, &p[pick(p.len())]),
+            AxisDomain::Range { .. } => {
+                self.set(params, &vec![self.at_fraction(u); self.keys.len()])
             }
-            AxisDomain::Range { .. } => vec![self.at_fraction(u); self.keys.len()],
+            AxisDomain::Profiles { side, profiles } => {
+                side.set(params, profiles[pick(profiles.len())].clone())
+            }
+        }
+    }
+
+    fn set(&self, params: &mut GearboxParams, values: &[f64]) {
+        for (k, v) in self.keys.iter().zip(values) {
+            params.set(*k, *v);
         }
     }
 
@@ -101,7 +131,30 @@ impl Axis {
                 Spacing::Linear => from + u * (to - from),
                 Spacing::Log => (from.ln() + u * (to.ln() - from.ln())).exp(),
             },
-            AxisDomain::Points(_) => unreachable!("points have no fraction"),
+            _ => unreachable!("only ranges have fractions"),
+        }
+    }
+}
+
+impl TorqueSide {
+    pub fn name(self) -> &'static str {
+        match self {
+            TorqueSide::Driver => "driver",
+            TorqueSide::Load => "load",
+        }
+    }
+
+    pub fn profile(self, params: &GearboxParams) -> &TorqueProfile {
+        match self {
+            TorqueSide::Driver => &params.loading.driver,
+            TorqueSide::Load => &params.loading.load,
+        }
+    }
+
+    fn set(self, params: &mut GearboxParams, profile: TorqueProfile) {
+        match self {
+            TorqueSide::Driver => params.loading.driver = profile,
+            TorqueSide::Load => params.loading.load = profile,
         }
     }
 }

@@ -39,6 +39,8 @@ pub struct RawBase {
     /// Overrides by canonical key, e.g. `"mesh.kv_ratio" = 0.1`.
     #[serde(default)]
     pub set: BTreeMap<Spanned<String>, Spanned<f64>>,
+    /// `time` (default, seed eq. 3) or `rotation` (the mesh phase follows the pinion).
+    pub mesh_phase: Option<Spanned<String>>,
 }
 
 /// One `[[axis]]`: a key (or several keys varied together) and its values.
@@ -63,6 +65,37 @@ pub struct RawAxis {
     pub range: Option<Spanned<[i64; 2]>>,
     /// Step of `range` (default 1).
     pub step: Option<i64>,
+    /// `driver` or `load`: this axis varies that torque's history over `profiles`.
+    pub torque: Option<Spanned<String>>,
+    /// Torque histories of a torque axis.
+    pub profiles: Option<Vec<Spanned<RawProfile>>>,
+}
+
+/// A torque history, as a multiple of the operating torque.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawProfile {
+    /// `constant`, `step`, `ramp`, `sinusoid`, `gusts` or `csv`.
+    pub kind: Spanned<String>,
+    /// step: time of the step, s.
+    pub at_s: Option<f64>,
+    /// step and ramp: torque factor after the change.
+    pub factor: Option<f64>,
+    /// ramp: start and end times, s.
+    pub start_s: Option<f64>,
+    pub end_s: Option<f64>,
+    /// sinusoid: relative amplitude, frequency (Hz) and phase (rad, default 0).
+    pub amplitude: Option<f64>,
+    pub frequency_hz: Option<f64>,
+    pub phase_rad: Option<f64>,
+    /// gusts: RMS of the relative fluctuation, and its cut-off frequency, Hz.
+    pub intensity: Option<f64>,
+    pub cutoff_hz: Option<f64>,
+    /// gusts: base seed (default 0); each variant's realisation also depends on the study
+    /// seed and the variant index.
+    pub seed: Option<u64>,
+    /// csv: file of `time_s,factor` rows, relative to the study file.
+    pub path: Option<String>,
 }
 
 /// `[sampling]`: how variants are drawn from the axes.

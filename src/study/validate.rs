@@ -7,10 +7,12 @@ use std::str::FromStr;
 use thiserror::Error;
 use toml::Spanned;
 
-use super::raw::{RawAxis, RawSimulation, RawStudy};
+use super::raw::{RawAxis, RawProfile, RawSimulation, RawStudy};
 use super::sampling::SOBOL_MAX_DIMENSIONS;
-use super::{Axis, AxisDomain, OutputSettings, Sampling, Spacing, SpectraPolicy, Study};
-use crate::model::{nearest, ParamKey, Preset, Requirement};
+use super::{
+    Axis, AxisDomain, OutputSettings, Sampling, Spacing, SpectraPolicy, Study, TorqueSide,
+};
+use crate::model::{nearest, MeshPhase, ParamKey, Preset, Requirement, TorqueProfile};
 use crate::simulation::{Signal, SimulationOptions};
 use crate::solver::Method;
 
@@ -100,6 +102,19 @@ fn syntax_error(src: &Source, e: toml::de::Error) -> StudyError {
 
 /// Parses and validates a study file's text.
 pub fn parse_study(text: &str) -> Result<Study, StudyError> {
+    parse_study_with(text, &|path| {
+        Err(format!(
+            "cannot read '{path}' here: csv profiles need parse_study_with and a file reader"
+        ))
+    })
+}
+
+/// Reads a file named in a study (a csv torque profile), relative to the study file.
+pub type FileReader<'a> = &'a dyn Fn(&str) -> Result<String, String>;
+
+/// Parses and validates a study file's text; `read` supplies the contents of the files the
+/// study names (the library itself does no I/O).
+pub fn parse_study_with(text: &str, read: FileReader) -> Result<Study, StudyError> {
     let src = Source { text };
     let raw: RawStudy = toml::from_str(text).map_err(|e| syntax_error(&src, e))?;
     let header = raw.study.get_ref();
@@ -139,6 +154,19 @@ pub fn parse_study(text: &str) -> Result<Study, StudyError> {
             set_lines.push((key, v.span()));
         }
     }
+    if let Some(phase) = raw.base.as_ref().and_then(|b| b.mesh_phase.as_ref()) {
+        base.mesh_phase = match phase.get_ref().as_str() {
+            "time" => MeshPhase::Time,
+            "rotation" => MeshPhase::Rotation,
+            other => {
+                return Err(src.err(
+                    Some(phase.span()),
+                    "base.mesh_phase",
+                    format!("unknown mesh phase '{other}'; valid: time, rotation"),
+                ))
+            }
+        };
+    }
     base.validate().map_err(|e| {
         let span = set_lines
             .iter()
@@ -150,7 +178,11 @@ pub fn parse_study(text: &str) -> Result<Study, StudyError> {
     // Axes.
     let mut axes: Vec<Axis> = Vec::new();
     for (i, a) in raw.axis.iter().enumerate() {
-        let axis = validate_axis(&src, i, a)?;
+        let axis = if a.get_ref().torque.is_some() {
+            validate_profile_axis(&src, i, a, read)?
+        } else {
+            validate_axis(&src, i, a)?
+        };
         for k in &axis.keys {
             if let Some(j) = axes
                 .iter()
@@ -302,6 +334,180 @@ fn number(v: &toml::Value) -> Option<f64> {
     }
 }
 
+fn validate_profile_axis(
+    src: &Source,
+    i: usize,
+    a: &Spanned<RawAxis>,
+    read: FileReader,
+) -> Result<Axis, StudyError> {
+    let at = format!("axis[{i}]");
+    let r = a.get_ref();
+    let torque = r.torque.as_ref().expect("a torque axis");
+    let side = match torque.get_ref().as_str() {
+        "driver" => TorqueSide::Driver,
+        "load" => TorqueSide::Load,
+        other => {
+            return Err(src.err(
+                Some(torque.span()),
+                format!("{at}.torque"),
+                format!("unknown torque '{other}'; valid: driver, load"),
+            ))
+        }
+    };
+    if r.key.is_some()
+        || r.keys.is_some()
+        || r.values.is_some()
+        || r.from.is_some()
+        || r.range.is_some()
+    {
+        return Err(src.err(
+            Some(a.span()),
+            at,
+            "a torque axis takes `torque` and `profiles` only",
+        ));
+    }
+    let raw_profiles = r
+        .profiles
+        .as_ref()
+        .filter(|p| !p.is_empty())
+        .ok_or_else(|| {
+            src.err(
+                Some(a.span()),
+                format!("{at}.profiles"),
+                "a torque axis needs at least one profile",
+            )
+        })?;
+    let profiles = raw_profiles
+        .iter()
+        .enumerate()
+        .map(|(j, p)| profile(src, &format!("{at}.profiles[{j}]"), p, read))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Axis {
+        keys: Vec::new(),
+        domain: AxisDomain::Profiles { side, profiles },
+    })
+}
+
+fn profile(
+    src: &Source,
+    at: &str,
+    p: &Spanned<RawProfile>,
+    read: FileReader,
+) -> Result<TorqueProfile, StudyError> {
+    let span = Some(p.span());
+    let r = p.get_ref();
+    let need = |v: Option<f64>, name: &str| {
+        v.filter(|x| x.is_finite()).ok_or_else(|| {
+            src.err(
+                span.clone(),
+                format!("{at}.{name}"),
+                format!("a {} profile needs a finite `{name}`", r.kind.get_ref()),
+            )
+        })
+    };
+    let positive = |v: f64, name: &str| {
+        if v > 0.0 {
+            Ok(v)
+        } else {
+            Err(src.err(
+                span.clone(),
+                format!("{at}.{name}"),
+                "must be greater than zero",
+            ))
+        }
+    };
+    let profile = match r.kind.get_ref().as_str() {
+        "constant" => TorqueProfile::Constant,
+        "step" => TorqueProfile::Step {
+            at_s: need(r.at_s, "at_s")?,
+            factor: need(r.factor, "factor")?,
+        },
+        "ramp" => {
+            let (start_s, end_s) = (need(r.start_s, "start_s")?, need(r.end_s, "end_s")?);
+            if end_s <= start_s {
+                return Err(src.err(span, format!("{at}.end_s"), "must be later than start_s"));
+            }
+            TorqueProfile::Ramp {
+                start_s,
+                end_s,
+                factor: need(r.factor, "factor")?,
+            }
+        }
+        "sinusoid" => TorqueProfile::Sinusoid {
+            amplitude: need(r.amplitude, "amplitude")?,
+            frequency_hz: positive(need(r.frequency_hz, "frequency_hz")?, "frequency_hz")?,
+            phase_rad: r.phase_rad.unwrap_or(0.0),
+        },
+        "gusts" => TorqueProfile::gusts(
+            positive(need(r.intensity, "intensity")?, "intensity")?,
+            positive(need(r.cutoff_hz, "cutoff_hz")?, "cutoff_hz")?,
+            r.seed.unwrap_or(0),
+        ),
+        "csv" => {
+            let path = r.path.as_ref().ok_or_else(|| {
+                src.err(
+                    span.clone(),
+                    format!("{at}.path"),
+                    "a csv profile needs `path`",
+                )
+            })?;
+            let text = read(path).map_err(|e| src.err(span.clone(), format!("{at}.path"), e))?;
+            let (times, factors) = parse_table(&text)
+                .map_err(|e| src.err(span.clone(), format!("{at}.path"), format!("{path}: {e}")))?;
+            TorqueProfile::Table {
+                name: path.clone(),
+                times,
+                factors,
+            }
+        }
+        other => {
+            return Err(src.err(
+                Some(r.kind.span()),
+                format!("{at}.kind"),
+                format!(
+                    "unknown profile '{other}'; valid: constant, step, ramp, sinusoid, gusts, csv"
+                ),
+            ))
+        }
+    };
+    Ok(profile)
+}
+
+/// `time_s,factor` rows (a header line and blank lines are skipped).
+fn parse_table(text: &str) -> Result<(Vec<f64>, Vec<f64>), String> {
+    let (mut times, mut factors) = (Vec::new(), Vec::new());
+    for (n, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let mut cells = line.split(',').map(str::trim);
+        let (Some(a), Some(b)) = (cells.next(), cells.next()) else {
+            return Err(format!("line {}: expected time_s,factor", n + 1));
+        };
+        match (a.parse::<f64>(), b.parse::<f64>()) {
+            (Ok(t), Ok(f)) if t.is_finite() && f.is_finite() => {
+                if times.last().is_some_and(|last| t <= *last) {
+                    return Err(format!("line {}: times must increase", n + 1));
+                }
+                times.push(t);
+                factors.push(f);
+            }
+            _ if times.is_empty() && n == 0 => continue, // header
+            _ => {
+                return Err(format!(
+                    "line {}: '{line}' is not two finite numbers",
+                    n + 1
+                ))
+            }
+        }
+    }
+    if times.len() < 2 {
+        return Err("needs at least two rows".into());
+    }
+    Ok((times, factors))
+}
+
 fn validate_axis(src: &Source, i: usize, a: &Spanned<RawAxis>) -> Result<Axis, StudyError> {
     let at = format!("axis[{i}]");
     let span = Some(a.span());
@@ -416,12 +622,14 @@ fn validate_axis(src: &Source, i: usize, a: &Spanned<RawAxis>) -> Result<Axis, S
     let extremes: Vec<f64> = match &domain {
         AxisDomain::Points(p) => p.iter().flatten().copied().collect(),
         AxisDomain::Range { from, to, .. } => vec![*from, *to],
+        AxisDomain::Profiles { .. } => unreachable!("profile axes are validated apart"),
     };
     for (j, key) in keys.iter().enumerate() {
         let req = key.requirement();
         let bad = match &domain {
             AxisDomain::Points(p) => p.iter().map(|pt| pt[j]).find(|v| !req.holds(*v)),
             AxisDomain::Range { .. } => extremes.iter().copied().find(|v| !req.holds(*v)),
+            AxisDomain::Profiles { .. } => None,
         };
         if let Some(v) = bad {
             return Err(src.err(

@@ -4,9 +4,9 @@ use std::fmt;
 
 use serde::Serialize;
 
-use super::sampling::{latin_hypercube, sobol, uniform};
+use super::sampling::{hash_words, latin_hypercube, sobol, uniform};
 use super::{Sampling, Study};
-use crate::model::{GearboxParams, ParamKey};
+use crate::model::{GearboxParams, ParamKey, TorqueProfile};
 
 /// A stable id: FNV-1a over the resolved parameter columns (names and exact bits), so the
 /// same gearbox gets the same id in any run, shard or study ordering.
@@ -26,6 +26,15 @@ impl VariantId {
         for key in ParamKey::columns() {
             feed(key.name().as_bytes());
             feed(&key.get(params).expect("column").to_bits().to_le_bytes());
+        }
+        // Loading and phase only when they differ from the seed's, so constant-torque ids
+        // stay what they were.
+        let l = &params.loading;
+        if !(l.driver.is_constant() && l.load.is_constant()) {
+            feed(format!("driver={};load={}", l.driver, l.load).as_bytes());
+        }
+        if params.mesh_phase != crate::model::MeshPhase::Time {
+            feed(b"mesh_phase=rotation");
         }
         VariantId(h)
     }
@@ -55,37 +64,46 @@ impl Study {
         let n = self.variant_count();
         assert!(index < n, "variant {index} out of 0..{n}");
         let mut params = self.base.clone();
-        let mut apply = |keys: &[ParamKey], values: Vec<f64>| {
-            for (k, v) in keys.iter().zip(values) {
-                params.set(*k, v);
-            }
-        };
         match self.sampling {
             Sampling::Grid => {
                 // Mixed radix, the last axis varying fastest.
                 let mut rest = index;
                 for axis in self.axes.iter().rev() {
                     let len = axis.grid_len().expect("validated");
-                    apply(&axis.keys, axis.grid_point(rest % len));
+                    axis.apply_grid_point(rest % len, &mut params);
                     rest /= len;
                 }
             }
             Sampling::LatinHypercube { samples, seed } => {
                 for (d, axis) in self.axes.iter().enumerate() {
                     let u = latin_hypercube(index, samples, d as u64, seed);
-                    apply(&axis.keys, axis.sampled_point(u));
+                    axis.apply_sampled_point(u, &mut params);
                 }
             }
             Sampling::Sobol { seed, .. } => {
                 for (d, axis) in self.axes.iter().enumerate() {
-                    apply(&axis.keys, axis.sampled_point(sobol(index, d, seed)));
+                    axis.apply_sampled_point(sobol(index, d, seed), &mut params);
                 }
             }
             Sampling::Random { seed, .. } => {
                 for (d, axis) in self.axes.iter().enumerate() {
                     let u = uniform(seed, RANDOM_STREAM ^ d as u64, index);
-                    apply(&axis.keys, axis.sampled_point(u));
+                    axis.apply_sampled_point(u, &mut params);
                 }
+            }
+        }
+        // Each variant draws its own gusts: the realisation derives from the profile's seed,
+        // the study seed and the variant index.
+        for profile in [&mut params.loading.driver, &mut params.loading.load] {
+            if let TorqueProfile::Gusts {
+                intensity,
+                cutoff_hz,
+                seed,
+                ..
+            } = profile
+            {
+                let own = hash_words(&[*seed, self.seed, index]);
+                *profile = TorqueProfile::gusts(*intensity, *cutoff_hz, own);
             }
         }
         Variant {

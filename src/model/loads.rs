@@ -1,0 +1,173 @@
+//! Time-varying driver and load torques, as multiples of their operating values, and how the
+//! mesh stiffness is phased.
+
+use std::f64::consts::TAU;
+use std::fmt;
+
+use serde::Serialize;
+
+use super::cycles::cos_cycles;
+
+/// Sinusoids summed into a gust history; enough for a smooth broadband spectrum.
+const GUST_COMPONENTS: usize = 64;
+
+/// How the mesh stiffness is phased.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MeshPhase {
+    /// k(t) = km - kv cos(2 pi f_m t) at the nominal mesh frequency (seed eq. 3; default).
+    #[default]
+    Time,
+    /// k = km - kv cos(z_p theta_p): the phase follows the pinion's actual rotation, so a
+    /// speed change moves the mesh frequency with it.
+    Rotation,
+}
+
+/// A torque history as a multiple of the operating torque: the torque at t is
+/// T0 * factor(t).
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum TorqueProfile {
+    /// factor 1 (the seed).
+    #[default]
+    Constant,
+    /// factor 1 before `at_s`, `factor` from then on.
+    Step { at_s: f64, factor: f64 },
+    /// factor 1 before `start_s`, rising linearly to `factor` at `end_s`, held after.
+    Ramp {
+        start_s: f64,
+        end_s: f64,
+        factor: f64,
+    },
+    /// 1 + amplitude sin(2 pi f t + phase).
+    Sinusoid {
+        amplitude: f64,
+        frequency_hz: f64,
+        phase_rad: f64,
+    },
+    /// 1 + a band-limited random gust signal of RMS `intensity`, flat up to `cutoff_hz`:
+    /// a sum of sinusoids with seeded random frequencies and phases.
+    Gusts {
+        intensity: f64,
+        cutoff_hz: f64,
+        seed: u64,
+        #[serde(skip)]
+        components: Vec<(f64, f64, f64)>,
+    },
+    /// Linear interpolation of (time s, factor) pairs, held constant beyond the ends.
+    Table {
+        name: String,
+        times: Vec<f64>,
+        factors: Vec<f64>,
+    },
+}
+
+impl TorqueProfile {
+    /// Gusts of RMS `intensity` up to `cutoff_hz`, drawn from `seed`.
+    pub fn gusts(intensity: f64, cutoff_hz: f64, seed: u64) -> TorqueProfile {
+        let amplitude = intensity * (2.0 / GUST_COMPONENTS as f64).sqrt();
+        let components = (0..GUST_COMPONENTS as u64)
+            .map(|k| {
+                let u = |stream: u64| {
+                    let h = crate::study::sampling::hash_words(&[seed, stream, k]);
+                    (h >> 11) as f64 / (1u64 << 53) as f64
+                };
+                let f = (k as f64 + u(1)) * cutoff_hz / GUST_COMPONENTS as f64;
+                (amplitude, f, TAU * u(2))
+            })
+            .collect();
+        TorqueProfile::Gusts {
+            intensity,
+            cutoff_hz,
+            seed,
+            components,
+        }
+    }
+
+    /// The torque factor at time t.
+    #[inline]
+    pub fn factor(&self, t: f64) -> f64 {
+        match self {
+            TorqueProfile::Constant => 1.0,
+            TorqueProfile::Step { at_s, factor } => {
+                if t >= *at_s {
+                    *factor
+                } else {
+                    1.0
+                }
+            }
+            TorqueProfile::Ramp {
+                start_s,
+                end_s,
+                factor,
+            } => {
+                let x = ((t - start_s) / (end_s - start_s)).clamp(0.0, 1.0);
+                1.0 + x * (factor - 1.0)
+            }
+            TorqueProfile::Sinusoid {
+                amplitude,
+                frequency_hz,
+                phase_rad,
+            } => 1.0 + amplitude * cos_cycles(frequency_hz * t + phase_rad / TAU - 0.25),
+            TorqueProfile::Gusts { components, .. } => {
+                1.0 + components
+                    .iter()
+                    .map(|(a, f, p)| a * cos_cycles(f * t + p / TAU))
+                    .sum::<f64>()
+            }
+            TorqueProfile::Table { times, factors, .. } => {
+                let i = times.partition_point(|x| *x <= t);
+                if i == 0 {
+                    factors[0]
+                } else if i == times.len() {
+                    factors[times.len() - 1]
+                } else {
+                    let w = (t - times[i - 1]) / (times[i] - times[i - 1]);
+                    factors[i - 1] + w * (factors[i] - factors[i - 1])
+                }
+            }
+        }
+    }
+
+    pub fn is_constant(&self) -> bool {
+        matches!(self, TorqueProfile::Constant)
+    }
+}
+
+impl fmt::Display for TorqueProfile {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TorqueProfile::Constant => write!(f, "constant"),
+            TorqueProfile::Step { at_s, factor } => write!(f, "step(at={at_s}s,factor={factor})"),
+            TorqueProfile::Ramp {
+                start_s,
+                end_s,
+                factor,
+            } => write!(f, "ramp({start_s}s..{end_s}s,factor={factor})"),
+            TorqueProfile::Sinusoid {
+                amplitude,
+                frequency_hz,
+                phase_rad,
+            } => write!(
+                f,
+                "sinusoid(a={amplitude},f={frequency_hz}Hz,phase={phase_rad})"
+            ),
+            TorqueProfile::Gusts {
+                intensity,
+                cutoff_hz,
+                seed,
+                ..
+            } => write!(f, "gusts(rms={intensity},cutoff={cutoff_hz}Hz,seed={seed})"),
+            TorqueProfile::Table { name, times, .. } => {
+                write!(f, "table({name},{} points)", times.len())
+            }
+        }
+    }
+}
+
+/// The torque histories of a run.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct Loading {
+    pub driver: TorqueProfile,
+    pub load: TorqueProfile,
+}
