@@ -12,7 +12,7 @@ use serde::Serialize;
 
 use super::cycles::cos_cycles;
 use super::keys::Dof;
-use super::loads::{Loading, MeshPhase};
+use super::loads::{Loading, MeshPhase, TorqueProfile};
 use super::params::GearboxParams;
 
 /// Degrees of freedom: driver, pinion 1, gear 1, pinion 2, gear 2, load.
@@ -74,7 +74,7 @@ impl Mesh {
     }
 
     /// Mesh phase in cycles: f_m t, plus z_p q_p / 2 pi when it follows the rotation.
-    #[inline]
+    #[inline(always)]
     fn phase_cycles(&self, t: f64, q: &[f64]) -> f64 {
         match self.phase {
             MeshPhase::Time => self.frequency_hz * t,
@@ -86,7 +86,7 @@ impl Mesh {
     }
 
     /// Mesh stiffness under the mesh's phase policy, N/m.
-    #[inline]
+    #[inline(always)]
     pub fn stiffness_at(&self, t: f64, q: &[f64]) -> f64 {
         self.mean_stiffness - self.variation * cos_cycles(self.phase_cycles(t, q))
     }
@@ -143,6 +143,10 @@ pub struct Gearbox {
     pub driver_speed: f64,
     #[serde(skip)]
     inv_inertia: [f64; N_DOF],
+    /// True for the seed's form (time-phased meshes, constant torques), which takes the
+    /// right-hand side's fast path.
+    #[serde(skip)]
+    seed_form: bool,
 }
 
 impl Gearbox {
@@ -192,6 +196,9 @@ impl Gearbox {
             meshes,
             driver_torque,
             load_torque: driver_torque * ratio,
+            seed_form: p.mesh_phase == MeshPhase::Time
+                && p.loading.driver.is_constant()
+                && p.loading.load.is_constant(),
             loading: p.loading.clone(),
             driver_speed,
             params: p,
@@ -309,11 +316,16 @@ impl Gearbox {
     }
 
     /// Driver and load torque at time t, N m.
-    #[inline]
+    #[inline(always)]
     pub fn torques_at(&self, t: f64) -> (f64, f64) {
+        // The constant case (the seed's) inline, without a call into the profile.
+        let factor = |p: &TorqueProfile| match p {
+            TorqueProfile::Constant => 1.0,
+            other => other.factor(t),
+        };
         (
-            self.driver_torque * self.loading.driver.factor(t),
-            self.load_torque * self.loading.load.factor(t),
+            self.driver_torque * factor(&self.loading.driver),
+            self.load_torque * factor(&self.loading.load),
         )
     }
 
@@ -340,18 +352,33 @@ impl Gearbox {
     /// The state derivative, written term by term as the seed's equations (5)-(10). The chain
     /// topology is fixed (shafts D-P1, G1-P2, G2-L; meshes P1-G1, P2-G2), so indices are
     /// literal: this is the innermost function of every run.
-    #[inline]
+    #[inline(always)]
     pub fn derivative(&self, t: f64, x: &State) -> State {
+        if self.seed_form {
+            // Time-phased meshes and constant torques: no policy checks on the hot path.
+            let k = [self.meshes[0].stiffness(t), self.meshes[1].stiffness(t)];
+            self.derivative_with(x, k, (self.driver_torque, self.load_torque))
+        } else {
+            let q = &x.as_slice()[..N_DOF];
+            let k = [
+                self.meshes[0].stiffness_at(t, q),
+                self.meshes[1].stiffness_at(t, q),
+            ];
+            self.derivative_with(x, k, self.torques_at(t))
+        }
+    }
+
+    /// Equations (5)-(10) for given mesh stiffnesses and external torques.
+    #[inline(always)]
+    fn derivative_with(&self, x: &State, k: [f64; 2], (t_driver, t_load): (f64, f64)) -> State {
         let [s1, s2, s3] = &self.shafts;
         let [m1, m2] = &self.meshes;
         let inv = &self.inv_inertia;
         let tau1 = s1.stiffness * (x[0] - x[1]) + s1.damping * (x[6] - x[7]);
         let tau2 = s2.stiffness * (x[2] - x[3]) + s2.damping * (x[8] - x[9]);
         let tau3 = s3.stiffness * (x[4] - x[5]) + s3.damping * (x[10] - x[11]);
-        let q = &x.as_slice()[..N_DOF];
-        let w1 = m1.stiffness_at(t, q) * (m1.radius_pinion * x[1] - m1.radius_gear * x[2]);
-        let w2 = m2.stiffness_at(t, q) * (m2.radius_pinion * x[3] - m2.radius_gear * x[4]);
-        let (t_driver, t_load) = self.torques_at(t);
+        let w1 = k[0] * (m1.radius_pinion * x[1] - m1.radius_gear * x[2]);
+        let w2 = k[1] * (m2.radius_pinion * x[3] - m2.radius_gear * x[4]);
         State::from([
             x[6],
             x[7],
@@ -378,7 +405,7 @@ pub fn gcd(mut a: u32, mut b: u32) -> u32 {
 }
 
 impl crate::solver::OdeSystem<N_STATE> for Gearbox {
-    #[inline]
+    #[inline(always)]
     fn rhs(&self, t: f64, y: &State) -> State {
         self.derivative(t, y)
     }
