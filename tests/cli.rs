@@ -1,15 +1,11 @@
 //! The command line as a user meets it: `simulate --json`, `--out`, and bad input.
 
+mod common;
+
 use std::path::PathBuf;
-use std::process::{Command, Output};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-fn gearsweep(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gearsweep"))
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
+use common::gearsweep;
 
 fn scratch(name: &str) -> PathBuf {
     static COUNTER: AtomicUsize = AtomicUsize::new(0);

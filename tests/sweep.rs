@@ -1,16 +1,12 @@
 //! `gearsweep run`, `--resume`, `--shard` and `merge`, read back with Polars.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use common::gearsweep;
 use polars::prelude::*;
-
-fn gearsweep(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gearsweep"))
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("gearsweep-sweep-{}-{name}", std::process::id()));

@@ -2,6 +2,8 @@
 //! time-invariant (kv = 0) system.
 #![allow(dead_code)]
 
+use std::process::{Command, Output};
+
 use nalgebra::DMatrix;
 
 use gearsweep::model::{Gearbox, ParamKey, Preset, State, N_STATE};
@@ -62,4 +64,12 @@ pub fn rms_scaled(e: &State, scale: &State) -> f64 {
 /// Max-norm difference.
 pub fn max_diff(a: &State, b: &State) -> f64 {
     (a - b).amax()
+}
+
+/// Runs the `gearsweep` binary with `args`.
+pub fn gearsweep(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_gearsweep"))
+        .args(args)
+        .output()
+        .expect("binary runs")
 }
