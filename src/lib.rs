@@ -7,6 +7,7 @@
 //! - [`solver`]: RK45 and BDF steppers with dense output and a sampling driver;
 //! - [`spectrum`]: amplitude spectra, peaks and their labels;
 //! - [`modal`]: natural frequencies, mode shapes and damping ratios;
+//! - [`floquet`]: Floquet multipliers and the periodic steady state by shooting;
 //! - [`simulation`]: one run from settings to report;
 //! - [`study`]: study files validated into typed studies, variants drawn lazily by index;
 //! - [`sweep`]: one variant's run reduced to a row of metrics.
@@ -30,6 +31,7 @@
 //! ```
 
 pub mod error;
+pub mod floquet;
 pub mod modal;
 pub mod model;
 pub mod simulation;

@@ -26,6 +26,8 @@ pub struct Mode {
     pub damping_ratio: f64,
     /// Damped natural frequency, Hz (0 for an overdamped mode).
     pub damped_frequency_hz: f64,
+    /// Decay rate -Re(lambda) of the damped mode, 1/s (the slower one if overdamped).
+    pub decay_rate: f64,
     /// Undamped mode shape in DOF order, scaled to a largest entry of +1.
     pub shape: [f64; N_DOF],
 }
@@ -56,7 +58,7 @@ impl ModalAnalysis {
     pub fn slowest_decay_rate(&self) -> f64 {
         self.modes
             .iter()
-            .map(|m| m.damping_ratio * m.natural_frequency_hz * std::f64::consts::TAU)
+            .map(|m| m.decay_rate)
             .fold(f64::INFINITY, f64::min)
     }
 }
@@ -70,10 +72,11 @@ pub fn analyse(gearbox: &Gearbox) -> Result<ModalAnalysis, ModalError> {
         .iter()
         .zip(shapes)
         .zip(damped)
-        .map(|((w2, shape), (_, zeta, wd))| Mode {
+        .map(|((w2, shape), (_, zeta, wd, decay))| Mode {
             natural_frequency_hz: w2.sqrt() / std::f64::consts::TAU,
             damping_ratio: zeta,
             damped_frequency_hz: wd / std::f64::consts::TAU,
+            decay_rate: decay,
             shape,
         })
         .collect();
@@ -126,9 +129,9 @@ fn normalise_shape(phi: &DofVector) -> [f64; N_DOF] {
     std::array::from_fn(|i| phi[i] / pivot)
 }
 
-/// (w_n, zeta, w_d) of each elastic mode, ascending in w_n, from the eigenvalues of the
-/// mean-stiffness state matrix: lambda = -zeta w_n +- i w_n sqrt(1 - zeta^2).
-fn damped_eigenvalues(gearbox: &Gearbox) -> Result<Vec<(f64, f64, f64)>, ModalError> {
+/// (|lambda|, zeta, w_d, decay rate) of each elastic mode, ascending in |lambda|, from the
+/// eigenvalues of the mean-stiffness state matrix: lambda = -zeta |lambda| +- i w_d.
+fn damped_eigenvalues(gearbox: &Gearbox) -> Result<Vec<(f64, f64, f64, f64)>, ModalError> {
     let a = gearbox.mean_state_matrix();
     let schur = nalgebra::Schur::try_new(a, f64::EPSILON, EIGEN_MAX_ITERATIONS).ok_or(
         ModalError::NoConvergence {
@@ -142,10 +145,10 @@ fn damped_eigenvalues(gearbox: &Gearbox) -> Result<Vec<(f64, f64, f64)>, ModalEr
         .into_iter()
         .filter(|l| l.norm() > RIGID_STATE_TOLERANCE * largest)
         .collect();
-    let mut modes: Vec<(f64, f64, f64)> = elastic
+    let mut modes: Vec<(f64, f64, f64, f64)> = elastic
         .iter()
         .filter(|l| l.im > 0.0)
-        .map(|l| (l.norm(), -l.re / l.norm(), l.im))
+        .map(|l| (l.norm(), -l.re / l.norm(), l.im, -l.re))
         .collect();
     // Overdamped modes appear as pairs of real eigenvalues r1 r2 = w_n^2, r1 + r2 = -2 zeta w_n.
     let mut real: Vec<f64> = elastic
@@ -157,7 +160,7 @@ fn damped_eigenvalues(gearbox: &Gearbox) -> Result<Vec<(f64, f64, f64)>, ModalEr
     for pair in real.chunks(2) {
         if let [r1, r2] = pair {
             let wn = (r1 * r2).sqrt();
-            modes.push((wn, -(r1 + r2) / (2.0 * wn), 0.0));
+            modes.push((wn, -(r1 + r2) / (2.0 * wn), 0.0, r1.abs().min(r2.abs())));
         }
     }
     modes.sort_by(|a, b| a.0.total_cmp(&b.0));

@@ -84,5 +84,19 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
             r.status.name()
         );
     }
+    // The periodic steady state by shooting (monodromy + one period), for comparison.
+    let mut shooting = Vec::new();
+    let mut evals = 0;
+    for _ in 0..args.repeats.max(5) {
+        let started = Instant::now();
+        let pss = gearsweep::floquet::periodic_steady_state(&gearbox, 512)
+            .map_err(|e| CliError::Internal(e.to_string()))?;
+        shooting.push(started.elapsed().as_secs_f64());
+        evals = pss.rhs_evals;
+    }
+    println!(
+        "periodic steady state by shooting (12 monodromy columns + 2 periods): median {:.2} ms; {evals} rhs evals",
+        1e3 * median(shooting)
+    );
     Ok(())
 }

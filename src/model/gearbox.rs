@@ -205,6 +205,12 @@ impl Gearbox {
         }
     }
 
+    /// True when the system is time-periodic: time-phased meshes and constant torques (the
+    /// seed's form), so Floquet analysis and shooting apply.
+    pub fn is_periodic(&self) -> bool {
+        self.seed_form
+    }
+
     /// The parameters this gearbox was built from.
     pub fn params(&self) -> &GearboxParams {
         &self.params

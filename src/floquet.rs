@@ -1,0 +1,273 @@
+//! Parametric stability and the periodic steady state, from the monodromy matrix.
+//!
+//! With both meshes time-phased and constant torques, the system x' = A(t) x + b is periodic
+//! with the period T both stiffnesses share (1 / f_common; 5 stage-1 mesh cycles for the
+//! seed). The monodromy matrix Phi = X(T), X' = A(t) X, X(0) = 1, decides stability through
+//! its eigenvalues (the Floquet multipliers; Lin and Parker, J. Vib. Acoust. 124, 2002), and
+//! the periodic orbit solves (1 - Phi) x0 = x_p(T), x_p the response from rest over one period
+//! (shooting). Its harmonics at multiples of 1/T are then exact, with no transient to wait out.
+
+use nalgebra::{Complex, SVector};
+use serde::Serialize;
+
+use crate::model::{CharacteristicFrequencies, Gearbox, State, StateMatrix, N_DOF, N_STATE};
+use crate::solver::{integrate, OdeSystem, Rk45, SampleGrid, Stepper, StepperOptions};
+
+/// Iteration cap of the Schur decomposition of the monodromy matrix.
+pub const SCHUR_MAX_ITERATIONS: usize = 10_000;
+/// Tolerances of the one-period solves (tight: the multipliers come out good to ~1e-8).
+const PERIOD_RTOL: f64 = 1e-8;
+const PERIOD_ATOL: f64 = 1e-11;
+/// A singular value of 1 - Phi below this fraction of the largest belongs to the rigid-body
+/// pair (multiplier exactly 1) and is dropped from the shooting solve.
+const RIGID_SINGULAR_TOLERANCE: f64 = 1e-9;
+
+/// Why a Floquet analysis cannot be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FloquetError {
+    #[error("the system is not periodic: Floquet analysis needs time-phased meshes and constant torques")]
+    NotPeriodic,
+    #[error("the monodromy matrix's Schur decomposition did not converge in {0} iterations")]
+    NoConvergence(usize),
+    #[error("a one-period solve failed: {0}")]
+    Solve(String),
+}
+
+/// The homogeneous system X' = A(t) X (column by column) or the forced one.
+struct PeriodSystem<'a> {
+    gearbox: &'a Gearbox,
+    /// Subtracted from the model's derivative: b for the homogeneous system, 0 when forced.
+    offset: State,
+}
+
+impl<'a> PeriodSystem<'a> {
+    fn new(gearbox: &'a Gearbox, forced: bool) -> Self {
+        let offset = if forced {
+            State::zeros()
+        } else {
+            gearbox.forcing_vector()
+        };
+        PeriodSystem { gearbox, offset }
+    }
+}
+
+impl OdeSystem<N_STATE> for PeriodSystem<'_> {
+    #[inline]
+    fn rhs(&self, t: f64, y: &State) -> State {
+        // The model is affine, A(t) y + b: its derivative less b is the homogeneous part.
+        self.gearbox.derivative(t, y) - self.offset
+    }
+
+    fn jacobian(&self, t: f64, _y: &State) -> StateMatrix {
+        self.gearbox.state_matrix(t)
+    }
+}
+
+fn opts() -> StepperOptions {
+    StepperOptions {
+        rtol: PERIOD_RTOL,
+        atol: PERIOD_ATOL,
+        ..StepperOptions::default()
+    }
+}
+
+/// Solution at T of y' = A(t) y (+ b when forced) from y0, and the RHS evaluations it took.
+fn solve_period(
+    gearbox: &Gearbox,
+    y0: State,
+    period: f64,
+    forced: bool,
+) -> Result<(State, u64), FloquetError> {
+    let sys = PeriodSystem::new(gearbox, forced);
+    let mut s = Rk45::new(&sys, 0.0, y0, opts());
+    let grid = SampleGrid {
+        t0: 0.0,
+        rate_hz: 1.0,
+        count: 1,
+    };
+    let out = integrate(&mut s, period, &grid, 10_000_000, |_, _, _| {
+        std::ops::ControlFlow::Continue(())
+    });
+    if !out.termination.is_completed() {
+        return Err(FloquetError::Solve(format!("{:?}", out.termination)));
+    }
+    Ok((*s.y(), out.stats.rhs_evals))
+}
+
+/// Floquet multipliers and the stability verdict.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FloquetAnalysis {
+    /// The shared period T, s.
+    pub period_s: f64,
+    /// All twelve multipliers as (re, im), largest modulus first.
+    pub multipliers: Vec<[f64; 2]>,
+    /// Largest modulus apart from the rigid-body pair (which is exactly 1).
+    pub max_modulus: f64,
+    /// max_modulus < 1.
+    pub stable: bool,
+    /// Growth (positive) or decay rate ln(max_modulus) / T, 1/s.
+    pub growth_rate: f64,
+    /// RHS evaluations spent.
+    pub rhs_evals: u64,
+}
+
+/// The monodromy matrix over the shared period, and the RHS evaluations it took.
+pub fn monodromy(gearbox: &Gearbox) -> Result<(StateMatrix, f64, u64), FloquetError> {
+    if !gearbox.is_periodic() {
+        return Err(FloquetError::NotPeriodic);
+    }
+    let period = 1.0 / CharacteristicFrequencies::of(gearbox).mesh_common_hz;
+    let mut phi = StateMatrix::zeros();
+    let mut evals = 0;
+    for j in 0..N_STATE {
+        let mut e = State::zeros();
+        e[j] = 1.0;
+        let (y, n) = solve_period(gearbox, e, period, false)?;
+        phi.set_column(j, &y);
+        evals += n;
+    }
+    Ok((phi, period, evals))
+}
+
+/// Floquet multipliers of the gearbox.
+pub fn analyse(gearbox: &Gearbox) -> Result<FloquetAnalysis, FloquetError> {
+    let (phi, period, rhs_evals) = monodromy(gearbox)?;
+    let schur = nalgebra::Schur::try_new(phi, f64::EPSILON, SCHUR_MAX_ITERATIONS)
+        .ok_or(FloquetError::NoConvergence(SCHUR_MAX_ITERATIONS))?;
+    let mut mu: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
+    mu.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
+    // The rigid-body Jordan pair: the two multipliers closest to 1.
+    let mut by_distance: Vec<usize> = (0..mu.len()).collect();
+    by_distance.sort_by(|&a, &b| (mu[a] - 1.0).norm().total_cmp(&(mu[b] - 1.0).norm()));
+    let rigid = [by_distance[0], by_distance[1]];
+    let max_modulus = (0..mu.len())
+        .filter(|i| !rigid.contains(i))
+        .map(|i| mu[i].norm())
+        .fold(0.0, f64::max);
+    Ok(FloquetAnalysis {
+        period_s: period,
+        multipliers: mu.iter().map(|m| [m.re, m.im]).collect(),
+        max_modulus,
+        stable: max_modulus < 1.0,
+        growth_rate: max_modulus.ln() / period,
+        rhs_evals,
+    })
+}
+
+/// The periodic steady state found by shooting.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PeriodicSteadyState {
+    pub period_s: f64,
+    /// State on the orbit at t = 0 (deviation coordinates).
+    pub initial_state: [f64; N_STATE],
+    /// Samples per period used for the harmonics.
+    pub samples_per_period: usize,
+    /// Amplitude of harmonic n (frequency n / T) of the load speed, n = 0..samples/2, rad/s.
+    pub load_speed_harmonics: Vec<f64>,
+    /// Peak mesh forces over the orbit [mesh 1, 2], N.
+    pub mesh_force_max: [f64; 2],
+    /// Dynamic factors: peak / static mesh force.
+    pub dynamic_factor: [f64; 2],
+    pub rhs_evals: u64,
+}
+
+impl PeriodicSteadyState {
+    /// Frequency of harmonic n, Hz.
+    pub fn harmonic_hz(&self, n: usize) -> f64 {
+        n as f64 / self.period_s
+    }
+
+    /// Amplitude at the harmonic nearest `freq_hz` (exact when freq_hz is a multiple of 1/T).
+    pub fn amplitude_at(&self, freq_hz: f64) -> f64 {
+        let n = (freq_hz * self.period_s).round() as usize;
+        self.load_speed_harmonics.get(n).copied().unwrap_or(0.0)
+    }
+}
+
+/// The periodic steady state of a constant-torque, time-phased gearbox: the orbit from the
+/// monodromy matrix, then one period sampled `samples_per_period` times for exact harmonics.
+pub fn periodic_steady_state(
+    gearbox: &Gearbox,
+    samples_per_period: usize,
+) -> Result<PeriodicSteadyState, FloquetError> {
+    let (phi, period, mut rhs_evals) = monodromy(gearbox)?;
+    let (xp, n) = solve_period(gearbox, State::zeros(), period, true)?;
+    rhs_evals += n;
+    // (1 - Phi) x0 = xp, singular along the rigid-body pair: solve in the least-squares
+    // sense with those directions dropped (the orbit's rigid offset is immaterial).
+    let m = StateMatrix::identity() - phi;
+    let svd = m.svd(true, true);
+    let smax = svd.singular_values.max();
+    let u = svd.u.as_ref().expect("u computed");
+    let v_t = svd.v_t.as_ref().expect("v_t computed");
+    let mut x0 = State::zeros();
+    for k in 0..N_STATE {
+        let s = svd.singular_values[k];
+        if s > RIGID_SINGULAR_TOLERANCE * smax {
+            let coef = u.column(k).dot(&xp) / s;
+            x0 += v_t.row(k).transpose() * coef;
+        }
+    }
+    // Remove any rigid-body speed from the orbit: it would only shift the mean speed.
+    let rigid = gearbox.rigid_body_mode();
+    let mass = gearbox.mass_matrix();
+    let mu: SVector<f64, N_DOF> = mass * rigid;
+    let v = x0.fixed_rows::<N_DOF>(N_DOF).into_owned();
+    let v = v - rigid * (mu.dot(&v) / mu.dot(&rigid));
+    x0.fixed_rows_mut::<N_DOF>(N_DOF).copy_from(&v);
+
+    // One period from the orbit, sampled evenly.
+    let sys = PeriodSystem::new(gearbox, true);
+    let mut s = Rk45::new(&sys, 0.0, x0, opts());
+    let grid = SampleGrid {
+        t0: 0.0,
+        rate_hz: samples_per_period as f64 / period,
+        count: samples_per_period,
+    };
+    let nominal = gearbox.nominal_speeds();
+    let mut speed = Vec::with_capacity(samples_per_period);
+    let mut force_max = [f64::NEG_INFINITY; 2];
+    let out = integrate(&mut s, period, &grid, 10_000_000, |_, t, x| {
+        speed.push(nominal[5] + x[N_DOF + 5]);
+        for (i, f) in force_max.iter_mut().enumerate() {
+            *f = f.max(gearbox.mesh_force(i, t, &x.as_slice()[..N_DOF]));
+        }
+        std::ops::ControlFlow::Continue(())
+    });
+    rhs_evals += out.stats.rhs_evals;
+    if !out.termination.is_completed() || speed.len() != samples_per_period {
+        return Err(FloquetError::Solve(format!("{:?}", out.termination)));
+    }
+    let harmonics = periodic_harmonics(&speed);
+    let stat = gearbox.static_loads().mesh_force;
+    Ok(PeriodicSteadyState {
+        period_s: period,
+        initial_state: std::array::from_fn(|i| x0[i]),
+        samples_per_period,
+        load_speed_harmonics: harmonics,
+        mesh_force_max: force_max,
+        dynamic_factor: [force_max[0] / stat[0], force_max[1] / stat[1]],
+        rhs_evals,
+    })
+}
+
+/// Single-sided harmonic amplitudes of one exact period of samples (no window: a whole period
+/// has no leakage). Entry 0 is the mean.
+fn periodic_harmonics(x: &[f64]) -> Vec<f64> {
+    use rustfft::num_complex::Complex as C;
+    let n = x.len();
+    let mut buf: Vec<C<f64>> = x.iter().map(|v| C::new(*v, 0.0)).collect();
+    rustfft::FftPlanner::new()
+        .plan_fft_forward(n)
+        .process(&mut buf);
+    (0..=n / 2)
+        .map(|k| {
+            let scale = if k == 0 || (n.is_multiple_of(2) && k == n / 2) {
+                1.0
+            } else {
+                2.0
+            };
+            buf[k].norm() * scale / n as f64
+        })
+        .collect()
+}

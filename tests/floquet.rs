@@ -1,0 +1,114 @@
+//! Floquet multipliers and the periodic steady state against independent answers.
+
+mod common;
+
+use common::seed_with_kv;
+use gearsweep::floquet::{analyse, periodic_steady_state};
+use gearsweep::modal;
+use gearsweep::model::{ParamKey, Preset};
+use gearsweep::simulation::{simulate, SimulationOptions};
+
+#[test]
+fn without_stiffness_variation_the_multipliers_are_the_modal_decays() {
+    // kv = 0: the system is time-invariant, so the multipliers are exp(lambda T) for the
+    // damped eigenvalues lambda, and the largest modulus is exp(-zeta w_n T) of the least
+    // damped mode, which the modal analysis computes independently.
+    let g = seed_with_kv(0.0);
+    let f = analyse(&g).unwrap();
+    let m = modal::analyse(&g).unwrap();
+    let expected = (-m.slowest_decay_rate() * f.period_s).exp();
+    assert!(
+        (f.max_modulus - expected).abs() < 1e-8,
+        "{} vs {expected}",
+        f.max_modulus
+    );
+    assert!(f.stable);
+    assert!(
+        (f.period_s - 5.0 / 437.333_333_333).abs() < 1e-12,
+        "five stage-1 mesh cycles"
+    );
+    // The rigid-body pair sits at 1.
+    let ones = f
+        .multipliers
+        .iter()
+        .filter(|z| ((z[0] - 1.0).powi(2) + z[1].powi(2)).sqrt() < 1e-6)
+        .count();
+    assert_eq!(ones, 2);
+}
+
+#[test]
+fn an_unstable_variant_has_a_multiplier_outside_the_unit_circle_and_grows_at_its_rate() {
+    let mut p = Preset::Seed.params();
+    p.set(ParamKey::MeshKvRatioBoth, 0.3)
+        .set(ParamKey::SpeedRpm, 1074.0);
+    let g = p.validate().unwrap();
+    let f = analyse(&g).unwrap();
+    assert!(!f.stable && f.max_modulus > 1.0, "{f:?}");
+    // The time integration diverges, as the multiplier says.
+    let settings = SimulationOptions {
+        t_end: 2.0,
+        ..SimulationOptions::default()
+    }
+    .validate()
+    .unwrap();
+    assert_eq!(simulate(&g, &settings).unwrap().status.name(), "unstable");
+    // And the seed's own operating point is stable.
+    let seed = analyse(&seed_with_kv(0.2)).unwrap();
+    assert!(seed.stable && seed.max_modulus < 1.0, "{seed:?}");
+    eprintln!(
+        "seed max |mu| {}, unstable variant {} (growth {:.1}/s)",
+        seed.max_modulus, f.max_modulus, f.growth_rate
+    );
+}
+
+#[test]
+fn shooting_matches_the_long_time_integration() {
+    let g = seed_with_kv(0.2);
+    let pss = periodic_steady_state(&g, 512).unwrap();
+    let settings = SimulationOptions {
+        t_end: 10.0,
+        rtol: 1e-8,
+        atol: 1e-11,
+        ..SimulationOptions::default()
+    }
+    .validate()
+    .unwrap();
+    let r = simulate(&g, &settings).unwrap();
+    for c in r.characteristic.iter().filter(|c| c.rel_amplitude > 1e-3) {
+        let a = pss.amplitude_at(c.freq_hz);
+        eprintln!(
+            "{}: integration {:.6e}, shooting {:.6e}",
+            c.name, c.amplitude, a
+        );
+        assert!(
+            (a - c.amplitude).abs() < 1e-4 * c.amplitude,
+            "{}: {a} vs {}",
+            c.name,
+            c.amplitude
+        );
+    }
+    let df = r.metrics.unwrap().dynamic_factor;
+    for (shot, integrated) in pss.dynamic_factor.iter().zip(df) {
+        // The orbit is sampled at 512 points per period, the integration at 20 kHz: peaks agree
+        // to the sampling of the crest.
+        assert!(
+            (shot - integrated).abs() < 2e-3 * integrated,
+            "{shot} vs {integrated}"
+        );
+    }
+    // Harmonics only at multiples of 1/T = 87.47 Hz, and cheap: a fraction of the RHS work.
+    assert!((pss.harmonic_hz(6) - 524.8).abs() < 1e-9);
+    assert!(
+        pss.rhs_evals * 20 < r.solver.stats.rhs_evals,
+        "{} vs {}",
+        pss.rhs_evals,
+        r.solver.stats.rhs_evals
+    );
+}
+
+#[test]
+fn non_periodic_systems_are_refused() {
+    let mut p = Preset::Seed.params();
+    p.mesh_phase = gearsweep::model::MeshPhase::Rotation;
+    assert!(analyse(&p.validate().unwrap()).is_err());
+}
