@@ -53,7 +53,7 @@ pub fn resonance_margin(
 pub struct VariantRow {
     pub index: u64,
     pub id: VariantId,
-    /// `ok`, `unstable`, `non_finite`, `step_size_underflow`, `max_steps`, or `invalid`
+    /// `ok`, `unstable`, `non_finite`, `step_size_underflow`, `max_steps`, `singular_matrix`, or `invalid`
     /// (non-physical parameters) and `modal_failure`.
     pub status: String,
     pub status_reason: String,

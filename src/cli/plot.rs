@@ -93,13 +93,12 @@ pub fn plot_spectrum(path: &Path, plot: &SpectrumPlot) -> PlotResult {
     register_font();
     let root = BitMapBackend::new(path, (WIDTH, HEIGHT)).into_drawing_area();
     root.fill(&WHITE)?;
-    let (w, h) = root.dim_in_pixel();
+    let h = root.dim_in_pixel().1;
     root.draw(&Text::new(
         plot.footnote.clone(),
         (20, h as i32 - 28),
         (FONT, 18).into_font().color(&RGBColor(90, 90, 90)),
     ))?;
-    let _ = w;
     let root = root.margin(0, 30, 0, 0);
     match plot.scale {
         AmplitudeScale::Log => {

@@ -12,7 +12,7 @@ use serde::Serialize;
 
 use super::cycles::cos_cycles;
 use super::keys::Dof;
-use super::loads::{Loading, MeshPhase, TorqueProfile};
+use super::loads::{Loading, MeshPhase};
 use super::params::GearboxParams;
 
 /// Degrees of freedom: driver, pinion 1, gear 1, pinion 2, gear 2, load.
@@ -322,16 +322,11 @@ impl Gearbox {
     }
 
     /// Driver and load torque at time t, N m.
-    #[inline(always)]
+    #[inline]
     pub fn torques_at(&self, t: f64) -> (f64, f64) {
-        // The constant case (the seed's) inline, without a call into the profile.
-        let factor = |p: &TorqueProfile| match p {
-            TorqueProfile::Constant => 1.0,
-            other => other.factor(t),
-        };
         (
-            self.driver_torque * factor(&self.loading.driver),
-            self.load_torque * factor(&self.loading.load),
+            self.driver_torque * self.loading.driver.factor(t),
+            self.load_torque * self.loading.load.factor(t),
         )
     }
 

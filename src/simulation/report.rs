@@ -22,6 +22,8 @@ pub enum RunStatus {
     StepSizeUnderflow,
     /// The step limit was reached before t_end.
     MaxSteps,
+    /// BDF's iteration matrix was singular.
+    SingularMatrix,
 }
 
 impl RunStatus {
@@ -36,6 +38,7 @@ impl RunStatus {
             RunStatus::NonFinite => "non_finite",
             RunStatus::StepSizeUnderflow => "step_size_underflow",
             RunStatus::MaxSteps => "max_steps",
+            RunStatus::SingularMatrix => "singular_matrix",
         }
     }
 }

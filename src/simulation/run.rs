@@ -193,6 +193,10 @@ fn status_of(t: &Termination) -> (RunStatus, String) {
             RunStatus::StepSizeUnderflow,
             format!("the step size fell to {h:.3e} s at t = {t:.6} s; the response is likely growing without bound"),
         ),
+        Termination::SingularMatrix { t } => (
+            RunStatus::SingularMatrix,
+            format!("BDF's iteration matrix was singular at t = {t:.6} s; try rk45"),
+        ),
         Termination::MaxSteps { t, limit } => (
             RunStatus::MaxSteps,
             format!("stopped after {limit} steps at t = {t:.6} s; raise max_steps or loosen rtol"),
@@ -210,9 +214,9 @@ fn analyse_window(
 ) {
     let o = settings.options();
     let fs = o.sample_rate_hz;
-    let values = &report.series.values;
-    let window = values[values.len() - o.nfft..].to_vec();
-    let window = window.as_slice();
+    // Borrowed out of the report while the report is filled in, then put back.
+    let values = std::mem::take(&mut report.series.values);
+    let window = &values[values.len() - o.nfft..];
     let mut analyzer = SpectrumAnalyzer::new(o.nfft, o.window);
     let spectrum = analyzer.spectrum(window, fs);
     let max = spectrum.max_amplitude();
@@ -278,4 +282,5 @@ fn analyse_window(
         transient_residual,
     });
     report.spectrum = Some(spectrum);
+    report.series.values = values;
 }

@@ -336,7 +336,7 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Bdf<'_, S, N> {
             }
             let result = loop {
                 if self.lu.is_none() && !self.factorise(c) {
-                    return Err(StepError::NonFinite { t });
+                    return Err(StepError::SingularMatrix { t });
                 }
                 let r = self.solve_system(t_new, &y_predict, c, &psi, &scale);
                 if r.converged || current_jac {

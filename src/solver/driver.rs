@@ -43,6 +43,8 @@ pub enum Termination {
     StepSizeUnderflow { t: f64, h: f64 },
     /// The solution became NaN or infinite at time t (s).
     NonFinite { t: f64 },
+    /// The implicit iteration matrix was singular at time t (s).
+    SingularMatrix { t: f64 },
     /// The step limit was reached at time t (s).
     MaxSteps { t: f64, limit: u64 },
     /// The observer stopped the run at time t (s), for the reason given.
@@ -108,6 +110,7 @@ where
             break match e {
                 StepError::StepSizeUnderflow { t, h } => Termination::StepSizeUnderflow { t, h },
                 StepError::NonFinite { t } => Termination::NonFinite { t },
+                StepError::SingularMatrix { t } => Termination::SingularMatrix { t },
             };
         }
         let t_new = stepper.t();

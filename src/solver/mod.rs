@@ -66,6 +66,8 @@ pub enum StepError {
     StepSizeUnderflow { t: f64, h: f64 },
     /// The solution or its error estimate became NaN or infinite.
     NonFinite { t: f64 },
+    /// The implicit method's iteration matrix I - c J was singular.
+    SingularMatrix { t: f64 },
 }
 
 /// The integration method.
