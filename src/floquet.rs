@@ -11,6 +11,7 @@ use nalgebra::{Complex, SVector};
 use serde::Serialize;
 
 use crate::model::{CharacteristicFrequencies, Gearbox, State, StateMatrix, N_DOF, N_STATE};
+use crate::simulation::{Signal, SignalProbe};
 use crate::solver::{integrate, OdeSystem, Rk45, SampleGrid, Stepper, StepperOptions};
 
 /// Iteration cap of the Schur decomposition of the monodromy matrix.
@@ -132,7 +133,16 @@ pub fn monodromy(gearbox: &Gearbox) -> Result<(StateMatrix, f64, u64), FloquetEr
 /// Floquet multipliers of the gearbox.
 pub fn analyse(gearbox: &Gearbox) -> Result<FloquetAnalysis, FloquetError> {
     let (phi, period, rhs_evals) = monodromy(gearbox)?;
-    let schur = nalgebra::Schur::try_new(phi, f64::EPSILON, SCHUR_MAX_ITERATIONS)
+    multipliers(&phi, period, rhs_evals)
+}
+
+/// Floquet multipliers from a monodromy matrix over `period`.
+pub fn multipliers(
+    phi: &StateMatrix,
+    period: f64,
+    rhs_evals: u64,
+) -> Result<FloquetAnalysis, FloquetError> {
+    let schur = nalgebra::Schur::try_new(*phi, f64::EPSILON, SCHUR_MAX_ITERATIONS)
         .ok_or(FloquetError::NoConvergence(SCHUR_MAX_ITERATIONS))?;
     let mut mu: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
     mu.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
@@ -158,14 +168,20 @@ pub fn analyse(gearbox: &Gearbox) -> Result<FloquetAnalysis, FloquetError> {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PeriodicSteadyState {
     pub period_s: f64,
+    /// The signal whose harmonics are given.
+    pub signal: Signal,
     /// State on the orbit at t = 0 (deviation coordinates).
     pub initial_state: [f64; N_STATE],
     /// Samples per period used for the harmonics.
     pub samples_per_period: usize,
-    /// Amplitude of harmonic n (frequency n / T) of the load speed, n = 0..samples/2, rad/s.
-    pub load_speed_harmonics: Vec<f64>,
-    /// Peak mesh forces over the orbit [mesh 1, 2], N.
+    /// Amplitude of harmonic n (frequency n / T) of the signal, n = 0..samples/2, signal
+    /// units; entry 0 is the mean.
+    pub signal_harmonics: Vec<f64>,
+    /// RMS of the signal's fluctuation about its mean over the orbit, signal units.
+    pub signal_rms: f64,
+    /// Peak and least mesh forces over the orbit [mesh 1, 2], N.
     pub mesh_force_max: [f64; 2],
+    pub mesh_force_min: [f64; 2],
     /// Dynamic factors: peak / static mesh force.
     pub dynamic_factor: [f64; 2],
     pub rhs_evals: u64,
@@ -177,22 +193,49 @@ impl PeriodicSteadyState {
         n as f64 / self.period_s
     }
 
-    /// Amplitude at the harmonic nearest `freq_hz` (exact when freq_hz is a multiple of 1/T).
+    /// Amplitude at `freq_hz`: the harmonic's when `freq_hz` is a multiple of 1/T (to
+    /// [`HARMONIC_MATCH`] of a harmonic), else exactly 0, as a periodic orbit holds nothing
+    /// else.
     pub fn amplitude_at(&self, freq_hz: f64) -> f64 {
-        let n = (freq_hz * self.period_s).round() as usize;
-        self.load_speed_harmonics.get(n).copied().unwrap_or(0.0)
+        let x = freq_hz * self.period_s;
+        let n = x.round();
+        if (x - n).abs() > HARMONIC_MATCH || n < 0.0 {
+            return 0.0;
+        }
+        self.signal_harmonics
+            .get(n as usize)
+            .copied()
+            .unwrap_or(0.0)
     }
 }
 
+/// How close (in harmonic numbers) a frequency must be to n / T to be that harmonic.
+pub const HARMONIC_MATCH: f64 = 1e-6;
+
 /// The periodic steady state of a constant-torque, time-phased gearbox: the orbit from the
-/// monodromy matrix, then one period sampled `samples_per_period` times for exact harmonics.
+/// monodromy matrix, then one period sampled `samples_per_period` times for exact harmonics
+/// of `signal`.
 pub fn periodic_steady_state(
     gearbox: &Gearbox,
     samples_per_period: usize,
+    signal: Signal,
 ) -> Result<PeriodicSteadyState, FloquetError> {
-    let (phi, period, mut rhs_evals) = monodromy(gearbox)?;
-    let (xp, n) = solve_period(gearbox, State::zeros(), period, true)?;
-    rhs_evals += n;
+    let (phi, period, rhs_evals) = monodromy(gearbox)?;
+    let mut pss = orbit(gearbox, &phi, period, samples_per_period, signal)?;
+    pss.rhs_evals += rhs_evals;
+    Ok(pss)
+}
+
+/// The periodic orbit from a monodromy matrix `phi` over `period` (see
+/// [`periodic_steady_state`]); `rhs_evals` counts only this step's work.
+pub fn orbit(
+    gearbox: &Gearbox,
+    phi: &StateMatrix,
+    period: f64,
+    samples_per_period: usize,
+    signal: Signal,
+) -> Result<PeriodicSteadyState, FloquetError> {
+    let (xp, mut rhs_evals) = solve_period(gearbox, State::zeros(), period, true)?;
     // (1 - Phi) x0 = xp, singular along the rigid-body pair: solve in the least-squares
     // sense with those directions dropped (the orbit's rigid offset is immaterial).
     let m = StateMatrix::identity() - phi;
@@ -224,28 +267,36 @@ pub fn periodic_steady_state(
         rate_hz: samples_per_period as f64 / period,
         count: samples_per_period,
     };
-    let nominal = gearbox.nominal_speeds();
-    let mut speed = Vec::with_capacity(samples_per_period);
+    let probe = SignalProbe::new(signal, gearbox);
+    let mut values = Vec::with_capacity(samples_per_period);
     let mut force_max = [f64::NEG_INFINITY; 2];
+    let mut force_min = [f64::INFINITY; 2];
     let out = integrate(&mut s, period, &grid, 10_000_000, |_, t, x| {
-        speed.push(nominal[5] + x[N_DOF + 5]);
-        for (i, f) in force_max.iter_mut().enumerate() {
-            *f = f.max(gearbox.mesh_force(i, t, &x.as_slice()[..N_DOF]));
+        values.push(probe.value(gearbox, t, x));
+        for i in 0..2 {
+            let f = gearbox.mesh_force(i, t, &x.as_slice()[..N_DOF]);
+            force_max[i] = force_max[i].max(f);
+            force_min[i] = force_min[i].min(f);
         }
         std::ops::ControlFlow::Continue(())
     });
     rhs_evals += out.stats.rhs_evals;
-    if !out.termination.is_completed() || speed.len() != samples_per_period {
+    if !out.termination.is_completed() || values.len() != samples_per_period {
         return Err(FloquetError::Solve(format!("{:?}", out.termination)));
     }
-    let harmonics = periodic_harmonics(&speed);
+    let mean = values.iter().sum::<f64>() / values.len() as f64;
+    let rms = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / values.len() as f64).sqrt();
+    let harmonics = periodic_harmonics(&values);
     let stat = gearbox.static_loads().mesh_force;
     Ok(PeriodicSteadyState {
         period_s: period,
+        signal,
         initial_state: std::array::from_fn(|i| x0[i]),
         samples_per_period,
-        load_speed_harmonics: harmonics,
+        signal_harmonics: harmonics,
+        signal_rms: rms,
         mesh_force_max: force_max,
+        mesh_force_min: force_min,
         dynamic_factor: [force_max[0] / stat[0], force_max[1] / stat[1]],
         rhs_evals,
     })

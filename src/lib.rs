@@ -8,6 +8,8 @@
 //! - [`spectrum`]: amplitude spectra, peaks and their labels;
 //! - [`modal`]: natural frequencies, mode shapes and damping ratios;
 //! - [`floquet`]: Floquet multipliers and the periodic steady state by shooting;
+//! - [`campbell`]: Campbell diagrams, crossing speeds, resonance margins and free bands;
+//! - [`optimize`]: quadratic surrogates and constrained optimisation with Clarabel;
 //! - [`simulation`]: one run from settings to report;
 //! - [`study`]: study files validated into typed studies, variants drawn lazily by index;
 //! - [`sweep`]: one variant's run reduced to a row of metrics.
@@ -30,10 +32,12 @@
 //! # Ok::<(), gearsweep::Error>(())
 //! ```
 
+pub mod campbell;
 pub mod error;
 pub mod floquet;
 pub mod modal;
 pub mod model;
+pub mod optimize;
 pub mod simulation;
 pub mod solver;
 pub mod spectrum;

@@ -3,50 +3,19 @@
 
 use serde::Serialize;
 
-use crate::modal::ModalAnalysis;
-use crate::model::{harmonic_name, CharacteristicFrequencies, MeshPhase, ParamKey, N_DOF};
+use std::time::Instant;
+
+use crate::campbell::{mesh_hz_per_rpm, resonance_margin, ResonanceMargin, SpeedRange};
+use crate::floquet::{self, FloquetAnalysis};
+use crate::modal;
+use crate::model::{
+    harmonic_name, CharacteristicFrequencies, Gearbox, GearboxParams, MeshPhase, ParamKey, N_DOF,
+};
 use crate::simulation::{simulate, SimulationReport};
-use crate::study::{SpectraPolicy, Study, VariantId};
+use crate::study::{SpectraPolicy, Stability, SteadyState, Study, VariantId};
 
 /// Elastic modes of the six-DOF model.
 pub const MODES: usize = N_DOF - 1;
-
-/// The smallest relative distance |f_n - h f_m| / (h f_m) between any natural frequency and
-/// any mesh harmonic h = 1..=harmonics, with the mode (1-based) and harmonic it is to.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ResonanceMargin {
-    pub margin: f64,
-    pub mode: usize,
-    pub harmonic: String,
-}
-
-pub fn resonance_margin(
-    modal: &ModalAnalysis,
-    cf: &CharacteristicFrequencies,
-    harmonics: u32,
-) -> ResonanceMargin {
-    let mut best = ResonanceMargin {
-        margin: f64::INFINITY,
-        mode: 0,
-        harmonic: String::new(),
-    };
-    for (j, f_n) in modal.natural_frequencies_hz().iter().enumerate() {
-        for (i, f_m) in cf.mesh_hz.iter().enumerate() {
-            for h in 1..=harmonics {
-                let f = f64::from(h) * f_m;
-                let margin = (f_n - f).abs() / f;
-                if margin < best.margin {
-                    best = ResonanceMargin {
-                        margin,
-                        mode: j + 1,
-                        harmonic: harmonic_name(h, &format!("f_m{}", i + 1)),
-                    };
-                }
-            }
-        }
-    }
-    best
-}
 
 /// One row of the variants table. Metrics of a variant that did not complete are NaN.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -66,7 +35,15 @@ pub struct VariantRow {
     pub mesh_phase: String,
     pub natural_hz: [f64; MODES],
     pub damping: [f64; MODES],
+    /// Resonance margin over the study's speed range (the variant's own speed by default).
     pub resonance: ResonanceMargin,
+    /// `integrate` (time integration) or `periodic` (the orbit by shooting).
+    pub steady_method: String,
+    /// Largest Floquet multiplier modulus apart from the rigid-body pair (NaN when not
+    /// computed: non-periodic variants, or stability = "none").
+    pub floquet_max_modulus: f64,
+    /// floquet_max_modulus < 1 (None when not computed).
+    pub stable: Option<bool>,
     /// Amplitudes at the characteristic frequencies, in [`characteristic_names`] order.
     pub amplitudes: Vec<f64>,
     pub signal_rms: f64,
@@ -99,7 +76,12 @@ pub struct VariantResult {
 /// Names of the characteristic-frequency amplitude columns (without prefix), fixed by the
 /// study's harmonics setting.
 pub fn characteristic_names(study: &Study) -> Vec<String> {
-    let harmonics = study.simulation.options().harmonics;
+    amplitude_names(study.simulation.options().harmonics)
+}
+
+/// Names of the characteristic frequencies with mesh harmonics 1..=`harmonics`, in the order
+/// of [`CharacteristicFrequencies::named`].
+pub fn amplitude_names(harmonics: u32) -> Vec<String> {
     let mut names: Vec<String> = (1..=3).map(|i| format!("f_r{i}")).collect();
     for i in 1..=2 {
         names.extend((1..=harmonics.max(1)).map(|h| harmonic_name(h, &format!("f_m{i}"))));
@@ -111,19 +93,29 @@ pub fn characteristic_names(study: &Study) -> Vec<String> {
 /// Runs variant `index` of `study`.
 pub fn run_variant(study: &Study, index: u64) -> VariantResult {
     let variant = study.variant(index);
-    let params: Vec<f64> = ParamKey::columns()
-        .map(|k| k.get(&variant.params).expect("column"))
+    run_params(study, index, variant.id, &variant.params)
+}
+
+/// Runs one gearbox `params` under `study`'s settings, tagged as variant `index`.
+pub fn run_params(
+    study: &Study,
+    index: u64,
+    id: VariantId,
+    params: &GearboxParams,
+) -> VariantResult {
+    let columns: Vec<f64> = ParamKey::columns()
+        .map(|k| k.get(params).expect("column"))
         .collect();
     let names = characteristic_names(study);
     let nan_row = |status: &str, reason: String| VariantRow {
         index,
-        id: variant.id,
+        id,
         status: status.to_string(),
         status_reason: reason,
-        params: params.clone(),
-        driver_torque_profile: variant.params.loading.driver.to_string(),
-        load_torque_profile: variant.params.loading.load.to_string(),
-        mesh_phase: match variant.params.mesh_phase {
+        params: columns.clone(),
+        driver_torque_profile: params.loading.driver.to_string(),
+        load_torque_profile: params.loading.load.to_string(),
+        mesh_phase: match params.mesh_phase {
             MeshPhase::Time => "time".into(),
             MeshPhase::Rotation => "rotation".into(),
         },
@@ -134,6 +126,9 @@ pub fn run_variant(study: &Study, index: u64) -> VariantResult {
             mode: 0,
             harmonic: String::new(),
         },
+        steady_method: String::new(),
+        floquet_max_modulus: f64::NAN,
+        stable: None,
         amplitudes: vec![f64::NAN; names.len()],
         signal_rms: f64::NAN,
         dynamic_factor: [f64::NAN; 2],
@@ -144,7 +139,7 @@ pub fn run_variant(study: &Study, index: u64) -> VariantResult {
         rhs_evals: 0,
         wall_s: 0.0,
     };
-    let gearbox = match variant.params.validate() {
+    let gearbox = match params.validate() {
         Ok(g) => g,
         Err(e) => {
             return VariantResult {
@@ -153,6 +148,35 @@ pub fn run_variant(study: &Study, index: u64) -> VariantResult {
             }
         }
     };
+    let analysis = &study.analysis;
+    let range = analysis
+        .speed_range
+        .or_else(|| SpeedRange::at(params.speed_rpm).ok())
+        .expect("validated speeds are positive");
+    let harmonics = study.simulation.options().harmonics;
+    if analysis.steady_state == SteadyState::Periodic && gearbox.is_periodic() {
+        let started = Instant::now();
+        let mut row = nan_row("ok", String::new());
+        row.steady_method = "periodic".into();
+        let modal = match modal::analyse(&gearbox) {
+            Ok(m) => m,
+            Err(e) => {
+                row.status = "modal_failure".into();
+                row.status_reason = e.to_string();
+                return VariantResult {
+                    row,
+                    spectrum: None,
+                };
+            }
+        };
+        fill_modes(&mut row, &modal, &gearbox, range, harmonics);
+        periodic_row(&mut row, &gearbox, study);
+        row.wall_s = started.elapsed().as_secs_f64();
+        return VariantResult {
+            row,
+            spectrum: None,
+        };
+    }
     let report = match simulate(&gearbox, &study.simulation) {
         Ok(r) => r,
         Err(e) => {
@@ -163,17 +187,91 @@ pub fn run_variant(study: &Study, index: u64) -> VariantResult {
         }
     };
     let mut row = nan_row(report.status.name(), report.status_reason.clone());
-    fill_row(&mut row, &report, study.simulation.options().harmonics);
+    row.steady_method = "integrate".into();
+    fill_modes(&mut row, &report.modal, &gearbox, range, harmonics);
+    fill_row(&mut row, &report);
+    if analysis.stability == Stability::Floquet && gearbox.is_periodic() {
+        match floquet::analyse(&gearbox) {
+            Ok(f) => set_floquet(&mut row, &f),
+            Err(e) => row.status_reason = format!("{}; Floquet: {e}", row.status_reason),
+        }
+    }
     let spectrum = spectrum_rows(&report, study.output.spectra);
     VariantResult { row, spectrum }
 }
 
-fn fill_row(row: &mut VariantRow, r: &SimulationReport, harmonics: u32) {
-    for (j, m) in r.modal.modes.iter().enumerate().take(MODES) {
+fn set_floquet(row: &mut VariantRow, f: &FloquetAnalysis) {
+    row.floquet_max_modulus = f.max_modulus;
+    row.stable = Some(f.stable);
+}
+
+fn fill_modes(
+    row: &mut VariantRow,
+    modal: &modal::ModalAnalysis,
+    gearbox: &Gearbox,
+    range: SpeedRange,
+    harmonics: u32,
+) {
+    for (j, m) in modal.modes.iter().enumerate().take(MODES) {
         row.natural_hz[j] = m.natural_frequency_hz;
         row.damping[j] = m.damping_ratio;
     }
-    row.resonance = resonance_margin(&r.modal, &r.frequencies, harmonics);
+    row.resonance = resonance_margin(
+        &modal.natural_frequencies_hz(),
+        mesh_hz_per_rpm(gearbox),
+        range,
+        harmonics,
+    );
+}
+
+/// The steady metrics from the periodic orbit (stability from the same monodromy matrix).
+fn periodic_row(row: &mut VariantRow, gearbox: &Gearbox, study: &Study) {
+    let fail = |row: &mut VariantRow, status: &str, reason: String| {
+        row.status = status.into();
+        row.status_reason = reason;
+    };
+    let (phi, period, evals) = match floquet::monodromy(gearbox) {
+        Ok(m) => m,
+        Err(e) => return fail(row, "non_finite", e.to_string()),
+    };
+    row.rhs_evals = evals;
+    let f = match floquet::multipliers(&phi, period, evals) {
+        Ok(f) => f,
+        Err(e) => return fail(row, "modal_failure", e.to_string()),
+    };
+    set_floquet(row, &f);
+    if !f.stable {
+        let reason = format!(
+            "largest Floquet multiplier |mu| = {:.4} > 1: parametric instability, growing at {:.3}/s; no steady state",
+            f.max_modulus, f.growth_rate
+        );
+        return fail(row, "unstable", reason);
+    }
+    let options = study.simulation.options();
+    let pss = match floquet::orbit(
+        gearbox,
+        &phi,
+        period,
+        study.analysis.samples_per_period,
+        options.signal,
+    ) {
+        Ok(p) => p,
+        Err(e) => return fail(row, "non_finite", e.to_string()),
+    };
+    row.rhs_evals += pss.rhs_evals;
+    row.amplitudes = CharacteristicFrequencies::of(gearbox)
+        .named(options.harmonics)
+        .iter()
+        .map(|c| pss.amplitude_at(c.freq_hz))
+        .collect();
+    row.signal_rms = pss.signal_rms;
+    row.dynamic_factor = pss.dynamic_factor;
+    row.mesh_force_min = pss.mesh_force_min;
+    // The orbit is the steady state itself: no start-up transient remains.
+    row.transient_residual = 0.0;
+}
+
+fn fill_row(row: &mut VariantRow, r: &SimulationReport) {
     row.steps = r.solver.stats.steps;
     row.rejected_steps = r.solver.stats.rejected_steps;
     row.rhs_evals = r.solver.stats.rhs_evals;

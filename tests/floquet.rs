@@ -5,8 +5,8 @@ mod common;
 use common::seed_with_kv;
 use gearsweep::floquet::{analyse, periodic_steady_state};
 use gearsweep::modal;
-use gearsweep::model::{ParamKey, Preset};
-use gearsweep::simulation::{simulate, SimulationOptions};
+use gearsweep::model::{Dof, ParamKey, Preset};
+use gearsweep::simulation::{simulate, Signal, SimulationOptions};
 
 #[test]
 fn without_stiffness_variation_the_multipliers_are_the_modal_decays() {
@@ -64,7 +64,7 @@ fn an_unstable_variant_has_a_multiplier_outside_the_unit_circle_and_grows_at_its
 #[test]
 fn shooting_matches_the_long_time_integration() {
     let g = seed_with_kv(0.2);
-    let pss = periodic_steady_state(&g, 512).unwrap();
+    let pss = periodic_steady_state(&g, 512, Signal::Speed(Dof::Load)).unwrap();
     let settings = SimulationOptions {
         t_end: 10.0,
         rtol: 1e-8,
@@ -87,7 +87,27 @@ fn shooting_matches_the_long_time_integration() {
             c.amplitude
         );
     }
-    let df = r.metrics.unwrap().dynamic_factor;
+    // What is not a multiple of 1/T (f_r, f_ap, f_tr here) the orbit holds none of; the
+    // integration shows it only as window leakage.
+    for c in r.characteristic.iter().filter(|c| c.rel_amplitude <= 1e-3) {
+        assert_eq!(pss.amplitude_at(c.freq_hz), 0.0, "{}", c.name);
+        assert!(c.rel_amplitude < 1e-5, "{}: {}", c.name, c.rel_amplitude);
+    }
+    let m = r.metrics.unwrap();
+    assert!(
+        (pss.signal_rms - m.signal_rms).abs() < 1e-4 * m.signal_rms,
+        "rms {} vs {}",
+        pss.signal_rms,
+        m.signal_rms
+    );
+    for (shot, integrated) in pss.mesh_force_min.iter().zip(m.mesh_force_min) {
+        let scale = g.static_loads().mesh_force[0];
+        assert!(
+            (shot - integrated).abs() < 2e-3 * scale,
+            "{shot} vs {integrated}"
+        );
+    }
+    let df = m.dynamic_factor;
     for (shot, integrated) in pss.dynamic_factor.iter().zip(df) {
         // The orbit is sampled at 512 points per period, the integration at 20 kHz: peaks agree
         // to the sampling of the crest.

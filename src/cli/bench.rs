@@ -89,8 +89,12 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     let mut evals = 0;
     for _ in 0..args.repeats.max(5) {
         let started = Instant::now();
-        let pss = gearsweep::floquet::periodic_steady_state(&gearbox, 512)
-            .map_err(|e| CliError::Internal(e.to_string()))?;
+        let pss = gearsweep::floquet::periodic_steady_state(
+            &gearbox,
+            512,
+            gearsweep::simulation::Signal::Speed(gearsweep::model::Dof::Load),
+        )
+        .map_err(|e| CliError::Internal(e.to_string()))?;
         shooting.push(started.elapsed().as_secs_f64());
         evals = pss.rhs_evals;
     }

@@ -99,6 +99,15 @@ pub fn variants_frame(
             .map(|r| r.resonance.harmonic.clone())
             .collect::<Vec<String>>(),
     ));
+    cols.push(text("steady_method", |r| &r.steady_method));
+    cols.push(f(
+        "floquet_max_modulus",
+        rows.iter().map(|r| r.floquet_max_modulus).collect(),
+    ));
+    cols.push(Column::new(
+        "stable".into(),
+        rows.iter().map(|r| r.stable).collect::<Vec<Option<bool>>>(),
+    ));
     for (a, name) in amplitude_names.iter().enumerate() {
         cols.push(f(
             &format!("amp_{name}"),
@@ -106,6 +115,12 @@ pub fn variants_frame(
         ));
     }
     cols.push(f("signal_rms", rows.iter().map(|r| r.signal_rms).collect()));
+    cols.push(f(
+        "dynamic_factor_max",
+        rows.iter()
+            .map(|r| r.dynamic_factor[0].max(r.dynamic_factor[1]))
+            .collect(),
+    ));
     for i in 0..2 {
         cols.push(f(
             &format!("dynamic_factor_{}", i + 1),

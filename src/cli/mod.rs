@@ -3,7 +3,10 @@
 //! 3 the run itself failed (unstable, non-finite, step underflow), its report still written.
 
 mod bench;
+mod charts;
 mod dataset;
+mod modes;
+mod optimize;
 mod output;
 mod plot;
 mod simulate;
@@ -45,6 +48,55 @@ enum Command {
     Run(RunArgs),
     /// Combine the shard=I folders of a sharded run into one dataset.
     Merge(MergeArgs),
+    /// Natural frequencies, the Campbell diagram and its crossing speeds, and Floquet
+    /// stability over a speed range.
+    Modes(ModesArgs),
+    /// Fit a surrogate to a study's results and find the design that minimises its metric
+    /// away from resonance (the study's [optimize] section).
+    Optimize(OptimizeArgs),
+}
+
+#[derive(Args)]
+pub struct ModesArgs {
+    /// Starting gearbox.
+    #[arg(long, default_value = "seed")]
+    pub preset: String,
+    /// Override a parameter, e.g. --set shaft1.stiffness=9000 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Driver speed range MIN:MAX, rpm [default: nominal speed -30 % to +30 %].
+    #[arg(long, value_name = "MIN:MAX")]
+    pub speed_range: Option<String>,
+    /// Mesh harmonics drawn and checked.
+    #[arg(long, default_value_t = 5)]
+    pub harmonics: u32,
+    /// Speeds of the Floquet stability scan (0: none).
+    #[arg(long, default_value_t = 121, value_name = "N")]
+    pub stability_points: usize,
+    /// Print one JSON object instead of the text summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write modes.json and campbell.png into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub struct OptimizeArgs {
+    /// Study file (TOML) with an [optimize] section, already run with `gearsweep run`.
+    pub study: PathBuf,
+    /// Dataset directory [default: the study's output.dir].
+    #[arg(long, value_name = "DIR")]
+    pub data: Option<PathBuf>,
+    /// Where optimum.json, candidates.parquet and parity.png go [default: DATA/optimize].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Worker threads for the true-model evaluations [default: all logical CPUs].
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// No progress output.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 #[derive(Args)]
@@ -206,6 +258,8 @@ pub fn main() -> i32 {
         Command::Check { study } => sweep::check(&study),
         Command::Run(args) => sweep::run(&args),
         Command::Merge(args) => sweep::merge(&args),
+        Command::Modes(args) => modes::run(&args),
+        Command::Optimize(args) => optimize::run(&args),
     };
     match result {
         Ok(()) => 0,

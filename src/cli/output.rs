@@ -147,12 +147,12 @@ pub fn write_outputs(
 }
 
 /// Hidden sibling name `.partial-NAME`, keeping the extension (the PNG encoder goes by it).
-fn temporary(path: &Path) -> PathBuf {
+pub fn temporary(path: &Path) -> PathBuf {
     let name = path.file_name().unwrap_or_default().to_string_lossy();
     path.with_file_name(format!(".partial-{name}"))
 }
 
-fn rename(from: &Path, to: &Path) -> Result<(), CliError> {
+pub fn rename(from: &Path, to: &Path) -> Result<(), CliError> {
     fs::rename(from, to).map_err(|source| CliError::Io {
         context: format!("cannot move {} into place", to.display()),
         source,

@@ -22,7 +22,7 @@ const HEIGHT: u32 = 900;
 const LOG_FLOOR: f64 = 1e-7;
 /// Label rows above the spectrum, so neighbouring labels do not overlap.
 const LABEL_ROWS: usize = 7;
-const FONT: &str = "sans-serif";
+pub const FONT: &str = "sans-serif";
 
 /// Amplitude axis of a spectrum plot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -69,7 +69,7 @@ pub enum MarkSet {
     All,
 }
 
-fn register_font() {
+pub fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // Embedded DejaVu Sans: readable text without system font libraries.
@@ -86,7 +86,7 @@ fn colour(kind: FrequencyKind) -> RGBColor {
     }
 }
 
-type PlotResult = Result<(), Box<dyn std::error::Error>>;
+pub type PlotResult = Result<(), Box<dyn std::error::Error>>;
 
 /// Draws `plot` to a PNG at `path`.
 pub fn plot_spectrum(path: &Path, plot: &SpectrumPlot) -> PlotResult {

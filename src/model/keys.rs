@@ -204,6 +204,16 @@ impl ParamKey {
         })
     }
 
+    /// The key that holds this key's value: itself, or mesh 1's for an alias (a variant set
+    /// through an alias has both meshes equal).
+    pub fn value_key(self) -> ParamKey {
+        match self {
+            ParamKey::MeshStiffnessBoth => ParamKey::MeshStiffness(1),
+            ParamKey::MeshKvRatioBoth => ParamKey::MeshKvRatio(1),
+            k => k,
+        }
+    }
+
     /// The value of this key in `params` (`None` for the aliases).
     pub fn get(self, p: &GearboxParams) -> Option<f64> {
         Some(match self {

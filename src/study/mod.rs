@@ -5,12 +5,15 @@
 
 pub mod raw;
 pub mod sampling;
+mod sections;
 mod validate;
 mod variant;
 
 use serde::Serialize;
 
+use crate::campbell::SpeedRange;
 use crate::model::{GearboxParams, ParamKey, Preset, TorqueProfile};
+use crate::optimize::OptimizeSpec;
 use crate::simulation::SimulationSettings;
 
 pub use validate::{parse_study, parse_study_with, FileReader, StudyError};
@@ -195,6 +198,50 @@ pub struct OutputSettings {
     pub chunk_size: u64,
 }
 
+/// How each variant's steady state is found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SteadyState {
+    /// Integrate `[simulation]`'s t_end and analyse the window's spectrum (default; every
+    /// variant).
+    Integrate,
+    /// Solve for the periodic orbit by shooting (constant torques and time-phased meshes;
+    /// other variants are integrated). Exact harmonics, no transient, no spectra table.
+    Periodic,
+}
+
+/// Whether parametric stability is assessed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Stability {
+    /// Not assessed: the Floquet columns are NaN / null.
+    None,
+    /// Floquet multipliers over the shared mesh period, for periodic variants (default).
+    Floquet,
+}
+
+/// `[analysis]`: what besides the run each variant gets.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AnalysisSettings {
+    pub steady_state: SteadyState,
+    pub stability: Stability,
+    /// Driver speed range of the resonance margin, rpm (default: each variant's own speed).
+    pub speed_range: Option<SpeedRange>,
+    /// Samples of one period of the periodic orbit (default 512; a power of two is fastest).
+    pub samples_per_period: usize,
+}
+
+impl Default for AnalysisSettings {
+    fn default() -> Self {
+        AnalysisSettings {
+            steady_state: SteadyState::Integrate,
+            stability: Stability::Floquet,
+            speed_range: None,
+            samples_per_period: 512,
+        }
+    }
+}
+
 /// A validated study. Only [`parse_study`] makes one.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Study {
@@ -208,6 +255,9 @@ pub struct Study {
     pub axes: Vec<Axis>,
     pub sampling: Sampling,
     pub simulation: SimulationSettings,
+    pub analysis: AnalysisSettings,
+    /// The `[optimize]` section, if any.
+    pub optimize: Option<OptimizeSpec>,
     pub output: OutputSettings,
 }
 

@@ -17,6 +17,8 @@ pub struct RawStudy {
     pub axis: Vec<Spanned<RawAxis>>,
     pub sampling: Option<Spanned<RawSampling>>,
     pub simulation: Option<RawSimulation>,
+    pub analysis: Option<Spanned<RawAnalysis>>,
+    pub optimize: Option<Spanned<RawOptimize>>,
     pub output: Option<RawOutput>,
 }
 
@@ -138,4 +140,64 @@ pub struct RawOutput {
     pub spectra: Option<Spanned<String>>,
     /// Variants per Parquet part file (default 1000).
     pub chunk_size: Option<u64>,
+}
+
+/// `[analysis]`: steady-state method, stability and the operating speed range.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawAnalysis {
+    /// `integrate` (default) or `periodic`.
+    pub steady_state: Option<Spanned<String>>,
+    /// `floquet` (default) or `none`.
+    pub stability: Option<Spanned<String>>,
+    /// Driver speed range [min, max] of the resonance margin, rpm.
+    pub speed_range_rpm: Option<Spanned<[f64; 2]>>,
+    /// Samples per period of the periodic orbit (default 512).
+    pub samples_per_period: Option<u64>,
+}
+
+/// `[optimize]`: the surrogate, the constraints and the closed loop.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawOptimize {
+    /// Column minimised: `dynamic_factor_max` (default), `dynamic_factor_1`,
+    /// `dynamic_factor_2`, `signal_rms` or `amp_<frequency>` (e.g. `amp_2f_m2`).
+    pub metric: Option<Spanned<String>>,
+    /// Design variables: keys of continuous range axes (default: every range axis).
+    pub variables: Option<Vec<Spanned<String>>>,
+    /// `diagonal_dominance` (default) or `free`.
+    pub convexity: Option<Spanned<String>>,
+    /// `log` (default: fit ln(metric)) or `none`.
+    pub transform: Option<Spanned<String>>,
+    /// Cross-validation folds (default 5).
+    pub folds: Option<u64>,
+    /// Relative distance every natural frequency keeps from every mesh harmonic (default 0.05).
+    pub resonance_margin: Option<f64>,
+    /// Mesh harmonics avoided (default: `simulation.harmonics`).
+    pub harmonics: Option<u32>,
+    /// Driver speed range [min, max], rpm (default: `analysis.speed_range_rpm`, else the base
+    /// speed).
+    pub speed_range_rpm: Option<Spanned<[f64; 2]>>,
+    /// Candidates simulated per round (default 3).
+    pub candidates: Option<u64>,
+    /// Relative agreement of prediction and truth that ends the loop (default 0.05).
+    pub tolerance: Option<f64>,
+    /// Most rounds (default 4).
+    pub max_rounds: Option<u64>,
+    /// Variants sampled around the best candidate per round (default 40).
+    pub refine_samples: Option<u64>,
+    /// Box width kept per round (default 0.5).
+    pub shrink: Option<f64>,
+    #[serde(default)]
+    pub constraint: Vec<Spanned<RawConstraint>>,
+}
+
+/// A linear budget: `min <= sum terms[key] * key <= max`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawConstraint {
+    pub name: Option<String>,
+    pub terms: BTreeMap<String, f64>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
 }

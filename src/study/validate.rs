@@ -32,8 +32,8 @@ const DEFAULT_CHUNK_SIZE: u64 = 1000;
 /// Largest grid accepted; beyond it a study should sample instead.
 const MAX_VARIANTS: u64 = 1 << 40;
 
-struct Source<'a> {
-    text: &'a str,
+pub(super) struct Source<'a> {
+    pub(super) text: &'a str,
 }
 
 impl Source<'_> {
@@ -44,7 +44,7 @@ impl Source<'_> {
             + 1
     }
 
-    fn err(
+    pub(super) fn err(
         &self,
         span: Option<Range<usize>>,
         key: impl Into<String>,
@@ -274,6 +274,16 @@ pub fn parse_study_with(text: &str, read: FileReader) -> Result<Study, StudyErro
         .validate()
         .map_err(|e| src.err(None, "simulation", e.to_string()))?;
 
+    let analysis = super::sections::analysis(&src, raw.analysis.as_ref())?;
+    let optimize = super::sections::optimize(
+        &src,
+        raw.optimize.as_ref(),
+        &axes,
+        &base,
+        simulation.options().harmonics,
+        &analysis,
+    )?;
+
     // Output.
     let (dir, spectra, chunk_size) = match &raw.output {
         None => (None, SpectraPolicy::None, DEFAULT_CHUNK_SIZE),
@@ -311,6 +321,8 @@ pub fn parse_study_with(text: &str, read: FileReader) -> Result<Study, StudyErro
         axes,
         sampling,
         simulation,
+        analysis,
+        optimize,
     })
 }
 

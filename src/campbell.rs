@@ -1,0 +1,241 @@
+//! Resonance over an operating speed range: the Campbell diagram, its crossing speeds, the
+//! resonance margin, and the resonance-free frequency bands a natural frequency may sit in.
+//!
+//! In this torsional model the natural frequencies do not depend on speed (no gyroscopic
+//! terms), while every mesh harmonic h f_mi grows in proportion to it: the Campbell diagram is
+//! horizontal mode lines crossed by rays from the origin. A direct resonance is a crossing
+//! f_n = h f_mi; parametric ones sit where f_mi = 2 f_n / k or f_mi = f_nj + f_nk (Lin and
+//! Parker, J. Vib. Acoust. 124, 2002).
+
+use serde::Serialize;
+
+use crate::model::{harmonic_name, CharacteristicFrequencies, Gearbox};
+
+/// The driver's operating speed range, rpm. A single speed is `min_rpm == max_rpm`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SpeedRange {
+    pub min_rpm: f64,
+    pub max_rpm: f64,
+}
+
+/// Why a speed range cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "speed range [{min_rpm}, {max_rpm}] rpm is not usable: it needs 0 < min <= max, both finite"
+)]
+pub struct SpeedRangeError {
+    pub min_rpm: f64,
+    pub max_rpm: f64,
+}
+
+impl SpeedRange {
+    pub fn new(min_rpm: f64, max_rpm: f64) -> Result<SpeedRange, SpeedRangeError> {
+        if min_rpm.is_finite() && max_rpm.is_finite() && min_rpm > 0.0 && min_rpm <= max_rpm {
+            Ok(SpeedRange { min_rpm, max_rpm })
+        } else {
+            Err(SpeedRangeError { min_rpm, max_rpm })
+        }
+    }
+
+    /// One speed.
+    pub fn at(rpm: f64) -> Result<SpeedRange, SpeedRangeError> {
+        SpeedRange::new(rpm, rpm)
+    }
+}
+
+/// Mesh frequencies per driver rpm [f_m1, f_m2], Hz/rpm: the slopes of the Campbell rays.
+pub fn mesh_hz_per_rpm(gearbox: &Gearbox) -> [f64; 2] {
+    let cf = CharacteristicFrequencies::of(gearbox);
+    let rpm = gearbox.driver_speed * 60.0 / std::f64::consts::TAU;
+    [cf.mesh_hz[0] / rpm, cf.mesh_hz[1] / rpm]
+}
+
+/// The smallest relative distance between a natural frequency and a mesh harmonic's sweep
+/// [h f_mi(min_rpm), h f_mi(max_rpm)] (0 when the harmonic crosses the mode in the range):
+/// |f_n - f| / f to the nearer end. At a single speed, |f_n - h f_m| / (h f_m).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ResonanceMargin {
+    pub margin: f64,
+    /// The mode (1-based) and harmonic it is to.
+    pub mode: usize,
+    pub harmonic: String,
+}
+
+/// The resonance margin of `natural_hz` over `range`, mesh harmonics 1..=`harmonics`.
+pub fn resonance_margin(
+    natural_hz: &[f64],
+    slopes: [f64; 2],
+    range: SpeedRange,
+    harmonics: u32,
+) -> ResonanceMargin {
+    let mut best = ResonanceMargin {
+        margin: f64::INFINITY,
+        mode: 0,
+        harmonic: String::new(),
+    };
+    for (j, &f_n) in natural_hz.iter().enumerate() {
+        for (i, slope) in slopes.iter().enumerate() {
+            for h in 1..=harmonics {
+                let lo = f64::from(h) * slope * range.min_rpm;
+                let hi = f64::from(h) * slope * range.max_rpm;
+                let margin = if f_n < lo {
+                    (lo - f_n) / lo
+                } else if f_n > hi {
+                    (f_n - hi) / hi
+                } else {
+                    0.0
+                };
+                if margin < best.margin {
+                    best = ResonanceMargin {
+                        margin,
+                        mode: j + 1,
+                        harmonic: harmonic_name(h, &format!("f_m{}", i + 1)),
+                    };
+                }
+            }
+        }
+    }
+    best
+}
+
+/// Frequency intervals [lo, hi] (Hz) inside [0, f_max] where a natural frequency keeps at
+/// least `margin` from every mesh harmonic over `range`: the complement of the union of
+/// ((1 - margin) h f_mi(min), (1 + margin) h f_mi(max)). Ascending, disjoint; the last ends at
+/// `f_max`.
+pub fn resonance_free_bands(
+    slopes: [f64; 2],
+    range: SpeedRange,
+    harmonics: u32,
+    margin: f64,
+    f_max: f64,
+) -> Vec<[f64; 2]> {
+    let mut forbidden: Vec<[f64; 2]> = Vec::new();
+    for slope in slopes {
+        for h in 1..=harmonics {
+            let lo = (1.0 - margin) * f64::from(h) * slope * range.min_rpm;
+            let hi = (1.0 + margin) * f64::from(h) * slope * range.max_rpm;
+            forbidden.push([lo.max(0.0), hi]);
+        }
+    }
+    forbidden.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    let mut bands = Vec::new();
+    let mut start = 0.0;
+    for [lo, hi] in forbidden {
+        if lo > start {
+            bands.push([start, lo.min(f_max)]);
+        }
+        start = f64::max(start, hi);
+        if start >= f_max {
+            break;
+        }
+    }
+    if start < f_max {
+        bands.push([start, f_max]);
+    }
+    bands.retain(|b| b[1] > b[0]);
+    bands
+}
+
+/// What a crossing in the Campbell diagram excites.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CrossingKind {
+    /// h f_mi = f_n: forced resonance.
+    Direct,
+    /// f_mi = 2 f_n: primary parametric instability.
+    Parametric,
+    /// f_mi = f_nj + f_nk: combination parametric instability.
+    Combination,
+}
+
+/// A speed in the range where an excitation meets a mode (or a pair of modes).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Crossing {
+    pub kind: CrossingKind,
+    /// e.g. `2f_m1 = f_n3`, `f_m2 = 2f_n1`, `f_m1 = f_n1 + f_n2`.
+    pub description: String,
+    /// Modes concerned (1-based).
+    pub modes: Vec<usize>,
+    /// Driver speed of the crossing, rpm.
+    pub speed_rpm: f64,
+    /// Excitation frequency there, Hz.
+    pub freq_hz: f64,
+}
+
+/// The Campbell diagram of a gearbox over a speed range.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CampbellDiagram {
+    pub range: SpeedRange,
+    /// The gearbox's own operating speed, rpm.
+    pub nominal_rpm: f64,
+    /// Elastic natural frequencies (speed-independent), Hz.
+    pub natural_hz: Vec<f64>,
+    /// Slopes of the mesh rays [f_m1, f_m2], Hz/rpm.
+    pub mesh_hz_per_rpm: [f64; 2],
+    pub harmonics: u32,
+    /// Crossings inside the range, by speed.
+    pub crossings: Vec<Crossing>,
+    /// Resonance margin over the range.
+    pub margin: ResonanceMargin,
+}
+
+/// The Campbell diagram of `gearbox` (natural frequencies `natural_hz`) over `range`.
+pub fn campbell(
+    gearbox: &Gearbox,
+    natural_hz: &[f64],
+    range: SpeedRange,
+    harmonics: u32,
+) -> CampbellDiagram {
+    let slopes = mesh_hz_per_rpm(gearbox);
+    let mut crossings = Vec::new();
+    let mut push = |kind, description: String, modes: Vec<usize>, freq_hz: f64, per_rpm: f64| {
+        let speed_rpm = freq_hz / per_rpm;
+        if speed_rpm >= range.min_rpm && speed_rpm <= range.max_rpm {
+            crossings.push(Crossing {
+                kind,
+                description,
+                modes,
+                speed_rpm,
+                freq_hz,
+            });
+        }
+    };
+    for (i, &slope) in slopes.iter().enumerate() {
+        let fm = format!("f_m{}", i + 1);
+        for (j, &f_n) in natural_hz.iter().enumerate() {
+            for h in 1..=harmonics {
+                let name = harmonic_name(h, &fm);
+                let d = format!("{name} = f_n{}", j + 1);
+                push(
+                    CrossingKind::Direct,
+                    d,
+                    vec![j + 1],
+                    f_n,
+                    f64::from(h) * slope,
+                );
+            }
+            let d = format!("{fm} = 2f_n{}", j + 1);
+            push(CrossingKind::Parametric, d, vec![j + 1], 2.0 * f_n, slope);
+            for (k, &f_k) in natural_hz.iter().enumerate().skip(j + 1) {
+                let d = format!("{fm} = f_n{} + f_n{}", j + 1, k + 1);
+                push(
+                    CrossingKind::Combination,
+                    d,
+                    vec![j + 1, k + 1],
+                    f_n + f_k,
+                    slope,
+                );
+            }
+        }
+    }
+    crossings.sort_by(|a, b| a.speed_rpm.total_cmp(&b.speed_rpm));
+    CampbellDiagram {
+        range,
+        nominal_rpm: gearbox.driver_speed * 60.0 / std::f64::consts::TAU,
+        natural_hz: natural_hz.to_vec(),
+        mesh_hz_per_rpm: slopes,
+        harmonics,
+        margin: resonance_margin(natural_hz, slopes, range, harmonics),
+        crossings,
+    }
+}

@@ -1,0 +1,218 @@
+//! Design charts: the Campbell diagram with a Floquet stability strip, and the optimiser's
+//! predicted-against-true parity plot.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use gearsweep::campbell::{CampbellDiagram, CrossingKind};
+
+use super::plot::{register_font, PlotResult, FONT};
+
+const WIDTH: u32 = 1600;
+const HEIGHT: u32 = 1100;
+const MODE: RGBColor = RGBColor(20, 60, 160);
+const MESH: [RGBColor; 2] = [RGBColor(200, 30, 30), RGBColor(230, 120, 0)];
+const GREY: RGBColor = RGBColor(90, 90, 90);
+
+/// Floquet max |mu| at a speed.
+pub struct StabilityPoint {
+    pub rpm: f64,
+    pub max_modulus: f64,
+}
+
+/// The Campbell diagram (top) and, when given, max |mu| against speed (bottom).
+pub fn plot_campbell(
+    path: &Path,
+    d: &CampbellDiagram,
+    stability: &[StabilityPoint],
+    title: &str,
+    footnote: &str,
+) -> PlotResult {
+    register_font();
+    let root = BitMapBackend::new(path, (WIDTH, HEIGHT)).into_drawing_area();
+    root.fill(&WHITE)?;
+    root.draw(&Text::new(
+        footnote.to_string(),
+        (20, HEIGHT as i32 - 28),
+        (FONT, 18).into_font().color(&GREY),
+    ))?;
+    let root = root.margin(0, 30, 0, 0);
+    let (top, bottom) = if stability.is_empty() {
+        (root.clone(), None)
+    } else {
+        let (a, b) = root.split_vertically((HEIGHT as f64 * 0.68) as u32);
+        (a, Some(b))
+    };
+    let x_max = d.range.max_rpm * 1.15;
+    let f_top = d.natural_hz.iter().copied().fold(0.0, f64::max) * 1.15;
+    let mut chart = ChartBuilder::on(&top)
+        .caption(title, (FONT, 30))
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(100)
+        .build_cartesian_2d(0.0..x_max, 0.0..f_top)?;
+    chart
+        .configure_mesh()
+        .x_desc("Driver speed [rpm]")
+        .y_desc("Frequency [Hz]")
+        .axis_desc_style((FONT, 24))
+        .label_style((FONT, 20))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()?;
+    // The operating range, shaded.
+    chart.draw_series(std::iter::once(Rectangle::new(
+        [
+            (d.range.min_rpm, 0.0),
+            (d.range.max_rpm.max(d.range.min_rpm + x_max * 2e-3), f_top),
+        ],
+        RGBColor(120, 200, 120).mix(0.18).filled(),
+    )))?;
+    for (j, f) in d.natural_hz.iter().enumerate() {
+        chart.draw_series(LineSeries::new(
+            [(0.0, *f), (x_max, *f)],
+            MODE.stroke_width(2),
+        ))?;
+        chart.draw_series(std::iter::once(Text::new(
+            format!("f_n{} = {:.1} Hz", j + 1, f),
+            (x_max * 0.005, *f + f_top * 0.008),
+            (FONT, 18).into_font().color(&MODE),
+        )))?;
+    }
+    for (i, slope) in d.mesh_hz_per_rpm.iter().enumerate() {
+        for h in 1..=d.harmonics {
+            let s = slope * f64::from(h);
+            // Clip the ray at the top of the chart.
+            let x_end = (f_top / s).min(x_max);
+            chart.draw_series(DashedLineSeries::new(
+                [(0.0, 0.0), (x_end, s * x_end)],
+                8,
+                5,
+                MESH[i].stroke_width(1),
+            ))?;
+            let name = gearsweep::model::harmonic_name(h, &format!("f_m{}", i + 1));
+            chart.draw_series(std::iter::once(Text::new(
+                name,
+                (x_end * 0.97, s * x_end * 0.97),
+                (FONT, 17).into_font().color(&MESH[i]),
+            )))?;
+        }
+    }
+    for c in &d.crossings {
+        let style = match c.kind {
+            CrossingKind::Direct => BLACK.filled(),
+            CrossingKind::Parametric | CrossingKind::Combination => RGBColor(150, 0, 150).filled(),
+        };
+        // Parametric crossings sit at f_m = 2 f_n or a sum: mark them on the mode line.
+        let y = match c.kind {
+            CrossingKind::Direct => c.freq_hz,
+            _ => d.natural_hz[c.modes[0] - 1],
+        };
+        chart.draw_series(std::iter::once(Circle::new((c.speed_rpm, y), 6, style)))?;
+    }
+    if let Some(bottom) = bottom {
+        let m_max = stability
+            .iter()
+            .map(|p| p.max_modulus)
+            .fold(1.05, f64::max)
+            .min(10.0);
+        let m_min = stability.iter().map(|p| p.max_modulus).fold(1.0, f64::min) * 0.98;
+        let mut chart = ChartBuilder::on(&bottom)
+            .margin(20)
+            .x_label_area_size(50)
+            .y_label_area_size(100)
+            .build_cartesian_2d(0.0..x_max, m_min..m_max)?;
+        chart
+            .configure_mesh()
+            .x_desc("Driver speed [rpm]")
+            .y_desc("Floquet max |mu|")
+            .axis_desc_style((FONT, 24))
+            .label_style((FONT, 20))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()?;
+        chart.draw_series(LineSeries::new(
+            [(0.0, 1.0), (x_max, 1.0)],
+            RGBColor(200, 30, 30).stroke_width(1),
+        ))?;
+        chart.draw_series(LineSeries::new(
+            stability.iter().map(|p| (p.rpm, p.max_modulus.min(m_max))),
+            MODE.stroke_width(2),
+        ))?;
+        chart.draw_series(
+            stability
+                .iter()
+                .filter(|p| p.max_modulus >= 1.0)
+                .map(|p| Circle::new((p.rpm, p.max_modulus.min(m_max)), 4, RED.filled())),
+        )?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+/// Predicted against true metric: fitting samples (grey) and candidates (by round, coloured).
+pub fn plot_parity(
+    path: &Path,
+    samples: &[(f64, f64)],
+    candidates: &[(f64, f64, usize)],
+    metric: &str,
+    title: &str,
+    footnote: &str,
+) -> PlotResult {
+    register_font();
+    let root = BitMapBackend::new(path, (1200, 1000)).into_drawing_area();
+    root.fill(&WHITE)?;
+    root.draw(&Text::new(
+        footnote.to_string(),
+        (20, 1000 - 28),
+        (FONT, 18).into_font().color(&GREY),
+    ))?;
+    let root = root.margin(0, 30, 0, 0);
+    let all = samples
+        .iter()
+        .map(|p| [p.0, p.1])
+        .chain(candidates.iter().map(|c| [c.0, c.1]))
+        .flatten()
+        .filter(|v| v.is_finite());
+    let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    let pad = 0.05 * (hi - lo).max(1e-12);
+    let (lo, hi) = (lo - pad, hi + pad);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FONT, 28))
+        .margin(20)
+        .x_label_area_size(60)
+        .y_label_area_size(100)
+        .build_cartesian_2d(lo..hi, lo..hi)?;
+    chart
+        .configure_mesh()
+        .x_desc(format!("True {metric}"))
+        .y_desc(format!("Surrogate {metric}"))
+        .axis_desc_style((FONT, 24))
+        .label_style((FONT, 20))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()?;
+    chart.draw_series(LineSeries::new([(lo, lo), (hi, hi)], BLACK.stroke_width(1)))?;
+    chart.draw_series(
+        samples
+            .iter()
+            .map(|(t, p)| Circle::new((*t, *p), 3, RGBColor(150, 150, 150).filled())),
+    )?;
+    let palette = [
+        RGBColor(200, 30, 30),
+        RGBColor(20, 60, 160),
+        RGBColor(20, 140, 60),
+        RGBColor(150, 0, 150),
+        RGBColor(230, 120, 0),
+    ];
+    for (t, p, round) in candidates {
+        let c = palette[(round.saturating_sub(1)) % palette.len()];
+        chart.draw_series(std::iter::once(TriangleMarker::new(
+            (*t, *p),
+            9,
+            c.filled(),
+        )))?;
+    }
+    root.present()?;
+    Ok(())
+}

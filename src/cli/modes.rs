@@ -1,0 +1,213 @@
+//! `gearsweep modes`: natural frequencies, the Campbell diagram over a speed range with its
+//! crossing speeds, and Floquet stability across the range.
+
+use std::str::FromStr;
+
+use serde_json::json;
+
+use gearsweep::campbell::{campbell, CampbellDiagram, SpeedRange};
+use gearsweep::floquet;
+use gearsweep::modal::{self, ModalAnalysis};
+use gearsweep::model::{parse_assignment, GearboxParams, ParamKey, Preset};
+
+use super::charts::{plot_campbell, StabilityPoint};
+use super::output::{rename, temporary, write_atomic};
+use super::{CliError, ModesArgs};
+
+/// Default operating range: the nominal speed +-30 %.
+const DEFAULT_RANGE: [f64; 2] = [0.7, 1.3];
+
+pub fn run(args: &ModesArgs) -> Result<(), CliError> {
+    let preset = Preset::from_str(&args.preset).map_err(CliError::input)?;
+    let mut params = preset.params();
+    for text in &args.set {
+        let (key, value) = parse_assignment(text).map_err(CliError::input)?;
+        params.set(key, value);
+    }
+    let gearbox = params.validate().map_err(CliError::input)?;
+    let range = match &args.speed_range {
+        Some(text) => parse_range(text)?,
+        None => SpeedRange::new(
+            DEFAULT_RANGE[0] * params.speed_rpm,
+            DEFAULT_RANGE[1] * params.speed_rpm,
+        )
+        .map_err(CliError::input)?,
+    };
+    if args.harmonics == 0 {
+        return Err(CliError::Input("--harmonics must be at least 1".into()));
+    }
+    let modal = modal::analyse(&gearbox).map_err(|e| CliError::Internal(e.to_string()))?;
+    let diagram = campbell(
+        &gearbox,
+        &modal.natural_frequencies_hz(),
+        range,
+        args.harmonics,
+    );
+    let stability = stability_scan(&params, range, args.stability_points)?;
+
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report(&modal, &diagram, &stability))
+                .expect("serialisable")
+        );
+    } else {
+        print_summary(&preset, &modal, &diagram, &stability);
+    }
+    if let Some(dir) = &args.out {
+        std::fs::create_dir_all(dir).map_err(|source| CliError::Io {
+            context: format!("cannot create {}", dir.display()),
+            source,
+        })?;
+        let body = serde_json::to_string_pretty(&report(&modal, &diagram, &stability))
+            .expect("serialisable");
+        write_atomic(&dir.join("modes.json"), body.as_bytes())?;
+        let png = dir.join("campbell.png");
+        let tmp = temporary(&png);
+        let title = format!(
+            "Campbell diagram, preset {preset}: modes against mesh harmonics 1-{}",
+            args.harmonics
+        );
+        let foot = format!(
+            "gearsweep modes; operating range {:.0}-{:.0} rpm shaded; dots: direct (black) and parametric (purple) crossings; lower panel: Floquet max |mu| (unstable above 1)",
+            range.min_rpm, range.max_rpm
+        );
+        plot_campbell(&tmp, &diagram, &stability, &title, &foot)
+            .map_err(|e| CliError::Internal(format!("plotting {}: {e}", png.display())))?;
+        rename(&tmp, &png)?;
+        eprintln!(
+            "wrote {} and {}",
+            dir.join("modes.json").display(),
+            png.display()
+        );
+    }
+    Ok(())
+}
+
+fn parse_range(text: &str) -> Result<SpeedRange, CliError> {
+    let parts: Vec<&str> = text.split([':', ',']).collect();
+    let bad = || {
+        CliError::Input(format!(
+            "--speed-range '{text}' is not MIN:MAX in rpm (for example 600:1100)"
+        ))
+    };
+    if parts.len() != 2 {
+        return Err(bad());
+    }
+    let lo: f64 = parts[0].trim().parse().map_err(|_| bad())?;
+    let hi: f64 = parts[1].trim().parse().map_err(|_| bad())?;
+    SpeedRange::new(lo, hi).map_err(CliError::input)
+}
+
+/// Floquet max |mu| at `points` speeds over the range (none for a non-periodic gearbox).
+fn stability_scan(
+    params: &GearboxParams,
+    range: SpeedRange,
+    points: usize,
+) -> Result<Vec<StabilityPoint>, CliError> {
+    let mut out = Vec::new();
+    for k in 0..points {
+        let rpm = if points == 1 {
+            range.min_rpm
+        } else {
+            range.min_rpm + (range.max_rpm - range.min_rpm) * k as f64 / (points - 1) as f64
+        };
+        let mut p = params.clone();
+        p.set(ParamKey::SpeedRpm, rpm);
+        let g = p.validate().map_err(CliError::input)?;
+        if !g.is_periodic() {
+            return Ok(Vec::new());
+        }
+        let f = floquet::analyse(&g)
+            .map_err(|e| CliError::Internal(format!("Floquet analysis at {rpm:.1} rpm: {e}")))?;
+        out.push(StabilityPoint {
+            rpm,
+            max_modulus: f.max_modulus,
+        });
+    }
+    Ok(out)
+}
+
+fn report(modal: &ModalAnalysis, d: &CampbellDiagram, s: &[StabilityPoint]) -> serde_json::Value {
+    json!({
+        "modes": modal.modes,
+        "campbell": d,
+        "stability_scan": s.iter().map(|p| json!({"speed_rpm": p.rpm, "floquet_max_modulus": p.max_modulus, "stable": p.max_modulus < 1.0})).collect::<Vec<_>>(),
+    })
+}
+
+fn print_summary(
+    preset: &Preset,
+    modal: &ModalAnalysis,
+    d: &CampbellDiagram,
+    s: &[StabilityPoint],
+) {
+    println!(
+        "gearsweep modes: preset {preset}, speed range {:.1}-{:.1} rpm (nominal {:.1}), mesh harmonics 1-{}",
+        d.range.min_rpm, d.range.max_rpm, d.nominal_rpm, d.harmonics
+    );
+    println!(
+        "{:>5} {:>12} {:>10} {:>12}",
+        "mode", "f_n [Hz]", "zeta", "decay [1/s]"
+    );
+    for (j, m) in modal.modes.iter().enumerate() {
+        println!(
+            "{:>5} {:>12.3} {:>10.5} {:>12.3}",
+            j + 1,
+            m.natural_frequency_hz,
+            m.damping_ratio,
+            m.decay_rate
+        );
+    }
+    println!(
+        "mesh frequencies per rpm: f_m1 {:.5} Hz/rpm, f_m2 {:.5} Hz/rpm",
+        d.mesh_hz_per_rpm[0], d.mesh_hz_per_rpm[1]
+    );
+    println!(
+        "resonance margin over the range: {:.4} (mode {}, {})",
+        d.margin.margin, d.margin.mode, d.margin.harmonic
+    );
+    if d.crossings.is_empty() {
+        println!("no crossings in the range");
+    } else {
+        println!("crossings in the range:");
+        println!(
+            "{:>12} {:>11}  {:<12} excitation",
+            "speed [rpm]", "f [Hz]", "kind"
+        );
+        for c in &d.crossings {
+            let kind = match c.kind {
+                gearsweep::campbell::CrossingKind::Direct => "direct",
+                gearsweep::campbell::CrossingKind::Parametric => "parametric",
+                gearsweep::campbell::CrossingKind::Combination => "combination",
+            };
+            println!(
+                "{:>12.2} {:>11.2}  {:<12} {}",
+                c.speed_rpm, c.freq_hz, kind, c.description
+            );
+        }
+    }
+    if !s.is_empty() {
+        let worst = s
+            .iter()
+            .max_by(|a, b| a.max_modulus.total_cmp(&b.max_modulus))
+            .expect("non-empty");
+        let unstable: Vec<&StabilityPoint> = s.iter().filter(|p| p.max_modulus >= 1.0).collect();
+        println!(
+            "Floquet scan ({} speeds): largest max |mu| {:.4} at {:.1} rpm; {} unstable speed(s){}",
+            s.len(),
+            worst.max_modulus,
+            worst.rpm,
+            unstable.len(),
+            if unstable.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    ", {:.1}-{:.1} rpm",
+                    unstable.first().expect("non-empty").rpm,
+                    unstable.last().expect("non-empty").rpm
+                )
+            }
+        );
+    }
+}

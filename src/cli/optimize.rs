@@ -1,0 +1,461 @@
+//! `gearsweep optimize STUDY`: read the study's results, fit the surrogate, minimise it away
+//! from resonance, and refine against the true model; write optimum.json,
+//! candidates.parquet and parity.png.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use polars::prelude::*;
+use rayon::prelude::*;
+use serde_json::json;
+
+use gearsweep::floquet;
+use gearsweep::modal;
+use gearsweep::optimize::{optimise, OptimizeSpec, Outcome, Sample};
+use gearsweep::study::{Study, VariantId};
+use gearsweep::sweep::{run_params, VariantRow};
+
+use super::charts::plot_parity;
+use super::dataset::{self, VARIANTS};
+use super::output::{rename, temporary, write_atomic};
+use super::sweep::load;
+use super::{CliError, OptimizeArgs};
+
+/// Variant indices of the loop's own evaluations start here, far above any study's.
+const LOOP_INDEX_BASE: u64 = 1 << 48;
+
+fn polars_err(context: &str) -> impl FnOnce(PolarsError) -> CliError + '_ {
+    move |e| CliError::Internal(format!("{context}: {e}"))
+}
+
+/// The study's usable results as scaled samples: completed, not unstable, finite metric.
+fn read_samples(
+    spec: &OptimizeSpec,
+    dir: &std::path::Path,
+) -> Result<(Vec<Sample>, usize), CliError> {
+    let parts = dataset::parts(&dir.join(VARIANTS))?;
+    let Some(df) = dataset::concat_parts(&parts)? else {
+        return Err(CliError::Input(format!(
+            "{} holds no results; run the study first with `gearsweep run`",
+            dir.join(VARIANTS).display()
+        )));
+    };
+    let total = df.height();
+    let metric = spec.metric.column();
+    let col = |name: &str| -> Result<Vec<Option<f64>>, CliError> {
+        Ok(df
+            .column(name)
+            .and_then(|c| c.f64().cloned())
+            .map_err(|e| CliError::Input(format!("the dataset has no column '{name}' ({e}); was it written by this version of gearsweep run?")))?
+            .iter()
+            .collect())
+    };
+    let y = col(&metric)?;
+    let xs: Vec<Vec<Option<f64>>> = spec
+        .variables
+        .iter()
+        .map(|v| col(&v.key.value_key().name()))
+        .collect::<Result<_, _>>()?;
+    let status: Vec<Option<String>> = df
+        .column("status")
+        .and_then(|c| c.str().cloned())
+        .map_err(polars_err("status column"))?
+        .iter()
+        .map(|s| s.map(str::to_string))
+        .collect();
+    let stable: Vec<Option<bool>> = df
+        .column("stable")
+        .and_then(|c| c.bool().cloned())
+        .map_err(polars_err("stable column"))?
+        .iter()
+        .collect();
+    let mut samples = Vec::new();
+    for r in 0..total {
+        if status[r].as_deref() != Some("ok") || stable[r] == Some(false) {
+            continue;
+        }
+        let (Some(v), Some(u)) = (
+            y[r].filter(|v| v.is_finite()),
+            xs.iter()
+                .zip(&spec.variables)
+                .map(|(c, var)| c[r].map(|x| var.to_scaled(x)))
+                .collect::<Option<Vec<f64>>>(),
+        ) else {
+            continue;
+        };
+        samples.push(Sample { u, y: v });
+    }
+    Ok((samples, total))
+}
+
+/// A true evaluation's metric: None unless it completed and is not unstable.
+fn metric_of(spec: &OptimizeSpec, row: &VariantRow) -> Option<f64> {
+    let v = spec.metric.of_row(row);
+    (row.status == "ok" && row.stable != Some(false) && v.is_finite()).then_some(v)
+}
+
+pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
+    let (study, _) = load(&args.study)?;
+    let Some(spec) = study.optimize.clone() else {
+        return Err(CliError::Input(format!(
+            "{} has no [optimize] section; add one with at least `metric` (see the README's \"Optimisation\")",
+            args.study.display()
+        )));
+    };
+    let data = args
+        .data
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(&study.output.dir));
+    let out = args.out.clone().unwrap_or_else(|| data.join("optimize"));
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if threads == 0 {
+        return Err(CliError::Input("--threads must be at least 1".into()));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| CliError::Internal(e.to_string()))?;
+    let started = Instant::now();
+    let (samples, rows) = read_samples(&spec, &data)?;
+    if !args.quiet {
+        eprintln!(
+            "gearsweep optimize: study '{}', metric {}, {} of {} variants usable, {} design variables, margin {} over {:.1}-{:.1} rpm",
+            study.name,
+            spec.metric.column(),
+            samples.len(),
+            rows,
+            spec.variables.len(),
+            spec.resonance.margin,
+            spec.resonance.range.min_rpm,
+            spec.resonance.range.max_rpm
+        );
+    }
+
+    let base = study.base.clone();
+    let freq = |u: &[f64]| -> Option<Vec<f64>> {
+        let g = spec.params_at(&base, u).validate().ok()?;
+        modal::analyse(&g).ok().map(|m| m.natural_frequencies_hz())
+    };
+    let next_index = AtomicU64::new(LOOP_INDEX_BASE);
+    let evaluated: Mutex<Vec<(Vec<f64>, VariantRow)>> = Mutex::new(Vec::new());
+    let quiet = args.quiet;
+    let mut evaluate = |points: &[Vec<f64>]| -> Vec<Option<f64>> {
+        let t = Instant::now();
+        let rows: Vec<VariantRow> = pool.install(|| {
+            points
+                .par_iter()
+                .map(|u| {
+                    let p = spec.params_at(&base, u);
+                    let index = next_index.fetch_add(1, Ordering::Relaxed);
+                    run_params(&study, index, VariantId::of(&p), &p).row
+                })
+                .collect()
+        });
+        if !quiet {
+            eprintln!(
+                "  evaluated {} designs with the true model in {:.2} s",
+                points.len(),
+                t.elapsed().as_secs_f64()
+            );
+        }
+        let values = rows.iter().map(|r| metric_of(&spec, r)).collect();
+        evaluated
+            .lock()
+            .expect("not poisoned")
+            .extend(points.iter().cloned().zip(rows));
+        values
+    };
+    let outcome = optimise(&spec, samples, &freq, &mut evaluate, study.seed)
+        .map_err(|e| CliError::Input(format!("optimisation failed: {e}")))?;
+    if !quiet {
+        let fitted = match spec.transform {
+            gearsweep::optimize::Transform::Log => format!("ln({})", spec.metric.column()),
+            gearsweep::optimize::Transform::None => spec.metric.column(),
+        };
+        for r in &outcome.rounds {
+            eprintln!(
+                "round {}: {} points, fit of {}: R^2 {:.4}, {}-fold CV RMSE {:.4} ({:.1} % of spread){}; {} of {} pieces feasible; best candidate predicted {} true {}",
+                r.round,
+                r.fit.points,
+                fitted,
+                r.fit.r_squared,
+                r.fit.folds,
+                r.fit.cv_rmse,
+                100.0 * r.fit.cv_relative,
+                if r.convexified { ", convexified" } else { "" },
+                r.found,
+                r.pieces,
+                r.candidates.first().map_or("-".into(), |c| format!("{:.4}", c.predicted)),
+                r.candidates.first().and_then(|c| c.true_value).map_or("-".into(), |t| format!("{t:.4}")),
+            );
+        }
+    }
+
+    // The baseline (the study's base design) and the recommendation, with true metrics.
+    let base_row = run_params(&study, LOOP_INDEX_BASE - 1, VariantId::of(&base), &base).row;
+    let evaluated = evaluated.into_inner().expect("not poisoned");
+    let best_row = outcome.best.as_ref().and_then(|b| {
+        evaluated
+            .iter()
+            .find(|(u, _)| *u == b.u)
+            .map(|(_, r)| r.clone())
+    });
+    let best_floquet = outcome.best.as_ref().and_then(|b| {
+        let g = spec.params_at(&base, &b.u).validate().ok()?;
+        g.is_periodic().then(|| floquet::analyse(&g).ok()).flatten()
+    });
+    std::fs::create_dir_all(&out).map_err(|source| CliError::Io {
+        context: format!("cannot create {}", out.display()),
+        source,
+    })?;
+    let wall = started.elapsed().as_secs_f64();
+    let optimum = optimum_json(
+        &study,
+        &spec,
+        &outcome,
+        &base_row,
+        best_row.as_ref(),
+        best_floquet.as_ref(),
+        wall,
+    );
+    write_atomic(
+        &out.join("optimum.json"),
+        serde_json::to_string_pretty(&optimum)
+            .expect("serialisable")
+            .as_bytes(),
+    )?;
+    let mut table = candidates_frame(&spec, &outcome)?;
+    dataset::write_part(&out, "candidates.parquet", &mut table)?;
+    parity_plot(&out, &spec, &outcome)?;
+
+    match (&outcome.best, &best_row) {
+        (Some(b), Some(row)) => {
+            println!(
+                "recommended ({}): {}",
+                if outcome.converged {
+                    "converged"
+                } else {
+                    "NOT converged: prediction and truth still differ by more than the tolerance"
+                },
+                spec.variables
+                    .iter()
+                    .zip(&b.values)
+                    .map(|(v, x)| format!("{} = {:.6e}", v.key.name(), x))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+            println!(
+                "  {}: predicted {:.4}, true {:.4} ({:+.2} %); baseline {:.4}",
+                spec.metric.column(),
+                b.predicted,
+                b.true_value.unwrap_or(f64::NAN),
+                100.0 * b.relative_error.unwrap_or(f64::NAN),
+                spec.metric.of_row(&base_row)
+            );
+            println!(
+                "  resonance margin {:.4} (mode {}, {}) against the baseline's {:.4}; Floquet max |mu| {}",
+                b.margin.margin,
+                b.margin.mode,
+                b.margin.harmonic,
+                base_margin(&spec, &base_row),
+                best_floquet.as_ref().map_or("-".into(), |f| format!("{:.4} ({})", f.max_modulus, if f.stable { "stable" } else { "UNSTABLE" })),
+            );
+            let _ = row;
+        }
+        _ => println!(
+            "no candidate completed a true run; see {}",
+            out.join("optimum.json").display()
+        ),
+    }
+    if !quiet {
+        eprintln!(
+            "gearsweep optimize: {} rounds, {} true evaluations, {:.1} s; wrote {}, candidates.parquet, parity.png",
+            outcome.rounds.len(),
+            outcome.evaluations,
+            wall,
+            out.join("optimum.json").display()
+        );
+    }
+    Ok(())
+}
+
+/// The baseline's margin over the optimisation's speed range and harmonics.
+fn base_margin(spec: &OptimizeSpec, row: &VariantRow) -> f64 {
+    gearsweep::campbell::resonance_margin(
+        &row.natural_hz,
+        spec.resonance.mesh_hz_per_rpm,
+        spec.resonance.range,
+        spec.resonance.harmonics,
+    )
+    .margin
+}
+
+fn optimum_json(
+    study: &Study,
+    spec: &OptimizeSpec,
+    o: &Outcome,
+    base: &VariantRow,
+    best: Option<&VariantRow>,
+    fl: Option<&floquet::FloquetAnalysis>,
+    wall_s: f64,
+) -> serde_json::Value {
+    let metrics = |r: &VariantRow| {
+        json!({
+            "status": r.status,
+            "steady_method": r.steady_method,
+            "dynamic_factor": r.dynamic_factor,
+            "dynamic_factor_max": r.dynamic_factor[0].max(r.dynamic_factor[1]),
+            "mesh_force_min_n": r.mesh_force_min,
+            "signal_rms": r.signal_rms,
+            "natural_hz": r.natural_hz,
+            "floquet_max_modulus": r.floquet_max_modulus,
+            "stable": r.stable,
+        })
+    };
+    let base_params: serde_json::Map<String, serde_json::Value> = spec
+        .variables
+        .iter()
+        .map(|v| (v.key.name(), json!(v.key.value_key().get(&study.base))))
+        .collect();
+    json!({
+        "study": study.name,
+        "metric": spec.metric.column(),
+        "converged": o.converged,
+        "tolerance": spec.tolerance,
+        "resonance": spec.resonance,
+        "resonance_free_bands_hz": o.bands,
+        "recommended": o.best.as_ref().map(|b| json!({
+            "design": spec.variables.iter().zip(&b.values).map(|(v, x)| (v.key.name(), json!(x))).collect::<serde_json::Map<_, _>>(),
+            "scaled": b.u,
+            "round": b.round,
+            "predicted": b.predicted,
+            "true": b.true_value,
+            "relative_error": b.relative_error,
+            "resonance_margin": b.margin,
+            "natural_hz": b.natural_hz,
+            "floquet": fl,
+            "true_metrics": best.map(metrics),
+        })),
+        "baseline": {
+            "design": base_params,
+            "metric": spec.metric.of_row(base),
+            "resonance_margin": base_margin(spec, base),
+            "true_metrics": metrics(base),
+        },
+        "rounds": o.rounds,
+        "evaluations": o.evaluations,
+        "wall_s": wall_s,
+        "notes": [
+            "Design variables are scaled linearly to [-1, 1] over their study ranges; the surrogate is a quadratic in them.",
+            "True values come from the study's own analysis settings (steady_state, stability).",
+        ],
+    })
+}
+
+fn candidates_frame(spec: &OptimizeSpec, o: &Outcome) -> Result<DataFrame, CliError> {
+    let c: Vec<_> = o.rounds.iter().flat_map(|r| r.candidates.iter()).collect();
+    let mut cols = vec![
+        Column::new(
+            "round".into(),
+            c.iter().map(|x| x.round as u32).collect::<Vec<_>>(),
+        ),
+        Column::new(
+            "rank".into(),
+            c.iter().map(|x| x.rank as u32).collect::<Vec<_>>(),
+        ),
+    ];
+    for (j, v) in spec.variables.iter().enumerate() {
+        cols.push(Column::new(
+            v.key.name().into(),
+            c.iter().map(|x| x.values[j]).collect::<Vec<_>>(),
+        ));
+    }
+    cols.push(Column::new(
+        "predicted".into(),
+        c.iter().map(|x| x.predicted).collect::<Vec<_>>(),
+    ));
+    cols.push(Column::new(
+        "true".into(),
+        c.iter().map(|x| x.true_value).collect::<Vec<Option<f64>>>(),
+    ));
+    cols.push(Column::new(
+        "relative_error".into(),
+        c.iter()
+            .map(|x| x.relative_error)
+            .collect::<Vec<Option<f64>>>(),
+    ));
+    cols.push(Column::new(
+        "resonance_margin".into(),
+        c.iter().map(|x| x.margin.margin).collect::<Vec<_>>(),
+    ));
+    cols.push(Column::new(
+        "resonance_mode".into(),
+        c.iter().map(|x| x.margin.mode as u32).collect::<Vec<_>>(),
+    ));
+    cols.push(Column::new(
+        "resonance_harmonic".into(),
+        c.iter()
+            .map(|x| x.margin.harmonic.clone())
+            .collect::<Vec<_>>(),
+    ));
+    for m in 0..c.first().map_or(0, |x| x.natural_hz.len()) {
+        cols.push(Column::new(
+            format!("f_n{}_hz", m + 1).into(),
+            c.iter().map(|x| x.natural_hz[m]).collect::<Vec<_>>(),
+        ));
+    }
+    cols.push(Column::new(
+        "bands".into(),
+        c.iter()
+            .map(|x| {
+                x.band_of_mode
+                    .iter()
+                    .map(|b| b.to_string())
+                    .collect::<Vec<_>>()
+                    .join(",")
+            })
+            .collect::<Vec<_>>(),
+    ));
+    DataFrame::new(c.len(), cols).map_err(polars_err("building the candidates table"))
+}
+
+fn parity_plot(dir: &std::path::Path, spec: &OptimizeSpec, o: &Outcome) -> Result<(), CliError> {
+    let Some(last) = o.rounds.last() else {
+        return Ok(());
+    };
+    let inside = |u: &[f64]| {
+        u.iter()
+            .zip(last.lower.iter().zip(&last.upper))
+            .all(|(x, (lo, hi))| *x >= lo - 1e-9 && *x <= hi + 1e-9)
+    };
+    let samples: Vec<(f64, f64)> = o
+        .samples
+        .iter()
+        .filter(|s| inside(&s.u))
+        .map(|s| (s.y, spec.transform.inverse(last.surrogate.eval(&s.u))))
+        .collect();
+    let cands: Vec<(f64, f64, usize)> = o
+        .rounds
+        .iter()
+        .flat_map(|r| r.candidates.iter())
+        .filter_map(|c| c.true_value.map(|t| (t, c.predicted, c.round)))
+        .collect();
+    let png = dir.join("parity.png");
+    let tmp = temporary(&png);
+    let title = format!(
+        "Surrogate against true {}, {} rounds",
+        spec.metric.column(),
+        o.rounds.len()
+    );
+    let foot = format!(
+        "gearsweep optimize; grey: samples in the last box against the last surrogate (R^2 {:.3}); triangles: candidates by round (red 1, blue 2, green 3, ...)",
+        last.fit.r_squared
+    );
+    plot_parity(&tmp, &samples, &cands, &spec.metric.column(), &title, &foot)
+        .map_err(|e| CliError::Internal(format!("plotting {}: {e}", png.display())))?;
+    rename(&tmp, &png)
+}

@@ -1,0 +1,202 @@
+//! Surrogate-based design optimisation: quadratic response surfaces fitted to sweep results,
+//! minimised with Clarabel subject to bounds, linear budgets and resonance avoidance, and
+//! refined against the true model until prediction and truth agree. No I/O: the caller
+//! supplies the data and evaluates the true model.
+//!
+//! - [`qp`]: convex QPs through Clarabel;
+//! - [`surrogate`]: quadratic fits (optionally convex), R^2 and k-fold cross-validation;
+//! - [`search`]: the non-convex resonance-free set split into bands, one convex problem each;
+//! - [`refine`]: the closed loop of fit, search, true evaluation and resampling.
+
+pub mod qp;
+pub mod refine;
+pub mod search;
+pub mod surrogate;
+
+use serde::Serialize;
+
+use crate::campbell::SpeedRange;
+use crate::model::{GearboxParams, ParamKey};
+use crate::sweep::VariantRow;
+
+pub use refine::{optimise, CandidateReport, OptimiseError, Outcome, RoundReport, Sample};
+pub use surrogate::{Convexity, FitQuality, Quadratic};
+
+/// A continuous design variable and its range (physical units of its key).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DesignVariable {
+    pub key: ParamKey,
+    pub min: f64,
+    pub max: f64,
+}
+
+impl DesignVariable {
+    /// The scaled coordinate in [-1, 1] of a physical value.
+    pub fn to_scaled(&self, value: f64) -> f64 {
+        2.0 * (value - self.min) / (self.max - self.min) - 1.0
+    }
+
+    pub fn from_scaled(&self, u: f64) -> f64 {
+        self.min + 0.5 * (u + 1.0) * (self.max - self.min)
+    }
+}
+
+/// `lower <= sum coef * value <= upper` over design variables, physical units.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LinearConstraint {
+    pub name: String,
+    pub terms: Vec<(ParamKey, f64)>,
+    pub lower: Option<f64>,
+    pub upper: Option<f64>,
+}
+
+/// The metric a study minimises: a column of its variants table.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Metric {
+    /// max(dynamic_factor_1, dynamic_factor_2).
+    DynamicFactorMax,
+    /// dynamic_factor_1 or dynamic_factor_2.
+    DynamicFactor(usize),
+    /// RMS of the analysed signal's fluctuation.
+    SignalRms,
+    /// Amplitude at a characteristic frequency: index into the amplitude columns, and name.
+    Amplitude(usize, String),
+}
+
+impl Metric {
+    /// Its column in the variants table.
+    pub fn column(&self) -> String {
+        match self {
+            Metric::DynamicFactorMax => "dynamic_factor_max".into(),
+            Metric::DynamicFactor(i) => format!("dynamic_factor_{i}"),
+            Metric::SignalRms => "signal_rms".into(),
+            Metric::Amplitude(_, name) => format!("amp_{name}"),
+        }
+    }
+
+    /// Its value in a row (NaN when the variant did not complete).
+    pub fn of_row(&self, row: &VariantRow) -> f64 {
+        match self {
+            Metric::DynamicFactorMax => row.dynamic_factor[0].max(row.dynamic_factor[1]),
+            Metric::DynamicFactor(i) => row.dynamic_factor[i - 1],
+            Metric::SignalRms => row.signal_rms,
+            Metric::Amplitude(i, _) => row.amplitudes[*i],
+        }
+    }
+}
+
+/// Every natural frequency at least `margin` (relative) from every mesh harmonic 1..=harmonics
+/// over the speed range.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ResonanceAvoidance {
+    pub range: SpeedRange,
+    /// Mesh frequencies per driver rpm [f_m1, f_m2], Hz/rpm, of the base gearbox (design
+    /// variables never change tooth counts).
+    pub mesh_hz_per_rpm: [f64; 2],
+    pub margin: f64,
+    pub harmonics: u32,
+}
+
+/// The scale the surrogate is fitted on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Transform {
+    /// The metric itself.
+    None,
+    /// ln(metric) (default): dynamic factors and amplitudes span decades near resonance, and
+    /// a quadratic in their logarithm is not dragged by the peaks. Needs positive values.
+    Log,
+}
+
+impl Transform {
+    pub fn forward(self, y: f64) -> f64 {
+        match self {
+            Transform::None => y,
+            Transform::Log => y.ln(),
+        }
+    }
+
+    pub fn inverse(self, z: f64) -> f64 {
+        match self {
+            Transform::None => z,
+            Transform::Log => z.exp(),
+        }
+    }
+}
+
+/// A validated `[optimize]` section.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OptimizeSpec {
+    pub metric: Metric,
+    pub variables: Vec<DesignVariable>,
+    pub convexity: Convexity,
+    pub transform: Transform,
+    /// Cross-validation folds (default 5).
+    pub folds: usize,
+    pub resonance: ResonanceAvoidance,
+    pub constraints: Vec<LinearConstraint>,
+    /// Best candidates simulated per round (default 3).
+    pub candidates: usize,
+    /// Relative agreement of prediction and truth that ends the loop (default 0.05).
+    pub tolerance: f64,
+    /// Rounds of fit, search and refinement (default 4).
+    pub max_rounds: usize,
+    /// New variants sampled around the best candidate per round (default 40).
+    pub refine_samples: usize,
+    /// Each round's box is this fraction of the last one's width (default 0.5).
+    pub shrink: f64,
+}
+
+impl OptimizeSpec {
+    /// Scaled point to parameters, on top of `base`.
+    pub fn params_at(&self, base: &GearboxParams, u: &[f64]) -> GearboxParams {
+        let mut p = base.clone();
+        for (v, x) in self.variables.iter().zip(u) {
+            p.set(v.key, v.from_scaled(*x));
+        }
+        p
+    }
+
+    /// The scaled point of `params`' design values.
+    pub fn scaled(&self, params: &GearboxParams) -> Vec<f64> {
+        self.variables
+            .iter()
+            .map(|v| {
+                let value = v
+                    .key
+                    .value_key()
+                    .get(params)
+                    .expect("value keys have values");
+                v.to_scaled(value)
+            })
+            .collect()
+    }
+
+    /// The linear constraints as rows a . u <= b in scaled coordinates.
+    pub fn scaled_constraints(&self) -> Vec<(Vec<f64>, f64)> {
+        let mut rows = Vec::new();
+        for c in &self.constraints {
+            // sum a_k (mid_k + half_k u_k) = sum a_k mid_k + sum a_k half_k u_k.
+            let mut row = vec![0.0; self.variables.len()];
+            let mut offset = 0.0;
+            for (key, a) in &c.terms {
+                let j = self
+                    .variables
+                    .iter()
+                    .position(|v| v.key == *key)
+                    .expect("validated: constraint keys are design variables");
+                let v = &self.variables[j];
+                row[j] += a * 0.5 * (v.max - v.min);
+                offset += a * 0.5 * (v.max + v.min);
+            }
+            if let Some(hi) = c.upper {
+                rows.push((row.clone(), hi - offset));
+            }
+            if let Some(lo) = c.lower {
+                rows.push((row.iter().map(|x| -x).collect(), offset - lo));
+            }
+        }
+        rows
+    }
+}

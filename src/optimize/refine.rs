@@ -1,0 +1,308 @@
+//! The closed loop: fit the surrogate to the samples in the current box, minimise it over the
+//! resonance-free pieces, evaluate the best candidates with the true model, and, until
+//! prediction and truth agree, shrink the box around the best one and sample it afresh.
+
+use serde::Serialize;
+
+use super::search::{search, FrequencyModel, SearchError};
+use super::surrogate::{coefficient_count, fit_quadratic, fit_quality, FitError, FitQuality};
+use super::{Convexity, OptimizeSpec, Quadratic};
+use crate::campbell::{resonance_free_bands, resonance_margin, ResonanceMargin};
+use crate::study::sampling::latin_hypercube;
+
+/// A design point (scaled) and its true metric.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Sample {
+    pub u: Vec<f64>,
+    pub y: f64,
+}
+
+/// Fits use at least this many times the coefficient count of points (the nearest samples
+/// to the box centre make up the number when the box holds too few).
+const MIN_POINTS_PER_COEFFICIENT: usize = 2;
+/// Samples on the box boundary (scaled units) count as inside.
+const BOX_SLACK: f64 = 1e-9;
+
+/// One candidate, predicted and (when simulated) true.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CandidateReport {
+    pub round: usize,
+    /// Rank by predicted value in its round, 1 = best.
+    pub rank: usize,
+    pub u: Vec<f64>,
+    /// Design values, physical units, in variable order.
+    pub values: Vec<f64>,
+    pub predicted: f64,
+    /// The true metric (None: not simulated, or the run did not complete).
+    pub true_value: Option<f64>,
+    /// |predicted - true| / |true|.
+    pub relative_error: Option<f64>,
+    pub natural_hz: Vec<f64>,
+    pub band_of_mode: Vec<usize>,
+    pub margin: ResonanceMargin,
+}
+
+/// One round of the loop.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RoundReport {
+    pub round: usize,
+    /// The box searched, scaled units.
+    pub lower: Vec<f64>,
+    pub upper: Vec<f64>,
+    pub fit: FitQuality,
+    /// The fitted surrogate, over the scaled variables, of the transformed metric (the fit
+    /// quality is in the same units).
+    pub surrogate: Quadratic,
+    /// Smallest Hessian eigenvalue of the fit (negative: not convex).
+    pub min_curvature: Option<f64>,
+    /// The fit was not convex and its convex part was minimised instead.
+    pub convexified: bool,
+    /// Band assignments examined and candidates found.
+    pub pieces: usize,
+    pub found: usize,
+    pub candidates: Vec<CandidateReport>,
+    /// New samples drawn for the next round.
+    pub new_samples: usize,
+    /// Best candidate's prediction agreed with the truth within the tolerance.
+    pub agreed: bool,
+}
+
+/// The loop's result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Outcome {
+    pub rounds: Vec<RoundReport>,
+    /// The recommended design: the simulated candidate of the last round with the lowest true
+    /// metric.
+    pub best: Option<CandidateReport>,
+    pub converged: bool,
+    /// Resonance-free frequency bands used, Hz.
+    pub bands: Vec<[f64; 2]>,
+    /// True evaluations made (candidates and refinement samples).
+    pub evaluations: usize,
+    /// Every sample with a true value at the end (the study's and the loop's).
+    pub samples: Vec<Sample>,
+}
+
+/// Why an optimisation cannot proceed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OptimiseError {
+    #[error("round {round}: {source}")]
+    Fit { round: usize, source: FitError },
+    #[error("round {round}: {source}")]
+    Search { round: usize, source: SearchError },
+    #[error("round {round}: the metric value {value} has no logarithm; set `transform = \"none\"` in [optimize]")]
+    Transform { round: usize, value: f64 },
+    #[error("round {round}: no design in the box meets the bounds, the constraints and the resonance margin; lower `resonance_margin`, narrow the speed range or widen the variable ranges")]
+    NoFeasibleDesign { round: usize },
+}
+
+/// Runs the loop. `evaluate` maps scaled points to their true metric (None for a run that did
+/// not complete or is unstable); the caller may run them in parallel. `seed` fixes the
+/// refinement samples and the cross-validation folds.
+pub fn optimise(
+    spec: &OptimizeSpec,
+    mut samples: Vec<Sample>,
+    freq: &FrequencyModel,
+    evaluate: &mut dyn FnMut(&[Vec<f64>]) -> Vec<Option<f64>>,
+    seed: u64,
+) -> Result<Outcome, OptimiseError> {
+    let d = spec.variables.len();
+    let bands = resonance_free_bands(
+        spec.resonance.mesh_hz_per_rpm,
+        spec.resonance.range,
+        spec.resonance.harmonics,
+        spec.resonance.margin,
+        f64::INFINITY,
+    );
+    let linear = spec.scaled_constraints();
+    let mut lower = vec![-1.0; d];
+    let mut upper = vec![1.0; d];
+    let mut rounds = Vec::new();
+    let mut evaluations = 0;
+    let mut best = None;
+    let mut converged = false;
+    for round in 1..=spec.max_rounds {
+        let points = points_for_fit(&samples, &lower, &upper, coefficient_count(d));
+        let u: Vec<Vec<f64>> = points.iter().map(|s| s.u.clone()).collect();
+        let y: Vec<f64> = points.iter().map(|s| spec.transform.forward(s.y)).collect();
+        if let Some(bad) = y.iter().position(|v| !v.is_finite()) {
+            return Err(OptimiseError::Transform {
+                round,
+                value: points[bad].y,
+            });
+        }
+        let fit_err = |source| OptimiseError::Fit { round, source };
+        let model = fit_quadratic(&u, &y, spec.convexity).map_err(fit_err)?;
+        let folds = spec.folds.min(u.len()).max(2);
+        let quality = fit_quality(&model, &u, &y, spec.convexity, folds, seed).map_err(fit_err)?;
+        let min_curvature = model.min_curvature();
+        let convexified =
+            spec.convexity == Convexity::Free && min_curvature.is_none_or(|c| c < 0.0);
+        let objective = if convexified {
+            model.convexified().unwrap_or_else(|| model.clone())
+        } else {
+            model.clone()
+        };
+        let inside: Vec<Vec<f64>> = u
+            .iter()
+            .filter(|p| in_box(p, &lower, &upper))
+            .cloned()
+            .collect();
+        let found = search(&objective, &lower, &upper, &linear, &bands, &inside, freq)
+            .map_err(|source| OptimiseError::Search { round, source })?;
+        if found.candidates.is_empty() {
+            return Err(OptimiseError::NoFeasibleDesign { round });
+        }
+        let chosen: Vec<_> = found.candidates.iter().take(spec.candidates).collect();
+        let truth = evaluate(&chosen.iter().map(|c| c.u.clone()).collect::<Vec<_>>());
+        evaluations += chosen.len();
+        let mut reports = Vec::new();
+        for (rank, (c, t)) in chosen.iter().zip(&truth).enumerate() {
+            // The surrogate's own value, not its convexified part's, in metric units.
+            let predicted = spec.transform.inverse(model.eval(&c.u));
+            if let Some(t) = t {
+                samples.push(Sample {
+                    u: c.u.clone(),
+                    y: *t,
+                });
+            }
+            reports.push(CandidateReport {
+                round,
+                rank: rank + 1,
+                values: spec
+                    .variables
+                    .iter()
+                    .zip(&c.u)
+                    .map(|(v, x)| v.from_scaled(*x))
+                    .collect(),
+                u: c.u.clone(),
+                predicted,
+                true_value: *t,
+                relative_error: t.map(|t| (predicted - t).abs() / t.abs()),
+                margin: resonance_margin(
+                    &c.natural_hz,
+                    spec.resonance.mesh_hz_per_rpm,
+                    spec.resonance.range,
+                    spec.resonance.harmonics,
+                ),
+                natural_hz: c.natural_hz.clone(),
+                band_of_mode: c.band_of_mode.clone(),
+            });
+        }
+        let round_best = reports
+            .iter()
+            .filter(|r| r.true_value.is_some())
+            .min_by(|a, b| a.true_value.unwrap().total_cmp(&b.true_value.unwrap()))
+            .cloned();
+        let agreed = round_best
+            .as_ref()
+            .is_some_and(|b| b.relative_error.is_some_and(|e| e <= spec.tolerance));
+        let mut new_samples = 0;
+        if !agreed && round < spec.max_rounds {
+            // Shrink the box around the best candidate (or the box centre) and resample it.
+            let centre = round_best.as_ref().map_or_else(
+                || (0..d).map(|j| 0.5 * (lower[j] + upper[j])).collect(),
+                |b| b.u.clone(),
+            );
+            for j in 0..d {
+                let half = 0.5 * spec.shrink * (upper[j] - lower[j]);
+                let lo = (centre[j] - half).max(-1.0);
+                let hi = (centre[j] + half).min(1.0);
+                // Keep the width when the box meets a face of the domain.
+                lower[j] = if hi - lo < 2.0 * half {
+                    (hi - 2.0 * half).max(-1.0)
+                } else {
+                    lo
+                };
+                upper[j] = (lower[j] + 2.0 * half).min(1.0);
+            }
+            let n = spec.refine_samples as u64;
+            let fresh: Vec<Vec<f64>> = (0..n)
+                .map(|i| {
+                    (0..d)
+                        .map(|j| {
+                            let s = latin_hypercube(i, n, j as u64, seed ^ round as u64);
+                            lower[j] + s * (upper[j] - lower[j])
+                        })
+                        .collect()
+                })
+                .collect();
+            let truth = evaluate(&fresh);
+            evaluations += fresh.len();
+            for (p, t) in fresh.into_iter().zip(truth) {
+                if let Some(t) = t {
+                    samples.push(Sample { u: p, y: t });
+                    new_samples += 1;
+                }
+            }
+        }
+        rounds.push(RoundReport {
+            round,
+            lower: lower.clone(),
+            upper: upper.clone(),
+            fit: quality,
+            surrogate: model.clone(),
+            min_curvature,
+            convexified,
+            pieces: found.pieces,
+            found: found.candidates.len(),
+            candidates: reports,
+            new_samples,
+            agreed,
+        });
+        best = round_best;
+        if agreed {
+            converged = true;
+            break;
+        }
+    }
+    Ok(Outcome {
+        rounds,
+        best,
+        converged,
+        bands,
+        evaluations,
+        samples,
+    })
+}
+
+fn in_box(u: &[f64], lower: &[f64], upper: &[f64]) -> bool {
+    u.iter()
+        .zip(lower.iter().zip(upper))
+        .all(|(x, (lo, hi))| *x >= lo - BOX_SLACK && *x <= hi + BOX_SLACK)
+}
+
+/// The samples in the box, topped up with the nearest ones outside it.
+fn points_for_fit(
+    samples: &[Sample],
+    lower: &[f64],
+    upper: &[f64],
+    coefficients: usize,
+) -> Vec<Sample> {
+    let need = MIN_POINTS_PER_COEFFICIENT * coefficients;
+    let mut inside: Vec<Sample> = samples
+        .iter()
+        .filter(|s| in_box(&s.u, lower, upper))
+        .cloned()
+        .collect();
+    if inside.len() < need {
+        let centre: Vec<f64> = lower
+            .iter()
+            .zip(upper)
+            .map(|(a, b)| 0.5 * (a + b))
+            .collect();
+        let mut outside: Vec<&Sample> = samples
+            .iter()
+            .filter(|s| !in_box(&s.u, lower, upper))
+            .collect();
+        let dist = |s: &Sample| {
+            s.u.iter()
+                .zip(&centre)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+        };
+        outside.sort_by(|a, b| dist(a).total_cmp(&dist(b)));
+        inside.extend(outside.into_iter().take(need - inside.len()).cloned());
+    }
+    inside
+}
