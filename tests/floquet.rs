@@ -89,13 +89,19 @@ fn shooting_matches_the_long_time_integration() {
     }
     // What is not a multiple of 1/T (f_r, f_ap, f_tr here) the orbit holds none of; the
     // integration shows it only as window leakage.
-    for c in r.characteristic.iter().filter(|c| c.rel_amplitude <= 1e-3) {
+    let off_grid = |f: f64| (f * pss.period_s - (f * pss.period_s).round()).abs() > 1e-6;
+    let mut checked = 0;
+    for c in r.characteristic.iter().filter(|c| off_grid(c.freq_hz)) {
+        checked += 1;
         assert_eq!(pss.amplitude_at(c.freq_hz), 0.0, "{}", c.name);
         assert!(c.rel_amplitude < 1e-5, "{}: {}", c.name, c.rel_amplitude);
     }
+    assert_eq!(checked, 7, "f_r1..3, f_ap1, f_ap2, f_tr1, f_tr2");
     let m = r.metrics.unwrap();
+    // The integration's window is 35.8 periods, not a whole number, so its RMS carries a
+    // part-period error of a few 1e-4; the orbit's is over exactly one period.
     assert!(
-        (pss.signal_rms - m.signal_rms).abs() < 1e-4 * m.signal_rms,
+        (pss.signal_rms - m.signal_rms).abs() < 2e-3 * m.signal_rms,
         "rms {} vs {}",
         pss.signal_rms,
         m.signal_rms

@@ -10,6 +10,10 @@ use super::{Convexity, OptimizeSpec, Quadratic};
 use crate::campbell::{resonance_free_bands, resonance_margin, ResonanceMargin};
 use crate::study::sampling::latin_hypercube;
 
+/// The true model: scaled design points to their metric (None for a run that did not
+/// complete or is unstable).
+pub type TrueModel<'a> = dyn FnMut(&[Vec<f64>]) -> Vec<Option<f64>> + 'a;
+
 /// A design point (scaled) and its true metric.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Sample {
@@ -103,7 +107,7 @@ pub fn optimise(
     spec: &OptimizeSpec,
     mut samples: Vec<Sample>,
     freq: &FrequencyModel,
-    evaluate: &mut dyn FnMut(&[Vec<f64>]) -> Vec<Option<f64>>,
+    evaluate: &mut TrueModel,
     seed: u64,
 ) -> Result<Outcome, OptimiseError> {
     let d = spec.variables.len();

@@ -66,13 +66,15 @@ fn violation(f: &[f64], bands: &[[f64; 2]]) -> f64 {
 
 /// Minimises the surrogate in one piece from `start`; None when no point of the piece is found.
 pub fn solve_piece(piece: &Piece, start: &[f64], freq: &FrequencyModel) -> Option<Candidate> {
-    let d = start.len();
     let mut u = start.to_vec();
     let mut f = freq(&u)?;
     let mut viol = violation(&f, &piece.bands);
     let mut obj = piece.surrogate.eval(&u);
-    let width = (0..d)
-        .map(|j| piece.upper[j] - piece.lower[j])
+    let width = piece
+        .upper
+        .iter()
+        .zip(piece.lower)
+        .map(|(hi, lo)| hi - lo)
         .fold(0.0, f64::max);
     let mut radius = width;
     let h = piece.surrogate.hessian_matrix();
@@ -82,11 +84,11 @@ pub fn solve_piece(piece: &Piece, start: &[f64], freq: &FrequencyModel) -> Optio
         iterations += 1;
         let jac = frequency_jacobian(&u, &f, piece, freq)?;
         let mut qp = QuadraticProgram::new(h.clone(), g.clone());
-        for j in 0..d {
+        for (j, x) in u.iter().enumerate() {
             qp.bound(
                 j,
-                piece.lower[j].max(u[j] - radius),
-                piece.upper[j].min(u[j] + radius),
+                piece.lower[j].max(x - radius),
+                piece.upper[j].min(x + radius),
             );
         }
         for (row, b) in piece.linear {
@@ -94,7 +96,7 @@ pub fn solve_piece(piece: &Piece, start: &[f64], freq: &FrequencyModel) -> Optio
         }
         for (m, [lo, hi]) in piece.bands.iter().enumerate() {
             // lo <= f_m + J_m (x - u) <= hi, edges inset.
-            let row: Vec<f64> = (0..d).map(|j| jac[(m, j)]).collect();
+            let row: Vec<f64> = jac.row(m).iter().copied().collect();
             let ju: f64 = row.iter().zip(&u).map(|(a, b)| a * b).sum();
             qp.push_le(&row, hi * (1.0 - BAND_INSET) - f[m] + ju);
             let neg: Vec<f64> = row.iter().map(|a| -a).collect();

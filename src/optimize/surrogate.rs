@@ -10,6 +10,9 @@ use crate::study::sampling::mix64;
 /// Iteration cap of the symmetric eigen-solver that checks and projects the Hessian.
 pub const HESSIAN_EIGEN_MAX_ITERATIONS: usize = 1_000;
 
+/// A singular value of the design matrix below this fraction of its norm counts as zero.
+const RANK_TOLERANCE: f64 = 1e-10;
+
 /// Which shape the fit may take.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -111,6 +114,13 @@ pub enum FitError {
         dim: usize,
         needed: usize,
     },
+    #[error("the {points} points do not determine a quadratic in {dim} variables (its design matrix has rank {rank} of {needed}): the samples lie on a lower-dimensional set; sample the axes independently (lhs, sobol or random)")]
+    Degenerate {
+        points: usize,
+        dim: usize,
+        rank: usize,
+        needed: usize,
+    },
     #[error("the least-squares QP failed: {0}")]
     Qp(#[from] QpError),
 }
@@ -138,6 +148,15 @@ pub fn fit_quadratic(
         .sqrt()
         .max(f64::MIN_POSITIVE.sqrt());
     let phi = DMatrix::from_fn(u.len(), nc, |r, c| basis(&u[r])[c]);
+    let rank = phi.rank(RANK_TOLERANCE * phi.norm());
+    if rank < nc {
+        return Err(FitError::Degenerate {
+            points: u.len(),
+            dim: d,
+            rank,
+            needed: nc,
+        });
+    }
     let ys = DVector::from_iterator(y.len(), y.iter().map(|v| (v - mean) / spread));
     let pairs: Vec<(usize, usize)> = (0..d)
         .flat_map(|i| (i + 1..d).map(move |j| (i, j)))
@@ -184,19 +203,21 @@ pub fn fit_quadratic(
     }
     let sol = qp.solve()?;
     let c: Vec<f64> = sol.x[..nc].iter().map(|v| v * spread).collect();
-    let mut hessian = vec![vec![0.0; d]; d];
-    let mut k = 1 + d;
+    // Unpack u_i u_j (i <= j) in basis order: H_ii = 2 c_ii, H_ij = H_ji = c_ij.
+    let mut h = DMatrix::zeros(d, d);
+    let mut coefficients = c[1 + d..].iter();
     for i in 0..d {
         for j in i..d {
+            let v = *coefficients.next().expect("basis size");
             if i == j {
-                hessian[i][i] = 2.0 * c[k];
+                h[(i, i)] = 2.0 * v;
             } else {
-                hessian[i][j] = c[k];
-                hessian[j][i] = c[k];
+                h[(i, j)] = v;
+                h[(j, i)] = v;
             }
-            k += 1;
         }
     }
+    let hessian = (0..d).map(|i| h.row(i).iter().copied().collect()).collect();
     Ok(Quadratic {
         c0: c[0] + mean,
         gradient: c[1..=d].to_vec(),

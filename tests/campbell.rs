@@ -1,0 +1,155 @@
+//! The Campbell diagram against the model's own frequencies, and its parametric crossings
+//! against Floquet analysis; the periodic steady state as a sweep metric against integration.
+
+mod common;
+
+use common::seed_with_kv;
+use gearsweep::campbell::{campbell, CrossingKind, SpeedRange};
+use gearsweep::floquet;
+use gearsweep::modal;
+use gearsweep::model::{CharacteristicFrequencies, ParamKey, Preset};
+use gearsweep::study::parse_study;
+use gearsweep::sweep::run_variant;
+
+#[test]
+fn crossing_speeds_put_the_harmonic_on_the_mode() {
+    let g = seed_with_kv(0.2);
+    let f_n = modal::analyse(&g).unwrap().natural_frequencies_hz();
+    let d = campbell(&g, &f_n, SpeedRange::new(500.0, 1200.0).unwrap(), 5);
+    assert!(d.crossings.iter().any(|c| c.kind == CrossingKind::Direct));
+    assert!(d
+        .crossings
+        .windows(2)
+        .all(|w| w[0].speed_rpm <= w[1].speed_rpm));
+    for c in &d.crossings {
+        // Rebuild the gearbox at the crossing speed and read its mesh frequencies afresh.
+        let mut p = Preset::Seed.params();
+        p.set(ParamKey::SpeedRpm, c.speed_rpm);
+        let fm = CharacteristicFrequencies::of(&p.validate().unwrap()).mesh_hz;
+        let (i, h): (usize, f64) = {
+            let (lhs, _) = c.description.split_once(" = ").unwrap();
+            let at = lhs.find("f_m").unwrap();
+            let h = if at == 0 {
+                1.0
+            } else {
+                lhs[..at].parse().unwrap()
+            };
+            (lhs[at + 3..].parse::<usize>().unwrap() - 1, h)
+        };
+        let target = match c.kind {
+            CrossingKind::Direct => f_n[c.modes[0] - 1],
+            CrossingKind::Parametric => 2.0 * f_n[c.modes[0] - 1],
+            CrossingKind::Combination => f_n[c.modes[0] - 1] + f_n[c.modes[1] - 1],
+        };
+        assert!(
+            (h * fm[i] - target).abs() < 1e-9 * target,
+            "{}: {} Hz at {} rpm vs {target}",
+            c.description,
+            h * fm[i],
+            c.speed_rpm
+        );
+    }
+}
+
+#[test]
+fn the_primary_parametric_crossing_is_where_floquet_finds_instability() {
+    let g = seed_with_kv(0.3);
+    let f_n = modal::analyse(&g).unwrap().natural_frequencies_hz();
+    let d = campbell(&g, &f_n, SpeedRange::new(700.0, 1200.0).unwrap(), 3);
+    let c = d
+        .crossings
+        .iter()
+        .find(|c| c.description == "f_m1 = 2f_n1")
+        .expect("the crossing is in the range");
+    assert!((c.speed_rpm - 1074.2).abs() < 0.5, "{c:?}");
+    let at = |rpm: f64| {
+        let mut p = Preset::Seed.params();
+        p.set(ParamKey::MeshKvRatioBoth, 0.3)
+            .set(ParamKey::SpeedRpm, rpm);
+        floquet::analyse(&p.validate().unwrap()).unwrap()
+    };
+    assert!(!at(c.speed_rpm).stable);
+    // Away from every parametric crossing (the nominal speed) it is stable.
+    assert!(at(820.0).stable);
+}
+
+const PERIODIC: &str = r#"
+[study]
+name = "periodic-vs-integrate"
+
+[[axis]]
+key = "shaft2.stiffness"
+values = [2.0e4, 4.0e4, 7.0e4]
+
+[[axis]]
+keys = ["mesh.kv_ratio", "speed_rpm"]
+values = [[0.1, 820.0], [0.3, 1074.0]]
+
+[simulation]
+t_end = 6.0
+rtol = 1e-8
+atol = 1e-11
+
+[analysis]
+steady_state = "STEADY"
+speed_range_rpm = [780.0, 860.0]
+"#;
+
+#[test]
+fn periodic_sweep_rows_match_integrated_ones() {
+    let periodic = parse_study(&PERIODIC.replace("STEADY", "periodic")).unwrap();
+    let integrate = parse_study(&PERIODIC.replace("STEADY", "integrate")).unwrap();
+    let mut ok = 0;
+    for i in 0..periodic.variant_count() {
+        let p = run_variant(&periodic, i).row;
+        let q = run_variant(&integrate, i).row;
+        assert_eq!(p.steady_method, "periodic");
+        assert_eq!(q.steady_method, "integrate");
+        // Stability from the same monodromy matrix either way.
+        assert_eq!(p.stable, q.stable, "variant {i}");
+        assert_eq!(
+            p.floquet_max_modulus.to_bits(),
+            q.floquet_max_modulus.to_bits()
+        );
+        assert_eq!(p.resonance, q.resonance);
+        if p.stable == Some(false) {
+            // Shooting refuses the unstable variant; the integration sees it grow.
+            assert_eq!(p.status, "unstable", "{}", p.status_reason);
+            assert_eq!(q.status, "unstable");
+            continue;
+        }
+        ok += 1;
+        assert_eq!((p.status.as_str(), q.status.as_str()), ("ok", "ok"));
+        for k in 0..2 {
+            let rel = (p.dynamic_factor[k] - q.dynamic_factor[k]).abs() / q.dynamic_factor[k];
+            assert!(
+                rel < 2e-3,
+                "variant {i} DF{k}: {} vs {}",
+                p.dynamic_factor[k],
+                q.dynamic_factor[k]
+            );
+        }
+        let top = q.amplitudes.iter().copied().fold(0.0, f64::max);
+        for (a, b) in p.amplitudes.iter().zip(&q.amplitudes) {
+            // Exact harmonics against the windowed spectrum: equal where there is content,
+            // and zero where the integration shows only leakage.
+            assert!((a - b).abs() < 1e-4 * top, "variant {i}: {a} vs {b}");
+        }
+        // The integration's window holds 35.8 periods, not a whole number: its RMS is off by
+        // up to ~1 / (2 pi 35.8) of the slowest harmonic's share; the orbit's is exact.
+        assert!(
+            (p.signal_rms - q.signal_rms).abs() < 5e-3 * q.signal_rms,
+            "variant {i}: rms {} vs {}, residual {}",
+            p.signal_rms,
+            q.signal_rms,
+            q.transient_residual
+        );
+        assert!(
+            p.rhs_evals * 10 < q.rhs_evals,
+            "{} vs {}",
+            p.rhs_evals,
+            q.rhs_evals
+        );
+    }
+    assert_eq!(ok, 3, "three stable variants compared");
+}
