@@ -16,9 +16,10 @@ use crate::solver::{integrate, OdeSystem, Rk45, SampleGrid, Stepper, StepperOpti
 
 /// Iteration cap of the Schur decomposition of the monodromy matrix.
 pub const SCHUR_MAX_ITERATIONS: usize = 10_000;
-/// Tolerances of the one-period solves (tight: the multipliers come out good to ~1e-8).
-const PERIOD_RTOL: f64 = 1e-8;
-const PERIOD_ATOL: f64 = 1e-11;
+/// Tolerances of the one-period solves: with kv = 0 the largest multiplier matches the modal
+/// decay exp(-sigma T) to 1e-8 (tests/floquet.rs); each halving of rtol costs ~15 % more steps.
+const PERIOD_RTOL: f64 = 1e-7;
+const PERIOD_ATOL: f64 = 1e-10;
 /// A singular value of 1 - Phi below this fraction of the largest belongs to the rigid-body
 /// pair (multiplier exactly 1) and is dropped from the shooting solve.
 const RIGID_SINGULAR_TOLERANCE: f64 = 1e-9;
@@ -118,16 +119,32 @@ pub fn monodromy(gearbox: &Gearbox) -> Result<(StateMatrix, f64, u64), FloquetEr
         return Err(FloquetError::NotPeriodic);
     }
     let period = 1.0 / CharacteristicFrequencies::of(gearbox).mesh_common_hz;
-    let mut phi = StateMatrix::zeros();
+    // Two columns are known exactly: the rigid-body rotation u (K u = 0) stays put and the
+    // rigid-body spin (C u = 0, K u = 0) advances the angles by T u. With them in place of
+    // the driver's unit vectors the basis B stays invertible (u_driver = 1), ten solves give
+    // the rest, and Phi = (Phi B) B^-1.
+    let u = gearbox.rigid_body_mode();
+    let mut basis = StateMatrix::identity();
+    let mut image = StateMatrix::zeros();
+    let (angle, spin) = (0, N_DOF);
+    basis.fixed_view_mut::<N_DOF, 1>(0, angle).copy_from(&u);
+    image.fixed_view_mut::<N_DOF, 1>(0, angle).copy_from(&u);
+    basis.fixed_view_mut::<N_DOF, 1>(0, spin).fill(0.0);
+    basis.fixed_view_mut::<N_DOF, 1>(N_DOF, spin).copy_from(&u);
+    image
+        .fixed_view_mut::<N_DOF, 1>(0, spin)
+        .copy_from(&(u * period));
+    image.fixed_view_mut::<N_DOF, 1>(N_DOF, spin).copy_from(&u);
     let mut evals = 0;
-    for j in 0..N_STATE {
-        let mut e = State::zeros();
-        e[j] = 1.0;
-        let (y, n) = solve_period(gearbox, e, period, false)?;
-        phi.set_column(j, &y);
+    for j in (0..N_STATE).filter(|j| *j != angle && *j != spin) {
+        let (y, n) = solve_period(gearbox, basis.column(j).into_owned(), period, false)?;
+        image.set_column(j, &y);
         evals += n;
     }
-    Ok((phi, period, evals))
+    let inverse = basis
+        .try_inverse()
+        .expect("the rigid-body basis is invertible: its driver entries are 1");
+    Ok((image * inverse, period, evals))
 }
 
 /// Floquet multipliers of the gearbox.

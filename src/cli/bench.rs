@@ -1,4 +1,5 @@
-//! `gearsweep bench`: times the seed's run (100 s at 20 kHz, rtol 1e-6) with each solver.
+//! `gearsweep bench`: times the seed's run (100 s at 20 kHz, rtol 1e-6) with each solver, and
+//! the periodic steady state by shooting against the integration that reaches it.
 
 use std::time::Instant;
 
@@ -84,7 +85,9 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
             r.status.name()
         );
     }
-    // The periodic steady state by shooting (monodromy + one period), for comparison.
+    // The periodic steady state by shooting (monodromy + one period), against the shortest
+    // time integration that reaches the same steady state: the slowest mode's transient
+    // decayed to 1e-3 plus one FFT window.
     let mut shooting = Vec::new();
     let mut evals = 0;
     for _ in 0..args.repeats.max(5) {
@@ -98,9 +101,35 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         shooting.push(started.elapsed().as_secs_f64());
         evals = pss.rhs_evals;
     }
+    let sigma = gearsweep::modal::analyse(&gearbox)
+        .map_err(|e| CliError::Internal(e.to_string()))?
+        .slowest_decay_rate();
+    let defaults = SimulationOptions::default();
+    let window = defaults.nfft as f64 / defaults.sample_rate_hz;
+    let t_steady = 1e3f64.ln() / sigma + window;
+    let settings = SimulationOptions {
+        t_end: t_steady,
+        ..defaults
+    }
+    .validate()
+    .map_err(CliError::input)?;
+    let mut integration = Vec::new();
+    let mut int_evals = 0;
+    for _ in 0..args.repeats.max(5) {
+        let started = Instant::now();
+        let r = simulate(&gearbox, &settings).map_err(|e| CliError::Internal(e.to_string()))?;
+        integration.push(started.elapsed().as_secs_f64());
+        int_evals = r.solver.stats.rhs_evals;
+    }
+    let (shot, integrated) = (median(shooting), median(integration));
     println!(
-        "periodic steady state by shooting (12 monodromy columns + 2 periods): median {:.2} ms; {evals} rhs evals",
-        1e3 * median(shooting)
+        "periodic steady state by shooting (10 one-period solves for the monodromy, 2 rigid-body columns exact, 2 more periods, 512 samples): median {:.2} ms; {evals} rhs evals",
+        1e3 * shot
+    );
+    println!(
+        "time integration to the same steady state ({t_steady:.2} s: transient to 1e-3, then one {window:.4} s window): median {:.1} ms; {int_evals} rhs evals; shooting is {:.0}x faster",
+        1e3 * integrated,
+        integrated / shot
     );
     Ok(())
 }
