@@ -14,7 +14,7 @@ use crate::model::{CharacteristicFrequencies, Gearbox, State, StateMatrix, N_DOF
 use crate::simulation::{Signal, SignalProbe};
 use crate::solver::{integrate, OdeSystem, Rk45, SampleGrid, Stepper, StepperOptions};
 
-/// Iteration cap of the Schur decomposition of the monodromy matrix.
+/// Iteration cap of the Schur and singular value decompositions of the monodromy matrix.
 pub const SCHUR_MAX_ITERATIONS: usize = 10_000;
 /// Tolerances of the one-period solves: with kv = 0 the largest multiplier matches the modal
 /// decay exp(-sigma T) to 1e-8 (tests/floquet.rs); each halving of rtol costs ~15 % more steps.
@@ -29,7 +29,7 @@ const RIGID_SINGULAR_TOLERANCE: f64 = 1e-9;
 pub enum FloquetError {
     #[error("the system is not periodic: Floquet analysis needs time-phased meshes and constant torques")]
     NotPeriodic,
-    #[error("the monodromy matrix's Schur decomposition did not converge in {0} iterations")]
+    #[error("the monodromy matrix's Schur or singular value decomposition did not converge in {0} iterations")]
     NoConvergence(usize),
     #[error("a one-period solve failed: {0}")]
     Solve(String),
@@ -256,7 +256,8 @@ pub fn orbit(
     // (1 - Phi) x0 = xp, singular along the rigid-body pair: solve in the least-squares
     // sense with those directions dropped (the orbit's rigid offset is immaterial).
     let m = StateMatrix::identity() - phi;
-    let svd = m.svd(true, true);
+    let svd = nalgebra::SVD::try_new(m, true, true, f64::EPSILON, SCHUR_MAX_ITERATIONS)
+        .ok_or(FloquetError::NoConvergence(SCHUR_MAX_ITERATIONS))?;
     let smax = svd.singular_values.max();
     let u = svd.u.as_ref().expect("u computed");
     let v_t = svd.v_t.as_ref().expect("v_t computed");

@@ -80,6 +80,37 @@ pub fn check(path: &Path) -> Result<(), CliError> {
         "simulation: {} s, {} rtol {:e}, {} Hz, nfft {}, signal {}",
         o.t_end, o.method, o.rtol, o.sample_rate_hz, o.nfft, o.signal
     );
+    let a = &study.analysis;
+    println!(
+        "analysis: steady state {:?}, stability {:?}, resonance margin {}",
+        a.steady_state,
+        a.stability,
+        a.speed_range
+            .map_or("at each variant's speed".to_string(), |r| format!(
+                "over {}-{} rpm",
+                r.min_rpm, r.max_rpm
+            ))
+    );
+    if let Some(opt) = &study.optimize {
+        let vars: Vec<String> = opt
+            .variables
+            .iter()
+            .map(|v| format!("{} [{}, {}]", v.key, v.min, v.max))
+            .collect();
+        println!(
+            "optimize: minimise {} over {}; {:?} fit of {:?}; margin {} from mesh harmonics 1-{} over {}-{} rpm; {} constraint(s); up to {} rounds",
+            opt.metric.column(),
+            vars.join(", "),
+            opt.convexity,
+            opt.transform,
+            opt.resonance.margin,
+            opt.resonance.harmonics,
+            opt.resonance.range.min_rpm,
+            opt.resonance.range.max_rpm,
+            opt.constraints.len(),
+            opt.max_rounds
+        );
+    }
     println!(
         "output: {} (spectra: {:?}, {} variants per part)",
         study.output.dir, study.output.spectra, study.output.chunk_size

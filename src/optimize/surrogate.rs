@@ -7,10 +7,11 @@ use serde::Serialize;
 use super::qp::{QpError, QuadraticProgram};
 use crate::study::sampling::mix64;
 
-/// Iteration cap of the symmetric eigen-solver that checks and projects the Hessian.
+/// Iteration cap of the symmetric eigen-solver that checks and projects the Hessian, and of
+/// the SVD that checks the design matrix's rank.
 pub const HESSIAN_EIGEN_MAX_ITERATIONS: usize = 1_000;
 
-/// A singular value of the design matrix below this fraction of its norm counts as zero.
+/// A singular value of the design matrix below this fraction of the largest counts as zero.
 const RANK_TOLERANCE: f64 = 1e-10;
 
 /// Which shape the fit may take.
@@ -148,7 +149,17 @@ pub fn fit_quadratic(
         .sqrt()
         .max(f64::MIN_POSITIVE.sqrt());
     let phi = DMatrix::from_fn(u.len(), nc, |r, c| basis(&u[r])[c]);
-    let rank = phi.rank(RANK_TOLERANCE * phi.norm());
+    let rank = nalgebra::SVD::try_new(
+        phi.clone(),
+        false,
+        false,
+        f64::EPSILON,
+        HESSIAN_EIGEN_MAX_ITERATIONS,
+    )
+    .map_or(0, |svd| {
+        let cut = RANK_TOLERANCE * svd.singular_values.max();
+        svd.singular_values.iter().filter(|s| **s > cut).count()
+    });
     if rank < nc {
         return Err(FitError::Degenerate {
             points: u.len(),

@@ -307,6 +307,13 @@ pub fn parse_study_with(text: &str, read: FileReader) -> Result<Study, StudyErro
             (o.dir.clone(), spectra, chunk)
         }
     };
+    if analysis.steady_state == super::SteadyState::Periodic && spectra != SpectraPolicy::None {
+        return Err(src.err(
+            None,
+            "output.spectra",
+            "spectra are not kept with analysis.steady_state = \"periodic\" (its exact harmonics are the amp_ columns); set output.spectra = \"none\" or steady_state = \"integrate\"",
+        ));
+    }
     Ok(Study {
         output: OutputSettings {
             dir: dir.unwrap_or_else(|| format!("results/{name}")),
