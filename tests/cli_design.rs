@@ -235,4 +235,12 @@ samples = 10
     );
     let e = parse_study(&format!("{one_axis}resonance_margin = 1.5\n")).unwrap_err();
     assert_eq!(e.key, "optimize.resonance_margin");
+    // Spectra cannot be kept when the steady state comes from shooting.
+    let periodic = one_axis.replace(
+        "[optimize]\n",
+        "[analysis]\nsteady_state = \"periodic\"\n\n[output]\nspectra = \"peaks\"\n",
+    );
+    let e = parse_study(&periodic).unwrap_err();
+    assert_eq!(e.key, "output.spectra");
+    assert!(parse_study(&periodic.replace("\"peaks\"", "\"none\"")).is_ok());
 }
