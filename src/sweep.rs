@@ -14,6 +14,10 @@ use crate::model::{
 use crate::simulation::{simulate, SimulationReport};
 use crate::study::{SpectraPolicy, Stability, SteadyState, Study, VariantId};
 
+/// A periodic orbit's harmonic is present when above this fraction of its largest (the
+/// orbit has no noise floor: what is not a harmonic is exactly zero).
+const PERIODIC_PRESENCE: f64 = 1e-9;
+
 /// Elastic modes of the six-DOF model.
 pub const MODES: usize = N_DOF - 1;
 
@@ -46,6 +50,10 @@ pub struct VariantRow {
     pub stable: Option<bool>,
     /// Amplitudes at the characteristic frequencies, in [`characteristic_names`] order.
     pub amplitudes: Vec<f64>,
+    /// Whether each stands above the local noise floor by the presence factor (None when the
+    /// run did not complete). For a periodic orbit, whether it is nonzero (above 1e-9 of
+    /// the largest harmonic).
+    pub present: Vec<Option<bool>>,
     pub signal_rms: f64,
     pub dynamic_factor: [f64; 2],
     pub mesh_force_min: [f64; 2],
@@ -87,6 +95,15 @@ pub fn amplitude_names(harmonics: u32) -> Vec<String> {
         names.extend((1..=harmonics.max(1)).map(|h| harmonic_name(h, &format!("f_m{i}"))));
     }
     names.extend(["f_ap1", "f_ap2", "f_tr1", "f_tr2"].map(String::from));
+    for i in 1..=2 {
+        for s in [i, i + 1] {
+            for k in 1..=crate::model::SIDEBAND_ORDERS {
+                let shaft = harmonic_name(k, &format!("f_r{s}"));
+                names.push(format!("f_m{i}-{shaft}"));
+                names.push(format!("f_m{i}+{shaft}"));
+            }
+        }
+    }
     names
 }
 
@@ -130,6 +147,7 @@ pub fn run_params(
         floquet_max_modulus: f64::NAN,
         stable: None,
         amplitudes: vec![f64::NAN; names.len()],
+        present: vec![None; names.len()],
         signal_rms: f64::NAN,
         dynamic_factor: [f64::NAN; 2],
         mesh_force_min: [f64::NAN; 2],
@@ -264,6 +282,15 @@ fn periodic_row(row: &mut VariantRow, gearbox: &Gearbox, study: &Study) {
         .iter()
         .map(|c| pss.amplitude_at(c.freq_hz))
         .collect();
+    let top = pss.signal_harmonics[1..]
+        .iter()
+        .copied()
+        .fold(0.0, f64::max);
+    row.present = row
+        .amplitudes
+        .iter()
+        .map(|a| Some(*a > PERIODIC_PRESENCE * top))
+        .collect();
     row.signal_rms = pss.signal_rms;
     row.dynamic_factor = pss.dynamic_factor;
     row.mesh_force_min = pss.mesh_force_min;
@@ -278,6 +305,7 @@ fn fill_row(row: &mut VariantRow, r: &SimulationReport) {
     row.wall_s = r.solver.wall_s;
     if let Some(m) = &r.metrics {
         row.amplitudes = r.characteristic.iter().map(|c| c.amplitude).collect();
+        row.present = r.characteristic.iter().map(|c| Some(c.present)).collect();
         row.signal_rms = m.signal_rms;
         row.dynamic_factor = m.dynamic_factor;
         row.mesh_force_min = m.mesh_force_min;

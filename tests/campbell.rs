@@ -130,10 +130,22 @@ fn periodic_sweep_rows_match_integrated_ones() {
             );
         }
         let top = q.amplitudes.iter().copied().fold(0.0, f64::max);
-        for (a, b) in p.amplitudes.iter().zip(&q.amplitudes) {
-            // Exact harmonics against the windowed spectrum: equal where there is content,
-            // and zero where the integration shows only leakage.
-            assert!((a - b).abs() < 1e-4 * top, "variant {i}: {a} vs {b}");
+        for (k, (a, b)) in p.amplitudes.iter().zip(&q.amplitudes).enumerate() {
+            // What the orbit holds exactly none of (not a multiple of 1/T), the integration's
+            // noise-floor and leakage test must call absent; what the orbit holds clearly
+            // (above 1e-5 of the top), it must call present, at the same amplitude. Between
+            // lies the integration's detection limit (rtol 1e-8).
+            if *a == 0.0 {
+                assert_eq!(q.present[k], Some(false), "variant {i}, amplitude {k}: {b}");
+            } else if *a > 1e-5 * top {
+                assert_eq!(
+                    q.present[k],
+                    Some(true),
+                    "variant {i}, amplitude {k}: {a} vs {b}"
+                );
+                assert_eq!(p.present[k], Some(true));
+                assert!((a - b).abs() < 1e-4 * top, "variant {i}: {a} vs {b}");
+            }
         }
         // The integration's window holds 35.8 periods, not a whole number: its RMS is off by
         // up to ~1 / (2 pi 35.8) of the slowest harmonic's share; the orbit's is exact.

@@ -106,3 +106,38 @@ fn peaks_get_gear_labels() {
     // 3 f_m1 = 5 f_m2 exactly; the simpler name wins.
     assert_eq!(labels.nearest(3.0 * fm1, 1.0).unwrap().label, "3f_m1");
 }
+
+#[test]
+fn presence_tells_a_weak_tone_from_a_strong_neighbours_leakage() {
+    use gearsweep::spectrum::{leakage, presence};
+    let df = FS / NFFT as f64;
+    let strong = 400.3 * df;
+    let weak = strong + 12.0 * df;
+    // A strong tone, a weak real one 12 bins off (1e-3 of it), and a little broadband noise.
+    let noise = |n: usize| 1e-6 * ((n as f64 * 12.9898).sin() * 43_758.545).fract();
+    let x = sample(|n| tone(strong, 1.0, 0.2)(n) + tone(weak, 1e-3, 1.0)(n) + noise(n));
+    let mut a = SpectrumAnalyzer::new(NFFT, WindowKind::Hann);
+    let s = a.spectrum(&x, FS);
+    let peaks = find_peaks(&s, 1e-4, 10);
+    let tones: Vec<(f64, f64)> = peaks.iter().map(|p| (p.freq_hz, p.amplitude)).collect();
+    let judge = |f: f64| {
+        let amp = a.amplitude_at(&x, FS, f);
+        let leak = leakage(WindowKind::Hann, &tones, f, s.resolution_hz());
+        (amp, presence(&s, f, amp, 10.0, leak))
+    };
+    // The weak tone is present.
+    let (amp, p) = judge(weak);
+    assert!((amp - 1e-3).abs() < 1e-5 && p.present, "{amp} {p:?}");
+    // 2.24 bins from the strong tone the window alone shows ~0.024 of it: large, yet absent,
+    // and the leakage estimate accounts for what is seen to a few per cent.
+    let (amp, p) = judge(strong - 2.24 * df);
+    assert!(amp > 0.02 && !p.present, "{amp} {p:?}");
+    assert!(
+        (p.leakage - amp).abs() < 0.05 * amp,
+        "{} vs {amp}",
+        p.leakage
+    );
+    // Far from both, at the noise: absent, the floor near the noise level.
+    let (amp, p) = judge(strong + 200.0 * df);
+    assert!(!p.present && p.floor < 1e-5, "{amp} {p:?}");
+}

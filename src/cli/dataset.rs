@@ -114,6 +114,14 @@ pub fn variants_frame(
             rows.iter().map(|r| r.amplitudes[a]).collect(),
         ));
     }
+    for (a, name) in amplitude_names.iter().enumerate() {
+        cols.push(Column::new(
+            format!("present_{name}").into(),
+            rows.iter()
+                .map(|r| r.present[a])
+                .collect::<Vec<Option<bool>>>(),
+        ));
+    }
     cols.push(f("signal_rms", rows.iter().map(|r| r.signal_rms).collect()));
     cols.push(f(
         "dynamic_factor_max",

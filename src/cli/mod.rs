@@ -166,6 +166,10 @@ pub struct SimulateArgs {
     /// Smallest reported peak relative to the largest [default: 1e-4].
     #[arg(long, value_name = "REL")]
     pub peak_threshold: Option<f64>,
+    /// A characteristic frequency is "present" at this multiple of its local noise floor
+    /// [default: 10].
+    #[arg(long, value_name = "X")]
+    pub presence_factor: Option<f64>,
     /// Time series written with --out: window (the FFT window) or full (every sample) [default: window].
     #[arg(long, value_name = "POLICY")]
     pub series: Option<String>,

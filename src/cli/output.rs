@@ -104,13 +104,14 @@ pub fn write_outputs(
         .as_ref()
         .map_or((0.0, 0.0), |m| (m.window_start_s, m.window_end_s));
     let footnote = format!(
-        "kv/km = {} (the seed gives none; 0.2 assumed by default) | {} rtol {:e} | Hann, nfft {}, \
-         {:.2} Hz/bin, window {w0:.3}-{w1:.3} s | dots: detected peaks",
+        "kv/km = {} (assumed; the seed gives none) | {} rtol {:e} | Hann, nfft {}, \
+         {:.2} Hz/bin, window {w0:.3}-{w1:.3} s | dots: peaks | solid: present (>= {}x floor), dashed: not",
         kv.join(", "),
         o.method,
         o.rtol,
         o.nfft,
         spectrum.resolution_hz(),
+        o.presence_factor,
     );
     let views = [
         (

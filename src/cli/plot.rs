@@ -83,6 +83,7 @@ fn colour(kind: FrequencyKind) -> RGBColor {
         FrequencyKind::Rotational => RGBColor(20, 140, 60),
         FrequencyKind::AssemblyPhasePassage => RGBColor(220, 130, 0),
         FrequencyKind::ToothRepeat => RGBColor(130, 50, 170),
+        FrequencyKind::Sideband => RGBColor(0, 150, 170),
     }
 }
 
@@ -154,17 +155,26 @@ where
         .iter()
         .filter(|c| c.freq_hz > 0.0 && c.freq_hz <= plot.f_max)
         .filter(|c| plot.marks == MarkSet::All || c.kind == FrequencyKind::Mesh)
+        // Sidebands are many; only those really there are marked.
+        .filter(|c| c.kind != FrequencyKind::Sideband || c.present)
         .collect();
     let hz_per_px = plot.f_max / f64::from(WIDTH - 150);
     let mut row_end = [f64::NEG_INFINITY; LABEL_ROWS];
     for mark in marks {
+        // Present: solid. Absent (below the floor or only leakage): faint dashes.
         let c = colour(mark.kind);
-        chart.draw_series(DashedLineSeries::new(
-            [(mark.freq_hz, y_bottom), (mark.freq_hz, y_top)],
-            6,
-            4,
-            c.stroke_width(1),
-        ))?;
+        let faint = RGBColor(
+            ((u16::from(c.0) + 2 * 235) / 3) as u8,
+            ((u16::from(c.1) + 2 * 235) / 3) as u8,
+            ((u16::from(c.2) + 2 * 235) / 3) as u8,
+        );
+        let line = [(mark.freq_hz, y_bottom), (mark.freq_hz, y_top)];
+        if mark.present {
+            chart.draw_series(LineSeries::new(line, c.stroke_width(1)))?;
+        } else {
+            chart.draw_series(DashedLineSeries::new(line, 6, 4, faint.stroke_width(1)))?;
+        }
+        let c = if mark.present { c } else { faint };
         let width_hz = (mark.name.len() as f64 * 12.0 + 10.0) * hz_per_px;
         let row = row_end
             .iter()

@@ -65,6 +65,9 @@ impl SimulateJob {
         if let Some(v) = args.harmonics {
             o.harmonics = v;
         }
+        if let Some(v) = args.presence_factor {
+            o.presence_factor = v;
+        }
         if let Some(v) = args.peak_threshold {
             o.peak_threshold = v;
         }
@@ -160,15 +163,20 @@ fn print_summary(job: &SimulateJob, r: &SimulationReport) {
             m.damped_frequency_hz
         );
     }
-    println!("characteristic frequencies (amplitude in the steady window):");
+    println!(
+        "characteristic frequencies (amplitude in the steady window; present = at least {}x the local noise floor):",
+        o.presence_factor
+    );
     for c in &r.characteristic {
         println!(
-            "  {:<7} {:9.3} Hz   {:.3e} {}   rel {:.2e}",
+            "  {:<11} {:9.3} Hz   {:.3e} {}   rel {:.2e}   floor x{:<9.3}  {}",
             c.name,
             c.freq_hz,
             c.amplitude,
             o.signal.unit(),
-            c.rel_amplitude
+            c.rel_amplitude,
+            c.floor_ratio,
+            if c.present { "present" } else { "absent" }
         );
     }
     if !r.peaks.is_empty() {

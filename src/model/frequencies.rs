@@ -16,7 +16,13 @@ pub enum FrequencyKind {
     AssemblyPhasePassage,
     /// Tooth repeat frequency f_tr = f_m N_A / (z_p z_g).
     ToothRepeat,
+    /// Modulation sideband f_m +- k f_r of a mesh by one of its two shafts (eccentricity,
+    /// runout, a local fault).
+    Sideband,
 }
+
+/// Sideband orders k = 1..=SIDEBAND_ORDERS reported around each mesh frequency.
+pub const SIDEBAND_ORDERS: u32 = 2;
 
 /// A named frequency, e.g. `f_m1` or `3f_m2`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -103,6 +109,23 @@ impl CharacteristicFrequencies {
                 FrequencyKind::ToothRepeat,
                 *f,
             ));
+        }
+        // Mesh i is carried by shafts i + 1 (its pinion) and i + 2 (its gear).
+        for (i, fm) in self.mesh_hz.iter().enumerate() {
+            for s in [i, i + 1] {
+                for k in 1..=SIDEBAND_ORDERS {
+                    let fr = self.rotational_hz[s] * f64::from(k);
+                    let shaft = harmonic_name(k, &format!("f_r{}", s + 1));
+                    for (sign, name) in [(-1.0, "-"), (1.0, "+")] {
+                        out.push(NamedFrequency {
+                            name: format!("f_m{}{name}{shaft}", i + 1),
+                            kind: FrequencyKind::Sideband,
+                            harmonic: k,
+                            freq_hz: fm + sign * fr,
+                        });
+                    }
+                }
+            }
         }
         out
     }

@@ -10,7 +10,9 @@ mod operating_point;
 mod params;
 
 pub use cycles::cos_cycles;
-pub use frequencies::{harmonic_name, CharacteristicFrequencies, FrequencyKind, NamedFrequency};
+pub use frequencies::{
+    harmonic_name, CharacteristicFrequencies, FrequencyKind, NamedFrequency, SIDEBAND_ORDERS,
+};
 pub use gearbox::{
     gcd, DofMatrix, DofVector, Gearbox, Mesh, Shaft, State, StateMatrix, N_DOF, N_STATE,
 };

@@ -53,6 +53,15 @@ pub struct CharacteristicAmplitude {
     pub amplitude: f64,
     /// Relative to the largest spectral bin.
     pub rel_amplitude: f64,
+    /// Median amplitude of the spectrum around it (its own main lobe left out).
+    pub floor: f64,
+    /// amplitude / floor.
+    pub floor_ratio: f64,
+    /// What the detected tones leak into this frequency through the window.
+    pub leakage: f64,
+    /// Stands at least `presence_factor` above the floor and twice above the leakage: really
+    /// in the response, not a neighbour seen through the window.
+    pub present: bool,
 }
 
 /// Samples of the analysed signal.

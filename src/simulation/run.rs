@@ -13,7 +13,7 @@ use crate::error::ModalError;
 use crate::modal;
 use crate::model::{CharacteristicFrequencies, Dof, Gearbox, State, N_DOF, N_STATE};
 use crate::solver::{integrate, Bdf, Method, Rk45, SampleGrid, SolveOutcome, Stepper, Termination};
-use crate::spectrum::{find_peaks, label_peaks, LabelSet, SpectrumAnalyzer};
+use crate::spectrum::{find_peaks, label_peaks, leakage, presence, LabelSet, SpectrumAnalyzer};
 
 /// Transient residual above which the report warns that the window is not yet steady.
 const TRANSIENT_WARNING: f64 = 1e-3;
@@ -221,14 +221,31 @@ fn analyse_window(
     let spectrum = analyzer.spectrum(window, fs);
     let max = spectrum.max_amplitude();
     let rel = |a: f64| if max > 0.0 { a / max } else { 0.0 };
+    let mut peaks = find_peaks(&spectrum, o.peak_threshold, o.max_peaks);
+    let natural = report.modal.damped_frequencies_hz();
+    let labels = LabelSet::new(&report.frequencies, &natural, o.harmonics);
+    label_peaks(&mut peaks, &labels, spectrum.resolution_hz());
+    report.peaks = peaks;
+    // Presence is judged against the floor and against what the detected tones leak.
+    let tones: Vec<(f64, f64)> = report
+        .peaks
+        .iter()
+        .map(|p| (p.freq_hz, p.amplitude))
+        .collect();
     report.characteristic = report
         .frequencies
         .named(o.harmonics)
         .into_iter()
         .map(|f| {
             let amplitude = analyzer.amplitude_at(window, fs, f.freq_hz);
+            let leak = leakage(o.window, &tones, f.freq_hz, spectrum.resolution_hz());
+            let p = presence(&spectrum, f.freq_hz, amplitude, o.presence_factor, leak);
             CharacteristicAmplitude {
                 rel_amplitude: rel(amplitude),
+                floor: p.floor,
+                floor_ratio: p.ratio,
+                leakage: p.leakage,
+                present: p.present,
                 name: f.name,
                 kind: f.kind,
                 freq_hz: f.freq_hz,
@@ -236,11 +253,6 @@ fn analyse_window(
             }
         })
         .collect();
-    let mut peaks = find_peaks(&spectrum, o.peak_threshold, o.max_peaks);
-    let natural = report.modal.damped_frequencies_hz();
-    let labels = LabelSet::new(&report.frequencies, &natural, o.harmonics);
-    label_peaks(&mut peaks, &labels, spectrum.resolution_hz());
-    report.peaks = peaks;
 
     let mean = window.iter().sum::<f64>() / window.len() as f64;
     let rms = (window.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / window.len() as f64).sqrt();

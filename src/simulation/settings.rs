@@ -49,6 +49,9 @@ pub struct SimulationOptions {
     pub peak_threshold: f64,
     /// Most peaks reported (default 40).
     pub max_peaks: usize,
+    /// A characteristic frequency is `present` when its amplitude is at least this multiple of
+    /// the local noise floor (default 10, i.e. 20 dB).
+    pub presence_factor: f64,
     /// Time series kept in the report (default the steady window).
     pub series: SeriesPolicy,
     /// Accepted-step limit before the run is stopped (default 50 million).
@@ -76,6 +79,7 @@ impl Default for SimulationOptions {
             harmonics: 5,
             peak_threshold: 1e-4,
             max_peaks: 40,
+            presence_factor: 10.0,
             series: SeriesPolicy::Window,
             max_steps: 50_000_000,
             divergence_factor: 100.0,
@@ -161,6 +165,12 @@ impl SimulationOptions {
             "max_peaks",
             o.max_peaks as f64,
             "must be at least 1",
+        )?;
+        require(
+            fin(o.presence_factor) && o.presence_factor >= 1.0,
+            "presence_factor",
+            o.presence_factor,
+            "must be at least 1 (a multiple of the local noise floor)",
         )?;
         require(
             o.max_steps >= 1,

@@ -2,11 +2,16 @@
 //! frequencies (seed section 5). No I/O.
 
 mod amplitude;
+mod floor;
 mod labels;
 mod peaks;
 mod window;
 
 pub use amplitude::{AmplitudeSpectrum, SpectrumAnalyzer};
+pub use floor::{
+    leakage, local_floor, presence, Presence, FLOOR_EXCLUDED_BINS, FLOOR_HALF_WIDTH_BINS,
+    LEAKAGE_MARGIN,
+};
 pub use labels::{label_peaks, FrequencyCandidate, LabelSet};
 pub use peaks::{find_peaks, Peak};
 pub use window::{Window, WindowKind};

@@ -127,6 +127,7 @@ pub struct RawSimulation {
     pub harmonics: Option<u32>,
     pub peak_threshold: Option<f64>,
     pub max_peaks: Option<u64>,
+    pub presence_factor: Option<f64>,
     pub divergence_factor: Option<f64>,
 }
 

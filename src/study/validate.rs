@@ -681,6 +681,7 @@ fn simulation_options(
     take!(harmonics);
     take!(peak_threshold);
     take!(divergence_factor);
+    take!(presence_factor);
     o.t_settle = r.t_settle;
     if let Some(n) = r.nfft {
         o.nfft = n as usize;
