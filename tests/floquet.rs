@@ -74,7 +74,11 @@ fn shooting_matches_the_long_time_integration() {
     .validate()
     .unwrap();
     let r = simulate(&g, &settings).unwrap();
-    for c in r.characteristic.iter().filter(|c| c.present && c.rel_amplitude > 1e-3) {
+    for c in r
+        .characteristic
+        .iter()
+        .filter(|c| c.present && c.rel_amplitude > 1e-3)
+    {
         let a = pss.amplitude_at(c.freq_hz);
         eprintln!(
             "{}: integration {:.6e}, shooting {:.6e}",
@@ -94,9 +98,16 @@ fn shooting_matches_the_long_time_integration() {
     for c in r.characteristic.iter().filter(|c| off_grid(c.freq_hz)) {
         checked += 1;
         assert_eq!(pss.amplitude_at(c.freq_hz), 0.0, "{}", c.name);
-        assert!(!c.present, "{}: {} (floor x{})", c.name, c.rel_amplitude, c.floor_ratio);
+        assert!(
+            !c.present,
+            "{}: {} (floor x{})",
+            c.name, c.rel_amplitude, c.floor_ratio
+        );
     }
-    assert_eq!(checked, 23, "f_r1..3, f_ap1, f_ap2, f_tr1, f_tr2 and 16 sidebands");
+    assert_eq!(
+        checked, 23,
+        "f_r1..3, f_ap1, f_ap2, f_tr1, f_tr2 and 16 sidebands"
+    );
     let m = r.metrics.unwrap();
     // The integration's window is 35.8 periods, not a whole number, so its RMS carries a
     // part-period error of a few 1e-4; the orbit's is over exactly one period.

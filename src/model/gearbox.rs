@@ -11,6 +11,7 @@ use nalgebra::{SMatrix, SVector};
 use serde::Serialize;
 
 use super::cycles::cos_cycles;
+use super::errors::GearErrors;
 use super::keys::Dof;
 use super::loads::{Loading, MeshPhase};
 use super::params::GearboxParams;
@@ -143,10 +144,13 @@ pub struct Gearbox {
     pub driver_speed: f64,
     #[serde(skip)]
     inv_inertia: [f64; N_DOF],
-    /// True for the seed's form (time-phased meshes, constant torques), which takes the
-    /// right-hand side's fast path.
+    /// True for the seed's form (time-phased meshes, constant torques, no gear errors), which
+    /// takes the right-hand side's fast path.
     #[serde(skip)]
     seed_form: bool,
+    /// Gear errors, when any (shared: a gearbox is cloned per run).
+    #[serde(skip)]
+    errors: Option<std::sync::Arc<GearErrors>>,
 }
 
 impl Gearbox {
@@ -185,6 +189,14 @@ impl Gearbox {
         let driver_torque = p.power_w / driver_speed;
         let ratio = (f64::from(teeth[1]) * f64::from(teeth[3]))
             / (f64::from(teeth[0]) * f64::from(teeth[2]));
+        let gear_speeds = [
+            driver_speed,
+            driver_speed * f64::from(teeth[0]) / f64::from(teeth[1]),
+            driver_speed * f64::from(teeth[0]) / f64::from(teeth[1]),
+            driver_speed / ratio,
+        ];
+        let errors =
+            GearErrors::from_params(&p.errors, teeth, gear_speeds).map(std::sync::Arc::new);
         Gearbox {
             inertia: p.inertia,
             inv_inertia: p.inertia.map(|i| 1.0 / i),
@@ -198,15 +210,18 @@ impl Gearbox {
             load_torque: driver_torque * ratio,
             seed_form: p.mesh_phase == MeshPhase::Time
                 && p.loading.driver.is_constant()
-                && p.loading.load.is_constant(),
+                && p.loading.load.is_constant()
+                && errors.is_none(),
+            errors,
             loading: p.loading.clone(),
             driver_speed,
             params: p,
         }
     }
 
-    /// True when the system is time-periodic: time-phased meshes and constant torques (the
-    /// seed's form), so Floquet analysis and shooting apply.
+    /// True when the system is time-periodic with the meshes' shared period: time-phased meshes,
+    /// constant torques and no gear errors (the seed's form), so Floquet analysis and shooting
+    /// apply.
     pub fn is_periodic(&self) -> bool {
         self.seed_form
     }
@@ -314,11 +329,29 @@ impl Gearbox {
         b
     }
 
-    /// Dynamic mesh force W_i = k_i(t) delta_i (seed eq. 1) of mesh `index` (0 or 1), N.
+    /// Dynamic mesh force W_i = k_i(t) (delta_i - e_i) (seed eq. 1, with the transmission
+    /// error e_i of the gear errors) of mesh `index` (0 or 1), N.
     #[inline]
     pub fn mesh_force(&self, index: usize, t: f64, q: &[f64]) -> f64 {
         let m = &self.meshes[index];
-        m.stiffness_at(t, q) * m.deflection(q)
+        m.stiffness_at(t, q) * (m.deflection(q) - self.transmission_error(index, t, q))
+    }
+
+    /// Transmission error e_i of mesh `index` from the gear errors, m (0 without errors).
+    #[inline]
+    pub fn transmission_error(&self, index: usize, t: f64, q: &[f64]) -> f64 {
+        match &self.errors {
+            None => 0.0,
+            Some(e) => {
+                let m = &self.meshes[index];
+                e.meshes[index].error(t, q[m.pinion.index()], q[m.gear.index()])
+            }
+        }
+    }
+
+    /// True when the gears have errors.
+    pub fn has_errors(&self) -> bool {
+        self.errors.is_some()
     }
 
     /// Driver and load torque at time t, N m.
@@ -336,14 +369,26 @@ impl Gearbox {
     pub fn jacobian_at(&self, t: f64, x: &State) -> StateMatrix {
         let q = &x.as_slice()[..N_DOF];
         let mut k = self.assemble_shafts(|s| s.stiffness);
-        for m in &self.meshes {
+        for (index, m) in self.meshes.iter().enumerate() {
             let g = m.deflection_vector();
-            k += g * g.transpose() * m.stiffness_at(t, q);
-            // W = k(q_p) delta: dW/dq_p gains delta dk/dq_p; it acts on both gears through g.
-            let extra = m.deflection(q) * m.stiffness_slope(t, q);
+            let km = m.stiffness_at(t, q);
+            k += g * g.transpose() * km;
+            // W = k(q_p) (delta - e): dW/dq_p gains (delta - e) dk/dq_p; it acts on both gears
+            // through g.
+            let stretch = m.deflection(q) - self.transmission_error(index, t, q);
+            let extra = stretch * m.stiffness_slope(t, q);
             if extra != 0.0 {
                 for (i, gi) in g.iter().enumerate() {
                     k[(i, m.pinion.index())] += gi * extra;
+                }
+            }
+            // ... and -k de/dq from the errors moving with the gears' angles.
+            if let Some(e) = &self.errors {
+                let (p, w) = (m.pinion.index(), m.gear.index());
+                let [dp, dg] = e.meshes[index].slopes(t, q[p], q[w]);
+                for (i, gi) in g.iter().enumerate() {
+                    k[(i, p)] -= gi * km * dp;
+                    k[(i, w)] -= gi * km * dg;
                 }
             }
         }
@@ -358,28 +403,39 @@ impl Gearbox {
         if self.seed_form {
             // Time-phased meshes and constant torques: no policy checks on the hot path.
             let k = [self.meshes[0].stiffness(t), self.meshes[1].stiffness(t)];
-            self.derivative_with(x, k, (self.driver_torque, self.load_torque))
+            self.derivative_with(x, k, (self.driver_torque, self.load_torque), [0.0; 2])
         } else {
             let q = &x.as_slice()[..N_DOF];
             let k = [
                 self.meshes[0].stiffness_at(t, q),
                 self.meshes[1].stiffness_at(t, q),
             ];
-            self.derivative_with(x, k, self.torques_at(t))
+            let e = [
+                self.transmission_error(0, t, q),
+                self.transmission_error(1, t, q),
+            ];
+            self.derivative_with(x, k, self.torques_at(t), e)
         }
     }
 
-    /// Equations (5)-(10) for given mesh stiffnesses and external torques.
+    /// Equations (5)-(10) for given mesh stiffnesses, external torques and transmission
+    /// errors.
     #[inline(always)]
-    fn derivative_with(&self, x: &State, k: [f64; 2], (t_driver, t_load): (f64, f64)) -> State {
+    fn derivative_with(
+        &self,
+        x: &State,
+        k: [f64; 2],
+        (t_driver, t_load): (f64, f64),
+        e: [f64; 2],
+    ) -> State {
         let [s1, s2, s3] = &self.shafts;
         let [m1, m2] = &self.meshes;
         let inv = &self.inv_inertia;
         let tau1 = s1.stiffness * (x[0] - x[1]) + s1.damping * (x[6] - x[7]);
         let tau2 = s2.stiffness * (x[2] - x[3]) + s2.damping * (x[8] - x[9]);
         let tau3 = s3.stiffness * (x[4] - x[5]) + s3.damping * (x[10] - x[11]);
-        let w1 = k[0] * (m1.radius_pinion * x[1] - m1.radius_gear * x[2]);
-        let w2 = k[1] * (m2.radius_pinion * x[3] - m2.radius_gear * x[4]);
+        let w1 = k[0] * (m1.radius_pinion * x[1] - m1.radius_gear * x[2] - e[0]);
+        let w2 = k[1] * (m2.radius_pinion * x[3] - m2.radius_gear * x[4] - e[1]);
         State::from([
             x[6],
             x[7],

@@ -60,6 +60,18 @@ pub enum ToothedGear {
     Gear2,
 }
 
+impl ToothedGear {
+    /// Name used in keys (`pinion1`, `gear1`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            ToothedGear::Pinion1 => "pinion1",
+            ToothedGear::Gear1 => "gear1",
+            ToothedGear::Pinion2 => "pinion2",
+            ToothedGear::Gear2 => "gear2",
+        }
+    }
+}
+
 /// A canonical parameter key. `MeshStiffnessBoth` and `MeshKvRatioBoth` are aliases that set
 /// both meshes at once; they have no value of their own.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -75,11 +87,19 @@ pub enum ParamKey {
     MeshKvRatioBoth,
     SpeedRpm,
     PowerW,
+    /// Eccentricity (runout) of a gear projected on the line of action, m.
+    Eccentricity(ToothedGear),
+    /// Angular position of that eccentricity at t = 0, rad.
+    EccentricityPhase(ToothedGear),
+    /// RMS of a gear's tooth-by-tooth pitch errors along the line of action, m.
+    PitchErrorRms(ToothedGear),
+    /// Seed of the drawn pitch errors.
+    ErrorSeed,
 }
 
 impl ParamKey {
     /// Every key, in documentation order.
-    pub const ALL: [ParamKey; 25] = [
+    pub const ALL: [ParamKey; 38] = [
         ParamKey::ModuleMm,
         ParamKey::Teeth(ToothedGear::Pinion1),
         ParamKey::Teeth(ToothedGear::Gear1),
@@ -105,6 +125,19 @@ impl ParamKey {
         ParamKey::MeshKvRatioBoth,
         ParamKey::SpeedRpm,
         ParamKey::PowerW,
+        ParamKey::Eccentricity(ToothedGear::Pinion1),
+        ParamKey::EccentricityPhase(ToothedGear::Pinion1),
+        ParamKey::PitchErrorRms(ToothedGear::Pinion1),
+        ParamKey::Eccentricity(ToothedGear::Gear1),
+        ParamKey::EccentricityPhase(ToothedGear::Gear1),
+        ParamKey::PitchErrorRms(ToothedGear::Gear1),
+        ParamKey::Eccentricity(ToothedGear::Pinion2),
+        ParamKey::EccentricityPhase(ToothedGear::Pinion2),
+        ParamKey::PitchErrorRms(ToothedGear::Pinion2),
+        ParamKey::Eccentricity(ToothedGear::Gear2),
+        ParamKey::EccentricityPhase(ToothedGear::Gear2),
+        ParamKey::PitchErrorRms(ToothedGear::Gear2),
+        ParamKey::ErrorSeed,
     ];
 
     /// The canonical spelling, e.g. `shaft2.stiffness`.
@@ -129,6 +162,10 @@ impl ParamKey {
             ParamKey::MeshKvRatioBoth => "mesh.kv_ratio".into(),
             ParamKey::SpeedRpm => "speed_rpm".into(),
             ParamKey::PowerW => "power_w".into(),
+            ParamKey::Eccentricity(g) => format!("error.{}.eccentricity", g.name()),
+            ParamKey::EccentricityPhase(g) => format!("error.{}.eccentricity_phase", g.name()),
+            ParamKey::PitchErrorRms(g) => format!("error.{}.pitch_rms", g.name()),
+            ParamKey::ErrorSeed => "error.seed".into(),
         }
     }
 
@@ -144,6 +181,9 @@ impl ParamKey {
             ParamKey::MeshKvRatio(_) | ParamKey::MeshKvRatioBoth => "1 (kv/km)",
             ParamKey::SpeedRpm => "rpm",
             ParamKey::PowerW => "W",
+            ParamKey::Eccentricity(_) | ParamKey::PitchErrorRms(_) => "m",
+            ParamKey::EccentricityPhase(_) => "rad",
+            ParamKey::ErrorSeed => "1",
         }
     }
 
@@ -163,7 +203,27 @@ impl ParamKey {
             ParamKey::MeshKvRatioBoth => "sets mesh1.kv_ratio and mesh2.kv_ratio",
             ParamKey::SpeedRpm => "driver (input shaft) speed",
             ParamKey::PowerW => "transmitted power; driver torque = power / speed",
+            ParamKey::Eccentricity(_) => {
+                "eccentricity (runout) on the line of action: a once-per-revolution transmission error"
+            }
+            ParamKey::EccentricityPhase(_) => "angular position of the eccentricity at t = 0",
+            ParamKey::PitchErrorRms(_) => {
+                "RMS of seeded random tooth-by-tooth pitch errors (zero mean), per gear"
+            }
+            ParamKey::ErrorSeed => "seed of the drawn pitch errors (a whole number)",
         }
+    }
+
+    /// True for the gear-error keys (left out of variant ids while zero, so error-free ids stay
+    /// what they were).
+    pub fn is_error(self) -> bool {
+        matches!(
+            self,
+            ParamKey::Eccentricity(_)
+                | ParamKey::EccentricityPhase(_)
+                | ParamKey::PitchErrorRms(_)
+                | ParamKey::ErrorSeed
+        )
     }
 
     /// True for the keys that set both meshes and have no column of their own.
@@ -178,7 +238,11 @@ impl ParamKey {
     pub fn requirement(self) -> Requirement {
         match self {
             ParamKey::Teeth(_) => Requirement::TeethCount,
-            ParamKey::ShaftDamping(_) => Requirement::NonNegative,
+            ParamKey::ShaftDamping(_)
+            | ParamKey::Eccentricity(_)
+            | ParamKey::PitchErrorRms(_)
+            | ParamKey::ErrorSeed => Requirement::NonNegative,
+            ParamKey::EccentricityPhase(_) => Requirement::Finite,
             ParamKey::MeshKvRatio(_) | ParamKey::MeshKvRatioBoth => Requirement::UnitInterval,
             _ => Requirement::Positive,
         }
@@ -227,6 +291,10 @@ impl ParamKey {
             ParamKey::MeshStiffnessBoth | ParamKey::MeshKvRatioBoth => return None,
             ParamKey::SpeedRpm => p.speed_rpm,
             ParamKey::PowerW => p.power_w,
+            ParamKey::Eccentricity(g) => p.errors.eccentricity[g as usize],
+            ParamKey::EccentricityPhase(g) => p.errors.eccentricity_phase[g as usize],
+            ParamKey::PitchErrorRms(g) => p.errors.pitch_rms[g as usize],
+            ParamKey::ErrorSeed => p.errors.seed,
         })
     }
 
@@ -244,6 +312,10 @@ impl ParamKey {
             ParamKey::MeshKvRatioBoth => p.meshes.iter_mut().for_each(|m| m.kv_ratio = value),
             ParamKey::SpeedRpm => p.speed_rpm = value,
             ParamKey::PowerW => p.power_w = value,
+            ParamKey::Eccentricity(g) => p.errors.eccentricity[g as usize] = value,
+            ParamKey::EccentricityPhase(g) => p.errors.eccentricity_phase[g as usize] = value,
+            ParamKey::PitchErrorRms(g) => p.errors.pitch_rms[g as usize] = value,
+            ParamKey::ErrorSeed => p.errors.seed = value,
         }
     }
 }

@@ -2,6 +2,7 @@
 //! characteristic frequencies. No I/O.
 
 mod cycles;
+mod errors;
 mod frequencies;
 mod gearbox;
 mod keys;
@@ -10,6 +11,7 @@ mod operating_point;
 mod params;
 
 pub use cycles::cos_cycles;
+pub use errors::{GearErrors, MeshErrors};
 pub use frequencies::{
     harmonic_name, CharacteristicFrequencies, FrequencyKind, NamedFrequency, SIDEBAND_ORDERS,
 };
@@ -23,5 +25,6 @@ pub use keys::{
 pub use loads::{Loading, MeshPhase, TorqueProfile};
 pub use operating_point::StaticLoads;
 pub use params::{
-    GearboxParams, MeshParams, Preset, Requirement, ShaftParams, DEFAULT_KV_RATIO, MIN_TEETH,
+    GearErrorParams, GearboxParams, MeshParams, Preset, Requirement, ShaftParams, DEFAULT_KV_RATIO,
+    MIN_TEETH,
 };

@@ -36,6 +36,20 @@ pub struct MeshParams {
     pub kv_ratio: f64,
 }
 
+/// Manufacturing errors of the four gears [pinion 1, gear 1, pinion 2, gear 2], along the
+/// line of action; all zero by default (the seed's perfect gears).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct GearErrorParams {
+    /// Eccentricity (runout) amplitude, m.
+    pub eccentricity: [f64; 4],
+    /// Its angular position at t = 0, rad.
+    pub eccentricity_phase: [f64; 4],
+    /// RMS of the tooth-by-tooth pitch errors, m (drawn with `seed`, zero mean).
+    pub pitch_rms: [f64; 4],
+    /// Seed of the pitch errors (a whole number).
+    pub seed: f64,
+}
+
 /// A gearbox as written by a user: every value a plain number, not yet checked. Turn it into a
 /// [`Gearbox`] with [`GearboxParams::validate`]; the numerical core only accepts the latter.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -58,6 +72,8 @@ pub struct GearboxParams {
     pub loading: Loading,
     /// Mesh stiffness phasing (default by time, as the seed).
     pub mesh_phase: MeshPhase,
+    /// Gear errors (default none, as the seed).
+    pub errors: GearErrorParams,
 }
 
 /// Named starting points for a gearbox.
@@ -107,6 +123,7 @@ impl Preset {
                 power_w: 2.2e3,
                 loading: Loading::default(),
                 mesh_phase: MeshPhase::Time,
+                errors: GearErrorParams::default(),
             },
         }
     }
@@ -142,6 +159,8 @@ pub enum Requirement {
     TeethCount,
     /// In [0, 1): kv >= km would make the mesh stiffness negative once per cycle.
     UnitInterval,
+    /// Any finite number.
+    Finite,
 }
 
 impl Requirement {
@@ -152,6 +171,7 @@ impl Requirement {
                 Requirement::NonNegative => v >= 0.0,
                 Requirement::TeethCount => v >= MIN_TEETH && v.fract() == 0.0,
                 Requirement::UnitInterval => (0.0..1.0).contains(&v),
+                Requirement::Finite => true,
             }
     }
 }
@@ -167,6 +187,7 @@ impl fmt::Display for Requirement {
             Requirement::UnitInterval => {
                 f.write_str("must be in [0, 1): kv >= km would make the mesh stiffness negative")
             }
+            Requirement::Finite => f.write_str("must be a finite number"),
         }
     }
 }

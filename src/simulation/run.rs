@@ -57,7 +57,7 @@ impl Recorder {
                 ));
             }
             if k >= self.window_start {
-                let w = mesh.stiffness(t) * delta;
+                let w = gearbox.mesh_force(i, t, q);
                 self.force_max[i] = self.force_max[i].max(w);
                 self.force_min[i] = self.force_min[i].min(w);
             }

@@ -24,8 +24,13 @@ impl VariantId {
             }
         };
         for key in ParamKey::columns() {
+            let value = key.get(params).expect("column");
+            // Zero gear errors are left out, so error-free ids stay what they were.
+            if key.is_error() && value == 0.0 {
+                continue;
+            }
             feed(key.name().as_bytes());
-            feed(&key.get(params).expect("column").to_bits().to_le_bytes());
+            feed(&value.to_bits().to_le_bytes());
         }
         // Loading and phase only when they differ from the seed's, so constant-torque ids
         // stay what they were.
