@@ -37,6 +37,9 @@ pub struct VariantRow {
     pub load_torque_profile: String,
     /// `time` or `rotation`.
     pub mesh_phase: String,
+    /// `torque`, `induction_motor` or `prescribed_speed`; `torque` or `fan`.
+    pub driver_model: String,
+    pub load_model: String,
     pub natural_hz: [f64; MODES],
     pub damping: [f64; MODES],
     /// Resonance margin over the study's speed range (the variant's own speed by default).
@@ -136,6 +139,8 @@ pub fn run_params(
             MeshPhase::Time => "time".into(),
             MeshPhase::Rotation => "rotation".into(),
         },
+        driver_model: params.driver_model.name().to_string(),
+        load_model: params.load_model.name().to_string(),
         natural_hz: [f64::NAN; MODES],
         damping: [f64::NAN; MODES],
         resonance: ResonanceMargin {

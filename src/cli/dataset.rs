@@ -71,6 +71,8 @@ pub fn variants_frame(
     cols.push(text("driver_torque_profile", |r| &r.driver_torque_profile));
     cols.push(text("load_torque_profile", |r| &r.load_torque_profile));
     cols.push(text("mesh_phase", |r| &r.mesh_phase));
+    cols.push(text("driver_model", |r| &r.driver_model));
+    cols.push(text("load_model", |r| &r.load_model));
     for m in 0..MODES {
         cols.push(f(
             &format!("f_n{}_hz", m + 1),

@@ -176,6 +176,14 @@ pub struct SimulateArgs {
     /// Mesh stiffness phase: time (seed eq. 3) or rotation (follows the pinion) [default: time].
     #[arg(long, value_name = "PHASE")]
     pub mesh_phase: Option<String>,
+    /// Driver: torque (the seed), induction_motor (linear slip, see driver.rated_slip) or
+    /// prescribed_speed [default: torque].
+    #[arg(long, value_name = "MODEL")]
+    pub driver: Option<String>,
+    /// Load: torque (the seed) or fan (torque ~ speed^n, see load.speed_exponent)
+    /// [default: torque].
+    #[arg(long, value_name = "MODEL")]
+    pub load: Option<String>,
     /// Amplitude axis of the plots: log or linear [default: log].
     #[arg(long, value_name = "SCALE", default_value = "log")]
     pub plot_scale: String,

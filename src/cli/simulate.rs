@@ -38,6 +38,12 @@ impl SimulateJob {
                 )))
             }
         }
+        if let Some(d) = &args.driver {
+            params.driver_model = d.parse().map_err(CliError::Input)?;
+        }
+        if let Some(l) = &args.load {
+            params.load_model = l.parse().map_err(CliError::Input)?;
+        }
         let gearbox = params.validate().map_err(CliError::input)?;
         let mut o = SimulationOptions::default();
         if let Some(v) = args.t_end {

@@ -13,7 +13,7 @@ use serde::Serialize;
 use super::cycles::cos_cycles;
 use super::errors::GearErrors;
 use super::keys::Dof;
-use super::loads::{Loading, MeshPhase};
+use super::loads::{DriverModel, LoadModel, Loading, MeshPhase};
 use super::params::GearboxParams;
 
 /// Degrees of freedom: driver, pinion 1, gear 1, pinion 2, gear 2, load.
@@ -151,6 +151,13 @@ pub struct Gearbox {
     /// Gear errors, when any (shared: a gearbox is cloned per run).
     #[serde(skip)]
     errors: Option<std::sync::Arc<GearErrors>>,
+    pub driver_model: DriverModel,
+    pub load_model: LoadModel,
+    /// Induction motor: synchronous speed w_s = w_0 / (1 - s), rad/s.
+    pub synchronous_speed: f64,
+    /// Fan: speed exponent n and nominal load speed w_L0, rad/s.
+    pub speed_exponent: f64,
+    pub load_speed: f64,
 }
 
 impl Gearbox {
@@ -211,8 +218,15 @@ impl Gearbox {
             seed_form: p.mesh_phase == MeshPhase::Time
                 && p.loading.driver.is_constant()
                 && p.loading.load.is_constant()
-                && errors.is_none(),
+                && errors.is_none()
+                && p.driver_model == DriverModel::Torque
+                && p.load_model == LoadModel::Torque,
             errors,
+            driver_model: p.driver_model,
+            load_model: p.load_model,
+            synchronous_speed: driver_speed / (1.0 - p.rated_slip),
+            speed_exponent: p.speed_exponent,
+            load_speed: driver_speed / ratio,
             loading: p.loading.clone(),
             driver_speed,
             params: p,
@@ -220,8 +234,8 @@ impl Gearbox {
     }
 
     /// True when the system is time-periodic with the meshes' shared period: time-phased meshes,
-    /// constant torques and no gear errors (the seed's form), so Floquet analysis and shooting
-    /// apply.
+    /// constant torques, no gear errors, torque driver and load (the seed's form), so Floquet
+    /// analysis and shooting apply.
     pub fn is_periodic(&self) -> bool {
         self.seed_form
     }
@@ -363,6 +377,44 @@ impl Gearbox {
         )
     }
 
+    /// Driver and load torque at time t with the driver and load speed deviations `v_d`,
+    /// `v_l` (the speed characteristics of an induction motor and a fan), N m. A prescribed
+    /// speed driver's torque is not an input: 0 here.
+    #[inline]
+    pub fn torques(&self, t: f64, v_d: f64, v_l: f64) -> (f64, f64) {
+        let (mut td, mut tl) = self.torques_at(t);
+        match self.driver_model {
+            DriverModel::Torque => {}
+            DriverModel::InductionMotor => {
+                let ws = self.synchronous_speed;
+                td *= (ws - (self.driver_speed + v_d)) / (ws - self.driver_speed);
+            }
+            DriverModel::PrescribedSpeed => td = 0.0,
+        }
+        if self.load_model == LoadModel::Fan {
+            tl *= ((self.load_speed + v_l) / self.load_speed).powf(self.speed_exponent);
+        }
+        (td, tl)
+    }
+
+    /// [d T_D / d v_d, d T_L / d v_l] at (t, v_d, v_l), N m s/rad.
+    fn torque_slopes(&self, t: f64, v_d: f64, v_l: f64) -> [f64; 2] {
+        let (td, tl) = self.torques_at(t);
+        let d = match self.driver_model {
+            DriverModel::InductionMotor => -td / (self.synchronous_speed - self.driver_speed),
+            _ => 0.0,
+        };
+        let l = match self.load_model {
+            LoadModel::Fan => {
+                let n = self.speed_exponent;
+                tl * n * ((self.load_speed + v_l) / self.load_speed).powf(n - 1.0) / self.load_speed
+            }
+            LoadModel::Torque => 0.0,
+        };
+        let _ = v_d;
+        [d, l]
+    }
+
     /// Exact Jacobian of [`Self::derivative`] at (t, x): the state matrix with the meshes'
     /// stiffness at their phase, plus, when the phase follows the rotation, the term
     /// delta dk/dq_p from the stiffness moving with the pinion angle.
@@ -392,7 +444,17 @@ impl Gearbox {
                 }
             }
         }
-        self.state_matrix_for(&k)
+        let mut a = self.state_matrix_for(&k);
+        let [dd, dl] = self.torque_slopes(t, x[N_DOF], x[2 * N_DOF - 1]);
+        a[(N_DOF, N_DOF)] += dd * self.inv_inertia[0];
+        a[(2 * N_DOF - 1, 2 * N_DOF - 1)] -= dl * self.inv_inertia[N_DOF - 1];
+        if self.driver_model == DriverModel::PrescribedSpeed {
+            for j in 0..N_STATE {
+                a[(0, j)] = 0.0;
+                a[(N_DOF, j)] = 0.0;
+            }
+        }
+        a
     }
 
     /// The state derivative, written term by term as the seed's equations (5)-(10). The chain
@@ -414,7 +476,13 @@ impl Gearbox {
                 self.transmission_error(0, t, q),
                 self.transmission_error(1, t, q),
             ];
-            self.derivative_with(x, k, self.torques_at(t), e)
+            let mut d = self.derivative_with(x, k, self.torques(t, x[N_DOF], x[2 * N_DOF - 1]), e);
+            if self.driver_model == DriverModel::PrescribedSpeed {
+                // The driver keeps its nominal speed: no deviation ever builds up.
+                d[0] = 0.0;
+                d[N_DOF] = 0.0;
+            }
+            d
         }
     }
 

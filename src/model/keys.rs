@@ -95,11 +95,15 @@ pub enum ParamKey {
     PitchErrorRms(ToothedGear),
     /// Seed of the drawn pitch errors.
     ErrorSeed,
+    /// Rated slip of an induction-motor driver.
+    RatedSlip,
+    /// Speed exponent of a fan load.
+    SpeedExponent,
 }
 
 impl ParamKey {
     /// Every key, in documentation order.
-    pub const ALL: [ParamKey; 38] = [
+    pub const ALL: [ParamKey; 40] = [
         ParamKey::ModuleMm,
         ParamKey::Teeth(ToothedGear::Pinion1),
         ParamKey::Teeth(ToothedGear::Gear1),
@@ -138,6 +142,8 @@ impl ParamKey {
         ParamKey::EccentricityPhase(ToothedGear::Gear2),
         ParamKey::PitchErrorRms(ToothedGear::Gear2),
         ParamKey::ErrorSeed,
+        ParamKey::RatedSlip,
+        ParamKey::SpeedExponent,
     ];
 
     /// The canonical spelling, e.g. `shaft2.stiffness`.
@@ -166,6 +172,8 @@ impl ParamKey {
             ParamKey::EccentricityPhase(g) => format!("error.{}.eccentricity_phase", g.name()),
             ParamKey::PitchErrorRms(g) => format!("error.{}.pitch_rms", g.name()),
             ParamKey::ErrorSeed => "error.seed".into(),
+            ParamKey::RatedSlip => "driver.rated_slip".into(),
+            ParamKey::SpeedExponent => "load.speed_exponent".into(),
         }
     }
 
@@ -183,7 +191,7 @@ impl ParamKey {
             ParamKey::PowerW => "W",
             ParamKey::Eccentricity(_) | ParamKey::PitchErrorRms(_) => "m",
             ParamKey::EccentricityPhase(_) => "rad",
-            ParamKey::ErrorSeed => "1",
+            ParamKey::ErrorSeed | ParamKey::RatedSlip | ParamKey::SpeedExponent => "1",
         }
     }
 
@@ -211,6 +219,10 @@ impl ParamKey {
                 "RMS of seeded random tooth-by-tooth pitch errors (zero mean), per gear"
             }
             ParamKey::ErrorSeed => "seed of the drawn pitch errors (a whole number)",
+            ParamKey::RatedSlip => {
+                "rated slip of an induction-motor driver (used with driver = induction_motor)"
+            }
+            ParamKey::SpeedExponent => "n in fan torque ~ speed^n (used with load = fan)",
         }
     }
 
@@ -243,6 +255,8 @@ impl ParamKey {
             | ParamKey::PitchErrorRms(_)
             | ParamKey::ErrorSeed => Requirement::NonNegative,
             ParamKey::EccentricityPhase(_) => Requirement::Finite,
+            ParamKey::RatedSlip => Requirement::UnitInterval,
+            ParamKey::SpeedExponent => Requirement::NonNegative,
             ParamKey::MeshKvRatio(_) | ParamKey::MeshKvRatioBoth => Requirement::UnitInterval,
             _ => Requirement::Positive,
         }
@@ -295,6 +309,8 @@ impl ParamKey {
             ParamKey::EccentricityPhase(g) => p.errors.eccentricity_phase[g as usize],
             ParamKey::PitchErrorRms(g) => p.errors.pitch_rms[g as usize],
             ParamKey::ErrorSeed => p.errors.seed,
+            ParamKey::RatedSlip => p.rated_slip,
+            ParamKey::SpeedExponent => p.speed_exponent,
         })
     }
 
@@ -316,6 +332,8 @@ impl ParamKey {
             ParamKey::EccentricityPhase(g) => p.errors.eccentricity_phase[g as usize] = value,
             ParamKey::PitchErrorRms(g) => p.errors.pitch_rms[g as usize] = value,
             ParamKey::ErrorSeed => p.errors.seed = value,
+            ParamKey::RatedSlip => p.rated_slip = value,
+            ParamKey::SpeedExponent => p.speed_exponent = value,
         }
     }
 }

@@ -23,6 +23,78 @@ pub enum MeshPhase {
     Rotation,
 }
 
+/// What drives the input shaft.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DriverModel {
+    /// T_D(t) = T_D0 * profile(t), whatever the speed (the seed; default).
+    #[default]
+    Torque,
+    /// An induction motor on the linear part of its characteristic:
+    /// T_D = T_D0 * profile(t) * (w_s - w) / (w_s - w_0), w_s = w_0 / (1 - s) the synchronous
+    /// speed for the rated slip s (`driver.rated_slip`), so T_D0 at the nominal speed w_0.
+    InductionMotor,
+    /// The driver turns at exactly the nominal speed (an infinitely stiff speed control); its
+    /// torque is whatever that takes.
+    PrescribedSpeed,
+}
+
+/// What the output shaft drives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LoadModel {
+    /// T_L(t) = T_L0 * profile(t) (the seed; default).
+    #[default]
+    Torque,
+    /// A fan: T_L = T_L0 * profile(t) * (w_L / w_L0)^n, n = `load.speed_exponent` (2 for the
+    /// fan law).
+    Fan,
+}
+
+impl DriverModel {
+    pub fn name(self) -> &'static str {
+        match self {
+            DriverModel::Torque => "torque",
+            DriverModel::InductionMotor => "induction_motor",
+            DriverModel::PrescribedSpeed => "prescribed_speed",
+        }
+    }
+}
+
+impl std::str::FromStr for DriverModel {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "torque" => Ok(DriverModel::Torque),
+            "induction_motor" => Ok(DriverModel::InductionMotor),
+            "prescribed_speed" => Ok(DriverModel::PrescribedSpeed),
+            other => Err(format!(
+                "unknown driver '{other}'; valid: torque, induction_motor, prescribed_speed"
+            )),
+        }
+    }
+}
+
+impl LoadModel {
+    pub fn name(self) -> &'static str {
+        match self {
+            LoadModel::Torque => "torque",
+            LoadModel::Fan => "fan",
+        }
+    }
+}
+
+impl std::str::FromStr for LoadModel {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "torque" => Ok(LoadModel::Torque),
+            "fan" => Ok(LoadModel::Fan),
+            other => Err(format!("unknown load '{other}'; valid: torque, fan")),
+        }
+    }
+}
+
 /// A torque history as a multiple of the operating torque: the torque at t is
 /// T0 * factor(t).
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]

@@ -22,7 +22,7 @@ pub use keys::{
     edit_distance, nearest, parse_assignment, parse_number, Dof, MeshIndex, ParamKey, ShaftIndex,
     ToothedGear,
 };
-pub use loads::{Loading, MeshPhase, TorqueProfile};
+pub use loads::{DriverModel, LoadModel, Loading, MeshPhase, TorqueProfile};
 pub use operating_point::StaticLoads;
 pub use params::{
     GearErrorParams, GearboxParams, MeshParams, Preset, Requirement, ShaftParams, DEFAULT_KV_RATIO,

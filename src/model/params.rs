@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use super::gearbox::Gearbox;
 use super::keys::ParamKey;
-use super::loads::{Loading, MeshPhase};
+use super::loads::{DriverModel, LoadModel, Loading, MeshPhase};
 use crate::error::ParamError;
 
 /// Smallest tooth count accepted. Below this a spur gear is not a gear any more; the model
@@ -74,6 +74,14 @@ pub struct GearboxParams {
     pub mesh_phase: MeshPhase,
     /// Gear errors (default none, as the seed).
     pub errors: GearErrorParams,
+    /// What drives the input (default a constant torque, as the seed).
+    pub driver_model: DriverModel,
+    /// Rated slip of an induction-motor driver, dimensionless (default 0.01).
+    pub rated_slip: f64,
+    /// What the output drives (default a constant torque, as the seed).
+    pub load_model: LoadModel,
+    /// Speed exponent n of a fan load, T ~ w^n (default 2).
+    pub speed_exponent: f64,
 }
 
 /// Named starting points for a gearbox.
@@ -124,6 +132,10 @@ impl Preset {
                 loading: Loading::default(),
                 mesh_phase: MeshPhase::Time,
                 errors: GearErrorParams::default(),
+                driver_model: DriverModel::Torque,
+                rated_slip: 0.01,
+                load_model: LoadModel::Torque,
+                speed_exponent: 2.0,
             },
         }
     }
@@ -218,6 +230,13 @@ impl GearboxParams {
                     requirement,
                 });
             }
+        }
+        if self.driver_model == DriverModel::InductionMotor && self.rated_slip <= 0.0 {
+            return Err(ParamError::NonPhysical {
+                key: ParamKey::RatedSlip.name(),
+                value: self.rated_slip,
+                requirement: Requirement::Positive,
+            });
         }
         Ok(Gearbox::from_valid_params(self.clone()))
     }

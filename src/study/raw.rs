@@ -43,6 +43,10 @@ pub struct RawBase {
     pub set: BTreeMap<Spanned<String>, Spanned<f64>>,
     /// `time` (default, seed eq. 3) or `rotation` (the mesh phase follows the pinion).
     pub mesh_phase: Option<Spanned<String>>,
+    /// `torque` (default, the seed), `induction_motor` or `prescribed_speed`.
+    pub driver: Option<Spanned<String>>,
+    /// `torque` (default, the seed) or `fan`.
+    pub load: Option<Spanned<String>>,
 }
 
 /// One `[[axis]]`: a key (or several keys varied together) and its values.

@@ -167,6 +167,14 @@ pub fn parse_study_with(text: &str, read: FileReader) -> Result<Study, StudyErro
             }
         };
     }
+    if let Some(d) = raw.base.as_ref().and_then(|b| b.driver.as_ref()) {
+        base.driver_model = crate::model::DriverModel::from_str(d.get_ref())
+            .map_err(|e| src.err(Some(d.span()), "base.driver", e))?;
+    }
+    if let Some(l) = raw.base.as_ref().and_then(|b| b.load.as_ref()) {
+        base.load_model = crate::model::LoadModel::from_str(l.get_ref())
+            .map_err(|e| src.err(Some(l.span()), "base.load", e))?;
+    }
     base.validate().map_err(|e| {
         let span = set_lines
             .iter()

@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use super::sampling::{hash_words, latin_hypercube, sobol, uniform};
 use super::{Sampling, Study};
-use crate::model::{GearboxParams, ParamKey, TorqueProfile};
+use crate::model::{DriverModel, GearboxParams, LoadModel, ParamKey, TorqueProfile};
 
 /// A stable id: FNV-1a over the resolved parameter columns (names and exact bits), so the
 /// same gearbox gets the same id in any run, shard or study ordering.
@@ -25,8 +25,14 @@ impl VariantId {
         };
         for key in ParamKey::columns() {
             let value = key.get(params).expect("column");
-            // Zero gear errors are left out, so error-free ids stay what they were.
-            if key.is_error() && value == 0.0 {
+            // Zero gear errors, and the parameters of driver and load models not in use, are
+            // left out, so the seed-form ids stay what they were.
+            let unused = match key {
+                ParamKey::RatedSlip => params.driver_model != DriverModel::InductionMotor,
+                ParamKey::SpeedExponent => params.load_model != LoadModel::Fan,
+                _ => key.is_error() && value == 0.0,
+            };
+            if unused {
                 continue;
             }
             feed(key.name().as_bytes());
@@ -40,6 +46,12 @@ impl VariantId {
         }
         if params.mesh_phase != crate::model::MeshPhase::Time {
             feed(b"mesh_phase=rotation");
+        }
+        if params.driver_model != DriverModel::Torque {
+            feed(format!("driver={}", params.driver_model.name()).as_bytes());
+        }
+        if params.load_model != LoadModel::Torque {
+            feed(format!("load={}", params.load_model.name()).as_bytes());
         }
         VariantId(h)
     }
