@@ -292,7 +292,7 @@ pub fn orbit(
     let out = integrate(&mut s, period, &grid, 10_000_000, |_, t, x| {
         values.push(probe.value(gearbox, t, x));
         for i in 0..2 {
-            let f = gearbox.mesh_force(i, t, &x.as_slice()[..N_DOF]);
+            let f = gearbox.tooth_force(i, t, x);
             force_max[i] = force_max[i].max(f);
             force_min[i] = force_min[i].min(f);
         }

@@ -162,3 +162,46 @@ fn mesh_stiffness_variation_does_not_change_the_mean_system_modes() {
     let b = analyse(&seed_with_kv(0.4)).unwrap();
     assert_eq!(a.natural_frequencies_hz(), b.natural_frequencies_hz());
 }
+
+#[test]
+fn mesh_damping_ratio_is_the_damping_of_the_isolated_mesh_mode() {
+    use gearsweep::model::ParamKey;
+    // Shafts 1e-6 as stiff as the seed's and undamped: the gears of each mesh vibrate on
+    // their mesh alone, at sqrt(km / m_e), with exactly the mesh's damping ratio.
+    let mut p = gearsweep::model::Preset::Seed.params();
+    for s in 1..=3 {
+        let k = ParamKey::ShaftStiffness(s).get(&p).unwrap();
+        p.set(ParamKey::ShaftStiffness(s), k * 1e-6)
+            .set(ParamKey::ShaftDamping(s), 0.0);
+    }
+    p.set(ParamKey::MeshKvRatioBoth, 0.0)
+        .set(ParamKey::MeshDampingRatio(1), 0.05)
+        .set(ParamKey::MeshDampingRatio(2), 0.02);
+    let g = p.validate().unwrap();
+    let modal = gearsweep::modal::analyse(&g).unwrap();
+    for (i, zeta) in [(0, 0.05), (1, 0.02)] {
+        let m = &g.meshes[i];
+        let (ip, ig) = (g.inertia[m.pinion.index()], g.inertia[m.gear.index()]);
+        let m_e = 1.0 / (m.radius_pinion.powi(2) / ip + m.radius_gear.powi(2) / ig);
+        let f = (m.mean_stiffness / m_e).sqrt() / std::f64::consts::TAU;
+        let mode = modal
+            .modes
+            .iter()
+            .min_by(|a, b| {
+                (a.natural_frequency_hz - f)
+                    .abs()
+                    .total_cmp(&(b.natural_frequency_hz - f).abs())
+            })
+            .unwrap();
+        assert!(
+            (mode.natural_frequency_hz - f).abs() < 1e-3 * f,
+            "{} vs {f}",
+            mode.natural_frequency_hz
+        );
+        assert!(
+            (mode.damping_ratio - zeta).abs() < 1e-3 * zeta,
+            "mesh {i}: {} vs {zeta}",
+            mode.damping_ratio
+        );
+    }
+}

@@ -63,6 +63,9 @@ pub struct Mesh {
     pub variation: f64,
     /// Mesh frequency f_m = z_p n_p / 60 (seed eq. 4), Hz.
     pub frequency_hz: f64,
+    /// Viscous mesh damping c = 2 zeta sqrt(km m_e), m_e = 1 / (R_p^2/I_p + R_g^2/I_g), N s/m
+    /// (0 for the seed).
+    pub damping: f64,
     /// How the stiffness is phased.
     pub phase: MeshPhase,
 }
@@ -186,6 +189,12 @@ impl Gearbox {
                 mean_stiffness: p.meshes[i].stiffness,
                 variation: p.meshes[i].kv_ratio * p.meshes[i].stiffness,
                 frequency_hz,
+                damping: {
+                    let (ip, ig) = (p.inertia[2 * i + 1], p.inertia[2 * i + 2]);
+                    let (rp, rg) = (radius[2 * i], radius[2 * i + 1]);
+                    let m_e = 1.0 / (rp * rp / ip + rg * rg / ig);
+                    2.0 * p.meshes[i].damping_ratio * (p.meshes[i].stiffness * m_e).sqrt()
+                },
                 phase: p.mesh_phase,
             }
         };
@@ -276,7 +285,12 @@ impl Gearbox {
 
     /// Shaft damping matrix C (seed eq. 12).
     pub fn damping_matrix(&self) -> DofMatrix {
-        self.assemble_shafts(|s| s.damping)
+        let mut c = self.assemble_shafts(|s| s.damping);
+        for m in &self.meshes {
+            let g = m.deflection_vector();
+            c += g * g.transpose() * m.damping;
+        }
+        c
     }
 
     /// Stiffness matrix K(t): shafts plus both meshes at time t (seed eqs. 1-3, 13).
@@ -349,6 +363,15 @@ impl Gearbox {
     pub fn mesh_force(&self, index: usize, t: f64, q: &[f64]) -> f64 {
         let m = &self.meshes[index];
         m.stiffness_at(t, q) * (m.deflection(q) - self.transmission_error(index, t, q))
+    }
+
+    /// The whole tooth force of mesh `index` in state `x`: the elastic force
+    /// [`Self::mesh_force`] plus the mesh damper's c_i d(delta_i)/dt, N.
+    #[inline]
+    pub fn tooth_force(&self, index: usize, t: f64, x: &State) -> f64 {
+        let m = &self.meshes[index];
+        let (q, v) = x.as_slice().split_at(N_DOF);
+        self.mesh_force(index, t, q) + m.damping * m.deflection(v)
     }
 
     /// Transmission error e_i of mesh `index` from the gear errors, m (0 without errors).
@@ -502,8 +525,10 @@ impl Gearbox {
         let tau1 = s1.stiffness * (x[0] - x[1]) + s1.damping * (x[6] - x[7]);
         let tau2 = s2.stiffness * (x[2] - x[3]) + s2.damping * (x[8] - x[9]);
         let tau3 = s3.stiffness * (x[4] - x[5]) + s3.damping * (x[10] - x[11]);
-        let w1 = k[0] * (m1.radius_pinion * x[1] - m1.radius_gear * x[2] - e[0]);
-        let w2 = k[1] * (m2.radius_pinion * x[3] - m2.radius_gear * x[4] - e[1]);
+        let w1 = k[0] * (m1.radius_pinion * x[1] - m1.radius_gear * x[2] - e[0])
+            + m1.damping * (m1.radius_pinion * x[7] - m1.radius_gear * x[8]);
+        let w2 = k[1] * (m2.radius_pinion * x[3] - m2.radius_gear * x[4] - e[1])
+            + m2.damping * (m2.radius_pinion * x[9] - m2.radius_gear * x[10]);
         State::from([
             x[6],
             x[7],

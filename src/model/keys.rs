@@ -95,6 +95,8 @@ pub enum ParamKey {
     PitchErrorRms(ToothedGear),
     /// Seed of the drawn pitch errors.
     ErrorSeed,
+    /// Viscous mesh damping ratio of a mesh.
+    MeshDampingRatio(MeshIndex),
     /// Rated slip of an induction-motor driver.
     RatedSlip,
     /// Speed exponent of a fan load.
@@ -103,7 +105,7 @@ pub enum ParamKey {
 
 impl ParamKey {
     /// Every key, in documentation order.
-    pub const ALL: [ParamKey; 40] = [
+    pub const ALL: [ParamKey; 42] = [
         ParamKey::ModuleMm,
         ParamKey::Teeth(ToothedGear::Pinion1),
         ParamKey::Teeth(ToothedGear::Gear1),
@@ -123,8 +125,10 @@ impl ParamKey {
         ParamKey::ShaftDamping(3),
         ParamKey::MeshStiffness(1),
         ParamKey::MeshKvRatio(1),
+        ParamKey::MeshDampingRatio(1),
         ParamKey::MeshStiffness(2),
         ParamKey::MeshKvRatio(2),
+        ParamKey::MeshDampingRatio(2),
         ParamKey::MeshStiffnessBoth,
         ParamKey::MeshKvRatioBoth,
         ParamKey::SpeedRpm,
@@ -172,6 +176,7 @@ impl ParamKey {
             ParamKey::EccentricityPhase(g) => format!("error.{}.eccentricity_phase", g.name()),
             ParamKey::PitchErrorRms(g) => format!("error.{}.pitch_rms", g.name()),
             ParamKey::ErrorSeed => "error.seed".into(),
+            ParamKey::MeshDampingRatio(i) => format!("mesh{i}.damping_ratio"),
             ParamKey::RatedSlip => "driver.rated_slip".into(),
             ParamKey::SpeedExponent => "load.speed_exponent".into(),
         }
@@ -191,7 +196,10 @@ impl ParamKey {
             ParamKey::PowerW => "W",
             ParamKey::Eccentricity(_) | ParamKey::PitchErrorRms(_) => "m",
             ParamKey::EccentricityPhase(_) => "rad",
-            ParamKey::ErrorSeed | ParamKey::RatedSlip | ParamKey::SpeedExponent => "1",
+            ParamKey::ErrorSeed
+            | ParamKey::RatedSlip
+            | ParamKey::SpeedExponent
+            | ParamKey::MeshDampingRatio(_) => "1",
         }
     }
 
@@ -219,6 +227,9 @@ impl ParamKey {
                 "RMS of seeded random tooth-by-tooth pitch errors (zero mean), per gear"
             }
             ParamKey::ErrorSeed => "seed of the drawn pitch errors (a whole number)",
+            ParamKey::MeshDampingRatio(_) => {
+                "viscous mesh damping as a damping ratio of the mesh mode, c = 2 zeta sqrt(km m_e)"
+            }
             ParamKey::RatedSlip => {
                 "rated slip of an induction-motor driver (used with driver = induction_motor)"
             }
@@ -256,6 +267,7 @@ impl ParamKey {
             | ParamKey::ErrorSeed => Requirement::NonNegative,
             ParamKey::EccentricityPhase(_) => Requirement::Finite,
             ParamKey::RatedSlip => Requirement::UnitInterval,
+            ParamKey::MeshDampingRatio(_) => Requirement::NonNegative,
             ParamKey::SpeedExponent => Requirement::NonNegative,
             ParamKey::MeshKvRatio(_) | ParamKey::MeshKvRatioBoth => Requirement::UnitInterval,
             _ => Requirement::Positive,
@@ -309,6 +321,7 @@ impl ParamKey {
             ParamKey::EccentricityPhase(g) => p.errors.eccentricity_phase[g as usize],
             ParamKey::PitchErrorRms(g) => p.errors.pitch_rms[g as usize],
             ParamKey::ErrorSeed => p.errors.seed,
+            ParamKey::MeshDampingRatio(i) => p.meshes[i - 1].damping_ratio,
             ParamKey::RatedSlip => p.rated_slip,
             ParamKey::SpeedExponent => p.speed_exponent,
         })
@@ -332,6 +345,7 @@ impl ParamKey {
             ParamKey::EccentricityPhase(g) => p.errors.eccentricity_phase[g as usize] = value,
             ParamKey::PitchErrorRms(g) => p.errors.pitch_rms[g as usize] = value,
             ParamKey::ErrorSeed => p.errors.seed = value,
+            ParamKey::MeshDampingRatio(i) => p.meshes[i - 1].damping_ratio = value,
             ParamKey::RatedSlip => p.rated_slip = value,
             ParamKey::SpeedExponent => p.speed_exponent = value,
         }

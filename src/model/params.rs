@@ -34,6 +34,9 @@ pub struct MeshParams {
     pub stiffness: f64,
     /// Stiffness variation kv as a fraction of km, dimensionless, in [0, 1).
     pub kv_ratio: f64,
+    /// Viscous mesh damping as a damping ratio of the mesh's own mode (the two gears on the
+    /// mean mesh stiffness), dimensionless (default 0, as the seed).
+    pub damping_ratio: f64,
 }
 
 /// Manufacturing errors of the four gears [pinion 1, gear 1, pinion 2, gear 2], along the
@@ -126,6 +129,7 @@ impl Preset {
                 meshes: [MeshParams {
                     stiffness: 4.62e6,
                     kv_ratio: DEFAULT_KV_RATIO,
+                    damping_ratio: 0.0,
                 }; 2],
                 speed_rpm: 820.0,
                 power_w: 2.2e3,

@@ -57,7 +57,7 @@ impl Recorder {
                 ));
             }
             if k >= self.window_start {
-                let w = gearbox.mesh_force(i, t, q);
+                let w = gearbox.tooth_force(i, t, x);
                 self.force_max[i] = self.force_max[i].max(w);
                 self.force_min[i] = self.force_min[i].min(w);
             }

@@ -97,7 +97,7 @@ impl SignalProbe {
     pub fn value(&self, gearbox: &Gearbox, t: f64, x: &State) -> f64 {
         match self.signal {
             Signal::Speed(d) => self.nominal_speeds[d.index()] + x[N_DOF + d.index()],
-            Signal::MeshForce(i) => gearbox.mesh_force(i - 1, t, &x.as_slice()[..N_DOF]),
+            Signal::MeshForce(i) => gearbox.tooth_force(i - 1, t, x),
         }
     }
 }

@@ -30,6 +30,7 @@ impl VariantId {
             let unused = match key {
                 ParamKey::RatedSlip => params.driver_model != DriverModel::InductionMotor,
                 ParamKey::SpeedExponent => params.load_model != LoadModel::Fan,
+                ParamKey::MeshDampingRatio(_) => value == 0.0,
                 _ => key.is_error() && value == 0.0,
             };
             if unused {
