@@ -284,13 +284,13 @@ pub fn main() -> i32 {
 
 fn print_keys() {
     let seed = Preset::Seed.params();
-    println!("{:<20} {:>12}  {:<12} meaning", "key", "seed", "unit");
+    println!("{:<32} {:>12}  {:<10} meaning", "key", "seed", "unit");
     for key in ParamKey::ALL {
         let value = key
             .get(&seed)
             .map_or_else(|| "-".to_string(), |v| format!("{v}"));
         println!(
-            "{:<20} {:>12}  {:<12} {}",
+            "{:<32} {:>12}  {:<10} {}",
             key.name(),
             value,
             key.unit(),
