@@ -28,6 +28,8 @@ pub enum ParamError {
     },
     #[error("unknown preset '{name}'; valid presets: {valid}")]
     UnknownPreset { name: String, valid: String },
+    #[error("{message}")]
+    Geometry { message: String },
 }
 
 /// A simulation or spectrum setting that cannot be used.

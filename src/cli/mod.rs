@@ -180,6 +180,10 @@ pub struct SimulateArgs {
     /// prescribed_speed [default: torque].
     #[arg(long, value_name = "MODEL")]
     pub driver: Option<String>,
+    /// Mesh stiffness shape: sinusoid (seed eq. 3) or rectangular (single/double contact from
+    /// the contact ratio; see gear.pressure_angle_deg, gear.addendum) [default: sinusoid].
+    #[arg(long, value_name = "SHAPE")]
+    pub mesh_shape: Option<String>,
     /// Load: torque (the seed) or fan (torque ~ speed^n, see load.speed_exponent)
     /// [default: torque].
     #[arg(long, value_name = "MODEL")]

@@ -41,6 +41,9 @@ impl SimulateJob {
         if let Some(d) = &args.driver {
             params.driver_model = d.parse().map_err(CliError::Input)?;
         }
+        if let Some(m) = &args.mesh_shape {
+            params.mesh_shape = m.parse().map_err(CliError::Input)?;
+        }
         if let Some(l) = &args.load {
             params.load_model = l.parse().map_err(CliError::Input)?;
         }

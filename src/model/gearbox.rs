@@ -10,10 +10,10 @@
 use nalgebra::{SMatrix, SVector};
 use serde::Serialize;
 
-use super::cycles::cos_cycles;
 use super::errors::GearErrors;
 use super::keys::Dof;
 use super::loads::{DriverModel, LoadModel, Loading, MeshPhase};
+use super::mesh_shape::{contact_ratio, MeshShape};
 use super::params::GearboxParams;
 
 /// Degrees of freedom: driver, pinion 1, gear 1, pinion 2, gear 2, load.
@@ -68,13 +68,16 @@ pub struct Mesh {
     pub damping: f64,
     /// How the stiffness is phased.
     pub phase: MeshPhase,
+    /// Its shape over a cycle, and the double-contact fraction eps - 1 (rectangular only).
+    pub shape: MeshShape,
+    pub duty: f64,
 }
 
 impl Mesh {
     /// Mesh stiffness k(t) = km - kv cos(2 pi f_m t) (seed eq. 3) at the nominal phase, N/m.
     #[inline]
     pub fn stiffness(&self, t: f64) -> f64 {
-        self.mean_stiffness - self.variation * cos_cycles(self.frequency_hz * t)
+        self.mean_stiffness + self.variation * self.shape.value(self.frequency_hz * t, self.duty)
     }
 
     /// Mesh phase in cycles: f_m t, plus z_p q_p / 2 pi when it follows the rotation.
@@ -92,7 +95,7 @@ impl Mesh {
     /// Mesh stiffness under the mesh's phase policy, N/m.
     #[inline(always)]
     pub fn stiffness_at(&self, t: f64, q: &[f64]) -> f64 {
-        self.mean_stiffness - self.variation * cos_cycles(self.phase_cycles(t, q))
+        self.mean_stiffness + self.variation * self.shape.value(self.phase_cycles(t, q), self.duty)
     }
 
     /// d k / d q_p: nonzero only when the phase follows the rotation, N/m per rad.
@@ -100,10 +103,11 @@ impl Mesh {
         match self.phase {
             MeshPhase::Time => 0.0,
             MeshPhase::Rotation => {
-                // d/dq [-kv cos(2 pi phase)] = kv z sin(2 pi phase), sin x = cos(x - 1/4 cycle).
+                // d phase / d q_p = z_p / 2 pi.
                 self.variation
+                    * self.shape.slope(self.phase_cycles(t, q))
                     * f64::from(self.teeth_pinion)
-                    * cos_cycles(self.phase_cycles(t, q) - 0.25)
+                    / std::f64::consts::TAU
             }
         }
     }
@@ -196,6 +200,18 @@ impl Gearbox {
                     2.0 * p.meshes[i].damping_ratio * (p.meshes[i].stiffness * m_e).sqrt()
                 },
                 phase: p.mesh_phase,
+                shape: p.mesh_shape,
+                duty: match p.mesh_shape {
+                    MeshShape::Sinusoid => 0.0,
+                    MeshShape::Rectangular => {
+                        contact_ratio(
+                            module_m,
+                            [zp, zg],
+                            p.pressure_angle_deg.to_radians(),
+                            p.addendum_coefficient,
+                        ) - 1.0
+                    }
+                },
             }
         };
         let meshes = [

@@ -101,11 +101,15 @@ pub enum ParamKey {
     RatedSlip,
     /// Speed exponent of a fan load.
     SpeedExponent,
+    /// Pressure angle of all gears, degrees.
+    PressureAngleDeg,
+    /// Addendum coefficient of all gears.
+    AddendumCoefficient,
 }
 
 impl ParamKey {
     /// Every key, in documentation order.
-    pub const ALL: [ParamKey; 42] = [
+    pub const ALL: [ParamKey; 44] = [
         ParamKey::ModuleMm,
         ParamKey::Teeth(ToothedGear::Pinion1),
         ParamKey::Teeth(ToothedGear::Gear1),
@@ -148,6 +152,8 @@ impl ParamKey {
         ParamKey::ErrorSeed,
         ParamKey::RatedSlip,
         ParamKey::SpeedExponent,
+        ParamKey::PressureAngleDeg,
+        ParamKey::AddendumCoefficient,
     ];
 
     /// The canonical spelling, e.g. `shaft2.stiffness`.
@@ -179,6 +185,8 @@ impl ParamKey {
             ParamKey::MeshDampingRatio(i) => format!("mesh{i}.damping_ratio"),
             ParamKey::RatedSlip => "driver.rated_slip".into(),
             ParamKey::SpeedExponent => "load.speed_exponent".into(),
+            ParamKey::PressureAngleDeg => "gear.pressure_angle_deg".into(),
+            ParamKey::AddendumCoefficient => "gear.addendum".into(),
         }
     }
 
@@ -196,6 +204,8 @@ impl ParamKey {
             ParamKey::PowerW => "W",
             ParamKey::Eccentricity(_) | ParamKey::PitchErrorRms(_) => "m",
             ParamKey::EccentricityPhase(_) => "rad",
+            ParamKey::PressureAngleDeg => "deg",
+            ParamKey::AddendumCoefficient => "1 (of m)",
             ParamKey::ErrorSeed
             | ParamKey::RatedSlip
             | ParamKey::SpeedExponent
@@ -234,6 +244,12 @@ impl ParamKey {
                 "rated slip of an induction-motor driver (used with driver = induction_motor)"
             }
             ParamKey::SpeedExponent => "n in fan torque ~ speed^n (used with load = fan)",
+            ParamKey::PressureAngleDeg => {
+                "pressure angle of all gears (used by the rectangular mesh stiffness)"
+            }
+            ParamKey::AddendumCoefficient => {
+                "addendum / module of all gears (used by the rectangular mesh stiffness)"
+            }
         }
     }
 
@@ -268,6 +284,7 @@ impl ParamKey {
             ParamKey::EccentricityPhase(_) => Requirement::Finite,
             ParamKey::RatedSlip => Requirement::UnitInterval,
             ParamKey::MeshDampingRatio(_) => Requirement::NonNegative,
+            ParamKey::PressureAngleDeg | ParamKey::AddendumCoefficient => Requirement::Positive,
             ParamKey::SpeedExponent => Requirement::NonNegative,
             ParamKey::MeshKvRatio(_) | ParamKey::MeshKvRatioBoth => Requirement::UnitInterval,
             _ => Requirement::Positive,
@@ -324,6 +341,8 @@ impl ParamKey {
             ParamKey::MeshDampingRatio(i) => p.meshes[i - 1].damping_ratio,
             ParamKey::RatedSlip => p.rated_slip,
             ParamKey::SpeedExponent => p.speed_exponent,
+            ParamKey::PressureAngleDeg => p.pressure_angle_deg,
+            ParamKey::AddendumCoefficient => p.addendum_coefficient,
         })
     }
 
@@ -348,6 +367,8 @@ impl ParamKey {
             ParamKey::MeshDampingRatio(i) => p.meshes[i - 1].damping_ratio = value,
             ParamKey::RatedSlip => p.rated_slip = value,
             ParamKey::SpeedExponent => p.speed_exponent = value,
+            ParamKey::PressureAngleDeg => p.pressure_angle_deg = value,
+            ParamKey::AddendumCoefficient => p.addendum_coefficient = value,
         }
     }
 }

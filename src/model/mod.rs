@@ -7,6 +7,7 @@ mod frequencies;
 mod gearbox;
 mod keys;
 mod loads;
+mod mesh_shape;
 mod operating_point;
 mod params;
 
@@ -23,6 +24,7 @@ pub use keys::{
     ToothedGear,
 };
 pub use loads::{DriverModel, LoadModel, Loading, MeshPhase, TorqueProfile};
+pub use mesh_shape::{contact_ratio, MeshShape};
 pub use operating_point::StaticLoads;
 pub use params::{
     GearErrorParams, GearboxParams, MeshParams, Preset, Requirement, ShaftParams, DEFAULT_KV_RATIO,

@@ -8,6 +8,7 @@ use serde::Serialize;
 use super::gearbox::Gearbox;
 use super::keys::ParamKey;
 use super::loads::{DriverModel, LoadModel, Loading, MeshPhase};
+use super::mesh_shape::{contact_ratio, MeshShape};
 use crate::error::ParamError;
 
 /// Smallest tooth count accepted. Below this a spur gear is not a gear any more; the model
@@ -85,6 +86,13 @@ pub struct GearboxParams {
     pub load_model: LoadModel,
     /// Speed exponent n of a fan load, T ~ w^n (default 2).
     pub speed_exponent: f64,
+    /// Shape of the mesh stiffness over a cycle (default the seed's sinusoid).
+    pub mesh_shape: MeshShape,
+    /// Pressure angle of all gears, degrees (default 20); used by the rectangular shape.
+    pub pressure_angle_deg: f64,
+    /// Addendum coefficient h (addendum = h m) of all gears (default 1); used by the
+    /// rectangular shape.
+    pub addendum_coefficient: f64,
 }
 
 /// Named starting points for a gearbox.
@@ -140,6 +148,9 @@ impl Preset {
                 rated_slip: 0.01,
                 load_model: LoadModel::Torque,
                 speed_exponent: 2.0,
+                mesh_shape: MeshShape::Sinusoid,
+                pressure_angle_deg: 20.0,
+                addendum_coefficient: 1.0,
             },
         }
     }
@@ -241,6 +252,35 @@ impl GearboxParams {
                 value: self.rated_slip,
                 requirement: Requirement::Positive,
             });
+        }
+        if self.mesh_shape == MeshShape::Rectangular {
+            if !(self.pressure_angle_deg > 0.0 && self.pressure_angle_deg < 45.0) {
+                return Err(ParamError::Geometry {
+                    message: format!(
+                        "gear.pressure_angle_deg = {} must lie in (0, 45) degrees",
+                        self.pressure_angle_deg
+                    ),
+                });
+            }
+            for (i, m) in self.meshes.iter().enumerate() {
+                let teeth = [self.teeth[2 * i] as u32, self.teeth[2 * i + 1] as u32];
+                let eps = contact_ratio(
+                    self.module_mm * 1e-3,
+                    teeth,
+                    self.pressure_angle_deg.to_radians(),
+                    self.addendum_coefficient,
+                );
+                if !(1.0..2.0).contains(&eps) {
+                    return Err(ParamError::Geometry {
+                        message: format!("mesh {}: contact ratio {eps:.3} is outside [1, 2): the rectangular stiffness needs one to two pairs in contact; change the tooth counts, gear.addendum or gear.pressure_angle_deg", i + 1),
+                    });
+                }
+                if 2.0 * (eps - 1.0) * m.kv_ratio >= 1.0 {
+                    return Err(ParamError::Geometry {
+                        message: format!("mesh {}: with contact ratio {eps:.3} a rectangular stiffness of kv/km = {} goes negative in single contact; lower mesh{}.kv_ratio below {:.3}", i + 1, m.kv_ratio, i + 1, 0.5 / (eps - 1.0)),
+                    });
+                }
+            }
         }
         Ok(Gearbox::from_valid_params(self.clone()))
     }

@@ -47,6 +47,8 @@ pub struct RawBase {
     pub driver: Option<Spanned<String>>,
     /// `torque` (default, the seed) or `fan`.
     pub load: Option<Spanned<String>>,
+    /// `sinusoid` (default, seed eq. 3) or `rectangular` (from the contact ratio).
+    pub mesh_shape: Option<Spanned<String>>,
 }
 
 /// One `[[axis]]`: a key (or several keys varied together) and its values.

@@ -171,6 +171,10 @@ pub fn parse_study_with(text: &str, read: FileReader) -> Result<Study, StudyErro
         base.driver_model = crate::model::DriverModel::from_str(d.get_ref())
             .map_err(|e| src.err(Some(d.span()), "base.driver", e))?;
     }
+    if let Some(m) = raw.base.as_ref().and_then(|b| b.mesh_shape.as_ref()) {
+        base.mesh_shape = crate::model::MeshShape::from_str(m.get_ref())
+            .map_err(|e| src.err(Some(m.span()), "base.mesh_shape", e))?;
+    }
     if let Some(l) = raw.base.as_ref().and_then(|b| b.load.as_ref()) {
         base.load_model = crate::model::LoadModel::from_str(l.get_ref())
             .map_err(|e| src.err(Some(l.span()), "base.load", e))?;

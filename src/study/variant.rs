@@ -31,6 +31,9 @@ impl VariantId {
                 ParamKey::RatedSlip => params.driver_model != DriverModel::InductionMotor,
                 ParamKey::SpeedExponent => params.load_model != LoadModel::Fan,
                 ParamKey::MeshDampingRatio(_) => value == 0.0,
+                ParamKey::PressureAngleDeg | ParamKey::AddendumCoefficient => {
+                    params.mesh_shape == crate::model::MeshShape::Sinusoid
+                }
                 _ => key.is_error() && value == 0.0,
             };
             if unused {
@@ -47,6 +50,9 @@ impl VariantId {
         }
         if params.mesh_phase != crate::model::MeshPhase::Time {
             feed(b"mesh_phase=rotation");
+        }
+        if params.mesh_shape != crate::model::MeshShape::Sinusoid {
+            feed(format!("mesh_shape={}", params.mesh_shape.name()).as_bytes());
         }
         if params.driver_model != DriverModel::Torque {
             feed(format!("driver={}", params.driver_model.name()).as_bytes());
