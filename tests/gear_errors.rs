@@ -119,3 +119,35 @@ fn zero_errors_change_nothing() {
     let e = some.validate().unwrap_err().to_string();
     assert!(e.contains("error.gear2.eccentricity"), "{e}");
 }
+
+#[test]
+fn a_local_tooth_fault_softens_one_tooth_and_puts_sidebands_on_the_mesh() {
+    let fault = ParamKey::ToothFault(ToothedGear::Pinion1);
+    let mut p = Preset::Seed.params();
+    p.set(fault, 0.5);
+    let g = p.validate().unwrap();
+    assert!(g.has_errors() && !g.is_periodic());
+    // Over one pinion turn (at nominal rotation) the stiffness is halved for 1 tooth in 32.
+    let turn = std::f64::consts::TAU / g.driver_speed;
+    let q = [0.0; 6];
+    let n = 320_000;
+    let soft = (0..n)
+        .filter(|j| {
+            let t = (*j as f64 + 0.5) / n as f64 * turn;
+            g.mesh_stiffness(0, t, &q) < 0.75 * g.meshes[0].mean_stiffness
+        })
+        .count();
+    assert!(
+        (soft as f64 / n as f64 - 1.0 / 32.0).abs() < 1e-4,
+        "{soft} of {n}"
+    );
+    // Mesh 2 is untouched.
+    assert_eq!(g.mesh_stiffness(1, 0.3, &q), g.meshes[1].stiffness(0.3));
+    // The signature Diehl and Tang measured: sidebands f_m1 +- f_r1.
+    let none = run(&[], 8.0, 131_072);
+    let faulty = run(&[(fault, 0.5)], 8.0, 131_072);
+    for name in ["f_m1-f_r1", "f_m1+f_r1"] {
+        assert!(!get(&none, name).present, "{name} without the fault");
+        assert!(get(&faulty, name).present, "{name} with the fault");
+    }
+}

@@ -125,8 +125,8 @@ fn parameters_round_trip_through_their_keys() {
     p.set(ParamKey::MeshKvRatioBoth, 0.35);
     assert_eq!(p.meshes[0].kv_ratio, 0.35);
     assert_eq!(p.meshes[1].kv_ratio, 0.35);
-    // 23 of the seed model, 13 of the gear errors, 2 of the drive and load models, 2 mesh damping ratios, 2 of the tooth geometry.
-    assert_eq!(ParamKey::columns().count(), 42);
+    // 23 of the seed model, 13 of the gear errors, 2 of the drive and load models, 2 mesh damping ratios, 2 of the tooth geometry, 4 tooth faults.
+    assert_eq!(ParamKey::columns().count(), 46);
     assert_eq!(N_DOF, 6);
 }
 

@@ -84,6 +84,9 @@ impl GearError {
 pub struct MeshErrors {
     pub pinion: GearError,
     pub gear: GearError,
+    /// Local tooth fault of the pinion and of the gear: the mesh stiffness is multiplied by
+    /// this factor while that gear's tooth 0 is in contact (1: no fault, 0: no contact).
+    pub fault: [f64; 2],
     pub teeth: [u32; 2],
     /// Nominal speeds of pinion and gear, rad/s (absolute angle = speed t + deviation).
     pub speed: [f64; 2],
@@ -96,6 +99,25 @@ impl MeshErrors {
         self.pinion
             .error(self.speed[0] * t + q_pinion, self.teeth[0])
             + self.gear.error(self.speed[1] * t + q_gear, self.teeth[1])
+    }
+
+    /// The fault factor on the mesh stiffness at (t, q_p, q_g): the product of the pinion's
+    /// and the gear's while their faulty tooth (tooth 0, whose cycle starts at angle 0) is in
+    /// contact.
+    #[inline]
+    pub fn fault_factor(&self, t: f64, q_pinion: f64, q_gear: f64) -> f64 {
+        let on = |theta: f64, z: u32| {
+            let c = theta * f64::from(z) / std::f64::consts::TAU;
+            (c.floor() as i64).rem_euclid(i64::from(z)) == 0
+        };
+        let mut f = 1.0;
+        if self.fault[0] != 1.0 && on(self.speed[0] * t + q_pinion, self.teeth[0]) {
+            f *= self.fault[0];
+        }
+        if self.fault[1] != 1.0 && on(self.speed[1] * t + q_gear, self.teeth[1]) {
+            f *= self.fault[1];
+        }
+        f
     }
 
     /// [d e / d q_p, d e / d q_g].
@@ -121,7 +143,8 @@ impl GearErrors {
         teeth: [u32; 4],
         speeds: [f64; 4],
     ) -> Option<GearErrors> {
-        let any = p.eccentricity.iter().chain(&p.pitch_rms).any(|v| *v != 0.0);
+        let any = p.eccentricity.iter().chain(&p.pitch_rms).any(|v| *v != 0.0)
+            || p.fault.iter().any(|f| *f != 1.0);
         if !any {
             return None;
         }
@@ -133,6 +156,7 @@ impl GearErrors {
         let mesh = |i: usize| MeshErrors {
             pinion: gear(2 * i),
             gear: gear(2 * i + 1),
+            fault: [p.fault[2 * i], p.fault[2 * i + 1]],
             teeth: [teeth[2 * i], teeth[2 * i + 1]],
             speed: [speeds[2 * i], speeds[2 * i + 1]],
         };

@@ -378,7 +378,26 @@ impl Gearbox {
     #[inline]
     pub fn mesh_force(&self, index: usize, t: f64, q: &[f64]) -> f64 {
         let m = &self.meshes[index];
-        m.stiffness_at(t, q) * (m.deflection(q) - self.transmission_error(index, t, q))
+        self.mesh_stiffness(index, t, q) * (m.deflection(q) - self.transmission_error(index, t, q))
+    }
+
+    /// Stiffness of mesh `index` at (t, q): its shape and phase, times the local fault factor
+    /// while a faulty tooth is in contact, N/m.
+    #[inline]
+    pub fn mesh_stiffness(&self, index: usize, t: f64, q: &[f64]) -> f64 {
+        self.meshes[index].stiffness_at(t, q) * self.fault_factor(index, t, q)
+    }
+
+    /// The local fault factor of mesh `index` at (t, q) (1 without faults).
+    #[inline]
+    fn fault_factor(&self, index: usize, t: f64, q: &[f64]) -> f64 {
+        match &self.errors {
+            None => 1.0,
+            Some(e) => {
+                let m = &self.meshes[index];
+                e.meshes[index].fault_factor(t, q[m.pinion.index()], q[m.gear.index()])
+            }
+        }
     }
 
     /// The whole tooth force of mesh `index` in state `x`: the elastic force
@@ -462,12 +481,12 @@ impl Gearbox {
         let mut k = self.assemble_shafts(|s| s.stiffness);
         for (index, m) in self.meshes.iter().enumerate() {
             let g = m.deflection_vector();
-            let km = m.stiffness_at(t, q);
+            let km = self.mesh_stiffness(index, t, q);
             k += g * g.transpose() * km;
             // W = k(q_p) (delta - e): dW/dq_p gains (delta - e) dk/dq_p; it acts on both gears
             // through g.
             let stretch = m.deflection(q) - self.transmission_error(index, t, q);
-            let extra = stretch * m.stiffness_slope(t, q);
+            let extra = stretch * m.stiffness_slope(t, q) * self.fault_factor(index, t, q);
             if extra != 0.0 {
                 for (i, gi) in g.iter().enumerate() {
                     k[(i, m.pinion.index())] += gi * extra;
@@ -507,10 +526,7 @@ impl Gearbox {
             self.derivative_with(x, k, (self.driver_torque, self.load_torque), [0.0; 2])
         } else {
             let q = &x.as_slice()[..N_DOF];
-            let k = [
-                self.meshes[0].stiffness_at(t, q),
-                self.meshes[1].stiffness_at(t, q),
-            ];
+            let k = [self.mesh_stiffness(0, t, q), self.mesh_stiffness(1, t, q)];
             let e = [
                 self.transmission_error(0, t, q),
                 self.transmission_error(1, t, q),

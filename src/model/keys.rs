@@ -95,6 +95,8 @@ pub enum ParamKey {
     PitchErrorRms(ToothedGear),
     /// Seed of the drawn pitch errors.
     ErrorSeed,
+    /// Local tooth fault of a gear: stiffness factor while its tooth 0 is in contact.
+    ToothFault(ToothedGear),
     /// Viscous mesh damping ratio of a mesh.
     MeshDampingRatio(MeshIndex),
     /// Rated slip of an induction-motor driver.
@@ -109,7 +111,7 @@ pub enum ParamKey {
 
 impl ParamKey {
     /// Every key, in documentation order.
-    pub const ALL: [ParamKey; 44] = [
+    pub const ALL: [ParamKey; 48] = [
         ParamKey::ModuleMm,
         ParamKey::Teeth(ToothedGear::Pinion1),
         ParamKey::Teeth(ToothedGear::Gear1),
@@ -150,6 +152,10 @@ impl ParamKey {
         ParamKey::EccentricityPhase(ToothedGear::Gear2),
         ParamKey::PitchErrorRms(ToothedGear::Gear2),
         ParamKey::ErrorSeed,
+        ParamKey::ToothFault(ToothedGear::Pinion1),
+        ParamKey::ToothFault(ToothedGear::Gear1),
+        ParamKey::ToothFault(ToothedGear::Pinion2),
+        ParamKey::ToothFault(ToothedGear::Gear2),
         ParamKey::RatedSlip,
         ParamKey::SpeedExponent,
         ParamKey::PressureAngleDeg,
@@ -182,6 +188,7 @@ impl ParamKey {
             ParamKey::EccentricityPhase(g) => format!("error.{}.eccentricity_phase", g.name()),
             ParamKey::PitchErrorRms(g) => format!("error.{}.pitch_rms", g.name()),
             ParamKey::ErrorSeed => "error.seed".into(),
+            ParamKey::ToothFault(g) => format!("fault.{}.stiffness_factor", g.name()),
             ParamKey::MeshDampingRatio(i) => format!("mesh{i}.damping_ratio"),
             ParamKey::RatedSlip => "driver.rated_slip".into(),
             ParamKey::SpeedExponent => "load.speed_exponent".into(),
@@ -207,6 +214,7 @@ impl ParamKey {
             ParamKey::PressureAngleDeg => "deg",
             ParamKey::AddendumCoefficient => "1 (of m)",
             ParamKey::ErrorSeed
+            | ParamKey::ToothFault(_)
             | ParamKey::RatedSlip
             | ParamKey::SpeedExponent
             | ParamKey::MeshDampingRatio(_) => "1",
@@ -237,6 +245,9 @@ impl ParamKey {
                 "RMS of seeded random tooth-by-tooth pitch errors (zero mean), per gear"
             }
             ParamKey::ErrorSeed => "seed of the drawn pitch errors (a whole number)",
+            ParamKey::ToothFault(_) => {
+                "local fault: mesh stiffness factor while tooth 0 is in contact (1 none, 0 missing contact)"
+            }
             ParamKey::MeshDampingRatio(_) => {
                 "viscous mesh damping as a damping ratio of the mesh mode, c = 2 zeta sqrt(km m_e)"
             }
@@ -262,6 +273,7 @@ impl ParamKey {
                 | ParamKey::EccentricityPhase(_)
                 | ParamKey::PitchErrorRms(_)
                 | ParamKey::ErrorSeed
+                | ParamKey::ToothFault(_)
         )
     }
 
@@ -282,6 +294,7 @@ impl ParamKey {
             | ParamKey::PitchErrorRms(_)
             | ParamKey::ErrorSeed => Requirement::NonNegative,
             ParamKey::EccentricityPhase(_) => Requirement::Finite,
+            ParamKey::ToothFault(_) => Requirement::Fraction,
             ParamKey::RatedSlip => Requirement::UnitInterval,
             ParamKey::MeshDampingRatio(_) => Requirement::NonNegative,
             ParamKey::PressureAngleDeg | ParamKey::AddendumCoefficient => Requirement::Positive,
@@ -338,6 +351,7 @@ impl ParamKey {
             ParamKey::EccentricityPhase(g) => p.errors.eccentricity_phase[g as usize],
             ParamKey::PitchErrorRms(g) => p.errors.pitch_rms[g as usize],
             ParamKey::ErrorSeed => p.errors.seed,
+            ParamKey::ToothFault(g) => p.errors.fault[g as usize],
             ParamKey::MeshDampingRatio(i) => p.meshes[i - 1].damping_ratio,
             ParamKey::RatedSlip => p.rated_slip,
             ParamKey::SpeedExponent => p.speed_exponent,
@@ -364,6 +378,7 @@ impl ParamKey {
             ParamKey::EccentricityPhase(g) => p.errors.eccentricity_phase[g as usize] = value,
             ParamKey::PitchErrorRms(g) => p.errors.pitch_rms[g as usize] = value,
             ParamKey::ErrorSeed => p.errors.seed = value,
+            ParamKey::ToothFault(g) => p.errors.fault[g as usize] = value,
             ParamKey::MeshDampingRatio(i) => p.meshes[i - 1].damping_ratio = value,
             ParamKey::RatedSlip => p.rated_slip = value,
             ParamKey::SpeedExponent => p.speed_exponent = value,

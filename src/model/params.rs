@@ -42,7 +42,7 @@ pub struct MeshParams {
 
 /// Manufacturing errors of the four gears [pinion 1, gear 1, pinion 2, gear 2], along the
 /// line of action; all zero by default (the seed's perfect gears).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct GearErrorParams {
     /// Eccentricity (runout) amplitude, m.
     pub eccentricity: [f64; 4],
@@ -52,6 +52,21 @@ pub struct GearErrorParams {
     pub pitch_rms: [f64; 4],
     /// Seed of the pitch errors (a whole number).
     pub seed: f64,
+    /// Local tooth fault: stiffness factor while tooth 0 of the gear is in contact, in [0, 1]
+    /// (1: none, 0: missing contact).
+    pub fault: [f64; 4],
+}
+
+impl Default for GearErrorParams {
+    fn default() -> Self {
+        GearErrorParams {
+            eccentricity: [0.0; 4],
+            eccentricity_phase: [0.0; 4],
+            pitch_rms: [0.0; 4],
+            seed: 0.0,
+            fault: [1.0; 4],
+        }
+    }
 }
 
 /// A gearbox as written by a user: every value a plain number, not yet checked. Turn it into a
@@ -188,6 +203,8 @@ pub enum Requirement {
     UnitInterval,
     /// Any finite number.
     Finite,
+    /// In [0, 1].
+    Fraction,
 }
 
 impl Requirement {
@@ -199,6 +216,7 @@ impl Requirement {
                 Requirement::TeethCount => v >= MIN_TEETH && v.fract() == 0.0,
                 Requirement::UnitInterval => (0.0..1.0).contains(&v),
                 Requirement::Finite => true,
+                Requirement::Fraction => (0.0..=1.0).contains(&v),
             }
     }
 }
@@ -215,6 +233,7 @@ impl fmt::Display for Requirement {
                 f.write_str("must be in [0, 1): kv >= km would make the mesh stiffness negative")
             }
             Requirement::Finite => f.write_str("must be a finite number"),
+            Requirement::Fraction => f.write_str("must be in [0, 1]"),
         }
     }
 }

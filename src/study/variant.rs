@@ -31,6 +31,7 @@ impl VariantId {
                 ParamKey::RatedSlip => params.driver_model != DriverModel::InductionMotor,
                 ParamKey::SpeedExponent => params.load_model != LoadModel::Fan,
                 ParamKey::MeshDampingRatio(_) => value == 0.0,
+                ParamKey::ToothFault(_) => value == 1.0,
                 ParamKey::PressureAngleDeg | ParamKey::AddendumCoefficient => {
                     params.mesh_shape == crate::model::MeshShape::Sinusoid
                 }
