@@ -2,10 +2,9 @@
 
 mod common;
 
-use common::disturbed_state;
+use common::{assert_jacobian_matches_differences, disturbed_state};
 use gearsweep::model::{Dof, DriverModel, LoadModel, MeshPhase, ParamKey, Preset, TorqueProfile};
 use gearsweep::simulation::{simulate, Signal, SimulationOptions};
-use gearsweep::solver::OdeSystem;
 
 fn motor_and_fan(slip: f64, load_factor: f64) -> gearsweep::model::GearboxParams {
     let mut p = Preset::Seed.params();
@@ -93,24 +92,7 @@ fn motor_and_fan_keep_the_jacobian_exact() {
         p.set(ParamKey::SpeedExponent, 2.5);
         let g = p.validate().unwrap();
         let x = disturbed_state(&g);
-        let t = 0.0171;
-        let j = g.jacobian(t, &x);
-        for col in 0..12 {
-            let h = if col < 6 { 1e-9 } else { 1e-5 };
-            let (mut up, mut down) = (x, x);
-            up[col] += h;
-            down[col] -= h;
-            let fd = (g.rhs(t, &up) - g.rhs(t, &down)) / (2.0 * h);
-            let scale = j.column(col).amax().max(1.0);
-            for row in 0..12 {
-                assert!(
-                    (fd[row] - j[(row, col)]).abs() < 1e-5 * scale,
-                    "{driver:?}: J[{row},{col}] {} vs {}",
-                    j[(row, col)],
-                    fd[row]
-                );
-            }
-        }
+        assert_jacobian_matches_differences(&g, 0.0171, &x, &format!("{driver:?}"));
     }
 }
 

@@ -3,10 +3,9 @@
 
 mod common;
 
-use common::disturbed_state;
+use common::{assert_jacobian_matches_differences, disturbed_state};
 use gearsweep::model::{MeshPhase, ParamKey, Preset, ToothedGear};
 use gearsweep::simulation::{simulate, CharacteristicAmplitude, Signal, SimulationOptions};
-use gearsweep::solver::OdeSystem;
 use gearsweep::study::VariantId;
 
 /// The characteristic amplitudes of the seed with `set` applied, mesh-1 force analysed with
@@ -82,23 +81,7 @@ fn errors_keep_the_jacobian_exact() {
     let x = disturbed_state(&g);
     // Several times, so that some fall in a tooth-to-tooth transition.
     for t in [0.0123, 0.0161, 0.0207, 0.0311] {
-        let j = g.jacobian(t, &x);
-        for col in 0..6 {
-            let h = 1e-9;
-            let (mut up, mut down) = (x, x);
-            up[col] += h;
-            down[col] -= h;
-            let fd = (g.rhs(t, &up) - g.rhs(t, &down)) / (2.0 * h);
-            let scale = j.column(col).amax().max(1.0);
-            for row in 0..12 {
-                assert!(
-                    (fd[row] - j[(row, col)]).abs() < 1e-5 * scale,
-                    "t {t}: J[{row},{col}] {} vs {}",
-                    j[(row, col)],
-                    fd[row]
-                );
-            }
-        }
+        assert_jacobian_matches_differences(&g, t, &x, "gear errors");
     }
 }
 

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{disturbed_state, seed_with_kv};
+use common::{assert_jacobian_matches_differences, disturbed_state, seed_with_kv};
 use gearsweep::model::{CharacteristicFrequencies, ParamKey, Preset, N_DOF};
 
 fn close(a: f64, b: f64, rel: f64) -> bool {
@@ -231,24 +231,7 @@ fn rotation_phased_mesh_has_the_exact_jacobian_and_tooth_periodicity() {
     let g = p.validate().unwrap();
     let x = disturbed_state(&g);
     let t = 0.0123;
-    let j = g.jacobian(t, &x);
-    for col in 0..12 {
-        // Steps suited to angles (rad) and speeds (rad/s) respectively.
-        let h = if col < 6 { 1e-9 } else { 1e-5 };
-        let (mut up, mut down) = (x, x);
-        up[col] += h;
-        down[col] -= h;
-        let fd = (g.rhs(t, &up) - g.rhs(t, &down)) / (2.0 * h);
-        for row in 0..12 {
-            let scale = j.column(col).amax().max(1.0);
-            assert!(
-                (fd[row] - j[(row, col)]).abs() < 1e-5 * scale,
-                "J[{row},{col}] {} vs {}",
-                j[(row, col)],
-                fd[row]
-            );
-        }
-    }
+    assert_jacobian_matches_differences(&g, t, &x, "rotation phase");
     // The phase follows the pinion: turning it by one tooth pitch leaves the stiffness alone,
     // half a pitch moves it to the other extreme.
     let m = &g.meshes[0];

@@ -73,3 +73,26 @@ pub fn gearsweep(args: &[&str]) -> Output {
         .output()
         .expect("binary runs")
 }
+
+/// Asserts that the gearbox's exact Jacobian at (t, x) matches central differences of its
+/// right-hand side (steps suited to angles, rad, and speeds, rad/s), column by column.
+pub fn assert_jacobian_matches_differences(g: &Gearbox, t: f64, x: &State, context: &str) {
+    use gearsweep::solver::OdeSystem;
+    let j = g.jacobian(t, x);
+    for col in 0..N_STATE {
+        let h = if col < N_STATE / 2 { 1e-9 } else { 1e-5 };
+        let (mut up, mut down) = (*x, *x);
+        up[col] += h;
+        down[col] -= h;
+        let fd = (g.rhs(t, &up) - g.rhs(t, &down)) / (2.0 * h);
+        let scale = j.column(col).amax().max(1.0);
+        for row in 0..N_STATE {
+            assert!(
+                (fd[row] - j[(row, col)]).abs() < 1e-5 * scale,
+                "{context}, t {t}: J[{row},{col}] {} vs {}",
+                j[(row, col)],
+                fd[row]
+            );
+        }
+    }
+}
