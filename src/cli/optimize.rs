@@ -233,7 +233,7 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
     parity_plot(&out, &spec, &outcome)?;
 
     match (&outcome.best, &best_row) {
-        (Some(b), Some(row)) => {
+        (Some(b), Some(_)) => {
             println!(
                 "recommended ({}): {}",
                 if outcome.converged {
@@ -264,7 +264,6 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
                 base_margin(&spec, &base_row),
                 best_floquet.as_ref().map_or("-".into(), |f| format!("{:.4} ({})", f.max_modulus, if f.stable { "stable" } else { "UNSTABLE" })),
             );
-            let _ = row;
         }
         _ => println!(
             "no candidate completed a true run; see {}",

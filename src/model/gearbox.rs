@@ -455,8 +455,8 @@ impl Gearbox {
         (td, tl)
     }
 
-    /// [d T_D / d v_d, d T_L / d v_l] at (t, v_d, v_l), N m s/rad.
-    fn torque_slopes(&self, t: f64, v_d: f64, v_l: f64) -> [f64; 2] {
+    /// [d T_D / d v_d, d T_L / d v_l] at (t, v_l), N m s/rad (the motor's is constant).
+    fn torque_slopes(&self, t: f64, v_l: f64) -> [f64; 2] {
         let (td, tl) = self.torques_at(t);
         let d = match self.driver_model {
             DriverModel::InductionMotor => -td / (self.synchronous_speed - self.driver_speed),
@@ -469,7 +469,6 @@ impl Gearbox {
             }
             LoadModel::Torque => 0.0,
         };
-        let _ = v_d;
         [d, l]
     }
 
@@ -503,7 +502,7 @@ impl Gearbox {
             }
         }
         let mut a = self.state_matrix_for(&k);
-        let [dd, dl] = self.torque_slopes(t, x[N_DOF], x[2 * N_DOF - 1]);
+        let [dd, dl] = self.torque_slopes(t, x[2 * N_DOF - 1]);
         a[(N_DOF, N_DOF)] += dd * self.inv_inertia[0];
         a[(2 * N_DOF - 1, 2 * N_DOF - 1)] -= dl * self.inv_inertia[N_DOF - 1];
         if self.driver_model == DriverModel::PrescribedSpeed {
