@@ -22,7 +22,7 @@ fn io(context: impl Into<String>) -> impl FnOnce(std::io::Error) -> CliError {
     move |source| CliError::Io { context, source }
 }
 
-fn polars_err(context: impl Into<String>) -> impl FnOnce(PolarsError) -> CliError {
+pub fn polars_err(context: impl Into<String>) -> impl FnOnce(PolarsError) -> CliError {
     let context = context.into();
     move |e| CliError::Internal(format!("{context}: {e}"))
 }

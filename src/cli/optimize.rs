@@ -18,17 +18,13 @@ use gearsweep::study::{Study, VariantId};
 use gearsweep::sweep::{run_params, VariantRow};
 
 use super::charts::plot_parity;
-use super::dataset::{self, VARIANTS};
+use super::dataset::{self, polars_err, VARIANTS};
 use super::output::{rename, temporary, write_atomic};
 use super::sweep::load;
 use super::{CliError, OptimizeArgs};
 
 /// Variant indices of the loop's own evaluations start here, far above any study's.
 const LOOP_INDEX_BASE: u64 = 1 << 48;
-
-fn polars_err(context: &str) -> impl FnOnce(PolarsError) -> CliError + '_ {
-    move |e| CliError::Internal(format!("{context}: {e}"))
-}
 
 /// The study's usable results as scaled samples: completed, not unstable, finite metric.
 fn read_samples(
