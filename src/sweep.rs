@@ -123,8 +123,11 @@ pub fn run_params(
     id: VariantId,
     params: &GearboxParams,
 ) -> VariantResult {
+    let validated = params.validate();
+    // The resolved values where validation derived some (km from ISO 6336).
+    let resolved = validated.as_ref().map_or(params, |g| g.params());
     let columns: Vec<f64> = ParamKey::columns()
-        .map(|k| k.get(params).expect("column"))
+        .map(|k| k.get(resolved).expect("column"))
         .collect();
     let names = characteristic_names(study);
     let nan_row = |status: &str, reason: String| VariantRow {
@@ -162,7 +165,7 @@ pub fn run_params(
         rhs_evals: 0,
         wall_s: 0.0,
     };
-    let gearbox = match params.validate() {
+    let gearbox = match validated {
         Ok(g) => g,
         Err(e) => {
             return VariantResult {

@@ -125,8 +125,10 @@ fn parameters_round_trip_through_their_keys() {
     p.set(ParamKey::MeshKvRatioBoth, 0.35);
     assert_eq!(p.meshes[0].kv_ratio, 0.35);
     assert_eq!(p.meshes[1].kv_ratio, 0.35);
-    // 23 of the seed model, 13 of the gear errors, 2 of the drive and load models, 2 mesh damping ratios, 2 of the tooth geometry, 4 tooth faults.
-    assert_eq!(ParamKey::columns().count(), 46);
+    // 23 of the seed model, 13 of the gear errors, 2 of the drive and load models, 2 mesh
+    // damping ratios, 2 of the tooth geometry, 4 tooth faults, 4 profile shifts, 2 face
+    // widths, 2 helix angles, 1 Fourier series length.
+    assert_eq!(ParamKey::columns().count(), 55);
     assert_eq!(N_DOF, 6);
 }
 

@@ -58,12 +58,8 @@ enum Command {
 
 #[derive(Args)]
 pub struct ModesArgs {
-    /// Starting gearbox.
-    #[arg(long, default_value = "seed")]
-    pub preset: String,
-    /// Override a parameter, e.g. --set shaft1.stiffness=9000 (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
+    #[command(flatten)]
+    pub model: ModelArgs,
     /// Driver speed range MIN:MAX, rpm [default: nominal speed -30 % to +30 %].
     #[arg(long, value_name = "MIN:MAX")]
     pub speed_range: Option<String>,
@@ -127,14 +123,42 @@ pub struct MergeArgs {
     pub dir: PathBuf,
 }
 
+/// The gearbox a command works on: a preset, overrides and the model policies.
 #[derive(Args)]
-pub struct SimulateArgs {
+pub struct ModelArgs {
     /// Starting gearbox.
     #[arg(long, default_value = "seed")]
     pub preset: String,
     /// Override a parameter, e.g. --set shaft1.stiffness=9000 (repeatable; see `gearsweep keys`).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+    /// Mesh stiffness phase: time (seed eq. 3) or rotation (follows the pinion) [default: time].
+    #[arg(long, value_name = "PHASE")]
+    pub mesh_phase: Option<String>,
+    /// Driver: torque (the seed), induction_motor (linear slip, see driver.rated_slip) or
+    /// prescribed_speed [default: torque].
+    #[arg(long, value_name = "MODEL")]
+    pub driver: Option<String>,
+    /// Mesh stiffness shape: sinusoid (seed eq. 3), rectangular (single/double contact from
+    /// the contact ratio; see gear.pressure_angle_deg, gear.addendum, profile_shift.*) or
+    /// contact_length (contact-line length, spur or helical; see mesh*.helix_angle_deg,
+    /// mesh*.face_width, mesh.fourier_terms) [default: sinusoid].
+    #[arg(long, value_name = "SHAPE")]
+    pub mesh_shape: Option<String>,
+    /// Mean mesh stiffness: given (mesh1.stiffness, mesh2.stiffness) or iso6336 (ISO 6336-1
+    /// method B from the geometry; needs mesh*.face_width) [default: given].
+    #[arg(long, value_name = "SOURCE")]
+    pub mesh_stiffness: Option<String>,
+    /// Load: torque (the seed) or fan (torque ~ speed^n, see load.speed_exponent)
+    /// [default: torque].
+    #[arg(long, value_name = "MODEL")]
+    pub load: Option<String>,
+}
+
+#[derive(Args)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
     /// Simulated time, s [default: 100].
     #[arg(long, value_name = "S")]
     pub t_end: Option<f64>,
@@ -173,21 +197,6 @@ pub struct SimulateArgs {
     /// Time series written with --out: window (the FFT window) or full (every sample) [default: window].
     #[arg(long, value_name = "POLICY")]
     pub series: Option<String>,
-    /// Mesh stiffness phase: time (seed eq. 3) or rotation (follows the pinion) [default: time].
-    #[arg(long, value_name = "PHASE")]
-    pub mesh_phase: Option<String>,
-    /// Driver: torque (the seed), induction_motor (linear slip, see driver.rated_slip) or
-    /// prescribed_speed [default: torque].
-    #[arg(long, value_name = "MODEL")]
-    pub driver: Option<String>,
-    /// Mesh stiffness shape: sinusoid (seed eq. 3) or rectangular (single/double contact from
-    /// the contact ratio; see gear.pressure_angle_deg, gear.addendum) [default: sinusoid].
-    #[arg(long, value_name = "SHAPE")]
-    pub mesh_shape: Option<String>,
-    /// Load: torque (the seed) or fan (torque ~ speed^n, see load.speed_exponent)
-    /// [default: torque].
-    #[arg(long, value_name = "MODEL")]
-    pub load: Option<String>,
     /// Amplitude axis of the plots: log or linear [default: log].
     #[arg(long, value_name = "SCALE", default_value = "log")]
     pub plot_scale: String,

@@ -1,14 +1,12 @@
 //! `gearsweep modes`: natural frequencies, the Campbell diagram over a speed range with its
 //! crossing speeds, and Floquet stability across the range.
 
-use std::str::FromStr;
-
 use serde_json::json;
 
 use gearsweep::campbell::{campbell, CampbellDiagram, SpeedRange};
 use gearsweep::floquet;
 use gearsweep::modal::{self, ModalAnalysis};
-use gearsweep::model::{parse_assignment, GearboxParams, ParamKey, Preset};
+use gearsweep::model::{GearboxParams, ParamKey, Preset};
 
 use super::charts::{plot_campbell, StabilityPoint};
 use super::output::{rename, temporary, write_atomic};
@@ -18,12 +16,7 @@ use super::{CliError, ModesArgs};
 const DEFAULT_RANGE: [f64; 2] = [0.7, 1.3];
 
 pub fn run(args: &ModesArgs) -> Result<(), CliError> {
-    let preset = Preset::from_str(&args.preset).map_err(CliError::input)?;
-    let mut params = preset.params();
-    for text in &args.set {
-        let (key, value) = parse_assignment(text).map_err(CliError::input)?;
-        params.set(key, value);
-    }
+    let (preset, params) = args.model.params()?;
     let gearbox = params.validate().map_err(CliError::input)?;
     let range = match &args.speed_range {
         Some(text) => parse_range(text)?,

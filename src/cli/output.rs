@@ -15,8 +15,10 @@ use super::CliError;
 
 /// The one JSON object `simulate --json` prints and `report.json` holds.
 pub fn report_json(job: &SimulateJob, r: &SimulationReport) -> Value {
+    // The resolved values: km from ISO 6336 when that is the source.
     let params: serde_json::Map<String, Value> = job
-        .params
+        .gearbox
+        .params()
         .columns()
         .into_iter()
         .map(|(k, v)| (k, json!(v)))
@@ -46,6 +48,15 @@ pub fn report_json(job: &SimulateJob, r: &SimulationReport) -> Value {
         })).collect::<Vec<_>>(),
         "metrics": r.metrics,
         "static_loads": r.static_loads,
+        "meshes": job.gearbox.meshes.iter().map(|m| json!({
+            "shape": m.shape,
+            "mean_stiffness_n_per_m": m.mean_stiffness,
+            "variation_n_per_m": m.variation,
+            "contact": m.geometry,
+            "fourier_terms": m.contact.fourier_terms,
+            "mesh_stiffness_source": job.gearbox.params().mesh_stiffness,
+            "iso6336": m.iso,
+        })).collect::<Vec<_>>(),
         "operating_point": {
             "driver_torque_nm": job.gearbox.driver_torque,
             "load_torque_nm": job.gearbox.load_torque,
@@ -93,20 +104,38 @@ pub fn write_outputs(
     write_atomic(&dir.join("spectrum.csv"), csv.as_bytes())?;
 
     let o = job.settings.options();
-    let kv: Vec<String> = job
-        .params
-        .meshes
-        .iter()
-        .map(|m| m.kv_ratio.to_string())
-        .collect();
+    let stiffness_note = if job.gearbox.meshes.iter().all(|m| m.shape.uses_kv()) {
+        let kv: Vec<String> = job
+            .params
+            .meshes
+            .iter()
+            .map(|m| m.kv_ratio.to_string())
+            .collect();
+        format!("kv/km = {} (assumed; the seed gives none)", kv.join(", "))
+    } else {
+        let eps: Vec<String> = job
+            .gearbox
+            .meshes
+            .iter()
+            .map(|m| {
+                format!(
+                    "{:.3}/{:.3}",
+                    m.contact.profile_ratio, m.contact.overlap_ratio
+                )
+            })
+            .collect();
+        format!(
+            "k ~ contact length, eps_alpha/eps_beta = {}",
+            eps.join(", ")
+        )
+    };
     let (w0, w1) = r
         .metrics
         .as_ref()
         .map_or((0.0, 0.0), |m| (m.window_start_s, m.window_end_s));
     let footnote = format!(
-        "kv/km = {} (assumed; the seed gives none) | {} rtol {:e} | Hann, nfft {}, \
+        "{stiffness_note} | {} rtol {:e} | Hann, nfft {}, \
          {:.2} Hz/bin, window {w0:.3}-{w1:.3} s | dots: peaks | solid: present (>= {}x floor), dashed: not",
-        kv.join(", "),
         o.method,
         o.rtol,
         o.nfft,

@@ -10,7 +10,7 @@ use gearsweep::solver::Method;
 
 use super::output::{self, report_json};
 use super::plot::AmplitudeScale;
-use super::{CliError, SimulateArgs};
+use super::{CliError, ModelArgs, SimulateArgs};
 
 /// Everything `simulate` needs, parsed and validated before anything runs or is written.
 pub struct SimulateJob {
@@ -23,30 +23,7 @@ pub struct SimulateJob {
 
 impl SimulateJob {
     pub fn from_args(args: &SimulateArgs) -> Result<SimulateJob, CliError> {
-        let preset = Preset::from_str(&args.preset).map_err(CliError::input)?;
-        let mut params = preset.params();
-        for text in &args.set {
-            let (key, value) = parse_assignment(text).map_err(CliError::input)?;
-            params.set(key, value);
-        }
-        match args.mesh_phase.as_deref() {
-            None | Some("time") => {}
-            Some("rotation") => params.mesh_phase = MeshPhase::Rotation,
-            Some(other) => {
-                return Err(CliError::Input(format!(
-                    "unknown mesh phase '{other}'; valid: time, rotation"
-                )))
-            }
-        }
-        if let Some(d) = &args.driver {
-            params.driver_model = d.parse().map_err(CliError::Input)?;
-        }
-        if let Some(m) = &args.mesh_shape {
-            params.mesh_shape = m.parse().map_err(CliError::Input)?;
-        }
-        if let Some(l) = &args.load {
-            params.load_model = l.parse().map_err(CliError::Input)?;
-        }
+        let (preset, params) = args.model.params()?;
         let gearbox = params.validate().map_err(CliError::input)?;
         let mut o = SimulationOptions::default();
         if let Some(v) = args.t_end {
@@ -211,5 +188,49 @@ fn print_summary(job: &SimulateJob, r: &SimulationReport) {
     }
     for n in &r.notes {
         println!("note: {n}");
+    }
+}
+
+impl ModelArgs {
+    /// The preset with every `--set` and model policy applied (not yet validated); a `--set`
+    /// of a key the chosen models do not use is refused, since it would change nothing.
+    pub fn params(&self) -> Result<(Preset, GearboxParams), CliError> {
+        let preset = Preset::from_str(&self.preset).map_err(CliError::input)?;
+        let mut params = preset.params();
+        let mut set_keys = Vec::new();
+        for text in &self.set {
+            let (key, value) = parse_assignment(text).map_err(CliError::input)?;
+            params.set(key, value);
+            set_keys.push(key);
+        }
+        match self.mesh_phase.as_deref() {
+            None | Some("time") => {}
+            Some("rotation") => params.mesh_phase = MeshPhase::Rotation,
+            Some(other) => {
+                return Err(CliError::Input(format!(
+                    "unknown mesh phase '{other}'; valid: time, rotation"
+                )))
+            }
+        }
+        if let Some(d) = &self.driver {
+            params.driver_model = d.parse().map_err(CliError::Input)?;
+        }
+        if let Some(m) = &self.mesh_shape {
+            params.mesh_shape = m.parse().map_err(CliError::Input)?;
+        }
+        if let Some(l) = &self.load {
+            params.load_model = l.parse().map_err(CliError::Input)?;
+        }
+        if let Some(m) = &self.mesh_stiffness {
+            params.mesh_stiffness = m.parse().map_err(CliError::Input)?;
+        }
+        for key in set_keys {
+            if let Some(why) = key.unused_because(&params) {
+                return Err(CliError::Input(format!(
+                    "--set {key}: it has no effect here: {why}; remove it or choose the model that uses it"
+                )));
+            }
+        }
+        Ok((preset, params))
     }
 }

@@ -43,7 +43,19 @@ pub fn check(path: &Path) -> Result<(), CliError> {
     if !study.description.is_empty() {
         println!("  {}", study.description);
     }
-    println!("base: preset {}", study.preset);
+    let b = &study.base;
+    println!(
+        "base: preset {}; mesh shape {}, km {}, mesh phase {}, driver {}, load {}",
+        study.preset,
+        b.mesh_shape.name(),
+        b.mesh_stiffness.name(),
+        match b.mesh_phase {
+            gearsweep::model::MeshPhase::Time => "time",
+            gearsweep::model::MeshPhase::Rotation => "rotation",
+        },
+        b.driver_model.name(),
+        b.load_model.name()
+    );
     let sampling = match study.sampling {
         Sampling::Grid => "full grid".to_string(),
         Sampling::LatinHypercube { samples, seed } => {

@@ -11,10 +11,12 @@ use nalgebra::{SMatrix, SVector};
 use serde::Serialize;
 
 use super::errors::GearErrors;
+use super::iso6336::IsoStiffness;
 use super::keys::Dof;
 use super::loads::{DriverModel, LoadModel, Loading, MeshPhase};
-use super::mesh_shape::{contact_ratio, MeshShape};
-use super::params::GearboxParams;
+use super::mesh_shape::{MeshShape, ShapeContact};
+use super::params::{GearboxParams, StageData};
+use super::tooth_geometry::StageContact;
 
 /// Degrees of freedom: driver, pinion 1, gear 1, pinion 2, gear 2, load.
 pub const N_DOF: usize = 6;
@@ -68,16 +70,21 @@ pub struct Mesh {
     pub damping: f64,
     /// How the stiffness is phased.
     pub phase: MeshPhase,
-    /// Its shape over a cycle, and the double-contact fraction eps - 1 (rectangular only).
+    /// Its shape over a cycle, and the contact ratios and series length the shape uses.
     pub shape: MeshShape,
-    pub duty: f64,
+    pub contact: ShapeContact,
+    /// The stage's contact geometry, when a shape or the stiffness source needed it.
+    pub geometry: Option<StageContact>,
+    /// The ISO 6336-1 stiffness km came from, with every factor (mesh_stiffness = iso6336).
+    pub iso: Option<IsoStiffness>,
 }
 
 impl Mesh {
     /// Mesh stiffness k(t) = km - kv cos(2 pi f_m t) (seed eq. 3) at the nominal phase, N/m.
     #[inline]
     pub fn stiffness(&self, t: f64) -> f64 {
-        self.mean_stiffness + self.variation * self.shape.value(self.frequency_hz * t, self.duty)
+        self.mean_stiffness
+            + self.variation * self.shape.value(self.frequency_hz * t, &self.contact)
     }
 
     /// Mesh phase in cycles: f_m t, plus z_p q_p / 2 pi when it follows the rotation.
@@ -95,7 +102,8 @@ impl Mesh {
     /// Mesh stiffness under the mesh's phase policy, N/m.
     #[inline(always)]
     pub fn stiffness_at(&self, t: f64, q: &[f64]) -> f64 {
-        self.mean_stiffness + self.variation * self.shape.value(self.phase_cycles(t, q), self.duty)
+        self.mean_stiffness
+            + self.variation * self.shape.value(self.phase_cycles(t, q), &self.contact)
     }
 
     /// d k / d q_p: nonzero only when the phase follows the rotation, N/m per rad.
@@ -105,7 +113,7 @@ impl Mesh {
             MeshPhase::Rotation => {
                 // d phase / d q_p = z_p / 2 pi.
                 self.variation
-                    * self.shape.slope(self.phase_cycles(t, q))
+                    * self.shape.slope(self.phase_cycles(t, q), &self.contact)
                     * f64::from(self.teeth_pinion)
                     / std::f64::consts::TAU
             }
@@ -168,7 +176,7 @@ pub struct Gearbox {
 }
 
 impl Gearbox {
-    pub(crate) fn from_valid_params(p: GearboxParams) -> Gearbox {
+    pub(crate) fn from_valid_params(p: GearboxParams, stages: [StageData; 2]) -> Gearbox {
         let module_m = p.module_mm * 1e-3;
         let teeth = p.teeth.map(|z| z as u32);
         let radius = teeth.map(|z| module_m * f64::from(z) / 2.0);
@@ -191,7 +199,12 @@ impl Gearbox {
                 radius_pinion: radius[2 * i],
                 radius_gear: radius[2 * i + 1],
                 mean_stiffness: p.meshes[i].stiffness,
-                variation: p.meshes[i].kv_ratio * p.meshes[i].stiffness,
+                // The contact length's shape is relative to km itself.
+                variation: if p.mesh_shape.uses_kv() {
+                    p.meshes[i].kv_ratio * p.meshes[i].stiffness
+                } else {
+                    p.meshes[i].stiffness
+                },
                 frequency_hz,
                 damping: {
                     let (ip, ig) = (p.inertia[2 * i + 1], p.inertia[2 * i + 2]);
@@ -201,17 +214,13 @@ impl Gearbox {
                 },
                 phase: p.mesh_phase,
                 shape: p.mesh_shape,
-                duty: match p.mesh_shape {
-                    MeshShape::Sinusoid => 0.0,
-                    MeshShape::Rectangular => {
-                        contact_ratio(
-                            module_m,
-                            [zp, zg],
-                            p.pressure_angle_deg.to_radians(),
-                            p.addendum_coefficient,
-                        ) - 1.0
-                    }
+                contact: ShapeContact {
+                    profile_ratio: stages[i].contact.map_or(0.0, |c| c.profile_ratio),
+                    overlap_ratio: stages[i].contact.map_or(0.0, |c| c.overlap_ratio),
+                    fourier_terms: p.fourier_terms as u32,
                 },
+                geometry: stages[i].contact,
+                iso: stages[i].iso,
             }
         };
         let meshes = [

@@ -3,6 +3,9 @@
 
 use std::fmt;
 
+use super::iso6336::MeshStiffnessSource;
+use super::loads::{DriverModel, LoadModel};
+use super::mesh_shape::MeshShape;
 use super::params::{GearboxParams, Requirement};
 use crate::error::ParamError;
 
@@ -107,11 +110,19 @@ pub enum ParamKey {
     PressureAngleDeg,
     /// Addendum coefficient of all gears.
     AddendumCoefficient,
+    /// Profile shift coefficient x of a gear.
+    ProfileShift(ToothedGear),
+    /// Face width of a mesh, m.
+    FaceWidth(MeshIndex),
+    /// Helix angle of a mesh, degrees.
+    HelixAngleDeg(MeshIndex),
+    /// Harmonics of the truncated contact-length series (0: exact).
+    FourierTerms,
 }
 
 impl ParamKey {
     /// Every key, in documentation order.
-    pub const ALL: [ParamKey; 48] = [
+    pub const ALL: [ParamKey; 57] = [
         ParamKey::ModuleMm,
         ParamKey::Teeth(ToothedGear::Pinion1),
         ParamKey::Teeth(ToothedGear::Gear1),
@@ -160,6 +171,15 @@ impl ParamKey {
         ParamKey::SpeedExponent,
         ParamKey::PressureAngleDeg,
         ParamKey::AddendumCoefficient,
+        ParamKey::ProfileShift(ToothedGear::Pinion1),
+        ParamKey::ProfileShift(ToothedGear::Gear1),
+        ParamKey::ProfileShift(ToothedGear::Pinion2),
+        ParamKey::ProfileShift(ToothedGear::Gear2),
+        ParamKey::FaceWidth(1),
+        ParamKey::HelixAngleDeg(1),
+        ParamKey::FaceWidth(2),
+        ParamKey::HelixAngleDeg(2),
+        ParamKey::FourierTerms,
     ];
 
     /// The canonical spelling, e.g. `shaft2.stiffness`.
@@ -194,6 +214,10 @@ impl ParamKey {
             ParamKey::SpeedExponent => "load.speed_exponent".into(),
             ParamKey::PressureAngleDeg => "gear.pressure_angle_deg".into(),
             ParamKey::AddendumCoefficient => "gear.addendum".into(),
+            ParamKey::ProfileShift(g) => format!("profile_shift.{}", g.name()),
+            ParamKey::FaceWidth(i) => format!("mesh{i}.face_width"),
+            ParamKey::HelixAngleDeg(i) => format!("mesh{i}.helix_angle_deg"),
+            ParamKey::FourierTerms => "mesh.fourier_terms".into(),
         }
     }
 
@@ -211,7 +235,10 @@ impl ParamKey {
             ParamKey::PowerW => "W",
             ParamKey::Eccentricity(_) | ParamKey::PitchErrorRms(_) => "m",
             ParamKey::EccentricityPhase(_) => "rad",
-            ParamKey::PressureAngleDeg => "deg",
+            ParamKey::PressureAngleDeg | ParamKey::HelixAngleDeg(_) => "deg",
+            ParamKey::ProfileShift(_) => "1 (of m_n)",
+            ParamKey::FaceWidth(_) => "m",
+            ParamKey::FourierTerms => "terms",
             ParamKey::AddendumCoefficient => "1 (of m)",
             ParamKey::ErrorSeed
             | ParamKey::ToothFault(_)
@@ -229,7 +256,9 @@ impl ParamKey {
             ParamKey::Inertia(_) => "polar mass moment of inertia",
             ParamKey::ShaftStiffness(_) => "torsional stiffness of the shaft",
             ParamKey::ShaftDamping(_) => "torsional viscous damping of the shaft",
-            ParamKey::MeshStiffness(_) => "mean mesh stiffness km along the line of action",
+            ParamKey::MeshStiffness(_) => {
+                "mean mesh stiffness km at the pitch circle (seed eq. 1-2; ignored with mesh_stiffness = iso6336)"
+            }
             ParamKey::MeshKvRatio(_) => {
                 "mesh stiffness variation kv as a fraction of km (seed eq. 3)"
             }
@@ -256,10 +285,22 @@ impl ParamKey {
             }
             ParamKey::SpeedExponent => "n in fan torque ~ speed^n (used with load = fan)",
             ParamKey::PressureAngleDeg => {
-                "pressure angle of all gears (used by the rectangular mesh stiffness)"
+                "transverse pressure angle of all gears (contact ratio, ISO 6336 stiffness)"
             }
             ParamKey::AddendumCoefficient => {
-                "addendum / module of all gears (used by the rectangular mesh stiffness)"
+                "addendum / module of all gears (contact ratio, ISO 6336 stiffness)"
+            }
+            ParamKey::ProfileShift(_) => {
+                "profile shift coefficient x (contact ratio, ISO 6336 stiffness)"
+            }
+            ParamKey::FaceWidth(_) => {
+                "face width (overlap ratio of helical gears, ISO 6336 stiffness)"
+            }
+            ParamKey::HelixAngleDeg(_) => {
+                "helix angle at the reference circle (contact length, ISO 6336); module and pressure angle stay transverse"
+            }
+            ParamKey::FourierTerms => {
+                "harmonics of the contact-length Fourier series (0: the exact contact length)"
             }
         }
     }
@@ -277,6 +318,43 @@ impl ParamKey {
         )
     }
 
+    /// Why this key has no effect on `p`'s model, or `None` when it is used: a parameter of a
+    /// driver, load, shape or stiffness source that is not selected.
+    pub fn unused_because(self, p: &GearboxParams) -> Option<&'static str> {
+        let geometric =
+            p.mesh_shape != MeshShape::Sinusoid || p.mesh_stiffness == MeshStiffnessSource::Iso6336;
+        let helical_or_iso = p.mesh_shape == MeshShape::ContactLength
+            || p.mesh_stiffness == MeshStiffnessSource::Iso6336;
+        match self {
+            ParamKey::RatedSlip if p.driver_model != DriverModel::InductionMotor => {
+                Some("it is only used with driver = induction_motor")
+            }
+            ParamKey::SpeedExponent if p.load_model != LoadModel::Fan => {
+                Some("it is only used with load = fan")
+            }
+            ParamKey::MeshKvRatio(_) | ParamKey::MeshKvRatioBoth if !p.mesh_shape.uses_kv() => {
+                Some("with mesh_shape = contact_length the variation follows from the contact ratios")
+            }
+            ParamKey::MeshStiffness(_) | ParamKey::MeshStiffnessBoth
+                if p.mesh_stiffness == MeshStiffnessSource::Iso6336 =>
+            {
+                Some("with mesh_stiffness = iso6336 km is computed from the geometry")
+            }
+            ParamKey::PressureAngleDeg | ParamKey::AddendumCoefficient | ParamKey::ProfileShift(_)
+                if !geometric =>
+            {
+                Some("tooth geometry is only used by mesh_shape = rectangular or contact_length, or mesh_stiffness = iso6336")
+            }
+            ParamKey::FaceWidth(_) | ParamKey::HelixAngleDeg(_) if !helical_or_iso => {
+                Some("it is only used by mesh_shape = contact_length or mesh_stiffness = iso6336")
+            }
+            ParamKey::FourierTerms if p.mesh_shape != MeshShape::ContactLength => {
+                Some("it is only used by mesh_shape = contact_length")
+            }
+            _ => None,
+        }
+    }
+
     /// True for the keys that set both meshes and have no column of their own.
     pub fn is_alias(self) -> bool {
         matches!(
@@ -292,7 +370,10 @@ impl ParamKey {
             ParamKey::ShaftDamping(_)
             | ParamKey::Eccentricity(_)
             | ParamKey::PitchErrorRms(_)
-            | ParamKey::ErrorSeed => Requirement::NonNegative,
+            | ParamKey::FaceWidth(_)
+            | ParamKey::HelixAngleDeg(_) => Requirement::NonNegative,
+            ParamKey::ErrorSeed | ParamKey::FourierTerms => Requirement::WholeNumber,
+            ParamKey::ProfileShift(_) => Requirement::Finite,
             ParamKey::EccentricityPhase(_) => Requirement::Finite,
             ParamKey::ToothFault(_) => Requirement::Fraction,
             ParamKey::RatedSlip => Requirement::UnitInterval,
@@ -357,6 +438,10 @@ impl ParamKey {
             ParamKey::SpeedExponent => p.speed_exponent,
             ParamKey::PressureAngleDeg => p.pressure_angle_deg,
             ParamKey::AddendumCoefficient => p.addendum_coefficient,
+            ParamKey::ProfileShift(g) => p.profile_shift[g as usize],
+            ParamKey::FaceWidth(i) => p.meshes[i - 1].face_width,
+            ParamKey::HelixAngleDeg(i) => p.meshes[i - 1].helix_angle_deg,
+            ParamKey::FourierTerms => p.fourier_terms,
         })
     }
 
@@ -384,6 +469,10 @@ impl ParamKey {
             ParamKey::SpeedExponent => p.speed_exponent = value,
             ParamKey::PressureAngleDeg => p.pressure_angle_deg = value,
             ParamKey::AddendumCoefficient => p.addendum_coefficient = value,
+            ParamKey::ProfileShift(g) => p.profile_shift[g as usize] = value,
+            ParamKey::FaceWidth(i) => p.meshes[i - 1].face_width = value,
+            ParamKey::HelixAngleDeg(i) => p.meshes[i - 1].helix_angle_deg = value,
+            ParamKey::FourierTerms => p.fourier_terms = value,
         }
     }
 }

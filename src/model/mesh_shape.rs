@@ -1,4 +1,4 @@
-//! The shape of the mesh stiffness over one mesh cycle, and the contact ratio it follows
+//! The shape of the mesh stiffness over one mesh cycle, and the contact ratios it follows
 //! from.
 
 use std::str::FromStr;
@@ -7,7 +7,11 @@ use serde::Serialize;
 
 use super::cycles::cos_cycles;
 
-/// How the mesh stiffness varies over a mesh cycle (mean km, half peak-to-peak kv).
+/// Most Fourier terms a truncated contact-length series may have (`mesh.fourier_terms`);
+/// beyond this the exact form (0 terms) is both cheaper and exact.
+pub const MAX_FOURIER_TERMS: u32 = 1000;
+
+/// How the mesh stiffness varies over a mesh cycle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MeshShape {
@@ -18,23 +22,53 @@ pub enum MeshShape {
     /// the profile contact ratio from the tooth geometry), single for the rest, centred on
     /// phase 0; zero mean about km and 2 kv from low to high.
     Rectangular,
+    /// Stiffness proportional to the total length of the contact lines in the plane of action
+    /// (constant stiffness per unit length), k = km L(phase) / L_mean, for spur and helical
+    /// gears from eps_alpha and eps_beta; exact, or its analytical Fourier series truncated to
+    /// `mesh.fourier_terms` harmonics. The variation follows from the geometry: kv is not used.
+    ContactLength,
+}
+
+/// What a shape needs from the stage geometry.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct ShapeContact {
+    /// Profile contact ratio eps_alpha.
+    pub profile_ratio: f64,
+    /// Overlap ratio eps_beta (0 for spur gears).
+    pub overlap_ratio: f64,
+    /// Fourier terms of the contact-length series; 0 = the exact (infinite) series.
+    pub fourier_terms: u32,
 }
 
 impl MeshShape {
+    pub const ALL: [MeshShape; 3] = [
+        MeshShape::Sinusoid,
+        MeshShape::Rectangular,
+        MeshShape::ContactLength,
+    ];
+
     pub fn name(self) -> &'static str {
         match self {
             MeshShape::Sinusoid => "sinusoid",
             MeshShape::Rectangular => "rectangular",
+            MeshShape::ContactLength => "contact_length",
         }
     }
 
-    /// The zero-mean shape s(phase) with k = km + kv s: -cos for the sinusoid; 2(1 - d) in
-    /// double contact and -2d in single for the rectangle of duty d.
+    /// True when the variation is kv (the contact-length shape takes it from the geometry).
+    pub fn uses_kv(self) -> bool {
+        self != MeshShape::ContactLength
+    }
+
+    /// The zero-mean shape s(phase), k = km + variation * s: -cos for the sinusoid (variation
+    /// kv); 2(1 - d) in double contact and -2d in single for the rectangle of duty
+    /// d = eps_alpha - 1 (variation kv); L / L_mean - 1 for the contact length (variation km).
     #[inline(always)]
-    pub fn value(self, phase_cycles: f64, duty: f64) -> f64 {
+    pub fn value(self, phase_cycles: f64, c: &ShapeContact) -> f64 {
         match self {
             MeshShape::Sinusoid => -cos_cycles(phase_cycles),
             MeshShape::Rectangular => {
+                let duty = c.profile_ratio - 1.0;
                 let f = phase_cycles - phase_cycles.round(); // in [-1/2, 1/2]
                 if f.abs() < 0.5 * (1.0 - duty) {
                     -2.0 * duty
@@ -42,45 +76,109 @@ impl MeshShape {
                     2.0 * (1.0 - duty)
                 }
             }
+            MeshShape::ContactLength if c.fourier_terms == 0 => {
+                contact_length_exact(phase_cycles, c.profile_ratio, c.overlap_ratio).0
+            }
+            MeshShape::ContactLength => {
+                contact_length_series(phase_cycles, c.profile_ratio, c.overlap_ratio, c).0
+            }
         }
     }
 
-    /// d s / d phase (cycles^-1): 0 for the rectangle between its jumps.
+    /// d s / d phase (cycles^-1): 0 for the rectangle and the spur contact length between
+    /// their jumps.
     #[inline]
-    pub fn slope(self, phase_cycles: f64) -> f64 {
+    pub fn slope(self, phase_cycles: f64, c: &ShapeContact) -> f64 {
         match self {
             // d/dp [-cos(2 pi p)] = 2 pi sin(2 pi p) = 2 pi cos(2 pi (p - 1/4)).
             MeshShape::Sinusoid => std::f64::consts::TAU * cos_cycles(phase_cycles - 0.25),
             MeshShape::Rectangular => 0.0,
+            MeshShape::ContactLength if c.fourier_terms == 0 => {
+                contact_length_exact(phase_cycles, c.profile_ratio, c.overlap_ratio).1
+            }
+            MeshShape::ContactLength => {
+                contact_length_series(phase_cycles, c.profile_ratio, c.overlap_ratio, c).1
+            }
         }
     }
+}
+
+/// Fourier coefficient a_n of L / L_mean - 1 = sum a_n cos(2 pi n phase):
+/// a_n = 2 sin(pi n eps_a) sin(pi n eps_b) / ((pi n)^2 eps_a eps_b), the product of the
+/// transforms of the two boxes whose convolution is one contact line's length (the
+/// sin(pi n eps_b) / (pi n eps_b) factor is 1 for spur gears).
+pub fn contact_length_coefficient(n: u32, eps_a: f64, eps_b: f64) -> f64 {
+    let x = std::f64::consts::PI * f64::from(n);
+    let sinc_b = if eps_b == 0.0 {
+        1.0
+    } else {
+        (x * eps_b).sin() / (x * eps_b)
+    };
+    2.0 * (x * eps_a).sin() / (x * eps_a) * sinc_b
+}
+
+/// L / L_mean - 1 and its phase derivative, exactly.
+///
+/// In the plane of action (unit: the transverse base pitch) the contact zone is eps_a long
+/// and a contact line spans eps_b across it; a line whose leading end is at u has length
+/// proportional to m(u) = |[0, eps_b] ∩ [u - eps_a, u]|, the lines are one pitch apart, and
+/// the mean of the sum is eps_a eps_b. For spur gears (eps_b = 0) m / eps_b becomes the
+/// indicator of [0, eps_a]: the number of pairs in contact. u = phase + (eps_a + eps_b) / 2
+/// puts the least contact at phase 0, where the seed's sinusoid has its minimum.
+fn contact_length_exact(phase: f64, eps_a: f64, eps_b: f64) -> (f64, f64) {
+    let reach = eps_a + eps_b;
+    let mut v = (phase + 0.5 * reach).rem_euclid(1.0);
+    let (mut sum, mut slope) = (0.0, 0.0);
+    while v < reach {
+        if eps_b == 0.0 {
+            if v < eps_a {
+                sum += 1.0;
+            }
+        } else {
+            sum += (v.min(eps_b) - (v - eps_a).max(0.0)).max(0.0);
+            slope += f64::from(u8::from(v < eps_b)) - f64::from(u8::from(v > eps_a));
+        }
+        v += 1.0;
+    }
+    if eps_b == 0.0 {
+        (sum / eps_a - 1.0, 0.0)
+    } else {
+        let mean = eps_a * eps_b;
+        (sum / mean - 1.0, slope / mean)
+    }
+}
+
+/// The series truncated to `c.fourier_terms` harmonics, and its derivative; cos(n theta) and
+/// sin(n theta) by the Chebyshev recurrence, so one cos and one sin per call.
+fn contact_length_series(phase: f64, eps_a: f64, eps_b: f64, c: &ShapeContact) -> (f64, f64) {
+    let theta = std::f64::consts::TAU * phase;
+    let (s1, c1) = theta.sin_cos();
+    let (mut cos_prev, mut cos_n) = (1.0, c1);
+    let (mut sin_prev, mut sin_n) = (0.0, s1);
+    let (mut value, mut slope) = (0.0, 0.0);
+    for n in 1..=c.fourier_terms {
+        let a = contact_length_coefficient(n, eps_a, eps_b);
+        value += a * cos_n;
+        slope -= a * std::f64::consts::TAU * f64::from(n) * sin_n;
+        let cos_next = 2.0 * c1 * cos_n - cos_prev;
+        let sin_next = 2.0 * c1 * sin_n - sin_prev;
+        (cos_prev, cos_n) = (cos_n, cos_next);
+        (sin_prev, sin_n) = (sin_n, sin_next);
+    }
+    (value, slope)
 }
 
 impl FromStr for MeshShape {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "sinusoid" => Ok(MeshShape::Sinusoid),
-            "rectangular" => Ok(MeshShape::Rectangular),
-            other => Err(format!(
-                "unknown mesh stiffness shape '{other}'; valid: sinusoid, rectangular"
-            )),
-        }
+        MeshShape::ALL
+            .into_iter()
+            .find(|m| m.name() == s.trim())
+            .ok_or_else(|| {
+                format!(
+                    "unknown mesh stiffness shape '{s}'; valid: {}",
+                    MeshShape::ALL.map(|m| m.name()).join(", ")
+                )
+            })
     }
-}
-
-/// Profile contact ratio of a standard external spur pair (no profile shift):
-/// eps = (sqrt(ra_p^2 - rb_p^2) + sqrt(ra_g^2 - rb_g^2) - a sin alpha) / (pi m cos alpha),
-/// r = m z / 2, ra = r + h m, rb = r cos alpha, a = r_p + r_g; alpha the pressure angle, h
-/// the addendum coefficient.
-pub fn contact_ratio(
-    module_m: f64,
-    teeth: [u32; 2],
-    pressure_angle_rad: f64,
-    addendum: f64,
-) -> f64 {
-    let (ca, sa) = (pressure_angle_rad.cos(), pressure_angle_rad.sin());
-    let r = teeth.map(|z| module_m * f64::from(z) / 2.0);
-    let path = |r: f64| ((r + addendum * module_m).powi(2) - (r * ca).powi(2)).sqrt();
-    (path(r[0]) + path(r[1]) - (r[0] + r[1]) * sa) / (std::f64::consts::PI * module_m * ca)
 }

@@ -6,9 +6,11 @@ use std::str::FromStr;
 use serde::Serialize;
 
 use super::gearbox::Gearbox;
+use super::iso6336::{iso_stiffness, IsoStiffness, IsoStiffnessError, MeshStiffnessSource};
 use super::keys::ParamKey;
 use super::loads::{DriverModel, LoadModel, Loading, MeshPhase};
-use super::mesh_shape::{contact_ratio, MeshShape};
+use super::mesh_shape::{MeshShape, MAX_FOURIER_TERMS};
+use super::tooth_geometry::{StageContact, StageGeometry};
 use crate::error::ParamError;
 
 /// Smallest tooth count accepted. Below this a spur gear is not a gear any more; the model
@@ -38,6 +40,10 @@ pub struct MeshParams {
     /// Viscous mesh damping as a damping ratio of the mesh's own mode (the two gears on the
     /// mean mesh stiffness), dimensionless (default 0, as the seed).
     pub damping_ratio: f64,
+    /// Face width, m (default 0: not given; needed by helical contact lengths and ISO 6336).
+    pub face_width: f64,
+    /// Helix angle at the reference circle, degrees (default 0: spur, as the seed).
+    pub helix_angle_deg: f64,
 }
 
 /// Manufacturing errors of the four gears [pinion 1, gear 1, pinion 2, gear 2], along the
@@ -108,6 +114,12 @@ pub struct GearboxParams {
     /// Addendum coefficient h (addendum = h m) of all gears (default 1); used by the
     /// rectangular shape.
     pub addendum_coefficient: f64,
+    /// Profile shift coefficients x [pinion 1, gear 1, pinion 2, gear 2] (default 0).
+    pub profile_shift: [f64; 4],
+    /// Harmonics of the truncated contact-length series; 0 = exact (default).
+    pub fourier_terms: f64,
+    /// Where km comes from (default as given, as the seed).
+    pub mesh_stiffness: MeshStiffnessSource,
 }
 
 /// Named starting points for a gearbox.
@@ -153,6 +165,8 @@ impl Preset {
                     stiffness: 4.62e6,
                     kv_ratio: DEFAULT_KV_RATIO,
                     damping_ratio: 0.0,
+                    face_width: 0.0,
+                    helix_angle_deg: 0.0,
                 }; 2],
                 speed_rpm: 820.0,
                 power_w: 2.2e3,
@@ -166,6 +180,9 @@ impl Preset {
                 mesh_shape: MeshShape::Sinusoid,
                 pressure_angle_deg: 20.0,
                 addendum_coefficient: 1.0,
+                profile_shift: [0.0; 4],
+                fourier_terms: 0.0,
+                mesh_stiffness: MeshStiffnessSource::Given,
             },
         }
     }
@@ -205,6 +222,8 @@ pub enum Requirement {
     Finite,
     /// In [0, 1].
     Fraction,
+    /// A whole number, zero or greater.
+    WholeNumber,
 }
 
 impl Requirement {
@@ -217,6 +236,7 @@ impl Requirement {
                 Requirement::UnitInterval => (0.0..1.0).contains(&v),
                 Requirement::Finite => true,
                 Requirement::Fraction => (0.0..=1.0).contains(&v),
+                Requirement::WholeNumber => v >= 0.0 && v.fract() == 0.0,
             }
     }
 }
@@ -234,6 +254,7 @@ impl fmt::Display for Requirement {
             }
             Requirement::Finite => f.write_str("must be a finite number"),
             Requirement::Fraction => f.write_str("must be in [0, 1]"),
+            Requirement::WholeNumber => f.write_str("must be a whole number, zero or greater"),
         }
     }
 }
@@ -272,35 +293,138 @@ impl GearboxParams {
                 requirement: Requirement::Positive,
             });
         }
-        if self.mesh_shape == MeshShape::Rectangular {
-            if !(self.pressure_angle_deg > 0.0 && self.pressure_angle_deg < 45.0) {
-                return Err(ParamError::Geometry {
-                    message: format!(
-                        "gear.pressure_angle_deg = {} must lie in (0, 45) degrees",
-                        self.pressure_angle_deg
-                    ),
-                });
-            }
-            for (i, m) in self.meshes.iter().enumerate() {
-                let teeth = [self.teeth[2 * i] as u32, self.teeth[2 * i + 1] as u32];
-                let eps = contact_ratio(
-                    self.module_mm * 1e-3,
-                    teeth,
-                    self.pressure_angle_deg.to_radians(),
-                    self.addendum_coefficient,
-                );
-                if !(1.0..2.0).contains(&eps) {
-                    return Err(ParamError::Geometry {
-                        message: format!("mesh {}: contact ratio {eps:.3} is outside [1, 2): the rectangular stiffness needs one to two pairs in contact; change the tooth counts, gear.addendum or gear.pressure_angle_deg", i + 1),
-                    });
-                }
-                if 2.0 * (eps - 1.0) * m.kv_ratio >= 1.0 {
-                    return Err(ParamError::Geometry {
-                        message: format!("mesh {}: with contact ratio {eps:.3} a rectangular stiffness of kv/km = {} goes negative in single contact; lower mesh{}.kv_ratio below {:.3}", i + 1, m.kv_ratio, i + 1, 0.5 / (eps - 1.0)),
-                    });
-                }
+        if self.fourier_terms > f64::from(MAX_FOURIER_TERMS) {
+            return Err(ParamError::Geometry {
+                message: format!(
+                    "mesh.fourier_terms = {} is more than {MAX_FOURIER_TERMS}; use 0 for the exact contact length",
+                    self.fourier_terms
+                ),
+            });
+        }
+        let stages = [self.stage_data(0)?, self.stage_data(1)?];
+        let mut resolved = self.clone();
+        for (mesh, stage) in resolved.meshes.iter_mut().zip(&stages) {
+            if let Some(iso) = stage.iso {
+                mesh.stiffness = iso.km;
             }
         }
-        Ok(Gearbox::from_valid_params(self.clone()))
+        Ok(Gearbox::from_valid_params(resolved, stages))
     }
+
+    /// The tooth geometry of stage `i` (0 or 1) as given.
+    pub fn stage_geometry(&self, i: usize) -> StageGeometry {
+        StageGeometry {
+            module: self.module_mm * 1e-3,
+            teeth: [self.teeth[2 * i] as u32, self.teeth[2 * i + 1] as u32],
+            pressure_angle: self.pressure_angle_deg.to_radians(),
+            addendum: self.addendum_coefficient,
+            profile_shift: [self.profile_shift[2 * i], self.profile_shift[2 * i + 1]],
+            helix_angle: self.meshes[i].helix_angle_deg.to_radians(),
+            face_width: self.meshes[i].face_width,
+        }
+    }
+
+    /// Tangential force at the reference circle of stage `i`'s pinion, N.
+    fn tangential_force(&self, i: usize) -> f64 {
+        let driver_torque = self.power_w / (self.speed_rpm * std::f64::consts::TAU / 60.0);
+        let pinion_torque = match i {
+            0 => driver_torque,
+            _ => driver_torque * self.teeth[1] / self.teeth[0],
+        };
+        pinion_torque / (self.module_mm * 1e-3 * self.teeth[2 * i] / 2.0)
+    }
+
+    /// Checks stage `i`'s geometry for the shape and stiffness source in use and derives
+    /// what they need from it.
+    fn stage_data(&self, i: usize) -> Result<StageData, ParamError> {
+        let mesh = i + 1;
+        let geometric = self.mesh_shape != MeshShape::Sinusoid
+            || self.mesh_stiffness == MeshStiffnessSource::Iso6336;
+        let stage = self.stage_geometry(i);
+        if !geometric {
+            return Ok(StageData {
+                contact: None,
+                iso: None,
+            });
+        }
+        let bad = |message: String| ParamError::Geometry { message };
+        if !(self.pressure_angle_deg > 0.0 && self.pressure_angle_deg < 45.0) {
+            return Err(bad(format!(
+                "gear.pressure_angle_deg = {} must lie in (0, 45) degrees",
+                self.pressure_angle_deg
+            )));
+        }
+        if self.meshes[i].helix_angle_deg >= 45.0 {
+            return Err(bad(format!(
+                "mesh{mesh}.helix_angle_deg = {} must be below 45 degrees",
+                self.meshes[i].helix_angle_deg
+            )));
+        }
+        if self.mesh_shape == MeshShape::Rectangular && self.meshes[i].helix_angle_deg > 0.0 {
+            return Err(bad(format!("mesh {mesh}: the rectangular stiffness is for spur gears; with mesh{mesh}.helix_angle_deg > 0 use mesh_shape = contact_length")));
+        }
+        let helical = self.meshes[i].helix_angle_deg > 0.0;
+        if (helical || self.mesh_stiffness == MeshStiffnessSource::Iso6336)
+            && self.meshes[i].face_width <= 0.0
+        {
+            let why = if helical {
+                "a helical mesh's overlap ratio"
+            } else {
+                "the ISO 6336 stiffness"
+            };
+            return Err(bad(format!(
+                "mesh {mesh}: {why} needs the face width; set mesh{mesh}.face_width (m)"
+            )));
+        }
+        for (k, x) in stage.profile_shift.iter().enumerate() {
+            // Below about -1 the tooth is undercut away, above 2 it is pointed: not a gear.
+            if !(-1.0..=2.0).contains(x) {
+                let gear = ["pinion", "gear"][k];
+                return Err(bad(format!(
+                    "mesh {mesh}: the {gear}'s profile shift {x} is outside [-1, 2]"
+                )));
+            }
+        }
+        let contact = stage.contact();
+        let eps = contact.profile_ratio;
+        let teeth_hint =
+            "change the tooth counts, gear.addendum, gear.pressure_angle_deg or the profile shifts";
+        if self.mesh_shape == MeshShape::Rectangular {
+            if !(1.0..2.0).contains(&eps) {
+                return Err(bad(format!("mesh {mesh}: contact ratio {eps:.3} is outside [1, 2): the rectangular stiffness needs one to two pairs in contact; {teeth_hint}, or use mesh_shape = contact_length")));
+            }
+            let kv = self.meshes[i].kv_ratio;
+            if 2.0 * (eps - 1.0) * kv >= 1.0 {
+                return Err(bad(format!("mesh {mesh}: with contact ratio {eps:.3} a rectangular stiffness of kv/km = {kv} goes negative in single contact; lower mesh{mesh}.kv_ratio below {:.3}", 0.5 / (eps - 1.0))));
+            }
+        }
+        if eps.is_nan() || eps < 1.0 {
+            return Err(bad(format!("mesh {mesh}: contact ratio {eps:.3} is below 1: a pair leaves contact before the next engages; {teeth_hint}")));
+        }
+        let iso = match self.mesh_stiffness {
+            MeshStiffnessSource::Given => None,
+            MeshStiffnessSource::Iso6336 => Some(
+                iso_stiffness(&stage, self.tangential_force(i)).map_err(|e| match e {
+                    IsoStiffnessError::NoFaceWidth => bad(format!(
+                        "mesh {mesh}: the ISO 6336 stiffness needs mesh{mesh}.face_width (m)"
+                    )),
+                    IsoStiffnessError::ProfileShiftOutOfRange(sum) => bad(format!(
+                        "mesh {mesh}: ISO 6336-1's c' regression holds for x1 + x2 in [-0.5, 2], not {sum}; change the profile shifts or give mesh{mesh}.stiffness with mesh_stiffness = given"
+                    )),
+                })?,
+            ),
+        };
+        Ok(StageData {
+            contact: Some(contact),
+            iso,
+        })
+    }
+}
+
+/// What validation derived for one stage: its contact (when a shape or the stiffness
+/// source needs the geometry) and its ISO 6336 stiffness (when that is the source).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct StageData {
+    pub contact: Option<StageContact>,
+    pub iso: Option<IsoStiffness>,
 }

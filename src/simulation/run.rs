@@ -144,7 +144,11 @@ pub fn simulate(
     } else {
         grid.time(window_start)
     };
-    let mut notes = vec![KV_ASSUMPTION.to_string()];
+    let mut notes = Vec::new();
+    if gearbox.meshes.iter().any(|m| m.shape.uses_kv()) {
+        notes.push(KV_ASSUMPTION.to_string());
+    }
+    notes.extend(gearbox.mesh_model_notes());
     let solver = SolverReport {
         method: o.method,
         rtol: o.rtol,

@@ -47,8 +47,11 @@ pub struct RawBase {
     pub driver: Option<Spanned<String>>,
     /// `torque` (default, the seed) or `fan`.
     pub load: Option<Spanned<String>>,
-    /// `sinusoid` (default, seed eq. 3) or `rectangular` (from the contact ratio).
+    /// `sinusoid` (default, seed eq. 3), `rectangular` (from the contact ratio) or
+    /// `contact_length` (contact-line length, spur or helical).
     pub mesh_shape: Option<Spanned<String>>,
+    /// `given` (default: `mesh1|2.stiffness`) or `iso6336` (ISO 6336-1 from the geometry).
+    pub mesh_stiffness: Option<Spanned<String>>,
 }
 
 /// One `[[axis]]`: a key (or several keys varied together) and its values.

@@ -175,9 +175,23 @@ pub fn parse_study_with(text: &str, read: FileReader) -> Result<Study, StudyErro
         base.mesh_shape = crate::model::MeshShape::from_str(m.get_ref())
             .map_err(|e| src.err(Some(m.span()), "base.mesh_shape", e))?;
     }
+    if let Some(m) = raw.base.as_ref().and_then(|b| b.mesh_stiffness.as_ref()) {
+        base.mesh_stiffness = crate::model::MeshStiffnessSource::from_str(m.get_ref())
+            .map_err(|e| src.err(Some(m.span()), "base.mesh_stiffness", e))?;
+    }
     if let Some(l) = raw.base.as_ref().and_then(|b| b.load.as_ref()) {
         base.load_model = crate::model::LoadModel::from_str(l.get_ref())
             .map_err(|e| src.err(Some(l.span()), "base.load", e))?;
+    }
+    // A key the selected models do not use would make every variant the same.
+    for (key, span) in &set_lines {
+        if let Some(why) = key.unused_because(&base) {
+            return Err(src.err(
+                Some(span.clone()),
+                format!("base.set.{key}"),
+                format!("{key} has no effect here: {why}; remove it or change the model"),
+            ));
+        }
     }
     base.validate().map_err(|e| {
         let span = set_lines
@@ -196,6 +210,13 @@ pub fn parse_study_with(text: &str, read: FileReader) -> Result<Study, StudyErro
             validate_axis(&src, i, a)?
         };
         for k in &axis.keys {
+            if let Some(why) = k.unused_because(&base) {
+                return Err(src.err(
+                    Some(a.span()),
+                    format!("axis[{i}]"),
+                    format!("{k} has no effect here: {why}; remove the axis or change the model in [base]"),
+                ));
+            }
             if let Some(j) = axes
                 .iter()
                 .position(|other| other.keys.iter().any(|o| o == k || overlaps(*o, *k)))

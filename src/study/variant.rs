@@ -27,16 +27,16 @@ impl VariantId {
             let value = key.get(params).expect("column");
             // Zero gear errors, and the parameters of driver and load models not in use, are
             // left out, so the seed-form ids stay what they were.
-            let unused = match key {
-                ParamKey::RatedSlip => params.driver_model != DriverModel::InductionMotor,
-                ParamKey::SpeedExponent => params.load_model != LoadModel::Fan,
-                ParamKey::MeshDampingRatio(_) => value == 0.0,
-                ParamKey::ToothFault(_) => value == 1.0,
-                ParamKey::PressureAngleDeg | ParamKey::AddendumCoefficient => {
-                    params.mesh_shape == crate::model::MeshShape::Sinusoid
-                }
-                _ => key.is_error() && value == 0.0,
-            };
+            let unused = key.unused_because(params).is_some()
+                || match key {
+                    ParamKey::MeshDampingRatio(_) => value == 0.0,
+                    ParamKey::ToothFault(_) => value == 1.0,
+                    ParamKey::ProfileShift(_)
+                    | ParamKey::FaceWidth(_)
+                    | ParamKey::HelixAngleDeg(_)
+                    | ParamKey::FourierTerms => value == 0.0,
+                    _ => key.is_error() && value == 0.0,
+                };
             if unused {
                 continue;
             }
@@ -54,6 +54,9 @@ impl VariantId {
         }
         if params.mesh_shape != crate::model::MeshShape::Sinusoid {
             feed(format!("mesh_shape={}", params.mesh_shape.name()).as_bytes());
+        }
+        if params.mesh_stiffness != crate::model::MeshStiffnessSource::Given {
+            feed(format!("mesh_stiffness={}", params.mesh_stiffness.name()).as_bytes());
         }
         if params.driver_model != DriverModel::Torque {
             feed(format!("driver={}", params.driver_model.name()).as_bytes());
