@@ -5,6 +5,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use common::dataset::{assert_same_rows, read};
 use common::gearsweep;
 use polars::prelude::*;
 
@@ -63,65 +64,6 @@ fn run(study: &Path, out: &Path, extra: &[&str]) -> Output {
         String::from_utf8_lossy(&o.stderr)
     );
     o
-}
-
-fn read(dir: &Path) -> DataFrame {
-    let mut parts: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| {
-            p.file_name()
-                .unwrap()
-                .to_string_lossy()
-                .starts_with("part-")
-        })
-        .collect();
-    parts.sort();
-    let mut out: Option<DataFrame> = None;
-    for p in parts {
-        let df = ParquetReader::new(std::fs::File::open(&p).unwrap())
-            .finish()
-            .unwrap();
-        match &mut out {
-            None => out = Some(df),
-            Some(acc) => {
-                acc.vstack_mut_owned(df).unwrap();
-            }
-        }
-    }
-    out.expect("some parts")
-        .sort(["variant_index"], SortMultipleOptions::default())
-        .unwrap()
-}
-
-/// Every column but the wall time, floats compared bit for bit (NaN included).
-fn assert_same_rows(a: &DataFrame, b: &DataFrame) {
-    assert_eq!(a.shape(), b.shape());
-    for col in a.columns() {
-        let name = col.name().as_str();
-        if name == "wall_s" {
-            continue;
-        }
-        let other = b.column(name).unwrap();
-        if let Ok(x) = col.f64() {
-            let (x, y): (Vec<u64>, Vec<u64>) = (
-                x.into_no_null_iter().map(f64::to_bits).collect(),
-                other
-                    .f64()
-                    .unwrap()
-                    .into_no_null_iter()
-                    .map(f64::to_bits)
-                    .collect(),
-            );
-            assert_eq!(x, y, "column {name}");
-        } else {
-            assert!(
-                col.as_materialized_series()
-                    .equals_missing(other.as_materialized_series()),
-                "column {name}"
-            );
-        }
-    }
 }
 
 #[test]

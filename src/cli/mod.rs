@@ -9,7 +9,9 @@ mod modes;
 mod optimize;
 mod output;
 mod plot;
+mod shard;
 mod simulate;
+mod slurm;
 mod sweep;
 
 use std::path::PathBuf;
@@ -48,6 +50,9 @@ enum Command {
     Run(RunArgs),
     /// Combine the shard=I folders of a sharded run into one dataset.
     Merge(MergeArgs),
+    /// Write (and with --submit submit) a Slurm job array running a study's shards, and a
+    /// merge job chained after it.
+    Slurm(SlurmArgs),
     /// Natural frequencies, the Campbell diagram and its crossing speeds, and Floquet
     /// stability over a speed range.
     Modes(ModesArgs),
@@ -109,12 +114,42 @@ pub struct RunArgs {
     #[arg(long)]
     pub resume: bool,
     /// Run the I-th of N disjoint slices (0-based) into DIR/shard=I
-    /// [default: SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT when set].
+    /// [default: SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT when set, else
+    /// JOB_COMPLETION_INDEX/--shard-count].
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
+    /// Number of shards N, for a Kubernetes Indexed Job (JOB_COMPLETION_INDEX gives I; set N
+    /// to the Job's completions); a check against N otherwise.
+    #[arg(long, value_name = "N")]
+    pub shard_count: Option<u64>,
     /// No progress output.
     #[arg(long)]
     pub quiet: bool,
+}
+
+#[derive(Args)]
+pub struct SlurmArgs {
+    /// Study file (TOML).
+    pub study: PathBuf,
+    /// Array tasks: the study is cut into this many shards, one per task.
+    #[arg(long, value_name = "N")]
+    pub tasks: u64,
+    /// Slurm partition [default: the cluster's default].
+    #[arg(long, value_name = "P")]
+    pub partition: Option<String>,
+    /// Time limit of each task, in Slurm's form (MM, HH:MM:SS, D-HH:MM) [default: the
+    /// partition's].
+    #[arg(long, value_name = "T")]
+    pub time: Option<String>,
+    /// CPUs of each task; its run uses as many threads.
+    #[arg(long, value_name = "C", default_value_t = 1)]
+    pub cpus_per_task: u32,
+    /// Results directory, on a file system every node sees [default: the study's output.dir].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Submit the array and the merge job with sbatch, and print their job ids.
+    #[arg(long)]
+    pub submit: bool,
 }
 
 #[derive(Args)]
@@ -283,6 +318,7 @@ pub fn main() -> i32 {
         Command::Check { study } => sweep::check(&study),
         Command::Run(args) => sweep::run(&args),
         Command::Merge(args) => sweep::merge(&args),
+        Command::Slurm(args) => slurm::run(&args),
         Command::Modes(args) => modes::run(&args),
         Command::Optimize(args) => optimize::run(&args),
     };

@@ -15,6 +15,7 @@ use gearsweep::sweep::{characteristic_names, run_variant, VariantResult};
 
 use super::dataset::{self, SPECTRA, VARIANTS};
 use super::output::write_atomic;
+use super::shard::{self, Shard};
 use super::{CliError, MergeArgs, RunArgs};
 
 /// Seconds between log lines when stderr is not a terminal.
@@ -130,45 +131,6 @@ pub fn check(path: &Path) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The I-th of N slices: from `--shard I/N`, else SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT.
-fn shard(arg: Option<&str>) -> Result<Option<(u64, u64)>, CliError> {
-    let text = match arg {
-        Some(s) => s.to_string(),
-        None => match (
-            std::env::var("SLURM_ARRAY_TASK_ID"),
-            std::env::var("SLURM_ARRAY_TASK_COUNT"),
-        ) {
-            (Ok(i), Ok(n)) => format!("{i}/{n}"),
-            _ => return Ok(None),
-        },
-    };
-    let bad = || {
-        CliError::Input(format!(
-            "shard '{text}' is not I/N with 0 <= I < N (for example 0/4)"
-        ))
-    };
-    let (i, n) = text.split_once('/').ok_or_else(bad)?;
-    let (i, n): (u64, u64) = (
-        i.trim().parse().map_err(|_| bad())?,
-        n.trim().parse().map_err(|_| bad())?,
-    );
-    if n == 0 || i >= n {
-        return Err(bad());
-    }
-    Ok(Some((i, n)))
-}
-
-/// Variant indices [lo, hi) of slice i of n.
-fn slice(total: u64, shard: Option<(u64, u64)>) -> (u64, u64) {
-    match shard {
-        None => (0, total),
-        Some((i, n)) => {
-            let at = |k: u64| (u128::from(total) * u128::from(k) / u128::from(n)) as u64;
-            (at(i), at(i + 1))
-        }
-    }
-}
-
 fn study_hash(text: &str) -> String {
     let words: Vec<u64> = text.bytes().map(u64::from).collect();
     format!("{:016x}", hash_words(&words))
@@ -179,7 +141,7 @@ fn manifest(
     dir: &Path,
     study: &Study,
     text: &str,
-    shard: Option<(u64, u64)>,
+    shard: Option<Shard>,
     range: (u64, u64),
 ) -> Result<(), CliError> {
     let path = dir.join(MANIFEST);
@@ -206,7 +168,7 @@ fn manifest(
         "study": study.name,
         "study_hash": hash,
         "variant_count": study.variant_count(),
-        "shard": shard.map(|(i, n)| json!({"index": i, "count": n})),
+        "shard": shard.map(|s| json!({"index": s.index, "count": s.count})),
         "variant_range": [range.0, range.1],
         "gearsweep_version": env!("CARGO_PKG_VERSION"),
     });
@@ -280,7 +242,9 @@ impl Progress {
 
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let (study, text) = load(&args.study)?;
-    let shard = shard(args.shard.as_deref())?;
+    let shard = shard::resolve(args.shard.as_deref(), args.shard_count, |name| {
+        std::env::var(name).ok()
+    })?;
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -292,7 +256,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(&study.output.dir));
     let dir = match shard {
-        Some((i, _)) => root.join(format!("shard={i}")),
+        Some(s) => root.join(format!("shard={}", s.index)),
         None => root.clone(),
     };
     let (vdir, sdir) = (dir.join(VARIANTS), dir.join(SPECTRA));
@@ -303,7 +267,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             vdir.display()
         )));
     }
-    let (lo, hi) = slice(study.variant_count(), shard);
+    let (lo, hi) = shard::slice(study.variant_count(), shard);
     manifest(&dir, &study, &text, shard, (lo, hi))?;
     dataset::remove_partials(&vdir)?;
     dataset::remove_partials(&sdir)?;
@@ -315,9 +279,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     }
     let already = done.iter().filter(|d| **d).count() as u64;
     if !args.quiet {
-        let which = shard.map_or(String::new(), |(i, n)| {
-            format!(" (shard {i} of {n}: variants {lo}..{hi})")
-        });
+        let which = shard.map_or(String::new(), |s| format!(" ({s}: variants {lo}..{hi})"));
         eprintln!(
             "gearsweep run: study '{}', {} variants{which}, {already} already done, {threads} threads, output {}",
             study.name,

@@ -2,6 +2,8 @@
 //! time-invariant (kv = 0) system.
 #![allow(dead_code)]
 
+pub mod dataset;
+
 use std::process::{Command, Output};
 
 use nalgebra::DMatrix;

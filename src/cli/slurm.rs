@@ -1,0 +1,233 @@
+//! `gearsweep slurm`: a study as a Slurm job array (one shard per task) and a merge job chained
+//! after it with `afterok`. The scripts are plain sbatch files a user can read, edit and
+//! resubmit; `--submit` hands them to `sbatch`.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde_json::json;
+
+use super::output::write_atomic;
+use super::sweep::load;
+use super::{CliError, SlurmArgs};
+
+/// Where the scripts, the job ids and the task logs go, under the results directory.
+const SLURM_DIR: &str = "slurm";
+
+/// Single-quotes `text` for bash.
+fn quoted(text: &str) -> String {
+    format!("'{}'", text.replace('\'', r"'\''"))
+}
+
+fn absolute(path: &Path, what: &str) -> Result<PathBuf, CliError> {
+    std::path::absolute(path).map_err(|source| CliError::Io {
+        context: format!("cannot resolve the {what} {}", path.display()),
+        source,
+    })
+}
+
+/// Refuses a directive value Slurm would misread (it is written into `#SBATCH` lines).
+fn directive(name: &str, value: &str, allowed: impl Fn(char) -> bool) -> Result<(), CliError> {
+    if value.is_empty() || !value.chars().all(allowed) {
+        return Err(CliError::Input(format!(
+            "--{name} '{value}' is not a Slurm {name}; use letters, digits and . _ - , : only"
+        )));
+    }
+    Ok(())
+}
+
+/// The two scripts for a study.
+pub struct Scripts {
+    pub array: String,
+    pub merge: String,
+}
+
+/// Writes the job-array and merge scripts for the study `study` (absolute) of `variants`
+/// variants, results in `out` (absolute), running `binary`.
+pub fn scripts(
+    args: &SlurmArgs,
+    name: &str,
+    variants: u64,
+    binary: &Path,
+    study: &Path,
+    out: &Path,
+) -> Scripts {
+    let logs = out.join(SLURM_DIR).join("logs");
+    let mut common = String::new();
+    if let Some(p) = &args.partition {
+        let _ = writeln!(common, "#SBATCH --partition={p}");
+    }
+    if let Some(t) = &args.time {
+        let _ = writeln!(common, "#SBATCH --time={t}");
+    }
+    let (bin, study_q, out_q) = (
+        quoted(&binary.to_string_lossy()),
+        quoted(&study.to_string_lossy()),
+        quoted(&out.to_string_lossy()),
+    );
+    let n = args.tasks;
+    let array = format!(
+        "#!/bin/bash\n\
+         # gearsweep slurm: study '{name}', {variants} variants in {n} array tasks, one shard each.\n\
+         # A failed task can be run again alone (it resumes its shard): sbatch --array=I {array_path}\n\
+         #SBATCH --job-name=gearsweep-{name}\n\
+         #SBATCH --array=0-{last}\n\
+         #SBATCH --cpus-per-task={cpus}\n\
+         #SBATCH --output={logs}/array-%A_%a.out\n\
+         {common}\
+         set -euo pipefail\n\
+         exec {bin} run {study_q} --out {out_q} --shard \"${{SLURM_ARRAY_TASK_ID}}/{n}\" \
+         --threads \"${{SLURM_CPUS_PER_TASK:-{cpus}}}\" --resume\n",
+        array_path = out.join(SLURM_DIR).join("array.sbatch").display(),
+        last = n - 1,
+        cpus = args.cpus_per_task,
+        logs = logs.display(),
+    );
+    let merge = format!(
+        "#!/bin/bash\n\
+         # gearsweep slurm: merges the {n} shards of study '{name}' once every array task succeeded.\n\
+         #SBATCH --job-name=gearsweep-{name}-merge\n\
+         #SBATCH --cpus-per-task=1\n\
+         #SBATCH --output={logs}/merge-%j.out\n\
+         {common}\
+         set -euo pipefail\n\
+         exec {bin} merge {out_q}\n",
+        logs = logs.display(),
+    );
+    Scripts { array, merge }
+}
+
+/// `sbatch --parsable ARGS`: the job id it prints ("id" or "id;cluster").
+fn sbatch(args: &[&str]) -> Result<u64, CliError> {
+    let output = Command::new("sbatch")
+        .arg("--parsable")
+        .args(args)
+        .output()
+        .map_err(|source| CliError::Io {
+            context: "cannot run sbatch (is this a Slurm login node? without --submit the scripts are written for you to submit)".into(),
+            source,
+        })?;
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    if !output.status.success() {
+        return Err(CliError::Internal(format!(
+            "sbatch {} failed: {}",
+            args.join(" "),
+            String::from_utf8_lossy(&output.stderr).trim()
+        )));
+    }
+    let id = stdout.trim().split(';').next().unwrap_or_default();
+    id.parse().map_err(|_| {
+        CliError::Internal(format!("sbatch printed '{}', not a job id", stdout.trim()))
+    })
+}
+
+pub fn run(args: &SlurmArgs) -> Result<(), CliError> {
+    let (study, _) = load(&args.study)?;
+    let variants = study.variant_count();
+    if args.tasks == 0 || args.tasks > variants {
+        return Err(CliError::Input(format!(
+            "--tasks {} must be between 1 and the study's {variants} variants",
+            args.tasks
+        )));
+    }
+    if args.cpus_per_task == 0 {
+        return Err(CliError::Input("--cpus-per-task must be at least 1".into()));
+    }
+    if let Some(p) = &args.partition {
+        directive("partition", p, |c| {
+            c.is_ascii_alphanumeric() || "._-,".contains(c)
+        })?;
+    }
+    if let Some(t) = &args.time {
+        directive("time", t, |c| c.is_ascii_digit() || ":-".contains(c))?;
+    }
+    let out = absolute(
+        &args
+            .out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(&study.output.dir)),
+        "output directory",
+    )?;
+    if out.to_string_lossy().chars().any(char::is_whitespace) {
+        return Err(CliError::Input(format!(
+            "the output directory '{}' contains whitespace, which #SBATCH --output cannot take; choose another --out",
+            out.display()
+        )));
+    }
+    let study_path = absolute(&args.study, "study file")?;
+    let binary = std::env::current_exe().map_err(|source| CliError::Io {
+        context: "cannot find the gearsweep binary's own path".into(),
+        source,
+    })?;
+    let scripts = scripts(args, &study.name, variants, &binary, &study_path, &out);
+    let dir = out.join(SLURM_DIR);
+    std::fs::create_dir_all(dir.join("logs")).map_err(|source| CliError::Io {
+        context: format!("cannot create {}", dir.join("logs").display()),
+        source,
+    })?;
+    let (array_path, merge_path) = (dir.join("array.sbatch"), dir.join("merge.sbatch"));
+    write_atomic(&array_path, scripts.array.as_bytes())?;
+    write_atomic(&merge_path, scripts.merge.as_bytes())?;
+    println!(
+        "gearsweep slurm: study '{}', {variants} variants in {} tasks of {} CPUs",
+        study.name, args.tasks, args.cpus_per_task
+    );
+    println!(
+        "scripts: {} and {}",
+        array_path.display(),
+        merge_path.display()
+    );
+    if !args.submit {
+        println!("submit with:");
+        println!("  id=$(sbatch --parsable {})", array_path.display());
+        println!(
+            "  sbatch --dependency=afterok:$id --kill-on-invalid-dep=yes {}",
+            merge_path.display()
+        );
+        println!(
+            "results: {} (merged), logs in {}",
+            out.display(),
+            dir.join("logs").display()
+        );
+        return Ok(());
+    }
+    let array_id = sbatch(&[&array_path.to_string_lossy()])?;
+    let dependency = format!("--dependency=afterok:{array_id}");
+    let merge_id = sbatch(&[
+        &dependency,
+        "--kill-on-invalid-dep=yes",
+        &merge_path.to_string_lossy(),
+    ])?;
+    let jobs = json!({
+        "study": study.name,
+        "tasks": args.tasks,
+        "array_job_id": array_id,
+        "merge_job_id": merge_id,
+        "array_script": array_path,
+        "merge_script": merge_path,
+        "results": out,
+    });
+    write_atomic(
+        &dir.join("jobs.json"),
+        serde_json::to_string_pretty(&jobs)
+            .expect("json")
+            .as_bytes(),
+    )?;
+    println!(
+        "submitted array job {array_id} ({} tasks) and merge job {merge_id} (afterok:{array_id})",
+        args.tasks
+    );
+    println!(
+        "results: {} (merged when job {merge_id} ends), shards in {}/shard=I, logs in {}",
+        out.display(),
+        out.display(),
+        dir.join("logs").display()
+    );
+    println!(
+        "a failed task I: sbatch --array=I {} then sbatch --dependency=afterok:<its id> {}",
+        array_path.display(),
+        merge_path.display()
+    );
+    Ok(())
+}
