@@ -101,6 +101,23 @@ fn a_whole_overlap_ratio_gives_a_constant_stiffness_and_the_series_converges() {
             / n as f64)
             .sqrt()
     };
+    // The evaluated series is the sum of the analytical coefficients, up to 300 terms.
+    for (eps_a, eps_b) in [(1.6, 0.4), (1.77, 0.0), (2.3, 1.35)] {
+        let c = contact(eps_a, eps_b, 300);
+        for p in [0.0, 0.137, 0.5, 0.861] {
+            let sum: f64 = (1..=300)
+                .map(|n| {
+                    contact_length_coefficient(n, eps_a, eps_b)
+                        * (std::f64::consts::TAU * f64::from(n) * p).cos()
+                })
+                .sum();
+            let v = MeshShape::ContactLength.value(p, &c);
+            assert!(
+                (v - sum).abs() < 1e-10,
+                "eps {eps_a}/{eps_b} p {p}: {v} vs {sum}"
+            );
+        }
+    }
     let (e5, e20, e80) = (l2(5), l2(20), l2(80));
     assert!(e20 < e5 / 4.0 && e80 < e20 / 4.0, "{e5} {e20} {e80}");
     let c = contact(1.6, 0.4, 12);

@@ -251,7 +251,9 @@ impl ParamKey {
     /// One-line meaning.
     pub fn description(self) -> &'static str {
         match self {
-            ParamKey::ModuleMm => "gear module (pitch radius = module * teeth / 2), all gears",
+            ParamKey::ModuleMm => {
+                "transverse gear module (pitch radius = module * teeth / 2), all gears"
+            }
             ParamKey::Teeth(_) => "number of teeth (integer)",
             ParamKey::Inertia(_) => "polar mass moment of inertia",
             ParamKey::ShaftStiffness(_) => "torsional stiffness of the shaft",

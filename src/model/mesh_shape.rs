@@ -148,18 +148,52 @@ fn contact_length_exact(phase: f64, eps_a: f64, eps_b: f64) -> (f64, f64) {
     }
 }
 
-/// The series truncated to `c.fourier_terms` harmonics, and its derivative; cos(n theta) and
-/// sin(n theta) by the Chebyshev recurrence, so one cos and one sin per call.
+/// The series truncated to `c.fourier_terms` harmonics, and its derivative. cos(n theta),
+/// sin(n theta) and the coefficients' sin(pi n eps) all by the Chebyshev recurrence
+/// s_(n+1) = 2 cos(x) s_n - s_(n-1), so a call costs three sin/cos pairs whatever its length
+/// (the RHS calls it twice per evaluation).
 fn contact_length_series(phase: f64, eps_a: f64, eps_b: f64, c: &ShapeContact) -> (f64, f64) {
-    let theta = std::f64::consts::TAU * phase;
+    use std::f64::consts::{PI, TAU};
+    /// sin(n x) for n = 1, 2, ... by the recurrence.
+    struct Harmonics {
+        two_cos: f64,
+        prev: f64,
+        cur: f64,
+    }
+    impl Harmonics {
+        fn new(x: f64) -> Harmonics {
+            let (s, c) = x.sin_cos();
+            Harmonics {
+                two_cos: 2.0 * c,
+                prev: 0.0,
+                cur: s,
+            }
+        }
+        /// The current sin(n x), then steps to n + 1.
+        fn next(&mut self) -> f64 {
+            let out = self.cur;
+            (self.prev, self.cur) = (self.cur, self.two_cos * self.cur - self.prev);
+            out
+        }
+    }
+    let theta = TAU * phase;
     let (s1, c1) = theta.sin_cos();
     let (mut cos_prev, mut cos_n) = (1.0, c1);
     let (mut sin_prev, mut sin_n) = (0.0, s1);
+    let mut sin_a = Harmonics::new(PI * eps_a);
+    let mut sin_b = Harmonics::new(PI * eps_b);
     let (mut value, mut slope) = (0.0, 0.0);
     for n in 1..=c.fourier_terms {
-        let a = contact_length_coefficient(n, eps_a, eps_b);
+        let x = PI * f64::from(n);
+        // 2 sin(x eps_a)/(x eps_a) times sin(x eps_b)/(x eps_b), the latter 1 for spur gears.
+        let sinc_b = if eps_b == 0.0 {
+            1.0
+        } else {
+            sin_b.next() / (x * eps_b)
+        };
+        let a = 2.0 * sin_a.next() / (x * eps_a) * sinc_b;
         value += a * cos_n;
-        slope -= a * std::f64::consts::TAU * f64::from(n) * sin_n;
+        slope -= a * TAU * f64::from(n) * sin_n;
         let cos_next = 2.0 * c1 * cos_n - cos_prev;
         let sin_next = 2.0 * c1 * sin_n - sin_prev;
         (cos_prev, cos_n) = (cos_n, cos_next);
