@@ -9,7 +9,7 @@ use crate::campbell::{mesh_hz_per_rpm, resonance_margin, ResonanceMargin, SpeedR
 use crate::floquet::{self, FloquetAnalysis};
 use crate::modal;
 use crate::model::{
-    harmonic_name, CharacteristicFrequencies, Gearbox, GearboxParams, MeshPhase, ParamKey, N_DOF,
+    harmonic_name, CharacteristicFrequencies, Gearbox, GearboxParams, ParamKey, N_DOF,
 };
 use crate::simulation::{simulate, SimulationReport};
 use crate::study::{SpectraPolicy, Stability, SteadyState, Study, VariantId};
@@ -40,6 +40,9 @@ pub struct VariantRow {
     /// `torque`, `induction_motor` or `prescribed_speed`; `torque` or `fan`.
     pub driver_model: String,
     pub load_model: String,
+    /// `sinusoid`, `rectangular` or `contact_length`; `given` or `iso6336`.
+    pub mesh_shape: String,
+    pub mesh_stiffness: String,
     pub natural_hz: [f64; MODES],
     pub damping: [f64; MODES],
     /// Resonance margin over the study's speed range (the variant's own speed by default).
@@ -138,12 +141,11 @@ pub fn run_params(
         params: columns.clone(),
         driver_torque_profile: params.loading.driver.to_string(),
         load_torque_profile: params.loading.load.to_string(),
-        mesh_phase: match params.mesh_phase {
-            MeshPhase::Time => "time".into(),
-            MeshPhase::Rotation => "rotation".into(),
-        },
+        mesh_phase: params.mesh_phase.name().to_string(),
         driver_model: params.driver_model.name().to_string(),
         load_model: params.load_model.name().to_string(),
+        mesh_shape: params.mesh_shape.name().to_string(),
+        mesh_stiffness: params.mesh_stiffness.name().to_string(),
         natural_hz: [f64::NAN; MODES],
         damping: [f64::NAN; MODES],
         resonance: ResonanceMargin {

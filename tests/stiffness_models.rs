@@ -320,3 +320,95 @@ fn a_key_the_model_does_not_use_is_refused_in_studies_and_on_the_command_line() 
         "{err}"
     );
 }
+
+#[test]
+fn a_model_axis_compares_stiffness_models_in_one_study() {
+    let study = |axes: &str| {
+        format!(
+            "[study]\nname = \"models\"\n[base]\nset = {{ \"mesh1.face_width\" = 0.01, \"mesh2.face_width\" = 0.01 }}\n{axes}\n[analysis]\nsteady_state = \"periodic\"\n"
+        )
+    };
+    let text = study(
+        "[[axis]]\nmodel = \"mesh_shape\"\nvalues = [\"sinusoid\", \"contact_length\"]\n[[axis]]\nmodel = \"mesh_stiffness\"\nvalues = [\"given\", \"iso6336\"]\n[[axis]]\nkey = \"mesh.kv_ratio\"\nvalues = [0.1, 0.2]",
+    );
+    let s = parse_study(&text).unwrap();
+    assert_eq!(s.variant_count(), 8);
+    let variants: Vec<_> = (0..8).map(|i| s.variant(i)).collect();
+    let of = |shape: MeshShape, source: MeshStiffnessSource| {
+        variants
+            .iter()
+            .filter(|v| v.params.mesh_shape == shape && v.params.mesh_stiffness == source)
+            .collect::<Vec<_>>()
+    };
+    for source in [MeshStiffnessSource::Given, MeshStiffnessSource::Iso6336] {
+        // kv matters for the sinusoid, not for the contact length: the same gearbox twice.
+        let sin = of(MeshShape::Sinusoid, source);
+        let cl = of(MeshShape::ContactLength, source);
+        assert_eq!((sin.len(), cl.len()), (2, 2));
+        assert_ne!(sin[0].id, sin[1].id);
+        assert_eq!(cl[0].id, cl[1].id);
+        assert_ne!(sin[0].id, cl[0].id);
+    }
+    // Run it: the dataset names each row's models, and the ISO rows carry ISO's km.
+    let dir = std::env::temp_dir().join(format!("gearsweep-models-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("models.toml");
+    std::fs::write(&path, &text).unwrap();
+    let out = dir.join("out");
+    let o = common::gearsweep(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let df = common::dataset::read(&out.join("variants"));
+    let col = |name: &str| -> Vec<String> {
+        df.column(name)
+            .unwrap()
+            .str()
+            .unwrap()
+            .iter()
+            .map(|v| v.unwrap().to_string())
+            .collect()
+    };
+    let km: Vec<f64> = df
+        .column("mesh1.stiffness")
+        .unwrap()
+        .f64()
+        .unwrap()
+        .into_no_null_iter()
+        .collect();
+    for ((shape, source), (v, k)) in col("mesh_shape")
+        .iter()
+        .zip(col("mesh_stiffness"))
+        .zip(variants.iter().zip(&km))
+    {
+        assert_eq!(shape, v.params.mesh_shape.name());
+        assert_eq!(source, v.params.mesh_stiffness.name());
+        if source == "iso6336" {
+            assert!((k - 1.9425e8).abs() < 1e-3 * 1.9425e8, "{k}");
+        } else {
+            assert_eq!(*k, 4.62e6);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    // Broken model axes, and keys no model of the study uses.
+    for (axes, says) in [
+        ("[[axis]]\nmodel = \"mesh_shap\"\nvalues = [\"sinusoid\"]", "did you mean 'mesh_shape'"),
+        ("[[axis]]\nmodel = \"driver\"\nvalues = [\"torque\", \"diesel\"]", "valid: torque, induction_motor, prescribed_speed"),
+        ("[[axis]]\nmodel = \"load\"\nvalues = [\"fan\", \"fan\"]", "listed twice"),
+        ("[[axis]]\nmodel = \"load\"\nvalues = [2]", "names in quotes"),
+        ("[[axis]]\nmodel = \"mesh_shape\"\nvalues = [\"contact_length\"]\n[[axis]]\nkey = \"mesh.kv_ratio\"\nvalues = [0.1, 0.2]", "mesh.kv_ratio has no effect"),
+        ("[[axis]]\nmodel = \"driver\"\nvalues = [\"torque\"]\n[[axis]]\nmodel = \"driver\"\nvalues = [\"prescribed_speed\"]", "already varied"),
+    ] {
+        let e = parse_study(&study(axes)).unwrap_err().to_string();
+        assert!(e.contains(says), "{axes}: {e}");
+    }
+    // With a model axis that uses it, a key axis is accepted.
+    // (the base's face widths are used here only through the ISO choice)
+    let ok = study("[[axis]]\nmodel = \"mesh_stiffness\"\nvalues = [\"given\", \"iso6336\"]\n[[axis]]\nmodel = \"driver\"\nvalues = [\"torque\", \"induction_motor\"]\n[[axis]]\nkey = \"driver.rated_slip\"\nvalues = [0.01, 0.03]");
+    assert_eq!(parse_study(&ok).unwrap().variant_count(), 8);
+}

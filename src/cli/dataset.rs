@@ -73,6 +73,8 @@ pub fn variants_frame(
     cols.push(text("mesh_phase", |r| &r.mesh_phase));
     cols.push(text("driver_model", |r| &r.driver_model));
     cols.push(text("load_model", |r| &r.load_model));
+    cols.push(text("mesh_shape", |r| &r.mesh_shape));
+    cols.push(text("mesh_stiffness", |r| &r.mesh_stiffness));
     for m in 0..MODES {
         cols.push(f(
             &format!("f_n{}_hz", m + 1),

@@ -50,10 +50,7 @@ pub fn check(path: &Path) -> Result<(), CliError> {
         study.preset,
         b.mesh_shape.name(),
         b.mesh_stiffness.name(),
-        match b.mesh_phase {
-            gearsweep::model::MeshPhase::Time => "time",
-            gearsweep::model::MeshPhase::Rotation => "rotation",
-        },
+        b.mesh_phase.name(),
         b.driver_model.name(),
         b.load_model.name()
     );
@@ -75,6 +72,10 @@ pub fn check(path: &Path) -> Result<(), CliError> {
             AxisDomain::Profiles { profiles, .. } => {
                 let names: Vec<String> = profiles.iter().map(|p| p.to_string()).collect();
                 format!("{} profiles: {}", profiles.len(), names.join(", "))
+            }
+            AxisDomain::Models(choices) => {
+                let names: Vec<&str> = choices.iter().map(|c| c.value()).collect();
+                format!("{} models: {}", choices.len(), names.join(", "))
             }
             AxisDomain::Range {
                 from,

@@ -51,6 +51,28 @@ pub enum LoadModel {
     Fan,
 }
 
+impl MeshPhase {
+    pub fn name(self) -> &'static str {
+        match self {
+            MeshPhase::Time => "time",
+            MeshPhase::Rotation => "rotation",
+        }
+    }
+}
+
+impl std::str::FromStr for MeshPhase {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "time" => Ok(MeshPhase::Time),
+            "rotation" => Ok(MeshPhase::Rotation),
+            other => Err(format!(
+                "unknown mesh phase '{other}'; valid: time, rotation"
+            )),
+        }
+    }
+}
+
 impl DriverModel {
     pub fn name(self) -> &'static str {
         match self {

@@ -3,6 +3,7 @@
 //! its variants are then drawn lazily by index ([`Study::variant`]). No I/O: the caller reads
 //! the file.
 
+mod model_axis;
 pub mod raw;
 pub mod sampling;
 mod sections;
@@ -16,6 +17,7 @@ use crate::model::{GearboxParams, ParamKey, Preset, TorqueProfile};
 use crate::optimize::OptimizeSpec;
 use crate::simulation::SimulationSettings;
 
+pub use model_axis::{model_combinations, ModelChoice, MODEL_POLICIES};
 pub use validate::{parse_study, parse_study_with, FileReader, StudyError};
 pub use variant::{Variant, VariantId};
 
@@ -47,6 +49,8 @@ pub enum AxisDomain {
         side: TorqueSide,
         profiles: Vec<TorqueProfile>,
     },
+    /// Values of one model policy (the axis has no keys).
+    Models(Vec<ModelChoice>),
 }
 
 /// Which torque a profile axis varies.
@@ -69,6 +73,7 @@ impl Axis {
     pub fn name(&self) -> String {
         match &self.domain {
             AxisDomain::Profiles { side, .. } => format!("torque.{}", side.name()),
+            AxisDomain::Models(choices) => choices[0].policy().to_string(),
             _ => self
                 .keys
                 .iter()
@@ -84,6 +89,7 @@ impl Axis {
             AxisDomain::Points(p) => Some(p.len() as u64),
             AxisDomain::Range { count, .. } => *count,
             AxisDomain::Profiles { profiles, .. } => Some(profiles.len() as u64),
+            AxisDomain::Models(choices) => Some(choices.len() as u64),
         }
     }
 
@@ -103,6 +109,7 @@ impl Axis {
             AxisDomain::Profiles { side, profiles } => {
                 side.set(params, profiles[i as usize].clone())
             }
+            AxisDomain::Models(choices) => choices[i as usize].apply(params),
         }
     }
 
@@ -117,6 +124,7 @@ impl Axis {
             AxisDomain::Profiles { side, profiles } => {
                 side.set(params, profiles[pick(profiles.len())].clone())
             }
+            AxisDomain::Models(choices) => choices[pick(choices.len())].apply(params),
         }
     }
 

@@ -80,6 +80,9 @@ pub struct RawAxis {
     pub torque: Option<Spanned<String>>,
     /// Torque histories of a torque axis.
     pub profiles: Option<Vec<Spanned<RawProfile>>>,
+    /// A model policy (`mesh_shape`, `mesh_stiffness`, `mesh_phase`, `driver`, `load`): this
+    /// axis varies it over `values` (names, e.g. `["sinusoid", "contact_length"]`).
+    pub model: Option<Spanned<String>>,
 }
 
 /// A torque history, as a multiple of the operating torque.

@@ -7,6 +7,7 @@ use std::str::FromStr;
 use thiserror::Error;
 use toml::Spanned;
 
+use super::model_axis::{model_combinations, ModelChoice, MODEL_POLICIES};
 use super::raw::{RawAxis, RawProfile, RawSimulation, RawStudy};
 use super::sampling::SOBOL_MAX_DIMENSIONS;
 use super::{
@@ -155,17 +156,8 @@ pub fn parse_study_with(text: &str, read: FileReader) -> Result<Study, StudyErro
         }
     }
     if let Some(phase) = raw.base.as_ref().and_then(|b| b.mesh_phase.as_ref()) {
-        base.mesh_phase = match phase.get_ref().as_str() {
-            "time" => MeshPhase::Time,
-            "rotation" => MeshPhase::Rotation,
-            other => {
-                return Err(src.err(
-                    Some(phase.span()),
-                    "base.mesh_phase",
-                    format!("unknown mesh phase '{other}'; valid: time, rotation"),
-                ))
-            }
-        };
+        base.mesh_phase = MeshPhase::from_str(phase.get_ref())
+            .map_err(|e| src.err(Some(phase.span()), "base.mesh_phase", e))?;
     }
     if let Some(d) = raw.base.as_ref().and_then(|b| b.driver.as_ref()) {
         base.driver_model = crate::model::DriverModel::from_str(d.get_ref())
@@ -183,16 +175,6 @@ pub fn parse_study_with(text: &str, read: FileReader) -> Result<Study, StudyErro
         base.load_model = crate::model::LoadModel::from_str(l.get_ref())
             .map_err(|e| src.err(Some(l.span()), "base.load", e))?;
     }
-    // A key the selected models do not use would make every variant the same.
-    for (key, span) in &set_lines {
-        if let Some(why) = key.unused_because(&base) {
-            return Err(src.err(
-                Some(span.clone()),
-                format!("base.set.{key}"),
-                format!("{key} has no effect here: {why}; remove it or change the model"),
-            ));
-        }
-    }
     base.validate().map_err(|e| {
         let span = set_lines
             .iter()
@@ -206,17 +188,24 @@ pub fn parse_study_with(text: &str, read: FileReader) -> Result<Study, StudyErro
     for (i, a) in raw.axis.iter().enumerate() {
         let axis = if a.get_ref().torque.is_some() {
             validate_profile_axis(&src, i, a, read)?
+        } else if a.get_ref().model.is_some() {
+            validate_model_axis(&src, i, a)?
         } else {
             validate_axis(&src, i, a)?
         };
-        for k in &axis.keys {
-            if let Some(why) = k.unused_because(&base) {
+        if let AxisDomain::Models(choices) = &axis.domain {
+            if let Some(j) = axes.iter().position(|o| o.name() == axis.name()) {
                 return Err(src.err(
                     Some(a.span()),
                     format!("axis[{i}]"),
-                    format!("{k} has no effect here: {why}; remove the axis or change the model in [base]"),
+                    format!(
+                        "{} is already varied by axis[{j}]; give each model policy one axis",
+                        choices[0].policy()
+                    ),
                 ));
             }
+        }
+        for k in &axis.keys {
             if let Some(j) = axes
                 .iter()
                 .position(|other| other.keys.iter().any(|o| o == k || overlaps(*o, *k)))
@@ -225,6 +214,42 @@ pub fn parse_study_with(text: &str, read: FileReader) -> Result<Study, StudyErro
             }
         }
         axes.push(axis);
+    }
+    // A key no model of the study uses would make variants that differ in nothing.
+    let model_axes: Vec<&[ModelChoice]> = axes
+        .iter()
+        .filter_map(|a| match &a.domain {
+            AxisDomain::Models(c) => Some(c.as_slice()),
+            _ => None,
+        })
+        .collect();
+    let models = model_combinations(&base, &model_axes);
+    let unused = |k: ParamKey| {
+        models
+            .iter()
+            .map(|m| k.unused_because(m))
+            .collect::<Option<Vec<_>>>()
+            .map(|why| why[0])
+    };
+    for (key, span) in &set_lines {
+        if let Some(why) = unused(*key) {
+            return Err(src.err(
+                Some(span.clone()),
+                format!("base.set.{key}"),
+                format!("{key} has no effect here: {why}; remove it or change the model"),
+            ));
+        }
+    }
+    for (i, (axis, a)) in axes.iter().zip(&raw.axis).enumerate() {
+        for k in &axis.keys {
+            if let Some(why) = unused(*k) {
+                return Err(src.err(
+                    Some(a.span()),
+                    format!("axis[{i}]"),
+                    format!("{k} has no effect here: {why}; remove the axis or change the model in [base] (or vary it on a model axis)"),
+                ));
+            }
+        }
     }
 
     // Sampling.
@@ -437,6 +462,74 @@ fn validate_profile_axis(
     Ok(Axis {
         keys: Vec::new(),
         domain: AxisDomain::Profiles { side, profiles },
+    })
+}
+
+fn validate_model_axis(src: &Source, i: usize, a: &Spanned<RawAxis>) -> Result<Axis, StudyError> {
+    let at = format!("axis[{i}]");
+    let r = a.get_ref();
+    let model = r.model.as_ref().expect("a model axis");
+    let policy = model.get_ref().trim();
+    if !MODEL_POLICIES.contains(&policy) {
+        let names: Vec<String> = MODEL_POLICIES.iter().map(|p| p.to_string()).collect();
+        let hint =
+            nearest(policy, &names).map_or(String::new(), |n| format!(" (did you mean '{n}'?)"));
+        return Err(src.err(
+            Some(model.span()),
+            format!("{at}.model"),
+            format!(
+                "unknown model policy '{policy}'{hint}; valid: {}",
+                MODEL_POLICIES.join(", ")
+            ),
+        ));
+    }
+    if r.key.is_some()
+        || r.keys.is_some()
+        || r.from.is_some()
+        || r.range.is_some()
+        || r.torque.is_some()
+        || r.profiles.is_some()
+    {
+        return Err(src.err(
+            Some(a.span()),
+            at,
+            "a model axis takes `model` and `values` (names) only",
+        ));
+    }
+    let values = r
+        .values
+        .as_ref()
+        .filter(|v| !v.get_ref().is_empty())
+        .ok_or_else(|| {
+            src.err(
+                Some(a.span()),
+                format!("{at}.values"),
+                format!("a model axis needs `values`, a list of {policy} names"),
+            )
+        })?;
+    let mut choices: Vec<ModelChoice> = Vec::new();
+    for v in values.get_ref() {
+        let name = v.as_str().ok_or_else(|| {
+            src.err(
+                Some(values.span()),
+                format!("{at}.values"),
+                format!("{policy} values are names in quotes, not {v}"),
+            )
+        })?;
+        let choice = ModelChoice::parse(policy, name)
+            .map_err(|e| src.err(Some(values.span()), format!("{at}.values"), e))?;
+        if choices.contains(&choice) {
+            return Err(src.err(
+                Some(values.span()),
+                format!("{at}.values"),
+                format!("'{name}' is listed twice"),
+            ));
+        }
+        choices.push(choice);
+    }
+    Ok(Axis {
+        keys: Vec::new(),
+        domain: AxisDomain::Models(choices),
     })
 }
 
@@ -674,14 +767,16 @@ fn validate_axis(src: &Source, i: usize, a: &Spanned<RawAxis>) -> Result<Axis, S
     let extremes: Vec<f64> = match &domain {
         AxisDomain::Points(p) => p.iter().flatten().copied().collect(),
         AxisDomain::Range { from, to, .. } => vec![*from, *to],
-        AxisDomain::Profiles { .. } => unreachable!("profile axes are validated apart"),
+        AxisDomain::Profiles { .. } | AxisDomain::Models(_) => {
+            unreachable!("profile and model axes are validated apart")
+        }
     };
     for (j, key) in keys.iter().enumerate() {
         let req = key.requirement();
         let bad = match &domain {
             AxisDomain::Points(p) => p.iter().map(|pt| pt[j]).find(|v| !req.holds(*v)),
             AxisDomain::Range { .. } => extremes.iter().copied().find(|v| !req.holds(*v)),
-            AxisDomain::Profiles { .. } => None,
+            AxisDomain::Profiles { .. } | AxisDomain::Models(_) => None,
         };
         if let Some(v) = bad {
             return Err(src.err(
