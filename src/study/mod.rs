@@ -3,6 +3,7 @@
 //! its variants are then drawn lazily by index ([`Study::variant`]). No I/O: the caller reads
 //! the file.
 
+mod axes;
 mod model_axis;
 pub mod raw;
 pub mod sampling;

@@ -1,0 +1,416 @@
+//! Validation of the `[[axis]]` tables: key axes (values, ranges, whole-number ranges,
+//! coupled keys), torque-profile axes and model axes.
+
+use toml::Spanned;
+
+use super::model_axis::{ModelChoice, MODEL_POLICIES};
+use super::raw::{RawAxis, RawProfile};
+use super::validate::{FileReader, Source, StudyError};
+use super::{Axis, AxisDomain, Spacing, TorqueSide};
+use crate::model::{nearest, ParamKey, Requirement, TorqueProfile};
+
+/// True when setting one key changes the other (an alias and a per-mesh key).
+pub(super) fn overlaps(a: ParamKey, b: ParamKey) -> bool {
+    use ParamKey::*;
+    matches!(
+        (a, b),
+        (MeshStiffnessBoth, MeshStiffness(_))
+            | (MeshStiffness(_), MeshStiffnessBoth)
+            | (MeshKvRatioBoth, MeshKvRatio(_))
+            | (MeshKvRatio(_), MeshKvRatioBoth)
+    )
+}
+
+fn number(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Integer(i) => Some(*i as f64),
+        toml::Value::Float(f) if f.is_finite() => Some(*f),
+        _ => None,
+    }
+}
+
+pub(super) fn validate_profile_axis(
+    src: &Source,
+    i: usize,
+    a: &Spanned<RawAxis>,
+    read: FileReader,
+) -> Result<Axis, StudyError> {
+    let at = format!("axis[{i}]");
+    let r = a.get_ref();
+    let torque = r.torque.as_ref().expect("a torque axis");
+    let side = match torque.get_ref().as_str() {
+        "driver" => TorqueSide::Driver,
+        "load" => TorqueSide::Load,
+        other => {
+            return Err(src.err(
+                Some(torque.span()),
+                format!("{at}.torque"),
+                format!("unknown torque '{other}'; valid: driver, load"),
+            ))
+        }
+    };
+    if r.key.is_some()
+        || r.keys.is_some()
+        || r.values.is_some()
+        || r.from.is_some()
+        || r.range.is_some()
+    {
+        return Err(src.err(
+            Some(a.span()),
+            at,
+            "a torque axis takes `torque` and `profiles` only",
+        ));
+    }
+    let raw_profiles = r
+        .profiles
+        .as_ref()
+        .filter(|p| !p.is_empty())
+        .ok_or_else(|| {
+            src.err(
+                Some(a.span()),
+                format!("{at}.profiles"),
+                "a torque axis needs at least one profile",
+            )
+        })?;
+    let profiles = raw_profiles
+        .iter()
+        .enumerate()
+        .map(|(j, p)| profile(src, &format!("{at}.profiles[{j}]"), p, read))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Axis {
+        keys: Vec::new(),
+        domain: AxisDomain::Profiles { side, profiles },
+    })
+}
+
+pub(super) fn validate_model_axis(
+    src: &Source,
+    i: usize,
+    a: &Spanned<RawAxis>,
+) -> Result<Axis, StudyError> {
+    let at = format!("axis[{i}]");
+    let r = a.get_ref();
+    let model = r.model.as_ref().expect("a model axis");
+    let policy = model.get_ref().trim();
+    if !MODEL_POLICIES.contains(&policy) {
+        let names: Vec<String> = MODEL_POLICIES.iter().map(|p| p.to_string()).collect();
+        let hint =
+            nearest(policy, &names).map_or(String::new(), |n| format!(" (did you mean '{n}'?)"));
+        return Err(src.err(
+            Some(model.span()),
+            format!("{at}.model"),
+            format!(
+                "unknown model policy '{policy}'{hint}; valid: {}",
+                MODEL_POLICIES.join(", ")
+            ),
+        ));
+    }
+    if r.key.is_some()
+        || r.keys.is_some()
+        || r.from.is_some()
+        || r.range.is_some()
+        || r.torque.is_some()
+        || r.profiles.is_some()
+    {
+        return Err(src.err(
+            Some(a.span()),
+            at,
+            "a model axis takes `model` and `values` (names) only",
+        ));
+    }
+    let values = r
+        .values
+        .as_ref()
+        .filter(|v| !v.get_ref().is_empty())
+        .ok_or_else(|| {
+            src.err(
+                Some(a.span()),
+                format!("{at}.values"),
+                format!("a model axis needs `values`, a list of {policy} names"),
+            )
+        })?;
+    let mut choices: Vec<ModelChoice> = Vec::new();
+    for v in values.get_ref() {
+        let name = v.as_str().ok_or_else(|| {
+            src.err(
+                Some(values.span()),
+                format!("{at}.values"),
+                format!("{policy} values are names in quotes, not {v}"),
+            )
+        })?;
+        let choice = ModelChoice::parse(policy, name)
+            .map_err(|e| src.err(Some(values.span()), format!("{at}.values"), e))?;
+        if choices.contains(&choice) {
+            return Err(src.err(
+                Some(values.span()),
+                format!("{at}.values"),
+                format!("'{name}' is listed twice"),
+            ));
+        }
+        choices.push(choice);
+    }
+    Ok(Axis {
+        keys: Vec::new(),
+        domain: AxisDomain::Models(choices),
+    })
+}
+
+fn profile(
+    src: &Source,
+    at: &str,
+    p: &Spanned<RawProfile>,
+    read: FileReader,
+) -> Result<TorqueProfile, StudyError> {
+    let span = Some(p.span());
+    let r = p.get_ref();
+    let need = |v: Option<f64>, name: &str| {
+        v.filter(|x| x.is_finite()).ok_or_else(|| {
+            src.err(
+                span.clone(),
+                format!("{at}.{name}"),
+                format!("a {} profile needs a finite `{name}`", r.kind.get_ref()),
+            )
+        })
+    };
+    let positive = |v: f64, name: &str| {
+        if v > 0.0 {
+            Ok(v)
+        } else {
+            Err(src.err(
+                span.clone(),
+                format!("{at}.{name}"),
+                "must be greater than zero",
+            ))
+        }
+    };
+    let profile = match r.kind.get_ref().as_str() {
+        "constant" => TorqueProfile::Constant,
+        "step" => TorqueProfile::Step {
+            at_s: need(r.at_s, "at_s")?,
+            factor: need(r.factor, "factor")?,
+        },
+        "ramp" => {
+            let (start_s, end_s) = (need(r.start_s, "start_s")?, need(r.end_s, "end_s")?);
+            if end_s <= start_s {
+                return Err(src.err(span, format!("{at}.end_s"), "must be later than start_s"));
+            }
+            TorqueProfile::Ramp {
+                start_s,
+                end_s,
+                factor: need(r.factor, "factor")?,
+            }
+        }
+        "sinusoid" => TorqueProfile::Sinusoid {
+            amplitude: need(r.amplitude, "amplitude")?,
+            frequency_hz: positive(need(r.frequency_hz, "frequency_hz")?, "frequency_hz")?,
+            phase_rad: r.phase_rad.unwrap_or(0.0),
+        },
+        "gusts" => TorqueProfile::gusts(
+            positive(need(r.intensity, "intensity")?, "intensity")?,
+            positive(need(r.cutoff_hz, "cutoff_hz")?, "cutoff_hz")?,
+            r.seed.unwrap_or(0),
+        ),
+        "csv" => {
+            let path = r.path.as_ref().ok_or_else(|| {
+                src.err(
+                    span.clone(),
+                    format!("{at}.path"),
+                    "a csv profile needs `path`",
+                )
+            })?;
+            let text = read(path).map_err(|e| src.err(span.clone(), format!("{at}.path"), e))?;
+            let (times, factors) = parse_table(&text)
+                .map_err(|e| src.err(span.clone(), format!("{at}.path"), format!("{path}: {e}")))?;
+            TorqueProfile::Table {
+                name: path.clone(),
+                times,
+                factors,
+            }
+        }
+        other => {
+            return Err(src.err(
+                Some(r.kind.span()),
+                format!("{at}.kind"),
+                format!(
+                    "unknown profile '{other}'; valid: constant, step, ramp, sinusoid, gusts, csv"
+                ),
+            ))
+        }
+    };
+    Ok(profile)
+}
+
+/// `time_s,factor` rows (a header line and blank lines are skipped).
+fn parse_table(text: &str) -> Result<(Vec<f64>, Vec<f64>), String> {
+    let (mut times, mut factors) = (Vec::new(), Vec::new());
+    for (n, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let mut cells = line.split(',').map(str::trim);
+        let (Some(a), Some(b)) = (cells.next(), cells.next()) else {
+            return Err(format!("line {}: expected time_s,factor", n + 1));
+        };
+        match (a.parse::<f64>(), b.parse::<f64>()) {
+            (Ok(t), Ok(f)) if t.is_finite() && f.is_finite() => {
+                if times.last().is_some_and(|last| t <= *last) {
+                    return Err(format!("line {}: times must increase", n + 1));
+                }
+                times.push(t);
+                factors.push(f);
+            }
+            _ if times.is_empty() && n == 0 => continue, // header
+            _ => {
+                return Err(format!(
+                    "line {}: '{line}' is not two finite numbers",
+                    n + 1
+                ))
+            }
+        }
+    }
+    if times.len() < 2 {
+        return Err("needs at least two rows".into());
+    }
+    Ok((times, factors))
+}
+
+pub(super) fn validate_axis(
+    src: &Source,
+    i: usize,
+    a: &Spanned<RawAxis>,
+) -> Result<Axis, StudyError> {
+    let at = format!("axis[{i}]");
+    let span = Some(a.span());
+    let r = a.get_ref();
+    let parse_key = |k: &Spanned<String>| {
+        ParamKey::parse(k.get_ref())
+            .map_err(|e| src.err(Some(k.span()), format!("{at}.key"), e.to_string()))
+    };
+    let keys: Vec<ParamKey> = match (&r.key, &r.keys) {
+        (Some(k), None) => vec![parse_key(k)?],
+        (None, Some(ks)) if !ks.is_empty() => ks.iter().map(parse_key).collect::<Result<_, _>>()?,
+        _ => {
+            return Err(src.err(
+                span,
+                at,
+                "give exactly one of `key` (one parameter) or `keys` (parameters varied together)",
+            ))
+        }
+    };
+    let forms = [
+        r.values.is_some(),
+        r.from.is_some() || r.to.is_some(),
+        r.range.is_some(),
+    ];
+    if forms.iter().filter(|f| **f).count() != 1 {
+        return Err(src.err(span, at, "give exactly one of `values = [...]`, `from`/`to` (with `count` on a grid) or `range = [first, last]`"));
+    }
+    let domain = if let Some(values) = &r.values {
+        let vspan = Some(values.span());
+        let list = values.get_ref();
+        if list.is_empty() {
+            return Err(src.err(vspan, format!("{at}.values"), "needs at least one value"));
+        }
+        let points: Vec<Vec<f64>> = list
+            .iter()
+            .map(|v| {
+                if keys.len() == 1 {
+                    number(v).map(|x| vec![x])
+                } else {
+                    v.as_array()
+                        .filter(|p| p.len() == keys.len())
+                        .and_then(|p| p.iter().map(number).collect())
+                }
+            })
+            .collect::<Option<_>>()
+            .ok_or_else(|| {
+                let what = if keys.len() == 1 {
+                    "finite numbers".to_string()
+                } else {
+                    format!("lists of {} finite numbers, one per key", keys.len())
+                };
+                src.err(vspan, format!("{at}.values"), format!("must be {what}"))
+            })?;
+        AxisDomain::Points(points)
+    } else if let Some(range) = &r.range {
+        let [first, last] = *range.get_ref();
+        let step = r.step.unwrap_or(1);
+        if step < 1 || last < first {
+            return Err(src.err(
+                Some(range.span()),
+                format!("{at}.range"),
+                "needs first <= last and a step of at least 1",
+            ));
+        }
+        let points: Vec<Vec<f64>> = (first..=last)
+            .step_by(step as usize)
+            .map(|v| vec![v as f64; keys.len()])
+            .collect();
+        AxisDomain::Points(points)
+    } else {
+        let (Some(from), Some(to)) = (r.from, r.to) else {
+            return Err(src.err(span, at, "a range needs both `from` and `to`"));
+        };
+        let spacing = match r.spacing.as_ref().map(|s| (s.get_ref().as_str(), s.span())) {
+            None | Some(("linear", _)) => Spacing::Linear,
+            Some(("log", _)) => Spacing::Log,
+            Some((other, sp)) => {
+                return Err(src.err(
+                    Some(sp),
+                    format!("{at}.spacing"),
+                    format!("unknown spacing '{other}'; valid: linear, log"),
+                ))
+            }
+        };
+        if !(from.is_finite() && to.is_finite()) || from >= to {
+            return Err(src.err(span, at, "needs finite from < to"));
+        }
+        if spacing == Spacing::Log && from <= 0.0 {
+            return Err(src.err(span, at, "log spacing needs from > 0"));
+        }
+        if keys
+            .iter()
+            .any(|k| k.requirement() == Requirement::TeethCount)
+        {
+            return Err(src.err(
+                span,
+                at,
+                "tooth counts are whole numbers: use `range = [first, last]` or `values`",
+            ));
+        }
+        if r.count == Some(0) {
+            return Err(src.err(span, format!("{at}.count"), "must be at least 1"));
+        }
+        AxisDomain::Range {
+            from,
+            to,
+            spacing,
+            count: r.count,
+        }
+    };
+    // Every value the axis can take must be physical for every key.
+    let extremes: Vec<f64> = match &domain {
+        AxisDomain::Points(p) => p.iter().flatten().copied().collect(),
+        AxisDomain::Range { from, to, .. } => vec![*from, *to],
+        AxisDomain::Profiles { .. } | AxisDomain::Models(_) => {
+            unreachable!("profile and model axes are validated apart")
+        }
+    };
+    for (j, key) in keys.iter().enumerate() {
+        let req = key.requirement();
+        let bad = match &domain {
+            AxisDomain::Points(p) => p.iter().map(|pt| pt[j]).find(|v| !req.holds(*v)),
+            AxisDomain::Range { .. } => extremes.iter().copied().find(|v| !req.holds(*v)),
+            AxisDomain::Profiles { .. } | AxisDomain::Models(_) => None,
+        };
+        if let Some(v) = bad {
+            return Err(src.err(
+                span,
+                format!("{at}.{key}"),
+                format!("value {v} is not physical: it {req}"),
+            ));
+        }
+    }
+    Ok(Axis { keys, domain })
+}
