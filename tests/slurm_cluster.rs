@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use common::dataset::{assert_same_rows, read};
+use common::dataset::{assert_same_rows, read, u64_column};
 use common::gearsweep;
 
 /// Bounded wait for the array and merge jobs on the one-node cluster.
@@ -161,13 +161,7 @@ fn a_kubernetes_index_with_its_count_picks_the_shard_and_says_so() {
         stderr(&o)
     );
     let df = read(&out.join("shard=1/variants"));
-    let idx: Vec<u64> = df
-        .column("variant_index")
-        .unwrap()
-        .u64()
-        .unwrap()
-        .into_no_null_iter()
-        .collect();
+    let idx = u64_column(&df, "variant_index");
     assert_eq!(idx, (100..200).collect::<Vec<u64>>());
     // A Slurm array started at 1 (--array=1-3) is made 0-based with SLURM_ARRAY_TASK_MIN.
     let o = run(

@@ -5,7 +5,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use common::dataset::{assert_same_rows, read};
+use common::dataset::{assert_same_rows, read, u64_column};
 use common::gearsweep;
 use polars::prelude::*;
 
@@ -75,13 +75,7 @@ fn a_sweep_reads_back_with_every_row_and_column() {
     assert!(o.stderr.is_empty(), "--quiet prints nothing");
     let df = read(&out.join("variants"));
     assert_eq!(df.height(), 24);
-    let idx: Vec<u64> = df
-        .column("variant_index")
-        .unwrap()
-        .u64()
-        .unwrap()
-        .into_no_null_iter()
-        .collect();
+    let idx = u64_column(&df, "variant_index");
     assert_eq!(idx, (0..24).collect::<Vec<u64>>());
     for c in [
         "variant_id",

@@ -323,8 +323,7 @@ impl ParamKey {
     /// Why this key has no effect on `p`'s model, or `None` when it is used: a parameter of a
     /// driver, load, shape or stiffness source that is not selected.
     pub fn unused_because(self, p: &GearboxParams) -> Option<&'static str> {
-        let geometric =
-            p.mesh_shape != MeshShape::Sinusoid || p.mesh_stiffness == MeshStiffnessSource::Iso6336;
+        let geometric = p.uses_tooth_geometry();
         let helical_or_iso = p.mesh_shape == MeshShape::ContactLength
             || p.mesh_stiffness == MeshStiffnessSource::Iso6336;
         match self {

@@ -311,6 +311,13 @@ impl GearboxParams {
         Ok(Gearbox::from_valid_params(resolved, stages))
     }
 
+    /// True when the shape or the stiffness source needs the tooth geometry (pressure angle,
+    /// addendum, profile shifts); the seed's sinusoid with km as given does not.
+    pub fn uses_tooth_geometry(&self) -> bool {
+        self.mesh_shape != MeshShape::Sinusoid
+            || self.mesh_stiffness == MeshStiffnessSource::Iso6336
+    }
+
     /// The tooth geometry of stage `i` (0 or 1) as given.
     pub fn stage_geometry(&self, i: usize) -> StageGeometry {
         StageGeometry {
@@ -338,10 +345,8 @@ impl GearboxParams {
     /// what they need from it.
     fn stage_data(&self, i: usize) -> Result<StageData, ParamError> {
         let mesh = i + 1;
-        let geometric = self.mesh_shape != MeshShape::Sinusoid
-            || self.mesh_stiffness == MeshStiffnessSource::Iso6336;
         let stage = self.stage_geometry(i);
-        if !geometric {
+        if !self.uses_tooth_geometry() {
             return Ok(StageData {
                 contact: None,
                 iso: None,

@@ -63,3 +63,13 @@ pub fn assert_same_rows(a: &DataFrame, b: &DataFrame) {
         }
     }
 }
+
+/// A u64 column (such as `variant_index`) as a vector.
+pub fn u64_column(df: &DataFrame, name: &str) -> Vec<u64> {
+    df.column(name)
+        .unwrap()
+        .u64()
+        .unwrap()
+        .into_no_null_iter()
+        .collect()
+}
