@@ -46,7 +46,7 @@ impl SpeedRange {
 /// Mesh frequencies per driver rpm [f_m1, f_m2], Hz/rpm: the slopes of the Campbell rays.
 pub fn mesh_hz_per_rpm(gearbox: &Gearbox) -> [f64; 2] {
     let cf = CharacteristicFrequencies::of(gearbox);
-    let rpm = gearbox.driver_speed * 60.0 / std::f64::consts::TAU;
+    let rpm = gearbox.driver_speed() * 60.0 / std::f64::consts::TAU;
     [cf.mesh_hz[0] / rpm, cf.mesh_hz[1] / rpm]
 }
 
@@ -231,7 +231,7 @@ pub fn campbell(
     crossings.sort_by(|a, b| a.speed_rpm.total_cmp(&b.speed_rpm));
     CampbellDiagram {
         range,
-        nominal_rpm: gearbox.driver_speed * 60.0 / std::f64::consts::TAU,
+        nominal_rpm: gearbox.driver_speed() * 60.0 / std::f64::consts::TAU,
         natural_hz: natural_hz.to_vec(),
         mesh_hz_per_rpm: slopes,
         harmonics,

@@ -1,81 +1,19 @@
-//! Typed errors of the library. Each names what was wrong and says what to do.
+//! The library's error: every module's own error gathered in one type, so a caller can use
+//! `?` across modules. Each names what was wrong and says what to do.
 
 use thiserror::Error;
 
-use crate::model::Requirement;
-
-/// A gearbox parameter that cannot be used.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum ParamError {
-    #[error(
-        "unknown parameter key '{key}'{}; valid keys: {valid}",
-        suggest(suggestion)
-    )]
-    UnknownKey {
-        key: String,
-        suggestion: Option<String>,
-        valid: String,
-    },
-    #[error("'{text}' is not KEY=VALUE (for example shaft1.stiffness=9000)")]
-    BadAssignment { text: String },
-    #[error("{key}: '{text}' is not a finite number")]
-    NotANumber { key: String, text: String },
-    #[error("{key} = {value} is not physical: it {requirement}")]
-    NonPhysical {
-        key: String,
-        value: f64,
-        requirement: Requirement,
-    },
-    #[error("unknown preset '{name}'; valid presets: {valid}")]
-    UnknownPreset { name: String, valid: String },
-    #[error("{message}")]
-    Geometry { message: String },
-}
-
-/// A simulation or spectrum setting that cannot be used.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum SettingsError {
-    #[error("{name} = {value} is not allowed: it {requirement}")]
-    OutOfRange {
-        name: &'static str,
-        value: f64,
-        requirement: &'static str,
-    },
-    #[error(
-        "nfft = {nfft} samples at {sample_rate_hz} Hz needs {needed_s:.4} s of steady signal, \
-         but the steady window [t_settle, t_end] is only {window_s:.4} s long; \
-         lengthen t_end, shorten t_settle or lower nfft"
-    )]
-    WindowTooShort {
-        nfft: usize,
-        sample_rate_hz: f64,
-        needed_s: f64,
-        window_s: f64,
-    },
-    #[error(
-        "unknown signal '{name}'{}; valid signals: {valid}",
-        suggest(suggestion)
-    )]
-    UnknownSignal {
-        name: String,
-        suggestion: Option<String>,
-        valid: String,
-    },
-    #[error("unknown solver method '{name}'; valid methods: rk45, bdf")]
-    UnknownMethod { name: String },
-}
-
-/// An eigen-analysis that did not converge within its iteration cap.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum ModalError {
-    #[error("{what} did not converge in {max_iterations} iterations; the matrices are likely ill-conditioned (check for extreme parameter ratios)")]
-    NoConvergence {
-        what: &'static str,
-        max_iterations: usize,
-    },
-    #[error("expected exactly one rigid-body mode, found {found} near-zero eigenvalues; a shaft or mesh stiffness is probably too small relative to the others")]
-    RigidBodyModes { found: usize },
-}
+pub use crate::campbell::SpeedRangeError;
+pub use crate::floquet::FloquetError;
+pub use crate::modal::ModalError;
+pub use crate::model::{BaseError, ParamError};
+pub use crate::optimize::qp::QpError;
+pub use crate::optimize::search::SearchError;
+pub use crate::optimize::surrogate::FitError;
+pub use crate::optimize::OptimiseError;
+pub use crate::simulation::SettingsError;
+pub use crate::study::StudyError;
+pub use crate::util::named::UnknownName;
 
 /// Any error of the library.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -83,14 +21,25 @@ pub enum Error {
     #[error(transparent)]
     Param(#[from] ParamError),
     #[error(transparent)]
+    Base(#[from] BaseError),
+    #[error(transparent)]
     Settings(#[from] SettingsError),
     #[error(transparent)]
+    Name(#[from] UnknownName),
+    #[error(transparent)]
     Modal(#[from] ModalError),
-}
-
-fn suggest(s: &Option<String>) -> String {
-    match s {
-        Some(s) => format!(" (did you mean '{s}'?)"),
-        None => String::new(),
-    }
+    #[error(transparent)]
+    Floquet(#[from] FloquetError),
+    #[error(transparent)]
+    SpeedRange(#[from] SpeedRangeError),
+    #[error(transparent)]
+    Study(#[from] StudyError),
+    #[error(transparent)]
+    Fit(#[from] FitError),
+    #[error(transparent)]
+    Qp(#[from] QpError),
+    #[error(transparent)]
+    Search(#[from] SearchError),
+    #[error(transparent)]
+    Optimise(#[from] OptimiseError),
 }

@@ -2,17 +2,20 @@
 //! "a six DOF dynamic model of a two-stage gearbox" (MATEC Web of Conferences 347, 00030,
 //! 2021), called "the seed" throughout.
 //!
-//! The library is the numerical core and does no I/O:
-//! - [`model`]: parameters, presets, the validated six-DOF model, characteristic frequencies;
+//! The library is the numerical core and does no I/O. Its layers, bottom to top (a module
+//! uses only those below it; `docs/architecture.md` draws them):
+//! - [`util`]: hashing, random-access sampling, spelling suggestions, named enums;
 //! - [`solver`]: RK45 and BDF steppers with dense output and a sampling driver;
 //! - [`spectrum`]: amplitude spectra, peaks and their labels;
-//! - [`modal`]: natural frequencies, mode shapes and damping ratios;
-//! - [`floquet`]: Floquet multipliers and the periodic steady state by shooting;
-//! - [`campbell`]: Campbell diagrams, crossing speeds, resonance margins and free bands;
-//! - [`optimize`]: quadratic surrogates and constrained optimisation with Clarabel;
+//! - [`model`]: parameter keys and model policies declared once, the validated six-DOF model,
+//!   characteristic frequencies;
+//! - [`modal`], [`floquet`], [`campbell`]: modes, Floquet multipliers and the periodic
+//!   steady state, Campbell diagrams and resonance margins;
 //! - [`simulation`]: one run from settings to report;
+//! - [`row`]: the row of metrics a variant produces and the dataset's columns;
+//! - [`optimize`]: quadratic surrogates and constrained optimisation with Clarabel;
 //! - [`study`]: study files validated into typed studies, variants drawn lazily by index;
-//! - [`sweep`]: one variant's run reduced to a row of metrics.
+//! - [`sweep`]: one variant of a study run and reduced to its row.
 //!
 //! The `gearsweep` binary (files, plots, the command line) sits on top.
 //!
@@ -38,10 +41,12 @@ pub mod floquet;
 pub mod modal;
 pub mod model;
 pub mod optimize;
+pub mod row;
 pub mod simulation;
 pub mod solver;
 pub mod spectrum;
 pub mod study;
 pub mod sweep;
+pub mod util;
 
-pub use error::{Error, ModalError, ParamError, SettingsError};
+pub use error::{Error, ModalError, ParamError, SettingsError, UnknownName};

@@ -5,7 +5,8 @@
 use nalgebra::{Complex, SymmetricEigen};
 use serde::Serialize;
 
-use crate::error::ModalError;
+use thiserror::Error;
+
 use crate::model::{DofMatrix, DofVector, Gearbox, N_DOF};
 
 /// Iteration cap of the symmetric and Schur eigen-solvers.
@@ -66,7 +67,7 @@ impl ModalAnalysis {
 /// Modal analysis of the gearbox at its mean mesh stiffness.
 pub fn analyse(gearbox: &Gearbox) -> Result<ModalAnalysis, ModalError> {
     let k = gearbox.mean_stiffness_matrix();
-    let (omega_sq, shapes) = undamped_modes(&k, &gearbox.inertia)?;
+    let (omega_sq, shapes) = undamped_modes(&k, &gearbox.inertia())?;
     let damped = damped_eigenvalues(gearbox)?;
     let modes = omega_sq
         .iter()
@@ -170,4 +171,16 @@ fn damped_eigenvalues(gearbox: &Gearbox) -> Result<Vec<(f64, f64, f64, f64)>, Mo
         });
     }
     Ok(modes)
+}
+
+/// An eigen-analysis that did not converge within its iteration cap.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ModalError {
+    #[error("{what} did not converge in {max_iterations} iterations; the matrices are likely ill-conditioned (check for extreme parameter ratios)")]
+    NoConvergence {
+        what: &'static str,
+        max_iterations: usize,
+    },
+    #[error("expected exactly one rigid-body mode, found {found} near-zero eigenvalues; a shaft or mesh stiffness is probably too small relative to the others")]
+    RigidBodyModes { found: usize },
 }

@@ -1,116 +1,27 @@
 //! One variant of a study, run and reduced to a row of metrics (and optionally its spectrum).
 //! Pure: the runner at the edge writes the rows.
 
-use serde::Serialize;
-
 use std::time::Instant;
 
 use crate::campbell::{mesh_hz_per_rpm, resonance_margin, ResonanceMargin, SpeedRange};
 use crate::floquet::{self, FloquetAnalysis};
 use crate::modal;
-use crate::model::{
-    harmonic_name, CharacteristicFrequencies, Gearbox, GearboxParams, ParamKey, N_DOF,
+use crate::model::{CharacteristicFrequencies, Gearbox, GearboxParams, ParamKey};
+use crate::row::{
+    amplitude_names, RowStatus, SpectrumRows, SteadyState, VariantId, VariantResult, VariantRow,
+    MODES,
 };
 use crate::simulation::{simulate, SimulationReport};
-use crate::study::{SpectraPolicy, Stability, SteadyState, Study, VariantId};
+use crate::study::{SpectraPolicy, Stability, Study};
 
 /// A periodic orbit's harmonic is present when above this fraction of its largest (the
 /// orbit has no noise floor: what is not a harmonic is exactly zero).
 const PERIODIC_PRESENCE: f64 = 1e-9;
 
-/// Elastic modes of the six-DOF model.
-pub const MODES: usize = N_DOF - 1;
-
-/// One row of the variants table. Metrics of a variant that did not complete are NaN.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct VariantRow {
-    pub index: u64,
-    pub id: VariantId,
-    /// `ok`, `unstable`, `non_finite`, `step_size_underflow`, `max_steps`, `singular_matrix`, or `invalid`
-    /// (non-physical parameters) and `modal_failure`.
-    pub status: String,
-    pub status_reason: String,
-    /// Parameter values in [`ParamKey::columns`] order.
-    pub params: Vec<f64>,
-    /// Driver and load torque profiles, as text (`constant`, `sinusoid(a=0.1,f=2Hz,...)`).
-    pub driver_torque_profile: String,
-    pub load_torque_profile: String,
-    /// `time` or `rotation`.
-    pub mesh_phase: String,
-    /// `torque`, `induction_motor` or `prescribed_speed`; `torque` or `fan`.
-    pub driver_model: String,
-    pub load_model: String,
-    /// `sinusoid`, `rectangular` or `contact_length`; `given` or `iso6336`.
-    pub mesh_shape: String,
-    pub mesh_stiffness: String,
-    pub natural_hz: [f64; MODES],
-    pub damping: [f64; MODES],
-    /// Resonance margin over the study's speed range (the variant's own speed by default).
-    pub resonance: ResonanceMargin,
-    /// `integrate` (time integration) or `periodic` (the orbit by shooting).
-    pub steady_method: String,
-    /// Largest Floquet multiplier modulus apart from the rigid-body pair (NaN when not
-    /// computed: non-periodic variants, or stability = "none").
-    pub floquet_max_modulus: f64,
-    /// floquet_max_modulus < 1 (None when not computed).
-    pub stable: Option<bool>,
-    /// Amplitudes at the characteristic frequencies, in [`characteristic_names`] order.
-    pub amplitudes: Vec<f64>,
-    /// Whether each stands above the local noise floor by the presence factor (None when the
-    /// run did not complete). For a periodic orbit, whether it is nonzero (above 1e-9 of
-    /// the largest harmonic).
-    pub present: Vec<Option<bool>>,
-    pub signal_rms: f64,
-    pub dynamic_factor: [f64; 2],
-    pub mesh_force_min: [f64; 2],
-    pub transient_residual: f64,
-    pub steps: u64,
-    pub rejected_steps: u64,
-    pub rhs_evals: u64,
-    /// Wall time of the integration, s (the one column that differs between runs).
-    pub wall_s: f64,
-}
-
-/// A variant's spectrum rows (long format), as the study's spectra policy keeps them.
-#[derive(Debug, Clone, PartialEq, Default, Serialize)]
-pub struct SpectrumRows {
-    pub freq_hz: Vec<f64>,
-    pub amplitude: Vec<f64>,
-    /// Peak labels (peaks policy only).
-    pub label: Vec<Option<String>>,
-}
-
-/// Result of one variant.
-#[derive(Debug, Clone, PartialEq)]
-pub struct VariantResult {
-    pub row: VariantRow,
-    pub spectrum: Option<SpectrumRows>,
-}
-
 /// Names of the characteristic-frequency amplitude columns (without prefix), fixed by the
 /// study's harmonics setting.
 pub fn characteristic_names(study: &Study) -> Vec<String> {
     amplitude_names(study.simulation.options().harmonics)
-}
-
-/// Names of the characteristic frequencies with mesh harmonics 1..=`harmonics`, in the order
-/// of [`CharacteristicFrequencies::named`].
-pub fn amplitude_names(harmonics: u32) -> Vec<String> {
-    let mut names: Vec<String> = (1..=3).map(|i| format!("f_r{i}")).collect();
-    for i in 1..=2 {
-        names.extend((1..=harmonics.max(1)).map(|h| harmonic_name(h, &format!("f_m{i}"))));
-    }
-    names.extend(["f_ap1", "f_ap2", "f_tr1", "f_tr2"].map(String::from));
-    for i in 1..=2 {
-        for s in [i, i + 1] {
-            for k in 1..=crate::model::SIDEBAND_ORDERS {
-                let shaft = harmonic_name(k, &format!("f_r{s}"));
-                names.push(format!("f_m{i}-{shaft}"));
-                names.push(format!("f_m{i}+{shaft}"));
-            }
-        }
-    }
-    names
 }
 
 /// Runs variant `index` of `study`.
@@ -133,19 +44,15 @@ pub fn run_params(
         .map(|k| k.get(resolved).expect("column"))
         .collect();
     let names = characteristic_names(study);
-    let nan_row = |status: &str, reason: String| VariantRow {
+    let nan_row = |status: RowStatus, reason: String| VariantRow {
         index,
         id,
-        status: status.to_string(),
+        status,
         status_reason: reason,
         params: columns.clone(),
         driver_torque_profile: params.loading.driver.to_string(),
         load_torque_profile: params.loading.load.to_string(),
-        mesh_phase: params.mesh_phase.name().to_string(),
-        driver_model: params.driver_model.name().to_string(),
-        load_model: params.load_model.name().to_string(),
-        mesh_shape: params.mesh_shape.name().to_string(),
-        mesh_stiffness: params.mesh_stiffness.name().to_string(),
+        models: params.models,
         natural_hz: [f64::NAN; MODES],
         damping: [f64::NAN; MODES],
         resonance: ResonanceMargin {
@@ -153,7 +60,7 @@ pub fn run_params(
             mode: 0,
             harmonic: String::new(),
         },
-        steady_method: String::new(),
+        steady_method: None,
         floquet_max_modulus: f64::NAN,
         stable: None,
         amplitudes: vec![f64::NAN; names.len()],
@@ -171,7 +78,7 @@ pub fn run_params(
         Ok(g) => g,
         Err(e) => {
             return VariantResult {
-                row: nan_row("invalid", e.to_string()),
+                row: nan_row(RowStatus::Invalid, e.to_string()),
                 spectrum: None,
             }
         }
@@ -184,12 +91,12 @@ pub fn run_params(
     let harmonics = study.simulation.options().harmonics;
     if analysis.steady_state == SteadyState::Periodic && gearbox.is_periodic() {
         let started = Instant::now();
-        let mut row = nan_row("ok", String::new());
-        row.steady_method = "periodic".into();
+        let mut row = nan_row(RowStatus::Ok, String::new());
+        row.steady_method = Some(SteadyState::Periodic);
         let modal = match modal::analyse(&gearbox) {
             Ok(m) => m,
             Err(e) => {
-                row.status = "modal_failure".into();
+                row.status = RowStatus::ModalFailure;
                 row.status_reason = e.to_string();
                 return VariantResult {
                     row,
@@ -209,13 +116,13 @@ pub fn run_params(
         Ok(r) => r,
         Err(e) => {
             return VariantResult {
-                row: nan_row("modal_failure", e.to_string()),
+                row: nan_row(RowStatus::ModalFailure, e.to_string()),
                 spectrum: None,
             }
         }
     };
-    let mut row = nan_row(report.status.name(), report.status_reason.clone());
-    row.steady_method = "integrate".into();
+    let mut row = nan_row(report.status.into(), report.status_reason.clone());
+    row.steady_method = Some(SteadyState::Integrate);
     fill_modes(&mut row, &report.modal, &gearbox, range, harmonics);
     fill_row(&mut row, &report);
     if analysis.stability == Stability::Floquet && gearbox.is_periodic() {
@@ -254,18 +161,18 @@ fn fill_modes(
 
 /// The steady metrics from the periodic orbit (stability from the same monodromy matrix).
 fn periodic_row(row: &mut VariantRow, gearbox: &Gearbox, study: &Study) {
-    let fail = |row: &mut VariantRow, status: &str, reason: String| {
-        row.status = status.into();
+    let fail = |row: &mut VariantRow, status: RowStatus, reason: String| {
+        row.status = status;
         row.status_reason = reason;
     };
     let (phi, period, evals) = match floquet::monodromy(gearbox) {
         Ok(m) => m,
-        Err(e) => return fail(row, "non_finite", e.to_string()),
+        Err(e) => return fail(row, RowStatus::NonFinite, e.to_string()),
     };
     row.rhs_evals = evals;
     let f = match floquet::multipliers(&phi, period, evals) {
         Ok(f) => f,
-        Err(e) => return fail(row, "modal_failure", e.to_string()),
+        Err(e) => return fail(row, RowStatus::ModalFailure, e.to_string()),
     };
     set_floquet(row, &f);
     if !f.stable {
@@ -273,7 +180,7 @@ fn periodic_row(row: &mut VariantRow, gearbox: &Gearbox, study: &Study) {
             "largest Floquet multiplier |mu| = {:.4} > 1: parametric instability, growing at {:.3}/s; no steady state",
             f.max_modulus, f.growth_rate
         );
-        return fail(row, "unstable", reason);
+        return fail(row, RowStatus::Unstable, reason);
     }
     let options = study.simulation.options();
     let pss = match floquet::orbit(
@@ -284,7 +191,7 @@ fn periodic_row(row: &mut VariantRow, gearbox: &Gearbox, study: &Study) {
         options.signal,
     ) {
         Ok(p) => p,
-        Err(e) => return fail(row, "non_finite", e.to_string()),
+        Err(e) => return fail(row, RowStatus::NonFinite, e.to_string()),
     };
     row.rhs_evals += pss.rhs_evals;
     row.amplitudes = CharacteristicFrequencies::of(gearbox)

@@ -8,6 +8,7 @@ use gearsweep::campbell::{campbell, CrossingKind, SpeedRange};
 use gearsweep::floquet;
 use gearsweep::modal;
 use gearsweep::model::{CharacteristicFrequencies, ParamKey, Preset};
+use gearsweep::row::{RowStatus, SteadyState};
 use gearsweep::study::parse_study;
 use gearsweep::sweep::run_variant;
 
@@ -103,8 +104,8 @@ fn periodic_sweep_rows_match_integrated_ones() {
     for i in 0..periodic.variant_count() {
         let p = run_variant(&periodic, i).row;
         let q = run_variant(&integrate, i).row;
-        assert_eq!(p.steady_method, "periodic");
-        assert_eq!(q.steady_method, "integrate");
+        assert_eq!(p.steady_method, Some(SteadyState::Periodic));
+        assert_eq!(q.steady_method, Some(SteadyState::Integrate));
         // Stability from the same monodromy matrix either way.
         assert_eq!(p.stable, q.stable, "variant {i}");
         assert_eq!(
@@ -114,12 +115,12 @@ fn periodic_sweep_rows_match_integrated_ones() {
         assert_eq!(p.resonance, q.resonance);
         if p.stable == Some(false) {
             // Shooting refuses the unstable variant; the integration sees it grow.
-            assert_eq!(p.status, "unstable", "{}", p.status_reason);
-            assert_eq!(q.status, "unstable");
+            assert_eq!(p.status.name(), "unstable", "{}", p.status_reason);
+            assert_eq!(q.status.name(), "unstable");
             continue;
         }
         ok += 1;
-        assert_eq!((p.status.as_str(), q.status.as_str()), ("ok", "ok"));
+        assert_eq!((p.status, q.status), (RowStatus::Ok, RowStatus::Ok));
         for k in 0..2 {
             let rel = (p.dynamic_factor[k] - q.dynamic_factor[k]).abs() / q.dynamic_factor[k];
             assert!(

@@ -201,9 +201,23 @@ fn an_fft_longer_than_the_steady_window_is_rejected() {
 
 #[test]
 fn other_bad_choices_are_named() {
+    // Named choices are parsed by clap from the enum's declaration: the message lists the
+    // possible values and the near miss.
     rejects(
         &["simulate", "--method", "rk4"],
-        "unknown solver method 'rk4'; valid methods: rk45, bdf",
+        "invalid value 'rk4' for '--method <METHOD>'",
+    );
+    rejects(
+        &["simulate", "--method", "rk4"],
+        "[possible values: rk45, bdf]",
+    );
+    rejects(
+        &["simulate", "--method", "rk4"],
+        "a similar value exists: 'rk45'",
+    );
+    rejects(
+        &["simulate", "--mesh-shape", "contact-length"],
+        "[possible values: sinusoid, rectangular, contact_length]",
     );
     rejects(
         &["simulate", "--signal", "speed.lod"],
@@ -211,7 +225,7 @@ fn other_bad_choices_are_named() {
     );
     rejects(
         &["simulate", "--preset", "diehl"],
-        "unknown preset 'diehl'; valid presets: seed",
+        "invalid value 'diehl' for '--preset <PRESET>'",
     );
 }
 

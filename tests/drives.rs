@@ -8,9 +8,9 @@ use gearsweep::simulation::{simulate, Signal, SimulationOptions};
 
 fn motor_and_fan(slip: f64, load_factor: f64) -> gearsweep::model::GearboxParams {
     let mut p = Preset::Seed.params();
-    p.mesh_phase = MeshPhase::Rotation;
-    p.driver_model = DriverModel::InductionMotor;
-    p.load_model = LoadModel::Fan;
+    p.models.mesh_phase = MeshPhase::Rotation;
+    p.models.driver = DriverModel::InductionMotor;
+    p.models.load = LoadModel::Fan;
     p.set(ParamKey::RatedSlip, slip);
     p.loading.load = TorqueProfile::Step {
         at_s: 0.2,
@@ -34,7 +34,7 @@ fn a_fan_settles_where_motor_and_fan_torques_balance() {
     assert!(r.status.is_ok(), "{}", r.status_reason);
     // Balance in driver terms, x = w / w0: (1 - x (1 - s)) / s = f x^2.
     let x = (-(1.0 - s) + ((1.0 - s) * (1.0 - s) + 4.0 * f * s).sqrt()) / (2.0 * f * s);
-    let w0 = g.driver_speed;
+    let w0 = g.driver_speed();
     let mean = r.metrics.unwrap().signal_mean;
     // The static balance ignores the power the vibration dissipates in the shaft dampers,
     // which the motor also supplies: it sits ~2e-5 lower (as it does without the step).
@@ -55,8 +55,8 @@ fn a_fan_settles_where_motor_and_fan_torques_balance() {
 #[test]
 fn a_prescribed_speed_driver_does_not_deviate() {
     let mut p = Preset::Seed.params();
-    p.driver_model = DriverModel::PrescribedSpeed;
-    p.load_model = LoadModel::Fan;
+    p.models.driver = DriverModel::PrescribedSpeed;
+    p.models.load = LoadModel::Fan;
     let g = p.validate().unwrap();
     let settings = SimulationOptions {
         t_end: 2.0,
@@ -68,7 +68,7 @@ fn a_prescribed_speed_driver_does_not_deviate() {
     let r = simulate(&g, &settings).unwrap();
     assert!(r.status.is_ok(), "{}", r.status_reason);
     let m = r.metrics.unwrap();
-    assert!((m.signal_mean - g.driver_speed).abs() < 1e-12 * g.driver_speed);
+    assert!((m.signal_mean - g.driver_speed()).abs() < 1e-12 * g.driver_speed());
     assert!(m.signal_rms < 1e-9, "{}", m.signal_rms);
     // The load still vibrates.
     let load = simulate(
@@ -88,7 +88,7 @@ fn a_prescribed_speed_driver_does_not_deviate() {
 fn motor_and_fan_keep_the_jacobian_exact() {
     for driver in [DriverModel::InductionMotor, DriverModel::PrescribedSpeed] {
         let mut p = motor_and_fan(0.03, 1.1);
-        p.driver_model = driver;
+        p.models.driver = driver;
         p.set(ParamKey::SpeedExponent, 2.5);
         let g = p.validate().unwrap();
         let x = disturbed_state(&g);
@@ -101,6 +101,6 @@ fn an_induction_motor_needs_a_slip() {
     let mut p = motor_and_fan(0.0, 1.0);
     let e = p.validate().unwrap_err().to_string();
     assert!(e.contains("driver.rated_slip"), "{e}");
-    p.driver_model = DriverModel::Torque;
+    p.models.driver = DriverModel::Torque;
     assert!(p.validate().is_ok(), "slip is not used by a torque driver");
 }

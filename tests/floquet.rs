@@ -146,6 +146,6 @@ fn shooting_matches_the_long_time_integration() {
 #[test]
 fn non_periodic_systems_are_refused() {
     let mut p = Preset::Seed.params();
-    p.mesh_phase = gearsweep::model::MeshPhase::Rotation;
+    p.models.mesh_phase = gearsweep::model::MeshPhase::Rotation;
     assert!(analyse(&p.validate().unwrap()).is_err());
 }

@@ -71,7 +71,7 @@ fn pitch_errors_give_f_r_f_ap_and_f_tr() {
 #[test]
 fn errors_keep_the_jacobian_exact() {
     let mut p = Preset::Seed.params();
-    p.mesh_phase = MeshPhase::Rotation;
+    p.models.mesh_phase = MeshPhase::Rotation;
     p.set(ParamKey::Eccentricity(ToothedGear::Pinion1), 3e-6)
         .set(ParamKey::EccentricityPhase(ToothedGear::Pinion1), 0.7)
         .set(ParamKey::PitchErrorRms(ToothedGear::Gear1), 2e-6)
@@ -111,13 +111,13 @@ fn a_local_tooth_fault_softens_one_tooth_and_puts_sidebands_on_the_mesh() {
     let g = p.validate().unwrap();
     assert!(g.has_errors() && !g.is_periodic());
     // Over one pinion turn (at nominal rotation) the stiffness is halved for 1 tooth in 32.
-    let turn = std::f64::consts::TAU / g.driver_speed;
+    let turn = std::f64::consts::TAU / g.driver_speed();
     let q = [0.0; 6];
     let n = 320_000;
     let soft = (0..n)
         .filter(|j| {
             let t = (*j as f64 + 0.5) / n as f64 * turn;
-            g.mesh_stiffness(0, t, &q) < 0.75 * g.meshes[0].mean_stiffness
+            g.mesh_stiffness(0, t, &q) < 0.75 * g.meshes()[0].mean_stiffness
         })
         .count();
     assert!(
@@ -125,7 +125,7 @@ fn a_local_tooth_fault_softens_one_tooth_and_puts_sidebands_on_the_mesh() {
         "{soft} of {n}"
     );
     // Mesh 2 is untouched.
-    assert_eq!(g.mesh_stiffness(1, 0.3, &q), g.meshes[1].stiffness(0.3));
+    assert_eq!(g.mesh_stiffness(1, 0.3, &q), g.meshes()[1].stiffness(0.3));
     // The signature Diehl and Tang measured: sidebands f_m1 +- f_r1.
     let none = run(&[], 8.0, 131_072);
     let faulty = run(&[(fault, 0.5)], 8.0, 131_072);

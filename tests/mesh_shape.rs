@@ -28,10 +28,10 @@ fn the_contact_ratio_is_the_textbook_one() {
 #[test]
 fn the_rectangular_stiffness_has_the_contact_ratios_mean_and_duty() {
     let mut p = Preset::Seed.params();
-    p.mesh_shape = MeshShape::Rectangular;
+    p.models.mesh_shape = MeshShape::Rectangular;
     p.set(ParamKey::MeshKvRatioBoth, 0.3);
     let g = p.validate().unwrap();
-    for (i, m) in g.meshes.iter().enumerate() {
+    for (i, m) in g.meshes().iter().enumerate() {
         let teeth = [m.teeth_pinion, m.teeth_gear];
         let eps = textbook([f64::from(teeth[0]), f64::from(teeth[1])], 20.0, 1.0);
         let n = 200_000;
@@ -65,7 +65,7 @@ fn the_rectangular_stiffness_has_the_contact_ratios_mean_and_duty() {
 #[test]
 fn a_rectangle_that_would_go_negative_is_refused() {
     let mut p = Preset::Seed.params();
-    p.mesh_shape = MeshShape::Rectangular;
+    p.models.mesh_shape = MeshShape::Rectangular;
     p.set(ParamKey::MeshKvRatioBoth, 0.9);
     let e = p.validate().unwrap_err().to_string();
     assert!(e.contains("goes negative in single contact"), "{e}");

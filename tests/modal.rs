@@ -13,9 +13,9 @@ use gearsweep::model::{Gearbox, Preset, ShaftParams, N_DOF};
 /// residual torque at the free load end for a unit driver amplitude, and the amplitudes.
 fn holzer(g: &Gearbox, omega: f64) -> (f64, [f64; N_DOF]) {
     let w2 = omega * omega;
-    let i = &g.inertia;
-    let [s1, s2, s3] = &g.shafts;
-    let [m1, m2] = &g.meshes;
+    let i = &g.inertia();
+    let [s1, s2, s3] = &g.shafts();
+    let [m1, m2] = &g.meshes();
     let th_d = 1.0;
     let t1 = w2 * i[0] * th_d;
     let th_p1 = th_d - t1 / s1.stiffness;
@@ -180,8 +180,8 @@ fn mesh_damping_ratio_is_the_damping_of_the_isolated_mesh_mode() {
     let g = p.validate().unwrap();
     let modal = gearsweep::modal::analyse(&g).unwrap();
     for (i, zeta) in [(0, 0.05), (1, 0.02)] {
-        let m = &g.meshes[i];
-        let (ip, ig) = (g.inertia[m.pinion.index()], g.inertia[m.gear.index()]);
+        let m = &g.meshes()[i];
+        let (ip, ig) = (g.inertia()[m.pinion.index()], g.inertia()[m.gear.index()]);
         let m_e = 1.0 / (m.radius_pinion.powi(2) / ip + m.radius_gear.powi(2) / ig);
         let f = (m.mean_stiffness / m_e).sqrt() / std::f64::consts::TAU;
         let mode = modal

@@ -42,15 +42,19 @@ fn characteristic_frequencies_of_the_seed_by_hand() {
 fn operating_point_by_hand() {
     let g = seed_with_kv(0.2);
     let omega = 820.0 * std::f64::consts::TAU / 60.0;
-    assert!(close(g.driver_torque, 2200.0 / omega, 1e-12)); // 25.62 N m
+    assert!(close(g.driver_torque(), 2200.0 / omega, 1e-12)); // 25.62 N m
     assert!(close(g.overall_ratio(), 80.0 * 64.0 / (32.0 * 48.0), 1e-12)); // 3.333
-    assert!(close(g.load_torque, g.driver_torque * 10.0 / 3.0, 1e-12));
+    assert!(close(
+        g.load_torque(),
+        g.driver_torque() * 10.0 / 3.0,
+        1e-12
+    ));
     // Pitch radii R = m z / 2 with m = 1.59 mm.
-    assert!(close(g.meshes[0].radius_pinion, 1.59e-3 * 16.0, 1e-12));
-    assert!(close(g.meshes[1].radius_gear, 1.59e-3 * 32.0, 1e-12));
+    assert!(close(g.meshes()[0].radius_pinion, 1.59e-3 * 16.0, 1e-12));
+    assert!(close(g.meshes()[1].radius_gear, 1.59e-3 * 32.0, 1e-12));
     // Static mesh forces: T_D / R_p1 and then through gear 1 to pinion 2.
     let loads = g.static_loads();
-    let w1 = g.driver_torque / (1.59e-3 * 16.0);
+    let w1 = g.driver_torque() / (1.59e-3 * 16.0);
     let w2 = w1 * (1.59e-3 * 40.0) / (1.59e-3 * 24.0);
     assert!(
         close(loads.mesh_force[0], w1, 1e-9),
@@ -62,12 +66,12 @@ fn operating_point_by_hand() {
         "{} vs {w2}",
         loads.mesh_force[1]
     );
-    assert!(close(loads.shaft_torque[2], g.load_torque, 1e-9));
+    assert!(close(loads.shaft_torque[2], g.load_torque(), 1e-9));
     // Power balance through the ratio.
     let u = g.rigid_body_mode();
     assert!(close(
-        g.driver_torque * omega,
-        g.load_torque * omega * u[5],
+        g.driver_torque() * omega,
+        g.load_torque() * omega * u[5],
         1e-12
     ));
 }
@@ -89,7 +93,7 @@ fn assembled_matrices_reproduce_the_equations_of_motion() {
 #[test]
 fn mesh_stiffness_follows_equation_3() {
     let g = seed_with_kv(0.2);
-    let m = &g.meshes[0];
+    let m = &g.meshes()[0];
     let period = 1.0 / m.frequency_hz;
     assert!(close(m.stiffness(0.0), 0.8 * 4.62e6, 1e-12)); // km - kv at t = 0
     assert!(close(m.stiffness(period / 2.0), 1.2 * 4.62e6, 1e-12));
@@ -102,7 +106,7 @@ fn static_deflection_balances_the_torques() {
     let g = seed_with_kv(0.0);
     let q = g.static_deflection();
     let residual = g.mean_stiffness_matrix() * q - g.torque_vector();
-    assert!(residual.amax() < 1e-9 * g.load_torque, "{residual:?}");
+    assert!(residual.amax() < 1e-9 * g.load_torque(), "{residual:?}");
     // No rigid-body component (mass-weighted).
     let mu = g.mass_matrix() * g.rigid_body_mode();
     assert!(mu.dot(&q).abs() < 1e-12);
@@ -229,14 +233,14 @@ fn rotation_phased_mesh_has_the_exact_jacobian_and_tooth_periodicity() {
     use gearsweep::model::MeshPhase;
     use gearsweep::solver::OdeSystem;
     let mut p = Preset::Seed.params();
-    p.mesh_phase = MeshPhase::Rotation;
+    p.models.mesh_phase = MeshPhase::Rotation;
     let g = p.validate().unwrap();
     let x = disturbed_state(&g);
     let t = 0.0123;
     assert_jacobian_matches_differences(&g, t, &x, "rotation phase");
     // The phase follows the pinion: turning it by one tooth pitch leaves the stiffness alone,
     // half a pitch moves it to the other extreme.
-    let m = &g.meshes[0];
+    let m = &g.meshes()[0];
     let q = x.as_slice()[..6].to_vec();
     let mut q1 = q.clone();
     q1[1] += std::f64::consts::TAU / 32.0;

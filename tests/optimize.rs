@@ -19,9 +19,8 @@ fn points(n: usize, d: usize) -> Vec<Vec<f64>> {
         .map(|i| {
             (0..d)
                 .map(|j| {
-                    let x = gearsweep::study::sampling::latin_hypercube(
-                        i as u64, n as u64, j as u64, 9,
-                    );
+                    let x =
+                        gearsweep::util::sampling::latin_hypercube(i as u64, n as u64, j as u64, 9);
                     2.0 * x - 1.0
                 })
                 .collect()
@@ -259,7 +258,7 @@ fn the_seed_optimum_clears_the_resonances_and_its_prediction_holds() {
     let spec = study.optimize.clone().unwrap();
     let samples: Vec<Sample> = (0..study.variant_count())
         .map(|i| (study.variant(i).params, run_variant(&study, i).row))
-        .filter(|(_, r)| r.status == "ok" && r.stable == Some(true))
+        .filter(|(_, r)| r.status == gearsweep::row::RowStatus::Ok && r.stable == Some(true))
         .map(|(p, r)| Sample {
             u: spec.scaled(&p),
             y: spec.metric.of_row(&r),
@@ -278,7 +277,7 @@ fn the_seed_optimum_clears_the_resonances_and_its_prediction_holds() {
             .map(|u| {
                 let p = spec.params_at(&base, u);
                 let r = run_params(&study, 0, gearsweep::study::VariantId::of(&p), &p).row;
-                (r.status == "ok").then(|| spec.metric.of_row(&r))
+                (r.status == gearsweep::row::RowStatus::Ok).then(|| spec.metric.of_row(&r))
             })
             .collect()
     };

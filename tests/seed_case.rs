@@ -15,15 +15,15 @@ fn energy(g: &Gearbox, t: f64, x: &State) -> f64 {
     let speeds = g.nominal_speeds();
     let q = &x.as_slice()[..N_DOF];
     let kinetic: f64 = (0..N_DOF)
-        .map(|i| 0.5 * g.inertia[i] * (speeds[i] + x[N_DOF + i]).powi(2))
+        .map(|i| 0.5 * g.inertia()[i] * (speeds[i] + x[N_DOF + i]).powi(2))
         .sum();
     let shafts: f64 = g
-        .shafts
+        .shafts()
         .iter()
         .map(|s| 0.5 * s.stiffness * (q[s.from.index()] - q[s.to.index()]).powi(2))
         .sum();
     let meshes: f64 = g
-        .meshes
+        .meshes()
         .iter()
         .map(|m| 0.5 * m.stiffness(t) * m.deflection(q).powi(2))
         .sum();
@@ -36,14 +36,14 @@ fn power(g: &Gearbox, t: f64, x: &State) -> (f64, f64) {
     let speeds = g.nominal_speeds();
     let v = |i: usize| speeds[i] + x[N_DOF + i];
     let q = &x.as_slice()[..N_DOF];
-    let external = g.driver_torque * v(0) - g.load_torque * v(5);
+    let external = g.driver_torque() * v(0) - g.load_torque() * v(5);
     let dissipated: f64 = g
-        .shafts
+        .shafts()
         .iter()
         .map(|s| s.damping * (v(s.from.index()) - v(s.to.index())).powi(2))
         .sum();
     let parametric: f64 = g
-        .meshes
+        .meshes()
         .iter()
         .map(|m| {
             let dk = m.variation
@@ -91,7 +91,7 @@ fn simulated_motion_conserves_energy() {
     };
     let work = simpson(&p);
     let change = e[n] - e[0];
-    let input = g.driver_torque * g.driver_speed * t_end;
+    let input = g.driver_torque() * g.driver_speed() * t_end;
     eprintln!("energy change {change:.9e} J, integrated power {work:.9e} J, input {input:.3e} J");
     assert!(
         (change - work).abs() < 1e-7 * input,

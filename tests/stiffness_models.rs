@@ -54,17 +54,17 @@ fn the_analytical_series_is_the_fourier_series_of_the_exact_contact_length() {
 fn a_spur_contact_length_is_the_rectangle_of_swing_km_over_eps() {
     // Single contact carries km / eps, double 2 km / eps: the rectangle with kv = km / (2 eps).
     let mut p = Preset::Seed.params();
-    p.mesh_shape = MeshShape::ContactLength;
+    p.models.mesh_shape = MeshShape::ContactLength;
     let g = p.validate().unwrap();
     let mut r = Preset::Seed.params();
-    r.mesh_shape = MeshShape::Rectangular;
+    r.models.mesh_shape = MeshShape::Rectangular;
     for i in 0..2 {
-        let eps = g.meshes[i].contact.profile_ratio;
+        let eps = g.meshes()[i].contact.profile_ratio;
         r.meshes[i].kv_ratio = 1.0 / (2.0 * eps);
     }
     let rect = r.validate().unwrap();
     for i in 0..2 {
-        let (a, b) = (&g.meshes[i], &rect.meshes[i]);
+        let (a, b) = (&g.meshes()[i], &rect.meshes()[i]);
         for j in 0..997 {
             let t = j as f64 / 997.0 / a.frequency_hz * 3.0;
             let (ka, kb) = (a.stiffness(t), b.stiffness(t));
@@ -137,8 +137,8 @@ fn a_whole_overlap_ratio_gives_a_constant_stiffness_and_the_series_converges() {
 #[test]
 fn the_contact_length_jacobian_is_exact_under_rotation_phasing() {
     let mut p = Preset::Seed.params();
-    p.mesh_shape = MeshShape::ContactLength;
-    p.mesh_phase = MeshPhase::Rotation;
+    p.models.mesh_shape = MeshShape::ContactLength;
+    p.models.mesh_phase = MeshPhase::Rotation;
     p.set(ParamKey::HelixAngleDeg(1), 12.0)
         .set(ParamKey::FaceWidth(1), 0.012)
         .set(ParamKey::FourierTerms, 9.0);
@@ -206,17 +206,17 @@ fn the_iso_stiffness_of_the_seed_stage_matches_the_hand_calculation() {
     // c' (0.75 eps + 0.25) = 21.999; at 10 mm face width and F_t = 25.62 N m / 25.44 mm =
     // 1007 N (100.7 N/mm, no load reduction): km = 21.999 * 10 * 1e6 * cos^2 20 = 1.9425e8.
     let mut p = Preset::Seed.params();
-    p.mesh_stiffness = MeshStiffnessSource::Iso6336;
+    p.models.mesh_stiffness = MeshStiffnessSource::Iso6336;
     p.set(ParamKey::FaceWidth(1), 0.010)
         .set(ParamKey::FaceWidth(2), 0.010);
     let g = p.validate().unwrap();
-    let iso = g.meshes[0].iso.unwrap();
+    let iso = g.meshes()[0].iso.unwrap();
     assert!((iso.c_th - 18.079).abs() < 2e-3, "{}", iso.c_th);
     assert!((iso.single - 14.101).abs() < 2e-3, "{}", iso.single);
     assert_eq!(iso.load_factor, 1.0);
     assert!((iso.km - 1.9425e8).abs() < 2e-4 * 1.9425e8, "{}", iso.km);
     // The model and its parameter column use it.
-    assert_eq!(g.meshes[0].mean_stiffness, iso.km);
+    assert_eq!(g.meshes()[0].mean_stiffness, iso.km);
     assert_eq!(g.params().meshes[0].stiffness, iso.km);
     // Twice the face width halves the specific load below 100 N/mm: c' falls by
     // (50.35 / 100)^0.25 = 0.8424, so km grows by 2 x 0.8424, not 2.
@@ -241,7 +241,7 @@ fn the_iso_stiffness_of_the_seed_stage_matches_the_hand_calculation() {
 #[test]
 fn geometry_that_cannot_be_used_is_refused_with_the_key_to_change() {
     let mut p = Preset::Seed.params();
-    p.mesh_stiffness = MeshStiffnessSource::Iso6336;
+    p.models.mesh_stiffness = MeshStiffnessSource::Iso6336;
     let e = p.validate().unwrap_err().to_string();
     assert!(e.contains("mesh1.face_width"), "{e}");
     p.set(ParamKey::FaceWidth(1), 0.01)
@@ -257,7 +257,7 @@ fn geometry_that_cannot_be_used_is_refused_with_the_key_to_change() {
     let e = p.validate().unwrap_err().to_string();
     assert!(e.contains("x1 + x2") && e.contains("2.4"), "{e}");
     let mut h = Preset::Seed.params();
-    h.mesh_shape = MeshShape::ContactLength;
+    h.models.mesh_shape = MeshShape::ContactLength;
     h.set(ParamKey::HelixAngleDeg(2), 20.0);
     let e = h.validate().unwrap_err().to_string();
     assert!(e.contains("mesh2.face_width"), "{e}");
@@ -302,7 +302,7 @@ fn a_key_the_model_does_not_use_is_refused_in_studies_and_on_the_command_line() 
     ))
     .unwrap();
     let km: Vec<f64> = (0..2)
-        .map(|i| s.variant(i).params.validate().unwrap().meshes[1].mean_stiffness)
+        .map(|i| s.variant(i).params.validate().unwrap().meshes()[1].mean_stiffness)
         .collect();
     assert!(km[1] > 1.5 * km[0], "{km:?}");
     assert_ne!(s.variant(0).id, s.variant(1).id);
@@ -337,7 +337,9 @@ fn a_model_axis_compares_stiffness_models_in_one_study() {
     let of = |shape: MeshShape, source: MeshStiffnessSource| {
         variants
             .iter()
-            .filter(|v| v.params.mesh_shape == shape && v.params.mesh_stiffness == source)
+            .filter(|v| {
+                v.params.models.mesh_shape == shape && v.params.models.mesh_stiffness == source
+            })
             .collect::<Vec<_>>()
     };
     for source in [MeshStiffnessSource::Given, MeshStiffnessSource::Iso6336] {
@@ -386,8 +388,8 @@ fn a_model_axis_compares_stiffness_models_in_one_study() {
         .zip(col("mesh_stiffness"))
         .zip(variants.iter().zip(&km))
     {
-        assert_eq!(shape, v.params.mesh_shape.name());
-        assert_eq!(source, v.params.mesh_stiffness.name());
+        assert_eq!(shape, v.params.models.mesh_shape.name());
+        assert_eq!(source, v.params.models.mesh_stiffness.name());
         if source == "iso6336" {
             assert!((k - 1.9425e8).abs() < 1e-3 * 1.9425e8, "{k}");
         } else {

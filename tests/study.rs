@@ -2,9 +2,9 @@
 //! properties (counts, bounds, strata, determinism).
 
 use gearsweep::model::ParamKey;
-use gearsweep::study::sampling::{latin_hypercube, permute, sobol};
 use gearsweep::study::{parse_study, Sampling};
 use gearsweep::sweep::characteristic_names;
+use gearsweep::util::sampling::{latin_hypercube, permute, sobol};
 
 const GRID: &str = r#"
 [study]
@@ -202,7 +202,10 @@ fn broken_study_files_name_the_key_and_line() {
         (GRID.replace("from = 4000.0", "from = -4000.0"), "log spacing needs from > 0"),
         (GRID.replace("name = \"t\"", "name = \"a b\""), "line 3: study.name"),
         (format!("{GRID}\n[sampling]\nmethod = \"lhs\"\n"), "lhs sampling needs `samples`"),
-        (format!("{GRID}\n[sampling]\nmethod = \"halton\"\n"), "unknown method 'halton'"),
+        (format!("{GRID}\n[sampling]\nmethod = \"halton\"\n"), "line 20: sampling.method: unknown sampling method 'halton'; valid: grid, lhs, sobol, random"),
+        ("[study]\nname = \"x\"\n[base]\nmesh_shap = \"rectangular\"\n".to_string(), "line 4: base.mesh_shap: unknown field of [base] 'mesh_shap' (did you mean 'mesh_shape'?); valid: preset, set, mesh_phase, driver, load, mesh_shape, mesh_stiffness"),
+        ("[study]\nname = \"x\"\n[base]\nmesh_shape = \"rectangle\"\n".to_string(), "line 4: base.mesh_shape: unknown mesh shape 'rectangle' (did you mean 'rectangular'?)"),
+        ("[study]\nname = \"x\"\n[base]\ndriver = 3\n".to_string(), "line 4: base.driver: must be a name in quotes, one of torque, induction_motor, prescribed_speed"),
         (format!("{GRID}\n[[axis]]\nkey = \"mesh1.kv_ratio\"\nvalues = [0.1]\n"), "already varied by axis[2]"),
         ("[study]\nname = \"x\"\n[[axis]]\nkey = \"teeth.gear1\"\nfrom = 70.0\nto = 90.0\n[sampling]\nmethod = \"lhs\"\nsamples = 5\n".to_string(), "tooth counts are whole numbers"),
         ("[base]\npreset = \"seed\"\n".to_string(), "study"),
@@ -269,7 +272,10 @@ values = [8000.0, 9000.0]
     };
     let s = gearsweep::study::parse_study_with(text, &read).unwrap();
     assert_eq!(s.variant_count(), 6);
-    assert_eq!(s.base.mesh_phase, gearsweep::model::MeshPhase::Rotation);
+    assert_eq!(
+        s.base.models.mesh_phase,
+        gearsweep::model::MeshPhase::Rotation
+    );
     let gust = |i| s.variant(i).params.loading.load.clone();
     assert!(matches!(
         gust(2),

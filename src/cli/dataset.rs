@@ -7,8 +7,7 @@ use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
 
-use gearsweep::model::ParamKey;
-use gearsweep::sweep::{VariantResult, MODES};
+use gearsweep::row::{variant_columns, ColumnValues, VariantResult, VariantRow};
 
 use super::CliError;
 
@@ -27,140 +26,27 @@ pub fn polars_err(context: impl Into<String>) -> impl FnOnce(PolarsError) -> Cli
     move |e| CliError::Internal(format!("{context}: {e}"))
 }
 
-/// The variants table of a chunk of results (in the order given).
+/// The variants table of a chunk of results (in the order given), column by column as
+/// [`variant_columns`] declares them.
 pub fn variants_frame(
     results: &[VariantResult],
     amplitude_names: &[String],
 ) -> Result<DataFrame, CliError> {
-    let rows: Vec<_> = results.iter().map(|r| &r.row).collect();
-    let n = rows.len();
-    let f = |name: &str, values: Vec<f64>| Column::new(name.into(), values);
-    let mut cols = vec![
-        Column::new(
-            "variant_index".into(),
-            rows.iter().map(|r| r.index).collect::<Vec<u64>>(),
-        ),
-        Column::new(
-            "variant_id".into(),
-            rows.iter()
-                .map(|r| r.id.to_string())
-                .collect::<Vec<String>>(),
-        ),
-        Column::new(
-            "status".into(),
-            rows.iter()
-                .map(|r| r.status.clone())
-                .collect::<Vec<String>>(),
-        ),
-        Column::new(
-            "status_reason".into(),
-            rows.iter()
-                .map(|r| r.status_reason.clone())
-                .collect::<Vec<String>>(),
-        ),
-    ];
-    for (j, key) in ParamKey::columns().enumerate() {
-        cols.push(f(&key.name(), rows.iter().map(|r| r.params[j]).collect()));
-    }
-    let text = |name: &str, get: fn(&gearsweep::sweep::VariantRow) -> &String| {
-        Column::new(
-            name.into(),
-            rows.iter().map(|r| get(r).clone()).collect::<Vec<String>>(),
-        )
-    };
-    cols.push(text("driver_torque_profile", |r| &r.driver_torque_profile));
-    cols.push(text("load_torque_profile", |r| &r.load_torque_profile));
-    cols.push(text("mesh_phase", |r| &r.mesh_phase));
-    cols.push(text("driver_model", |r| &r.driver_model));
-    cols.push(text("load_model", |r| &r.load_model));
-    cols.push(text("mesh_shape", |r| &r.mesh_shape));
-    cols.push(text("mesh_stiffness", |r| &r.mesh_stiffness));
-    for m in 0..MODES {
-        cols.push(f(
-            &format!("f_n{}_hz", m + 1),
-            rows.iter().map(|r| r.natural_hz[m]).collect(),
-        ));
-    }
-    for m in 0..MODES {
-        cols.push(f(
-            &format!("zeta_{}", m + 1),
-            rows.iter().map(|r| r.damping[m]).collect(),
-        ));
-    }
-    cols.push(f(
-        "resonance_margin",
-        rows.iter().map(|r| r.resonance.margin).collect(),
-    ));
-    cols.push(Column::new(
-        "resonance_mode".into(),
-        rows.iter()
-            .map(|r| r.resonance.mode as u32)
-            .collect::<Vec<u32>>(),
-    ));
-    cols.push(Column::new(
-        "resonance_harmonic".into(),
-        rows.iter()
-            .map(|r| r.resonance.harmonic.clone())
-            .collect::<Vec<String>>(),
-    ));
-    cols.push(text("steady_method", |r| &r.steady_method));
-    cols.push(f(
-        "floquet_max_modulus",
-        rows.iter().map(|r| r.floquet_max_modulus).collect(),
-    ));
-    cols.push(Column::new(
-        "stable".into(),
-        rows.iter().map(|r| r.stable).collect::<Vec<Option<bool>>>(),
-    ));
-    for (a, name) in amplitude_names.iter().enumerate() {
-        cols.push(f(
-            &format!("amp_{name}"),
-            rows.iter().map(|r| r.amplitudes[a]).collect(),
-        ));
-    }
-    for (a, name) in amplitude_names.iter().enumerate() {
-        cols.push(Column::new(
-            format!("present_{name}").into(),
-            rows.iter()
-                .map(|r| r.present[a])
-                .collect::<Vec<Option<bool>>>(),
-        ));
-    }
-    cols.push(f("signal_rms", rows.iter().map(|r| r.signal_rms).collect()));
-    cols.push(f(
-        "dynamic_factor_max",
-        rows.iter()
-            .map(|r| r.dynamic_factor[0].max(r.dynamic_factor[1]))
-            .collect(),
-    ));
-    for i in 0..2 {
-        cols.push(f(
-            &format!("dynamic_factor_{}", i + 1),
-            rows.iter().map(|r| r.dynamic_factor[i]).collect(),
-        ));
-        cols.push(f(
-            &format!("mesh_force_min_{}_n", i + 1),
-            rows.iter().map(|r| r.mesh_force_min[i]).collect(),
-        ));
-    }
-    cols.push(f(
-        "transient_residual",
-        rows.iter().map(|r| r.transient_residual).collect(),
-    ));
-    cols.push(Column::new(
-        "steps".into(),
-        rows.iter().map(|r| r.steps).collect::<Vec<u64>>(),
-    ));
-    cols.push(Column::new(
-        "rejected_steps".into(),
-        rows.iter().map(|r| r.rejected_steps).collect::<Vec<u64>>(),
-    ));
-    cols.push(Column::new(
-        "rhs_evals".into(),
-        rows.iter().map(|r| r.rhs_evals).collect::<Vec<u64>>(),
-    ));
-    cols.push(f("wall_s", rows.iter().map(|r| r.wall_s).collect()));
-    DataFrame::new(n, cols).map_err(polars_err("building the variants table"))
+    let rows: Vec<&VariantRow> = results.iter().map(|r| &r.row).collect();
+    let cols = variant_columns(&rows, amplitude_names)
+        .into_iter()
+        .map(|c| {
+            let name = c.name.into();
+            match c.values {
+                ColumnValues::F64(v) => Column::new(name, v),
+                ColumnValues::U64(v) => Column::new(name, v),
+                ColumnValues::U32(v) => Column::new(name, v),
+                ColumnValues::Text(v) => Column::new(name, v),
+                ColumnValues::Flag(v) => Column::new(name, v),
+            }
+        })
+        .collect();
+    DataFrame::new(rows.len(), cols).map_err(polars_err("building the variants table"))
 }
 
 /// The spectra table of a chunk (long format), or `None` when no variant kept one.

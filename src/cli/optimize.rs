@@ -14,8 +14,9 @@ use serde_json::json;
 use gearsweep::floquet;
 use gearsweep::modal;
 use gearsweep::optimize::{optimise, OptimizeSpec, Outcome, Sample};
+use gearsweep::row::{RowStatus, VariantRow};
 use gearsweep::study::{Study, VariantId};
-use gearsweep::sweep::{run_params, VariantRow};
+use gearsweep::sweep::run_params;
 
 use super::charts::plot_parity;
 use super::dataset::{self, polars_err, VARIANTS};
@@ -54,12 +55,12 @@ fn read_samples(
         .iter()
         .map(|v| col(&v.key.value_key().name()))
         .collect::<Result<_, _>>()?;
-    let status: Vec<Option<String>> = df
+    let status: Vec<Option<RowStatus>> = df
         .column("status")
         .and_then(|c| c.str().cloned())
         .map_err(polars_err("status column"))?
         .iter()
-        .map(|s| s.map(str::to_string))
+        .map(|s| s.and_then(|s| s.parse().ok()))
         .collect();
     let stable: Vec<Option<bool>> = df
         .column("stable")
@@ -69,7 +70,7 @@ fn read_samples(
         .collect();
     let mut samples = Vec::new();
     for r in 0..total {
-        if status[r].as_deref() != Some("ok") || stable[r] == Some(false) {
+        if status[r] != Some(RowStatus::Ok) || stable[r] == Some(false) {
             continue;
         }
         let (Some(v), Some(u)) = (
@@ -89,7 +90,7 @@ fn read_samples(
 /// A true evaluation's metric: None unless it completed and is not unstable.
 fn metric_of(spec: &OptimizeSpec, row: &VariantRow) -> Option<f64> {
     let v = spec.metric.of_row(row);
-    (row.status == "ok" && row.stable != Some(false) && v.is_finite()).then_some(v)
+    (row.status == RowStatus::Ok && row.stable != Some(false) && v.is_finite()).then_some(v)
 }
 
 pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
@@ -303,7 +304,7 @@ fn optimum_json(
             "status": r.status,
             "steady_method": r.steady_method,
             "dynamic_factor": r.dynamic_factor,
-            "dynamic_factor_max": r.dynamic_factor[0].max(r.dynamic_factor[1]),
+            "dynamic_factor_max": r.dynamic_factor_max(),
             "mesh_force_min_n": r.mesh_force_min,
             "signal_rms": r.signal_rms,
             "natural_hz": r.natural_hz,

@@ -9,8 +9,8 @@ use serde_json::{json, Value};
 
 use gearsweep::simulation::SimulationReport;
 
+use super::job::SimulateJob;
 use super::plot::{plot_spectrum, MarkSet, SpectrumPlot};
-use super::simulate::SimulateJob;
 use super::CliError;
 
 /// The one JSON object `simulate --json` prints and `report.json` holds.
@@ -48,18 +48,18 @@ pub fn report_json(job: &SimulateJob, r: &SimulationReport) -> Value {
         })).collect::<Vec<_>>(),
         "metrics": r.metrics,
         "static_loads": r.static_loads,
-        "meshes": job.gearbox.meshes.iter().map(|m| json!({
+        "meshes": job.gearbox.meshes().iter().map(|m| json!({
             "shape": m.shape,
             "mean_stiffness_n_per_m": m.mean_stiffness,
             "variation_n_per_m": m.variation,
             "contact": m.geometry,
             "fourier_terms": m.contact.fourier_terms,
-            "mesh_stiffness_source": job.gearbox.params().mesh_stiffness,
+            "mesh_stiffness_source": job.gearbox.models().mesh_stiffness,
             "iso6336": m.iso,
         })).collect::<Vec<_>>(),
         "operating_point": {
-            "driver_torque_nm": job.gearbox.driver_torque,
-            "load_torque_nm": job.gearbox.load_torque,
+            "driver_torque_nm": job.gearbox.driver_torque(),
+            "load_torque_nm": job.gearbox.load_torque(),
             "overall_ratio": job.gearbox.overall_ratio(),
             "nominal_speeds_rad_s": job.gearbox.nominal_speeds().as_slice(),
         },
@@ -104,7 +104,7 @@ pub fn write_outputs(
     write_atomic(&dir.join("spectrum.csv"), csv.as_bytes())?;
 
     let o = job.settings.options();
-    let stiffness_note = if job.gearbox.meshes.iter().all(|m| m.shape.uses_kv()) {
+    let stiffness_note = if job.gearbox.meshes().iter().all(|m| m.shape.uses_kv()) {
         let kv: Vec<String> = job
             .params
             .meshes
@@ -115,7 +115,7 @@ pub fn write_outputs(
     } else {
         let eps: Vec<String> = job
             .gearbox
-            .meshes
+            .meshes()
             .iter()
             .map(|m| {
                 format!(

@@ -2,7 +2,6 @@
 //! frequency, characteristic frequencies marked and labelled.
 
 use std::path::Path;
-use std::str::FromStr;
 use std::sync::Once;
 
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
@@ -14,8 +13,6 @@ use gearsweep::model::FrequencyKind;
 use gearsweep::simulation::CharacteristicAmplitude;
 use gearsweep::spectrum::{AmplitudeSpectrum, Peak};
 
-use super::CliError;
-
 const WIDTH: u32 = 1600;
 const HEIGHT: u32 = 900;
 /// Floor of the logarithmic amplitude axis (relative amplitude).
@@ -24,26 +21,14 @@ const LOG_FLOOR: f64 = 1e-7;
 const LABEL_ROWS: usize = 7;
 pub const FONT: &str = "sans-serif";
 
-/// Amplitude axis of a spectrum plot.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum AmplitudeScale {
+gearsweep::named_enum! {
+/// The amplitude axis of a spectrum plot.
+pub enum AmplitudeScale ("plot scale") {
     /// Logarithmic relative amplitude (small components stay visible).
-    Log,
+    Log = "log",
     /// Linear relative amplitude, as the seed's figures.
-    Linear,
+    Linear = "linear",
 }
-
-impl FromStr for AmplitudeScale {
-    type Err = CliError;
-    fn from_str(s: &str) -> Result<Self, CliError> {
-        match s {
-            "log" => Ok(AmplitudeScale::Log),
-            "linear" => Ok(AmplitudeScale::Linear),
-            other => Err(CliError::Input(format!(
-                "unknown plot scale '{other}'; valid: log, linear"
-            ))),
-        }
-    }
 }
 
 /// What one plot shows.

@@ -1,84 +1,10 @@
 //! `gearsweep simulate`: one gearbox, from preset and overrides to report, files and plots.
 
-use std::str::FromStr;
+use gearsweep::simulation::{simulate, SimulationReport};
 
-use gearsweep::model::{parse_assignment, Gearbox, GearboxParams, MeshPhase, Preset};
-use gearsweep::simulation::{
-    simulate, SeriesPolicy, Signal, SimulationOptions, SimulationReport, SimulationSettings,
-};
-use gearsweep::solver::Method;
-
+use super::job::SimulateJob;
 use super::output::{self, report_json};
-use super::plot::AmplitudeScale;
-use super::{CliError, ModelArgs, SimulateArgs};
-
-/// Everything `simulate` needs, parsed and validated before anything runs or is written.
-pub struct SimulateJob {
-    pub preset: Preset,
-    pub params: GearboxParams,
-    pub gearbox: Gearbox,
-    pub settings: SimulationSettings,
-    pub plot_scale: AmplitudeScale,
-}
-
-impl SimulateJob {
-    pub fn from_args(args: &SimulateArgs) -> Result<SimulateJob, CliError> {
-        let (preset, params) = args.model.params()?;
-        let gearbox = params.validate().map_err(CliError::input)?;
-        let mut o = SimulationOptions::default();
-        if let Some(v) = args.t_end {
-            o.t_end = v;
-        }
-        o.t_settle = args.t_settle;
-        if let Some(m) = &args.method {
-            o.method = Method::from_str(m).map_err(CliError::input)?;
-        }
-        if let Some(v) = args.rtol {
-            o.rtol = v;
-        }
-        if let Some(v) = args.atol {
-            o.atol = v;
-        }
-        if let Some(v) = args.sample_rate {
-            o.sample_rate_hz = v;
-        }
-        if let Some(v) = args.nfft {
-            o.nfft = v;
-        }
-        if let Some(s) = &args.signal {
-            o.signal = Signal::from_str(s).map_err(CliError::input)?;
-        }
-        if let Some(v) = args.harmonics {
-            o.harmonics = v;
-        }
-        if let Some(v) = args.presence_factor {
-            o.presence_factor = v;
-        }
-        if let Some(v) = args.peak_threshold {
-            o.peak_threshold = v;
-        }
-        if let Some(s) = &args.series {
-            o.series = match s.as_str() {
-                "window" => SeriesPolicy::Window,
-                "full" => SeriesPolicy::Full,
-                other => {
-                    return Err(CliError::Input(format!(
-                        "unknown series policy '{other}'; valid: window, full"
-                    )))
-                }
-            };
-        }
-        let settings = o.validate().map_err(CliError::input)?;
-        let plot_scale = AmplitudeScale::from_str(&args.plot_scale)?;
-        Ok(SimulateJob {
-            preset,
-            params,
-            gearbox,
-            settings,
-            plot_scale,
-        })
-    }
-}
+use super::{CliError, SimulateArgs};
 
 pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     let job = SimulateJob::from_args(args)?;
@@ -188,49 +114,5 @@ fn print_summary(job: &SimulateJob, r: &SimulationReport) {
     }
     for n in &r.notes {
         println!("note: {n}");
-    }
-}
-
-impl ModelArgs {
-    /// The preset with every `--set` and model policy applied (not yet validated); a `--set`
-    /// of a key the chosen models do not use is refused, since it would change nothing.
-    pub fn params(&self) -> Result<(Preset, GearboxParams), CliError> {
-        let preset = Preset::from_str(&self.preset).map_err(CliError::input)?;
-        let mut params = preset.params();
-        let mut set_keys = Vec::new();
-        for text in &self.set {
-            let (key, value) = parse_assignment(text).map_err(CliError::input)?;
-            params.set(key, value);
-            set_keys.push(key);
-        }
-        match self.mesh_phase.as_deref() {
-            None | Some("time") => {}
-            Some("rotation") => params.mesh_phase = MeshPhase::Rotation,
-            Some(other) => {
-                return Err(CliError::Input(format!(
-                    "unknown mesh phase '{other}'; valid: time, rotation"
-                )))
-            }
-        }
-        if let Some(d) = &self.driver {
-            params.driver_model = d.parse().map_err(CliError::Input)?;
-        }
-        if let Some(m) = &self.mesh_shape {
-            params.mesh_shape = m.parse().map_err(CliError::Input)?;
-        }
-        if let Some(l) = &self.load {
-            params.load_model = l.parse().map_err(CliError::Input)?;
-        }
-        if let Some(m) = &self.mesh_stiffness {
-            params.mesh_stiffness = m.parse().map_err(CliError::Input)?;
-        }
-        for key in set_keys {
-            if let Some(why) = key.unused_because(&params) {
-                return Err(CliError::Input(format!(
-                    "--set {key}: it has no effect here: {why}; remove it or choose the model that uses it"
-                )));
-            }
-        }
-        Ok((preset, params))
     }
 }

@@ -10,8 +10,10 @@ use polars::prelude::*;
 use rayon::prelude::*;
 use serde_json::json;
 
-use gearsweep::study::{parse_study_with, sampling::hash_words, AxisDomain, Sampling, Study};
-use gearsweep::sweep::{characteristic_names, run_variant, VariantResult};
+use gearsweep::row::VariantResult;
+use gearsweep::study::{parse_study_with, AxisDomain, Sampling, Study};
+use gearsweep::sweep::{characteristic_names, run_variant};
+use gearsweep::util::hash::hash_words;
 
 use super::dataset::{self, SPECTRA, VARIANTS};
 use super::output::write_atomic;
@@ -44,16 +46,14 @@ pub fn check(path: &Path) -> Result<(), CliError> {
     if !study.description.is_empty() {
         println!("  {}", study.description);
     }
-    let b = &study.base;
-    println!(
-        "base: preset {}; mesh shape {}, km {}, mesh phase {}, driver {}, load {}",
-        study.preset,
-        b.mesh_shape.name(),
-        b.mesh_stiffness.name(),
-        b.mesh_phase.name(),
-        b.driver_model.name(),
-        b.load_model.name()
-    );
+    let models: Vec<String> = study
+        .base
+        .models
+        .choices()
+        .iter()
+        .map(|c| format!("{} = {}", c.policy(), c.value()))
+        .collect();
+    println!("base: preset {}; {}", study.preset, models.join(", "));
     let sampling = match study.sampling {
         Sampling::Grid => "full grid".to_string(),
         Sampling::LatinHypercube { samples, seed } => {
@@ -315,7 +315,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             &mut dataset::variants_frame(&results, &names)?,
         )?;
         for r in &results {
-            *counts.entry(r.row.status.clone()).or_default() += 1;
+            *counts.entry(r.row.status.name().to_string()).or_default() += 1;
         }
         progress.advance(chunk.len() as u64);
     }

@@ -7,7 +7,7 @@
 
 use super::cycles::cos_cycles;
 use super::params::GearErrorParams;
-use crate::study::sampling::hash_words;
+use crate::util::hash::hash_words;
 
 /// Fraction of a tooth cycle over which the error passes from one tooth to the next (the
 /// load shares between two pairs in double contact): a smooth ramp, not a jump, so the

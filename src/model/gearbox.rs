@@ -10,12 +10,13 @@
 use nalgebra::{SMatrix, SVector};
 use serde::Serialize;
 
+use super::dof::Dof;
 use super::errors::GearErrors;
 use super::iso6336::IsoStiffness;
-use super::keys::Dof;
 use super::loads::{DriverModel, LoadModel, Loading, MeshPhase};
 use super::mesh_shape::{MeshShape, ShapeContact};
-use super::params::{GearboxParams, StageData};
+use super::params::GearboxParams;
+use super::stage::StageData;
 use super::tooth_geometry::StageContact;
 
 /// Degrees of freedom: driver, pinion 1, gear 1, pinion 2, gear 2, load.
@@ -146,17 +147,17 @@ impl Mesh {
 pub struct Gearbox {
     params: GearboxParams,
     /// Inertias in DOF order, kg m^2.
-    pub inertia: [f64; N_DOF],
-    pub shafts: [Shaft; 3],
-    pub meshes: [Mesh; 2],
+    pub(super) inertia: [f64; N_DOF],
+    pub(super) shafts: [Shaft; 3],
+    pub(super) meshes: [Mesh; 2],
     /// Driver torque T_D = P / omega_D, N m.
-    pub driver_torque: f64,
+    pub(super) driver_torque: f64,
     /// Load torque T_L balancing T_D through the overall ratio, N m.
-    pub load_torque: f64,
+    pub(super) load_torque: f64,
     /// Torque histories: T_D(t) = driver_torque * loading.driver.factor(t), likewise T_L.
-    pub loading: Loading,
+    pub(super) loading: Loading,
     /// Driver speed, rad/s.
-    pub driver_speed: f64,
+    pub(super) driver_speed: f64,
     #[serde(skip)]
     inv_inertia: [f64; N_DOF],
     /// True for the seed's form (time-phased meshes, constant torques, no gear errors), which
@@ -166,13 +167,13 @@ pub struct Gearbox {
     /// Gear errors, when any (shared: a gearbox is cloned per run).
     #[serde(skip)]
     errors: Option<std::sync::Arc<GearErrors>>,
-    pub driver_model: DriverModel,
-    pub load_model: LoadModel,
+    pub(super) driver_model: DriverModel,
+    pub(super) load_model: LoadModel,
     /// Induction motor: synchronous speed w_s = w_0 / (1 - s), rad/s.
-    pub synchronous_speed: f64,
+    pub(super) synchronous_speed: f64,
     /// Fan: speed exponent n and nominal load speed w_L0, rad/s.
-    pub speed_exponent: f64,
-    pub load_speed: f64,
+    pub(super) speed_exponent: f64,
+    pub(super) load_speed: f64,
 }
 
 impl Gearbox {
@@ -200,7 +201,7 @@ impl Gearbox {
                 radius_gear: radius[2 * i + 1],
                 mean_stiffness: p.meshes[i].stiffness,
                 // The contact length's shape is relative to km itself.
-                variation: if p.mesh_shape.uses_kv() {
+                variation: if p.models.mesh_shape.uses_kv() {
                     p.meshes[i].kv_ratio * p.meshes[i].stiffness
                 } else {
                     p.meshes[i].stiffness
@@ -212,8 +213,8 @@ impl Gearbox {
                     let m_e = 1.0 / (rp * rp / ip + rg * rg / ig);
                     2.0 * p.meshes[i].damping_ratio * (p.meshes[i].stiffness * m_e).sqrt()
                 },
-                phase: p.mesh_phase,
-                shape: p.mesh_shape,
+                phase: p.models.mesh_phase,
+                shape: p.models.mesh_shape,
                 contact: ShapeContact {
                     profile_ratio: stages[i].contact.map_or(0.0, |c| c.profile_ratio),
                     overlap_ratio: stages[i].contact.map_or(0.0, |c| c.overlap_ratio),
@@ -249,15 +250,15 @@ impl Gearbox {
             meshes,
             driver_torque,
             load_torque: driver_torque * ratio,
-            seed_form: p.mesh_phase == MeshPhase::Time
+            seed_form: p.models.mesh_phase == MeshPhase::Time
                 && p.loading.driver.is_constant()
                 && p.loading.load.is_constant()
                 && errors.is_none()
-                && p.driver_model == DriverModel::Torque
-                && p.load_model == LoadModel::Torque,
+                && p.models.driver == DriverModel::Torque
+                && p.models.load == LoadModel::Torque,
             errors,
-            driver_model: p.driver_model,
-            load_model: p.load_model,
+            driver_model: p.models.driver,
+            load_model: p.models.load,
             synchronous_speed: driver_speed / (1.0 - p.rated_slip),
             speed_exponent: p.speed_exponent,
             load_speed: driver_speed / ratio,
@@ -274,9 +275,49 @@ impl Gearbox {
         self.seed_form
     }
 
-    /// The parameters this gearbox was built from.
+    /// The parameters this gearbox was built from (km resolved where validation derived it).
     pub fn params(&self) -> &GearboxParams {
         &self.params
+    }
+
+    /// Inertias in DOF order, kg m^2.
+    pub fn inertia(&self) -> &[f64; N_DOF] {
+        &self.inertia
+    }
+
+    /// The three shafts: driver-pinion 1, gear 1-pinion 2, gear 2-load.
+    pub fn shafts(&self) -> &[Shaft; 3] {
+        &self.shafts
+    }
+
+    /// The two meshes: stage 1, stage 2.
+    pub fn meshes(&self) -> &[Mesh; 2] {
+        &self.meshes
+    }
+
+    /// Driver torque T_D = P / omega_D at the operating point, N m.
+    pub fn driver_torque(&self) -> f64 {
+        self.driver_torque
+    }
+
+    /// Load torque T_L balancing T_D through the overall ratio, N m.
+    pub fn load_torque(&self) -> f64 {
+        self.load_torque
+    }
+
+    /// Driver and load torque histories (multiples of the operating torques).
+    pub fn loading(&self) -> &Loading {
+        &self.loading
+    }
+
+    /// Driver speed at the operating point, rad/s.
+    pub fn driver_speed(&self) -> f64 {
+        self.driver_speed
+    }
+
+    /// The model policies the gearbox was built with.
+    pub fn models(&self) -> &super::choices::Models {
+        &self.params.models
     }
 
     /// Overall speed-reduction ratio omega_driver / omega_load.

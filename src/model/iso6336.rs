@@ -8,43 +8,18 @@
 //! gear blanks (C_R = 1), a basic rack with dedendum h_fP = (h + 0.25) m_n (C_B), K_A = 1
 //! (the torsional model carries the dynamic load itself).
 
-use std::str::FromStr;
-
 use serde::Serialize;
 
 use super::tooth_geometry::StageGeometry;
 
+crate::named_enum! {
 /// Where the mean mesh stiffness km of both meshes comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum MeshStiffnessSource {
+pub enum MeshStiffnessSource ("mesh stiffness source") {
     /// `mesh1.stiffness` and `mesh2.stiffness` as given (the seed's 4.62e6 N/m; default).
-    #[default]
-    Given,
+    Given = "given",
     /// ISO 6336-1 method B from the tooth geometry, face width and load ([`iso_stiffness`]).
-    Iso6336,
+    Iso6336 = "iso6336",
 }
-
-impl MeshStiffnessSource {
-    pub const ALL: [MeshStiffnessSource; 2] =
-        [MeshStiffnessSource::Given, MeshStiffnessSource::Iso6336];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            MeshStiffnessSource::Given => "given",
-            MeshStiffnessSource::Iso6336 => "iso6336",
-        }
-    }
-}
-
-impl FromStr for MeshStiffnessSource {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        MeshStiffnessSource::ALL
-            .into_iter()
-            .find(|m| m.name() == s.trim())
-            .ok_or_else(|| format!("unknown mesh stiffness source '{s}'; valid: given, iso6336"))
-    }
 }
 
 /// The c'_th regression coefficients C1..C9 of ISO 6336-1, mm um / N.

@@ -1,13 +1,23 @@
-//! Canonical parameter keys: the one vocabulary shared by `simulate --set`, study files and
-//! result columns.
+//! Parameter keys: the one vocabulary of `simulate --set`, study files and dataset columns.
+//!
+//! Every key is declared once, in the [`param_keys!`] table at the end of this file: its
+//! spelling, unit, physical requirement, seed value, doc line, the model choices that use it,
+//! the value that leaves it out of variant ids, and the field of [`GearboxParams`] it is.
+//! Everything else derives from that entry: [`ParamKey`] itself, parsing with suggestions,
+//! `gearsweep keys`, study validation, the dataset's parameter columns and their order,
+//! variant ids, the "this model does not use that key" refusals and the seed preset.
 
 use std::fmt;
 
+use super::choices::{ModelChoice, Models, Policy};
+use super::dof::{Dof, ToothedGear};
 use super::iso6336::MeshStiffnessSource;
 use super::loads::{DriverModel, LoadModel};
 use super::mesh_shape::MeshShape;
-use super::params::{GearboxParams, Requirement};
-use crate::error::ParamError;
+use super::param_error::ParamError;
+use super::params::{GearboxParams, TOOTH_GEOMETRY_USERS};
+use super::requirement::Requirement;
+use crate::util::spelling::nearest;
 
 /// Index of a shaft (1-based in key names: `shaft1` couples driver and pinion 1, `shaft2`
 /// gear 1 and pinion 2, `shaft3` gear 2 and the load).
@@ -15,472 +25,384 @@ pub type ShaftIndex = usize;
 /// Index of a mesh (1-based in key names: `mesh1` is stage 1, `mesh2` stage 2).
 pub type MeshIndex = usize;
 
-/// A degree of freedom of the six-DOF model (seed Fig. 3), in state-vector order.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Dof {
-    Driver = 0,
-    Pinion1 = 1,
-    Gear1 = 2,
-    Pinion2 = 3,
-    Gear2 = 4,
-    Load = 5,
+/// Default mesh stiffness variation as a fraction of the mean (kv/km). The seed paper gives no
+/// kv; 0.2 is this project's assumption, reported in every output.
+pub const DEFAULT_KV_RATIO: f64 = 0.2;
+
+/// The instances of a family of keys (the four gears, the six DOFs, ...) and their names.
+pub trait InstanceSet {
+    /// What a key of the family carries: `()` for a single key.
+    type Value: Copy;
+    const COUNT: usize;
+    fn value(i: usize) -> Self::Value;
+    fn index(v: Self::Value) -> usize;
+    /// The instance's part of the key's name (`pinion1`, `2`, or nothing).
+    fn label(i: usize) -> String;
 }
 
-impl Dof {
-    pub const ALL: [Dof; 6] = [
-        Dof::Driver,
-        Dof::Pinion1,
-        Dof::Gear1,
-        Dof::Pinion2,
-        Dof::Gear2,
-        Dof::Load,
-    ];
+/// A key with no instances (`speed_rpm`).
+pub struct One;
+/// One key per toothed gear (`teeth.pinion1`).
+pub struct Gears;
+/// One key per degree of freedom (`inertia.driver`).
+pub struct Dofs;
+/// One key per shaft, 1-based (`shaft2.stiffness`).
+pub struct Shafts;
+/// One key per mesh, 1-based (`mesh1.kv_ratio`).
+pub struct Meshes;
 
-    /// Name used in keys and outputs (`driver`, `pinion1`, ...).
-    pub fn name(self) -> &'static str {
-        match self {
-            Dof::Driver => "driver",
-            Dof::Pinion1 => "pinion1",
-            Dof::Gear1 => "gear1",
-            Dof::Pinion2 => "pinion2",
-            Dof::Gear2 => "gear2",
-            Dof::Load => "load",
+impl InstanceSet for One {
+    type Value = ();
+    const COUNT: usize = 1;
+    fn value(_: usize) {}
+    fn index(_: ()) -> usize {
+        0
+    }
+    fn label(_: usize) -> String {
+        String::new()
+    }
+}
+
+impl InstanceSet for Gears {
+    type Value = ToothedGear;
+    const COUNT: usize = 4;
+    fn value(i: usize) -> ToothedGear {
+        ToothedGear::ALL[i]
+    }
+    fn index(g: ToothedGear) -> usize {
+        g as usize
+    }
+    fn label(i: usize) -> String {
+        ToothedGear::ALL[i].name().to_string()
+    }
+}
+
+impl InstanceSet for Dofs {
+    type Value = Dof;
+    const COUNT: usize = 6;
+    fn value(i: usize) -> Dof {
+        Dof::ALL[i]
+    }
+    fn index(d: Dof) -> usize {
+        d.index()
+    }
+    fn label(i: usize) -> String {
+        Dof::ALL[i].name().to_string()
+    }
+}
+
+macro_rules! numbered_instances {
+    ($set:ident, $count:literal) => {
+        impl InstanceSet for $set {
+            type Value = usize;
+            const COUNT: usize = $count;
+            fn value(i: usize) -> usize {
+                i + 1
+            }
+            fn index(n: usize) -> usize {
+                n - 1
+            }
+            fn label(i: usize) -> String {
+                (i + 1).to_string()
+            }
         }
-    }
+    };
+}
+numbered_instances!(Shafts, 3);
+numbered_instances!(Meshes, 2);
 
-    pub fn index(self) -> usize {
-        self as usize
-    }
+/// Reads and writes one instance of a key's field.
+#[derive(Clone, Copy)]
+pub struct Access {
+    get: fn(&GearboxParams, usize) -> f64,
+    set: fn(&mut GearboxParams, usize, f64),
 }
 
-/// One gear whose tooth count is a parameter.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum ToothedGear {
-    Pinion1,
-    Gear1,
-    Pinion2,
-    Gear2,
+/// Everything declared about a family of keys.
+#[derive(Clone, Copy)]
+pub struct KeyDecl {
+    /// Spelling; `{}` stands for the instance (`shaft{}.stiffness`).
+    pub name: &'static str,
+    /// Physical unit of the value.
+    pub unit: &'static str,
+    /// What a value must satisfy to be physical.
+    pub requirement: Requirement,
+    /// One-line meaning.
+    pub doc: &'static str,
+    /// The seed preset's value: one for every instance, or one per instance.
+    pub seed: &'static [f64],
+    /// The model choices that use the key; empty: every model does.
+    pub used_with: &'static [ModelChoice],
+    /// What else to say when the key is not used.
+    pub unused_note: &'static str,
+    /// The value at which the key is left out of variant ids (so the ids of gearboxes that
+    /// do not use a newer feature stay what they were before it existed).
+    pub id_neutral: Option<f64>,
+    /// For an alias key: the family whose every instance it sets (it has no value or column
+    /// of its own).
+    alias_of: Option<Family>,
+    access: Option<Access>,
 }
 
-impl ToothedGear {
-    /// Name used in keys (`pinion1`, `gear1`, ...).
-    pub fn name(self) -> &'static str {
-        match self {
-            ToothedGear::Pinion1 => "pinion1",
-            ToothedGear::Gear1 => "gear1",
-            ToothedGear::Pinion2 => "pinion2",
-            ToothedGear::Gear2 => "gear2",
+impl KeyDecl {
+    const BLANK: KeyDecl = KeyDecl {
+        name: "",
+        unit: "",
+        requirement: Requirement::Positive,
+        doc: "",
+        seed: &[],
+        used_with: &[],
+        unused_note: "",
+        id_neutral: None,
+        alias_of: None,
+        access: None,
+    };
+}
+
+/// Declares every key family: the [`ParamKey`] enum, the declaration table, and the
+/// mapping between them. Groups list families whose instances interleave in column order
+/// (`shaft1.stiffness`, `shaft1.damping`, `shaft2.stiffness`, ...).
+macro_rules! param_keys {
+    (
+        $(
+            $set:ident {
+                $(
+                    $(#[doc = $doc:literal])*
+                    $variant:ident $(($inst:ty))? {
+                        $($field:ident: $value:expr),* $(,)?
+                    } $(=> |$p:ident, $i:tt| $place:expr)?;
+                )+
+            }
+        )+
+    ) => {
+        /// A canonical parameter key. The aliases (`MeshStiffnessBoth`, `MeshKvRatioBoth`) set
+        /// both meshes at once and have no value of their own.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        pub enum ParamKey {
+            $($( $(#[doc = $doc])* $variant $(($inst))?, )+)+
         }
-    }
-}
 
-/// A canonical parameter key. `MeshStiffnessBoth` and `MeshKvRatioBoth` are aliases that set
-/// both meshes at once; they have no value of their own.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum ParamKey {
-    ModuleMm,
-    Teeth(ToothedGear),
-    Inertia(Dof),
-    ShaftStiffness(ShaftIndex),
-    ShaftDamping(ShaftIndex),
-    MeshStiffness(MeshIndex),
-    MeshKvRatio(MeshIndex),
-    MeshStiffnessBoth,
-    MeshKvRatioBoth,
-    SpeedRpm,
-    PowerW,
-    /// Eccentricity (runout) of a gear projected on the line of action, m.
-    Eccentricity(ToothedGear),
-    /// Angular position of that eccentricity at t = 0, rad.
-    EccentricityPhase(ToothedGear),
-    /// RMS of a gear's tooth-by-tooth pitch errors along the line of action, m.
-    PitchErrorRms(ToothedGear),
-    /// Seed of the drawn pitch errors.
-    ErrorSeed,
-    /// Local tooth fault of a gear: stiffness factor while its tooth 0 is in contact.
-    ToothFault(ToothedGear),
-    /// Viscous mesh damping ratio of a mesh.
-    MeshDampingRatio(MeshIndex),
-    /// Rated slip of an induction-motor driver.
-    RatedSlip,
-    /// Speed exponent of a fan load.
-    SpeedExponent,
-    /// Pressure angle of all gears, degrees.
-    PressureAngleDeg,
-    /// Addendum coefficient of all gears.
-    AddendumCoefficient,
-    /// Profile shift coefficient x of a gear.
-    ProfileShift(ToothedGear),
-    /// Face width of a mesh, m.
-    FaceWidth(MeshIndex),
-    /// Helix angle of a mesh, degrees.
-    HelixAngleDeg(MeshIndex),
-    /// Harmonics of the truncated contact-length series (0: exact).
-    FourierTerms,
+        /// A family of keys: a [`ParamKey`] variant without its instance.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        enum Family {
+            $($($variant,)+)+
+        }
+
+        const DECLS: &[KeyDecl] = &[
+            $($(
+                KeyDecl {
+                    doc: concat!($($doc),*),
+                    $($field: $value,)*
+                    access: param_keys!(@access $(|$p, $i| $place)?),
+                    ..KeyDecl::BLANK
+                },
+            )+)+
+        ];
+
+        impl ParamKey {
+            /// The key's family and instance index.
+            fn locate(self) -> (Family, usize, usize) {
+                match self {
+                    $($(
+                        param_keys!(@pattern $variant $(($inst))?, x) =>
+                            (Family::$variant, param_keys!(@index $set $(($inst))?, x), <$set as InstanceSet>::COUNT),
+                    )+)+
+                }
+            }
+
+            /// The key of `family` at instance `i`, and the instance's label.
+            fn instance(family: Family, i: usize) -> (ParamKey, String) {
+                match family {
+                    $($(
+                        Family::$variant => (
+                            param_keys!(@make $set, $variant $(($inst))?, i),
+                            <$set as InstanceSet>::label(i),
+                        ),
+                    )+)+
+                }
+            }
+
+            /// Every key, in documentation and column order.
+            fn build_all() -> Vec<ParamKey> {
+                let mut keys = Vec::new();
+                $(
+                    for i in 0..<$set as InstanceSet>::COUNT {
+                        $( keys.push(param_keys!(@make $set, $variant $(($inst))?, i)); )+
+                    }
+                )+
+                keys
+            }
+        }
+    };
+    (@access) => { None };
+    (@access |$p:ident, $i:tt| $place:expr) => {
+        Some(Access {
+            get: |$p: &GearboxParams, $i: usize| $place,
+            set: |$p: &mut GearboxParams, $i: usize, value: f64| $place = value,
+        })
+    };
+    (@pattern $variant:ident, $x:ident) => { ParamKey::$variant };
+    (@pattern $variant:ident ($inst:ty), $x:ident) => { ParamKey::$variant($x) };
+    (@index $set:ident, $x:ident) => { 0 };
+    (@index $set:ident ($inst:ty), $x:ident) => { <$set as InstanceSet>::index($x) };
+    (@make $set:ident, $variant:ident, $i:ident) => {{ let _ = $i; ParamKey::$variant }};
+    (@make $set:ident, $variant:ident ($inst:ty), $i:ident) => {
+        ParamKey::$variant(<$set as InstanceSet>::value($i))
+    };
 }
 
 impl ParamKey {
-    /// Every key, in documentation order.
-    pub const ALL: [ParamKey; 57] = [
-        ParamKey::ModuleMm,
-        ParamKey::Teeth(ToothedGear::Pinion1),
-        ParamKey::Teeth(ToothedGear::Gear1),
-        ParamKey::Teeth(ToothedGear::Pinion2),
-        ParamKey::Teeth(ToothedGear::Gear2),
-        ParamKey::Inertia(Dof::Driver),
-        ParamKey::Inertia(Dof::Pinion1),
-        ParamKey::Inertia(Dof::Gear1),
-        ParamKey::Inertia(Dof::Pinion2),
-        ParamKey::Inertia(Dof::Gear2),
-        ParamKey::Inertia(Dof::Load),
-        ParamKey::ShaftStiffness(1),
-        ParamKey::ShaftDamping(1),
-        ParamKey::ShaftStiffness(2),
-        ParamKey::ShaftDamping(2),
-        ParamKey::ShaftStiffness(3),
-        ParamKey::ShaftDamping(3),
-        ParamKey::MeshStiffness(1),
-        ParamKey::MeshKvRatio(1),
-        ParamKey::MeshDampingRatio(1),
-        ParamKey::MeshStiffness(2),
-        ParamKey::MeshKvRatio(2),
-        ParamKey::MeshDampingRatio(2),
-        ParamKey::MeshStiffnessBoth,
-        ParamKey::MeshKvRatioBoth,
-        ParamKey::SpeedRpm,
-        ParamKey::PowerW,
-        ParamKey::Eccentricity(ToothedGear::Pinion1),
-        ParamKey::EccentricityPhase(ToothedGear::Pinion1),
-        ParamKey::PitchErrorRms(ToothedGear::Pinion1),
-        ParamKey::Eccentricity(ToothedGear::Gear1),
-        ParamKey::EccentricityPhase(ToothedGear::Gear1),
-        ParamKey::PitchErrorRms(ToothedGear::Gear1),
-        ParamKey::Eccentricity(ToothedGear::Pinion2),
-        ParamKey::EccentricityPhase(ToothedGear::Pinion2),
-        ParamKey::PitchErrorRms(ToothedGear::Pinion2),
-        ParamKey::Eccentricity(ToothedGear::Gear2),
-        ParamKey::EccentricityPhase(ToothedGear::Gear2),
-        ParamKey::PitchErrorRms(ToothedGear::Gear2),
-        ParamKey::ErrorSeed,
-        ParamKey::ToothFault(ToothedGear::Pinion1),
-        ParamKey::ToothFault(ToothedGear::Gear1),
-        ParamKey::ToothFault(ToothedGear::Pinion2),
-        ParamKey::ToothFault(ToothedGear::Gear2),
-        ParamKey::RatedSlip,
-        ParamKey::SpeedExponent,
-        ParamKey::PressureAngleDeg,
-        ParamKey::AddendumCoefficient,
-        ParamKey::ProfileShift(ToothedGear::Pinion1),
-        ParamKey::ProfileShift(ToothedGear::Gear1),
-        ParamKey::ProfileShift(ToothedGear::Pinion2),
-        ParamKey::ProfileShift(ToothedGear::Gear2),
-        ParamKey::FaceWidth(1),
-        ParamKey::HelixAngleDeg(1),
-        ParamKey::FaceWidth(2),
-        ParamKey::HelixAngleDeg(2),
-        ParamKey::FourierTerms,
-    ];
-
-    /// The canonical spelling, e.g. `shaft2.stiffness`.
-    pub fn name(self) -> String {
-        match self {
-            ParamKey::ModuleMm => "module_mm".into(),
-            ParamKey::Teeth(g) => format!(
-                "teeth.{}",
-                match g {
-                    ToothedGear::Pinion1 => "pinion1",
-                    ToothedGear::Gear1 => "gear1",
-                    ToothedGear::Pinion2 => "pinion2",
-                    ToothedGear::Gear2 => "gear2",
-                }
-            ),
-            ParamKey::Inertia(d) => format!("inertia.{}", d.name()),
-            ParamKey::ShaftStiffness(i) => format!("shaft{i}.stiffness"),
-            ParamKey::ShaftDamping(i) => format!("shaft{i}.damping"),
-            ParamKey::MeshStiffness(i) => format!("mesh{i}.stiffness"),
-            ParamKey::MeshKvRatio(i) => format!("mesh{i}.kv_ratio"),
-            ParamKey::MeshStiffnessBoth => "mesh.stiffness".into(),
-            ParamKey::MeshKvRatioBoth => "mesh.kv_ratio".into(),
-            ParamKey::SpeedRpm => "speed_rpm".into(),
-            ParamKey::PowerW => "power_w".into(),
-            ParamKey::Eccentricity(g) => format!("error.{}.eccentricity", g.name()),
-            ParamKey::EccentricityPhase(g) => format!("error.{}.eccentricity_phase", g.name()),
-            ParamKey::PitchErrorRms(g) => format!("error.{}.pitch_rms", g.name()),
-            ParamKey::ErrorSeed => "error.seed".into(),
-            ParamKey::ToothFault(g) => format!("fault.{}.stiffness_factor", g.name()),
-            ParamKey::MeshDampingRatio(i) => format!("mesh{i}.damping_ratio"),
-            ParamKey::RatedSlip => "driver.rated_slip".into(),
-            ParamKey::SpeedExponent => "load.speed_exponent".into(),
-            ParamKey::PressureAngleDeg => "gear.pressure_angle_deg".into(),
-            ParamKey::AddendumCoefficient => "gear.addendum".into(),
-            ParamKey::ProfileShift(g) => format!("profile_shift.{}", g.name()),
-            ParamKey::FaceWidth(i) => format!("mesh{i}.face_width"),
-            ParamKey::HelixAngleDeg(i) => format!("mesh{i}.helix_angle_deg"),
-            ParamKey::FourierTerms => "mesh.fourier_terms".into(),
-        }
-    }
-
-    /// Physical unit of the value.
-    pub fn unit(self) -> &'static str {
-        match self {
-            ParamKey::ModuleMm => "mm",
-            ParamKey::Teeth(_) => "teeth",
-            ParamKey::Inertia(_) => "kg m^2",
-            ParamKey::ShaftStiffness(_) => "N m/rad",
-            ParamKey::ShaftDamping(_) => "N m s/rad",
-            ParamKey::MeshStiffness(_) | ParamKey::MeshStiffnessBoth => "N/m",
-            ParamKey::MeshKvRatio(_) | ParamKey::MeshKvRatioBoth => "1 (kv/km)",
-            ParamKey::SpeedRpm => "rpm",
-            ParamKey::PowerW => "W",
-            ParamKey::Eccentricity(_) | ParamKey::PitchErrorRms(_) => "m",
-            ParamKey::EccentricityPhase(_) => "rad",
-            ParamKey::PressureAngleDeg | ParamKey::HelixAngleDeg(_) => "deg",
-            ParamKey::ProfileShift(_) => "1 (of m_n)",
-            ParamKey::FaceWidth(_) => "m",
-            ParamKey::FourierTerms => "terms",
-            ParamKey::AddendumCoefficient => "1 (of m)",
-            ParamKey::ErrorSeed
-            | ParamKey::ToothFault(_)
-            | ParamKey::RatedSlip
-            | ParamKey::SpeedExponent
-            | ParamKey::MeshDampingRatio(_) => "1",
-        }
-    }
-
-    /// One-line meaning.
-    pub fn description(self) -> &'static str {
-        match self {
-            ParamKey::ModuleMm => {
-                "transverse gear module (pitch radius = module * teeth / 2), all gears"
-            }
-            ParamKey::Teeth(_) => "number of teeth (integer)",
-            ParamKey::Inertia(_) => "polar mass moment of inertia",
-            ParamKey::ShaftStiffness(_) => "torsional stiffness of the shaft",
-            ParamKey::ShaftDamping(_) => "torsional viscous damping of the shaft",
-            ParamKey::MeshStiffness(_) => {
-                "mean mesh stiffness km at the pitch circle (seed eq. 1-2; ignored with mesh_stiffness = iso6336)"
-            }
-            ParamKey::MeshKvRatio(_) => {
-                "mesh stiffness variation kv as a fraction of km (seed eq. 3)"
-            }
-            ParamKey::MeshStiffnessBoth => "sets mesh1.stiffness and mesh2.stiffness",
-            ParamKey::MeshKvRatioBoth => "sets mesh1.kv_ratio and mesh2.kv_ratio",
-            ParamKey::SpeedRpm => "driver (input shaft) speed",
-            ParamKey::PowerW => "transmitted power; driver torque = power / speed",
-            ParamKey::Eccentricity(_) => {
-                "eccentricity (runout) on the line of action: a once-per-revolution transmission error"
-            }
-            ParamKey::EccentricityPhase(_) => "angular position of the eccentricity at t = 0",
-            ParamKey::PitchErrorRms(_) => {
-                "RMS of seeded random tooth-by-tooth pitch errors (zero mean), per gear"
-            }
-            ParamKey::ErrorSeed => "seed of the drawn pitch errors (a whole number)",
-            ParamKey::ToothFault(_) => {
-                "local fault: mesh stiffness factor while tooth 0 is in contact (1 none, 0 missing contact)"
-            }
-            ParamKey::MeshDampingRatio(_) => {
-                "viscous mesh damping as a damping ratio of the mesh mode, c = 2 zeta sqrt(km m_e)"
-            }
-            ParamKey::RatedSlip => {
-                "rated slip of an induction-motor driver (used with driver = induction_motor)"
-            }
-            ParamKey::SpeedExponent => "n in fan torque ~ speed^n (used with load = fan)",
-            ParamKey::PressureAngleDeg => {
-                "transverse pressure angle of all gears (contact ratio, ISO 6336 stiffness)"
-            }
-            ParamKey::AddendumCoefficient => {
-                "addendum / module of all gears (contact ratio, ISO 6336 stiffness)"
-            }
-            ParamKey::ProfileShift(_) => {
-                "profile shift coefficient x (contact ratio, ISO 6336 stiffness)"
-            }
-            ParamKey::FaceWidth(_) => {
-                "face width (overlap ratio of helical gears, ISO 6336 stiffness)"
-            }
-            ParamKey::HelixAngleDeg(_) => {
-                "helix angle at the reference circle (contact length, ISO 6336); module and pressure angle stay transverse"
-            }
-            ParamKey::FourierTerms => {
-                "harmonics of the contact-length Fourier series (0: the exact contact length)"
-            }
-        }
-    }
-
-    /// True for the gear-error keys (left out of variant ids while zero, so error-free ids stay
-    /// what they were).
-    pub fn is_error(self) -> bool {
-        matches!(
-            self,
-            ParamKey::Eccentricity(_)
-                | ParamKey::EccentricityPhase(_)
-                | ParamKey::PitchErrorRms(_)
-                | ParamKey::ErrorSeed
-                | ParamKey::ToothFault(_)
-        )
-    }
-
-    /// Why this key has no effect on `p`'s model, or `None` when it is used: a parameter of a
-    /// driver, load, shape or stiffness source that is not selected.
-    pub fn unused_because(self, p: &GearboxParams) -> Option<&'static str> {
-        let geometric = p.uses_tooth_geometry();
-        let helical_or_iso = p.mesh_shape == MeshShape::ContactLength
-            || p.mesh_stiffness == MeshStiffnessSource::Iso6336;
-        match self {
-            ParamKey::RatedSlip if p.driver_model != DriverModel::InductionMotor => {
-                Some("it is only used with driver = induction_motor")
-            }
-            ParamKey::SpeedExponent if p.load_model != LoadModel::Fan => {
-                Some("it is only used with load = fan")
-            }
-            ParamKey::MeshKvRatio(_) | ParamKey::MeshKvRatioBoth if !p.mesh_shape.uses_kv() => {
-                Some("with mesh_shape = contact_length the variation follows from the contact ratios")
-            }
-            ParamKey::MeshStiffness(_) | ParamKey::MeshStiffnessBoth
-                if p.mesh_stiffness == MeshStiffnessSource::Iso6336 =>
-            {
-                Some("with mesh_stiffness = iso6336 km is computed from the geometry")
-            }
-            ParamKey::PressureAngleDeg | ParamKey::AddendumCoefficient | ParamKey::ProfileShift(_)
-                if !geometric =>
-            {
-                Some("tooth geometry is only used by mesh_shape = rectangular or contact_length, or mesh_stiffness = iso6336")
-            }
-            ParamKey::FaceWidth(_) | ParamKey::HelixAngleDeg(_) if !helical_or_iso => {
-                Some("it is only used by mesh_shape = contact_length or mesh_stiffness = iso6336")
-            }
-            ParamKey::FourierTerms if p.mesh_shape != MeshShape::ContactLength => {
-                Some("it is only used by mesh_shape = contact_length")
-            }
-            _ => None,
-        }
-    }
-
-    /// True for the keys that set both meshes and have no column of their own.
-    pub fn is_alias(self) -> bool {
-        matches!(
-            self,
-            ParamKey::MeshStiffnessBoth | ParamKey::MeshKvRatioBoth
-        )
-    }
-
-    /// The physical requirement a value of this key must meet.
-    pub fn requirement(self) -> Requirement {
-        match self {
-            ParamKey::Teeth(_) => Requirement::TeethCount,
-            ParamKey::ShaftDamping(_)
-            | ParamKey::Eccentricity(_)
-            | ParamKey::PitchErrorRms(_)
-            | ParamKey::FaceWidth(_)
-            | ParamKey::HelixAngleDeg(_) => Requirement::NonNegative,
-            ParamKey::ErrorSeed | ParamKey::FourierTerms => Requirement::WholeNumber,
-            ParamKey::ProfileShift(_) => Requirement::Finite,
-            ParamKey::EccentricityPhase(_) => Requirement::Finite,
-            ParamKey::ToothFault(_) => Requirement::Fraction,
-            ParamKey::RatedSlip => Requirement::UnitInterval,
-            ParamKey::MeshDampingRatio(_) => Requirement::NonNegative,
-            ParamKey::PressureAngleDeg | ParamKey::AddendumCoefficient => Requirement::Positive,
-            ParamKey::SpeedExponent => Requirement::NonNegative,
-            ParamKey::MeshKvRatio(_) | ParamKey::MeshKvRatioBoth => Requirement::UnitInterval,
-            _ => Requirement::Positive,
-        }
+    /// Every key, in documentation order (the parameter columns are these, aliases left out).
+    pub fn all() -> &'static [ParamKey] {
+        static ALL: std::sync::OnceLock<Vec<ParamKey>> = std::sync::OnceLock::new();
+        ALL.get_or_init(ParamKey::build_all)
     }
 
     /// Every key that has a value of its own (the aliases excluded): the parameter columns.
     pub fn columns() -> impl Iterator<Item = ParamKey> {
-        Self::ALL.into_iter().filter(|k| !k.is_alias())
+        Self::all().iter().copied().filter(|k| !k.is_alias())
     }
 
-    /// Parses a canonical key; an unknown key gets the nearest valid spelling and the list.
-    pub fn parse(text: &str) -> Result<ParamKey, ParamError> {
-        let wanted = text.trim();
-        if let Some(k) = Self::ALL.into_iter().find(|k| k.name() == wanted) {
-            return Ok(k);
+    /// The declaration this key's facts come from (an alias's own: name and doc).
+    fn decl(self) -> &'static KeyDecl {
+        &DECLS[self.locate().0 as usize]
+    }
+
+    /// The declaration that holds the key's unit, requirement and use: its own, or for an
+    /// alias the family it sets.
+    fn value_decl(self) -> &'static KeyDecl {
+        let own = self.decl();
+        own.alias_of.map_or(own, |f| &DECLS[f as usize])
+    }
+
+    /// The canonical spelling, e.g. `shaft2.stiffness`.
+    pub fn name(self) -> String {
+        let (family, i, _) = self.locate();
+        let label = ParamKey::instance(family, i).1;
+        self.decl().name.replace("{}", &label)
+    }
+
+    /// Physical unit of the value.
+    pub fn unit(self) -> &'static str {
+        self.value_decl().unit
+    }
+
+    /// One-line meaning.
+    pub fn description(self) -> &'static str {
+        self.decl().doc.trim()
+    }
+
+    /// The physical requirement a value of this key must meet.
+    pub fn requirement(self) -> Requirement {
+        self.value_decl().requirement
+    }
+
+    /// True for the keys that set both meshes and have no column of their own.
+    pub fn is_alias(self) -> bool {
+        self.decl().alias_of.is_some()
+    }
+
+    /// The keys an alias sets (just itself for any other key).
+    pub fn targets(self) -> Vec<ParamKey> {
+        match self.decl().alias_of {
+            None => vec![self],
+            Some(family) => {
+                let count = ParamKey::instance(family, 0).0.locate().2;
+                (0..count)
+                    .map(|i| ParamKey::instance(family, i).0)
+                    .collect()
+            }
         }
-        let names: Vec<String> = Self::ALL.iter().map(|k| k.name()).collect();
-        let suggestion = nearest(wanted, &names).map(str::to_string);
-        Err(ParamError::UnknownKey {
-            key: wanted.to_string(),
-            suggestion,
-            valid: names.join(", "),
-        })
+    }
+
+    /// True when setting one key changes the other (an alias and a key it sets, or a key
+    /// and itself).
+    pub fn overlaps(self, other: ParamKey) -> bool {
+        let (a, b) = (self.targets(), other.targets());
+        a.iter().any(|k| b.contains(k))
     }
 
     /// The key that holds this key's value: itself, or mesh 1's for an alias (a variant set
     /// through an alias has both meshes equal).
     pub fn value_key(self) -> ParamKey {
-        match self {
-            ParamKey::MeshStiffnessBoth => ParamKey::MeshStiffness(1),
-            ParamKey::MeshKvRatioBoth => ParamKey::MeshKvRatio(1),
-            k => k,
+        self.targets()[0]
+    }
+
+    /// The seed preset's value (`None` for the aliases).
+    pub fn seed_value(self) -> Option<f64> {
+        let (_, i, _) = self.locate();
+        let seed = self.decl().seed;
+        (!self.is_alias()).then(|| if seed.len() == 1 { seed[0] } else { seed[i] })
+    }
+
+    /// The value at which the key is left out of variant ids.
+    pub fn id_neutral(self) -> Option<f64> {
+        self.value_decl().id_neutral
+    }
+
+    /// Why this key has no effect with `models`, or `None` when it is used.
+    pub fn unused_because(self, models: &Models) -> Option<String> {
+        let decl = self.value_decl();
+        if decl.used_with.is_empty() || decl.used_with.iter().any(|c| models.has(*c)) {
+            return None;
         }
+        let mut groups: Vec<(Policy, Vec<&str>)> = Vec::new();
+        for c in decl.used_with {
+            match groups.iter_mut().find(|(p, _)| *p == c.policy()) {
+                Some((_, names)) => names.push(c.value()),
+                None => groups.push((c.policy(), vec![c.value()])),
+            }
+        }
+        let uses: Vec<String> = groups
+            .iter()
+            .map(|(p, names)| format!("{} = {}", p.name(), names.join(" or ")))
+            .collect();
+        Some(format!(
+            "it is only used with {}{}",
+            uses.join(", or "),
+            decl.unused_note
+        ))
     }
 
     /// The value of this key in `params` (`None` for the aliases).
     pub fn get(self, p: &GearboxParams) -> Option<f64> {
-        Some(match self {
-            ParamKey::ModuleMm => p.module_mm,
-            ParamKey::Teeth(g) => p.teeth[g as usize],
-            ParamKey::Inertia(d) => p.inertia[d.index()],
-            ParamKey::ShaftStiffness(i) => p.shafts[i - 1].stiffness,
-            ParamKey::ShaftDamping(i) => p.shafts[i - 1].damping,
-            ParamKey::MeshStiffness(i) => p.meshes[i - 1].stiffness,
-            ParamKey::MeshKvRatio(i) => p.meshes[i - 1].kv_ratio,
-            ParamKey::MeshStiffnessBoth | ParamKey::MeshKvRatioBoth => return None,
-            ParamKey::SpeedRpm => p.speed_rpm,
-            ParamKey::PowerW => p.power_w,
-            ParamKey::Eccentricity(g) => p.errors.eccentricity[g as usize],
-            ParamKey::EccentricityPhase(g) => p.errors.eccentricity_phase[g as usize],
-            ParamKey::PitchErrorRms(g) => p.errors.pitch_rms[g as usize],
-            ParamKey::ErrorSeed => p.errors.seed,
-            ParamKey::ToothFault(g) => p.errors.fault[g as usize],
-            ParamKey::MeshDampingRatio(i) => p.meshes[i - 1].damping_ratio,
-            ParamKey::RatedSlip => p.rated_slip,
-            ParamKey::SpeedExponent => p.speed_exponent,
-            ParamKey::PressureAngleDeg => p.pressure_angle_deg,
-            ParamKey::AddendumCoefficient => p.addendum_coefficient,
-            ParamKey::ProfileShift(g) => p.profile_shift[g as usize],
-            ParamKey::FaceWidth(i) => p.meshes[i - 1].face_width,
-            ParamKey::HelixAngleDeg(i) => p.meshes[i - 1].helix_angle_deg,
-            ParamKey::FourierTerms => p.fourier_terms,
-        })
+        let access = self.decl().access?;
+        Some((access.get)(p, self.locate().1))
     }
 
-    /// Stores `value` under this key. Values are checked later, by [`GearboxParams::validate`].
+    /// Stores `value` under this key (every mesh for an alias). Values are checked later,
+    /// when the gearbox is validated.
     pub fn set(self, p: &mut GearboxParams, value: f64) {
-        match self {
-            ParamKey::ModuleMm => p.module_mm = value,
-            ParamKey::Teeth(g) => p.teeth[g as usize] = value,
-            ParamKey::Inertia(d) => p.inertia[d.index()] = value,
-            ParamKey::ShaftStiffness(i) => p.shafts[i - 1].stiffness = value,
-            ParamKey::ShaftDamping(i) => p.shafts[i - 1].damping = value,
-            ParamKey::MeshStiffness(i) => p.meshes[i - 1].stiffness = value,
-            ParamKey::MeshKvRatio(i) => p.meshes[i - 1].kv_ratio = value,
-            ParamKey::MeshStiffnessBoth => p.meshes.iter_mut().for_each(|m| m.stiffness = value),
-            ParamKey::MeshKvRatioBoth => p.meshes.iter_mut().for_each(|m| m.kv_ratio = value),
-            ParamKey::SpeedRpm => p.speed_rpm = value,
-            ParamKey::PowerW => p.power_w = value,
-            ParamKey::Eccentricity(g) => p.errors.eccentricity[g as usize] = value,
-            ParamKey::EccentricityPhase(g) => p.errors.eccentricity_phase[g as usize] = value,
-            ParamKey::PitchErrorRms(g) => p.errors.pitch_rms[g as usize] = value,
-            ParamKey::ErrorSeed => p.errors.seed = value,
-            ParamKey::ToothFault(g) => p.errors.fault[g as usize] = value,
-            ParamKey::MeshDampingRatio(i) => p.meshes[i - 1].damping_ratio = value,
-            ParamKey::RatedSlip => p.rated_slip = value,
-            ParamKey::SpeedExponent => p.speed_exponent = value,
-            ParamKey::PressureAngleDeg => p.pressure_angle_deg = value,
-            ParamKey::AddendumCoefficient => p.addendum_coefficient = value,
-            ParamKey::ProfileShift(g) => p.profile_shift[g as usize] = value,
-            ParamKey::FaceWidth(i) => p.meshes[i - 1].face_width = value,
-            ParamKey::HelixAngleDeg(i) => p.meshes[i - 1].helix_angle_deg = value,
-            ParamKey::FourierTerms => p.fourier_terms = value,
+        match self.decl().access {
+            Some(access) => (access.set)(p, self.locate().1, value),
+            None => self.targets().into_iter().for_each(|k| k.set(p, value)),
         }
+    }
+
+    /// Parses a canonical key; an unknown key gets the nearest valid spelling and the list.
+    pub fn parse(text: &str) -> Result<ParamKey, ParamError> {
+        let wanted = text.trim();
+        if let Some(k) = Self::all().iter().find(|k| k.name() == wanted) {
+            return Ok(*k);
+        }
+        let names: Vec<String> = Self::all().iter().map(|k| k.name()).collect();
+        Err(ParamError::UnknownKey {
+            key: wanted.to_string(),
+            suggestion: nearest(wanted, &names).map(str::to_string),
+            valid: names.join(", "),
+        })
     }
 }
 
 impl fmt::Display for ParamKey {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(&self.name())
+    }
+}
+
+impl serde::Serialize for ParamKey {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&self.name())
     }
 }
 
@@ -507,37 +429,215 @@ pub fn parse_number(key: ParamKey, text: &str) -> Result<f64, ParamError> {
     }
 }
 
-/// The candidate closest to `word` by edit distance, if it is close enough to be a typo.
-pub fn nearest<'a>(word: &str, candidates: &'a [String]) -> Option<&'a str> {
-    let best = candidates
-        .iter()
-        .map(|c| (edit_distance(word, c), c))
-        .min_by_key(|(d, _)| *d)?;
-    // A suggestion further away than a third of the word is noise, not help.
-    let limit = (word.chars().count() / 3).max(2);
-    (best.0 <= limit).then_some(best.1.as_str())
+use ModelChoice as C;
+use Requirement as R;
+
+/// Models whose kv is a parameter (the contact length takes it from the geometry).
+const KV_USERS: &[ModelChoice] = &[
+    C::MeshShape(MeshShape::Sinusoid),
+    C::MeshShape(MeshShape::Rectangular),
+];
+/// Models that take km as given.
+const GIVEN_KM_USERS: &[ModelChoice] = &[C::MeshStiffness(MeshStiffnessSource::Given)];
+/// Models that need face width and helix angle.
+const HELICAL_USERS: &[ModelChoice] = &[
+    C::MeshShape(MeshShape::ContactLength),
+    C::MeshStiffness(MeshStiffnessSource::Iso6336),
+];
+
+param_keys! {
+    One {
+        /// transverse gear module (pitch radius = module * teeth / 2), all gears
+        ModuleMm { name: "module_mm", unit: "mm", seed: &[1.59] } => |p, _| p.module_mm;
+    }
+    Gears {
+        /// number of teeth (integer)
+        Teeth(ToothedGear) {
+            name: "teeth.{}", unit: "teeth", requirement: R::TeethCount,
+            seed: &[32.0, 80.0, 48.0, 64.0],
+        } => |p, i| p.teeth[i];
+    }
+    Dofs {
+        /// polar mass moment of inertia
+        Inertia(Dof) {
+            name: "inertia.{}", unit: "kg m^2",
+            seed: &[7.51e-3, 8.06e-5, 2.97e-3, 4.00e-4, 1.22e-3, 2.73e-5],
+        } => |p, i| p.inertia[i];
+    }
+    Shafts {
+        /// torsional stiffness of the shaft
+        ShaftStiffness(ShaftIndex) {
+            name: "shaft{}.stiffness", unit: "N m/rad", seed: &[8.20e3, 39.9e3, 12.6e3],
+        } => |p, i| p.shafts[i].stiffness;
+        /// torsional viscous damping of the shaft
+        ShaftDamping(ShaftIndex) {
+            name: "shaft{}.damping", unit: "N m s/rad", requirement: R::NonNegative,
+            seed: &[0.0926, 1.41, 0.517],
+        } => |p, i| p.shafts[i].damping;
+    }
+    Meshes {
+        /// mean mesh stiffness km at the pitch circle (seed eq. 1-2; ignored with mesh_stiffness = iso6336)
+        MeshStiffness(MeshIndex) {
+            name: "mesh{}.stiffness", unit: "N/m", seed: &[4.62e6], used_with: GIVEN_KM_USERS,
+            unused_note: "; with mesh_stiffness = iso6336 km is computed from the geometry",
+        } => |p, i| p.meshes[i].stiffness;
+        /// mesh stiffness variation kv as a fraction of km (seed eq. 3)
+        MeshKvRatio(MeshIndex) {
+            name: "mesh{}.kv_ratio", unit: "1 (kv/km)", requirement: R::UnitInterval,
+            seed: &[DEFAULT_KV_RATIO], used_with: KV_USERS,
+            unused_note: "; with mesh_shape = contact_length the variation follows from the contact ratios",
+        } => |p, i| p.meshes[i].kv_ratio;
+        /// viscous mesh damping as a damping ratio of the mesh mode, c = 2 zeta sqrt(km m_e)
+        MeshDampingRatio(MeshIndex) {
+            name: "mesh{}.damping_ratio", unit: "1", requirement: R::NonNegative, seed: &[0.0],
+            id_neutral: Some(0.0),
+        } => |p, i| p.meshes[i].damping_ratio;
+    }
+    One {
+        /// sets mesh1.stiffness and mesh2.stiffness
+        MeshStiffnessBoth { name: "mesh.stiffness", alias_of: Some(Family::MeshStiffness) };
+        /// sets mesh1.kv_ratio and mesh2.kv_ratio
+        MeshKvRatioBoth { name: "mesh.kv_ratio", alias_of: Some(Family::MeshKvRatio) };
+        /// driver (input shaft) speed
+        SpeedRpm { name: "speed_rpm", unit: "rpm", seed: &[820.0] } => |p, _| p.speed_rpm;
+        /// transmitted power; driver torque = power / speed
+        PowerW { name: "power_w", unit: "W", seed: &[2.2e3] } => |p, _| p.power_w;
+    }
+    Gears {
+        /// eccentricity (runout) on the line of action: a once-per-revolution transmission error
+        Eccentricity(ToothedGear) {
+            name: "error.{}.eccentricity", unit: "m", requirement: R::NonNegative, seed: &[0.0],
+            id_neutral: Some(0.0),
+        } => |p, i| p.errors.eccentricity[i];
+        /// angular position of the eccentricity at t = 0
+        EccentricityPhase(ToothedGear) {
+            name: "error.{}.eccentricity_phase", unit: "rad", requirement: R::Finite,
+            seed: &[0.0], id_neutral: Some(0.0),
+        } => |p, i| p.errors.eccentricity_phase[i];
+        /// RMS of seeded random tooth-by-tooth pitch errors (zero mean), per gear
+        PitchErrorRms(ToothedGear) {
+            name: "error.{}.pitch_rms", unit: "m", requirement: R::NonNegative, seed: &[0.0],
+            id_neutral: Some(0.0),
+        } => |p, i| p.errors.pitch_rms[i];
+    }
+    One {
+        /// seed of the drawn pitch errors (a whole number)
+        ErrorSeed {
+            name: "error.seed", unit: "1", requirement: R::WholeNumber, seed: &[0.0],
+            id_neutral: Some(0.0),
+        } => |p, _| p.errors.seed;
+    }
+    Gears {
+        /// local fault: mesh stiffness factor while tooth 0 is in contact (1 none, 0 missing contact)
+        ToothFault(ToothedGear) {
+            name: "fault.{}.stiffness_factor", unit: "1", requirement: R::Fraction, seed: &[1.0],
+            id_neutral: Some(1.0),
+        } => |p, i| p.errors.fault[i];
+    }
+    One {
+        /// rated slip of an induction-motor driver (used with driver = induction_motor)
+        RatedSlip {
+            name: "driver.rated_slip", unit: "1", requirement: R::UnitInterval, seed: &[0.01],
+            used_with: &[C::Driver(DriverModel::InductionMotor)],
+        } => |p, _| p.rated_slip;
+        /// n in fan torque ~ speed^n (used with load = fan)
+        SpeedExponent {
+            name: "load.speed_exponent", unit: "1", requirement: R::NonNegative, seed: &[2.0],
+            used_with: &[C::Load(LoadModel::Fan)],
+        } => |p, _| p.speed_exponent;
+        /// transverse pressure angle of all gears (contact ratio, ISO 6336 stiffness)
+        PressureAngleDeg {
+            name: "gear.pressure_angle_deg", unit: "deg", seed: &[20.0],
+            used_with: TOOTH_GEOMETRY_USERS,
+        } => |p, _| p.pressure_angle_deg;
+        /// addendum / module of all gears (contact ratio, ISO 6336 stiffness)
+        AddendumCoefficient {
+            name: "gear.addendum", unit: "1 (of m)", seed: &[1.0], used_with: TOOTH_GEOMETRY_USERS,
+        } => |p, _| p.addendum_coefficient;
+    }
+    Gears {
+        /// profile shift coefficient x (contact ratio, ISO 6336 stiffness)
+        ProfileShift(ToothedGear) {
+            name: "profile_shift.{}", unit: "1 (of m_n)", requirement: R::Finite, seed: &[0.0],
+            used_with: TOOTH_GEOMETRY_USERS, id_neutral: Some(0.0),
+        } => |p, i| p.profile_shift[i];
+    }
+    Meshes {
+        /// face width (overlap ratio of helical gears, ISO 6336 stiffness)
+        FaceWidth(MeshIndex) {
+            name: "mesh{}.face_width", unit: "m", requirement: R::NonNegative, seed: &[0.0],
+            used_with: HELICAL_USERS, id_neutral: Some(0.0),
+        } => |p, i| p.meshes[i].face_width;
+        /// helix angle at the reference circle (contact length, ISO 6336); module and pressure angle stay transverse
+        HelixAngleDeg(MeshIndex) {
+            name: "mesh{}.helix_angle_deg", unit: "deg", requirement: R::NonNegative,
+            seed: &[0.0], used_with: HELICAL_USERS, id_neutral: Some(0.0),
+        } => |p, i| p.meshes[i].helix_angle_deg;
+    }
+    One {
+        /// harmonics of the contact-length Fourier series (0: the exact contact length)
+        FourierTerms {
+            name: "mesh.fourier_terms", unit: "terms", requirement: R::WholeNumber, seed: &[0.0],
+            used_with: &[C::MeshShape(MeshShape::ContactLength)], id_neutral: Some(0.0),
+        } => |p, _| p.fourier_terms;
+    }
 }
 
-/// Levenshtein distance between two strings (characters, not bytes).
-pub fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut diagonal = row[0];
-        row[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let above = row[j + 1];
-            row[j + 1] = (above + 1)
-                .min(row[j] + 1)
-                .min(diagonal + usize::from(ca != cb));
-            diagonal = above;
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_are_named_from_their_declaration() {
+        assert_eq!(ParamKey::ShaftStiffness(2).name(), "shaft2.stiffness");
+        assert_eq!(ParamKey::Teeth(ToothedGear::Gear2).name(), "teeth.gear2");
+        assert_eq!(
+            ParamKey::parse("mesh.kv_ratio"),
+            Ok(ParamKey::MeshKvRatioBoth)
+        );
+        assert_eq!(ParamKey::all().len(), 57);
+        assert_eq!(ParamKey::columns().count(), 55);
+        for key in ParamKey::all() {
+            assert_eq!(ParamKey::parse(&key.name()), Ok(*key), "{key}");
         }
     }
-    row[b.len()]
-}
 
-impl serde::Serialize for ParamKey {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(&self.name())
+    #[test]
+    fn aliases_set_every_mesh_and_take_their_targets_facts() {
+        let mut p = GearboxParams::default();
+        ParamKey::MeshKvRatioBoth.set(&mut p, 0.3);
+        assert_eq!(p.meshes[0].kv_ratio, 0.3);
+        assert_eq!(p.meshes[1].kv_ratio, 0.3);
+        assert_eq!(ParamKey::MeshKvRatioBoth.get(&p), None);
+        assert_eq!(ParamKey::MeshKvRatioBoth.requirement(), R::UnitInterval);
+        assert!(ParamKey::MeshKvRatioBoth.overlaps(ParamKey::MeshKvRatio(2)));
+        assert!(!ParamKey::MeshKvRatioBoth.overlaps(ParamKey::MeshStiffness(2)));
+        assert_eq!(
+            ParamKey::MeshStiffnessBoth.value_key(),
+            ParamKey::MeshStiffness(1)
+        );
+    }
+
+    #[test]
+    fn unused_keys_name_the_models_that_use_them() {
+        let mut m = Models::default();
+        assert_eq!(
+            ParamKey::FourierTerms.unused_because(&m).as_deref(),
+            Some("it is only used with mesh_shape = contact_length")
+        );
+        assert_eq!(
+            ParamKey::ProfileShift(ToothedGear::Gear1).unused_because(&m).as_deref(),
+            Some("it is only used with mesh_shape = rectangular or contact_length, or mesh_stiffness = iso6336")
+        );
+        m.mesh_stiffness = MeshStiffnessSource::Iso6336;
+        assert_eq!(
+            ParamKey::ProfileShift(ToothedGear::Gear1).unused_because(&m),
+            None
+        );
+        assert!(ParamKey::MeshStiffnessBoth
+            .unused_because(&m)
+            .unwrap()
+            .contains("computed from the geometry"));
+        assert_eq!(ParamKey::SpeedRpm.unused_because(&m), None);
     }
 }

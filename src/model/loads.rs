@@ -11,110 +11,41 @@ use super::cycles::cos_cycles;
 /// Sinusoids summed into a gust history; enough for a smooth broadband spectrum.
 const GUST_COMPONENTS: usize = 64;
 
+crate::named_enum! {
 /// How the mesh stiffness is phased.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum MeshPhase {
+pub enum MeshPhase ("mesh phase") {
     /// k(t) = km - kv cos(2 pi f_m t) at the nominal mesh frequency (seed eq. 3; default).
-    #[default]
-    Time,
+    Time = "time",
     /// k = km - kv cos(z_p theta_p): the phase follows the pinion's actual rotation, so a
     /// speed change moves the mesh frequency with it.
-    Rotation,
+    Rotation = "rotation",
+}
 }
 
+crate::named_enum! {
 /// What drives the input shaft.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum DriverModel {
+pub enum DriverModel ("driver") {
     /// T_D(t) = T_D0 * profile(t), whatever the speed (the seed; default).
-    #[default]
-    Torque,
+    Torque = "torque",
     /// An induction motor on the linear part of its characteristic:
     /// T_D = T_D0 * profile(t) * (w_s - w) / (w_s - w_0), w_s = w_0 / (1 - s) the synchronous
     /// speed for the rated slip s (`driver.rated_slip`), so T_D0 at the nominal speed w_0.
-    InductionMotor,
+    InductionMotor = "induction_motor",
     /// The driver turns at exactly the nominal speed (an infinitely stiff speed control); its
     /// torque is whatever that takes.
-    PrescribedSpeed,
+    PrescribedSpeed = "prescribed_speed",
+}
 }
 
+crate::named_enum! {
 /// What the output shaft drives.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum LoadModel {
+pub enum LoadModel ("load") {
     /// T_L(t) = T_L0 * profile(t) (the seed; default).
-    #[default]
-    Torque,
+    Torque = "torque",
     /// A fan: T_L = T_L0 * profile(t) * (w_L / w_L0)^n, n = `load.speed_exponent` (2 for the
     /// fan law).
-    Fan,
+    Fan = "fan",
 }
-
-impl MeshPhase {
-    pub fn name(self) -> &'static str {
-        match self {
-            MeshPhase::Time => "time",
-            MeshPhase::Rotation => "rotation",
-        }
-    }
-}
-
-impl std::str::FromStr for MeshPhase {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "time" => Ok(MeshPhase::Time),
-            "rotation" => Ok(MeshPhase::Rotation),
-            other => Err(format!(
-                "unknown mesh phase '{other}'; valid: time, rotation"
-            )),
-        }
-    }
-}
-
-impl DriverModel {
-    pub fn name(self) -> &'static str {
-        match self {
-            DriverModel::Torque => "torque",
-            DriverModel::InductionMotor => "induction_motor",
-            DriverModel::PrescribedSpeed => "prescribed_speed",
-        }
-    }
-}
-
-impl std::str::FromStr for DriverModel {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "torque" => Ok(DriverModel::Torque),
-            "induction_motor" => Ok(DriverModel::InductionMotor),
-            "prescribed_speed" => Ok(DriverModel::PrescribedSpeed),
-            other => Err(format!(
-                "unknown driver '{other}'; valid: torque, induction_motor, prescribed_speed"
-            )),
-        }
-    }
-}
-
-impl LoadModel {
-    pub fn name(self) -> &'static str {
-        match self {
-            LoadModel::Torque => "torque",
-            LoadModel::Fan => "fan",
-        }
-    }
-}
-
-impl std::str::FromStr for LoadModel {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "torque" => Ok(LoadModel::Torque),
-            "fan" => Ok(LoadModel::Fan),
-            other => Err(format!("unknown load '{other}'; valid: torque, fan")),
-        }
-    }
 }
 
 /// A torque history as a multiple of the operating torque: the torque at t is
@@ -163,7 +94,7 @@ impl TorqueProfile {
         let components = (0..GUST_COMPONENTS as u64)
             .map(|k| {
                 let u = |stream: u64| {
-                    let h = crate::study::sampling::hash_words(&[seed, stream, k]);
+                    let h = crate::util::hash::hash_words(&[seed, stream, k]);
                     (h >> 11) as f64 / (1u64 << 53) as f64
                 };
                 let f = (k as f64 + u(1)) * cutoff_hz / GUST_COMPONENTS as f64;

@@ -1,8 +1,6 @@
 //! The shape of the mesh stiffness over one mesh cycle, and the contact ratios it follows
 //! from.
 
-use std::str::FromStr;
-
 use serde::Serialize;
 
 use super::cycles::cos_cycles;
@@ -11,22 +9,21 @@ use super::cycles::cos_cycles;
 /// beyond this the exact form (0 terms) is both cheaper and exact.
 pub const MAX_FOURIER_TERMS: u32 = 1000;
 
+crate::named_enum! {
 /// How the mesh stiffness varies over a mesh cycle.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum MeshShape {
+pub enum MeshShape ("mesh shape") {
     /// k = km - kv cos(2 pi phase) (seed eq. 3; default).
-    #[default]
-    Sinusoid,
+    Sinusoid = "sinusoid",
     /// Single- and double-tooth contact: double for the fraction eps - 1 of each cycle (eps
     /// the profile contact ratio from the tooth geometry), single for the rest, centred on
     /// phase 0; zero mean about km and 2 kv from low to high.
-    Rectangular,
+    Rectangular = "rectangular",
     /// Stiffness proportional to the total length of the contact lines in the plane of action
     /// (constant stiffness per unit length), k = km L(phase) / L_mean, for spur and helical
     /// gears from eps_alpha and eps_beta; exact, or its analytical Fourier series truncated to
     /// `mesh.fourier_terms` harmonics. The variation follows from the geometry: kv is not used.
-    ContactLength,
+    ContactLength = "contact_length",
+}
 }
 
 /// What a shape needs from the stage geometry.
@@ -41,20 +38,6 @@ pub struct ShapeContact {
 }
 
 impl MeshShape {
-    pub const ALL: [MeshShape; 3] = [
-        MeshShape::Sinusoid,
-        MeshShape::Rectangular,
-        MeshShape::ContactLength,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            MeshShape::Sinusoid => "sinusoid",
-            MeshShape::Rectangular => "rectangular",
-            MeshShape::ContactLength => "contact_length",
-        }
-    }
-
     /// True when the variation is kv (the contact-length shape takes it from the geometry).
     pub fn uses_kv(self) -> bool {
         self != MeshShape::ContactLength
@@ -200,19 +183,4 @@ fn contact_length_series(phase: f64, eps_a: f64, eps_b: f64, c: &ShapeContact) -
         (sin_prev, sin_n) = (sin_n, sin_next);
     }
     (value, slope)
-}
-
-impl FromStr for MeshShape {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        MeshShape::ALL
-            .into_iter()
-            .find(|m| m.name() == s.trim())
-            .ok_or_else(|| {
-                format!(
-                    "unknown mesh stiffness shape '{s}'; valid: {}",
-                    MeshShape::ALL.map(|m| m.name()).join(", ")
-                )
-            })
-    }
 }

@@ -1,7 +1,14 @@
-//! The gearbox: parameters, the validated six-DOF model, its operating point and its
-//! characteristic frequencies. No I/O.
+//! The gearbox: parameters and their declarations, the model policies, the validated six-DOF
+//! model, its operating point and its characteristic frequencies. No I/O.
+//!
+//! Inside, arrows point one way: [`keys`] declares every parameter over [`params`] (the raw
+//! values) and [`choices`] (the model policies); [`validate`] checks them and builds the
+//! [`Gearbox`]; the physics files below know nothing of keys.
 
+mod base;
+mod choices;
 mod cycles;
+mod dof;
 mod errors;
 mod frequencies;
 mod gearbox;
@@ -11,10 +18,18 @@ mod loads;
 mod mesh_note;
 mod mesh_shape;
 mod operating_point;
+mod param_error;
 mod params;
+mod preset;
+mod requirement;
+mod stage;
 mod tooth_geometry;
+mod validate;
 
+pub use base::{unused_by_all, BaseError, BaseSpec};
+pub use choices::{model_combinations, ModelChoice, Models, Policy};
 pub use cycles::cos_cycles;
+pub use dof::{Dof, ToothedGear};
 pub use errors::{GearErrors, MeshErrors};
 pub use frequencies::{
     harmonic_name, CharacteristicFrequencies, FrequencyKind, NamedFrequency, SIDEBAND_ORDERS,
@@ -24,14 +39,14 @@ pub use gearbox::{
 };
 pub use iso6336::{iso_stiffness, IsoStiffness, MeshStiffnessSource, Q_COEFFICIENTS};
 pub use keys::{
-    edit_distance, nearest, parse_assignment, parse_number, Dof, MeshIndex, ParamKey, ShaftIndex,
-    ToothedGear,
+    parse_assignment, parse_number, InstanceSet, KeyDecl, MeshIndex, ParamKey, ShaftIndex,
+    DEFAULT_KV_RATIO,
 };
 pub use loads::{DriverModel, LoadModel, Loading, MeshPhase, TorqueProfile};
 pub use mesh_shape::{contact_length_coefficient, MeshShape, ShapeContact, MAX_FOURIER_TERMS};
 pub use operating_point::StaticLoads;
-pub use params::{
-    GearErrorParams, GearboxParams, MeshParams, Preset, Requirement, ShaftParams, DEFAULT_KV_RATIO,
-    MIN_TEETH,
-};
+pub use param_error::ParamError;
+pub use params::{GearErrorParams, GearboxParams, MeshParams, ShaftParams, TOOTH_GEOMETRY_USERS};
+pub use preset::Preset;
+pub use requirement::{Requirement, MIN_TEETH};
 pub use tooth_geometry::{contact_ratio, inverse_involute, involute, StageContact, StageGeometry};

@@ -17,7 +17,7 @@ use serde::Serialize;
 
 use crate::campbell::SpeedRange;
 use crate::model::{GearboxParams, ParamKey};
-use crate::sweep::VariantRow;
+use crate::row::VariantRow;
 
 pub use refine::{optimise, CandidateReport, OptimiseError, Outcome, RoundReport, Sample};
 pub use surrogate::{Convexity, FitQuality, Quadratic};
@@ -98,15 +98,15 @@ pub struct ResonanceAvoidance {
     pub harmonics: u32,
 }
 
+crate::named_enum! {
 /// The scale the surrogate is fitted on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Transform {
-    /// The metric itself.
-    None,
+pub enum Transform ("transform") {
     /// ln(metric) (default): dynamic factors and amplitudes span decades near resonance, and
     /// a quadratic in their logarithm is not dragged by the peaks. Needs positive values.
-    Log,
+    Log = "log",
+    /// The metric itself.
+    None = "none",
+}
 }
 
 impl Transform {

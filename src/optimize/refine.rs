@@ -8,7 +8,7 @@ use super::search::{search, FrequencyModel, SearchError};
 use super::surrogate::{coefficient_count, fit_quadratic, fit_quality, FitError, FitQuality};
 use super::{Convexity, OptimizeSpec, Quadratic};
 use crate::campbell::{resonance_free_bands, resonance_margin, ResonanceMargin};
-use crate::study::sampling::latin_hypercube;
+use crate::util::sampling::latin_hypercube;
 
 /// The true model: scaled design points to their metric (None for a run that did not
 /// complete or is unstable).

@@ -5,7 +5,7 @@ use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use serde::Serialize;
 
 use super::qp::{QpError, QuadraticProgram};
-use crate::study::sampling::mix64;
+use crate::util::hash::mix64;
 
 /// Iteration cap of the symmetric eigen-solver that checks and projects the Hessian, and of
 /// the SVD that checks the design matrix's rank.
@@ -14,16 +14,16 @@ pub const HESSIAN_EIGEN_MAX_ITERATIONS: usize = 1_000;
 /// A singular value of the design matrix below this fraction of the largest counts as zero.
 const RANK_TOLERANCE: f64 = 1e-10;
 
+crate::named_enum! {
 /// Which shape the fit may take.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Convexity {
-    /// Any quadratic. An indefinite fit is made convex (negative Hessian eigenvalues set to
-    /// zero) before it is minimised, and the report says so.
-    Free,
+pub enum Convexity ("convexity") {
     /// H diagonally dominant with a non-negative diagonal, H_ii >= sum_j |H_ij|: a linear,
     /// sufficient condition for H >= 0, so the surrogate has one minimum (default).
-    DiagonalDominance,
+    DiagonalDominance = "diagonal_dominance",
+    /// Any quadratic. An indefinite fit is made convex (negative Hessian eigenvalues set to
+    /// zero) before it is minimised, and the report says so.
+    Free = "free",
+}
 }
 
 /// A quadratic in d scaled variables.

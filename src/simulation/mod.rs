@@ -1,11 +1,13 @@
 //! A single gearbox run: settings, the signals it records, the run itself and its report.
 //! No I/O.
 
+mod error;
 mod report;
 mod run;
 mod settings;
 mod signal;
 
+pub use error::SettingsError;
 pub use report::{
     CharacteristicAmplitude, RunStatus, SimulationReport, SolverReport, SteadyMetrics, TimeSeries,
 };

@@ -8,38 +8,27 @@ use crate::model::{CharacteristicFrequencies, FrequencyKind, StaticLoads};
 use crate::solver::{Method, SolverStats, Termination};
 use crate::spectrum::{AmplitudeSpectrum, Peak};
 
-/// How a run ended, as one word and a reason.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RunStatus {
+crate::named_enum! {
+/// How a run ended, as one word (its reason travels beside it).
+pub enum RunStatus ("run status") {
     /// Reached t_end; the spectrum is valid.
-    Ok,
+    Ok = "ok",
     /// The response grew without bound (parametric instability or resonance).
-    Unstable,
+    Unstable = "unstable",
     /// The response or the solver produced NaN or infinity.
-    NonFinite,
+    NonFinite = "non_finite",
     /// The step size underflowed.
-    StepSizeUnderflow,
+    StepSizeUnderflow = "step_size_underflow",
     /// The step limit was reached before t_end.
-    MaxSteps,
+    MaxSteps = "max_steps",
     /// BDF's iteration matrix was singular.
-    SingularMatrix,
+    SingularMatrix = "singular_matrix",
+}
 }
 
 impl RunStatus {
     pub fn is_ok(&self) -> bool {
         matches!(self, RunStatus::Ok)
-    }
-
-    pub fn name(&self) -> &'static str {
-        match self {
-            RunStatus::Ok => "ok",
-            RunStatus::Unstable => "unstable",
-            RunStatus::NonFinite => "non_finite",
-            RunStatus::StepSizeUnderflow => "step_size_underflow",
-            RunStatus::MaxSteps => "max_steps",
-            RunStatus::SingularMatrix => "singular_matrix",
-        }
     }
 }
 

@@ -9,8 +9,7 @@ use super::report::{
 };
 use super::settings::{SeriesPolicy, SimulationSettings};
 use super::signal::SignalProbe;
-use crate::error::ModalError;
-use crate::modal;
+use crate::modal::{self, ModalError};
 use crate::model::{CharacteristicFrequencies, Dof, Gearbox, State, N_DOF, N_STATE};
 use crate::solver::{integrate, Bdf, Method, Rk45, SampleGrid, SolveOutcome, Stepper, Termination};
 use crate::spectrum::{find_peaks, label_peaks, leakage, presence, LabelSet, SpectrumAnalyzer};
@@ -44,7 +43,7 @@ impl Recorder {
         x: &State,
     ) -> ControlFlow<String> {
         let q = &x.as_slice()[..N_DOF];
-        for (i, mesh) in gearbox.meshes.iter().enumerate() {
+        for (i, mesh) in gearbox.meshes().iter().enumerate() {
             let delta = mesh.deflection(q);
             let limit = self.divergence_factor * self.static_deflection[i].abs();
             if !delta.is_finite() || (delta - self.static_deflection[i]).abs() > limit {
@@ -145,7 +144,7 @@ pub fn simulate(
         grid.time(window_start)
     };
     let mut notes = Vec::new();
-    if gearbox.meshes.iter().any(|m| m.shape.uses_kv()) {
+    if gearbox.meshes().iter().any(|m| m.shape.uses_kv()) {
         notes.push(KV_ASSUMPTION.to_string());
     }
     notes.extend(gearbox.mesh_model_notes());

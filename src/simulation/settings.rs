@@ -1,22 +1,22 @@
 //! Simulation and spectrum settings: plain options with defaults, validated once into
 //! [`SimulationSettings`].
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
+use super::error::SettingsError;
 use super::signal::Signal;
-use crate::error::SettingsError;
 use crate::model::Dof;
 use crate::solver::{JacobianPolicy, Method, StepperOptions};
 use crate::spectrum::WindowKind;
 
+crate::named_enum! {
 /// Which part of the recorded signal a report keeps.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum SeriesPolicy {
+pub enum SeriesPolicy ("series policy") {
     /// Only the steady window that the spectrum is taken from (default).
-    Window,
+    Window = "window",
     /// Every sample from t = 0 (t_end * sample rate values; 2 million for the seed's 100 s).
-    Full,
+    Full = "full",
+}
 }
 
 /// Options of one run, as a user gives them. Validate with [`SimulationOptions::validate`].

@@ -5,8 +5,9 @@ use std::str::FromStr;
 
 use serde::{Serialize, Serializer};
 
-use crate::error::SettingsError;
-use crate::model::{nearest, Dof, DofVector, Gearbox, State, N_DOF};
+use super::error::SettingsError;
+use crate::model::{Dof, DofVector, Gearbox, State, N_DOF};
+use crate::util::spelling::nearest;
 
 /// A recorded signal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -14,9 +14,6 @@ mod norm;
 mod rk45;
 pub mod tableau;
 
-use std::fmt;
-use std::str::FromStr;
-
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
@@ -25,8 +22,6 @@ pub use driver::{integrate, SampleGrid, SolveOutcome, Termination};
 pub use linalg::DenseLu;
 pub use norm::{rms_norm, select_initial_step};
 pub use rk45::{rk_step, Rk45, Rk45Interpolant};
-
-use crate::error::SettingsError;
 
 /// A first-order system y' = f(t, y) of fixed size N.
 pub trait OdeSystem<const N: usize> {
@@ -70,42 +65,14 @@ pub enum StepError {
     SingularMatrix { t: f64 },
 }
 
+crate::named_enum! {
 /// The integration method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Method {
+pub enum Method ("solver method") {
     /// Explicit Runge-Kutta 5(4), Dormand-Prince (SciPy `RK45`).
-    Rk45,
+    Rk45 = "rk45",
     /// Implicit variable-order BDF/NDF 1-5 (SciPy `BDF`).
-    Bdf,
+    Bdf = "bdf",
 }
-
-impl Method {
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::Rk45 => "rk45",
-            Method::Bdf => "bdf",
-        }
-    }
-}
-
-impl FromStr for Method {
-    type Err = SettingsError;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "rk45" => Ok(Method::Rk45),
-            "bdf" => Ok(Method::Bdf),
-            _ => Err(SettingsError::UnknownMethod {
-                name: s.to_string(),
-            }),
-        }
-    }
-}
-
-impl fmt::Display for Method {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
 }
 
 /// When the BDF stepper evaluates the Jacobian.

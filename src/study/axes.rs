@@ -3,23 +3,12 @@
 
 use toml::Spanned;
 
-use super::model_axis::{ModelChoice, MODEL_POLICIES};
+use super::error::StudyError;
 use super::raw::{RawAxis, RawProfile};
-use super::validate::{FileReader, Source, StudyError};
+use super::source::{FileReader, Source};
 use super::{Axis, AxisDomain, Spacing, TorqueSide};
-use crate::model::{nearest, ParamKey, Requirement, TorqueProfile};
-
-/// True when setting one key changes the other (an alias and a per-mesh key).
-pub(super) fn overlaps(a: ParamKey, b: ParamKey) -> bool {
-    use ParamKey::*;
-    matches!(
-        (a, b),
-        (MeshStiffnessBoth, MeshStiffness(_))
-            | (MeshStiffness(_), MeshStiffnessBoth)
-            | (MeshKvRatioBoth, MeshKvRatio(_))
-            | (MeshKvRatio(_), MeshKvRatioBoth)
-    )
-}
+use crate::model::{ModelChoice, ParamKey, Policy, Requirement, TorqueProfile};
+use crate::util::named::Named;
 
 fn number(v: &toml::Value) -> Option<f64> {
     match v {
@@ -38,17 +27,8 @@ pub(super) fn validate_profile_axis(
     let at = format!("axis[{i}]");
     let r = a.get_ref();
     let torque = r.torque.as_ref().expect("a torque axis");
-    let side = match torque.get_ref().as_str() {
-        "driver" => TorqueSide::Driver,
-        "load" => TorqueSide::Load,
-        other => {
-            return Err(src.err(
-                Some(torque.span()),
-                format!("{at}.torque"),
-                format!("unknown torque '{other}'; valid: driver, load"),
-            ))
-        }
-    };
+    let side = TorqueSide::parse_name(torque.get_ref())
+        .map_err(|e| src.err(Some(torque.span()), format!("{at}.torque"), e.to_string()))?;
     if r.key.is_some()
         || r.keys.is_some()
         || r.values.is_some()
@@ -91,20 +71,8 @@ pub(super) fn validate_model_axis(
     let at = format!("axis[{i}]");
     let r = a.get_ref();
     let model = r.model.as_ref().expect("a model axis");
-    let policy = model.get_ref().trim();
-    if !MODEL_POLICIES.contains(&policy) {
-        let names: Vec<String> = MODEL_POLICIES.iter().map(|p| p.to_string()).collect();
-        let hint =
-            nearest(policy, &names).map_or(String::new(), |n| format!(" (did you mean '{n}'?)"));
-        return Err(src.err(
-            Some(model.span()),
-            format!("{at}.model"),
-            format!(
-                "unknown model policy '{policy}'{hint}; valid: {}",
-                MODEL_POLICIES.join(", ")
-            ),
-        ));
-    }
+    let policy = Policy::parse_name(model.get_ref())
+        .map_err(|e| src.err(Some(model.span()), format!("{at}.model"), e.to_string()))?;
     if r.key.is_some()
         || r.keys.is_some()
         || r.from.is_some()
@@ -138,8 +106,9 @@ pub(super) fn validate_model_axis(
                 format!("{policy} values are names in quotes, not {v}"),
             )
         })?;
-        let choice = ModelChoice::parse(policy, name)
-            .map_err(|e| src.err(Some(values.span()), format!("{at}.values"), e))?;
+        let choice = policy
+            .parse_value(name)
+            .map_err(|e| src.err(Some(values.span()), format!("{at}.values"), e.to_string()))?;
         if choices.contains(&choice) {
             return Err(src.err(
                 Some(values.span()),
@@ -352,16 +321,10 @@ pub(super) fn validate_axis(
         let (Some(from), Some(to)) = (r.from, r.to) else {
             return Err(src.err(span, at, "a range needs both `from` and `to`"));
         };
-        let spacing = match r.spacing.as_ref().map(|s| (s.get_ref().as_str(), s.span())) {
-            None | Some(("linear", _)) => Spacing::Linear,
-            Some(("log", _)) => Spacing::Log,
-            Some((other, sp)) => {
-                return Err(src.err(
-                    Some(sp),
-                    format!("{at}.spacing"),
-                    format!("unknown spacing '{other}'; valid: linear, log"),
-                ))
-            }
+        let spacing = match &r.spacing {
+            None => Spacing::Linear,
+            Some(s) => Spacing::parse_name(s.get_ref())
+                .map_err(|e| src.err(Some(s.span()), format!("{at}.spacing"), e.to_string()))?,
         };
         if !(from.is_finite() && to.is_finite()) || from >= to {
             return Err(src.err(span, at, "needs finite from < to"));

@@ -4,31 +4,33 @@
 //! the file.
 
 mod axes;
-mod model_axis;
+mod error;
+mod parse;
 pub mod raw;
-pub mod sampling;
 mod sections;
-mod validate;
+mod source;
 mod variant;
 
 use serde::Serialize;
 
 use crate::campbell::SpeedRange;
-use crate::model::{GearboxParams, ParamKey, Preset, TorqueProfile};
+use crate::model::{GearboxParams, ModelChoice, ParamKey, Preset, TorqueProfile};
 use crate::optimize::OptimizeSpec;
 use crate::simulation::SimulationSettings;
 
-pub use model_axis::{model_combinations, ModelChoice, MODEL_POLICIES};
-pub use validate::{parse_study, parse_study_with, FileReader, StudyError};
-pub use variant::{Variant, VariantId};
+pub use crate::row::{SteadyState, VariantId};
+pub use error::StudyError;
+pub use parse::{parse_study, parse_study_with, FileReader};
+pub use variant::Variant;
 
+crate::named_enum! {
 /// How a continuous range is spaced.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Spacing {
-    Linear,
+pub enum Spacing ("spacing") {
+    /// Equal differences between neighbours (default).
+    Linear = "linear",
     /// Geometric: equal ratios between neighbours (both ends positive).
-    Log,
+    Log = "log",
+}
 }
 
 /// The values an axis takes.
@@ -54,12 +56,14 @@ pub enum AxisDomain {
     Models(Vec<ModelChoice>),
 }
 
+crate::named_enum! {
 /// Which torque a profile axis varies.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum TorqueSide {
-    Driver,
-    Load,
+pub enum TorqueSide ("torque") {
+    /// The driver's torque history.
+    Driver = "driver",
+    /// The load's torque history.
+    Load = "load",
+}
 }
 
 /// One axis of a study: keys varied together and their domain.
@@ -74,7 +78,7 @@ impl Axis {
     pub fn name(&self) -> String {
         match &self.domain {
             AxisDomain::Profiles { side, .. } => format!("torque.{}", side.name()),
-            AxisDomain::Models(choices) => choices[0].policy().to_string(),
+            AxisDomain::Models(choices) => choices[0].policy().name().to_string(),
             _ => self
                 .keys
                 .iter()
@@ -110,7 +114,7 @@ impl Axis {
             AxisDomain::Profiles { side, profiles } => {
                 side.set(params, profiles[i as usize].clone())
             }
-            AxisDomain::Models(choices) => choices[i as usize].apply(params),
+            AxisDomain::Models(choices) => params.models.set(choices[i as usize]),
         }
     }
 
@@ -125,7 +129,7 @@ impl Axis {
             AxisDomain::Profiles { side, profiles } => {
                 side.set(params, profiles[pick(profiles.len())].clone())
             }
-            AxisDomain::Models(choices) => choices[pick(choices.len())].apply(params),
+            AxisDomain::Models(choices) => params.models.set(choices[pick(choices.len())]),
         }
     }
 
@@ -149,13 +153,6 @@ impl Axis {
 }
 
 impl TorqueSide {
-    pub fn name(self) -> &'static str {
-        match self {
-            TorqueSide::Driver => "driver",
-            TorqueSide::Load => "load",
-        }
-    }
-
     pub fn profile(self, params: &GearboxParams) -> &TorqueProfile {
         match self {
             TorqueSide::Driver => &params.loading.driver,
@@ -185,16 +182,16 @@ pub enum Sampling {
     Random { samples: u64, seed: u64 },
 }
 
+crate::named_enum! {
 /// Which per-variant spectra are written, besides the one-row-per-variant table.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum SpectraPolicy {
+pub enum SpectraPolicy ("spectra policy") {
     /// None (default).
-    None,
+    None = "none",
     /// The detected peaks of each variant.
-    Peaks,
+    Peaks = "peaks",
     /// Every bin of each variant's spectrum (nfft/2 + 1 rows per variant).
-    Full,
+    Full = "full",
+}
 }
 
 /// Where results go.
@@ -207,26 +204,14 @@ pub struct OutputSettings {
     pub chunk_size: u64,
 }
 
-/// How each variant's steady state is found.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum SteadyState {
-    /// Integrate `[simulation]`'s t_end and analyse the window's spectrum (default; every
-    /// variant).
-    Integrate,
-    /// Solve for the periodic orbit by shooting (constant torques and time-phased meshes;
-    /// other variants are integrated). Exact harmonics, no transient, no spectra table.
-    Periodic,
-}
-
+crate::named_enum! {
 /// Whether parametric stability is assessed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Stability {
-    /// Not assessed: the Floquet columns are NaN / null.
-    None,
+pub enum Stability ("stability policy") {
     /// Floquet multipliers over the shared mesh period, for periodic variants (default).
-    Floquet,
+    Floquet = "floquet",
+    /// Not assessed: the Floquet columns are NaN / null.
+    None = "none",
+}
 }
 
 /// `[analysis]`: what besides the run each variant gets.

@@ -34,24 +34,16 @@ pub struct RawHeader {
 
 /// `[base]`: the gearbox every variant starts from.
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct RawBase {
     /// Preset name (default `seed`).
     pub preset: Option<Spanned<String>>,
     /// Overrides by canonical key, e.g. `"mesh.kv_ratio" = 0.1`.
     #[serde(default)]
     pub set: BTreeMap<Spanned<String>, Spanned<f64>>,
-    /// `time` (default, seed eq. 3) or `rotation` (the mesh phase follows the pinion).
-    pub mesh_phase: Option<Spanned<String>>,
-    /// `torque` (default, the seed), `induction_motor` or `prescribed_speed`.
-    pub driver: Option<Spanned<String>>,
-    /// `torque` (default, the seed) or `fan`.
-    pub load: Option<Spanned<String>>,
-    /// `sinusoid` (default, seed eq. 3), `rectangular` (from the contact ratio) or
-    /// `contact_length` (contact-line length, spur or helical).
-    pub mesh_shape: Option<Spanned<String>>,
-    /// `given` (default: `mesh1|2.stiffness`) or `iso6336` (ISO 6336-1 from the geometry).
-    pub mesh_stiffness: Option<Spanned<String>>,
+    /// Everything else: the model policies by name (`mesh_shape = "contact_length"`), checked
+    /// against [`crate::model::Policy`] in validation (serde cannot keep spans here).
+    #[serde(flatten)]
+    pub models: BTreeMap<String, toml::Value>,
 }
 
 /// One `[[axis]]`: a key (or several keys varied together) and its values.
@@ -80,8 +72,8 @@ pub struct RawAxis {
     pub torque: Option<Spanned<String>>,
     /// Torque histories of a torque axis.
     pub profiles: Option<Vec<Spanned<RawProfile>>>,
-    /// A model policy (`mesh_shape`, `mesh_stiffness`, `mesh_phase`, `driver`, `load`): this
-    /// axis varies it over `values` (names, e.g. `["sinusoid", "contact_length"]`).
+    /// A model policy ([`crate::model::Policy`]): this axis varies it over `values` (names,
+    /// e.g. `["sinusoid", "contact_length"]`).
     pub model: Option<Spanned<String>>,
 }
 

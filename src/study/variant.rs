@@ -1,78 +1,10 @@
 //! Drawing variant `index` of a study, and its stable id.
 
-use std::fmt;
-
-use serde::Serialize;
-
-use super::sampling::{hash_words, latin_hypercube, sobol, uniform};
 use super::{Sampling, Study};
-use crate::model::{DriverModel, GearboxParams, LoadModel, ParamKey, TorqueProfile};
-
-/// A stable id: FNV-1a over the resolved parameter columns (names and exact bits), so the
-/// same gearbox gets the same id in any run, shard or study ordering.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
-pub struct VariantId(pub u64);
-
-impl VariantId {
-    pub fn of(params: &GearboxParams) -> VariantId {
-        const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
-        const PRIME: u64 = 0x0000_0100_0000_01b3;
-        let mut h = OFFSET;
-        let mut feed = |bytes: &[u8]| {
-            for b in bytes {
-                h = (h ^ u64::from(*b)).wrapping_mul(PRIME);
-            }
-        };
-        for key in ParamKey::columns() {
-            let value = key.get(params).expect("column");
-            // Zero gear errors, and the parameters of driver and load models not in use, are
-            // left out, so the seed-form ids stay what they were.
-            let unused = key.unused_because(params).is_some()
-                || match key {
-                    ParamKey::MeshDampingRatio(_) => value == 0.0,
-                    ParamKey::ToothFault(_) => value == 1.0,
-                    ParamKey::ProfileShift(_)
-                    | ParamKey::FaceWidth(_)
-                    | ParamKey::HelixAngleDeg(_)
-                    | ParamKey::FourierTerms => value == 0.0,
-                    _ => key.is_error() && value == 0.0,
-                };
-            if unused {
-                continue;
-            }
-            feed(key.name().as_bytes());
-            feed(&value.to_bits().to_le_bytes());
-        }
-        // Loading and phase only when they differ from the seed's, so constant-torque ids
-        // stay what they were.
-        let l = &params.loading;
-        if !(l.driver.is_constant() && l.load.is_constant()) {
-            feed(format!("driver={};load={}", l.driver, l.load).as_bytes());
-        }
-        if params.mesh_phase != crate::model::MeshPhase::Time {
-            feed(b"mesh_phase=rotation");
-        }
-        if params.mesh_shape != crate::model::MeshShape::Sinusoid {
-            feed(format!("mesh_shape={}", params.mesh_shape.name()).as_bytes());
-        }
-        if params.mesh_stiffness != crate::model::MeshStiffnessSource::Given {
-            feed(format!("mesh_stiffness={}", params.mesh_stiffness.name()).as_bytes());
-        }
-        if params.driver_model != DriverModel::Torque {
-            feed(format!("driver={}", params.driver_model.name()).as_bytes());
-        }
-        if params.load_model != LoadModel::Torque {
-            feed(format!("load={}", params.load_model.name()).as_bytes());
-        }
-        VariantId(h)
-    }
-}
-
-impl fmt::Display for VariantId {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{:016x}", self.0)
-    }
-}
+use crate::model::{GearboxParams, TorqueProfile};
+use crate::row::VariantId;
+use crate::util::hash::hash_words;
+use crate::util::sampling::{latin_hypercube, sobol, uniform};
 
 /// One variant: its index in the study, its id and its parameters (not yet validated: an
 /// axis may combine into a non-physical gearbox, which becomes a row with that status).

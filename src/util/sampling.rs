@@ -2,22 +2,7 @@
 //! alone, so a million-variant study is never held in memory and any slice (a shard, a
 //! resumed run) draws exactly the points an uninterrupted run would.
 
-/// SplitMix64 finaliser (Steele, Lea and Flood, OOPSLA 2014): a portable 64-bit mixer.
-#[inline]
-pub fn mix64(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
-/// A hash of several words, order-sensitive.
-#[inline]
-pub fn hash_words(words: &[u64]) -> u64 {
-    words
-        .iter()
-        .fold(0x243F_6A88_85A3_08D3, |h, w| mix64(h ^ mix64(*w)))
-}
+use super::hash::hash_words;
 
 /// A uniform number in [0, 1) from (seed, stream, index): 53 random bits.
 #[inline]

@@ -1,0 +1,39 @@
+//! Why a command failed, and its exit code.
+
+use thiserror::Error;
+
+use gearsweep::simulation::RunStatus;
+
+/// Why the command failed, with its exit code.
+#[derive(Debug, Error)]
+pub enum CliError {
+    /// Bad input: nothing was run or written.
+    #[error("{0}")]
+    Input(String),
+    /// The run ended early; its report was still printed or written.
+    #[error("the run ended with status '{}': {reason}", status.name())]
+    RunFailed { status: RunStatus, reason: String },
+    /// Writing output failed.
+    #[error("{context}: {source}")]
+    Io {
+        context: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{0}")]
+    Internal(String),
+}
+
+impl CliError {
+    pub fn input(e: impl std::fmt::Display) -> CliError {
+        CliError::Input(e.to_string())
+    }
+
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            CliError::Input(_) => 2,
+            CliError::RunFailed { .. } => 3,
+            CliError::Io { .. } | CliError::Internal(_) => 1,
+        }
+    }
+}

@@ -1,0 +1,285 @@
+//! The row one variant of a study produces, and the dataset's columns declared once: their
+//! names, types and order come from [`variant_columns`] alone, so the Parquet writer, the
+//! optimiser and the docs cannot disagree. Pure: the runner at the edge writes the rows.
+
+use serde::Serialize;
+
+use crate::campbell::ResonanceMargin;
+use crate::model::{harmonic_name, Models, ParamKey, Policy, N_DOF, SIDEBAND_ORDERS};
+use crate::simulation::RunStatus;
+use crate::util::hash::Fnv1a;
+
+/// Elastic modes of the six-DOF model.
+pub const MODES: usize = N_DOF - 1;
+
+crate::named_enum! {
+/// How a variant's row ended.
+pub enum RowStatus ("row status") {
+    /// Completed; every metric is valid.
+    Ok = "ok",
+    /// The response grew without bound, or the largest Floquet multiplier exceeds 1.
+    Unstable = "unstable",
+    /// The response or the solver produced NaN or infinity.
+    NonFinite = "non_finite",
+    /// The step size underflowed.
+    StepSizeUnderflow = "step_size_underflow",
+    /// The step limit was reached before t_end.
+    MaxSteps = "max_steps",
+    /// BDF's iteration matrix was singular.
+    SingularMatrix = "singular_matrix",
+    /// The parameters are not physical (the reason names the key).
+    Invalid = "invalid",
+    /// An eigen-analysis did not converge.
+    ModalFailure = "modal_failure",
+}
+}
+
+impl From<RunStatus> for RowStatus {
+    fn from(s: RunStatus) -> RowStatus {
+        match s {
+            RunStatus::Ok => RowStatus::Ok,
+            RunStatus::Unstable => RowStatus::Unstable,
+            RunStatus::NonFinite => RowStatus::NonFinite,
+            RunStatus::StepSizeUnderflow => RowStatus::StepSizeUnderflow,
+            RunStatus::MaxSteps => RowStatus::MaxSteps,
+            RunStatus::SingularMatrix => RowStatus::SingularMatrix,
+        }
+    }
+}
+
+crate::named_enum! {
+/// How a variant's steady state is found (the study's `analysis.steady_state`).
+pub enum SteadyState ("steady-state method") {
+    /// Integrate `[simulation]`'s t_end and analyse the window's spectrum (default; every
+    /// variant).
+    Integrate = "integrate",
+    /// Solve for the periodic orbit by shooting (constant torques and time-phased meshes;
+    /// other variants are integrated). Exact harmonics, no transient, no spectra table.
+    Periodic = "periodic",
+}
+}
+
+/// A stable id: FNV-1a over the parameter columns a gearbox uses (names and exact bits), its
+/// torque histories when not constant and its non-default models, so the same gearbox gets
+/// the same id in any run, shard or study ordering.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+pub struct VariantId(pub u64);
+
+impl VariantId {
+    /// One rule: a key is hashed unless its model does not use it or it holds its declared
+    /// neutral value (so ids from before a feature existed stay what they were).
+    pub fn of(params: &crate::model::GearboxParams) -> VariantId {
+        let mut h = Fnv1a::new();
+        for key in ParamKey::columns() {
+            let value = key.get(params).expect("column");
+            if key.unused_because(&params.models).is_some() || key.id_neutral() == Some(value) {
+                continue;
+            }
+            h.feed(key.name().as_bytes());
+            h.feed(&value.to_bits().to_le_bytes());
+        }
+        let l = &params.loading;
+        if !(l.driver.is_constant() && l.load.is_constant()) {
+            h.feed(format!("driver={};load={}", l.driver, l.load).as_bytes());
+        }
+        for tag in params.models.id_tags() {
+            h.feed(tag.as_bytes());
+        }
+        VariantId(h.finish())
+    }
+}
+
+impl std::fmt::Display for VariantId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:016x}", self.0)
+    }
+}
+
+/// One row of the variants table. Metrics of a variant that did not complete are NaN.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VariantRow {
+    pub index: u64,
+    pub id: VariantId,
+    pub status: RowStatus,
+    pub status_reason: String,
+    /// Parameter values in [`ParamKey::columns`] order (km resolved where validation derived
+    /// it).
+    pub params: Vec<f64>,
+    /// Driver and load torque profiles, as text (`constant`, `sinusoid(a=0.1,f=2Hz,...)`).
+    pub driver_torque_profile: String,
+    pub load_torque_profile: String,
+    pub models: Models,
+    pub natural_hz: [f64; MODES],
+    pub damping: [f64; MODES],
+    /// Resonance margin over the study's speed range (the variant's own speed by default).
+    pub resonance: ResonanceMargin,
+    /// How the steady state was found (`None` when the variant never ran).
+    pub steady_method: Option<SteadyState>,
+    /// Largest Floquet multiplier modulus apart from the rigid-body pair (NaN when not
+    /// computed: non-periodic variants, or stability = "none").
+    pub floquet_max_modulus: f64,
+    /// floquet_max_modulus < 1 (None when not computed).
+    pub stable: Option<bool>,
+    /// Amplitudes at the characteristic frequencies, in [`amplitude_names`] order.
+    pub amplitudes: Vec<f64>,
+    /// Whether each stands above the local noise floor by the presence factor (None when the
+    /// run did not complete). For a periodic orbit, whether it is nonzero.
+    pub present: Vec<Option<bool>>,
+    pub signal_rms: f64,
+    pub dynamic_factor: [f64; 2],
+    pub mesh_force_min: [f64; 2],
+    pub transient_residual: f64,
+    pub steps: u64,
+    pub rejected_steps: u64,
+    pub rhs_evals: u64,
+    /// Wall time of the integration, s (the one column that differs between runs).
+    pub wall_s: f64,
+}
+
+impl VariantRow {
+    /// max(dynamic_factor_1, dynamic_factor_2).
+    pub fn dynamic_factor_max(&self) -> f64 {
+        self.dynamic_factor[0].max(self.dynamic_factor[1])
+    }
+}
+
+/// A variant's spectrum rows (long format), as the study's spectra policy keeps them.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct SpectrumRows {
+    pub freq_hz: Vec<f64>,
+    pub amplitude: Vec<f64>,
+    /// Peak labels (peaks policy only).
+    pub label: Vec<Option<String>>,
+}
+
+/// Result of one variant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VariantResult {
+    pub row: VariantRow,
+    pub spectrum: Option<SpectrumRows>,
+}
+
+/// Names of the characteristic frequencies with mesh harmonics 1..=`harmonics`, in the order
+/// of [`crate::model::CharacteristicFrequencies::named`]: the `amp_` and `present_` columns.
+pub fn amplitude_names(harmonics: u32) -> Vec<String> {
+    let mut names: Vec<String> = (1..=3).map(|i| format!("f_r{i}")).collect();
+    for i in 1..=2 {
+        names.extend((1..=harmonics.max(1)).map(|h| harmonic_name(h, &format!("f_m{i}"))));
+    }
+    names.extend(["f_ap1", "f_ap2", "f_tr1", "f_tr2"].map(String::from));
+    for i in 1..=2 {
+        for s in [i, i + 1] {
+            for k in 1..=SIDEBAND_ORDERS {
+                let shaft = harmonic_name(k, &format!("f_r{s}"));
+                names.push(format!("f_m{i}-{shaft}"));
+                names.push(format!("f_m{i}+{shaft}"));
+            }
+        }
+    }
+    names
+}
+
+/// One column's values, typed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ColumnValues {
+    F64(Vec<f64>),
+    U64(Vec<u64>),
+    U32(Vec<u32>),
+    Text(Vec<String>),
+    Flag(Vec<Option<bool>>),
+}
+
+/// A named column of the variants table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TableColumn {
+    pub name: String,
+    pub values: ColumnValues,
+}
+
+struct Columns<'a> {
+    rows: &'a [&'a VariantRow],
+    out: Vec<TableColumn>,
+}
+
+impl Columns<'_> {
+    fn push(&mut self, name: impl Into<String>, values: ColumnValues) {
+        self.out.push(TableColumn {
+            name: name.into(),
+            values,
+        });
+    }
+    fn f64(&mut self, name: impl Into<String>, get: impl Fn(&VariantRow) -> f64) {
+        let v = self.rows.iter().map(|r| get(r)).collect();
+        self.push(name, ColumnValues::F64(v));
+    }
+    fn u64(&mut self, name: &str, get: impl Fn(&VariantRow) -> u64) {
+        let v = self.rows.iter().map(|r| get(r)).collect();
+        self.push(name, ColumnValues::U64(v));
+    }
+    fn text(&mut self, name: &str, get: impl Fn(&VariantRow) -> String) {
+        let v = self.rows.iter().map(|r| get(r)).collect();
+        self.push(name, ColumnValues::Text(v));
+    }
+    fn flag(&mut self, name: impl Into<String>, get: impl Fn(&VariantRow) -> Option<bool>) {
+        let v = self.rows.iter().map(|r| get(r)).collect();
+        self.push(name, ColumnValues::Flag(v));
+    }
+}
+
+/// The variants table of `rows`: every column, in dataset order. The one declaration of the
+/// dataset's metric columns.
+pub fn variant_columns(rows: &[&VariantRow], amplitude_names: &[String]) -> Vec<TableColumn> {
+    let mut c = Columns {
+        rows,
+        out: Vec::new(),
+    };
+    c.u64("variant_index", |r| r.index);
+    c.text("variant_id", |r| r.id.to_string());
+    c.text("status", |r| r.status.name().to_string());
+    c.text("status_reason", |r| r.status_reason.clone());
+    for (j, key) in ParamKey::columns().enumerate() {
+        c.f64(key.name(), |r| r.params[j]);
+    }
+    c.text("driver_torque_profile", |r| r.driver_torque_profile.clone());
+    c.text("load_torque_profile", |r| r.load_torque_profile.clone());
+    for policy in Policy::ALL {
+        c.text(policy.column(), |r| {
+            r.models.get(*policy).value().to_string()
+        });
+    }
+    for m in 0..MODES {
+        c.f64(format!("f_n{}_hz", m + 1), |r| r.natural_hz[m]);
+    }
+    for m in 0..MODES {
+        c.f64(format!("zeta_{}", m + 1), |r| r.damping[m]);
+    }
+    c.f64("resonance_margin", |r| r.resonance.margin);
+    let modes = rows.iter().map(|r| r.resonance.mode as u32).collect();
+    c.push("resonance_mode", ColumnValues::U32(modes));
+    c.text("resonance_harmonic", |r| r.resonance.harmonic.clone());
+    c.text("steady_method", |r| {
+        r.steady_method.map_or("", |s| s.name()).to_string()
+    });
+    c.f64("floquet_max_modulus", |r| r.floquet_max_modulus);
+    c.flag("stable", |r| r.stable);
+    for (a, name) in amplitude_names.iter().enumerate() {
+        c.f64(format!("amp_{name}"), |r| r.amplitudes[a]);
+    }
+    for (a, name) in amplitude_names.iter().enumerate() {
+        c.flag(format!("present_{name}"), |r| r.present[a]);
+    }
+    c.f64("signal_rms", |r| r.signal_rms);
+    c.f64("dynamic_factor_max", VariantRow::dynamic_factor_max);
+    for i in 0..2 {
+        c.f64(format!("dynamic_factor_{}", i + 1), |r| r.dynamic_factor[i]);
+        c.f64(format!("mesh_force_min_{}_n", i + 1), |r| {
+            r.mesh_force_min[i]
+        });
+    }
+    c.f64("transient_residual", |r| r.transient_residual);
+    c.u64("steps", |r| r.steps);
+    c.u64("rejected_steps", |r| r.rejected_steps);
+    c.u64("rhs_evals", |r| r.rhs_evals);
+    c.f64("wall_s", |r| r.wall_s);
+    c.out
+}
