@@ -67,7 +67,7 @@ impl ModalAnalysis {
 /// Modal analysis of the gearbox at its mean mesh stiffness.
 pub fn analyse(gearbox: &Gearbox) -> Result<ModalAnalysis, ModalError> {
     let k = gearbox.mean_stiffness_matrix();
-    let (omega_sq, shapes) = undamped_modes(&k, &gearbox.inertia())?;
+    let (omega_sq, shapes) = undamped_modes(&k, gearbox.inertia())?;
     let damped = damped_eigenvalues(gearbox)?;
     let modes = omega_sq
         .iter()

@@ -40,16 +40,33 @@ pub fn run_params(
     let validated = params.validate();
     // The resolved values where validation derived some (km from ISO 6336).
     let resolved = validated.as_ref().map_or(params, |g| g.params());
-    let columns: Vec<f64> = ParamKey::columns()
-        .map(|k| k.get(resolved).expect("column"))
-        .collect();
-    let names = characteristic_names(study);
-    let nan_row = |status: RowStatus, reason: String| VariantRow {
+    let row = blank_row(index, id, resolved, characteristic_names(study).len());
+    let gearbox = match validated {
+        Ok(g) => g,
+        Err(e) => return failed(row, RowStatus::Invalid, e.to_string()),
+    };
+    let range = study
+        .analysis
+        .speed_range
+        .or_else(|| SpeedRange::at(params.speed_rpm).ok())
+        .expect("validated speeds are positive");
+    if study.analysis.steady_state == SteadyState::Periodic && gearbox.is_periodic() {
+        periodic_variant(row, &gearbox, study, range)
+    } else {
+        integrated_variant(row, &gearbox, study, range)
+    }
+}
+
+/// A row with the variant's parameters and models, every metric NaN or absent.
+fn blank_row(index: u64, id: VariantId, params: &GearboxParams, amplitudes: usize) -> VariantRow {
+    VariantRow {
         index,
         id,
-        status,
-        status_reason: reason,
-        params: columns.clone(),
+        status: RowStatus::Ok,
+        status_reason: String::new(),
+        params: ParamKey::columns()
+            .map(|k| k.get(params).expect("column"))
+            .collect(),
         driver_torque_profile: params.loading.driver.to_string(),
         load_torque_profile: params.loading.load.to_string(),
         models: params.models,
@@ -63,8 +80,8 @@ pub fn run_params(
         steady_method: None,
         floquet_max_modulus: f64::NAN,
         stable: None,
-        amplitudes: vec![f64::NAN; names.len()],
-        present: vec![None; names.len()],
+        amplitudes: vec![f64::NAN; amplitudes],
+        present: vec![None; amplitudes],
         signal_rms: f64::NAN,
         dynamic_factor: [f64::NAN; 2],
         mesh_force_min: [f64::NAN; 2],
@@ -73,60 +90,66 @@ pub fn run_params(
         rejected_steps: 0,
         rhs_evals: 0,
         wall_s: 0.0,
-    };
-    let gearbox = match validated {
-        Ok(g) => g,
-        Err(e) => {
-            return VariantResult {
-                row: nan_row(RowStatus::Invalid, e.to_string()),
-                spectrum: None,
-            }
-        }
-    };
-    let analysis = &study.analysis;
-    let range = analysis
-        .speed_range
-        .or_else(|| SpeedRange::at(params.speed_rpm).ok())
-        .expect("validated speeds are positive");
-    let harmonics = study.simulation.options().harmonics;
-    if analysis.steady_state == SteadyState::Periodic && gearbox.is_periodic() {
-        let started = Instant::now();
-        let mut row = nan_row(RowStatus::Ok, String::new());
-        row.steady_method = Some(SteadyState::Periodic);
-        let modal = match modal::analyse(&gearbox) {
-            Ok(m) => m,
-            Err(e) => {
-                row.status = RowStatus::ModalFailure;
-                row.status_reason = e.to_string();
-                return VariantResult {
-                    row,
-                    spectrum: None,
-                };
-            }
-        };
-        fill_modes(&mut row, &modal, &gearbox, range, harmonics);
-        periodic_row(&mut row, &gearbox, study);
-        row.wall_s = started.elapsed().as_secs_f64();
-        return VariantResult {
-            row,
-            spectrum: None,
-        };
     }
-    let report = match simulate(&gearbox, &study.simulation) {
-        Ok(r) => r,
-        Err(e) => {
-            return VariantResult {
-                row: nan_row(RowStatus::ModalFailure, e.to_string()),
-                spectrum: None,
-            }
-        }
+}
+
+/// `row` ended with `status` before any metric.
+fn failed(mut row: VariantRow, status: RowStatus, reason: String) -> VariantResult {
+    row.status = status;
+    row.status_reason = reason;
+    VariantResult {
+        row,
+        spectrum: None,
+    }
+}
+
+/// The steady state by shooting: modes, Floquet multipliers and the periodic orbit.
+fn periodic_variant(
+    mut row: VariantRow,
+    gearbox: &Gearbox,
+    study: &Study,
+    range: SpeedRange,
+) -> VariantResult {
+    let started = Instant::now();
+    row.steady_method = Some(SteadyState::Periodic);
+    let modal = match modal::analyse(gearbox) {
+        Ok(m) => m,
+        Err(e) => return failed(row, RowStatus::ModalFailure, e.to_string()),
     };
-    let mut row = nan_row(report.status.into(), report.status_reason.clone());
+    fill_modes(
+        &mut row,
+        &modal,
+        gearbox,
+        range,
+        study.simulation.options().harmonics,
+    );
+    periodic_row(&mut row, gearbox, study);
+    row.wall_s = started.elapsed().as_secs_f64();
+    VariantResult {
+        row,
+        spectrum: None,
+    }
+}
+
+/// The steady state by time integration, with Floquet stability when it applies.
+fn integrated_variant(
+    mut row: VariantRow,
+    gearbox: &Gearbox,
+    study: &Study,
+    range: SpeedRange,
+) -> VariantResult {
+    let report = match simulate(gearbox, &study.simulation) {
+        Ok(r) => r,
+        Err(e) => return failed(row, RowStatus::ModalFailure, e.to_string()),
+    };
+    row.status = report.status.into();
+    row.status_reason.clone_from(&report.status_reason);
     row.steady_method = Some(SteadyState::Integrate);
-    fill_modes(&mut row, &report.modal, &gearbox, range, harmonics);
+    let harmonics = study.simulation.options().harmonics;
+    fill_modes(&mut row, &report.modal, gearbox, range, harmonics);
     fill_row(&mut row, &report);
-    if analysis.stability == Stability::Floquet && gearbox.is_periodic() {
-        match floquet::analyse(&gearbox) {
+    if study.analysis.stability == Stability::Floquet && gearbox.is_periodic() {
+        match floquet::analyse(gearbox) {
             Ok(f) => set_floquet(&mut row, &f),
             Err(e) => row.status_reason = format!("{}; Floquet: {e}", row.status_reason),
         }

@@ -41,14 +41,14 @@ fn strip_comments(text: &str) -> String {
         .join("\n")
 }
 
-fn read_tree(root: &Path, files: &mut BTreeMap<Module, String>, dir: &Path, prefix: &[String]) {
+fn read_tree(files: &mut BTreeMap<Module, String>, dir: &Path, prefix: &[String]) {
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
         let name = path.file_stem().unwrap().to_string_lossy().to_string();
         if path.is_dir() {
             let mut p = prefix.to_vec();
             p.push(name);
-            read_tree(root, files, &path, &p);
+            read_tree(files, &path, &p);
         } else if prefix.is_empty() && name == "main" {
             // The binary's root only declares `mod cli`; `lib.rs` is the crate root here.
             continue;
@@ -153,7 +153,7 @@ fn inline_paths(text: &str) -> Vec<Vec<String>> {
 impl Tree {
     fn load(dir: &Path) -> Tree {
         let mut files = BTreeMap::new();
-        read_tree(dir, &mut files, dir, &[]);
+        read_tree(&mut files, dir, &[]);
         let mut reexports = BTreeMap::new();
         for (module, text) in &files {
             for (public, tree) in use_trees(text) {

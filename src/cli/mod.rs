@@ -18,6 +18,7 @@ mod shard;
 mod simulate;
 mod slurm;
 mod sweep;
+mod threads;
 
 use clap::Parser;
 

@@ -22,6 +22,7 @@ use super::charts::plot_parity;
 use super::dataset::{self, polars_err, VARIANTS};
 use super::output::{rename, temporary, write_atomic};
 use super::sweep::load;
+use super::threads::thread_pool;
 use super::{CliError, OptimizeArgs};
 
 /// Variant indices of the loop's own evaluations start here, far above any study's.
@@ -97,7 +98,7 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
     let (study, _) = load(&args.study)?;
     let Some(spec) = study.optimize.clone() else {
         return Err(CliError::Input(format!(
-            "{} has no [optimize] section; add one with at least `metric` (see the README's \"Optimisation\")",
+            "{} has no [optimize] section; add one with at least `metric` (see docs/analysis.md)",
             args.study.display()
         )));
     };
@@ -106,16 +107,7 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(&study.output.dir));
     let out = args.out.clone().unwrap_or_else(|| data.join("optimize"));
-    let threads = args
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    if threads == 0 {
-        return Err(CliError::Input("--threads must be at least 1".into()));
-    }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| CliError::Internal(e.to_string()))?;
+    let pool = thread_pool(args.threads)?;
     let started = Instant::now();
     let (samples, rows) = read_samples(&spec, &data)?;
     if !args.quiet {
@@ -131,84 +123,29 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
             spec.resonance.range.max_rpm
         );
     }
-
-    let base = study.base.clone();
-    let freq = |u: &[f64]| -> Option<Vec<f64>> {
-        let g = spec.params_at(&base, u).validate().ok()?;
-        modal::analyse(&g).ok().map(|m| m.natural_frequencies_hz())
+    let truth = TrueModel {
+        study: &study,
+        spec: &spec,
+        pool: &pool,
+        next_index: AtomicU64::new(LOOP_INDEX_BASE),
+        evaluated: Mutex::new(Vec::new()),
+        quiet: args.quiet,
     };
-    let next_index = AtomicU64::new(LOOP_INDEX_BASE);
-    let evaluated: Mutex<Vec<(Vec<f64>, VariantRow)>> = Mutex::new(Vec::new());
-    let quiet = args.quiet;
-    let mut evaluate = |points: &[Vec<f64>]| -> Vec<Option<f64>> {
-        let t = Instant::now();
-        let rows: Vec<VariantRow> = pool.install(|| {
-            points
-                .par_iter()
-                .map(|u| {
-                    let p = spec.params_at(&base, u);
-                    let index = next_index.fetch_add(1, Ordering::Relaxed);
-                    run_params(&study, index, VariantId::of(&p), &p).row
-                })
-                .collect()
-        });
-        if !quiet {
-            eprintln!(
-                "  evaluated {} designs with the true model in {:.2} s",
-                points.len(),
-                t.elapsed().as_secs_f64()
-            );
-        }
-        let values = rows.iter().map(|r| metric_of(&spec, r)).collect();
-        evaluated
-            .lock()
-            .expect("not poisoned")
-            .extend(points.iter().cloned().zip(rows));
-        values
-    };
+    let freq = |u: &[f64]| truth.natural_frequencies(u);
+    let mut evaluate = |points: &[Vec<f64>]| truth.evaluate(points);
     let outcome = optimise(&spec, samples, &freq, &mut evaluate, study.seed)
         .map_err(|e| CliError::Input(format!("optimisation failed: {e}")))?;
-    if !quiet {
-        let fitted = match spec.transform {
-            gearsweep::optimize::Transform::Log => format!("ln({})", spec.metric.column()),
-            gearsweep::optimize::Transform::None => spec.metric.column(),
-        };
-        for r in &outcome.rounds {
-            eprintln!(
-                "round {}: {} points, fit of {}: R^2 {:.4}, {}-fold CV RMSE {:.4} ({:.1} % of spread){}; {} of {} pieces feasible; best candidate predicted {} true {}",
-                r.round,
-                r.fit.points,
-                fitted,
-                r.fit.r_squared,
-                r.fit.folds,
-                r.fit.cv_rmse,
-                100.0 * r.fit.cv_relative,
-                if r.convexified { ", convexified" } else { "" },
-                r.found,
-                r.pieces,
-                r.candidates.first().map_or("-".into(), |c| format!("{:.4}", c.predicted)),
-                r.candidates.first().and_then(|c| c.true_value).map_or("-".into(), |t| format!("{t:.4}")),
-            );
-        }
+    if !args.quiet {
+        print_rounds(&spec, &outcome);
     }
-
     // The baseline (the study's base design) and the recommendation, with true metrics.
-    let base_row = run_params(&study, LOOP_INDEX_BASE - 1, VariantId::of(&base), &base).row;
-    let evaluated = evaluated.into_inner().expect("not poisoned");
-    let best_row = outcome.best.as_ref().and_then(|b| {
-        evaluated
-            .iter()
-            .find(|(u, _)| *u == b.u)
-            .map(|(_, r)| r.clone())
-    });
+    let base = &study.base;
+    let base_row = run_params(&study, LOOP_INDEX_BASE - 1, VariantId::of(base), base).row;
+    let best_row = outcome.best.as_ref().and_then(|b| truth.row_at(&b.u));
     let best_floquet = outcome.best.as_ref().and_then(|b| {
-        let g = spec.params_at(&base, &b.u).validate().ok()?;
+        let g = spec.params_at(base, &b.u).validate().ok()?;
         g.is_periodic().then(|| floquet::analyse(&g).ok()).flatten()
     });
-    std::fs::create_dir_all(&out).map_err(|source| CliError::Io {
-        context: format!("cannot create {}", out.display()),
-        source,
-    })?;
     let wall = started.elapsed().as_secs_f64();
     let optimum = optimum_json(
         &study,
@@ -219,55 +156,17 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
         best_floquet.as_ref(),
         wall,
     );
-    write_atomic(
-        &out.join("optimum.json"),
-        serde_json::to_string_pretty(&optimum)
-            .expect("serialisable")
-            .as_bytes(),
-    )?;
-    let mut table = candidates_frame(&spec, &outcome)?;
-    dataset::write_part(&out, "candidates.parquet", &mut table)?;
-    parity_plot(&out, &spec, &outcome)?;
-
+    write_results(&out, &spec, &outcome, &optimum)?;
     match (&outcome.best, &best_row) {
         (Some(b), Some(_)) => {
-            println!(
-                "recommended ({}): {}",
-                if outcome.converged {
-                    "converged"
-                } else {
-                    "NOT converged: prediction and truth still differ by more than the tolerance"
-                },
-                spec.variables
-                    .iter()
-                    .zip(&b.values)
-                    .map(|(v, x)| format!("{} = {:.6e}", v.key.name(), x))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            );
-            println!(
-                "  {}: predicted {:.4}, true {:.4} ({:+.2} %); baseline {:.4}",
-                spec.metric.column(),
-                b.predicted,
-                b.true_value.unwrap_or(f64::NAN),
-                100.0 * b.relative_error.unwrap_or(f64::NAN),
-                spec.metric.of_row(&base_row)
-            );
-            println!(
-                "  resonance margin {:.4} (mode {}, {}) against the baseline's {:.4}; Floquet max |mu| {}",
-                b.margin.margin,
-                b.margin.mode,
-                b.margin.harmonic,
-                base_margin(&spec, &base_row),
-                best_floquet.as_ref().map_or("-".into(), |f| format!("{:.4} ({})", f.max_modulus, if f.stable { "stable" } else { "UNSTABLE" })),
-            );
+            print_recommendation(&spec, &outcome, b, &base_row, best_floquet.as_ref())
         }
         _ => println!(
             "no candidate completed a true run; see {}",
             out.join("optimum.json").display()
         ),
     }
-    if !quiet {
+    if !args.quiet {
         eprintln!(
             "gearsweep optimize: {} rounds, {} true evaluations, {:.1} s; wrote {}, candidates.parquet, parity.png",
             outcome.rounds.len(),
@@ -277,6 +176,146 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
         );
     }
     Ok(())
+}
+
+/// The true model the loop evaluates: the study's own runs, across the pool, every row kept.
+struct TrueModel<'a> {
+    study: &'a Study,
+    spec: &'a OptimizeSpec,
+    pool: &'a rayon::ThreadPool,
+    next_index: AtomicU64,
+    evaluated: Mutex<Vec<(Vec<f64>, VariantRow)>>,
+    quiet: bool,
+}
+
+impl TrueModel<'_> {
+    /// Natural frequencies at scaled point `u` (None when the design is not physical).
+    fn natural_frequencies(&self, u: &[f64]) -> Option<Vec<f64>> {
+        let g = self.spec.params_at(&self.study.base, u).validate().ok()?;
+        modal::analyse(&g).ok().map(|m| m.natural_frequencies_hz())
+    }
+
+    /// The metric at every point, from true runs in parallel.
+    fn evaluate(&self, points: &[Vec<f64>]) -> Vec<Option<f64>> {
+        let t = Instant::now();
+        let rows: Vec<VariantRow> = self.pool.install(|| {
+            points
+                .par_iter()
+                .map(|u| {
+                    let p = self.spec.params_at(&self.study.base, u);
+                    let index = self.next_index.fetch_add(1, Ordering::Relaxed);
+                    run_params(self.study, index, VariantId::of(&p), &p).row
+                })
+                .collect()
+        });
+        if !self.quiet {
+            eprintln!(
+                "  evaluated {} designs with the true model in {:.2} s",
+                points.len(),
+                t.elapsed().as_secs_f64()
+            );
+        }
+        let values = rows.iter().map(|r| metric_of(self.spec, r)).collect();
+        self.evaluated
+            .lock()
+            .expect("not poisoned")
+            .extend(points.iter().cloned().zip(rows));
+        values
+    }
+
+    /// The row of a point already evaluated.
+    fn row_at(&self, u: &[f64]) -> Option<VariantRow> {
+        let evaluated = self.evaluated.lock().expect("not poisoned");
+        evaluated
+            .iter()
+            .find(|(v, _)| v == u)
+            .map(|(_, r)| r.clone())
+    }
+}
+
+/// One line per round: the fit's quality, the pieces searched, the best candidate.
+fn print_rounds(spec: &OptimizeSpec, outcome: &Outcome) {
+    let fitted = match spec.transform {
+        gearsweep::optimize::Transform::Log => format!("ln({})", spec.metric.column()),
+        gearsweep::optimize::Transform::None => spec.metric.column(),
+    };
+    for r in &outcome.rounds {
+        let best = r.candidates.first();
+        eprintln!(
+            "round {}: {} points, fit of {}: R^2 {:.4}, {}-fold CV RMSE {:.4} ({:.1} % of spread){}; {} of {} pieces feasible; best candidate predicted {} true {}",
+            r.round,
+            r.fit.points,
+            fitted,
+            r.fit.r_squared,
+            r.fit.folds,
+            r.fit.cv_rmse,
+            100.0 * r.fit.cv_relative,
+            if r.convexified { ", convexified" } else { "" },
+            r.found,
+            r.pieces,
+            best.map_or("-".into(), |c| format!("{:.4}", c.predicted)),
+            best.and_then(|c| c.true_value).map_or("-".into(), |t| format!("{t:.4}")),
+        );
+    }
+}
+
+/// optimum.json, candidates.parquet and parity.png into `out`.
+fn write_results(
+    out: &std::path::Path,
+    spec: &OptimizeSpec,
+    outcome: &Outcome,
+    optimum: &serde_json::Value,
+) -> Result<(), CliError> {
+    std::fs::create_dir_all(out).map_err(|source| CliError::Io {
+        context: format!("cannot create {}", out.display()),
+        source,
+    })?;
+    let text = serde_json::to_string_pretty(optimum).expect("serialisable");
+    write_atomic(&out.join("optimum.json"), text.as_bytes())?;
+    let mut table = candidates_frame(spec, outcome)?;
+    dataset::write_part(out, "candidates.parquet", &mut table)?;
+    parity_plot(out, spec, outcome)
+}
+
+/// The recommended design against the baseline.
+fn print_recommendation(
+    spec: &OptimizeSpec,
+    outcome: &Outcome,
+    b: &gearsweep::optimize::CandidateReport,
+    base_row: &VariantRow,
+    floquet: Option<&floquet::FloquetAnalysis>,
+) {
+    let verdict = if outcome.converged {
+        "converged"
+    } else {
+        "NOT converged: prediction and truth still differ by more than the tolerance"
+    };
+    let design: Vec<String> = spec
+        .variables
+        .iter()
+        .zip(&b.values)
+        .map(|(v, x)| format!("{} = {:.6e}", v.key.name(), x))
+        .collect();
+    println!("recommended ({verdict}): {}", design.join(", "));
+    println!(
+        "  {}: predicted {:.4}, true {:.4} ({:+.2} %); baseline {:.4}",
+        spec.metric.column(),
+        b.predicted,
+        b.true_value.unwrap_or(f64::NAN),
+        100.0 * b.relative_error.unwrap_or(f64::NAN),
+        spec.metric.of_row(base_row)
+    );
+    let stability = floquet.map_or("-".into(), |f| {
+        let verdict = if f.stable { "stable" } else { "UNSTABLE" };
+        format!("{:.4} ({verdict})", f.max_modulus)
+    });
+    println!(
+        "  resonance margin {:.4} (mode {}, {}) against the baseline's {:.4}; Floquet max |mu| {stability}",
+        b.margin.margin,
+        b.margin.mode,
+        b.margin.harmonic,
+        base_margin(spec, base_row),
+    );
 }
 
 /// The baseline's margin over the optimisation's speed range and harmonics.

@@ -29,7 +29,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         Ok(())
     } else {
         Err(CliError::RunFailed {
-            status: report.status.clone(),
+            status: report.status,
             reason: report.status_reason.clone(),
         })
     }

@@ -288,10 +288,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             dir.display()
         );
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| CliError::Internal(e.to_string()))?;
+    let pool = super::threads::thread_pool(Some(threads))?;
     let names = characteristic_names(&study);
     let mut progress = Progress::new(hi - lo - already, args.quiet);
     let mut counts: std::collections::BTreeMap<String, u64> = std::collections::BTreeMap::new();

@@ -244,136 +244,181 @@ fn parse_table(text: &str) -> Result<(Vec<f64>, Vec<f64>), String> {
     Ok((times, factors))
 }
 
+/// One key axis: `key` or `keys`, and exactly one of `values`, `range` or `from`/`to`.
 pub(super) fn validate_axis(
     src: &Source,
     i: usize,
     a: &Spanned<RawAxis>,
 ) -> Result<Axis, StudyError> {
-    let at = format!("axis[{i}]");
-    let span = Some(a.span());
+    let at = AxisAt {
+        src,
+        name: format!("axis[{i}]"),
+        span: a.span(),
+    };
     let r = a.get_ref();
-    let parse_key = |k: &Spanned<String>| {
-        ParamKey::parse(k.get_ref())
-            .map_err(|e| src.err(Some(k.span()), format!("{at}.key"), e.to_string()))
-    };
-    let keys: Vec<ParamKey> = match (&r.key, &r.keys) {
-        (Some(k), None) => vec![parse_key(k)?],
-        (None, Some(ks)) if !ks.is_empty() => ks.iter().map(parse_key).collect::<Result<_, _>>()?,
-        _ => {
-            return Err(src.err(
-                span,
-                at,
-                "give exactly one of `key` (one parameter) or `keys` (parameters varied together)",
-            ))
-        }
-    };
+    let keys = axis_keys(&at, r)?;
     let forms = [
         r.values.is_some(),
         r.from.is_some() || r.to.is_some(),
         r.range.is_some(),
     ];
     if forms.iter().filter(|f| **f).count() != 1 {
-        return Err(src.err(span, at, "give exactly one of `values = [...]`, `from`/`to` (with `count` on a grid) or `range = [first, last]`"));
+        return Err(at.err("", "give exactly one of `values = [...]`, `from`/`to` (with `count` on a grid) or `range = [first, last]`"));
     }
-    let domain = if let Some(values) = &r.values {
-        let vspan = Some(values.span());
-        let list = values.get_ref();
-        if list.is_empty() {
-            return Err(src.err(vspan, format!("{at}.values"), "needs at least one value"));
+    let domain = match (&r.values, &r.range) {
+        (Some(values), _) => value_points(&at, values, keys.len())?,
+        (None, Some(range)) => whole_range(&at, range, r.step, keys.len())?,
+        (None, None) => continuous_range(&at, r, &keys)?,
+    };
+    check_physical(&at, &keys, &domain)?;
+    Ok(Axis { keys, domain })
+}
+
+/// An axis's name and table, for its errors.
+struct AxisAt<'a> {
+    src: &'a Source<'a>,
+    name: String,
+    span: std::ops::Range<usize>,
+}
+
+impl AxisAt<'_> {
+    /// An error at the axis's table; `field` (with its dot) names what in it.
+    fn err(&self, field: &str, message: impl Into<String>) -> StudyError {
+        self.at(Some(self.span.clone()), field, message)
+    }
+
+    fn at(
+        &self,
+        span: Option<std::ops::Range<usize>>,
+        field: &str,
+        message: impl Into<String>,
+    ) -> StudyError {
+        self.src.err(span, format!("{}{field}", self.name), message)
+    }
+}
+
+/// `key` (one parameter) or `keys` (parameters varied together).
+fn axis_keys(at: &AxisAt, r: &RawAxis) -> Result<Vec<ParamKey>, StudyError> {
+    let parse_key = |k: &Spanned<String>| {
+        ParamKey::parse(k.get_ref()).map_err(|e| at.at(Some(k.span()), ".key", e.to_string()))
+    };
+    match (&r.key, &r.keys) {
+        (Some(k), None) => Ok(vec![parse_key(k)?]),
+        (None, Some(ks)) if !ks.is_empty() => ks.iter().map(parse_key).collect(),
+        _ => Err(at.err(
+            "",
+            "give exactly one of `key` (one parameter) or `keys` (parameters varied together)",
+        )),
+    }
+}
+
+/// `values = [...]`: numbers, or lists of one number per key of a coupled axis.
+fn value_points(
+    at: &AxisAt,
+    values: &Spanned<Vec<toml::Value>>,
+    n_keys: usize,
+) -> Result<AxisDomain, StudyError> {
+    let vspan = Some(values.span());
+    let list = values.get_ref();
+    if list.is_empty() {
+        return Err(at.at(vspan, ".values", "needs at least one value"));
+    }
+    let point = |v: &toml::Value| -> Option<Vec<f64>> {
+        if n_keys == 1 {
+            number(v).map(|x| vec![x])
+        } else {
+            v.as_array()
+                .filter(|p| p.len() == n_keys)
+                .and_then(|p| p.iter().map(number).collect())
         }
-        let points: Vec<Vec<f64>> = list
-            .iter()
-            .map(|v| {
-                if keys.len() == 1 {
-                    number(v).map(|x| vec![x])
-                } else {
-                    v.as_array()
-                        .filter(|p| p.len() == keys.len())
-                        .and_then(|p| p.iter().map(number).collect())
-                }
-            })
-            .collect::<Option<_>>()
-            .ok_or_else(|| {
-                let what = if keys.len() == 1 {
-                    "finite numbers".to_string()
-                } else {
-                    format!("lists of {} finite numbers, one per key", keys.len())
-                };
-                src.err(vspan, format!("{at}.values"), format!("must be {what}"))
-            })?;
-        AxisDomain::Points(points)
-    } else if let Some(range) = &r.range {
-        let [first, last] = *range.get_ref();
-        let step = r.step.unwrap_or(1);
-        if step < 1 || last < first {
-            return Err(src.err(
-                Some(range.span()),
-                format!("{at}.range"),
-                "needs first <= last and a step of at least 1",
-            ));
-        }
-        let points: Vec<Vec<f64>> = (first..=last)
+    };
+    let points: Option<Vec<Vec<f64>>> = list.iter().map(point).collect();
+    points.map(AxisDomain::Points).ok_or_else(|| {
+        let what = if n_keys == 1 {
+            "finite numbers".to_string()
+        } else {
+            format!("lists of {n_keys} finite numbers, one per key")
+        };
+        at.at(vspan, ".values", format!("must be {what}"))
+    })
+}
+
+/// `range = [first, last]` with `step`: whole numbers (tooth counts).
+fn whole_range(
+    at: &AxisAt,
+    range: &Spanned<[i64; 2]>,
+    step: Option<i64>,
+    n_keys: usize,
+) -> Result<AxisDomain, StudyError> {
+    let [first, last] = *range.get_ref();
+    let step = step.unwrap_or(1);
+    if step < 1 || last < first {
+        return Err(at.at(
+            Some(range.span()),
+            ".range",
+            "needs first <= last and a step of at least 1",
+        ));
+    }
+    Ok(AxisDomain::Points(
+        (first..=last)
             .step_by(step as usize)
-            .map(|v| vec![v as f64; keys.len()])
-            .collect();
-        AxisDomain::Points(points)
-    } else {
-        let (Some(from), Some(to)) = (r.from, r.to) else {
-            return Err(src.err(span, at, "a range needs both `from` and `to`"));
-        };
-        let spacing = match &r.spacing {
-            None => Spacing::Linear,
-            Some(s) => Spacing::parse_name(s.get_ref())
-                .map_err(|e| src.err(Some(s.span()), format!("{at}.spacing"), e.to_string()))?,
-        };
-        if !(from.is_finite() && to.is_finite()) || from >= to {
-            return Err(src.err(span, at, "needs finite from < to"));
-        }
-        if spacing == Spacing::Log && from <= 0.0 {
-            return Err(src.err(span, at, "log spacing needs from > 0"));
-        }
-        if keys
-            .iter()
-            .any(|k| k.requirement() == Requirement::TeethCount)
-        {
-            return Err(src.err(
-                span,
-                at,
-                "tooth counts are whole numbers: use `range = [first, last]` or `values`",
-            ));
-        }
-        if r.count == Some(0) {
-            return Err(src.err(span, format!("{at}.count"), "must be at least 1"));
-        }
-        AxisDomain::Range {
-            from,
-            to,
-            spacing,
-            count: r.count,
-        }
+            .map(|v| vec![v as f64; n_keys])
+            .collect(),
+    ))
+}
+
+/// `from`/`to` with `spacing` and, on a grid, `count`.
+fn continuous_range(at: &AxisAt, r: &RawAxis, keys: &[ParamKey]) -> Result<AxisDomain, StudyError> {
+    let (Some(from), Some(to)) = (r.from, r.to) else {
+        return Err(at.err("", "a range needs both `from` and `to`"));
     };
-    // Every value the axis can take must be physical for every key.
-    let extremes: Vec<f64> = match &domain {
-        AxisDomain::Points(p) => p.iter().flatten().copied().collect(),
-        AxisDomain::Range { from, to, .. } => vec![*from, *to],
-        AxisDomain::Profiles { .. } | AxisDomain::Models(_) => {
-            unreachable!("profile and model axes are validated apart")
-        }
+    let spacing = match &r.spacing {
+        None => Spacing::Linear,
+        Some(s) => Spacing::parse_name(s.get_ref())
+            .map_err(|e| at.at(Some(s.span()), ".spacing", e.to_string()))?,
     };
+    if !(from.is_finite() && to.is_finite()) || from >= to {
+        return Err(at.err("", "needs finite from < to"));
+    }
+    if spacing == Spacing::Log && from <= 0.0 {
+        return Err(at.err("", "log spacing needs from > 0"));
+    }
+    if keys
+        .iter()
+        .any(|k| k.requirement() == Requirement::TeethCount)
+    {
+        return Err(at.err(
+            "",
+            "tooth counts are whole numbers: use `range = [first, last]` or `values`",
+        ));
+    }
+    if r.count == Some(0) {
+        return Err(at.err(".count", "must be at least 1"));
+    }
+    Ok(AxisDomain::Range {
+        from,
+        to,
+        spacing,
+        count: r.count,
+    })
+}
+
+/// Every value the axis can take must be physical for every key (a range's ends suffice:
+/// every requirement is an interval).
+fn check_physical(at: &AxisAt, keys: &[ParamKey], domain: &AxisDomain) -> Result<(), StudyError> {
     for (j, key) in keys.iter().enumerate() {
         let req = key.requirement();
-        let bad = match &domain {
+        let bad = match domain {
             AxisDomain::Points(p) => p.iter().map(|pt| pt[j]).find(|v| !req.holds(*v)),
-            AxisDomain::Range { .. } => extremes.iter().copied().find(|v| !req.holds(*v)),
+            AxisDomain::Range { from, to, .. } => [*from, *to].into_iter().find(|v| !req.holds(*v)),
             AxisDomain::Profiles { .. } | AxisDomain::Models(_) => None,
         };
         if let Some(v) = bad {
-            return Err(src.err(
-                span,
-                format!("{at}.{key}"),
+            return Err(at.err(
+                &format!(".{key}"),
                 format!("value {v} is not physical: it {req}"),
             ));
         }
     }
-    Ok(Axis { keys, domain })
+    Ok(())
 }
