@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use serde_json::{json, Value};
 
 use gearsweep::simulation::SimulationReport;
+use gearsweep::spectrum::AmplitudeSpectrum;
 
 use super::job::SimulateJob;
 use super::plot::{plot_spectrum, MarkSet, SpectrumPlot};
@@ -81,30 +82,43 @@ pub fn write_outputs(
     })?;
     let pretty = serde_json::to_string_pretty(json).expect("report serialises");
     write_atomic(&dir.join("report.json"), pretty.as_bytes())?;
-
-    let signal = job.settings.options().signal;
-    let mut csv = format!(
-        "t_s,{}_{}\n",
-        signal.name(),
-        signal.unit().replace('/', "_per_")
-    );
-    for (k, v) in r.series.values.iter().enumerate() {
-        let _ = writeln!(csv, "{:.8},{v:.12e}", r.series.time(k));
-    }
-    write_atomic(&dir.join("timeseries.csv"), csv.as_bytes())?;
-
+    write_atomic(
+        &dir.join("timeseries.csv"),
+        timeseries_csv(job, r).as_bytes(),
+    )?;
     let Some(spectrum) = &r.spectrum else {
         return Ok(());
     };
+    write_atomic(&dir.join("spectrum.csv"), spectrum_csv(spectrum).as_bytes())?;
+    write_plots(dir, job, r, spectrum)
+}
+
+/// `t_s,<signal>_<unit>` rows of the recorded series.
+fn timeseries_csv(job: &SimulateJob, r: &SimulationReport) -> String {
+    let signal = job.settings.options().signal;
+    let unit = signal.unit().replace('/', "_per_");
+    let mut csv = format!("t_s,{}_{unit}\n", signal.name());
+    for (k, v) in r.series.values.iter().enumerate() {
+        let _ = writeln!(csv, "{:.8},{v:.12e}", r.series.time(k));
+    }
+    csv
+}
+
+/// `freq_hz,amplitude,rel_amplitude` rows of the spectrum.
+fn spectrum_csv(spectrum: &AmplitudeSpectrum) -> String {
     let rel = spectrum.relative();
     let mut csv = String::from("freq_hz,amplitude,rel_amplitude\n");
     for (k, (a, ra)) in spectrum.amplitude.iter().zip(&rel).enumerate() {
         let _ = writeln!(csv, "{:.6},{a:.9e},{ra:.9e}", spectrum.freq(k));
     }
-    write_atomic(&dir.join("spectrum.csv"), csv.as_bytes())?;
+    csv
+}
 
+/// The small print under a plot: the stiffness assumption and the analysis settings.
+fn plot_footnote(job: &SimulateJob, r: &SimulationReport, spectrum: &AmplitudeSpectrum) -> String {
     let o = job.settings.options();
-    let stiffness_note = if job.gearbox.meshes().iter().all(|m| m.shape.uses_kv()) {
+    let meshes = job.gearbox.meshes();
+    let stiffness_note = if meshes.iter().all(|m| m.shape.uses_kv()) {
         let kv: Vec<String> = job
             .params
             .meshes
@@ -113,9 +127,7 @@ pub fn write_outputs(
             .collect();
         format!("kv/km = {} (assumed; the seed gives none)", kv.join(", "))
     } else {
-        let eps: Vec<String> = job
-            .gearbox
-            .meshes()
+        let eps: Vec<String> = meshes
             .iter()
             .map(|m| {
                 format!(
@@ -133,7 +145,7 @@ pub fn write_outputs(
         .metrics
         .as_ref()
         .map_or((0.0, 0.0), |m| (m.window_start_s, m.window_end_s));
-    let footnote = format!(
+    format!(
         "{stiffness_note} | {} rtol {:e} | Hann, nfft {}, \
          {:.2} Hz/bin, window {w0:.3}-{w1:.3} s | dots: peaks | solid: present (>= {}x floor), dashed: not",
         o.method,
@@ -141,7 +153,18 @@ pub fn write_outputs(
         o.nfft,
         spectrum.resolution_hz(),
         o.presence_factor,
-    );
+    )
+}
+
+/// The two spectrum views, as the seed's figures 4 and 5.
+fn write_plots(
+    dir: &Path,
+    job: &SimulateJob,
+    r: &SimulationReport,
+    spectrum: &AmplitudeSpectrum,
+) -> Result<(), CliError> {
+    let signal = job.settings.options().signal;
+    let footnote = plot_footnote(job, r, spectrum);
     let views = [
         (
             "spectrum_0-1500Hz.png",

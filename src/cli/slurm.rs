@@ -125,23 +125,7 @@ fn sbatch(args: &[&str]) -> Result<u64, CliError> {
 pub fn run(args: &SlurmArgs) -> Result<(), CliError> {
     let (study, _) = load(&args.study)?;
     let variants = study.variant_count();
-    if args.tasks == 0 || args.tasks > variants {
-        return Err(CliError::Input(format!(
-            "--tasks {} must be between 1 and the study's {variants} variants",
-            args.tasks
-        )));
-    }
-    if args.cpus_per_task == 0 {
-        return Err(CliError::Input("--cpus-per-task must be at least 1".into()));
-    }
-    if let Some(p) = &args.partition {
-        directive("partition", p, |c| {
-            c.is_ascii_alphanumeric() || "._-,".contains(c)
-        })?;
-    }
-    if let Some(t) = &args.time {
-        directive("time", t, |c| c.is_ascii_digit() || ":-".contains(c))?;
-    }
+    check_args(args, variants)?;
     let out = absolute(
         &args
             .out
@@ -166,68 +150,110 @@ pub fn run(args: &SlurmArgs) -> Result<(), CliError> {
         context: format!("cannot create {}", dir.join("logs").display()),
         source,
     })?;
-    let (array_path, merge_path) = (dir.join("array.sbatch"), dir.join("merge.sbatch"));
-    write_atomic(&array_path, scripts.array.as_bytes())?;
-    write_atomic(&merge_path, scripts.merge.as_bytes())?;
+    let paths = Written {
+        array: dir.join("array.sbatch"),
+        merge: dir.join("merge.sbatch"),
+        logs: dir.join("logs"),
+        out,
+    };
+    write_atomic(&paths.array, scripts.array.as_bytes())?;
+    write_atomic(&paths.merge, scripts.merge.as_bytes())?;
     println!(
         "gearsweep slurm: study '{}', {variants} variants in {} tasks of {} CPUs",
         study.name, args.tasks, args.cpus_per_task
     );
     println!(
         "scripts: {} and {}",
-        array_path.display(),
-        merge_path.display()
+        paths.array.display(),
+        paths.merge.display()
     );
-    if !args.submit {
-        println!("submit with:");
-        println!("  id=$(sbatch --parsable {})", array_path.display());
-        println!(
-            "  sbatch --dependency=afterok:$id --kill-on-invalid-dep=yes {}",
-            merge_path.display()
-        );
-        println!(
-            "results: {} (merged), logs in {}",
-            out.display(),
-            dir.join("logs").display()
-        );
-        return Ok(());
+    if args.submit {
+        submit(args, &study.name, &paths, &dir)
+    } else {
+        print_manual(&paths);
+        Ok(())
     }
-    let array_id = sbatch(&[&array_path.to_string_lossy()])?;
+}
+
+/// Where the scripts, logs and results are.
+struct Written {
+    array: PathBuf,
+    merge: PathBuf,
+    logs: PathBuf,
+    out: PathBuf,
+}
+
+/// Refuses task counts, CPUs, partitions and times that would break the scripts.
+fn check_args(args: &SlurmArgs, variants: u64) -> Result<(), CliError> {
+    if args.tasks == 0 || args.tasks > variants {
+        return Err(CliError::Input(format!(
+            "--tasks {} must be between 1 and the study's {variants} variants",
+            args.tasks
+        )));
+    }
+    if args.cpus_per_task == 0 {
+        return Err(CliError::Input("--cpus-per-task must be at least 1".into()));
+    }
+    if let Some(p) = &args.partition {
+        directive("partition", p, |c| {
+            c.is_ascii_alphanumeric() || "._-,".contains(c)
+        })?;
+    }
+    if let Some(t) = &args.time {
+        directive("time", t, |c| c.is_ascii_digit() || ":-".contains(c))?;
+    }
+    Ok(())
+}
+
+/// The two commands that submit the scripts by hand.
+fn print_manual(paths: &Written) {
+    println!("submit with:");
+    println!("  id=$(sbatch --parsable {})", paths.array.display());
+    println!(
+        "  sbatch --dependency=afterok:$id --kill-on-invalid-dep=yes {}",
+        paths.merge.display()
+    );
+    println!(
+        "results: {} (merged), logs in {}",
+        paths.out.display(),
+        paths.logs.display()
+    );
+}
+
+/// Submits the array, then the merge chained after it, and records both ids in jobs.json.
+fn submit(args: &SlurmArgs, study: &str, paths: &Written, dir: &Path) -> Result<(), CliError> {
+    let array_id = sbatch(&[&paths.array.to_string_lossy()])?;
     let dependency = format!("--dependency=afterok:{array_id}");
     let merge_id = sbatch(&[
         &dependency,
         "--kill-on-invalid-dep=yes",
-        &merge_path.to_string_lossy(),
+        &paths.merge.to_string_lossy(),
     ])?;
     let jobs = json!({
-        "study": study.name,
+        "study": study,
         "tasks": args.tasks,
         "array_job_id": array_id,
         "merge_job_id": merge_id,
-        "array_script": array_path,
-        "merge_script": merge_path,
-        "results": out,
+        "array_script": paths.array,
+        "merge_script": paths.merge,
+        "results": paths.out,
     });
-    write_atomic(
-        &dir.join("jobs.json"),
-        serde_json::to_string_pretty(&jobs)
-            .expect("json")
-            .as_bytes(),
-    )?;
+    let text = serde_json::to_string_pretty(&jobs).expect("json");
+    write_atomic(&dir.join("jobs.json"), text.as_bytes())?;
     println!(
         "submitted array job {array_id} ({} tasks) and merge job {merge_id} (afterok:{array_id})",
         args.tasks
     );
     println!(
         "results: {} (merged when job {merge_id} ends), shards in {}/shard=I, logs in {}",
-        out.display(),
-        out.display(),
-        dir.join("logs").display()
+        paths.out.display(),
+        paths.out.display(),
+        paths.logs.display()
     );
     println!(
         "a failed task I: sbatch --array=I {} then sbatch --dependency=afterok:<its id> {}",
-        array_path.display(),
-        merge_path.display()
+        paths.array.display(),
+        paths.merge.display()
     );
     Ok(())
 }

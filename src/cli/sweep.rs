@@ -64,30 +64,7 @@ pub fn check(path: &Path) -> Result<(), CliError> {
     };
     println!("sampling: {sampling}");
     for (i, a) in study.axes.iter().enumerate() {
-        let domain = match &a.domain {
-            AxisDomain::Points(p) if p.len() <= 6 => format!("{} values {:?}", p.len(), p),
-            AxisDomain::Points(p) => {
-                format!("{} values from {:?} to {:?}", p.len(), p[0], p[p.len() - 1])
-            }
-            AxisDomain::Profiles { profiles, .. } => {
-                let names: Vec<String> = profiles.iter().map(|p| p.to_string()).collect();
-                format!("{} profiles: {}", profiles.len(), names.join(", "))
-            }
-            AxisDomain::Models(choices) => {
-                let names: Vec<&str> = choices.iter().map(|c| c.value()).collect();
-                format!("{} models: {}", choices.len(), names.join(", "))
-            }
-            AxisDomain::Range {
-                from,
-                to,
-                spacing,
-                count,
-            } => format!(
-                "{from} to {to}, {spacing:?} spacing{}",
-                count.map_or(String::new(), |c| format!(", {c} grid points"))
-            ),
-        };
-        println!("axis {i}: {}: {domain}", a.name());
+        println!("axis {i}: {}: {}", a.name(), describe_domain(&a.domain));
     }
     let o = study.simulation.options();
     println!(
@@ -106,30 +83,62 @@ pub fn check(path: &Path) -> Result<(), CliError> {
             ))
     );
     if let Some(opt) = &study.optimize {
-        let vars: Vec<String> = opt
-            .variables
-            .iter()
-            .map(|v| format!("{} [{}, {}]", v.key, v.min, v.max))
-            .collect();
-        println!(
-            "optimize: minimise {} over {}; {:?} fit of {:?}; margin {} from mesh harmonics 1-{} over {}-{} rpm; {} constraint(s); up to {} rounds",
-            opt.metric.column(),
-            vars.join(", "),
-            opt.convexity,
-            opt.transform,
-            opt.resonance.margin,
-            opt.resonance.harmonics,
-            opt.resonance.range.min_rpm,
-            opt.resonance.range.max_rpm,
-            opt.constraints.len(),
-            opt.max_rounds
-        );
+        println!("optimize: {}", describe_optimize(opt));
     }
     println!(
         "output: {} (spectra: {:?}, {} variants per part)",
         study.output.dir, study.output.spectra, study.output.chunk_size
     );
     Ok(())
+}
+
+/// One line on an axis's values.
+fn describe_domain(domain: &AxisDomain) -> String {
+    match domain {
+        AxisDomain::Points(p) if p.len() <= 6 => format!("{} values {:?}", p.len(), p),
+        AxisDomain::Points(p) => {
+            format!("{} values from {:?} to {:?}", p.len(), p[0], p[p.len() - 1])
+        }
+        AxisDomain::Profiles { profiles, .. } => {
+            let names: Vec<String> = profiles.iter().map(|p| p.to_string()).collect();
+            format!("{} profiles: {}", profiles.len(), names.join(", "))
+        }
+        AxisDomain::Models(choices) => {
+            let names: Vec<&str> = choices.iter().map(|c| c.value()).collect();
+            format!("{} models: {}", choices.len(), names.join(", "))
+        }
+        AxisDomain::Range {
+            from,
+            to,
+            spacing,
+            count,
+        } => format!(
+            "{from} to {to}, {spacing:?} spacing{}",
+            count.map_or(String::new(), |c| format!(", {c} grid points"))
+        ),
+    }
+}
+
+/// One line on an `[optimize]` section.
+fn describe_optimize(opt: &gearsweep::optimize::OptimizeSpec) -> String {
+    let vars: Vec<String> = opt
+        .variables
+        .iter()
+        .map(|v| format!("{} [{}, {}]", v.key, v.min, v.max))
+        .collect();
+    format!(
+        "minimise {} over {}; {:?} fit of {:?}; margin {} from mesh harmonics 1-{} over {}-{} rpm; {} constraint(s); up to {} rounds",
+        opt.metric.column(),
+        vars.join(", "),
+        opt.convexity,
+        opt.transform,
+        opt.resonance.margin,
+        opt.resonance.harmonics,
+        opt.resonance.range.min_rpm,
+        opt.resonance.range.max_rpm,
+        opt.constraints.len(),
+        opt.max_rounds
+    )
 }
 
 fn study_hash(text: &str) -> String {

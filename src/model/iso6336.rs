@@ -17,7 +17,7 @@ crate::named_enum! {
 pub enum MeshStiffnessSource ("mesh stiffness source") {
     /// `mesh1.stiffness` and `mesh2.stiffness` as given (the seed's 4.62e6 N/m; default).
     Given = "given",
-    /// ISO 6336-1 method B from the tooth geometry, face width and load ([`iso_stiffness`]).
+    /// ISO 6336-1 method B from the tooth geometry, face width and load.
     Iso6336 = "iso6336",
 }
 }

@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use super::search::{search, FrequencyModel, SearchError};
+use super::search::{search, Candidate, FrequencyModel, SearchError};
 use super::surrogate::{coefficient_count, fit_quadratic, fit_quality, FitError, FitQuality};
 use super::{Convexity, OptimizeSpec, Quadratic};
 use crate::campbell::{resonance_free_bands, resonance_margin, ResonanceMargin};
@@ -111,49 +111,35 @@ pub fn optimise(
     seed: u64,
 ) -> Result<Outcome, OptimiseError> {
     let d = spec.variables.len();
+    let r = &spec.resonance;
     let bands = resonance_free_bands(
-        spec.resonance.mesh_hz_per_rpm,
-        spec.resonance.range,
-        spec.resonance.harmonics,
-        spec.resonance.margin,
+        r.mesh_hz_per_rpm,
+        r.range,
+        r.harmonics,
+        r.margin,
         f64::INFINITY,
     );
     let linear = spec.scaled_constraints();
-    let mut lower = vec![-1.0; d];
-    let mut upper = vec![1.0; d];
-    let mut rounds = Vec::new();
-    let mut evaluations = 0;
-    let mut best = None;
-    let mut converged = false;
+    let mut trust = TrustBox::unit(d);
+    let (mut rounds, mut evaluations, mut best, mut converged) = (Vec::new(), 0, None, false);
     for round in 1..=spec.max_rounds {
-        let points = points_for_fit(&samples, &lower, &upper, coefficient_count(d));
-        let u: Vec<Vec<f64>> = points.iter().map(|s| s.u.clone()).collect();
-        let y: Vec<f64> = points.iter().map(|s| spec.transform.forward(s.y)).collect();
-        if let Some(bad) = y.iter().position(|v| !v.is_finite()) {
-            return Err(OptimiseError::Transform {
-                round,
-                value: points[bad].y,
-            });
-        }
-        let fit_err = |source| OptimiseError::Fit { round, source };
-        let model = fit_quadratic(&u, &y, spec.convexity).map_err(fit_err)?;
-        let folds = spec.folds.min(u.len()).max(2);
-        let quality = fit_quality(&model, &u, &y, spec.convexity, folds, seed).map_err(fit_err)?;
-        let min_curvature = model.min_curvature();
-        let convexified =
-            spec.convexity == Convexity::Free && min_curvature.is_none_or(|c| c < 0.0);
-        let objective = if convexified {
-            model.convexified().unwrap_or_else(|| model.clone())
-        } else {
-            model.clone()
-        };
-        let inside: Vec<Vec<f64>> = u
+        let fit = fit_round(spec, &samples, &trust, round, seed)?;
+        let inside: Vec<Vec<f64>> = fit
+            .u
             .iter()
-            .filter(|p| in_box(p, &lower, &upper))
+            .filter(|p| trust.contains(p))
             .cloned()
             .collect();
-        let found = search(&objective, &lower, &upper, &linear, &bands, &inside, freq)
-            .map_err(|source| OptimiseError::Search { round, source })?;
+        let found = search(
+            &fit.objective,
+            &trust.lower,
+            &trust.upper,
+            &linear,
+            &bands,
+            &inside,
+            freq,
+        )
+        .map_err(|source| OptimiseError::Search { round, source })?;
         if found.candidates.is_empty() {
             return Err(OptimiseError::NoFeasibleDesign { round });
         }
@@ -162,36 +148,13 @@ pub fn optimise(
         evaluations += chosen.len();
         let mut reports = Vec::new();
         for (rank, (c, t)) in chosen.iter().zip(&truth).enumerate() {
-            // The surrogate's own value, not its convexified part's, in metric units.
-            let predicted = spec.transform.inverse(model.eval(&c.u));
             if let Some(t) = t {
                 samples.push(Sample {
                     u: c.u.clone(),
                     y: *t,
                 });
             }
-            reports.push(CandidateReport {
-                round,
-                rank: rank + 1,
-                values: spec
-                    .variables
-                    .iter()
-                    .zip(&c.u)
-                    .map(|(v, x)| v.from_scaled(*x))
-                    .collect(),
-                u: c.u.clone(),
-                predicted,
-                true_value: *t,
-                relative_error: t.map(|t| (predicted - t).abs() / t.abs()),
-                margin: resonance_margin(
-                    &c.natural_hz,
-                    spec.resonance.mesh_hz_per_rpm,
-                    spec.resonance.range,
-                    spec.resonance.harmonics,
-                ),
-                natural_hz: c.natural_hz.clone(),
-                band_of_mode: c.band_of_mode.clone(),
-            });
+            reports.push(candidate_report(spec, &fit.model, round, rank, c, *t));
         }
         let round_best = reports
             .iter()
@@ -203,51 +166,29 @@ pub fn optimise(
             .is_some_and(|b| b.relative_error.is_some_and(|e| e <= spec.tolerance));
         let mut new_samples = 0;
         if !agreed && round < spec.max_rounds {
-            // Shrink the box around the best candidate (or the box centre) and resample it.
-            let centre = round_best.as_ref().map_or_else(
-                || (0..d).map(|j| 0.5 * (lower[j] + upper[j])).collect(),
-                |b| b.u.clone(),
-            );
-            for j in 0..d {
-                let half = 0.5 * spec.shrink * (upper[j] - lower[j]);
-                let lo = (centre[j] - half).max(-1.0);
-                let hi = (centre[j] + half).min(1.0);
-                // Keep the width when the box meets a face of the domain.
-                lower[j] = if hi - lo < 2.0 * half {
-                    (hi - 2.0 * half).max(-1.0)
-                } else {
-                    lo
-                };
-                upper[j] = (lower[j] + 2.0 * half).min(1.0);
-            }
-            let n = spec.refine_samples as u64;
-            let fresh: Vec<Vec<f64>> = (0..n)
-                .map(|i| {
-                    (0..d)
-                        .map(|j| {
-                            let s = latin_hypercube(i, n, j as u64, seed ^ round as u64);
-                            lower[j] + s * (upper[j] - lower[j])
-                        })
-                        .collect()
-                })
-                .collect();
+            // Shrink the box around the best candidate (or its centre) and resample it.
+            let centre = round_best
+                .as_ref()
+                .map_or_else(|| trust.centre(), |b| b.u.clone());
+            trust.shrink_around(&centre, spec.shrink);
+            let fresh = trust.latin_hypercube(spec.refine_samples as u64, seed ^ round as u64);
             let truth = evaluate(&fresh);
             evaluations += fresh.len();
-            for (p, t) in fresh.into_iter().zip(truth) {
-                if let Some(t) = t {
-                    samples.push(Sample { u: p, y: t });
+            for (u, t) in fresh.into_iter().zip(truth) {
+                if let Some(y) = t {
+                    samples.push(Sample { u, y });
                     new_samples += 1;
                 }
             }
         }
         rounds.push(RoundReport {
             round,
-            lower: lower.clone(),
-            upper: upper.clone(),
-            fit: quality,
-            surrogate: model.clone(),
-            min_curvature,
-            convexified,
+            lower: trust.lower.clone(),
+            upper: trust.upper.clone(),
+            fit: fit.quality,
+            surrogate: fit.model,
+            min_curvature: fit.min_curvature,
+            convexified: fit.convexified,
             pieces: found.pieces,
             found: found.candidates.len(),
             candidates: reports,
@@ -268,6 +209,144 @@ pub fn optimise(
         evaluations,
         samples,
     })
+}
+
+/// One round's surrogate: the fit, its quality, and the convex objective searched.
+struct RoundFit {
+    /// The fitted points' scaled coordinates.
+    u: Vec<Vec<f64>>,
+    model: Quadratic,
+    objective: Quadratic,
+    quality: FitQuality,
+    min_curvature: Option<f64>,
+    convexified: bool,
+}
+
+/// Fits the quadratic to the points nearest the trust box, on the transformed scale.
+fn fit_round(
+    spec: &OptimizeSpec,
+    samples: &[Sample],
+    trust: &TrustBox,
+    round: usize,
+    seed: u64,
+) -> Result<RoundFit, OptimiseError> {
+    let d = spec.variables.len();
+    let points = points_for_fit(samples, &trust.lower, &trust.upper, coefficient_count(d));
+    let u: Vec<Vec<f64>> = points.iter().map(|s| s.u.clone()).collect();
+    let y: Vec<f64> = points.iter().map(|s| spec.transform.forward(s.y)).collect();
+    if let Some(bad) = y.iter().position(|v| !v.is_finite()) {
+        return Err(OptimiseError::Transform {
+            round,
+            value: points[bad].y,
+        });
+    }
+    let fit_err = |source| OptimiseError::Fit { round, source };
+    let model = fit_quadratic(&u, &y, spec.convexity).map_err(fit_err)?;
+    let folds = spec.folds.min(u.len()).max(2);
+    let quality = fit_quality(&model, &u, &y, spec.convexity, folds, seed).map_err(fit_err)?;
+    let min_curvature = model.min_curvature();
+    let convexified = spec.convexity == Convexity::Free && min_curvature.is_none_or(|c| c < 0.0);
+    let objective = if convexified {
+        model.convexified().unwrap_or_else(|| model.clone())
+    } else {
+        model.clone()
+    };
+    Ok(RoundFit {
+        u,
+        model,
+        objective,
+        quality,
+        min_curvature,
+        convexified,
+    })
+}
+
+/// A candidate with its prediction, truth and resonance margin.
+fn candidate_report(
+    spec: &OptimizeSpec,
+    model: &Quadratic,
+    round: usize,
+    rank: usize,
+    c: &Candidate,
+    truth: Option<f64>,
+) -> CandidateReport {
+    // The surrogate's own value, not its convexified part's, in metric units.
+    let predicted = spec.transform.inverse(model.eval(&c.u));
+    let r = &spec.resonance;
+    CandidateReport {
+        round,
+        rank: rank + 1,
+        values: spec
+            .variables
+            .iter()
+            .zip(&c.u)
+            .map(|(v, x)| v.from_scaled(*x))
+            .collect(),
+        u: c.u.clone(),
+        predicted,
+        true_value: truth,
+        relative_error: truth.map(|t| (predicted - t).abs() / t.abs()),
+        margin: resonance_margin(&c.natural_hz, r.mesh_hz_per_rpm, r.range, r.harmonics),
+        natural_hz: c.natural_hz.clone(),
+        band_of_mode: c.band_of_mode.clone(),
+    }
+}
+
+/// The box of scaled coordinates a round searches and resamples, inside [-1, 1]^d.
+struct TrustBox {
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+}
+
+impl TrustBox {
+    fn unit(d: usize) -> TrustBox {
+        TrustBox {
+            lower: vec![-1.0; d],
+            upper: vec![1.0; d],
+        }
+    }
+
+    fn contains(&self, u: &[f64]) -> bool {
+        in_box(u, &self.lower, &self.upper)
+    }
+
+    fn centre(&self) -> Vec<f64> {
+        self.lower
+            .iter()
+            .zip(&self.upper)
+            .map(|(l, u)| 0.5 * (l + u))
+            .collect()
+    }
+
+    /// `shrink` times the width, centred on `centre`, kept inside the domain at full width.
+    fn shrink_around(&mut self, centre: &[f64], shrink: f64) {
+        for ((lower, upper), c) in self.lower.iter_mut().zip(&mut self.upper).zip(centre) {
+            let half = 0.5 * shrink * (*upper - *lower);
+            let lo = (c - half).max(-1.0);
+            let hi = (c + half).min(1.0);
+            // Keep the width when the box meets a face of the domain.
+            *lower = if hi - lo < 2.0 * half {
+                (hi - 2.0 * half).max(-1.0)
+            } else {
+                lo
+            };
+            *upper = (*lower + 2.0 * half).min(1.0);
+        }
+    }
+
+    /// `n` Latin hypercube points in the box.
+    fn latin_hypercube(&self, n: u64, seed: u64) -> Vec<Vec<f64>> {
+        (0..n)
+            .map(|i| {
+                (0..self.lower.len())
+                    .map(|j| {
+                        let s = latin_hypercube(i, n, j as u64, seed);
+                        self.lower[j] + s * (self.upper[j] - self.lower[j])
+                    })
+                    .collect()
+            })
+            .collect()
+    }
 }
 
 fn in_box(u: &[f64], lower: &[f64], upper: &[f64]) -> bool {
