@@ -148,7 +148,7 @@ fn rk45_and_bdf_agree_on_the_seed_spectrum() {
 fn the_steady_seed_spectrum_holds_only_multiples_of_the_shared_mesh_period() {
     // Both stiffnesses repeat every 5 stage-1 mesh cycles (87.47 Hz). Once the transient has
     // decayed, a linear periodic system driven by constant torque responds at multiples of
-    // that frequency only: f_r and f_ap are absent from this model (see the README).
+    // that frequency only: f_r and f_ap are absent from this model (see docs/model.md).
     let r = run(Method::Rk45, 10.0, 1e-7);
     let f0 = r.frequencies.mesh_common_hz;
     let df = r.spectrum.as_ref().unwrap().resolution_hz();
