@@ -297,7 +297,7 @@ fn a_key_the_model_does_not_use_is_refused_in_studies_and_on_the_command_line() 
     assert!(e.contains("mesh2.face_width has no effect"), "{e}");
     // The same axis is fine once the model uses it, and ISO's km varies with it.
     let s = parse_study(&study(
-        "mesh_stiffness = \"iso6336\"\nset = { \"mesh1.face_width\" = 0.01, \"mesh2.face_width\" = 0.01 }",
+        "mesh_stiffness = \"iso6336\"\nset = { \"mesh1.face_width\" = 0.01 }",
         "key = \"mesh2.face_width\"\nvalues = [0.01, 0.02]",
     ))
     .unwrap();

@@ -18,7 +18,10 @@ fn load(name: &str) -> Study {
     .unwrap()
 }
 
-/// (study file, [(variant index, id)]).
+/// (study file, [(variant index, id)]). Two deliberate changes since they were taken (issue
+/// 12): a grid's end points are now exactly the values given (shaft-stiffness's log-spaced
+/// ends were 1 ulp off, so variants at an end have new ids), and a csv torque profile's id
+/// follows its content, not only its name (torque-profiles variant 20).
 const PINNED: &[(&str, &[(u64, &str)])] = &[
     (
         "bench-10k.toml",
@@ -64,11 +67,11 @@ const PINNED: &[(&str, &[(u64, &str)])] = &[
     (
         "shaft-stiffness.toml",
         &[
-            (0, "6eefbbebc5d8909f"),
-            (1, "8f811b56fb67c0bf"),
+            (0, "68cc438d926b1088"),
+            (1, "f879169d894437c8"),
             (833, "69474577f0c84ebe"),
             (1250, "43077205ab523a05"),
-            (2499, "c3c9bb146be52796"),
+            (2499, "ac5d4a49ffcbad88"),
         ],
     ),
     (
@@ -88,7 +91,7 @@ const PINNED: &[(&str, &[(u64, &str)])] = &[
             (1, "8cd9449e795dfc76"),
             (7, "6aea3d9fe08aba0b"),
             (10, "247ae96edb0b6d08"),
-            (20, "5b6577b60c05e6f7"),
+            (20, "56b0b340a1d5c849"),
         ],
     ),
 ];

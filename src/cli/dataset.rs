@@ -5,10 +5,12 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
+use polars::io::parquet::write::KeyValueMetadata;
 use polars::prelude::*;
 
 use gearsweep::row::{variant_columns, ColumnValues, VariantResult, VariantRow};
 
+use super::atomic::{Staged, PARTIAL_PREFIX};
 use super::CliError;
 
 /// Folder of the one-row-per-variant table inside a dataset.
@@ -89,19 +91,109 @@ pub fn part_name(first_index: u64) -> String {
     format!("part-{first_index:012}.parquet")
 }
 
-/// Writes `df` to `dir/name` atomically.
-pub fn write_part(dir: &Path, name: &str, df: &mut DataFrame) -> Result<(), CliError> {
+/// Key of the study identity in every part's Parquet key-value metadata.
+pub const IDENTITY_KEY: &str = "gearsweep.study_hash";
+/// Suffix of a spectra part written but not yet committed by its variants part.
+const PENDING: &str = ".pending";
+
+/// Writes `df` to `dir/name` atomically, tagged with the study identity. Strings are
+/// declared as plain (large) UTF-8 in the Arrow schema the file carries, not as Arrow's
+/// `string_view`, so pyarrow compute, pandas, DuckDB and Spark read them without a cast.
+pub fn write_part(
+    dir: &Path,
+    name: &str,
+    df: &mut DataFrame,
+    identity: &str,
+) -> Result<(), CliError> {
     fs::create_dir_all(dir).map_err(io(format!("cannot create {}", dir.display())))?;
-    let path = dir.join(name);
-    let tmp = dir.join(format!(".partial-{name}"));
-    let mut file =
-        fs::File::create(&tmp).map_err(io(format!("cannot create {}", tmp.display())))?;
-    ParquetWriter::new(&mut file)
+    let mut staged = Staged::new(&dir.join(name))?;
+    let tmp = staged.path().display().to_string();
+    let arrow_schema = df.schema().to_arrow(CompatLevel::oldest());
+    let schema_key = polars_parquet::write::schema_to_metadata_key(&arrow_schema);
+    let metadata = KeyValueMetadata::from_static(vec![
+        (
+            schema_key.key,
+            schema_key.value.expect("the Arrow schema key has a value"),
+        ),
+        (IDENTITY_KEY.to_string(), identity.to_string()),
+    ]);
+    ParquetWriter::new(staged.file())
+        .with_key_value_metadata(Some(metadata))
         .finish(df)
-        .map_err(polars_err(format!("writing {}", tmp.display())))?;
-    file.sync_all()
-        .map_err(io(format!("cannot flush {}", tmp.display())))?;
-    fs::rename(&tmp, &path).map_err(io(format!("cannot move {} into place", path.display())))
+        .map_err(polars_err(format!("writing {tmp}")))?;
+    staged.commit()
+}
+
+/// The study identity a part was written with (`None` for parts from before parts carried
+/// it).
+pub fn part_identity(path: &Path) -> Result<Option<String>, CliError> {
+    let file = fs::File::open(path).map_err(io(format!("cannot open {}", path.display())))?;
+    let mut reader = ParquetReader::new(file);
+    let metadata = reader
+        .get_metadata()
+        .map_err(polars_err(format!("reading {}", path.display())))?;
+    Ok(metadata.key_value_metadata().as_ref().and_then(|kv| {
+        kv.iter()
+            .find(|e| e.key == IDENTITY_KEY)
+            .and_then(|e| e.value.clone())
+    }))
+}
+
+/// Writes one chunk's spectra and variants. The variants part is the commit point: the
+/// spectra part is written under a pending name that no reader globs (`*.parquet`), the
+/// variants part is written, and only then is the spectra part renamed into place. A kill
+/// in between leaves a pending file that the next resume completes or removes.
+pub fn write_chunk(
+    vdir: &Path,
+    sdir: &Path,
+    first_index: u64,
+    results: &[VariantResult],
+    amplitude_names: &[String],
+    identity: &str,
+) -> Result<(), CliError> {
+    let name = part_name(first_index);
+    let pending = format!("{name}{PENDING}");
+    let spectra = spectra_frame(results)?;
+    if let Some(mut s) = spectra {
+        write_part(sdir, &pending, &mut s, identity)?;
+    }
+    let mut variants = variants_frame(results, amplitude_names)?;
+    write_part(vdir, &name, &mut variants, identity)?;
+    let pending = sdir.join(pending);
+    if pending.exists() {
+        fs::rename(&pending, sdir.join(&name))
+            .map_err(io(format!("cannot move {} into place", pending.display())))?;
+    }
+    Ok(())
+}
+
+/// Completes or removes what a killed run left in `sdir`: a pending spectra part whose
+/// variants part exists is moved into place; one without it, or a spectra part without its
+/// variants part, is removed (its chunk will be run again).
+pub fn settle_spectra(vdir: &Path, sdir: &Path) -> Result<(), CliError> {
+    if !sdir.exists() {
+        return Ok(());
+    }
+    let entries = fs::read_dir(sdir).map_err(io(format!("cannot list {}", sdir.display())))?;
+    for e in entries.flatten() {
+        let file = e.file_name().to_string_lossy().to_string();
+        let (part, pending) = match file.strip_suffix(PENDING) {
+            Some(part) => (part.to_string(), true),
+            None => (file.clone(), false),
+        };
+        if !part.starts_with("part-") || !part.ends_with(".parquet") {
+            continue;
+        }
+        let committed = vdir.join(&part).exists();
+        match (pending, committed) {
+            (true, true) => fs::rename(e.path(), sdir.join(&part))
+                .map_err(io(format!("cannot move {} into place", e.path().display())))?,
+            (_, false) => fs::remove_file(e.path())
+                .map_err(io(format!("cannot remove {}", e.path().display())))?,
+            (false, true) => {}
+        }
+    }
+    Ok(())
 }
 
 /// The complete part files of a table folder, sorted by name.
@@ -131,7 +223,7 @@ pub fn remove_partials(dir: &Path) -> Result<usize, CliError> {
         .map_err(io(format!("cannot list {}", dir.display())))?
         .flatten()
     {
-        if e.file_name().to_string_lossy().starts_with(".partial-") {
+        if e.file_name().to_string_lossy().starts_with(PARTIAL_PREFIX) {
             fs::remove_file(e.path())
                 .map_err(io(format!("cannot remove {}", e.path().display())))?;
             n += 1;

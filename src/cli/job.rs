@@ -81,6 +81,9 @@ impl ModelArgs {
             BaseError::Unused { key, why, .. } => CliError::Input(format!(
                 "--set {key}: it has no effect here: {why}; remove it or choose the model that uses it"
             )),
+            BaseError::Conflict { first, second, .. } => CliError::Input(format!(
+                "--set {first} and --set {second} both set the same value; give it once"
+            )),
             BaseError::Invalid(e) => CliError::input(e),
         })?;
         Ok((self.preset, params))

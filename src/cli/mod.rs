@@ -3,11 +3,14 @@
 //! 3 the run itself failed (unstable, non-finite, step underflow), its report still written.
 
 mod args;
+mod atomic;
 mod bench;
 mod charts;
 mod dataset;
+mod dataset_dir;
 mod error;
 mod job;
+mod merge;
 mod model_flags;
 mod modes;
 mod named_arg;
@@ -17,6 +20,7 @@ mod plot;
 mod shard;
 mod simulate;
 mod slurm;
+mod study_file;
 mod sweep;
 mod threads;
 
@@ -60,7 +64,7 @@ pub fn main() -> i32 {
         Command::Bench(args) => bench::run(&args),
         Command::Check { study } => sweep::check(&study),
         Command::Run(args) => sweep::run(&args),
-        Command::Merge(args) => sweep::merge(&args),
+        Command::Merge(args) => merge::merge(&args),
         Command::Slurm(args) => slurm::run(&args),
         Command::Modes(args) => modes::run(&args),
         Command::Optimize(args) => optimize::run(&args),

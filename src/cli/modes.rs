@@ -8,9 +8,12 @@ use gearsweep::floquet;
 use gearsweep::modal::{self, ModalAnalysis};
 use gearsweep::model::{GearboxParams, ParamKey, Preset};
 
+use super::atomic::{write_atomic, write_with};
 use super::charts::{plot_campbell, StabilityPoint};
-use super::output::{rename, temporary, write_atomic};
 use super::{CliError, ModesArgs};
+
+/// Most speeds of a Floquet scan.
+const MAX_STABILITY_POINTS: usize = 100_000;
 
 /// Default operating range: the nominal speed +-30 %.
 const DEFAULT_RANGE: [f64; 2] = [0.7, 1.3];
@@ -28,6 +31,11 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
     };
     if args.harmonics == 0 {
         return Err(CliError::Input("--harmonics must be at least 1".into()));
+    }
+    if args.harmonics > 100 || args.stability_points > MAX_STABILITY_POINTS {
+        return Err(CliError::Input(format!(
+            "--harmonics must be at most 100 and --stability-points at most {MAX_STABILITY_POINTS} (each point is a Floquet analysis of a few ms)"
+        )));
     }
     let modal = modal::analyse(&gearbox).map_err(|e| CliError::Internal(e.to_string()))?;
     let diagram = campbell(
@@ -56,7 +64,6 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
             .expect("serialisable");
         write_atomic(&dir.join("modes.json"), body.as_bytes())?;
         let png = dir.join("campbell.png");
-        let tmp = temporary(&png);
         let title = format!(
             "Campbell diagram, preset {preset}: modes against mesh harmonics 1-{}",
             args.harmonics
@@ -65,9 +72,10 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
             "gearsweep modes; operating range {:.0}-{:.0} rpm shaded; dots: direct (black) and parametric (purple) crossings; lower panel: Floquet max |mu| (unstable above 1)",
             range.min_rpm, range.max_rpm
         );
-        plot_campbell(&tmp, &diagram, &stability, &title, &foot)
-            .map_err(|e| CliError::Internal(format!("plotting {}: {e}", png.display())))?;
-        rename(&tmp, &png)?;
+        write_with(&png, |tmp| {
+            plot_campbell(tmp, &diagram, &stability, &title, &foot)
+                .map_err(|e| CliError::Internal(format!("plotting {}: {e}", png.display())))
+        })?;
         eprintln!(
             "wrote {} and {}",
             dir.join("modes.json").display(),

@@ -18,10 +18,10 @@ use gearsweep::row::{RowStatus, VariantRow};
 use gearsweep::study::{Study, VariantId};
 use gearsweep::sweep::run_params;
 
+use super::atomic::{write_atomic, write_with};
 use super::charts::plot_parity;
 use super::dataset::{self, polars_err, VARIANTS};
-use super::output::{rename, temporary, write_atomic};
-use super::sweep::load;
+use super::study_file::load;
 use super::threads::thread_pool;
 use super::{CliError, OptimizeArgs};
 
@@ -95,7 +95,7 @@ fn metric_of(spec: &OptimizeSpec, row: &VariantRow) -> Option<f64> {
 }
 
 pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
-    let (study, _) = load(&args.study)?;
+    let (study, file) = load(&args.study)?;
     let Some(spec) = study.optimize.clone() else {
         return Err(CliError::Input(format!(
             "{} has no [optimize] section; add one with at least `metric` (see docs/analysis.md)",
@@ -156,7 +156,7 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
         best_floquet.as_ref(),
         wall,
     );
-    write_results(&out, &spec, &outcome, &optimum)?;
+    write_results(&out, &spec, &outcome, &optimum, &file.identity)?;
     match (&outcome.best, &best_row) {
         (Some(b), Some(_)) => {
             print_recommendation(&spec, &outcome, b, &base_row, best_floquet.as_ref())
@@ -265,6 +265,7 @@ fn write_results(
     spec: &OptimizeSpec,
     outcome: &Outcome,
     optimum: &serde_json::Value,
+    identity: &str,
 ) -> Result<(), CliError> {
     std::fs::create_dir_all(out).map_err(|source| CliError::Io {
         context: format!("cannot create {}", out.display()),
@@ -273,7 +274,7 @@ fn write_results(
     let text = serde_json::to_string_pretty(optimum).expect("serialisable");
     write_atomic(&out.join("optimum.json"), text.as_bytes())?;
     let mut table = candidates_frame(spec, outcome)?;
-    dataset::write_part(out, "candidates.parquet", &mut table)?;
+    dataset::write_part(out, "candidates.parquet", &mut table, identity)?;
     parity_plot(out, spec, outcome)
 }
 
@@ -480,7 +481,6 @@ fn parity_plot(dir: &std::path::Path, spec: &OptimizeSpec, o: &Outcome) -> Resul
         .filter_map(|c| c.true_value.map(|t| (t, c.predicted, c.round)))
         .collect();
     let png = dir.join("parity.png");
-    let tmp = temporary(&png);
     let title = format!(
         "Surrogate against true {}, {} rounds",
         spec.metric.column(),
@@ -490,7 +490,8 @@ fn parity_plot(dir: &std::path::Path, spec: &OptimizeSpec, o: &Outcome) -> Resul
         "gearsweep optimize; grey: samples in the last box against the last surrogate (R^2 {:.3}); triangles: candidates by round (red 1, blue 2, green 3, ...)",
         last.fit.r_squared
     );
-    plot_parity(&tmp, &samples, &cands, &spec.metric.column(), &title, &foot)
-        .map_err(|e| CliError::Internal(format!("plotting {}: {e}", png.display())))?;
-    rename(&tmp, &png)
+    write_with(&png, |tmp| {
+        plot_parity(tmp, &samples, &cands, &spec.metric.column(), &title, &foot)
+            .map_err(|e| CliError::Internal(format!("plotting {}: {e}", png.display())))
+    })
 }

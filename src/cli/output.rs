@@ -1,15 +1,15 @@
-//! The JSON report and the files `simulate --out` writes. Every file is written under a
-//! temporary name and renamed when complete, so an interrupted run leaves no half file.
+//! The JSON report and the files `simulate --out` writes, each atomically ([`super::atomic`]).
 
 use std::fmt::Write as _;
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde_json::{json, Value};
 
 use gearsweep::simulation::SimulationReport;
 use gearsweep::spectrum::AmplitudeSpectrum;
 
+use super::atomic::{write_atomic, write_with};
 use super::job::SimulateJob;
 use super::plot::{plot_spectrum, MarkSet, SpectrumPlot};
 use super::CliError;
@@ -181,7 +181,6 @@ fn write_plots(
     ];
     for (name, f_max, title, marks) in views {
         let path = dir.join(name);
-        let tmp = temporary(&path);
         let plot = SpectrumPlot {
             spectrum,
             characteristic: &r.characteristic,
@@ -192,32 +191,10 @@ fn write_plots(
             marks,
             scale: job.plot_scale,
         };
-        plot_spectrum(&tmp, &plot)
-            .map_err(|e| CliError::Internal(format!("plotting {}: {e}", path.display())))?;
-        rename(&tmp, &path)?;
+        write_with(&path, |tmp| {
+            plot_spectrum(tmp, &plot)
+                .map_err(|e| CliError::Internal(format!("plotting {}: {e}", path.display())))
+        })?;
     }
     Ok(())
-}
-
-/// Hidden sibling name `.partial-NAME`, keeping the extension (the PNG encoder goes by it).
-pub fn temporary(path: &Path) -> PathBuf {
-    let name = path.file_name().unwrap_or_default().to_string_lossy();
-    path.with_file_name(format!(".partial-{name}"))
-}
-
-pub fn rename(from: &Path, to: &Path) -> Result<(), CliError> {
-    fs::rename(from, to).map_err(|source| CliError::Io {
-        context: format!("cannot move {} into place", to.display()),
-        source,
-    })
-}
-
-/// Writes `bytes` to `path` via a temporary file in the same directory and a rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
-    let tmp = temporary(path);
-    fs::write(&tmp, bytes).map_err(|source| CliError::Io {
-        context: format!("cannot write {}", tmp.display()),
-        source,
-    })?;
-    rename(&tmp, path)
 }

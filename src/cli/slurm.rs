@@ -8,14 +8,19 @@ use std::process::Command;
 
 use serde_json::json;
 
-use super::output::write_atomic;
-use super::sweep::load;
+use super::atomic::write_atomic;
+use super::study_file::load;
 use super::{CliError, SlurmArgs};
 
 /// Where the scripts, the job ids and the task logs go, under the results directory.
 const SLURM_DIR: &str = "slurm";
 
 /// Single-quotes `text` for bash.
+/// A path as a shell word, for the commands printed to paste.
+fn shown(path: &Path) -> String {
+    quoted(&path.to_string_lossy())
+}
+
 fn quoted(text: &str) -> String {
     format!("'{}'", text.replace('\'', r"'\''"))
 }
@@ -133,9 +138,15 @@ pub fn run(args: &SlurmArgs) -> Result<(), CliError> {
             .unwrap_or_else(|| PathBuf::from(&study.output.dir)),
         "output directory",
     )?;
-    if out.to_string_lossy().chars().any(char::is_whitespace) {
+    // #SBATCH lines are not parsed by a shell: no quoting can carry these characters, and
+    // Slurm expands `%` in --output.
+    if let Some(c) = out
+        .to_string_lossy()
+        .chars()
+        .find(|c| c.is_whitespace() || c.is_control() || "%'\"\\".contains(*c))
+    {
         return Err(CliError::Input(format!(
-            "the output directory '{}' contains whitespace, which #SBATCH --output cannot take; choose another --out",
+            "the output directory '{}' contains {c:?}, which #SBATCH --output cannot take; choose another --out",
             out.display()
         )));
     }
@@ -208,10 +219,10 @@ fn check_args(args: &SlurmArgs, variants: u64) -> Result<(), CliError> {
 /// The two commands that submit the scripts by hand.
 fn print_manual(paths: &Written) {
     println!("submit with:");
-    println!("  id=$(sbatch --parsable {})", paths.array.display());
+    println!("  id=$(sbatch --parsable {})", shown(&paths.array));
     println!(
         "  sbatch --dependency=afterok:$id --kill-on-invalid-dep=yes {}",
-        paths.merge.display()
+        shown(&paths.merge)
     );
     println!(
         "results: {} (merged), logs in {}",
@@ -252,8 +263,8 @@ fn submit(args: &SlurmArgs, study: &str, paths: &Written, dir: &Path) -> Result<
     );
     println!(
         "a failed task I: sbatch --array=I {} then sbatch --dependency=afterok:<its id> {}",
-        paths.array.display(),
-        paths.merge.display()
+        shown(&paths.array),
+        shown(&paths.merge)
     );
     Ok(())
 }

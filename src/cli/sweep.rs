@@ -1,44 +1,27 @@
-//! `gearsweep check`, `run` and `merge`: study files to Parquet datasets, across threads,
-//! resumable, in shards.
+//! `gearsweep check` and `run`: study files to Parquet datasets, across threads, resumable,
+//! in shards.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressStyle};
-use polars::prelude::*;
 use rayon::prelude::*;
 use serde_json::json;
 
 use gearsweep::row::VariantResult;
-use gearsweep::study::{parse_study_with, AxisDomain, Sampling, Study};
+use gearsweep::study::{AxisDomain, Sampling, Study};
 use gearsweep::sweep::{characteristic_names, run_variant};
-use gearsweep::util::hash::hash_words;
 
+use super::atomic::write_atomic;
 use super::dataset::{self, SPECTRA, VARIANTS};
-use super::output::write_atomic;
+use super::dataset_dir::{check_output_folder, lock, MANIFEST, STUDY_COPY};
 use super::shard::{self, Shard};
-use super::{CliError, MergeArgs, RunArgs};
+use super::study_file::{load, StudyFile};
+use super::{CliError, RunArgs};
 
 /// Seconds between log lines when stderr is not a terminal.
 const LOG_INTERVAL: Duration = Duration::from_secs(10);
-const MANIFEST: &str = "manifest.json";
-
-/// Reads and validates a study file; errors carry the path and line.
-pub fn load(path: &Path) -> Result<(Study, String), CliError> {
-    let text = std::fs::read_to_string(path).map_err(|source| CliError::Io {
-        context: format!("cannot read study file {}", path.display()),
-        source,
-    })?;
-    let folder = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let read = |name: &str| {
-        let file = folder.join(name);
-        std::fs::read_to_string(&file).map_err(|e| format!("cannot read {}: {e}", file.display()))
-    };
-    let study = parse_study_with(&text, &read)
-        .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
-    Ok((study, text))
-}
 
 pub fn check(path: &Path) -> Result<(), CliError> {
     let (study, _) = load(path)?;
@@ -141,21 +124,16 @@ fn describe_optimize(opt: &gearsweep::optimize::OptimizeSpec) -> String {
     )
 }
 
-fn study_hash(text: &str) -> String {
-    let words: Vec<u64> = text.bytes().map(u64::from).collect();
-    format!("{:016x}", hash_words(&words))
-}
-
-/// Writes the manifest of a fresh dataset, or checks a resumed one was made by this study.
+/// Writes the manifest of a fresh dataset (or one whose manifest was lost), or checks that a
+/// resumed one was made by this study and its inputs.
 fn manifest(
     dir: &Path,
     study: &Study,
-    text: &str,
+    file: &StudyFile,
     shard: Option<Shard>,
     range: (u64, u64),
 ) -> Result<(), CliError> {
     let path = dir.join(MANIFEST);
-    let hash = study_hash(text);
     if path.exists() {
         let old: serde_json::Value = std::fs::read_to_string(&path)
             .ok()
@@ -166,31 +144,32 @@ fn manifest(
                     path.display()
                 ))
             })?;
-        if old["study_hash"] != hash {
-            return Err(CliError::Input(format!(
-                "{} was made by a different version of this study file; resuming would mix settings. Choose another --out",
-                dir.display()
-            )));
+        if old["study_hash"] != file.identity.as_str() {
+            return Err(different_version(dir));
         }
         return Ok(());
     }
     let m = json!({
         "study": study.name,
-        "study_hash": hash,
+        "study_hash": file.identity,
         "variant_count": study.variant_count(),
         "shard": shard.map(|s| json!({"index": s.index, "count": s.count})),
         "variant_range": [range.0, range.1],
         "gearsweep_version": env!("CARGO_PKG_VERSION"),
     });
-    std::fs::create_dir_all(dir).map_err(|source| CliError::Io {
-        context: format!("cannot create {}", dir.display()),
-        source,
-    })?;
     write_atomic(
         &path,
         serde_json::to_string_pretty(&m).expect("json").as_bytes(),
     )?;
-    write_atomic(&dir.join("study.toml"), text.as_bytes())
+    write_atomic(&dir.join(STUDY_COPY), file.text.as_bytes())
+}
+
+/// Resuming would mix two versions of the study.
+pub fn different_version(dir: &Path) -> CliError {
+    CliError::Input(format!(
+        "{} was made by a different version of this study file or of a file it reads; resuming would mix settings. Choose another --out",
+        dir.display()
+    ))
 }
 
 /// Progress on a terminal (a bar) or in a log (a line every LOG_INTERVAL).
@@ -251,16 +230,14 @@ impl Progress {
 }
 
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
-    let (study, text) = load(&args.study)?;
+    let (study, file) = load(&args.study)?;
     let shard = shard::resolve(args.shard.as_deref(), args.shard_count, |name| {
         std::env::var(name).ok()
     })?;
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    if threads == 0 {
-        return Err(CliError::Input("--threads must be at least 1".into()));
-    }
+    let pool = super::threads::thread_pool(Some(threads))?;
     let root = args
         .out
         .clone()
@@ -269,6 +246,8 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         Some(s) => root.join(format!("shard={}", s.index)),
         None => root.clone(),
     };
+    check_output_folder(&root)?;
+    check_output_folder(&dir)?;
     let (vdir, sdir) = (dir.join(VARIANTS), dir.join(SPECTRA));
     let existing = dataset::parts(&vdir)?;
     if !existing.is_empty() && !args.resume {
@@ -277,17 +256,25 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             vdir.display()
         )));
     }
-    let (lo, hi) = shard::slice(study.variant_count(), shard);
-    manifest(&dir, &study, &text, shard, (lo, hi))?;
-    dataset::remove_partials(&vdir)?;
-    dataset::remove_partials(&sdir)?;
-    let mut done = vec![false; (hi - lo) as usize];
-    for i in dataset::done_indices(&vdir)? {
-        if (lo..hi).contains(&i) {
-            done[(i - lo) as usize] = true;
+    let _lock = lock(&dir)?;
+    // Every part carries the study's identity, so a resume is checked even without the
+    // manifest.
+    for part in &existing {
+        if dataset::part_identity(part)?.is_some_and(|id| id != file.identity) {
+            return Err(different_version(&dir));
         }
     }
-    let already = done.iter().filter(|d| **d).count() as u64;
+    let (lo, hi) = shard::slice(study.variant_count(), shard);
+    manifest(&dir, &study, &file, shard, (lo, hi))?;
+    dataset::remove_partials(&vdir)?;
+    dataset::remove_partials(&sdir)?;
+    dataset::settle_spectra(&vdir, &sdir)?;
+    // The indices already written, as a set: nothing is allocated per variant of the slice.
+    let done: std::collections::BTreeSet<u64> = dataset::done_indices(&vdir)?
+        .into_iter()
+        .filter(|i| (lo..hi).contains(i))
+        .collect();
+    let already = done.len() as u64;
     if !args.quiet {
         let which = shard.map_or(String::new(), |s| format!(" ({s}: variants {lo}..{hi})"));
         eprintln!(
@@ -297,12 +284,11 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             dir.display()
         );
     }
-    let pool = super::threads::thread_pool(Some(threads))?;
     let names = characteristic_names(&study);
     let mut progress = Progress::new(hi - lo - already, args.quiet);
     let mut counts: std::collections::BTreeMap<String, u64> = std::collections::BTreeMap::new();
     let started = Instant::now();
-    let mut todo = (lo..hi).filter(|i| !done[(i - lo) as usize]).peekable();
+    let mut todo = (lo..hi).filter(|i| !done.contains(i)).peekable();
     while todo.peek().is_some() {
         let chunk: Vec<u64> = todo
             .by_ref()
@@ -311,15 +297,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         // Results come back in index order whatever the threads did.
         let results: Vec<VariantResult> =
             pool.install(|| chunk.par_iter().map(|&i| run_variant(&study, i)).collect());
-        let name = dataset::part_name(chunk[0]);
-        if let Some(mut s) = dataset::spectra_frame(&results)? {
-            dataset::write_part(&sdir, &name, &mut s)?;
-        }
-        dataset::write_part(
-            &vdir,
-            &name,
-            &mut dataset::variants_frame(&results, &names)?,
-        )?;
+        dataset::write_chunk(&vdir, &sdir, chunk[0], &results, &names, &file.identity)?;
         for r in &results {
             *counts.entry(r.row.status.name().to_string()).or_default() += 1;
         }
@@ -338,104 +316,5 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             vdir.display()
         );
     }
-    Ok(())
-}
-
-/// Shard folders `shard=I` of a dataset, by I.
-fn shard_dirs(root: &Path) -> Result<Vec<(u64, PathBuf)>, CliError> {
-    let mut out = Vec::new();
-    let entries = std::fs::read_dir(root).map_err(|source| CliError::Io {
-        context: format!("cannot list {}", root.display()),
-        source,
-    })?;
-    for e in entries.flatten() {
-        let name = e.file_name().to_string_lossy().to_string();
-        if let Some(i) = name
-            .strip_prefix("shard=")
-            .and_then(|i| i.parse::<u64>().ok())
-        {
-            out.push((i, e.path()));
-        }
-    }
-    out.sort();
-    Ok(out)
-}
-
-pub fn merge(args: &MergeArgs) -> Result<(), CliError> {
-    let root = &args.dir;
-    let shards = shard_dirs(root)?;
-    if shards.is_empty() {
-        return Err(CliError::Input(format!(
-            "{} holds no shard=I folders to merge",
-            root.display()
-        )));
-    }
-    let mut expected: Option<(String, u64, u64)> = None;
-    for (i, dir) in &shards {
-        let m: serde_json::Value = std::fs::read_to_string(dir.join(MANIFEST))
-            .ok()
-            .and_then(|s| serde_json::from_str(&s).ok())
-            .ok_or_else(|| CliError::Input(format!("shard {i} has no readable {MANIFEST}")))?;
-        let key = (
-            m["study_hash"].as_str().unwrap_or_default().to_string(),
-            m["variant_count"].as_u64().unwrap_or(0),
-            m["shard"]["count"].as_u64().unwrap_or(0),
-        );
-        match &expected {
-            None => expected = Some(key),
-            Some(k) if *k != key => {
-                return Err(CliError::Input(format!(
-                    "shard {i} comes from a different study or shard count than shard {}",
-                    shards[0].0
-                )))
-            }
-            _ => {}
-        }
-    }
-    let (hash, total, count) = expected.expect("at least one shard");
-    if shards.len() as u64 != count {
-        let have: Vec<u64> = shards.iter().map(|(i, _)| *i).collect();
-        return Err(CliError::Input(format!(
-            "expected {count} shards, found {have:?}; run the missing ones first"
-        )));
-    }
-    let mut variant_parts = Vec::new();
-    let mut spectra_parts = Vec::new();
-    for (_, dir) in &shards {
-        variant_parts.extend(dataset::parts(&dir.join(VARIANTS))?);
-        spectra_parts.extend(dataset::parts(&dir.join(SPECTRA))?);
-    }
-    let mut variants = dataset::concat_parts(&variant_parts)?
-        .ok_or_else(|| CliError::Input("the shards hold no variants yet".into()))?;
-    variants = variants
-        .sort(["variant_index"], SortMultipleOptions::default())
-        .map_err(|e| CliError::Internal(format!("sorting: {e}")))?;
-    let indices: Vec<u64> = variants
-        .column("variant_index")
-        .and_then(|c| c.u64().cloned())
-        .map_err(|e| CliError::Internal(e.to_string()))?
-        .into_no_null_iter()
-        .collect();
-    let duplicates = indices.windows(2).filter(|w| w[0] == w[1]).count();
-    if duplicates > 0 || indices.len() as u64 != total {
-        return Err(CliError::Input(format!(
-            "the shards hold {} rows ({duplicates} duplicated) of {total} variants; complete them with `gearsweep run --resume --shard I/{count}`",
-            indices.len()
-        )));
-    }
-    let name = dataset::part_name(0);
-    dataset::write_part(&root.join(VARIANTS), &name, &mut variants)?;
-    if let Some(mut spectra) = dataset::concat_parts(&spectra_parts)? {
-        dataset::write_part(&root.join(SPECTRA), &name, &mut spectra)?;
-    }
-    let m = json!({ "study_hash": hash, "variant_count": total, "merged_from_shards": count, "gearsweep_version": env!("CARGO_PKG_VERSION") });
-    write_atomic(
-        &root.join(MANIFEST),
-        serde_json::to_string_pretty(&m).expect("json").as_bytes(),
-    )?;
-    println!(
-        "merged {count} shards: {total} variants into {}",
-        root.join(VARIANTS).display()
-    );
     Ok(())
 }

@@ -28,6 +28,12 @@ pub enum BaseError {
         key: ParamKey,
         why: String,
     },
+    #[error("{first} and {second} both set the same value; give it once")]
+    Conflict {
+        index: usize,
+        first: ParamKey,
+        second: ParamKey,
+    },
     #[error(transparent)]
     Invalid(#[from] ParamError),
 }
@@ -37,6 +43,23 @@ impl BaseSpec {
     /// model of `base` combined with `model_axes` (a study's model axes) uses is refused,
     /// since it would change nothing.
     pub fn build(&self, model_axes: &[&[ModelChoice]]) -> Result<GearboxParams, BaseError> {
+        let params = self.assemble(model_axes)?;
+        params.validate()?;
+        Ok(params)
+    }
+
+    /// [`Self::build`] without the final validation, for a caller that validates the base
+    /// with more applied (a study: the first point of every axis).
+    pub fn assemble(&self, model_axes: &[&[ModelChoice]]) -> Result<GearboxParams, BaseError> {
+        for (j, (second, _)) in self.sets.iter().enumerate() {
+            if let Some((first, _)) = self.sets[..j].iter().find(|(k, _)| k.overlaps(*second)) {
+                return Err(BaseError::Conflict {
+                    index: j,
+                    first: *first,
+                    second: *second,
+                });
+            }
+        }
         let mut params = self.preset.params();
         for (key, value) in &self.sets {
             params.set(*key, *value);
@@ -53,7 +76,6 @@ impl BaseSpec {
                 });
             }
         }
-        params.validate()?;
         Ok(params)
     }
 }

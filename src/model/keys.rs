@@ -13,7 +13,7 @@ use super::choices::{ModelChoice, Models, Policy};
 use super::dof::{Dof, ToothedGear};
 use super::iso6336::MeshStiffnessSource;
 use super::loads::{DriverModel, LoadModel};
-use super::mesh_shape::MeshShape;
+use super::mesh_shape::{MeshShape, MAX_FOURIER_TERMS};
 use super::param_error::ParamError;
 use super::params::{GearboxParams, TOOTH_GEOMETRY_USERS};
 use super::requirement::Requirement;
@@ -138,6 +138,9 @@ pub struct KeyDecl {
     /// The value at which the key is left out of variant ids (so the ids of gearboxes that
     /// do not use a newer feature stay what they were before it existed).
     pub id_neutral: Option<f64>,
+    /// The physical range [min, max] a value must lie in, in the key's unit: what a gearbox
+    /// can be, so a typo of a few orders of magnitude is refused before anything runs.
+    pub range: (f64, f64),
     /// For an alias key: the family whose every instance it sets (it has no value or column
     /// of its own).
     alias_of: Option<Family>,
@@ -154,6 +157,7 @@ impl KeyDecl {
         used_with: &[],
         unused_note: "",
         id_neutral: None,
+        range: (f64::NEG_INFINITY, f64::INFINITY),
         alias_of: None,
         access: None,
     };
@@ -335,6 +339,34 @@ impl ParamKey {
         (!self.is_alias()).then(|| if seed.len() == 1 { seed[0] } else { seed[i] })
     }
 
+    /// The physical range [min, max] of the key's values.
+    pub fn range(self) -> (f64, f64) {
+        self.value_decl().range
+    }
+
+    /// Checks a value against the key's requirement and physical range.
+    pub fn check(self, value: f64) -> Result<(), ParamError> {
+        let requirement = self.requirement();
+        if !requirement.holds(value) {
+            return Err(ParamError::NonPhysical {
+                key: self.name(),
+                value,
+                requirement,
+            });
+        }
+        let (min, max) = self.range();
+        if !(min..=max).contains(&value) {
+            return Err(ParamError::OutOfRange {
+                key: self.name(),
+                value,
+                min,
+                max,
+                unit: self.unit(),
+            });
+        }
+        Ok(())
+    }
+
     /// The value at which the key is left out of variant ids.
     pub fn id_neutral(self) -> Option<f64> {
         self.value_decl().id_neutral
@@ -448,37 +480,39 @@ const HELICAL_USERS: &[ModelChoice] = &[
 param_keys! {
     One {
         /// transverse gear module (pitch radius = module * teeth / 2), all gears
-        ModuleMm { name: "module_mm", unit: "mm", seed: &[1.59] } => |p, _| p.module_mm;
+        ModuleMm { name: "module_mm", unit: "mm", seed: &[1.59], range: (0.05, 100.0) } => |p, _| p.module_mm;
     }
     Gears {
         /// number of teeth (integer)
         Teeth(ToothedGear) {
             name: "teeth.{}", unit: "teeth", requirement: R::TeethCount,
-            seed: &[32.0, 80.0, 48.0, 64.0],
+            seed: &[32.0, 80.0, 48.0, 64.0], range: (6.0, 5000.0),
         } => |p, i| p.teeth[i];
     }
     Dofs {
         /// polar mass moment of inertia
         Inertia(Dof) {
             name: "inertia.{}", unit: "kg m^2",
-            seed: &[7.51e-3, 8.06e-5, 2.97e-3, 4.00e-4, 1.22e-3, 2.73e-5],
+            seed: &[7.51e-3, 8.06e-5, 2.97e-3, 4.00e-4, 1.22e-3, 2.73e-5], range: (1e-9, 1e6),
         } => |p, i| p.inertia[i];
     }
     Shafts {
         /// torsional stiffness of the shaft
         ShaftStiffness(ShaftIndex) {
             name: "shaft{}.stiffness", unit: "N m/rad", seed: &[8.20e3, 39.9e3, 12.6e3],
+            range: (1e-3, 1e12),
         } => |p, i| p.shafts[i].stiffness;
         /// torsional viscous damping of the shaft
         ShaftDamping(ShaftIndex) {
             name: "shaft{}.damping", unit: "N m s/rad", requirement: R::NonNegative,
-            seed: &[0.0926, 1.41, 0.517],
+            seed: &[0.0926, 1.41, 0.517], range: (0.0, 1e9),
         } => |p, i| p.shafts[i].damping;
     }
     Meshes {
         /// mean mesh stiffness km at the pitch circle (seed eq. 1-2; ignored with mesh_stiffness = iso6336)
         MeshStiffness(MeshIndex) {
             name: "mesh{}.stiffness", unit: "N/m", seed: &[4.62e6], used_with: GIVEN_KM_USERS,
+            range: (1e2, 1e13),
             unused_note: "; with mesh_stiffness = iso6336 km is computed from the geometry",
         } => |p, i| p.meshes[i].stiffness;
         /// mesh stiffness variation kv as a fraction of km (seed eq. 3)
@@ -490,6 +524,7 @@ param_keys! {
         /// viscous mesh damping as a damping ratio of the mesh mode, c = 2 zeta sqrt(km m_e)
         MeshDampingRatio(MeshIndex) {
             name: "mesh{}.damping_ratio", unit: "1", requirement: R::NonNegative, seed: &[0.0],
+            range: (0.0, 1.0),
             id_neutral: Some(0.0),
         } => |p, i| p.meshes[i].damping_ratio;
     }
@@ -499,24 +534,27 @@ param_keys! {
         /// sets mesh1.kv_ratio and mesh2.kv_ratio
         MeshKvRatioBoth { name: "mesh.kv_ratio", alias_of: Some(Family::MeshKvRatio) };
         /// driver (input shaft) speed
-        SpeedRpm { name: "speed_rpm", unit: "rpm", seed: &[820.0] } => |p, _| p.speed_rpm;
+        SpeedRpm { name: "speed_rpm", unit: "rpm", seed: &[820.0], range: (1e-2, 1e5) } => |p, _| p.speed_rpm;
         /// transmitted power; driver torque = power / speed
-        PowerW { name: "power_w", unit: "W", seed: &[2.2e3] } => |p, _| p.power_w;
+        PowerW { name: "power_w", unit: "W", seed: &[2.2e3], range: (1e-3, 1e9) } => |p, _| p.power_w;
     }
     Gears {
         /// eccentricity (runout) on the line of action: a once-per-revolution transmission error
         Eccentricity(ToothedGear) {
             name: "error.{}.eccentricity", unit: "m", requirement: R::NonNegative, seed: &[0.0],
+            range: (0.0, 1e-2),
             id_neutral: Some(0.0),
         } => |p, i| p.errors.eccentricity[i];
         /// angular position of the eccentricity at t = 0
         EccentricityPhase(ToothedGear) {
             name: "error.{}.eccentricity_phase", unit: "rad", requirement: R::Finite,
+            range: (-1e3, 1e3),
             seed: &[0.0], id_neutral: Some(0.0),
         } => |p, i| p.errors.eccentricity_phase[i];
         /// RMS of seeded random tooth-by-tooth pitch errors (zero mean), per gear
         PitchErrorRms(ToothedGear) {
             name: "error.{}.pitch_rms", unit: "m", requirement: R::NonNegative, seed: &[0.0],
+            range: (0.0, 1e-3),
             id_neutral: Some(0.0),
         } => |p, i| p.errors.pitch_rms[i];
     }
@@ -524,6 +562,7 @@ param_keys! {
         /// seed of the drawn pitch errors (a whole number)
         ErrorSeed {
             name: "error.seed", unit: "1", requirement: R::WholeNumber, seed: &[0.0],
+            range: (0.0, 9.007_199_254_740_992e15),
             id_neutral: Some(0.0),
         } => |p, _| p.errors.seed;
     }
@@ -543,22 +582,25 @@ param_keys! {
         /// n in fan torque ~ speed^n (used with load = fan)
         SpeedExponent {
             name: "load.speed_exponent", unit: "1", requirement: R::NonNegative, seed: &[2.0],
+            range: (0.0, 10.0),
             used_with: &[C::Load(LoadModel::Fan)],
         } => |p, _| p.speed_exponent;
         /// transverse pressure angle of all gears (contact ratio, ISO 6336 stiffness)
         PressureAngleDeg {
-            name: "gear.pressure_angle_deg", unit: "deg", seed: &[20.0],
+            name: "gear.pressure_angle_deg", unit: "deg", seed: &[20.0], range: (1.0, 45.0),
             used_with: TOOTH_GEOMETRY_USERS,
         } => |p, _| p.pressure_angle_deg;
         /// addendum / module of all gears (contact ratio, ISO 6336 stiffness)
         AddendumCoefficient {
             name: "gear.addendum", unit: "1 (of m)", seed: &[1.0], used_with: TOOTH_GEOMETRY_USERS,
+            range: (0.1, 3.0),
         } => |p, _| p.addendum_coefficient;
     }
     Gears {
         /// profile shift coefficient x (contact ratio, ISO 6336 stiffness)
         ProfileShift(ToothedGear) {
             name: "profile_shift.{}", unit: "1 (of m_n)", requirement: R::Finite, seed: &[0.0],
+            range: (-1.0, 2.0),
             used_with: TOOTH_GEOMETRY_USERS, id_neutral: Some(0.0),
         } => |p, i| p.profile_shift[i];
     }
@@ -566,11 +608,13 @@ param_keys! {
         /// face width (overlap ratio of helical gears, ISO 6336 stiffness)
         FaceWidth(MeshIndex) {
             name: "mesh{}.face_width", unit: "m", requirement: R::NonNegative, seed: &[0.0],
+            range: (0.0, 5.0),
             used_with: HELICAL_USERS, id_neutral: Some(0.0),
         } => |p, i| p.meshes[i].face_width;
         /// helix angle at the reference circle (contact length, ISO 6336); module and pressure angle stay transverse
         HelixAngleDeg(MeshIndex) {
             name: "mesh{}.helix_angle_deg", unit: "deg", requirement: R::NonNegative,
+            range: (0.0, 45.0),
             seed: &[0.0], used_with: HELICAL_USERS, id_neutral: Some(0.0),
         } => |p, i| p.meshes[i].helix_angle_deg;
     }
@@ -578,6 +622,7 @@ param_keys! {
         /// harmonics of the contact-length Fourier series (0: the exact contact length)
         FourierTerms {
             name: "mesh.fourier_terms", unit: "terms", requirement: R::WholeNumber, seed: &[0.0],
+            range: (0.0, MAX_FOURIER_TERMS as f64),
             used_with: &[C::MeshShape(MeshShape::ContactLength)], id_neutral: Some(0.0),
         } => |p, _| p.fourier_terms;
     }

@@ -183,8 +183,15 @@ impl fmt::Display for TorqueProfile {
                 seed,
                 ..
             } => write!(f, "gusts(rms={intensity},cutoff={cutoff_hz}Hz,seed={seed})"),
-            TorqueProfile::Table { name, times, .. } => {
-                write!(f, "table({name},{} points)", times.len())
+            TorqueProfile::Table {
+                name,
+                times,
+                factors,
+            } => {
+                // The content's hash, so a variant id follows the file's values, not its name.
+                let words: Vec<u64> = times.iter().chain(factors).map(|v| v.to_bits()).collect();
+                let content = crate::util::hash::hash_words(&words);
+                write!(f, "table({name},{} points,{content:016x})", times.len())
             }
         }
     }

@@ -3,7 +3,6 @@
 use thiserror::Error;
 
 use super::requirement::Requirement;
-use crate::util::named::UnknownName;
 use crate::util::spelling::did_you_mean;
 
 /// A gearbox parameter that cannot be used.
@@ -28,8 +27,14 @@ pub enum ParamError {
         value: f64,
         requirement: Requirement,
     },
-    #[error(transparent)]
-    UnknownName(#[from] UnknownName),
+    #[error("{key} = {value} is outside its physical range [{min:e}, {max:e}] {unit}; check the value and its unit")]
+    OutOfRange {
+        key: String,
+        value: f64,
+        min: f64,
+        max: f64,
+        unit: &'static str,
+    },
     #[error("{message}")]
     Geometry { message: String },
 }

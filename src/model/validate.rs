@@ -4,7 +4,6 @@
 use super::gearbox::Gearbox;
 use super::keys::ParamKey;
 use super::loads::DriverModel;
-use super::mesh_shape::MAX_FOURIER_TERMS;
 use super::param_error::ParamError;
 use super::params::GearboxParams;
 use super::requirement::Requirement;
@@ -26,29 +25,13 @@ impl GearboxParams {
     /// Checks every value against its physical requirement and builds the typed model.
     pub fn validate(&self) -> Result<Gearbox, ParamError> {
         for key in ParamKey::columns() {
-            let value = key.get(self).expect("non-alias keys have values");
-            let requirement = key.requirement();
-            if !requirement.holds(value) {
-                return Err(ParamError::NonPhysical {
-                    key: key.name(),
-                    value,
-                    requirement,
-                });
-            }
+            key.check(key.get(self).expect("non-alias keys have values"))?;
         }
         if self.models.driver == DriverModel::InductionMotor && self.rated_slip <= 0.0 {
             return Err(ParamError::NonPhysical {
                 key: ParamKey::RatedSlip.name(),
                 value: self.rated_slip,
                 requirement: Requirement::Positive,
-            });
-        }
-        if self.fourier_terms > f64::from(MAX_FOURIER_TERMS) {
-            return Err(ParamError::Geometry {
-                message: format!(
-                    "mesh.fourier_terms = {} is more than {MAX_FOURIER_TERMS}; use 0 for the exact contact length",
-                    self.fourier_terms
-                ),
             });
         }
         let stages = [self.stage_data(0)?, self.stage_data(1)?];

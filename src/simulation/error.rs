@@ -2,7 +2,6 @@
 
 use thiserror::Error;
 
-use crate::util::named::UnknownName;
 use crate::util::spelling::did_you_mean;
 
 /// A simulation or spectrum setting that cannot be used.
@@ -34,6 +33,4 @@ pub enum SettingsError {
         suggestion: Option<String>,
         valid: String,
     },
-    #[error(transparent)]
-    UnknownName(#[from] UnknownName),
 }

@@ -94,6 +94,16 @@ pub struct SimulationSettings(SimulationOptions);
 
 /// Smallest FFT length accepted.
 pub const MIN_NFFT: usize = 16;
+/// Largest FFT length accepted (2^24 samples: 13 minutes at 20 kHz).
+pub const MAX_NFFT: usize = 1 << 24;
+/// Longest simulated time accepted, s (a day).
+pub const MAX_T_END: f64 = 86_400.0;
+/// Highest output sample rate accepted, Hz (50x the highest mesh harmonic of any real gearbox).
+pub const MAX_SAMPLE_RATE_HZ: f64 = 1e7;
+/// Most output samples of one run (t_end x sample rate): 8 GB of f64, what one machine holds.
+pub const MAX_SAMPLES: f64 = 1e9;
+/// Most peaks reported.
+pub const MAX_PEAKS: usize = 100_000;
 /// Tightest relative tolerance accepted: below ~100 eps the error control is rounding noise.
 pub const MIN_RTOL: f64 = 100.0 * f64::EPSILON;
 
@@ -119,16 +129,24 @@ impl SimulationOptions {
         let o = &self;
         let fin = |v: f64| v.is_finite();
         require(
-            fin(o.t_end) && o.t_end > 0.0,
+            fin(o.t_end) && o.t_end > 0.0 && o.t_end <= MAX_T_END,
             "t_end",
             o.t_end,
-            "must be a positive time in seconds",
+            "must be a positive time in seconds, at most 86400 (a day)",
         )?;
         require(
-            fin(o.sample_rate_hz) && o.sample_rate_hz > 0.0,
+            fin(o.sample_rate_hz)
+                && o.sample_rate_hz > 0.0
+                && o.sample_rate_hz <= MAX_SAMPLE_RATE_HZ,
             "sample_rate_hz",
             o.sample_rate_hz,
-            "must be positive",
+            "must be positive and at most 1e7 Hz",
+        )?;
+        require(
+            o.t_end * o.sample_rate_hz <= MAX_SAMPLES,
+            "sample_rate_hz",
+            o.sample_rate_hz,
+            "times t_end must be at most 1e9 output samples; lower one of them",
         )?;
         require(
             fin(o.rtol) && (MIN_RTOL..1.0).contains(&o.rtol),
@@ -143,10 +161,10 @@ impl SimulationOptions {
             "must be positive",
         )?;
         require(
-            o.nfft >= MIN_NFFT,
+            (MIN_NFFT..=MAX_NFFT).contains(&o.nfft),
             "nfft",
             o.nfft as f64,
-            "must be at least 16 samples",
+            "must be between 16 and 2^24 samples",
         )?;
         require(
             (1..=100).contains(&o.harmonics),
@@ -161,10 +179,10 @@ impl SimulationOptions {
             "must lie in (0, 1]",
         )?;
         require(
-            o.max_peaks >= 1,
+            (1..=MAX_PEAKS).contains(&o.max_peaks),
             "max_peaks",
             o.max_peaks as f64,
-            "must be at least 1",
+            "must be between 1 and 100000",
         )?;
         require(
             fin(o.presence_factor) && o.presence_factor >= 1.0,

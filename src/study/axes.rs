@@ -333,14 +333,23 @@ fn value_points(
         }
     };
     let points: Option<Vec<Vec<f64>>> = list.iter().map(point).collect();
-    points.map(AxisDomain::Points).ok_or_else(|| {
+    let points = points.ok_or_else(|| {
         let what = if n_keys == 1 {
             "finite numbers".to_string()
         } else {
             format!("lists of {n_keys} finite numbers, one per key")
         };
-        at.at(vspan, ".values", format!("must be {what}"))
-    })
+        at.at(vspan.clone(), ".values", format!("must be {what}"))
+    })?;
+    // Equal values make identical variants with one id.
+    if let Some(j) = (1..points.len()).find(|j| points[..*j].contains(&points[*j])) {
+        return Err(at.at(
+            vspan,
+            ".values",
+            format!("{:?} is listed twice; give each value once", points[j]),
+        ));
+    }
+    Ok(AxisDomain::Points(points))
 }
 
 /// `range = [first, last]` with `step`: whole numbers (tooth counts).
@@ -418,6 +427,14 @@ fn check_physical(at: &AxisAt, keys: &[ParamKey], domain: &AxisDomain) -> Result
                 &format!(".{key}"),
                 format!("value {v} is not physical: it {req}"),
             ));
+        }
+        let values: Vec<f64> = match domain {
+            AxisDomain::Points(p) => p.iter().map(|pt| pt[j]).collect(),
+            AxisDomain::Range { from, to, .. } => vec![*from, *to],
+            AxisDomain::Profiles { .. } | AxisDomain::Models(_) => Vec::new(),
+        };
+        if let Some(e) = values.into_iter().find_map(|v| key.check(v).err()) {
+            return Err(at.err(&format!(".{key}"), e.to_string()));
         }
     }
     Ok(())

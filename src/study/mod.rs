@@ -6,7 +6,7 @@
 mod axes;
 mod error;
 mod parse;
-pub mod raw;
+mod raw;
 mod sections;
 mod source;
 mod variant;
@@ -144,6 +144,9 @@ impl Axis {
             AxisDomain::Range {
                 from, to, spacing, ..
             } => match spacing {
+                // The ends exactly as given (exp(ln x) is not always x).
+                _ if u == 0.0 => *from,
+                _ if u == 1.0 => *to,
                 Spacing::Linear => from + u * (to - from),
                 Spacing::Log => (from.ln() + u * (to.ln() - from.ln())).exp(),
             },

@@ -159,11 +159,20 @@ fn base(
         spec.models = base_models(src, b)?;
     }
     let model_axes = model_axes(axes);
-    let params = spec.build(&model_axes).map_err(|e| match e {
+    let located = |e: BaseError| match e {
         BaseError::Unused { index, key, why } => src.err(
             Some(spans[index].clone()),
             format!("base.set.{key}"),
             format!("{key} has no effect here: {why}; remove it or change the model"),
+        ),
+        BaseError::Conflict {
+            index,
+            first,
+            second,
+        } => src.err(
+            Some(spans[index].clone()),
+            format!("base.set.{second}"),
+            format!("{first} and {second} both set the same value; give it once"),
         ),
         BaseError::Invalid(e) => {
             let text = e.to_string();
@@ -174,9 +183,34 @@ fn base(
                 .find(|((k, _), _)| text.contains(&k.name()));
             src.err(span.map(|(_, s)| s.clone()), "base", text)
         }
-    })?;
+    };
+    let params = spec.assemble(&model_axes).map_err(located)?;
+    // The base must make a gearbox once its axes are applied (a key an axis varies need not
+    // be in [base.set] too; giving it in both is refused below).
+    let mut first = params.clone();
+    for axis in axes {
+        match axis.grid_len() {
+            Some(_) => axis.apply_grid_point(0, &mut first),
+            None => axis.apply_sampled_point(0.0, &mut first),
+        }
+    }
+    first
+        .validate()
+        .map_err(|e| located(BaseError::Invalid(e)))?;
     for (i, (axis, a)) in axes.iter().zip(raw_axes).enumerate() {
         for k in &axis.keys {
+            if let Some(((set, _), span)) = spec
+                .sets
+                .iter()
+                .zip(&spans)
+                .find(|((s, _), _)| s.overlaps(*k))
+            {
+                return Err(src.err(
+                    Some(span.clone()),
+                    format!("base.set.{set}"),
+                    format!("{set} is also varied by axis[{i}] ({k}); the axis would override it: remove one of them"),
+                ));
+            }
             if let Some(why) = crate::model::unused_by_all(*k, params.models, &model_axes) {
                 return Err(src.err(
                     Some(a.span()),
@@ -245,6 +279,17 @@ fn sampling(
             if total.is_none_or(|t| t > MAX_VARIANTS) {
                 return Err(src.err(None, "axis", "the grid has more than 2^40 variants; sample it with lhs, sobol or random instead"));
             }
+        }
+        Sampling::LatinHypercube { .. } | Sampling::Random { .. } | Sampling::Sobol { .. }
+            if axes
+                .iter()
+                .any(|a| matches!(a.domain, AxisDomain::Range { count: Some(_), .. })) =>
+        {
+            let i = axes
+                .iter()
+                .position(|a| matches!(a.domain, AxisDomain::Range { count: Some(_), .. }))
+                .expect("found");
+            return Err(src.err(Some(raw_axes[i].span()), format!("axis[{i}].count"), "`count` is only used on a grid; lhs, sobol and random sample the range anywhere: remove it"));
         }
         Sampling::Sobol { samples, .. } => {
             if axes.len() > SOBOL_MAX_DIMENSIONS {
