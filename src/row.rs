@@ -183,6 +183,8 @@ pub fn amplitude_names(harmonics: u32) -> Vec<String> {
 #[derive(Debug, Clone, PartialEq)]
 pub enum ColumnValues {
     F64(Vec<f64>),
+    /// Whole-number parameters (teeth, seeds, term counts).
+    I64(Vec<i64>),
     U64(Vec<u64>),
     U32(Vec<u32>),
     Text(Vec<String>),
@@ -227,8 +229,14 @@ impl Columns<'_> {
 }
 
 /// The variants table of `rows`: every column, in dataset order. The one declaration of the
-/// dataset's metric columns.
-pub fn variant_columns(rows: &[&VariantRow], amplitude_names: &[String]) -> Vec<TableColumn> {
+/// dataset's metric columns. `aliases` are alias keys a study's axes vary (`mesh.kv_ratio`):
+/// each gets a column of its own after the parameters, so every axis is queryable under the
+/// name the study gave it.
+pub fn variant_columns(
+    rows: &[&VariantRow],
+    amplitude_names: &[String],
+    aliases: &[ParamKey],
+) -> Vec<TableColumn> {
     let mut c = Columns {
         rows,
         out: Vec::new(),
@@ -237,8 +245,21 @@ pub fn variant_columns(rows: &[&VariantRow], amplitude_names: &[String]) -> Vec<
     c.text("variant_id", |r| r.id.to_string());
     c.text("status", |r| r.status.name().to_string());
     c.text("status_reason", |r| r.status_reason.clone());
-    for (j, key) in ParamKey::columns().enumerate() {
-        c.f64(key.name(), |r| r.params[j]);
+    let columns: Vec<ParamKey> = ParamKey::columns().collect();
+    for (j, key) in columns.iter().enumerate() {
+        if key.requirement().is_whole() {
+            let v = rows.iter().map(|r| r.params[j] as i64).collect();
+            c.push(key.name(), ColumnValues::I64(v));
+        } else {
+            c.f64(key.name(), |r| r.params[j]);
+        }
+    }
+    for alias in aliases {
+        let j = columns
+            .iter()
+            .position(|k| *k == alias.value_key())
+            .expect("an alias sets a column");
+        c.f64(alias.name(), |r| r.params[j]);
     }
     c.text("driver_torque_profile", |r| r.driver_torque_profile.clone());
     c.text("load_torque_profile", |r| r.load_torque_profile.clone());

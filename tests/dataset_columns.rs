@@ -1,6 +1,7 @@
 //! The dataset's columns are its interface: users' queries name them. Their names, order and
 //! types were taken from a dataset written before the columns were declared in one place
-//! (`gearsweep run studies/teeth.toml`, issue 11) and must not change by accident.
+//! (`gearsweep run studies/teeth.toml`, issue 11) and must not change by accident. One
+//! deliberate change since (issue 12): whole-number keys are integer columns.
 
 use gearsweep::row::{amplitude_names, variant_columns, ColumnValues};
 use gearsweep::study::parse_study;
@@ -13,10 +14,10 @@ const COLUMNS: &[(&str, &str)] = &[
     ("status", "Text"),
     ("status_reason", "Text"),
     ("module_mm", "F64"),
-    ("teeth.pinion1", "F64"),
-    ("teeth.gear1", "F64"),
-    ("teeth.pinion2", "F64"),
-    ("teeth.gear2", "F64"),
+    ("teeth.pinion1", "I64"),
+    ("teeth.gear1", "I64"),
+    ("teeth.pinion2", "I64"),
+    ("teeth.gear2", "I64"),
     ("inertia.driver", "F64"),
     ("inertia.pinion1", "F64"),
     ("inertia.gear1", "F64"),
@@ -49,7 +50,7 @@ const COLUMNS: &[(&str, &str)] = &[
     ("error.gear2.eccentricity", "F64"),
     ("error.gear2.eccentricity_phase", "F64"),
     ("error.gear2.pitch_rms", "F64"),
-    ("error.seed", "F64"),
+    ("error.seed", "I64"),
     ("fault.pinion1.stiffness_factor", "F64"),
     ("fault.gear1.stiffness_factor", "F64"),
     ("fault.pinion2.stiffness_factor", "F64"),
@@ -66,7 +67,7 @@ const COLUMNS: &[(&str, &str)] = &[
     ("mesh1.helix_angle_deg", "F64"),
     ("mesh2.face_width", "F64"),
     ("mesh2.helix_angle_deg", "F64"),
-    ("mesh.fourier_terms", "F64"),
+    ("mesh.fourier_terms", "I64"),
     ("driver_torque_profile", "Text"),
     ("load_torque_profile", "Text"),
     ("mesh_phase", "Text"),
@@ -172,6 +173,7 @@ const COLUMNS: &[(&str, &str)] = &[
 fn kind(v: &ColumnValues) -> &'static str {
     match v {
         ColumnValues::F64(_) => "F64",
+        ColumnValues::I64(_) => "I64",
         ColumnValues::U64(_) => "U64",
         ColumnValues::U32(_) => "U32",
         ColumnValues::Text(_) => "Text",
@@ -186,7 +188,7 @@ fn the_variants_table_keeps_its_columns_order_and_types() {
     )
     .unwrap();
     let result = run_variant(&study, 0);
-    let columns = variant_columns(&[&result.row], &amplitude_names(5));
+    let columns = variant_columns(&[&result.row], &amplitude_names(5), &[]);
     let got: Vec<(String, &str)> = columns
         .iter()
         .map(|c| (c.name.clone(), kind(&c.values)))
@@ -196,6 +198,7 @@ fn the_variants_table_keeps_its_columns_order_and_types() {
     // One value per row in every column.
     assert!(columns.iter().all(|c| match &c.values {
         ColumnValues::F64(v) => v.len() == 1,
+        ColumnValues::I64(v) => v.len() == 1,
         ColumnValues::U64(v) => v.len() == 1,
         ColumnValues::U32(v) => v.len() == 1,
         ColumnValues::Text(v) => v.len() == 1,

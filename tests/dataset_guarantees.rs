@@ -451,3 +451,52 @@ fn printed_slurm_commands_quote_their_paths() {
         );
     }
 }
+
+#[test]
+fn columns_are_typed_and_named_as_the_study_names_them() {
+    let dir = scratch("columns");
+    let s = dir.join("alias.toml");
+    std::fs::write(
+        &s,
+        "[study]\nname = \"alias\"\n[[axis]]\nkey = \"mesh.kv_ratio\"\nvalues = [0.1, 0.2]\n[[axis]]\nkey = \"teeth.gear1\"\nvalues = [79, 80]\n[simulation]\nt_end = 0.3\nnfft = 2048\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = run(&s, &out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let df = read(&out.join("variants"));
+    use polars::prelude::DataType;
+    assert_eq!(df.column("teeth.gear1").unwrap().dtype(), &DataType::Int64);
+    assert_eq!(df.column("error.seed").unwrap().dtype(), &DataType::Int64);
+    let values = |name: &str| -> Vec<Option<f64>> {
+        df.column(name).unwrap().f64().unwrap().iter().collect()
+    };
+    assert_eq!(values("mesh.kv_ratio"), values("mesh1.kv_ratio"));
+    assert_eq!(values("mesh.kv_ratio")[0], Some(0.1));
+
+    // Strings are plain UTF-8 for pyarrow compute (string_view has no kernels there). CI
+    // installs pyarrow and sets GEARSWEEP_REQUIRE_PYARROW; elsewhere the check needs it.
+    let script = "import sys, glob, pyarrow.parquet as pq, pyarrow.compute as pc\n\
+        t = pq.read_table(sorted(glob.glob(sys.argv[1] + '/*.parquet'))[0])\n\
+        assert str(t.schema.field('status').type) in ('string', 'large_string'), t.schema.field('status').type\n\
+        t.sort_by('status'); print(pc.sum(pc.equal(t['status'], 'ok')).as_py())";
+    let py = Command::new("python3")
+        .args(["-c", script, out.join("variants").to_str().unwrap()])
+        .output();
+    match py {
+        Ok(o) if o.status.success() => {
+            assert_eq!(String::from_utf8_lossy(&o.stdout).trim(), "4");
+        }
+        Ok(o)
+            if std::env::var_os("GEARSWEEP_REQUIRE_PYARROW").is_none()
+                && String::from_utf8_lossy(&o.stderr).contains("No module named 'pyarrow'") =>
+        {
+            eprintln!("pyarrow not installed: the string-type check is skipped here");
+        }
+        Ok(o) => panic!("pyarrow could not read the dataset: {}", stderr(&o)),
+        Err(e) => assert!(
+            std::env::var_os("GEARSWEEP_REQUIRE_PYARROW").is_none(),
+            "{e}"
+        ),
+    }
+}

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use polars::io::parquet::write::KeyValueMetadata;
 use polars::prelude::*;
 
+use gearsweep::model::ParamKey;
 use gearsweep::row::{variant_columns, ColumnValues, VariantResult, VariantRow};
 
 use super::atomic::{Staged, PARTIAL_PREFIX};
@@ -33,14 +34,16 @@ pub fn polars_err(context: impl Into<String>) -> impl FnOnce(PolarsError) -> Cli
 pub fn variants_frame(
     results: &[VariantResult],
     amplitude_names: &[String],
+    aliases: &[ParamKey],
 ) -> Result<DataFrame, CliError> {
     let rows: Vec<&VariantRow> = results.iter().map(|r| &r.row).collect();
-    let cols = variant_columns(&rows, amplitude_names)
+    let cols = variant_columns(&rows, amplitude_names, aliases)
         .into_iter()
         .map(|c| {
             let name = c.name.into();
             match c.values {
                 ColumnValues::F64(v) => Column::new(name, v),
+                ColumnValues::I64(v) => Column::new(name, v),
                 ColumnValues::U64(v) => Column::new(name, v),
                 ColumnValues::U32(v) => Column::new(name, v),
                 ColumnValues::Text(v) => Column::new(name, v),
@@ -149,6 +152,7 @@ pub fn write_chunk(
     first_index: u64,
     results: &[VariantResult],
     amplitude_names: &[String],
+    aliases: &[ParamKey],
     identity: &str,
 ) -> Result<(), CliError> {
     let name = part_name(first_index);
@@ -157,7 +161,7 @@ pub fn write_chunk(
     if let Some(mut s) = spectra {
         write_part(sdir, &pending, &mut s, identity)?;
     }
-    let mut variants = variants_frame(results, amplitude_names)?;
+    let mut variants = variants_frame(results, amplitude_names, aliases)?;
     write_part(vdir, &name, &mut variants, identity)?;
     let pending = sdir.join(pending);
     if pending.exists() {

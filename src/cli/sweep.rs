@@ -260,8 +260,15 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     // Every part carries the study's identity, so a resume is checked even without the
     // manifest.
     for part in &existing {
-        if dataset::part_identity(part)?.is_some_and(|id| id != file.identity) {
-            return Err(different_version(&dir));
+        match dataset::part_identity(part)? {
+            Some(id) if id == file.identity => {}
+            Some(_) => return Err(different_version(&dir)),
+            None => {
+                return Err(CliError::Input(format!(
+                    "{} was written by an earlier gearsweep whose parts carry no study identity and whose columns differ (whole-number keys are integer columns now); run the study into a new --out",
+                    dir.display()
+                )))
+            }
         }
     }
     let (lo, hi) = shard::slice(study.variant_count(), shard);
@@ -297,7 +304,15 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         // Results come back in index order whatever the threads did.
         let results: Vec<VariantResult> =
             pool.install(|| chunk.par_iter().map(|&i| run_variant(&study, i)).collect());
-        dataset::write_chunk(&vdir, &sdir, chunk[0], &results, &names, &file.identity)?;
+        dataset::write_chunk(
+            &vdir,
+            &sdir,
+            chunk[0],
+            &results,
+            &names,
+            &study.alias_axes(),
+            &file.identity,
+        )?;
         for r in &results {
             *counts.entry(r.row.status.name().to_string()).or_default() += 1;
         }

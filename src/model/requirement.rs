@@ -26,6 +26,11 @@ pub enum Requirement {
 }
 
 impl Requirement {
+    /// True for the whole-number requirements (their dataset columns are integers).
+    pub fn is_whole(self) -> bool {
+        matches!(self, Requirement::TeethCount | Requirement::WholeNumber)
+    }
+
     pub fn holds(self, v: f64) -> bool {
         v.is_finite()
             && match self {

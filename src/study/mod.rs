@@ -259,6 +259,16 @@ pub struct Study {
 }
 
 impl Study {
+    /// The alias keys (`mesh.kv_ratio`) the axes vary, in axis order: the dataset gives each
+    /// a column under that name.
+    pub fn alias_axes(&self) -> Vec<ParamKey> {
+        self.axes
+            .iter()
+            .flat_map(|a| a.keys.iter().copied())
+            .filter(|k| k.is_alias())
+            .collect()
+    }
+
     /// Number of variants.
     pub fn variant_count(&self) -> u64 {
         match self.sampling {
