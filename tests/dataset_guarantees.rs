@@ -500,3 +500,138 @@ fn columns_are_typed_and_named_as_the_study_names_them() {
         ),
     }
 }
+
+#[test]
+fn every_study_error_names_its_key_and_line() {
+    let axis = "[[axis]]\nkey = \"shaft1.stiffness\"\nvalues = [1.0e4, 2.0e4]\n";
+    let base = format!("[study]\nname = \"x\"\n{axis}");
+    let mut keys: Vec<String> = ["driver", "pinion1", "gear1", "pinion2", "gear2", "load"]
+        .map(|d| format!("inertia.{d}"))
+        .to_vec();
+    keys.extend((1..=3).flat_map(|i| [format!("shaft{i}.stiffness"), format!("shaft{i}.damping")]));
+    keys.extend((1..=2).flat_map(|i| {
+        [
+            format!("mesh{i}.kv_ratio"),
+            format!("mesh{i}.damping_ratio"),
+        ]
+    }));
+    keys.push("speed_rpm".into());
+    let seventeen: String = keys
+        .iter()
+        .map(|k| format!("[[axis]]\nkey = \"{k}\"\nfrom = 0.1\nto = 0.2\n"))
+        .collect();
+    assert_eq!(keys.len(), 17);
+    let cases = [
+        (
+            format!("{base}[simulation]\nt_end = -1.0\n"),
+            "line 7: simulation.t_end:",
+        ),
+        (
+            format!("{base}[simulation]\nnfft = 3\n"),
+            "line 7: simulation.nfft:",
+        ),
+        (
+            format!("{base}[simulation]\nt_end = 0.2\n"),
+            "line 7: simulation.nfft: nfft = 8192 samples",
+        ),
+        (
+            format!("{base}[output]\nchunk_size = 0\n"),
+            "line 7: output.chunk_size: must be at least 1",
+        ),
+        (
+            format!("{base}[simulation]\nsample_rate_hz = 1e12\n"),
+            "line 7: simulation.sample_rate_hz",
+        ),
+        (
+            format!("{base}[base.set]\n\"teeth.gear1\" = 1.0e9\n"),
+            "line 7: base: teeth.gear1 = 1000000000 is outside its physical range",
+        ),
+        (
+            format!("{base}[base.set]\nspeed_rpm = 1e300\n"),
+            "is outside its physical range [1e-2, 1e5] rpm",
+        ),
+        (
+            format!(
+                "[study]\nname = \"x\"\n{seventeen}[sampling]\nmethod = \"sobol\"\nsamples = 8\n"
+            ),
+            "line 71: sampling.method: sobol supports at most 16 axes",
+        ),
+    ];
+    for (text, needle) in cases {
+        let e = gearsweep::study::parse_study(&text)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(needle), "expected '{needle}' in {e}");
+    }
+    // And on the command line, before anything runs.
+    let dir = scratch("bounds");
+    let s = study(&dir, "");
+    let s = s.to_str().unwrap();
+    for (args, needle) in [
+        (vec!["simulate", "--sample-rate", "1e12"], "sample_rate_hz"),
+        (
+            vec!["simulate", "--set", "teeth.gear1=1e9"],
+            "outside its physical range",
+        ),
+        (
+            vec!["simulate", "--set", "power_w=1e300"],
+            "outside its physical range",
+        ),
+        (
+            vec!["run", s, "--threads", "10000"],
+            "--threads 10000 must be between 1 and 1024",
+        ),
+        (
+            vec!["modes", "--stability-points", "1000000000"],
+            "--stability-points at most",
+        ),
+    ] {
+        let o = gearsweep(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn a_huge_study_is_checked_estimated_and_started_without_allocating_per_variant() {
+    let dir = scratch("huge");
+    let s = dir.join("huge.toml");
+    std::fs::write(
+        &s,
+        "[study]\nname = \"huge\"\n[[axis]]\nkey = \"shaft1.stiffness\"\nfrom = 7000.0\nto = 9000.0\n[sampling]\nmethod = \"lhs\"\nsamples = 1000000000000\n[simulation]\nt_end = 0.3\nnfft = 2048\n",
+    )
+    .unwrap();
+    let o = gearsweep(&["check", s.to_str().unwrap(), "--estimate"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("1000000000000 variants"), "{text}");
+    assert!(
+        text.contains("estimate: ") && text.contains("years"),
+        "{text}"
+    );
+    // `run` starts working instead of aborting on a 10^12-entry allocation.
+    let out = dir.join("out");
+    let mut child = Command::new(bin())
+        .args([
+            "run",
+            s.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--threads",
+            "1",
+        ])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_secs(2));
+    let still_running = child.try_wait().unwrap().is_none();
+    let _ = child.kill();
+    let o = child.wait_with_output().unwrap();
+    assert!(
+        still_running,
+        "run ended early: {:?} {}",
+        o.status,
+        stderr(&o)
+    );
+}

@@ -198,7 +198,7 @@ fn broken_study_files_name_the_key_and_line() {
         (GRID.replace("values = [0.1, 0.2, 0.3]", "values = [0.1, 0.2, 1.3]"), "axis[2].mesh.kv_ratio: value 1.3 is not physical"),
         (GRID.replace("values = [[30, 75], [32, 80]]", "values = [[30, 75], [32]]"), "line 12: axis[1].values: must be lists of 2 finite numbers"),
         (GRID.replace("count = 4\n", ""), "needs `count`"),
-        (GRID.replace("[simulation]\nt_end = 1.0", "[simulation]\nt_end = 0.2"), "simulation: nfft = 8192 samples"),
+        (GRID.replace("[simulation]\nt_end = 1.0", "[simulation]\nt_end = 0.2"), "line 17: simulation.nfft: nfft = 8192 samples"),
         (GRID.replace("from = 4000.0", "from = -4000.0"), "log spacing needs from > 0"),
         (GRID.replace("name = \"t\"", "name = \"a b\""), "line 3: study.name"),
         (format!("{GRID}\n[sampling]\nmethod = \"lhs\"\n"), "lhs sampling needs `samples`"),

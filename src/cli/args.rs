@@ -37,6 +37,9 @@ pub enum Command {
     Check {
         /// Study file (TOML).
         study: PathBuf,
+        /// Also time a few variants and estimate the run time on this machine.
+        #[arg(long)]
+        estimate: bool,
     },
     /// Run every variant of a study into a Parquet dataset.
     Run(RunArgs),

@@ -62,7 +62,7 @@ pub fn main() -> i32 {
             Ok(())
         }
         Command::Bench(args) => bench::run(&args),
-        Command::Check { study } => sweep::check(&study),
+        Command::Check { study, estimate } => sweep::check(&study, estimate),
         Command::Run(args) => sweep::run(&args),
         Command::Merge(args) => merge::merge(&args),
         Command::Slurm(args) => slurm::run(&args),

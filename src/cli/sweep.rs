@@ -23,9 +23,12 @@ use super::{CliError, RunArgs};
 /// Seconds between log lines when stderr is not a terminal.
 const LOG_INTERVAL: Duration = Duration::from_secs(10);
 
-pub fn check(path: &Path) -> Result<(), CliError> {
+pub fn check(path: &Path, estimate: bool) -> Result<(), CliError> {
     let (study, _) = load(path)?;
     println!("study '{}': {} variants", study.name, study.variant_count());
+    if estimate {
+        print_estimate(&study);
+    }
     if !study.description.is_empty() {
         println!("  {}", study.description);
     }
@@ -73,6 +76,40 @@ pub fn check(path: &Path) -> Result<(), CliError> {
         study.output.dir, study.output.spectra, study.output.chunk_size
     );
     Ok(())
+}
+
+/// Variants timed by `check --estimate`, spread over the study.
+const TIMED_VARIANTS: u64 = 3;
+
+/// Times a few variants (first, middle, last) and extrapolates to the whole study on all
+/// logical CPUs. An estimate: variants near a resonance or unstable ones cost more or less.
+fn print_estimate(study: &Study) {
+    let n = study.variant_count();
+    let picks: Vec<u64> = (0..TIMED_VARIANTS.min(n))
+        .map(|k| k * (n - 1) / (TIMED_VARIANTS - 1).max(1))
+        .collect();
+    let started = Instant::now();
+    for &i in &picks {
+        run_variant(study, i);
+    }
+    let per_variant = started.elapsed().as_secs_f64() / picks.len() as f64;
+    let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
+    let total = per_variant * n as f64 / threads as f64;
+    println!(
+        "estimate: {} on {threads} threads ({per_variant:.3} s per variant, timed on variants {picks:?}; approximate: variants differ)",
+        duration(total)
+    );
+}
+
+/// Seconds as s, min, h, days or years.
+fn duration(s: f64) -> String {
+    match s {
+        s if s < 120.0 => format!("{s:.1} s"),
+        s if s < 7200.0 => format!("{:.1} min", s / 60.0),
+        s if s < 172_800.0 => format!("{:.1} h", s / 3600.0),
+        s if s < 3.0e7 => format!("{:.1} days", s / 86_400.0),
+        s => format!("{:.2e} years", s / 3.156e7),
+    }
 }
 
 /// One line on an axis's values.

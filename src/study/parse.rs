@@ -11,7 +11,7 @@ pub use super::source::FileReader;
 use super::source::{syntax_error, Source};
 use crate::model::{BaseError, BaseSpec, ModelChoice, ParamKey, Policy, Preset};
 use crate::row::SteadyState;
-use crate::simulation::{Signal, SimulationOptions};
+use crate::simulation::{SettingsError, Signal, SimulationOptions};
 use crate::solver::Method;
 use crate::util::named::{Named, UnknownName};
 use crate::util::sampling::SOBOL_MAX_DIMENSIONS;
@@ -43,7 +43,7 @@ pub fn parse_study_with(text: &str, read: FileReader) -> Result<Study, StudyErro
     let sampling = sampling(&src, raw.sampling.as_ref(), seed, &axes, &raw.axis)?;
     let simulation = simulation_options(&src, raw.simulation.as_ref())?
         .validate()
-        .map_err(|e| src.err(None, "simulation", e.to_string()))?;
+        .map_err(|e| simulation_error(&src, &e))?;
     let analysis = analysis(&src, raw.analysis.as_ref())?;
     let harmonics = simulation.options().harmonics;
     let optimize = optimize(
@@ -277,7 +277,8 @@ fn sampling(
                 .iter()
                 .try_fold(1u64, |acc, a| acc.checked_mul(a.grid_len().unwrap_or(1)));
             if total.is_none_or(|t| t > MAX_VARIANTS) {
-                return Err(src.err(None, "axis", "the grid has more than 2^40 variants; sample it with lhs, sobol or random instead"));
+                let last = raw_axes.last().map(|a| a.span());
+                return Err(src.err(last, "axis", "the grid has more than 2^40 variants; sample it with lhs, sobol or random instead"));
             }
         }
         Sampling::LatinHypercube { .. } | Sampling::Random { .. } | Sampling::Sobol { .. }
@@ -293,11 +294,11 @@ fn sampling(
         }
         Sampling::Sobol { samples, .. } => {
             if axes.len() > SOBOL_MAX_DIMENSIONS {
-                return Err(src.err(None, "sampling.method", format!("sobol supports at most {SOBOL_MAX_DIMENSIONS} axes, the study has {}; use lhs", axes.len())));
+                return Err(src.err(raw.map(|s| s.span()), "sampling.method", format!("sobol supports at most {SOBOL_MAX_DIMENSIONS} axes, the study has {}; use lhs", axes.len())));
             }
             if samples > 1 << 32 {
                 return Err(src.err(
-                    None,
+                    raw.map(|s| s.span()),
                     "sampling.samples",
                     "sobol supports at most 2^32 samples",
                 ));
@@ -357,6 +358,26 @@ fn sampling_method(
             ));
         }
     })
+}
+
+/// A `[simulation]` setting that cannot be used, at its key and line (the table's line when
+/// the value is a default).
+fn simulation_error(src: &Source, e: &SettingsError) -> StudyError {
+    let name = match e {
+        SettingsError::OutOfRange { name, .. } => *name,
+        SettingsError::WindowTooShort { .. } => "nfft",
+        SettingsError::UnknownSignal { .. } => "signal",
+    };
+    // A window too short for a default nfft is the fault of t_end or t_settle.
+    let line = src
+        .key_line("simulation", name)
+        .or_else(|| {
+            ["t_end", "t_settle"]
+                .iter()
+                .find_map(|k| src.key_line("simulation", k))
+        })
+        .or_else(|| src.table_line("simulation"));
+    src.err_at(line, format!("simulation.{name}"), e.to_string())
 }
 
 /// `[simulation]`: the settings of every run, on top of `gearsweep simulate`'s defaults.
@@ -422,7 +443,8 @@ fn output(
     }
     out.chunk_size = o.chunk_size.unwrap_or(DEFAULT_CHUNK_SIZE);
     if out.chunk_size == 0 {
-        return Err(src.err(None, "output.chunk_size", "must be at least 1"));
+        let line = src.key_line("output", "chunk_size");
+        return Err(src.err_at(line, "output.chunk_size", "must be at least 1"));
     }
     if let Some(dir) = &o.dir {
         out.dir.clone_from(dir);

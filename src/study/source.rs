@@ -45,6 +45,15 @@ impl Source<'_> {
         None
     }
 
+    /// The 1-based line of the `[section]` header, when it is there.
+    pub(super) fn table_line(&self, section: &str) -> Option<usize> {
+        let header = format!("[{section}]");
+        self.text
+            .lines()
+            .position(|l| l.trim() == header)
+            .map(|n| n + 1)
+    }
+
     /// An error at a known line.
     pub(super) fn err_at(
         &self,
