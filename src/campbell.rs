@@ -21,7 +21,7 @@ pub struct SpeedRange {
 /// Why a speed range cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error(
-    "speed range [{min_rpm}, {max_rpm}] rpm is not usable: it needs 0 < min <= max, both finite"
+    "speed range [{min_rpm}, {max_rpm}] rpm is not usable: it needs 1e-2 <= min <= max <= 1e5 rpm (the range of speed_rpm)"
 )]
 pub struct SpeedRangeError {
     pub min_rpm: f64,
@@ -30,7 +30,8 @@ pub struct SpeedRangeError {
 
 impl SpeedRange {
     pub fn new(min_rpm: f64, max_rpm: f64) -> Result<SpeedRange, SpeedRangeError> {
-        if min_rpm.is_finite() && max_rpm.is_finite() && min_rpm > 0.0 && min_rpm <= max_rpm {
+        let (lo, hi) = crate::model::ParamKey::SpeedRpm.range();
+        if min_rpm >= lo && min_rpm <= max_rpm && max_rpm <= hi {
             Ok(SpeedRange { min_rpm, max_rpm })
         } else {
             Err(SpeedRangeError { min_rpm, max_rpm })

@@ -536,7 +536,7 @@ fn every_study_error_names_its_key_and_line() {
         ),
         (
             format!("{base}[output]\nchunk_size = 0\n"),
-            "line 7: output.chunk_size: must be at least 1",
+            "line 7: output.chunk_size: must be between 1 and 10000000 variants per part",
         ),
         (
             format!("{base}[simulation]\nsample_rate_hz = 1e12\n"),
@@ -633,5 +633,56 @@ fn a_huge_study_is_checked_estimated_and_started_without_allocating_per_variant(
         "run ended early: {:?} {}",
         o.status,
         stderr(&o)
+    );
+}
+
+#[test]
+fn a_kill_between_spectra_and_variants_leaves_no_orphan_spectra() {
+    let dir = scratch("orphans");
+    let s = study(&dir, "");
+    let out = dir.join("out");
+    // The injected fault stops the run right after the first chunk's spectra are written.
+    let o = Command::new(bin())
+        .args([
+            "run",
+            s.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .env("GEARSWEEP_FAULT_AFTER_SPECTRA", "1")
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(137),
+        "the run was not stopped: {}",
+        stderr(&o)
+    );
+    // What a reader sees: no spectra part, since no variants part was committed.
+    assert!(part_files(&out.join("variants")).is_empty());
+    assert!(
+        part_files(&out.join("spectra")).is_empty(),
+        "orphan spectra are visible"
+    );
+    // The resume completes the dataset; every spectrum's id is a row's.
+    assert!(run(&s, &out, &["--resume"]).status.success());
+    use polars::prelude::{ParquetReader, SerReader};
+    let ids = |dir: &Path| -> std::collections::BTreeSet<String> {
+        let mut out = std::collections::BTreeSet::new();
+        for p in part_files(dir) {
+            let df = ParquetReader::new(std::fs::File::open(p).unwrap())
+                .finish()
+                .unwrap();
+            let col = df.column("variant_id").unwrap().str().unwrap().clone();
+            out.extend(col.iter().flatten().map(String::from));
+        }
+        out
+    };
+    let (rows, spectra) = (ids(&out.join("variants")), ids(&out.join("spectra")));
+    assert_eq!(rows.len(), 6);
+    assert_eq!(
+        spectra, rows,
+        "every row has its spectrum and no spectrum lacks its row"
     );
 }

@@ -34,8 +34,10 @@ fn cpu_model() -> String {
 }
 
 pub fn run(args: &BenchArgs) -> Result<(), CliError> {
-    if args.repeats == 0 {
-        return Err(CliError::Input("--repeats must be at least 1".into()));
+    if args.repeats == 0 || args.repeats > 1000 {
+        return Err(CliError::Input(
+            "--repeats must be between 1 and 1000".into(),
+        ));
     }
     let gearbox = Preset::Seed.params().validate().map_err(CliError::input)?;
     println!(

@@ -96,6 +96,9 @@ pub fn part_name(first_index: u64) -> String {
 
 /// Key of the study identity in every part's Parquet key-value metadata.
 pub const IDENTITY_KEY: &str = "gearsweep.study_hash";
+/// Set in the environment, `run` stops dead after writing its first pending spectra part, as
+/// a kill would (used by the tests of the commit order).
+pub const FAULT_AFTER_SPECTRA: &str = "GEARSWEEP_FAULT_AFTER_SPECTRA";
 /// Suffix of a spectra part written but not yet committed by its variants part.
 const PENDING: &str = ".pending";
 
@@ -160,6 +163,10 @@ pub fn write_chunk(
     let spectra = spectra_frame(results)?;
     if let Some(mut s) = spectra {
         write_part(sdir, &pending, &mut s, identity)?;
+        // A fault-injection point for the tests: a kill between the two writes.
+        if std::env::var_os(FAULT_AFTER_SPECTRA).is_some() {
+            std::process::exit(137);
+        }
     }
     let mut variants = variants_frame(results, amplitude_names, aliases)?;
     write_part(vdir, &name, &mut variants, identity)?;

@@ -8,12 +8,7 @@ use super::{CliError, SimulateArgs};
 
 pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     let job = SimulateJob::from_args(args)?;
-    if let Some(dir) = args.out.as_ref().filter(|d| d.exists() && !d.is_dir()) {
-        return Err(CliError::Input(format!(
-            "--out {} is a file, not a folder; choose a folder for the report and plots",
-            dir.display()
-        )));
-    }
+    super::threads::out_folder(args.out.as_deref())?;
     let report = simulate(&job.gearbox, &job.settings)
         .map_err(|e| CliError::Internal(format!("modal analysis failed: {e}")))?;
     let json = report_json(&job, &report);

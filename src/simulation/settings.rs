@@ -185,10 +185,10 @@ impl SimulationOptions {
             "must be between 1 and 100000",
         )?;
         require(
-            fin(o.presence_factor) && o.presence_factor >= 1.0,
+            fin(o.presence_factor) && (1.0..=1e6).contains(&o.presence_factor),
             "presence_factor",
             o.presence_factor,
-            "must be at least 1 (a multiple of the local noise floor)",
+            "must be between 1 and 1e6 (a multiple of the local noise floor)",
         )?;
         require(
             o.max_steps >= 1,
@@ -197,10 +197,10 @@ impl SimulationOptions {
             "must be at least 1",
         )?;
         require(
-            fin(o.divergence_factor) && o.divergence_factor > 1.0,
+            fin(o.divergence_factor) && o.divergence_factor > 1.0 && o.divergence_factor <= 1e12,
             "divergence_factor",
             o.divergence_factor,
-            "must be greater than 1",
+            "must be greater than 1 and at most 1e12",
         )?;
         if let Some(ts) = o.t_settle {
             require(

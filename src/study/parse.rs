@@ -20,6 +20,8 @@ use super::{Axis, AxisDomain, OutputSettings, Sampling, SpectraPolicy, Study};
 
 /// Default variants per Parquet part.
 const DEFAULT_CHUNK_SIZE: u64 = 1000;
+/// Most variants per Parquet part (a part's rows are held in memory while it is written).
+const MAX_CHUNK_SIZE: u64 = 10_000_000;
 /// Largest grid accepted; beyond it a study should sample instead.
 const MAX_VARIANTS: u64 = 1 << 40;
 
@@ -442,9 +444,13 @@ fn output(
             .map_err(|e| src.err(Some(s.span()), "output.spectra", e.to_string()))?;
     }
     out.chunk_size = o.chunk_size.unwrap_or(DEFAULT_CHUNK_SIZE);
-    if out.chunk_size == 0 {
+    if !(1..=MAX_CHUNK_SIZE).contains(&out.chunk_size) {
         let line = src.key_line("output", "chunk_size");
-        return Err(src.err_at(line, "output.chunk_size", "must be at least 1"));
+        return Err(src.err_at(
+            line,
+            "output.chunk_size",
+            format!("must be between 1 and {MAX_CHUNK_SIZE} variants per part"),
+        ));
     }
     if let Some(dir) = &o.dir {
         out.dir.clone_from(dir);

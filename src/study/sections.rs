@@ -22,6 +22,8 @@ const DEFAULT_CANDIDATES: u64 = 3;
 const DEFAULT_MAX_ROUNDS: u64 = 4;
 const DEFAULT_REFINE_SAMPLES: u64 = 40;
 const DEFAULT_FOLDS: u64 = 5;
+/// Most candidates, rounds, refinement samples or folds: each is a true run or a fit.
+const MAX_COUNT: u64 = 100_000;
 /// Default relative resonance margin, agreement tolerance and box shrink per round.
 const DEFAULT_MARGIN: f64 = 0.05;
 const DEFAULT_TOLERANCE: f64 = 0.05;
@@ -157,12 +159,12 @@ impl Located<'_> {
             .err(Some(self.span.clone()), format!("optimize.{key}"), message)
     }
 
-    /// A count of at least 1, or `default`.
+    /// A count in 1..=MAX_COUNT, or `default`.
     fn count(&self, key: &str, v: Option<u64>, default: u64) -> Result<usize, StudyError> {
         match v {
             None => Ok(default as usize),
-            Some(0) => Err(self.err(key, "must be at least 1".into())),
-            Some(n) => Ok(n as usize),
+            Some(n) if (1..=MAX_COUNT).contains(&n) => Ok(n as usize),
+            Some(_) => Err(self.err(key, format!("must be between 1 and {MAX_COUNT}"))),
         }
     }
 }
