@@ -11,17 +11,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
 use common::dataset::{read, u64_column};
-
-fn bin() -> String {
-    std::env::var("GEARSWEEP_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_gearsweep").into())
-}
-
-fn gearsweep(args: &[&str]) -> Output {
-    Command::new(bin())
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
+use common::{bin, gearsweep};
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("gearsweep-guard-{}-{name}", std::process::id()));

@@ -68,6 +68,17 @@ pub fn check_output_folder(dir: &Path) -> Result<(), CliError> {
     Ok(())
 }
 
+/// Refuses an `--out` that names an existing file (exit 2), before anything runs.
+pub fn out_folder(out: Option<&Path>) -> Result<(), CliError> {
+    match out {
+        Some(dir) if dir.exists() && !dir.is_dir() => Err(CliError::Input(format!(
+            "--out {} is a file, not a folder; choose a folder",
+            dir.display()
+        ))),
+        _ => Ok(()),
+    }
+}
+
 /// The folder's lock, held until dropped.
 #[derive(Debug)]
 pub struct DatasetLock {

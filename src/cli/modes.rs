@@ -19,7 +19,7 @@ const MAX_STABILITY_POINTS: usize = 100_000;
 const DEFAULT_RANGE: [f64; 2] = [0.7, 1.3];
 
 pub fn run(args: &ModesArgs) -> Result<(), CliError> {
-    super::threads::out_folder(args.out.as_deref())?;
+    super::dataset_dir::out_folder(args.out.as_deref())?;
     let (preset, params) = args.model.params()?;
     let gearbox = params.validate().map_err(CliError::input)?;
     let range = match &args.speed_range {

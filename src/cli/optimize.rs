@@ -95,7 +95,7 @@ fn metric_of(spec: &OptimizeSpec, row: &VariantRow) -> Option<f64> {
 }
 
 pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
-    super::threads::out_folder(args.out.as_deref())?;
+    super::dataset_dir::out_folder(args.out.as_deref())?;
     let (study, file) = load(&args.study)?;
     let Some(spec) = study.optimize.clone() else {
         return Err(CliError::Input(format!(

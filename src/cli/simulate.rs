@@ -8,7 +8,7 @@ use super::{CliError, SimulateArgs};
 
 pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     let job = SimulateJob::from_args(args)?;
-    super::threads::out_folder(args.out.as_deref())?;
+    super::dataset_dir::out_folder(args.out.as_deref())?;
     let report = simulate(&job.gearbox, &job.settings)
         .map_err(|e| CliError::Internal(format!("modal analysis failed: {e}")))?;
     let json = report_json(&job, &report);

@@ -38,10 +38,7 @@ pub use gearbox::{
     gcd, DofMatrix, DofVector, Gearbox, Mesh, Shaft, State, StateMatrix, N_DOF, N_STATE,
 };
 pub use iso6336::{iso_stiffness, IsoStiffness, MeshStiffnessSource, Q_COEFFICIENTS};
-pub use keys::{
-    parse_assignment, parse_number, InstanceSet, KeyDecl, MeshIndex, ParamKey, ShaftIndex,
-    DEFAULT_KV_RATIO,
-};
+pub use keys::{parse_assignment, parse_number, MeshIndex, ParamKey, ShaftIndex, DEFAULT_KV_RATIO};
 pub use loads::{DriverModel, LoadModel, Loading, MeshPhase, TorqueProfile};
 pub use mesh_shape::{contact_length_coefficient, MeshShape, ShapeContact, MAX_FOURIER_TERMS};
 pub use operating_point::StaticLoads;

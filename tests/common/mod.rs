@@ -68,9 +68,15 @@ pub fn max_diff(a: &State, b: &State) -> f64 {
     (a - b).amax()
 }
 
+/// The binary under test: `GEARSWEEP_BIN` when set (another build, to see a test fail before
+/// its fix), else this build's.
+pub fn bin() -> String {
+    std::env::var("GEARSWEEP_BIN").unwrap_or_else(|_| env!("CARGO_BIN_EXE_gearsweep").into())
+}
+
 /// Runs the `gearsweep` binary with `args`.
 pub fn gearsweep(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gearsweep"))
+    Command::new(bin())
         .args(args)
         .output()
         .expect("binary runs")
