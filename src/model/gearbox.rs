@@ -10,6 +10,7 @@
 use nalgebra::{SMatrix, SVector};
 use serde::Serialize;
 
+use super::contact::{Contact, ContactPattern};
 use super::dof::Dof;
 use super::errors::GearErrors;
 use super::iso6336::IsoStiffness;
@@ -78,6 +79,8 @@ pub struct Mesh {
     pub geometry: Option<StageContact>,
     /// The ISO 6336-1 stiffness km came from, with every factor (mesh_stiffness = iso6336).
     pub iso: Option<IsoStiffness>,
+    /// Backlash b, m: the teeth are apart for -b < delta - e < 0 (0: always in contact).
+    pub backlash: f64,
 }
 
 impl Mesh {
@@ -160,10 +163,13 @@ pub struct Gearbox {
     pub(super) driver_speed: f64,
     #[serde(skip)]
     inv_inertia: [f64; N_DOF],
-    /// True for the seed's form (time-phased meshes, constant torques, no gear errors), which
-    /// takes the right-hand side's fast path.
+    /// True for the seed's form (time-phased meshes, constant torques, no gear errors, torque
+    /// driver and load): the system is then periodic.
     #[serde(skip)]
     seed_form: bool,
+    /// True when a mesh has backlash: the mesh force is piecewise ([`super::contact`]).
+    #[serde(skip)]
+    pub(super) has_backlash: bool,
     /// Gear errors, when any (shared: a gearbox is cloned per run).
     #[serde(skip)]
     errors: Option<std::sync::Arc<GearErrors>>,
@@ -222,6 +228,7 @@ impl Gearbox {
                 },
                 geometry: stages[i].contact,
                 iso: stages[i].iso,
+                backlash: p.meshes[i].backlash,
             }
         };
         let meshes = [
@@ -256,6 +263,7 @@ impl Gearbox {
                 && errors.is_none()
                 && p.models.driver == DriverModel::Torque
                 && p.models.load == LoadModel::Torque,
+            has_backlash: p.meshes.iter().any(|m| m.backlash > 0.0),
             errors,
             driver_model: p.models.driver,
             load_model: p.models.load,
@@ -402,6 +410,10 @@ impl Gearbox {
     }
 
     fn state_matrix_for(&self, k: &DofMatrix) -> StateMatrix {
+        self.state_matrix_with(k, &self.damping_matrix())
+    }
+
+    fn state_matrix_with(&self, k: &DofMatrix, c: &DofMatrix) -> StateMatrix {
         let inv_m = DofMatrix::from_diagonal(&DofVector::from(self.inv_inertia));
         let mut a = StateMatrix::zeros();
         a.fixed_view_mut::<N_DOF, N_DOF>(0, N_DOF)
@@ -409,7 +421,7 @@ impl Gearbox {
         a.fixed_view_mut::<N_DOF, N_DOF>(N_DOF, 0)
             .copy_from(&(-inv_m * k));
         a.fixed_view_mut::<N_DOF, N_DOF>(N_DOF, N_DOF)
-            .copy_from(&(-inv_m * self.damping_matrix()));
+            .copy_from(&(-inv_m * c));
         a
     }
 
@@ -440,7 +452,7 @@ impl Gearbox {
 
     /// The local fault factor of mesh `index` at (t, q) (1 without faults).
     #[inline]
-    fn fault_factor(&self, index: usize, t: f64, q: &[f64]) -> f64 {
+    pub(super) fn fault_factor(&self, index: usize, t: f64, q: &[f64]) -> f64 {
         match &self.errors {
             None => 1.0,
             Some(e) => {
@@ -451,11 +463,22 @@ impl Gearbox {
     }
 
     /// The whole tooth force of mesh `index` in state `x`: the elastic force
-    /// [`Self::mesh_force`] plus the mesh damper's c_i d(delta_i)/dt, N.
+    /// [`Self::mesh_force`] plus the mesh damper's c_i d(delta_i)/dt, N; with backlash, the
+    /// force of the flank in contact (0 while the teeth are apart).
     #[inline]
     pub fn tooth_force(&self, index: usize, t: f64, x: &State) -> f64 {
         let m = &self.meshes[index];
         let (q, v) = x.as_slice().split_at(N_DOF);
+        if m.backlash > 0.0 {
+            let stretch = self.stretch(index, t, q);
+            let contact = Contact::of(stretch, m.backlash);
+            return m.contact_force(
+                contact,
+                self.mesh_stiffness(index, t, q),
+                stretch,
+                m.deflection(v),
+            );
+        }
         self.mesh_force(index, t, q) + m.damping * m.deflection(v)
     }
 
@@ -522,19 +545,30 @@ impl Gearbox {
         [d, l]
     }
 
-    /// Exact Jacobian of [`Self::derivative`] at (t, x): the state matrix with the meshes'
-    /// stiffness at their phase, plus, when the phase follows the rotation, the term
-    /// delta dk/dq_p from the stiffness moving with the pinion angle.
+    /// Exact Jacobian of [`Self::derivative`] at (t, x), on the contact piece the state is in.
     pub fn jacobian_at(&self, t: f64, x: &State) -> StateMatrix {
+        self.jacobian_in(t, x, self.contact_at(t, x))
+    }
+
+    /// Exact Jacobian of [`Self::derivative_in`] on the contact piece `contact`: the state
+    /// matrix with the engaged meshes' stiffness at their phase (a mesh apart adds neither
+    /// stiffness nor damping), plus, when the phase follows the rotation, the term
+    /// (stretch) dk/dq_p from the stiffness moving with the pinion angle.
+    pub fn jacobian_in(&self, t: f64, x: &State, contact: ContactPattern) -> StateMatrix {
         let q = &x.as_slice()[..N_DOF];
         let mut k = self.assemble_shafts(|s| s.stiffness);
+        let mut c = self.assemble_shafts(|s| s.damping);
         for (index, m) in self.meshes.iter().enumerate() {
+            let Some(offset) = contact[index].offset(m.backlash) else {
+                continue;
+            };
             let g = m.deflection_vector();
+            c += g * g.transpose() * m.damping;
             let km = self.mesh_stiffness(index, t, q);
             k += g * g.transpose() * km;
-            // W = k(q_p) (delta - e): dW/dq_p gains (delta - e) dk/dq_p; it acts on both gears
-            // through g.
-            let stretch = m.deflection(q) - self.transmission_error(index, t, q);
+            // W = k(q_p) (delta - e + offset): dW/dq_p gains that stretch times dk/dq_p; it
+            // acts on both gears through g.
+            let stretch = m.deflection(q) - self.transmission_error(index, t, q) + offset;
             let extra = stretch * m.stiffness_slope(t, q) * self.fault_factor(index, t, q);
             if extra != 0.0 {
                 for (i, gi) in g.iter().enumerate() {
@@ -551,7 +585,7 @@ impl Gearbox {
                 }
             }
         }
-        let mut a = self.state_matrix_for(&k);
+        let mut a = self.state_matrix_with(&k, &c);
         let [dd, dl] = self.torque_slopes(t, x[2 * N_DOF - 1]);
         a[(N_DOF, N_DOF)] += dd * self.inv_inertia[0];
         a[(2 * N_DOF - 1, 2 * N_DOF - 1)] -= dl * self.inv_inertia[N_DOF - 1];
@@ -566,10 +600,13 @@ impl Gearbox {
 
     /// The state derivative, written term by term as the seed's equations (5)-(10). The chain
     /// topology is fixed (shafts D-P1, G1-P2, G2-L; meshes P1-G1, P2-G2), so indices are
-    /// literal: this is the innermost function of every run.
+    /// literal: this is the innermost function of every run. With backlash each mesh's force
+    /// follows the contact its own stretch gives ([`Self::contact_at`]).
     #[inline(always)]
     pub fn derivative(&self, t: f64, x: &State) -> State {
-        if self.seed_form {
+        if self.has_backlash {
+            self.derivative_in(t, x, self.contact_at(t, x))
+        } else if self.seed_form {
             // Time-phased meshes and constant torques: no policy checks on the hot path.
             let k = [self.meshes[0].stiffness(t), self.meshes[1].stiffness(t)];
             self.derivative_with(x, k, (self.driver_torque, self.load_torque), [0.0; 2])
@@ -580,25 +617,40 @@ impl Gearbox {
                 self.transmission_error(0, t, q),
                 self.transmission_error(1, t, q),
             ];
-            let mut d = self.derivative_with(x, k, self.torques(t, x[N_DOF], x[2 * N_DOF - 1]), e);
-            if self.driver_model == DriverModel::PrescribedSpeed {
-                // The driver keeps its nominal speed: no deviation ever builds up.
-                d[0] = 0.0;
-                d[N_DOF] = 0.0;
-            }
-            d
+            let torques = self.torques(t, x[N_DOF], x[2 * N_DOF - 1]);
+            self.hold_prescribed_driver(self.derivative_with(x, k, torques, e))
         }
     }
 
-    /// Equations (5)-(10) for given mesh stiffnesses, external torques and transmission
-    /// errors.
+    /// A prescribed-speed driver keeps its nominal speed: no deviation ever builds up.
     #[inline(always)]
-    fn derivative_with(
+    pub(super) fn hold_prescribed_driver(&self, mut d: State) -> State {
+        if self.driver_model == DriverModel::PrescribedSpeed {
+            d[0] = 0.0;
+            d[N_DOF] = 0.0;
+        }
+        d
+    }
+
+    /// Equations (5)-(10) for given mesh stiffnesses, external torques and transmission
+    /// errors, both meshes in contact (the linear mesh).
+    #[inline(always)]
+    fn derivative_with(&self, x: &State, k: [f64; 2], torques: (f64, f64), e: [f64; 2]) -> State {
+        let [m1, m2] = &self.meshes;
+        let w1 = k[0] * (m1.radius_pinion * x[1] - m1.radius_gear * x[2] - e[0])
+            + m1.damping * (m1.radius_pinion * x[7] - m1.radius_gear * x[8]);
+        let w2 = k[1] * (m2.radius_pinion * x[3] - m2.radius_gear * x[4] - e[1])
+            + m2.damping * (m2.radius_pinion * x[9] - m2.radius_gear * x[10]);
+        self.derivative_from_forces(x, [w1, w2], torques)
+    }
+
+    /// Equations (5)-(10) for given tooth forces W_1, W_2 (N) and external torques (N m).
+    #[inline(always)]
+    pub(super) fn derivative_from_forces(
         &self,
         x: &State,
-        k: [f64; 2],
+        [w1, w2]: [f64; 2],
         (t_driver, t_load): (f64, f64),
-        e: [f64; 2],
     ) -> State {
         let [s1, s2, s3] = &self.shafts;
         let [m1, m2] = &self.meshes;
@@ -606,10 +658,6 @@ impl Gearbox {
         let tau1 = s1.stiffness * (x[0] - x[1]) + s1.damping * (x[6] - x[7]);
         let tau2 = s2.stiffness * (x[2] - x[3]) + s2.damping * (x[8] - x[9]);
         let tau3 = s3.stiffness * (x[4] - x[5]) + s3.damping * (x[10] - x[11]);
-        let w1 = k[0] * (m1.radius_pinion * x[1] - m1.radius_gear * x[2] - e[0])
-            + m1.damping * (m1.radius_pinion * x[7] - m1.radius_gear * x[8]);
-        let w2 = k[1] * (m2.radius_pinion * x[3] - m2.radius_gear * x[4] - e[1])
-            + m2.damping * (m2.radius_pinion * x[9] - m2.radius_gear * x[10]);
         State::from([
             x[6],
             x[7],

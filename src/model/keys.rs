@@ -179,7 +179,7 @@ macro_rules! param_keys {
             }
         )+
     ) => {
-        /// A canonical parameter key. The aliases (`MeshStiffnessBoth`, `MeshKvRatioBoth`) set
+        /// A canonical parameter key. The aliases (`MeshStiffnessBoth`, `MeshKvRatioBoth`, ...) set
         /// both meshes at once and have no value of their own.
         #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
         pub enum ParamKey {
@@ -533,6 +533,8 @@ param_keys! {
         MeshStiffnessBoth { name: "mesh.stiffness", alias_of: Some(Family::MeshStiffness) };
         /// sets mesh1.kv_ratio and mesh2.kv_ratio
         MeshKvRatioBoth { name: "mesh.kv_ratio", alias_of: Some(Family::MeshKvRatio) };
+        /// sets mesh1.backlash and mesh2.backlash
+        MeshBacklashBoth { name: "mesh.backlash", alias_of: Some(Family::MeshBacklash) };
         /// driver (input shaft) speed
         SpeedRpm { name: "speed_rpm", unit: "rpm", seed: &[820.0], range: (1e-2, 1e5) } => |p, _| p.speed_rpm;
         /// transmitted power; driver torque = power / speed
@@ -626,6 +628,14 @@ param_keys! {
             used_with: &[C::MeshShape(MeshShape::ContactLength)], id_neutral: Some(0.0),
         } => |p, _| p.fourier_terms;
     }
+    Meshes {
+        /// backlash along the line of action: teeth apart for -b < deflection < 0 (Kahraman and Singh 1990)
+        MeshBacklash(MeshIndex) {
+            name: "mesh{}.backlash", unit: "m", requirement: R::NonNegative, seed: &[0.0],
+            range: (0.0, 1e-2),
+            id_neutral: Some(0.0),
+        } => |p, i| p.meshes[i].backlash;
+    }
 }
 
 #[cfg(test)]
@@ -640,8 +650,8 @@ mod tests {
             ParamKey::parse("mesh.kv_ratio"),
             Ok(ParamKey::MeshKvRatioBoth)
         );
-        assert_eq!(ParamKey::all().len(), 57);
-        assert_eq!(ParamKey::columns().count(), 55);
+        assert_eq!(ParamKey::all().len(), 60);
+        assert_eq!(ParamKey::columns().count(), 57);
         for key in ParamKey::all() {
             assert_eq!(ParamKey::parse(&key.name()), Ok(*key), "{key}");
         }

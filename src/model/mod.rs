@@ -7,6 +7,7 @@
 
 mod base;
 mod choices;
+mod contact;
 mod cycles;
 mod dof;
 mod errors;
@@ -28,6 +29,9 @@ mod validate;
 
 pub use base::{unused_by_all, BaseError, BaseSpec};
 pub use choices::{model_combinations, ModelChoice, Models, Policy};
+pub use contact::{
+    Contact, ContactPattern, ContactShare, ContactSystem, ContactTally, Impact, IN_CONTACT,
+};
 pub use cycles::cos_cycles;
 pub use dof::{Dof, ToothedGear};
 pub use errors::{GearErrors, MeshErrors};

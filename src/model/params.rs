@@ -40,6 +40,10 @@ pub struct MeshParams {
     pub face_width: f64,
     /// Helix angle at the reference circle, degrees (default 0: spur, as the seed).
     pub helix_angle_deg: f64,
+    /// Backlash b along the line of action, m (default 0: both flanks always in contact, the
+    /// seed's linear mesh). With b > 0 the teeth separate when the deflection falls below 0
+    /// and the back flanks touch below -b.
+    pub backlash: f64,
 }
 
 /// Manufacturing errors of the four gears [pinion 1, gear 1, pinion 2, gear 2], along the

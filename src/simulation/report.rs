@@ -4,7 +4,7 @@ use serde::Serialize;
 
 use super::signal::Signal;
 use crate::modal::ModalAnalysis;
-use crate::model::{CharacteristicFrequencies, FrequencyKind, StaticLoads};
+use crate::model::{CharacteristicFrequencies, ContactShare, FrequencyKind, StaticLoads};
 use crate::solver::{Method, SolverStats, Termination};
 use crate::spectrum::{AmplitudeSpectrum, Peak};
 
@@ -81,9 +81,12 @@ pub struct SteadyMetrics {
     pub signal_rms: f64,
     /// Largest dynamic mesh force [mesh 1, 2], N.
     pub mesh_force_max: [f64; 2],
-    /// Smallest dynamic mesh force [mesh 1, 2], N (negative: the teeth would separate, which
-    /// this linear model does not represent).
+    /// Smallest dynamic mesh force [mesh 1, 2], N (negative only without backlash: the teeth
+    /// would separate, which the linear mesh does not represent).
     pub mesh_force_min: [f64; 2],
+    /// Time shares of the window each mesh spends apart and on its back flank (all 0 without
+    /// backlash), sampled on the output grid.
+    pub contact: ContactShare,
     /// Dynamic factor [mesh 1, 2]: peak mesh force / static mesh force (what AGMA's K_v
     /// estimates).
     pub dynamic_factor: [f64; 2],

@@ -10,8 +10,13 @@ use super::report::{
 use super::settings::{SeriesPolicy, SimulationSettings};
 use super::signal::SignalProbe;
 use crate::modal::{self, ModalError};
-use crate::model::{CharacteristicFrequencies, Dof, Gearbox, State, N_DOF, N_STATE};
-use crate::solver::{integrate, Bdf, Method, Rk45, SampleGrid, SolveOutcome, Stepper, Termination};
+use crate::model::{
+    CharacteristicFrequencies, ContactSystem, ContactTally, Dof, Gearbox, State, N_DOF, N_STATE,
+};
+use crate::solver::{
+    integrate, integrate_switched, Bdf, Method, Rk45, SampleGrid, SolveOutcome, Stepper,
+    Termination,
+};
 use crate::spectrum::{find_peaks, label_peaks, leakage, presence, LabelSet, SpectrumAnalyzer};
 
 /// Transient residual above which the report warns that the window is not yet steady.
@@ -31,6 +36,10 @@ struct Recorder {
     static_deflection: [f64; 2],
     nominal_speeds: [f64; N_DOF],
     divergence_factor: f64,
+    /// Contact of the window's samples.
+    contact: ContactTally,
+    /// The meshes have backlash (their force never goes negative).
+    backlash: bool,
 }
 
 impl Recorder {
@@ -57,6 +66,9 @@ impl Recorder {
             }
             if k >= self.window_start {
                 let w = gearbox.tooth_force(i, t, x);
+                if i == 0 {
+                    self.contact.add(gearbox.contact_at(t, x));
+                }
                 self.force_max[i] = self.force_max[i].max(w);
                 self.force_min[i] = self.force_min[i].min(w);
             }
@@ -115,26 +127,44 @@ pub fn simulate(
         static_deflection: static_loads.mesh_deflection,
         nominal_speeds: std::array::from_fn(|i| nominal[i]),
         divergence_factor: o.divergence_factor,
+        contact: ContactTally::default(),
+        backlash: gearbox.has_backlash(),
     };
     let observe = |k, t, x: &State| recorder.observe(gearbox, &probe, k, t, x);
     let y0 = gearbox.initial_state();
     let opts = settings.stepper_options();
     let started = Instant::now();
-    let outcome = match o.method {
-        Method::Rk45 => run_stepper(
-            Rk45::new(gearbox, 0.0, y0, opts),
-            o.t_end,
-            &grid,
-            o.max_steps,
-            observe,
-        ),
-        Method::Bdf => run_stepper(
-            Bdf::new(gearbox, 0.0, y0, opts),
-            o.t_end,
-            &grid,
-            o.max_steps,
-            observe,
-        ),
+    let outcome = if gearbox.has_backlash() {
+        // Piecewise mesh forces: every contact change located and stepped to.
+        let sys = ContactSystem::new(gearbox, 0.0, &y0);
+        let (t_end, max_steps) = (o.t_end, o.max_steps);
+        match o.method {
+            Method::Rk45 => {
+                let mut st = Rk45::new(&sys, 0.0, y0, opts);
+                integrate_switched(&sys, &mut st, t_end, &grid, max_steps, observe)
+            }
+            Method::Bdf => {
+                let mut st = Bdf::new(&sys, 0.0, y0, opts);
+                integrate_switched(&sys, &mut st, t_end, &grid, max_steps, observe)
+            }
+        }
+    } else {
+        match o.method {
+            Method::Rk45 => run_stepper(
+                Rk45::new(gearbox, 0.0, y0, opts),
+                o.t_end,
+                &grid,
+                o.max_steps,
+                observe,
+            ),
+            Method::Bdf => run_stepper(
+                Bdf::new(gearbox, 0.0, y0, opts),
+                o.t_end,
+                &grid,
+                o.max_steps,
+                observe,
+            ),
+        }
     };
     let wall_s = started.elapsed().as_secs_f64();
     let (status, status_reason) = status_of(&outcome.termination);
@@ -279,7 +309,7 @@ fn analyse_window(
             fs / 2.0
         ));
     }
-    if recorder.force_min.iter().any(|f| *f < 0.0) {
+    if recorder.force_min.iter().any(|f| *f < 0.0) && !recorder.backlash {
         notes.push(
             "a mesh force became negative: the teeth would separate, which this linear model \
              (no backlash) does not represent"
@@ -294,6 +324,7 @@ fn analyse_window(
         mesh_force_max: recorder.force_max,
         mesh_force_min: recorder.force_min,
         dynamic_factor: [0, 1].map(|i| recorder.force_max[i] / static_force[i]),
+        contact: recorder.contact.share(),
         transient_residual,
     });
     report.spectrum = Some(spectrum);

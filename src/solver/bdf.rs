@@ -272,6 +272,32 @@ impl<'a, S: OdeSystem<N>, const N: usize> Bdf<'a, S, N> {
     }
 }
 
+impl<S: OdeSystem<N>, const N: usize> super::Restart<N> for Bdf<'_, S, N> {
+    /// Back to order 1 with a fresh initial step (the differences describe the old field) and
+    /// the new piece's Jacobian.
+    fn restart(&mut self, t: f64, y: SVector<f64, N>) {
+        let f = self.sys.rhs(t, &y);
+        let (rtol, atol) = (self.opts.rtol, self.opts.atol);
+        let rhs = |t, y: &SVector<f64, N>| self.sys.rhs(t, y);
+        let h_abs = select_initial_step(rhs, t, &y, &f, 1, rtol, atol)
+            .min(self.opts.max_step)
+            .min(self.h_abs);
+        self.stats.rhs_evals += 2;
+        self.t = t;
+        self.t_prev = t;
+        self.y = y;
+        self.h_abs = h_abs;
+        self.order = 1;
+        self.n_equal_steps = 0;
+        self.d = [SVector::zeros(); N_DIFF];
+        self.d[0] = y;
+        self.d[1] = f * h_abs;
+        self.jac = self.sys.jacobian(t, &y);
+        self.stats.jacobian_evals += 1;
+        self.lu = None;
+    }
+}
+
 impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Bdf<'_, S, N> {
     type Interpolant = BdfInterpolant<N>;
 

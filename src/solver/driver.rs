@@ -7,7 +7,7 @@ use std::ops::ControlFlow;
 use nalgebra::SVector;
 use serde::Serialize;
 
-use super::{DenseOutput, SolverStats, StepError, Stepper};
+use super::{DenseOutput, SolverStats, Stepper};
 
 /// Output times t0 + k / rate, k = 0..count.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -107,11 +107,7 @@ where
             };
         }
         if let Err(e) = stepper.step(t_end) {
-            break match e {
-                StepError::StepSizeUnderflow { t, h } => Termination::StepSizeUnderflow { t, h },
-                StepError::NonFinite { t } => Termination::NonFinite { t },
-                StepError::SingularMatrix { t } => Termination::SingularMatrix { t },
-            };
+            break super::events::termination_of(e);
         }
         let t_new = stepper.t();
         if k >= grid.count || grid.time(k) > t_new {

@@ -4,11 +4,13 @@
 //! a fixed output grid. Tableaus are data ([`tableau`]).
 //!
 //! - [`Rk45`]: explicit Dormand-Prince 5(4) with SciPy's step control and quartic dense output.
+//! - [`integrate_switched`]: the same loop for piecewise fields, cutting steps at every switch.
 //! - [`Bdf`]: variable-order (1-5) quasi-constant-step BDF with the NDF modification, as in
 //!   SciPy's `BDF` (Shampine and Reichelt, SIAM J. Sci. Comput. 18, 1997).
 
 mod bdf;
 mod driver;
+mod events;
 mod linalg;
 mod norm;
 mod rk45;
@@ -19,6 +21,7 @@ use serde::{Deserialize, Serialize};
 
 pub use bdf::{Bdf, BdfInterpolant, BDF_MAX_ORDER};
 pub use driver::{integrate, SampleGrid, SolveOutcome, Termination};
+pub use events::{integrate_switched, Restart, Switched, MAX_GUARDS};
 pub use linalg::DenseLu;
 pub use norm::{rms_norm, select_initial_step};
 pub use rk45::{rk_step, Rk45, Rk45Interpolant};
@@ -125,6 +128,9 @@ pub struct SolverStats {
     pub jacobian_evals: u64,
     /// LU decompositions.
     pub lu_decompositions: u64,
+    /// Switches of a piecewise field located and restarted at (teeth leaving or regaining
+    /// contact); 0 for a smooth system.
+    pub events: u64,
 }
 
 /// SciPy's `min_step`: ten units in the last place of t.

@@ -144,6 +144,16 @@ impl<'a, S: OdeSystem<N>, const N: usize> Rk45<'a, S, N> {
     }
 }
 
+impl<S: OdeSystem<N>, const N: usize> super::Restart<N> for Rk45<'_, S, N> {
+    /// The step size carries over: a switch changes the field, not its time scale.
+    fn restart(&mut self, t: f64, y: SVector<f64, N>) {
+        self.t = t;
+        self.y = y;
+        self.f = self.sys.rhs(t, &y);
+        self.stats.rhs_evals += 1;
+    }
+}
+
 impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Rk45<'_, S, N> {
     type Interpolant = Rk45Interpolant<N>;
 

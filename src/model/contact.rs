@@ -1,0 +1,293 @@
+//! Teeth that separate: the mesh as a clearance nonlinearity (Kahraman and Singh, J. Sound
+//! Vib. 142, 1990, eq. 2). With the stretch s = delta - e (deflection less transmission error)
+//! and backlash b, the tooth force is
+//!
+//! - drive flank in contact, s > 0: W = k(t) s + c s',
+//! - teeth apart, -b < s < 0: W = 0,
+//! - back flank in contact, s < -b: W = k(t) (s + b) + c s'.
+//!
+//! The elastic part is continuous in s; the damper acts only while a flank touches. With
+//! b = 0 the mesh is the seed's linear one (both flanks always engaged), and gearsweep takes
+//! exactly the linear code path.
+//!
+//! [`ContactSystem`] holds the contact piece fixed between switches and exposes the four
+//! switching surfaces (s = 0 and s = -b per mesh) to the solver's event-locating loop.
+
+use std::cell::Cell;
+
+use serde::Serialize;
+
+use super::gearbox::{Gearbox, Mesh, State, StateMatrix, N_DOF, N_STATE};
+use crate::solver::{OdeSystem, Switched};
+
+/// Which flanks of a mesh touch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Contact {
+    /// The drive flanks (s >= 0); always, for a mesh without backlash.
+    Drive,
+    /// No contact (-b < s < 0).
+    Apart,
+    /// The back flanks (s <= -b).
+    Back,
+}
+
+/// The contact of mesh 1 and mesh 2.
+pub type ContactPattern = [Contact; 2];
+
+/// Both meshes on their drive flanks: the linear model's, and every run's start.
+pub const IN_CONTACT: ContactPattern = [Contact::Drive, Contact::Drive];
+
+impl Contact {
+    /// The contact at stretch `s` (m) of a mesh with backlash `b` (m).
+    #[inline]
+    pub fn of(s: f64, b: f64) -> Contact {
+        if s >= 0.0 || b == 0.0 {
+            Contact::Drive
+        } else if s > -b {
+            Contact::Apart
+        } else {
+            Contact::Back
+        }
+    }
+
+    /// The stretch offset of the engaged flank (0 for the drive flank, b for the back one),
+    /// `None` while apart.
+    #[inline]
+    pub fn offset(self, b: f64) -> Option<f64> {
+        match self {
+            Contact::Drive => Some(0.0),
+            Contact::Apart => None,
+            Contact::Back => Some(b),
+        }
+    }
+}
+
+impl Mesh {
+    /// Tooth force on the piece `contact` with stiffness `k` (N/m), stretch `s` (m) and
+    /// deflection rate `rate` (m/s), N.
+    #[inline(always)]
+    pub fn contact_force(&self, contact: Contact, k: f64, s: f64, rate: f64) -> f64 {
+        match contact {
+            Contact::Drive => k * s + self.damping * rate,
+            Contact::Apart => 0.0,
+            Contact::Back => k * (s + self.backlash) + self.damping * rate,
+        }
+    }
+}
+
+impl Gearbox {
+    /// True when a mesh has backlash, so that the mesh force is piecewise.
+    pub fn has_backlash(&self) -> bool {
+        self.has_backlash
+    }
+
+    /// The same gearbox with every mesh held in contact (backlash 0): the linear model the
+    /// modal, Campbell and resonance-margin analyses use.
+    pub fn linear_mesh(&self) -> Gearbox {
+        let mut g = self.clone();
+        g.has_backlash = false;
+        for m in &mut g.meshes {
+            m.backlash = 0.0;
+        }
+        g
+    }
+
+    /// Stretch s = delta - e of mesh `index` at (t, q), m: the tooth compression the force
+    /// acts on.
+    #[inline(always)]
+    pub fn stretch(&self, index: usize, t: f64, q: &[f64]) -> f64 {
+        self.meshes[index].deflection(q) - self.transmission_error(index, t, q)
+    }
+
+    /// The contact each mesh's stretch gives at (t, x).
+    #[inline]
+    pub fn contact_at(&self, t: f64, x: &State) -> ContactPattern {
+        let q = &x.as_slice()[..N_DOF];
+        [0, 1].map(|i| Contact::of(self.stretch(i, t, q), self.meshes[i].backlash))
+    }
+
+    /// The state derivative on the contact piece `contact` (equations (5)-(10) with the
+    /// piecewise tooth forces), continued past the piece's boundary as its own formula.
+    #[inline(always)]
+    pub fn derivative_in(&self, t: f64, x: &State, contact: ContactPattern) -> State {
+        let (q, v) = x.as_slice().split_at(N_DOF);
+        let force = |i: usize, k: f64| {
+            let m = &self.meshes[i];
+            m.contact_force(contact[i], k, self.stretch(i, t, q), m.deflection(v))
+        };
+        if self.is_periodic() {
+            // The seed's form: time-phased stiffness, constant torques, no errors.
+            let w = [0, 1].map(|i| force(i, self.meshes[i].stiffness(t)));
+            self.derivative_from_forces(x, w, (self.driver_torque, self.load_torque))
+        } else {
+            let w = [0, 1].map(|i| force(i, self.mesh_stiffness(i, t, q)));
+            let torques = self.torques(t, x[N_DOF], x[2 * N_DOF - 1]);
+            self.hold_prescribed_driver(self.derivative_from_forces(x, w, torques))
+        }
+    }
+}
+
+crate::named_enum! {
+/// How a mesh's teeth move over the steady state (Kahraman and Singh, J. Sound Vib. 142,
+/// 1990, section 4).
+pub enum Impact ("impact class") {
+    /// The drive flanks never separate.
+    NoImpact = "no_impact",
+    /// The teeth separate and strike the drive flank again; the back flank is never reached.
+    SingleSided = "single_sided",
+    /// The teeth also strike the back flank.
+    DoubleSided = "double_sided",
+}
+}
+
+/// The share of a steady state each mesh spends apart and on its back flank.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ContactShare {
+    /// Fraction of the samples with the teeth apart [mesh 1, 2], 0-1.
+    pub apart_fraction: [f64; 2],
+    /// Fraction of the samples on the back flank [mesh 1, 2], 0-1.
+    pub back_fraction: [f64; 2],
+    /// The impact class of each mesh.
+    pub impact: [Impact; 2],
+}
+
+/// Counts of samples by contact, per mesh.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ContactTally {
+    counts: [[u64; 3]; 2],
+}
+
+impl ContactTally {
+    /// Counts the contact of one sample.
+    pub fn add(&mut self, contact: ContactPattern) {
+        for (mesh, c) in contact.iter().enumerate() {
+            self.counts[mesh][*c as usize] += 1;
+        }
+    }
+
+    /// The shares of the samples counted.
+    pub fn share(&self) -> ContactShare {
+        let fraction = |mesh: usize, c: Contact| {
+            let total: u64 = self.counts[mesh].iter().sum();
+            if total == 0 {
+                0.0
+            } else {
+                self.counts[mesh][c as usize] as f64 / total as f64
+            }
+        };
+        let impact = |mesh: usize| match self.counts[mesh] {
+            [_, 0, 0] => Impact::NoImpact,
+            [_, _, 0] => Impact::SingleSided,
+            _ => Impact::DoubleSided,
+        };
+        ContactShare {
+            apart_fraction: [0, 1].map(|m| fraction(m, Contact::Apart)),
+            back_fraction: [0, 1].map(|m| fraction(m, Contact::Back)),
+            impact: [0, 1].map(impact),
+        }
+    }
+}
+
+/// Guards per mesh: s = 0 (drive flank) and s + b = 0 (back flank).
+const GUARDS_PER_MESH: usize = 2;
+
+/// The gearbox integrated one contact piece at a time: the piece is held between switches
+/// and changed at the guard roots the solver locates.
+pub struct ContactSystem<'a> {
+    gearbox: &'a Gearbox,
+    contact: Cell<ContactPattern>,
+}
+
+impl<'a> ContactSystem<'a> {
+    /// Starts on the piece the state (t, x) is in.
+    pub fn new(gearbox: &'a Gearbox, t: f64, x: &State) -> Self {
+        ContactSystem {
+            gearbox,
+            contact: Cell::new(gearbox.contact_at(t, x)),
+        }
+    }
+
+    /// The active piece.
+    pub fn contact(&self) -> ContactPattern {
+        self.contact.get()
+    }
+
+    pub fn gearbox(&self) -> &Gearbox {
+        self.gearbox
+    }
+
+    /// Guard `index` (mesh index / 2; s, then s + b) at (t, q); constant for a mesh
+    /// without backlash, which never switches.
+    #[inline]
+    pub fn guard_of(&self, index: usize, t: f64, q: &[f64]) -> f64 {
+        let mesh = index / GUARDS_PER_MESH;
+        let b = self.gearbox.meshes()[mesh].backlash;
+        if b == 0.0 {
+            return 1.0;
+        }
+        let s = self.gearbox.stretch(mesh, t, q);
+        if index % GUARDS_PER_MESH == 0 {
+            s
+        } else {
+            s + b
+        }
+    }
+
+    /// The piece after guard `index` crossed zero (upward when `rising`).
+    pub fn after_crossing(&self, index: usize, rising: bool) -> ContactPattern {
+        let mut c = self.contact.get();
+        c[index / GUARDS_PER_MESH] = match (index % GUARDS_PER_MESH, rising) {
+            (0, true) => Contact::Drive,
+            (0, false) | (_, true) => Contact::Apart,
+            (_, false) => Contact::Back,
+        };
+        c
+    }
+
+    /// Makes `contact` the active piece.
+    pub fn set_contact(&self, contact: ContactPattern) {
+        self.contact.set(contact);
+    }
+}
+
+impl OdeSystem<N_STATE> for ContactSystem<'_> {
+    #[inline(always)]
+    fn rhs(&self, t: f64, y: &State) -> State {
+        self.gearbox.derivative_in(t, y, self.contact.get())
+    }
+
+    fn jacobian(&self, t: f64, y: &State) -> StateMatrix {
+        self.gearbox.jacobian_in(t, y, self.contact.get())
+    }
+}
+
+impl Switched<N_STATE> for ContactSystem<'_> {
+    fn guard_count(&self) -> usize {
+        2 * GUARDS_PER_MESH
+    }
+
+    #[inline]
+    fn guard(&self, index: usize, t: f64, y: &State) -> f64 {
+        self.guard_of(index, t, &y.as_slice()[..N_DOF])
+    }
+
+    /// The state is continuous across a switch: only the piece changes.
+    fn switch(&self, index: usize, rising: bool, _t: f64, _y: &mut State) {
+        self.contact.set(self.after_crossing(index, rising));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_piece_follows_the_stretch_and_is_linear_without_backlash() {
+        let b = 50e-6;
+        assert_eq!(Contact::of(1e-6, b), Contact::Drive);
+        assert_eq!(Contact::of(-1e-6, b), Contact::Apart);
+        assert_eq!(Contact::of(-60e-6, b), Contact::Back);
+        assert_eq!(Contact::of(-60e-6, 0.0), Contact::Drive);
+    }
+}
