@@ -322,7 +322,7 @@ pub fn orbit(
 
 /// Single-sided harmonic amplitudes of one exact period of samples (no window: a whole period
 /// has no leakage). Entry 0 is the mean.
-fn periodic_harmonics(x: &[f64]) -> Vec<f64> {
+pub fn periodic_harmonics(x: &[f64]) -> Vec<f64> {
     use rustfft::num_complex::Complex as C;
     let n = x.len();
     let mut buf: Vec<C<f64>> = x.iter().map(|v| C::new(*v, 0.0)).collect();

@@ -5,13 +5,18 @@
 //! The library is the numerical core and does no I/O. Its layers, bottom to top (a module
 //! uses only those below it; `docs/architecture.md` draws them):
 //! - [`util`]: hashing, random-access sampling, spelling suggestions, named enums;
-//! - [`solver`]: RK45 and BDF steppers with dense output and a sampling driver;
+//! - [`solver`]: RK45 and BDF steppers with dense output, a sampling driver, and switch location
+//!   for piecewise fields;
+//! - [`orbit`]: periodic orbits of piecewise time-periodic systems by shooting, their Floquet
+//!   multipliers, pseudo-arclength continuation with bifurcations;
 //! - [`spectrum`]: amplitude spectra, peaks and their labels;
 //! - [`model`]: parameter keys and model policies declared once, the validated six-DOF model,
 //!   characteristic frequencies;
 //! - [`modal`], [`floquet`], [`campbell`]: modes, Floquet multipliers and the periodic
 //!   steady state, Campbell diagrams and resonance margins;
 //! - [`simulation`]: one run from settings to report;
+//! - [`nonlinear`]: the gearbox with backlash: its coexisting periodic orbits, the speed
+//!   response by continuation and by run-up and run-down;
 //! - [`row`]: the row of metrics a variant produces and the dataset's columns;
 //! - [`optimize`]: quadratic surrogates and constrained optimisation with Clarabel;
 //! - [`study`]: study files validated into typed studies, variants drawn lazily by index;
@@ -40,7 +45,9 @@ pub mod error;
 pub mod floquet;
 pub mod modal;
 pub mod model;
+pub mod nonlinear;
 pub mod optimize;
+pub mod orbit;
 pub mod row;
 pub mod simulation;
 pub mod solver;

@@ -5,7 +5,7 @@
 use serde::Serialize;
 
 use crate::campbell::ResonanceMargin;
-use crate::model::{harmonic_name, Models, ParamKey, Policy, N_DOF, SIDEBAND_ORDERS};
+use crate::model::{harmonic_name, ContactShare, Models, ParamKey, Policy, N_DOF, SIDEBAND_ORDERS};
 use crate::simulation::RunStatus;
 use crate::util::hash::Fnv1a;
 
@@ -128,10 +128,24 @@ pub struct VariantRow {
     pub signal_rms: f64,
     pub dynamic_factor: [f64; 2],
     pub mesh_force_min: [f64; 2],
+    /// Contact shares of the steady state (None when it was not reached).
+    pub contact: Option<ContactShare>,
+    /// Periodic orbits shooting found (0 when shooting was not used or found none).
+    pub periodic_orbits: u32,
+    /// More than one orbit found (None when shooting was not used).
+    pub coexisting: Option<bool>,
+    /// Over the speed range, by continuation (NaN without `analysis.response_points`): the
+    /// largest dynamic factor of a stable orbit, its speed (rpm), and the width of the
+    /// coexistence intervals between folds (rpm, 0 when none).
+    pub dynamic_factor_peak: f64,
+    pub speed_at_peak_rpm: f64,
+    pub hysteresis_rpm: f64,
     pub transient_residual: f64,
     pub steps: u64,
     pub rejected_steps: u64,
     pub rhs_evals: u64,
+    /// Contact changes located by the integration.
+    pub events: u64,
     /// Wall time of the integration, s (the one column that differs between runs).
     pub wall_s: f64,
 }
@@ -297,10 +311,44 @@ pub fn variant_columns(
             r.mesh_force_min[i]
         });
     }
+    for i in 0..2 {
+        let share =
+            |r: &VariantRow, f: fn(&ContactShare) -> f64| r.contact.as_ref().map_or(f64::NAN, f);
+        c.f64(format!("contact_loss_fraction_{}", i + 1), |r| {
+            share(
+                r,
+                if i == 0 {
+                    |s| s.apart_fraction[0]
+                } else {
+                    |s| s.apart_fraction[1]
+                },
+            )
+        });
+        c.f64(format!("back_contact_fraction_{}", i + 1), |r| {
+            share(
+                r,
+                if i == 0 {
+                    |s| s.back_fraction[0]
+                } else {
+                    |s| s.back_fraction[1]
+                },
+            )
+        });
+        c.text(&format!("impact_{}", i + 1), |r| {
+            r.contact.map_or("", |s| s.impact[i].name()).to_string()
+        });
+    }
+    let orbits = rows.iter().map(|r| r.periodic_orbits).collect();
+    c.push("periodic_orbits", ColumnValues::U32(orbits));
+    c.flag("coexisting_orbits", |r| r.coexisting);
+    c.f64("dynamic_factor_peak", |r| r.dynamic_factor_peak);
+    c.f64("speed_at_peak_rpm", |r| r.speed_at_peak_rpm);
+    c.f64("hysteresis_rpm", |r| r.hysteresis_rpm);
     c.f64("transient_residual", |r| r.transient_residual);
     c.u64("steps", |r| r.steps);
     c.u64("rejected_steps", |r| r.rejected_steps);
     c.u64("rhs_evals", |r| r.rhs_evals);
+    c.u64("events", |r| r.events);
     c.f64("wall_s", |r| r.wall_s);
     c.out
 }

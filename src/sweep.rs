@@ -4,15 +4,21 @@
 use std::time::Instant;
 
 use crate::campbell::{mesh_hz_per_rpm, resonance_margin, ResonanceMargin, SpeedRange};
-use crate::floquet::{self, FloquetAnalysis};
+use crate::floquet::{self, FloquetAnalysis, PeriodicSteadyState};
 use crate::modal;
-use crate::model::{CharacteristicFrequencies, Gearbox, GearboxParams, ParamKey};
+use crate::model::{CharacteristicFrequencies, ContactShare, Gearbox, GearboxParams, ParamKey};
+use crate::nonlinear::{contact_orbits, speed_response, ResponseOptions};
+use crate::orbit::{BranchEnd, ShootingOptions};
 use crate::row::{
     amplitude_names, RowStatus, SpectrumRows, SteadyState, VariantId, VariantResult, VariantRow,
     MODES,
 };
 use crate::simulation::{simulate, SimulationReport};
 use crate::study::{SpectraPolicy, Stability, Study};
+
+/// Samples per period of each speed-response orbit (its dynamic factor needs the peak, not
+/// the harmonics).
+const RESPONSE_SAMPLES: usize = 128;
 
 /// A periodic orbit's harmonic is present when above this fraction of its largest (the
 /// orbit has no noise floor: what is not a harmonic is exactly zero).
@@ -50,10 +56,121 @@ pub fn run_params(
         .speed_range
         .or_else(|| SpeedRange::at(params.speed_rpm).ok())
         .expect("validated speeds are positive");
-    if study.analysis.steady_state == SteadyState::Periodic && gearbox.is_periodic() {
-        periodic_variant(row, &gearbox, study, range)
-    } else {
-        integrated_variant(row, &gearbox, study, range)
+    let mut result =
+        if study.analysis.steady_state == SteadyState::Periodic && gearbox.is_periodic() {
+            if gearbox.has_backlash() {
+                contact_variant(row, &gearbox, study, range)
+            } else {
+                periodic_variant(row, &gearbox, study, range)
+            }
+        } else {
+            integrated_variant(row, &gearbox, study, range)
+        };
+    if study.analysis.response_points > 0 && result.row.status == RowStatus::Ok {
+        response_metrics(&mut result.row, &gearbox, study, range);
+    }
+    result
+}
+
+/// The steady state of a gearbox with backlash by shooting from several starts: the orbit a
+/// run from rest settles on when one is stable, else time integration.
+fn contact_variant(
+    row: VariantRow,
+    gearbox: &Gearbox,
+    study: &Study,
+    range: SpeedRange,
+) -> VariantResult {
+    let started = Instant::now();
+    let signal = study.simulation.options().signal;
+    let samples = study.analysis.samples_per_period;
+    let found = contact_orbits(gearbox, samples, signal, &ShootingOptions::default());
+    let (count, coexisting, fallback_reason) = match &found {
+        Ok(f) => (f.orbits.len() as u32, Some(f.coexisting()), None),
+        Err(e) => (0, None, Some(e.to_string())),
+    };
+    let preferred = found
+        .as_ref()
+        .ok()
+        .and_then(|f| f.preferred().map(|o| (o, f.rhs_evals)));
+    let Some((orbit, rhs_evals)) = preferred else {
+        let why = fallback_reason.unwrap_or_else(|| {
+            format!("no stable periodic orbit among the {count} found from 3 starts")
+        });
+        let mut result = integrated_variant(row, gearbox, study, range);
+        result.row.periodic_orbits = count;
+        result.row.coexisting = coexisting;
+        let sep = if result.row.status_reason.is_empty() {
+            ""
+        } else {
+            "; "
+        };
+        result.row.status_reason =
+            format!("{}{sep}{why}: integrated instead", result.row.status_reason);
+        return result;
+    };
+    let mut row = row;
+    row.steady_method = Some(SteadyState::Periodic);
+    let modal = match modal::analyse(gearbox) {
+        Ok(m) => m,
+        Err(e) => return failed(row, RowStatus::ModalFailure, e.to_string()),
+    };
+    fill_modes(
+        &mut row,
+        &modal,
+        gearbox,
+        range,
+        study.simulation.options().harmonics,
+    );
+    fill_orbit(&mut row, gearbox, study, &orbit.steady);
+    row.floquet_max_modulus = orbit.multipliers.max_modulus;
+    row.stable = Some(orbit.multipliers.stable);
+    row.contact = Some(orbit.contact);
+    row.periodic_orbits = count;
+    row.coexisting = coexisting;
+    row.rhs_evals = rhs_evals;
+    row.events = orbit.events_per_period;
+    row.wall_s = started.elapsed().as_secs_f64();
+    VariantResult {
+        row,
+        spectrum: None,
+    }
+}
+
+/// The worst dynamic factor over the study's speed range, from the continuation.
+fn response_metrics(row: &mut VariantRow, gearbox: &Gearbox, study: &Study, range: SpeedRange) {
+    let opts = ResponseOptions {
+        range,
+        points: study.analysis.response_points,
+        sweep_time_s: 0.0,
+        samples_per_period: RESPONSE_SAMPLES,
+        harmonics: study.simulation.options().harmonics,
+        shooting: ShootingOptions::default(),
+    };
+    match speed_response(gearbox, &opts) {
+        Ok(r) => {
+            row.dynamic_factor_peak = r.dynamic_factor_peak;
+            row.speed_at_peak_rpm = r.speed_at_peak_rpm;
+            row.hysteresis_rpm = r.hysteresis_rpm;
+            if r.branch_end != BranchEnd::Completed {
+                let sep = if row.status_reason.is_empty() {
+                    ""
+                } else {
+                    "; "
+                };
+                row.status_reason = format!(
+                    "{}{sep}speed response ended early ({:?}): dynamic_factor_peak covers only the traced part",
+                    row.status_reason, r.branch_end
+                );
+            }
+        }
+        Err(e) => {
+            let sep = if row.status_reason.is_empty() {
+                ""
+            } else {
+                "; "
+            };
+            row.status_reason = format!("{}{sep}speed response: {e}", row.status_reason);
+        }
     }
 }
 
@@ -85,10 +202,17 @@ fn blank_row(index: u64, id: VariantId, params: &GearboxParams, amplitudes: usiz
         signal_rms: f64::NAN,
         dynamic_factor: [f64::NAN; 2],
         mesh_force_min: [f64::NAN; 2],
+        contact: None,
+        periodic_orbits: 0,
+        coexisting: None,
+        dynamic_factor_peak: f64::NAN,
+        speed_at_peak_rpm: f64::NAN,
+        hysteresis_rpm: f64::NAN,
         transient_residual: f64::NAN,
         steps: 0,
         rejected_steps: 0,
         rhs_evals: 0,
+        events: 0,
         wall_s: 0.0,
     }
 }
@@ -148,7 +272,10 @@ fn integrated_variant(
     let harmonics = study.simulation.options().harmonics;
     fill_modes(&mut row, &report.modal, gearbox, range, harmonics);
     fill_row(&mut row, &report);
-    if study.analysis.stability == Stability::Floquet && gearbox.is_periodic() {
+    if study.analysis.stability == Stability::Floquet
+        && gearbox.is_periodic()
+        && !gearbox.has_backlash()
+    {
         match floquet::analyse(gearbox) {
             Ok(f) => set_floquet(&mut row, &f),
             Err(e) => row.status_reason = format!("{}; Floquet: {e}", row.status_reason),
@@ -217,6 +344,12 @@ fn periodic_row(row: &mut VariantRow, gearbox: &Gearbox, study: &Study) {
         Err(e) => return fail(row, RowStatus::NonFinite, e.to_string()),
     };
     row.rhs_evals += pss.rhs_evals;
+    fill_orbit(row, gearbox, study, &pss);
+}
+
+/// The steady metrics of a periodic orbit.
+fn fill_orbit(row: &mut VariantRow, gearbox: &Gearbox, study: &Study, pss: &PeriodicSteadyState) {
+    let options = study.simulation.options();
     row.amplitudes = CharacteristicFrequencies::of(gearbox)
         .named(options.harmonics)
         .iter()
@@ -234,6 +367,7 @@ fn periodic_row(row: &mut VariantRow, gearbox: &Gearbox, study: &Study) {
     row.signal_rms = pss.signal_rms;
     row.dynamic_factor = pss.dynamic_factor;
     row.mesh_force_min = pss.mesh_force_min;
+    row.contact.get_or_insert(ContactShare::IN_CONTACT);
     // The orbit is the steady state itself: no start-up transient remains.
     row.transient_residual = 0.0;
 }
@@ -242,6 +376,7 @@ fn fill_row(row: &mut VariantRow, r: &SimulationReport) {
     row.steps = r.solver.stats.steps;
     row.rejected_steps = r.solver.stats.rejected_steps;
     row.rhs_evals = r.solver.stats.rhs_evals;
+    row.events = r.solver.stats.events;
     row.wall_s = r.solver.wall_s;
     if let Some(m) = &r.metrics {
         row.amplitudes = r.characteristic.iter().map(|c| c.amplitude).collect();
@@ -249,6 +384,7 @@ fn fill_row(row: &mut VariantRow, r: &SimulationReport) {
         row.signal_rms = m.signal_rms;
         row.dynamic_factor = m.dynamic_factor;
         row.mesh_force_min = m.mesh_force_min;
+        row.contact = Some(m.contact);
         row.transient_residual = m.transient_residual;
     }
 }

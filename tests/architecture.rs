@@ -11,10 +11,12 @@ use std::path::{Path, PathBuf};
 const LAYERS: &[&[&str]] = &[
     &["util"],
     &["solver"],
+    &["orbit"],
     &["model"],
     &["spectrum", "modal"],
     &["simulation"],
     &["floquet", "campbell"],
+    &["nonlinear"],
     &["row"],
     &["optimize"],
     &["study"],

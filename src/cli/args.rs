@@ -54,6 +54,33 @@ pub enum Command {
     /// Fit a surrogate to a study's results and find the design that minimises its metric
     /// away from resonance (the study's [optimize] section).
     Optimize(OptimizeArgs),
+    /// The speed response: the periodic orbit continued in speed through its folds (stable
+    /// and unstable branches, bifurcations) and a run-up and a run-down in time with their
+    /// jumps; with backlash, the nonlinear frequency response.
+    Response(ResponseArgs),
+}
+
+#[derive(Args)]
+pub struct ResponseArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Driver speed range MIN:MAX, rpm [default: nominal speed -30 % to +30 %].
+    #[arg(long, value_name = "MIN:MAX")]
+    pub speed_range: Option<String>,
+    /// Points across the range: the continuation steps at most 1/N of it, the sweeps have N
+    /// speed bins.
+    #[arg(long, default_value_t = 60, value_name = "N")]
+    pub points: usize,
+    /// Duration of each run-up and run-down, s (0: none). Slower sweeps jump closer to the
+    /// folds.
+    #[arg(long, default_value_t = 20.0, value_name = "S")]
+    pub sweep_time: f64,
+    /// Print one JSON object instead of the text summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write response.json and response.png into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Args)]

@@ -17,6 +17,8 @@ mod named_arg;
 mod optimize;
 mod output;
 mod plot;
+mod response;
+mod response_chart;
 mod shard;
 mod simulate;
 mod slurm;
@@ -29,7 +31,8 @@ use clap::Parser;
 use gearsweep::model::{ParamKey, Preset};
 
 pub use args::{
-    BenchArgs, MergeArgs, ModelArgs, ModesArgs, OptimizeArgs, RunArgs, SimulateArgs, SlurmArgs,
+    BenchArgs, MergeArgs, ModelArgs, ModesArgs, OptimizeArgs, ResponseArgs, RunArgs, SimulateArgs,
+    SlurmArgs,
 };
 use args::{Cli, Command};
 pub use error::CliError;
@@ -68,6 +71,7 @@ pub fn main() -> i32 {
         Command::Slurm(args) => slurm::run(&args),
         Command::Modes(args) => modes::run(&args),
         Command::Optimize(args) => optimize::run(&args),
+        Command::Response(args) => response::run(&args),
     };
     match result {
         Ok(()) => 0,

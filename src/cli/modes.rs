@@ -86,7 +86,7 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-fn parse_range(text: &str) -> Result<SpeedRange, CliError> {
+pub(super) fn parse_range(text: &str) -> Result<SpeedRange, CliError> {
     let parts: Vec<&str> = text.split([':', ',']).collect();
     let bad = || {
         CliError::Input(format!(

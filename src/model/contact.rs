@@ -13,11 +13,14 @@
 //! [`ContactSystem`] holds the contact piece fixed between switches and exposes the four
 //! switching surfaces (s = 0 and s = -b per mesh) to the solver's event-locating loop.
 
+use std::borrow::Cow;
 use std::cell::Cell;
 
 use serde::Serialize;
 
+use super::frequencies::CharacteristicFrequencies;
 use super::gearbox::{Gearbox, Mesh, State, StateMatrix, N_DOF, N_STATE};
+use crate::orbit::PeriodicSystem;
 use crate::solver::{OdeSystem, Switched};
 
 /// Which flanks of a mesh touch.
@@ -152,6 +155,15 @@ pub struct ContactShare {
     pub impact: [Impact; 2],
 }
 
+impl ContactShare {
+    /// Both meshes always on their drive flanks (the linear mesh).
+    pub const IN_CONTACT: ContactShare = ContactShare {
+        apart_fraction: [0.0; 2],
+        back_fraction: [0.0; 2],
+        impact: [Impact::NoImpact; 2],
+    };
+}
+
 /// Counts of samples by contact, per mesh.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ContactTally {
@@ -195,7 +207,7 @@ const GUARDS_PER_MESH: usize = 2;
 /// The gearbox integrated one contact piece at a time: the piece is held between switches
 /// and changed at the guard roots the solver locates.
 pub struct ContactSystem<'a> {
-    gearbox: &'a Gearbox,
+    gearbox: Cow<'a, Gearbox>,
     contact: Cell<ContactPattern>,
 }
 
@@ -203,8 +215,16 @@ impl<'a> ContactSystem<'a> {
     /// Starts on the piece the state (t, x) is in.
     pub fn new(gearbox: &'a Gearbox, t: f64, x: &State) -> Self {
         ContactSystem {
-            gearbox,
             contact: Cell::new(gearbox.contact_at(t, x)),
+            gearbox: Cow::Borrowed(gearbox),
+        }
+    }
+
+    /// Owns its gearbox (one of a family built per parameter value), starting in contact.
+    pub fn owned(gearbox: Gearbox) -> ContactSystem<'static> {
+        ContactSystem {
+            gearbox: Cow::Owned(gearbox),
+            contact: Cell::new(IN_CONTACT),
         }
     }
 
@@ -214,7 +234,7 @@ impl<'a> ContactSystem<'a> {
     }
 
     pub fn gearbox(&self) -> &Gearbox {
-        self.gearbox
+        &self.gearbox
     }
 
     /// Guard `index` (mesh index / 2; s, then s + b) at (t, q); constant for a mesh
@@ -275,6 +295,80 @@ impl Switched<N_STATE> for ContactSystem<'_> {
     /// The state is continuous across a switch: only the piece changes.
     fn switch(&self, index: usize, rising: bool, _t: f64, _y: &mut State) {
         self.contact.set(self.after_crossing(index, rising));
+    }
+}
+
+/// With time-phased meshes, constant torques and no gear errors (the seed's form) the field
+/// repeats with the meshes' shared period 1 / f_common.
+impl PeriodicSystem<N_STATE> for ContactSystem<'_> {
+    fn period(&self) -> f64 {
+        1.0 / CharacteristicFrequencies::of(&self.gearbox).mesh_common_hz
+    }
+
+    fn enter(&self, t: f64, y: &State) {
+        self.contact.set(self.gearbox.contact_at(t, y));
+    }
+
+    /// The stretch is g . q (no transmission error in the periodic form): gradient [g; 0].
+    fn guard_gradient(&self, index: usize, _t: f64, _y: &State) -> (State, f64) {
+        let mut n = State::zeros();
+        let g = self.gearbox.meshes()[index / GUARDS_PER_MESH].deflection_vector();
+        n.fixed_rows_mut::<N_DOF>(0).copy_from(&g);
+        (n, 0.0)
+    }
+
+    /// The rigid body: no angle offset along u and no momentum u^T I v (the torques balance,
+    /// so the momentum stays 0).
+    fn gauges(&self) -> Vec<State> {
+        let mu = self.gearbox.mass_matrix() * self.gearbox.rigid_body_mode();
+        let mut angle = State::zeros();
+        angle.fixed_rows_mut::<N_DOF>(0).copy_from(&mu);
+        let mut momentum = State::zeros();
+        momentum.fixed_rows_mut::<N_DOF>(N_DOF).copy_from(&mu);
+        vec![angle, momentum]
+    }
+
+    /// Column by column, J x is the homogeneous linear part of the field on the active piece
+    /// (the periodic form's field is affine on each piece): 12 cheap evaluations instead of a
+    /// dense 12 x 12 product.
+    fn jacobian_product(&self, t: f64, _y: &State, x: &StateMatrix) -> StateMatrix {
+        let g = &self.gearbox;
+        let contact = self.contact.get();
+        let k = [g.meshes()[0].stiffness(t), g.meshes()[1].stiffness(t)];
+        let mut out = StateMatrix::zeros();
+        for j in 0..N_STATE {
+            let col = State::from_column_slice(x.column(j).as_slice());
+            let (q, v) = col.as_slice().split_at(N_DOF);
+            let w = [0, 1].map(|i| {
+                let m = &g.meshes()[i];
+                match contact[i] {
+                    Contact::Apart => 0.0,
+                    _ => k[i] * m.deflection(q) + m.damping * m.deflection(v),
+                }
+            });
+            out.set_column(j, &g.derivative_from_forces(&col, w, (0.0, 0.0)));
+        }
+        out
+    }
+
+    /// The rigid-body rotation and spin: a Jordan pair at 1.
+    fn neutral_multipliers(&self) -> usize {
+        2
+    }
+
+    /// Angles on the static deflection's scale, speeds on that times the mesh frequency.
+    fn scale(&self) -> State {
+        let q = self.gearbox.initial_state();
+        let qmax = q.amax();
+        let omega = std::f64::consts::TAU * self.gearbox.meshes()[0].frequency_hz;
+        State::from_fn(|i, _| {
+            let angle = q[i % N_DOF].abs().max(1e-2 * qmax);
+            if i < N_DOF {
+                angle
+            } else {
+                angle * omega
+            }
+        })
     }
 }
 

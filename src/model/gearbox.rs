@@ -646,7 +646,7 @@ impl Gearbox {
 
     /// Equations (5)-(10) for given tooth forces W_1, W_2 (N) and external torques (N m).
     #[inline(always)]
-    pub(super) fn derivative_from_forces(
+    pub fn derivative_from_forces(
         &self,
         x: &State,
         [w1, w2]: [f64; 2],

@@ -226,6 +226,9 @@ pub struct AnalysisSettings {
     pub speed_range: Option<SpeedRange>,
     /// Samples of one period of the periodic orbit (default 512; a power of two is fastest).
     pub samples_per_period: usize,
+    /// Points of each variant's speed response over `speed_range` by continuation (default 0:
+    /// none); gives `dynamic_factor_peak`, `speed_at_peak_rpm` and `hysteresis_rpm`.
+    pub response_points: usize,
 }
 
 impl Default for AnalysisSettings {
@@ -235,6 +238,7 @@ impl Default for AnalysisSettings {
             stability: Stability::Floquet,
             speed_range: None,
             samples_per_period: 512,
+            response_points: 0,
         }
     }
 }

@@ -159,6 +159,8 @@ pub struct RawAnalysis {
     pub speed_range_rpm: Option<Spanned<[f64; 2]>>,
     /// Samples per period of the periodic orbit (default 512).
     pub samples_per_period: Option<u64>,
+    /// Points of each variant's speed response over `speed_range_rpm` (default 0: none).
+    pub response_points: Option<Spanned<u64>>,
 }
 
 /// `[optimize]`: the surrogate, the constraints and the closed loop.

@@ -17,6 +17,8 @@ use crate::util::named::{Named, UnknownName};
 
 /// Fewest and most samples per period of the periodic orbit.
 const SAMPLES_PER_PERIOD: [u64; 2] = [16, 1 << 16];
+/// Range of `analysis.response_points` (0: no speed response).
+const RESPONSE_POINTS: [u64; 2] = [0, 2000];
 /// Defaults of the closed loop: candidates per round, rounds, refinement samples, folds.
 const DEFAULT_CANDIDATES: u64 = 3;
 const DEFAULT_MAX_ROUNDS: u64 = 4;
@@ -78,6 +80,23 @@ pub(super) fn analysis(
             ));
         }
         a.samples_per_period = n as usize;
+    }
+    if let Some(n) = &r.response_points {
+        let [lo, hi] = RESPONSE_POINTS;
+        let span = Some(n.span());
+        let key = "analysis.response_points";
+        if !(lo..=hi).contains(n.get_ref()) {
+            return Err(src.err(
+                span,
+                key,
+                format!("{} is outside [{lo}, {hi}]", n.get_ref()),
+            ));
+        }
+        if a.speed_range.is_none() {
+            let why = "a speed response needs analysis.speed_range_rpm = [min, max]";
+            return Err(src.err(span, key, why.to_string()));
+        }
+        a.response_points = *n.get_ref() as usize;
     }
     Ok(a)
 }

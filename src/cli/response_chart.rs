@@ -1,0 +1,191 @@
+//! The speed-response picture: per mesh the dynamic factor against speed (the continued
+//! branch, stable solid and unstable dashed, with the run-up and run-down envelopes), the
+//! load-speed RMS and the contact-loss fraction, with folds and Campbell crossings marked.
+
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use gearsweep::campbell::CrossingKind;
+use gearsweep::nonlinear::{ResponsePoint, SpeedResponse, SpeedSweep};
+use gearsweep::orbit::BifurcationKind;
+
+use super::plot::{register_font, PlotResult, FONT};
+
+const WIDTH: u32 = 1800;
+const HEIGHT: u32 = 1250;
+const BRANCH: RGBColor = RGBColor(20, 60, 160);
+const UP: RGBColor = RGBColor(200, 30, 30);
+const DOWN: RGBColor = RGBColor(20, 150, 60);
+const CROSSING: RGBColor = RGBColor(150, 150, 150);
+const FOLD: RGBColor = RGBColor(150, 0, 150);
+const GREY: RGBColor = RGBColor(90, 90, 90);
+
+/// What one panel shows.
+struct Panel<'a> {
+    y_desc: &'a str,
+    branch: fn(&ResponsePoint) -> f64,
+    sweep: Option<fn(&gearsweep::nonlinear::SweepPoint) -> f64>,
+}
+
+/// Draws the four panels into `path`.
+pub fn plot_response(path: &Path, r: &SpeedResponse, title: &str, footnote: &str) -> PlotResult {
+    register_font();
+    let root = BitMapBackend::new(path, (WIDTH, HEIGHT)).into_drawing_area();
+    root.fill(&WHITE)?;
+    root.draw(&Text::new(
+        footnote.to_string(),
+        (20, HEIGHT as i32 - 28),
+        (FONT, 18).into_font().color(&GREY),
+    ))?;
+    let root = root.margin(0, 30, 0, 0);
+    let (head, body) = root.split_vertically(50);
+    head.draw(&Text::new(
+        title.to_string(),
+        (20, 10),
+        (FONT, 30).into_font(),
+    ))?;
+    let panels = [
+        Panel {
+            y_desc: "Dynamic factor, mesh 1",
+            branch: |p| p.dynamic_factor[0],
+            sweep: Some(|s| s.dynamic_factor[0]),
+        },
+        Panel {
+            y_desc: "Dynamic factor, mesh 2",
+            branch: |p| p.dynamic_factor[1],
+            sweep: Some(|s| s.dynamic_factor[1]),
+        },
+        Panel {
+            y_desc: "Load speed RMS [rad/s]",
+            branch: |p| p.load_speed_rms,
+            sweep: None,
+        },
+        Panel {
+            y_desc: "Contact loss (share of period)",
+            branch: |p| p.contact_loss[0].max(p.contact_loss[1]),
+            sweep: Some(|s| s.contact_loss[0].max(s.contact_loss[1])),
+        },
+    ];
+    let areas = body.split_evenly((2, 2));
+    for (area, panel) in areas.iter().zip(&panels) {
+        draw_panel(area, r, panel)?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+fn draw_panel(
+    area: &DrawingArea<BitMapBackend<'_>, Shift>,
+    r: &SpeedResponse,
+    panel: &Panel<'_>,
+) -> PlotResult {
+    let (lo, hi) = (r.range.min_rpm, r.range.max_rpm);
+    let sweeps: Vec<&SpeedSweep> = [&r.run_up, &r.run_down].into_iter().flatten().collect();
+    let mut y_max = r.branch.iter().map(panel.branch).fold(0.0, f64::max);
+    if let Some(f) = panel.sweep {
+        for s in &sweeps {
+            y_max = s.points.iter().map(f).fold(y_max, f64::max);
+        }
+    }
+    let y_max = if y_max > 0.0 { y_max * 1.12 } else { 1.0 };
+    let mut chart = ChartBuilder::on(area)
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(80)
+        .build_cartesian_2d(lo..hi, 0.0..y_max)?;
+    chart
+        .configure_mesh()
+        .x_desc("Driver speed [rpm]")
+        .y_desc(panel.y_desc)
+        .axis_desc_style((FONT, 20))
+        .label_style((FONT, 17))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()?;
+    for c in r
+        .crossings
+        .iter()
+        .filter(|c| c.kind == CrossingKind::Direct)
+    {
+        chart.draw_series(DashedLineSeries::new(
+            [(c.speed_rpm, 0.0), (c.speed_rpm, y_max)],
+            3,
+            5,
+            CROSSING.stroke_width(1),
+        ))?;
+        chart.draw_series(std::iter::once(Text::new(
+            c.description.clone(),
+            (c.speed_rpm, y_max * 0.97),
+            (FONT, 14).into_font().color(&GREY),
+        )))?;
+    }
+    if let Some(f) = panel.sweep {
+        for s in &sweeps {
+            let color = match s.direction {
+                gearsweep::nonlinear::SweepDirection::Up => UP,
+                gearsweep::nonlinear::SweepDirection::Down => DOWN,
+            };
+            chart
+                .draw_series(LineSeries::new(
+                    s.points.iter().map(|p| (p.speed_rpm, f(p))),
+                    color.stroke_width(2),
+                ))?
+                .label(format!("run-{} in {:.0} s", s.direction, s.duration_s))
+                .legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 25, y)], color.stroke_width(2))
+                });
+        }
+    }
+    // The branch in arclength order, split where stability changes.
+    let mut labelled = [false; 2];
+    for run in r.branch.chunk_by(|a, b| a.stable == b.stable) {
+        let stable = run[0].stable;
+        let pts: Vec<(f64, f64)> = run
+            .iter()
+            .map(|p| (p.speed_rpm, (panel.branch)(p)))
+            .collect();
+        let series = if stable {
+            chart.draw_series(LineSeries::new(pts, BRANCH.stroke_width(3)))?
+        } else {
+            chart.draw_series(DashedLineSeries::new(pts, 7, 5, BRANCH.stroke_width(2)))?
+        };
+        if !labelled[stable as usize] {
+            labelled[stable as usize] = true;
+            let name = if stable {
+                "continuation, stable"
+            } else {
+                "continuation, unstable"
+            };
+            series.label(name).legend(move |(x, y)| {
+                PathElement::new(
+                    [(x, y), (x + 25, y)],
+                    BRANCH.stroke_width(if stable { 3 } else { 1 }),
+                )
+            });
+        }
+    }
+    for b in &r.bifurcations {
+        let Some(p) = r.branch.get(b.point) else {
+            continue;
+        };
+        let color = if b.kind == BifurcationKind::Fold {
+            FOLD
+        } else {
+            BLACK
+        };
+        chart.draw_series(std::iter::once(Circle::new(
+            (b.parameter, (panel.branch)(p)),
+            6,
+            color.filled(),
+        )))?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(GREY)
+        .label_font((FONT, 15))
+        .draw()?;
+    Ok(())
+}

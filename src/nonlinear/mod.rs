@@ -1,0 +1,13 @@
+//! The gearbox with backlash as the nonlinear system it is: its periodic orbits by shooting
+//! from several starts, with stability and contact pattern ([`orbits`]), and its speed
+//! response, continued in speed through folds and swept up and down in time ([`response`]).
+
+mod orbits;
+mod ramp;
+mod response;
+
+pub use orbits::{
+    contact_orbits, sample_orbit, ContactOrbit, OrbitStart, PeriodicOrbits, StartAttempt,
+};
+pub use ramp::{speed_sweep, SpeedSweep, SweepDirection, SweepPoint};
+pub use response::{speed_response, ResponseError, ResponseOptions, ResponsePoint, SpeedResponse};

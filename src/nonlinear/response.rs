@@ -1,0 +1,249 @@
+//! The speed response of a gearbox with backlash: its periodic orbit continued in the driver
+//! speed by pseudo-arclength ([`crate::orbit::continue_orbit`]), so that folds are passed
+//! and the unstable branch between them is traced, with Floquet stability at every point; and
+//! a run-up and a run-down in time ([`super::speed_sweep`]) whose jumps show the hysteresis
+//! a test rig would. The torque is held at its operating value while the speed varies (the
+//! power scales with the speed), as in a frequency response at constant mean load (Kahraman
+//! and Singh, J. Sound Vib. 142, 1990).
+
+use serde::Serialize;
+
+use super::orbits::{contact_orbits, sample_orbit};
+use super::ramp::{speed_sweep, SpeedSweep, SweepDirection};
+use crate::campbell::{campbell, Crossing, SpeedRange};
+use crate::floquet::FloquetError;
+use crate::modal::{self, ModalError};
+use crate::model::{ContactSystem, Dof, Gearbox, GearboxParams, ParamError, State, N_STATE};
+use crate::orbit::{
+    continue_orbit, Bifurcation, BifurcationKind, BranchEnd, ContinuationOptions, ShootingOptions,
+};
+use crate::simulation::Signal;
+use crate::solver::SolverStats;
+
+const VARIATIONAL: usize = N_STATE * (N_STATE + 1);
+
+/// Settings of a speed response.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ResponseOptions {
+    /// Driver speeds covered, rpm.
+    pub range: SpeedRange,
+    /// At least this many points across the range (the continuation's largest step is
+    /// 1 / points of it) and the sweeps' speed bins (default 60).
+    pub points: usize,
+    /// Duration of each run-up and run-down, s (0: no sweeps; default 20).
+    pub sweep_time_s: f64,
+    /// Samples per period for each orbit's metrics (default 128).
+    pub samples_per_period: usize,
+    /// Mesh harmonics of the Campbell crossings marked (default 2).
+    pub harmonics: u32,
+    pub shooting: ShootingOptions,
+}
+
+/// Why a speed response cannot be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ResponseError {
+    #[error("the gearbox at {rpm} rpm is not valid: {source}")]
+    Invalid { rpm: f64, source: ParamError },
+    #[error("{0}; the speed response needs a periodic system (time-phased meshes, constant torques, torque driver and load, no gear errors)")]
+    NotPeriodic(FloquetError),
+    #[error("no periodic orbit at the start speed {rpm} rpm from any start; the motion there is not periodic (try another --speed-range)")]
+    NoStartOrbit { rpm: f64 },
+    #[error(transparent)]
+    Modal(#[from] ModalError),
+    #[error("sampling an orbit failed: {0}")]
+    Sample(FloquetError),
+}
+
+/// One orbit of the branch.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ResponsePoint {
+    pub speed_rpm: f64,
+    /// Peak tooth force over the static one [mesh 1, 2].
+    pub dynamic_factor: [f64; 2],
+    /// RMS of the load speed's fluctuation over the orbit, rad/s.
+    pub load_speed_rms: f64,
+    /// Share of the period with the teeth apart [mesh 1, 2].
+    pub contact_loss: [f64; 2],
+    /// Share of the period on the back flank [mesh 1, 2].
+    pub back_contact: [f64; 2],
+    pub stable: bool,
+    /// Largest multiplier modulus (rigid-body pair left out).
+    pub max_modulus: f64,
+}
+
+/// The speed response.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SpeedResponse {
+    pub range: SpeedRange,
+    /// Backlash of the meshes, m.
+    pub backlash_m: [f64; 2],
+    /// The branch in order of arclength (the speed turns back at folds).
+    pub branch: Vec<ResponsePoint>,
+    /// Folds, period doublings and tori on the branch (parameter in rpm).
+    pub bifurcations: Vec<Bifurcation>,
+    pub branch_end: BranchEnd,
+    /// The largest dynamic factor of a stable orbit over the range, and its speed.
+    pub dynamic_factor_peak: f64,
+    pub speed_at_peak_rpm: f64,
+    /// Width of the speed intervals where orbits coexist (between paired folds), rpm; 0
+    /// without folds.
+    pub hysteresis_rpm: f64,
+    pub run_up: Option<SpeedSweep>,
+    pub run_down: Option<SpeedSweep>,
+    /// Width between the run-up's and the run-down's jumps, rpm (when both swept).
+    pub sweep_hysteresis_rpm: Option<f64>,
+    /// Campbell crossings of the linear model inside the range.
+    pub crossings: Vec<Crossing>,
+    /// Natural frequencies of the linear (mean-stiffness) model, Hz.
+    pub natural_hz: Vec<f64>,
+    pub stats: SolverStats,
+}
+
+/// The gearbox at driver speed `rpm` with the torque of `base` (power scaled).
+fn at_speed(base: &GearboxParams, rpm: f64) -> Result<Gearbox, ParamError> {
+    let mut p = base.clone();
+    p.power_w = base.power_w * rpm / base.speed_rpm;
+    p.speed_rpm = rpm;
+    p.validate()
+}
+
+/// The speed response of `gearbox` over `opts.range`.
+pub fn speed_response(
+    gearbox: &Gearbox,
+    opts: &ResponseOptions,
+) -> Result<SpeedResponse, ResponseError> {
+    let base = gearbox.params().clone();
+    let (lo, hi) = (opts.range.min_rpm, opts.range.max_rpm);
+    let build =
+        |rpm: f64| at_speed(&base, rpm).map_err(|source| ResponseError::Invalid { rpm, source });
+    let start_box = build(lo)?;
+    build(hi)?;
+    let modal = modal::analyse(&gearbox.linear_mesh())?;
+    let natural_hz = modal.natural_frequencies_hz();
+    let orbits = contact_orbits(
+        &start_box,
+        opts.samples_per_period,
+        Signal::Speed(Dof::Load),
+        &opts.shooting,
+    )
+    .map_err(ResponseError::NotPeriodic)?;
+    let start = orbits
+        .preferred()
+        .or(orbits.orbits.first())
+        .ok_or(ResponseError::NoStartOrbit { rpm: lo })?;
+    let start_orbit = crate::orbit::Orbit {
+        x0: State::from_column_slice(&start.steady.initial_state),
+        period: start.steady.period_s,
+        monodromy: Default::default(),
+        multipliers: start.multipliers.clone(),
+        residuals: start.residuals.clone(),
+        events_per_period: start.events_per_period,
+        stats: SolverStats::default(),
+    };
+    // Speeds between the validated ends validate too: only speed and power change.
+    let family = |rpm: f64| {
+        ContactSystem::owned(at_speed(&base, rpm).expect("speeds inside the validated range"))
+    };
+    let copts = ContinuationOptions {
+        range: (lo, hi),
+        max_step: 1.0 / opts.points.max(2) as f64,
+        initial_step: 0.5 / opts.points.max(2) as f64,
+        max_points: 20 * opts.points.max(2),
+        shooting: opts.shooting,
+        ..ContinuationOptions::default()
+    };
+    let branch = continue_orbit::<_, _, N_STATE, VARIATIONAL>(&family, &start_orbit, lo, &copts);
+    let mut stats = branch.stats;
+    let mut points = Vec::with_capacity(branch.points.len());
+    for p in &branch.points {
+        let g = at_speed(&base, p.parameter).expect("speeds inside the validated range");
+        let period = ContactSystem::owned(g.clone());
+        let period = crate::orbit::PeriodicSystem::period(&period);
+        let (steady, contact) = sample_orbit(
+            &g,
+            &p.x0,
+            period,
+            opts.samples_per_period,
+            Signal::Speed(Dof::Load),
+        )
+        .map_err(ResponseError::Sample)?;
+        stats.rhs_evals += steady.rhs_evals;
+        points.push(ResponsePoint {
+            speed_rpm: p.parameter,
+            dynamic_factor: steady.dynamic_factor,
+            load_speed_rms: steady.signal_rms,
+            contact_loss: contact.apart_fraction,
+            back_contact: contact.back_fraction,
+            stable: p.multipliers.stable,
+            max_modulus: p.multipliers.max_modulus,
+        });
+    }
+    let (dynamic_factor_peak, speed_at_peak_rpm) = points
+        .iter()
+        .filter(|p| p.stable)
+        .map(|p| (p.dynamic_factor[0].max(p.dynamic_factor[1]), p.speed_rpm))
+        .fold((f64::NAN, f64::NAN), |best, (df, n)| {
+            if best.0.is_nan() || df > best.0 {
+                (df, n)
+            } else {
+                best
+            }
+        });
+    let folds: Vec<f64> = branch
+        .bifurcations
+        .iter()
+        .filter(|b| b.kind == BifurcationKind::Fold)
+        .map(|b| b.parameter)
+        .collect();
+    let hysteresis_rpm = folds
+        .chunks(2)
+        .filter(|c| c.len() == 2)
+        .fold(0.0, |sum, c| sum + (c[1] - c[0]).abs());
+    let sweep = |direction| {
+        let (from, to) = match direction {
+            SweepDirection::Up => (lo, hi),
+            SweepDirection::Down => (hi, lo),
+        };
+        let g = at_speed(&base, from).expect("validated");
+        let settle = 0.25 * opts.sweep_time_s;
+        speed_sweep(
+            &g,
+            (from, to),
+            opts.sweep_time_s,
+            settle,
+            opts.points,
+            direction,
+        )
+    };
+    let (run_up, run_down) = if opts.sweep_time_s > 0.0 {
+        (
+            Some(sweep(SweepDirection::Up)),
+            Some(sweep(SweepDirection::Down)),
+        )
+    } else {
+        (None, None)
+    };
+    let sweep_hysteresis_rpm = match (&run_up, &run_down) {
+        (Some(u), Some(d)) if u.jump_size != 0.0 && d.jump_size != 0.0 => {
+            Some((u.jump_rpm - d.jump_rpm).abs())
+        }
+        _ => None,
+    };
+    let diagram = campbell(gearbox, &natural_hz, opts.range, opts.harmonics);
+    Ok(SpeedResponse {
+        range: opts.range,
+        backlash_m: [gearbox.meshes()[0].backlash, gearbox.meshes()[1].backlash],
+        branch: points,
+        bifurcations: branch.bifurcations,
+        branch_end: branch.end,
+        dynamic_factor_peak,
+        speed_at_peak_rpm,
+        hysteresis_rpm,
+        run_up,
+        run_down,
+        sweep_hysteresis_rpm,
+        crossings: diagram.crossings,
+        natural_hz,
+        stats,
+    })
+}

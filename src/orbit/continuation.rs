@@ -1,0 +1,418 @@
+//! Pseudo-arclength continuation of a periodic orbit in a parameter p (Keller, 1977; Seydel,
+//! "Practical bifurcation and stability analysis", 2010, section 4.5): the unknowns are
+//! z = (x0, p), scaled to comparable sizes; each step predicts along the branch's tangent and
+//! corrects with Newton on [x(T; x0, p) - x0; gauges; tangent . (z - z_pred)] = 0, so that
+//! folds are passed and the unstable branch between them is traced. Stability comes from the
+//! multipliers at every point; a fold shows as the tangent's p-component changing sign, a
+//! period doubling as a real multiplier leaving the unit circle through -1, a torus
+//! (Neimark-Sacker) bifurcation as a complex pair leaving it.
+
+use nalgebra::{DMatrix, DVector, SVector};
+use serde::Serialize;
+
+use super::multipliers::{floquet_multipliers, Multipliers};
+use super::shooting::{flow, flow_with_monodromy, least_squares, Orbit, ShootingOptions};
+use super::PeriodicSystem;
+use crate::solver::SolverStats;
+
+/// Relative step of the central difference in p, as a fraction of the parameter range.
+const PARAMETER_DIFFERENCE: f64 = 1e-5;
+/// Step growth after a corrector that converged in at most `EASY_ITERATIONS`.
+const STEP_GROWTH: f64 = 1.5;
+const EASY_ITERATIONS: usize = 3;
+
+/// Settings of a continuation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ContinuationOptions {
+    /// The parameter interval [min, max] to cover, in the parameter's unit.
+    pub range: (f64, f64),
+    /// First step along the branch, in scaled arclength (the range counts 1) (default 0.01).
+    pub initial_step: f64,
+    /// Smallest step before the continuation gives up (default 1e-5).
+    pub min_step: f64,
+    /// Largest step (default 0.02).
+    pub max_step: f64,
+    /// Points allowed (default 500).
+    pub max_points: usize,
+    /// Newton iterations per corrector (default 8).
+    pub corrector_iterations: usize,
+    /// +1 to start towards larger p, -1 towards smaller.
+    pub direction: f64,
+    /// Integration and convergence tolerances (those of shooting).
+    pub shooting: ShootingOptions,
+}
+
+impl Default for ContinuationOptions {
+    fn default() -> Self {
+        ContinuationOptions {
+            range: (0.0, 1.0),
+            initial_step: 0.01,
+            min_step: 1e-5,
+            max_step: 0.02,
+            max_points: 500,
+            corrector_iterations: 8,
+            direction: 1.0,
+            shooting: ShootingOptions::default(),
+        }
+    }
+}
+
+/// One orbit on the branch.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BranchPoint<const N: usize> {
+    /// The parameter, in its unit.
+    pub parameter: f64,
+    #[serde(skip)]
+    pub x0: SVector<f64, N>,
+    pub multipliers: Multipliers,
+    /// Newton iterations the corrector took.
+    pub corrector_iterations: usize,
+}
+
+crate::named_enum! {
+/// What changes at a bifurcation of the branch.
+pub enum BifurcationKind ("bifurcation") {
+    /// The branch turns back in the parameter (saddle-node): the response jumps here.
+    Fold = "fold",
+    /// A real multiplier passes -1: a subharmonic orbit of twice the period is born.
+    PeriodDoubling = "period_doubling",
+    /// A complex pair leaves the unit circle: a quasi-periodic (torus) motion is born.
+    Torus = "torus",
+}
+}
+
+/// A bifurcation located between two branch points.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Bifurcation {
+    pub kind: BifurcationKind,
+    /// Estimated parameter, in its unit (a fold's interpolated from the tangents).
+    pub parameter: f64,
+    /// The branch point after it.
+    pub point: usize,
+}
+
+/// Why the continuation ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum BranchEnd {
+    /// The branch left the parameter range.
+    Completed,
+    /// The corrector failed down to the smallest step at this parameter.
+    StepTooSmall { parameter: f64 },
+    /// The point limit was reached.
+    MaxPoints,
+}
+
+/// A traced branch of periodic orbits.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Branch<const N: usize> {
+    pub points: Vec<BranchPoint<N>>,
+    pub bifurcations: Vec<Bifurcation>,
+    pub end: BranchEnd,
+    pub stats: SolverStats,
+}
+
+/// The scaled unknowns and the systems of the family.
+struct Problem<'f, F, const N: usize> {
+    family: &'f F,
+    /// Scale of the residual rows (the system's own).
+    residual_scale: SVector<f64, N>,
+    /// Scale of the unknowns x0: the residual's, widened so that the branch's first tangent
+    /// weighs p as much as x0 (else a strongly speed-dependent orbit makes every arclength
+    /// step a tiny step in p).
+    scale: SVector<f64, N>,
+    p_scale: f64,
+    opts: ShootingOptions,
+    stats: SolverStats,
+}
+
+/// The residual rows, their Jacobian and the multipliers at one z.
+struct Linearised {
+    residual: DVector<f64>,
+    jacobian: DMatrix<f64>,
+    multipliers: Option<Multipliers>,
+}
+
+impl<F, S, const N: usize> Problem<'_, F, N>
+where
+    F: Fn(f64) -> S,
+    S: PeriodicSystem<N>,
+{
+    fn z_of(&self, x: &SVector<f64, N>, p: f64) -> DVector<f64> {
+        DVector::from_fn(N + 1, |i, _| {
+            if i < N {
+                x[i] / self.scale[i]
+            } else {
+                p / self.p_scale
+            }
+        })
+    }
+
+    fn split(&self, z: &DVector<f64>) -> (SVector<f64, N>, f64) {
+        (
+            SVector::from_fn(|i, _| z[i] * self.scale[i]),
+            z[N] * self.p_scale,
+        )
+    }
+
+    fn linearise<const M: usize>(&mut self, z: &DVector<f64>) -> Result<Linearised, String> {
+        let (x0, p) = self.split(z);
+        let sys = (self.family)(p);
+        let (xt, phi, s) = flow_with_monodromy::<S, N, M>(&sys, &x0, &self.opts)?;
+        accumulate(&mut self.stats, &s);
+        let dp = PARAMETER_DIFFERENCE * self.p_scale;
+        let (up, s1) = flow(&(self.family)(p + dp), &x0, &self.opts)?;
+        let (down, s2) = flow(&(self.family)(p - dp), &x0, &self.opts)?;
+        accumulate(&mut self.stats, &s1);
+        accumulate(&mut self.stats, &s2);
+        let gauges = sys.gauges();
+        let rows = N + gauges.len();
+        let mut jacobian = DMatrix::<f64>::zeros(rows, N + 1);
+        let mut residual = DVector::<f64>::zeros(rows);
+        for i in 0..N {
+            let r = self.residual_scale[i];
+            for j in 0..N {
+                let m = phi[(i, j)] - if i == j { 1.0 } else { 0.0 };
+                jacobian[(i, j)] = m * self.scale[j] / r;
+            }
+            jacobian[(i, N)] = (up[i] - down[i]) / (2.0 * dp) * self.p_scale / r;
+            residual[i] = (xt[i] - x0[i]) / r;
+        }
+        for (g, c) in gauges.iter().enumerate() {
+            let cs = c.component_mul(&self.scale);
+            let norm = cs.norm();
+            for j in 0..N {
+                jacobian[(N + g, j)] = cs[j] / norm;
+            }
+            residual[N + g] = c.dot(&x0) / norm;
+        }
+        Ok(Linearised {
+            residual,
+            jacobian,
+            multipliers: floquet_multipliers(&phi, sys.neutral_multipliers()),
+        })
+    }
+}
+
+fn accumulate(a: &mut SolverStats, b: &SolverStats) {
+    a.steps += b.steps;
+    a.rejected_steps += b.rejected_steps;
+    a.rhs_evals += b.rhs_evals;
+    a.events += b.events;
+}
+
+/// The unit null vector of `j` ((rows) x (N + 1), rank N), oriented along `previous`.
+fn tangent(j: &DMatrix<f64>, previous: &DVector<f64>) -> DVector<f64> {
+    let cols = j.ncols();
+    // Pad to square so that the SVD returns the whole right singular basis.
+    let rows = j.nrows().max(cols);
+    let mut padded = DMatrix::<f64>::zeros(rows, cols);
+    padded.view_mut((0, 0), (j.nrows(), cols)).copy_from(j);
+    let svd = padded.svd(false, true);
+    let v_t = svd.v_t.expect("v_t computed");
+    let smallest = svd.singular_values.imin();
+    let mut t = v_t.row(smallest).transpose();
+    if t.dot(previous) < 0.0 {
+        t = -t;
+    }
+    t
+}
+
+fn rms(v: &DVector<f64>) -> f64 {
+    (v.norm_squared() / v.len().max(1) as f64).sqrt()
+}
+
+/// Traces the branch through `start` (an orbit of `family(p0)`) across `opts.range`.
+/// M = N (N + 1).
+pub fn continue_orbit<F, S, const N: usize, const M: usize>(
+    family: &F,
+    start: &Orbit<N>,
+    p0: f64,
+    opts: &ContinuationOptions,
+) -> Branch<N>
+where
+    F: Fn(f64) -> S,
+    S: PeriodicSystem<N>,
+{
+    let (lo, hi) = opts.range;
+    let scale = family(p0).scale();
+    let mut problem = Problem {
+        family,
+        residual_scale: scale,
+        scale,
+        p_scale: (hi - lo).abs().max(f64::MIN_POSITIVE),
+        opts: opts.shooting,
+        stats: start.stats,
+    };
+    let mut z = problem.z_of(&start.x0, p0);
+    let mut points = vec![BranchPoint {
+        parameter: p0,
+        x0: start.x0,
+        multipliers: start.multipliers.clone(),
+        corrector_iterations: 0,
+    }];
+    let mut bifurcations = Vec::new();
+    let mut seed_direction = DVector::<f64>::zeros(N + 1);
+    seed_direction[N] = opts.direction.signum();
+    let mut tau = match problem.linearise::<M>(&z) {
+        Ok(l) => {
+            let t = tangent(&l.jacobian, &seed_direction);
+            let (tx, tp) = (t.rows(0, N).norm(), t[N].abs());
+            if tx > tp && tp > 0.0 {
+                // Rescale x0 so that the tangent's parts balance, and start again from there.
+                let widen = tx / tp;
+                problem.scale *= widen;
+                z = problem.z_of(&start.x0, p0);
+                let mut t = t;
+                for i in 0..N {
+                    t[i] /= widen;
+                }
+                t.normalize()
+            } else {
+                t
+            }
+        }
+        Err(_) => {
+            return Branch {
+                points,
+                bifurcations,
+                end: BranchEnd::StepTooSmall { parameter: p0 },
+                stats: problem.stats,
+            }
+        }
+    };
+    let mut ds = opts.initial_step;
+    let end = loop {
+        if points.len() >= opts.max_points {
+            break BranchEnd::MaxPoints;
+        }
+        let predicted = &z + &tau * ds;
+        match correct::<F, S, N, M>(&mut problem, &predicted, &tau, opts) {
+            Some((z_new, lin, iterations)) => {
+                let tau_new = tangent(&lin.jacobian, &tau);
+                let (x0, p) = problem.split(&z_new);
+                if p < lo.min(hi) || p > hi.max(lo) {
+                    break BranchEnd::Completed;
+                }
+                let Some(multipliers) = lin.multipliers else {
+                    break BranchEnd::StepTooSmall { parameter: p };
+                };
+                let previous = points.last().expect("the start");
+                detect(
+                    previous,
+                    &multipliers,
+                    p,
+                    &tau,
+                    &tau_new,
+                    problem.p_scale,
+                    points.len(),
+                    &mut bifurcations,
+                );
+                points.push(BranchPoint {
+                    parameter: p,
+                    x0,
+                    multipliers,
+                    corrector_iterations: iterations,
+                });
+                z = z_new;
+                tau = tau_new;
+                if iterations <= EASY_ITERATIONS {
+                    ds = (ds * STEP_GROWTH).min(opts.max_step);
+                }
+            }
+            None => {
+                ds *= 0.5;
+                if ds < opts.min_step {
+                    break BranchEnd::StepTooSmall {
+                        parameter: problem.split(&z).1,
+                    };
+                }
+            }
+        }
+    };
+    Branch {
+        points,
+        bifurcations,
+        end,
+        stats: problem.stats,
+    }
+}
+
+/// Newton from `predicted` on the residual rows plus the arclength row.
+fn correct<F, S, const N: usize, const M: usize>(
+    problem: &mut Problem<'_, F, N>,
+    predicted: &DVector<f64>,
+    tau: &DVector<f64>,
+    opts: &ContinuationOptions,
+) -> Option<(DVector<f64>, Linearised, usize)>
+where
+    F: Fn(f64) -> S,
+    S: PeriodicSystem<N>,
+{
+    let mut z = predicted.clone();
+    for iteration in 0..=opts.corrector_iterations {
+        let lin = problem.linearise::<M>(&z).ok()?;
+        if rms(&lin.residual) < opts.shooting.tolerance {
+            return Some((z, lin, iteration));
+        }
+        if iteration == opts.corrector_iterations {
+            return None;
+        }
+        let rows = lin.jacobian.nrows();
+        let mut a = DMatrix::<f64>::zeros(rows + 1, N + 1);
+        a.view_mut((0, 0), (rows, N + 1)).copy_from(&lin.jacobian);
+        a.row_mut(rows).copy_from(&tau.transpose());
+        let mut b = DVector::<f64>::zeros(rows + 1);
+        b.rows_mut(0, rows).copy_from(&(-&lin.residual));
+        b[rows] = -tau.dot(&(&z - predicted));
+        let dz = least_squares(a, &b)?;
+        if !dz.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        z += dz;
+    }
+    None
+}
+
+/// Records the bifurcations between the last point and the new one.
+#[allow(clippy::too_many_arguments)]
+fn detect<const N: usize>(
+    previous: &BranchPoint<N>,
+    multipliers: &Multipliers,
+    p: f64,
+    tau_old: &DVector<f64>,
+    tau_new: &DVector<f64>,
+    p_scale: f64,
+    point: usize,
+    out: &mut Vec<Bifurcation>,
+) {
+    let (a, b) = (tau_old[N], tau_new[N]);
+    if a * b < 0.0 {
+        // Where the tangent's p-component vanishes, linearly between the two points.
+        let w = a / (a - b);
+        let parameter = previous.parameter + w * (p - previous.parameter);
+        out.push(Bifurcation {
+            kind: BifurcationKind::Fold,
+            parameter,
+            point,
+        });
+        let _ = p_scale;
+    }
+    let (_, neg_before, complex_before) = previous.multipliers.outside();
+    let (_, neg_after, complex_after) = multipliers.outside();
+    let mid = 0.5 * (previous.parameter + p);
+    if neg_before != neg_after {
+        out.push(Bifurcation {
+            kind: BifurcationKind::PeriodDoubling,
+            parameter: mid,
+            point,
+        });
+    }
+    if complex_before != complex_after {
+        out.push(Bifurcation {
+            kind: BifurcationKind::Torus,
+            parameter: mid,
+            point,
+        });
+    }
+}

@@ -1,0 +1,59 @@
+//! Periodic orbits of piecewise-smooth, time-periodic systems: Newton shooting with the
+//! monodromy matrix from the variational equations ([`shooting`]), their Floquet multipliers,
+//! and pseudo-arclength continuation in a parameter with fold, period-doubling and torus
+//! detection ([`continuation`]). Generic over the system: the gearbox with backlash is one
+//! ([`crate::model::ContactSystem`]), a one-DOF clearance oscillator in the tests another.
+
+mod continuation;
+mod multipliers;
+mod shooting;
+mod variational;
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::solver::Switched;
+
+pub use continuation::{
+    continue_orbit, Bifurcation, BifurcationKind, Branch, BranchEnd, BranchPoint,
+    ContinuationOptions,
+};
+pub use multipliers::{floquet_multipliers, Multipliers};
+pub use shooting::scaled_rms;
+pub use shooting::{
+    flow, flow_with_monodromy, shoot, Orbit, ShootingError, ShootingOptions, ShootingStatus,
+};
+pub use variational::Variational;
+
+/// A [`Switched`] system whose field repeats with a period, so that it may have periodic
+/// orbits.
+pub trait PeriodicSystem<const N: usize>: Switched<N> {
+    /// The period T of the field, s.
+    fn period(&self) -> f64;
+    /// Makes the piece that the state (t, y) lies in the active one.
+    fn enter(&self, t: f64, y: &SVector<f64, N>);
+    /// Gradient of guard `index` in y, and its partial derivative in t, at (t, y): the normal
+    /// of the switching surface, which the saltation matrix needs.
+    fn guard_gradient(&self, index: usize, t: f64, y: &SVector<f64, N>) -> (SVector<f64, N>, f64);
+    /// Rows c with c . x0 = 0 that pick one orbit out of a family of equivalent ones (for the
+    /// gearbox: no rigid-body angle offset, no rigid-body momentum). None by default.
+    fn gauges(&self) -> Vec<SVector<f64, N>> {
+        Vec::new()
+    }
+    /// How many multipliers are exactly 1 by construction (the neutral directions the gauges
+    /// remove); they are left out of the stability verdict.
+    fn neutral_multipliers(&self) -> usize {
+        0
+    }
+    /// Typical size of each state component in its unit: the scale of convergence tests.
+    fn scale(&self) -> SVector<f64, N>;
+    /// J(t, y) X, the variational equations' right-hand side; a system with a sparse or
+    /// structured Jacobian overrides it (the product is most of a variational step's work).
+    fn jacobian_product(
+        &self,
+        t: f64,
+        y: &SVector<f64, N>,
+        x: &SMatrix<f64, N, N>,
+    ) -> SMatrix<f64, N, N> {
+        self.jacobian(t, y) * x
+    }
+}
