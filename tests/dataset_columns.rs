@@ -1,7 +1,8 @@
 //! The dataset's columns are its interface: users' queries name them. Their names, order and
 //! types were taken from a dataset written before the columns were declared in one place
-//! (`gearsweep run studies/teeth.toml`, issue 11) and must not change by accident. One
-//! deliberate change since (issue 12): whole-number keys are integer columns.
+//! (`gearsweep run studies/teeth.toml`, issue 11) and must not change by accident. The
+//! deliberate changes since: whole-number keys are integer columns (issue 12); the backlash
+//! keys, the contact and speed-response metrics and the event count were added (issue 13).
 
 use gearsweep::row::{amplitude_names, variant_columns, ColumnValues};
 use gearsweep::study::parse_study;
@@ -68,6 +69,8 @@ const COLUMNS: &[(&str, &str)] = &[
     ("mesh2.face_width", "F64"),
     ("mesh2.helix_angle_deg", "F64"),
     ("mesh.fourier_terms", "I64"),
+    ("mesh1.backlash", "F64"),
+    ("mesh2.backlash", "F64"),
     ("driver_torque_profile", "Text"),
     ("load_torque_profile", "Text"),
     ("mesh_phase", "Text"),
@@ -163,10 +166,22 @@ const COLUMNS: &[(&str, &str)] = &[
     ("mesh_force_min_1_n", "F64"),
     ("dynamic_factor_2", "F64"),
     ("mesh_force_min_2_n", "F64"),
+    ("contact_loss_fraction_1", "F64"),
+    ("back_contact_fraction_1", "F64"),
+    ("impact_1", "Text"),
+    ("contact_loss_fraction_2", "F64"),
+    ("back_contact_fraction_2", "F64"),
+    ("impact_2", "Text"),
+    ("periodic_orbits", "U32"),
+    ("coexisting_orbits", "Flag"),
+    ("dynamic_factor_peak", "F64"),
+    ("speed_at_peak_rpm", "F64"),
+    ("hysteresis_rpm", "F64"),
     ("transient_residual", "F64"),
     ("steps", "U64"),
     ("rejected_steps", "U64"),
     ("rhs_evals", "U64"),
+    ("events", "U64"),
     ("wall_s", "F64"),
 ];
 

@@ -131,8 +131,8 @@ fn parameters_round_trip_through_their_keys() {
     assert_eq!(p.meshes[1].kv_ratio, 0.35);
     // 23 of the seed model, 13 of the gear errors, 2 of the drive and load models, 2 mesh
     // damping ratios, 2 of the tooth geometry, 4 tooth faults, 4 profile shifts, 2 face
-    // widths, 2 helix angles, 1 Fourier series length.
-    assert_eq!(ParamKey::columns().count(), 55);
+    // widths, 2 helix angles, 1 Fourier series length, 2 backlashes.
+    assert_eq!(ParamKey::columns().count(), 57);
     assert_eq!(N_DOF, 6);
 }
 

@@ -240,6 +240,7 @@ fn the_shipped_studies_are_valid() {
         ("shaft-stiffness", 2500),
         ("teeth", 63),
         ("lhs-stiffness", 1000),
+        ("backlash", 15),
     ] {
         let path = format!("{}/studies/{file}.toml", env!("CARGO_MANIFEST_DIR"));
         let s = parse_study(&std::fs::read_to_string(&path).unwrap())

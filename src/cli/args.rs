@@ -255,4 +255,7 @@ pub struct BenchArgs {
     /// Simulated time per run, s.
     #[arg(long, default_value_t = 100.0)]
     pub t_end: f64,
+    /// Backlash of both meshes for the nonlinear timings, m (0: skip them).
+    #[arg(long, default_value_t = 50e-6, value_name = "M")]
+    pub backlash: f64,
 }

@@ -3,7 +3,8 @@
 
 use std::time::Instant;
 
-use gearsweep::model::Preset;
+use gearsweep::model::{ContactSystem, ParamKey, Preset, N_STATE};
+use gearsweep::orbit::{flow, shoot, ShootingOptions};
 use gearsweep::simulation::{simulate, SimulationOptions};
 use gearsweep::solver::Method;
 
@@ -132,6 +133,63 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         "time integration to the same steady state ({t_steady:.2} s: transient to 1e-3, then one {window:.4} s window): median {:.1} ms; {int_evals} rhs evals; shooting is {:.0}x faster",
         1e3 * integrated,
         integrated / shot
+    );
+    if args.backlash > 0.0 {
+        backlash(args, shot)?;
+    }
+    Ok(())
+}
+
+/// The seed with backlash against the linear seed, runs interleaved: the integration with
+/// every contact change located, and one nonlinear periodic orbit by shooting.
+fn backlash(args: &BenchArgs, linear_shot: f64) -> Result<(), CliError> {
+    let mut p = Preset::Seed.params();
+    p.set(ParamKey::MeshBacklashBoth, args.backlash);
+    let nonlinear = p.validate().map_err(CliError::input)?;
+    let linear = Preset::Seed.params().validate().map_err(CliError::input)?;
+    let settings = SimulationOptions {
+        t_end: args.t_end,
+        ..SimulationOptions::default()
+    }
+    .validate()
+    .map_err(CliError::input)?;
+    let (mut lin, mut non, mut events) = (Vec::new(), Vec::new(), 0);
+    for _ in 0..args.repeats {
+        for (g, out) in [(&linear, &mut lin), (&nonlinear, &mut non)] {
+            let started = Instant::now();
+            let r = simulate(g, &settings).map_err(|e| CliError::Internal(e.to_string()))?;
+            out.push(started.elapsed().as_secs_f64());
+            events = events.max(r.solver.stats.events);
+        }
+    }
+    let (l, n) = (median(lin), median(non));
+    println!(
+        "backlash {:.0} um, rk45, {} s interleaved with the linear seed: median {n:.3} s against {l:.3} s ({:.2}x), {events} contact changes located",
+        args.backlash * 1e6,
+        args.t_end,
+        n / l
+    );
+    // One orbit: Newton shooting from the static start warmed up as in sweeps.
+    let sys = ContactSystem::new(&nonlinear, 0.0, &nonlinear.initial_state());
+    let opts = ShootingOptions::default();
+    let mut x = nonlinear.initial_state();
+    for _ in 0..40 {
+        x = flow(&sys, &x, &opts).map_err(CliError::Internal)?.0;
+    }
+    let mut times = Vec::new();
+    let mut iterations = 0;
+    for _ in 0..args.repeats.max(5) {
+        let started = Instant::now();
+        let orbit = shoot::<_, N_STATE, { N_STATE * (N_STATE + 1) }>(&sys, &x, &opts)
+            .map_err(|e| CliError::Internal(e.to_string()))?;
+        times.push(started.elapsed().as_secs_f64());
+        iterations = orbit.residuals.len();
+    }
+    let t = median(times);
+    println!(
+        "one nonlinear periodic orbit (Newton with the variational equations, {iterations} residual evaluations, from 40 periods of warm-up): median {:.1} ms, {:.1}x the linear shooting",
+        1e3 * t,
+        t / linear_shot
     );
     Ok(())
 }

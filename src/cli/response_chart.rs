@@ -83,13 +83,10 @@ fn draw_panel(
 ) -> PlotResult {
     let (lo, hi) = (r.range.min_rpm, r.range.max_rpm);
     let sweeps: Vec<&SpeedSweep> = [&r.run_up, &r.run_down].into_iter().flatten().collect();
-    let mut y_max = r.branch.iter().map(panel.branch).fold(0.0, f64::max);
-    if let Some(f) = panel.sweep {
-        for s in &sweeps {
-            y_max = s.points.iter().map(f).fold(y_max, f64::max);
-        }
-    }
-    let y_max = if y_max > 0.0 { y_max * 1.12 } else { 1.0 };
+    // The axis follows the branch: a sweep that ran into an instability is clipped at the
+    // top rather than flattening everything else.
+    let y_max = r.branch.iter().map(panel.branch).fold(0.0, f64::max);
+    let y_max = if y_max > 0.0 { y_max * 1.25 } else { 1.0 };
     let mut chart = ChartBuilder::on(area)
         .margin(15)
         .x_label_area_size(45)

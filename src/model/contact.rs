@@ -18,66 +18,11 @@ use std::cell::Cell;
 
 use serde::Serialize;
 
+use super::flank::{Contact, ContactPattern, IN_CONTACT};
 use super::frequencies::CharacteristicFrequencies;
 use super::gearbox::{Gearbox, Mesh, State, StateMatrix, N_DOF, N_STATE};
 use crate::orbit::PeriodicSystem;
 use crate::solver::{OdeSystem, Switched};
-
-/// Which flanks of a mesh touch.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Contact {
-    /// The drive flanks (s >= 0); always, for a mesh without backlash.
-    Drive,
-    /// No contact (-b < s < 0).
-    Apart,
-    /// The back flanks (s <= -b).
-    Back,
-}
-
-/// The contact of mesh 1 and mesh 2.
-pub type ContactPattern = [Contact; 2];
-
-/// Both meshes on their drive flanks: the linear model's, and every run's start.
-pub const IN_CONTACT: ContactPattern = [Contact::Drive, Contact::Drive];
-
-impl Contact {
-    /// The contact at stretch `s` (m) of a mesh with backlash `b` (m).
-    #[inline]
-    pub fn of(s: f64, b: f64) -> Contact {
-        if s >= 0.0 || b == 0.0 {
-            Contact::Drive
-        } else if s > -b {
-            Contact::Apart
-        } else {
-            Contact::Back
-        }
-    }
-
-    /// The stretch offset of the engaged flank (0 for the drive flank, b for the back one),
-    /// `None` while apart.
-    #[inline]
-    pub fn offset(self, b: f64) -> Option<f64> {
-        match self {
-            Contact::Drive => Some(0.0),
-            Contact::Apart => None,
-            Contact::Back => Some(b),
-        }
-    }
-}
-
-impl Mesh {
-    /// Tooth force on the piece `contact` with stiffness `k` (N/m), stretch `s` (m) and
-    /// deflection rate `rate` (m/s), N.
-    #[inline(always)]
-    pub fn contact_force(&self, contact: Contact, k: f64, s: f64, rate: f64) -> f64 {
-        match contact {
-            Contact::Drive => k * s + self.damping * rate,
-            Contact::Apart => 0.0,
-            Contact::Back => k * (s + self.backlash) + self.damping * rate,
-        }
-    }
-}
 
 impl Gearbox {
     /// True when a mesh has backlash, so that the mesh force is piecewise.
@@ -107,7 +52,11 @@ impl Gearbox {
     #[inline]
     pub fn contact_at(&self, t: f64, x: &State) -> ContactPattern {
         let q = &x.as_slice()[..N_DOF];
-        [0, 1].map(|i| Contact::of(self.stretch(i, t, q), self.meshes[i].backlash))
+        let [m1, m2] = &self.meshes;
+        [
+            Contact::of(self.stretch(0, t, q), m1.backlash),
+            Contact::of(self.stretch(1, t, q), m2.backlash),
+        ]
     }
 
     /// The state derivative on the contact piece `contact` (equations (5)-(10) with the
@@ -115,18 +64,44 @@ impl Gearbox {
     #[inline(always)]
     pub fn derivative_in(&self, t: f64, x: &State, contact: ContactPattern) -> State {
         let (q, v) = x.as_slice().split_at(N_DOF);
-        let force = |i: usize, k: f64| {
-            let m = &self.meshes[i];
-            m.contact_force(contact[i], k, self.stretch(i, t, q), m.deflection(v))
-        };
+        let [m1, m2] = self.meshes();
+        // Written out rather than mapped over the meshes: `array::map` does not inline here
+        // and cost half the run.
         if self.is_periodic() {
             // The seed's form: time-phased stiffness, constant torques, no errors.
-            let w = [0, 1].map(|i| force(i, self.meshes[i].stiffness(t)));
-            self.derivative_from_forces(x, w, (self.driver_torque, self.load_torque))
+            let w1 = contact[0].force(
+                m1.stiffness(t),
+                m1.deflection(q),
+                m1.deflection(v),
+                m1.damping,
+                m1.backlash,
+            );
+            let w2 = contact[1].force(
+                m2.stiffness(t),
+                m2.deflection(q),
+                m2.deflection(v),
+                m2.damping,
+                m2.backlash,
+            );
+            self.derivative_from_forces(x, [w1, w2], (self.driver_torque, self.load_torque))
         } else {
-            let w = [0, 1].map(|i| force(i, self.mesh_stiffness(i, t, q)));
+            let (s1, s2) = (self.stretch(0, t, q), self.stretch(1, t, q));
+            let w1 = contact[0].force(
+                self.mesh_stiffness(0, t, q),
+                s1,
+                m1.deflection(v),
+                m1.damping,
+                m1.backlash,
+            );
+            let w2 = contact[1].force(
+                self.mesh_stiffness(1, t, q),
+                s2,
+                m2.deflection(v),
+                m2.damping,
+                m2.backlash,
+            );
             let torques = self.torques(t, x[N_DOF], x[2 * N_DOF - 1]);
-            self.hold_prescribed_driver(self.derivative_from_forces(x, w, torques))
+            self.hold_prescribed_driver(self.derivative_from_forces(x, [w1, w2], torques))
         }
     }
 }
@@ -334,19 +309,23 @@ impl PeriodicSystem<N_STATE> for ContactSystem<'_> {
     fn jacobian_product(&self, t: f64, _y: &State, x: &StateMatrix) -> StateMatrix {
         let g = &self.gearbox;
         let contact = self.contact.get();
-        let k = [g.meshes()[0].stiffness(t), g.meshes()[1].stiffness(t)];
+        let [m1, m2] = g.meshes();
+        // The engaged meshes' stiffness (0 while apart: no force, no damping).
+        let engaged = |m: &Mesh, c: Contact| {
+            if c == Contact::Apart {
+                (0.0, 0.0)
+            } else {
+                (m.stiffness(t), m.damping)
+            }
+        };
+        let ((k1, c1), (k2, c2)) = (engaged(m1, contact[0]), engaged(m2, contact[1]));
         let mut out = StateMatrix::zeros();
         for j in 0..N_STATE {
             let col = State::from_column_slice(x.column(j).as_slice());
             let (q, v) = col.as_slice().split_at(N_DOF);
-            let w = [0, 1].map(|i| {
-                let m = &g.meshes()[i];
-                match contact[i] {
-                    Contact::Apart => 0.0,
-                    _ => k[i] * m.deflection(q) + m.damping * m.deflection(v),
-                }
-            });
-            out.set_column(j, &g.derivative_from_forces(&col, w, (0.0, 0.0)));
+            let w1 = k1 * m1.deflection(q) + c1 * m1.deflection(v);
+            let w2 = k2 * m2.deflection(q) + c2 * m2.deflection(v);
+            out.set_column(j, &g.derivative_from_forces(&col, [w1, w2], (0.0, 0.0)));
         }
         out
     }

@@ -10,9 +10,9 @@
 use nalgebra::{SMatrix, SVector};
 use serde::Serialize;
 
-use super::contact::{Contact, ContactPattern};
 use super::dof::Dof;
 use super::errors::GearErrors;
+use super::flank::{Contact, ContactPattern};
 use super::iso6336::IsoStiffness;
 use super::loads::{DriverModel, LoadModel, Loading, MeshPhase};
 use super::mesh_shape::{MeshShape, ShapeContact};
@@ -472,11 +472,12 @@ impl Gearbox {
         if m.backlash > 0.0 {
             let stretch = self.stretch(index, t, q);
             let contact = Contact::of(stretch, m.backlash);
-            return m.contact_force(
-                contact,
+            return contact.force(
                 self.mesh_stiffness(index, t, q),
                 stretch,
                 m.deflection(v),
+                m.damping,
+                m.backlash,
             );
         }
         self.mesh_force(index, t, q) + m.damping * m.deflection(v)

@@ -11,6 +11,7 @@ mod contact;
 mod cycles;
 mod dof;
 mod errors;
+mod flank;
 mod frequencies;
 mod gearbox;
 mod iso6336;
@@ -29,12 +30,11 @@ mod validate;
 
 pub use base::{unused_by_all, BaseError, BaseSpec};
 pub use choices::{model_combinations, ModelChoice, Models, Policy};
-pub use contact::{
-    Contact, ContactPattern, ContactShare, ContactSystem, ContactTally, Impact, IN_CONTACT,
-};
+pub use contact::{ContactShare, ContactSystem, ContactTally, Impact};
 pub use cycles::cos_cycles;
 pub use dof::{Dof, ToothedGear};
 pub use errors::{GearErrors, MeshErrors};
+pub use flank::{Contact, ContactPattern, IN_CONTACT};
 pub use frequencies::{
     harmonic_name, CharacteristicFrequencies, FrequencyKind, NamedFrequency, SIDEBAND_ORDERS,
 };

@@ -107,7 +107,13 @@ impl OdeSystem<N_STATE> for RampSystem<'_> {
         let w = [0, 1].map(|i| {
             let m = &self.gearbox.meshes()[i];
             let s = self.gearbox.stretch(i, t, q);
-            m.contact_force(pattern[i], self.stiffness(i, t), s, m.deflection(v))
+            pattern[i].force(
+                self.stiffness(i, t),
+                s,
+                m.deflection(v),
+                m.damping,
+                m.backlash,
+            )
         });
         let torques = (self.gearbox.driver_torque(), self.gearbox.load_torque());
         let mut d = self.gearbox.derivative_from_forces(x, w, torques);
@@ -213,7 +219,13 @@ pub fn speed_sweep(
             let (q, v) = x.as_slice().split_at(N_DOF);
             let m = &gearbox.meshes()[i];
             let s = gearbox.stretch(i, t, q);
-            let w = m.contact_force(contact[i], sys.stiffness(i, t), s, m.deflection(v));
+            let w = contact[i].force(
+                sys.stiffness(i, t),
+                s,
+                m.deflection(v),
+                m.damping,
+                m.backlash,
+            );
             peak[bin][i] = peak[bin][i].max(w / static_force[i]);
             if contact[i] == crate::model::Contact::Apart {
                 apart[bin][i] += 1;

@@ -58,6 +58,9 @@ pub enum Metric {
     DynamicFactorMax,
     /// dynamic_factor_1 or dynamic_factor_2.
     DynamicFactor(usize),
+    /// The largest dynamic factor of a stable orbit over the speed range (from the speed
+    /// response's continuation; needs `analysis.response_points`).
+    DynamicFactorPeak,
     /// RMS of the analysed signal's fluctuation.
     SignalRms,
     /// Amplitude at a characteristic frequency: index into the amplitude columns, and name.
@@ -70,6 +73,7 @@ impl Metric {
         match self {
             Metric::DynamicFactorMax => "dynamic_factor_max".into(),
             Metric::DynamicFactor(i) => format!("dynamic_factor_{i}"),
+            Metric::DynamicFactorPeak => "dynamic_factor_peak".into(),
             Metric::SignalRms => "signal_rms".into(),
             Metric::Amplitude(_, name) => format!("amp_{name}"),
         }
@@ -80,6 +84,7 @@ impl Metric {
         match self {
             Metric::DynamicFactorMax => row.dynamic_factor[0].max(row.dynamic_factor[1]),
             Metric::DynamicFactor(i) => row.dynamic_factor[i - 1],
+            Metric::DynamicFactorPeak => row.dynamic_factor_peak,
             Metric::SignalRms => row.signal_rms,
             Metric::Amplitude(i, _) => row.amplitudes[*i],
         }

@@ -154,7 +154,11 @@ pub fn flow_with_monodromy<S: PeriodicSystem<N>, const N: usize, const M: usize>
     sys.enter(0.0, x0);
     let var = Variational::<S, N, M>::new(sys);
     let y0 = Variational::<S, N, M>::pack(x0, &SMatrix::identity());
-    let mut st = Rk45::new(&var, 0.0, y0, opts.stepper());
+    let stepper = StepperOptions {
+        error_components: N,
+        ..opts.stepper()
+    };
+    let mut st = Rk45::new(&var, 0.0, y0, stepper);
     let out = integrate_switched(
         &var,
         &mut st,

@@ -7,7 +7,7 @@ use std::ops::ControlFlow;
 use nalgebra::SVector;
 use serde::Serialize;
 
-use super::{DenseOutput, SolverStats, Stepper};
+use super::{DenseOutput, SolverStats, StepError, Stepper};
 
 /// Output times t0 + k / rate, k = 0..count.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -107,7 +107,7 @@ where
             };
         }
         if let Err(e) = stepper.step(t_end) {
-            break super::events::termination_of(e);
+            break termination_of(e);
         }
         let t_new = stepper.t();
         if k >= grid.count || grid.time(k) > t_new {
@@ -130,5 +130,14 @@ where
         stats: stepper.stats(),
         t_reached: stepper.t(),
         samples: k,
+    }
+}
+
+/// The termination a step error ends a run with.
+pub(super) fn termination_of(e: StepError) -> Termination {
+    match e {
+        StepError::StepSizeUnderflow { t, h } => Termination::StepSizeUnderflow { t, h },
+        StepError::NonFinite { t } => Termination::NonFinite { t },
+        StepError::SingularMatrix { t } => Termination::SingularMatrix { t },
     }
 }

@@ -13,8 +13,8 @@ use std::ops::ControlFlow;
 
 use nalgebra::SVector;
 
-use super::driver::{SampleGrid, SolveOutcome, Termination};
-use super::{DenseOutput, OdeSystem, StepError, Stepper};
+use super::driver::{termination_of, SampleGrid, SolveOutcome, Termination};
+use super::{DenseOutput, OdeSystem, Stepper};
 
 /// Root-finding tolerance on t, in units of the time's spacing (SciPy's brentq `xtol = 4 eps`).
 const ROOT_ULPS: f64 = 4.0;
@@ -230,14 +230,6 @@ where
         stats,
         t_reached: stepper.t(),
         samples: k,
-    }
-}
-
-pub(super) fn termination_of(e: StepError) -> Termination {
-    match e {
-        StepError::StepSizeUnderflow { t, h } => Termination::StepSizeUnderflow { t, h },
-        StepError::NonFinite { t } => Termination::NonFinite { t },
-        StepError::SingularMatrix { t } => Termination::SingularMatrix { t },
     }
 }
 

@@ -101,6 +101,10 @@ pub struct StepperOptions {
     pub first_step: Option<f64>,
     /// BDF Jacobian evaluation policy (default [`JacobianPolicy::EveryStep`]).
     pub jacobian: JacobianPolicy,
+    /// RK45 controls the error of the first this many components only (default all). A
+    /// variational system leaves its sensitivities out, as CVODES does with
+    /// `errconS = false`: the steps the state needs also integrate its sensitivities well.
+    pub error_components: usize,
 }
 
 impl Default for StepperOptions {
@@ -111,6 +115,7 @@ impl Default for StepperOptions {
             max_step: f64::INFINITY,
             first_step: None,
             jacobian: JacobianPolicy::EveryStep,
+            error_components: usize::MAX,
         }
     }
 }

@@ -24,7 +24,8 @@ pub fn error_scale<const N: usize>(
     a.zip_map(b, |x, y| atol + rtol * x.abs().max(y.abs()))
 }
 
-/// RMS of e ./ (atol + rtol max(|a|, |b|)) in one pass: the error norm of a step from a to b.
+/// RMS of e ./ (atol + rtol max(|a|, |b|)) over the first `components` entries, in one pass:
+/// the error norm of a step from a to b.
 #[inline]
 pub fn scaled_rms<const N: usize>(
     e: &SVector<f64, N>,
@@ -32,9 +33,11 @@ pub fn scaled_rms<const N: usize>(
     b: &SVector<f64, N>,
     rtol: f64,
     atol: f64,
+    components: usize,
 ) -> f64 {
+    let n = N.min(components);
     let mut sum = 0.0;
-    for i in 0..N {
+    for i in 0..n {
         let (x, y) = (a[i].abs(), b[i].abs());
         // A plain comparison, not f64::max: NaN handling is not needed here (a NaN makes
         // the sum NaN either way) and costs several instructions per element.
@@ -42,7 +45,7 @@ pub fn scaled_rms<const N: usize>(
         let r = e[i] / (atol + rtol * m);
         sum += r * r;
     }
-    (sum / N as f64).sqrt()
+    (sum / n as f64).sqrt()
 }
 
 /// Empirical first step (Hairer, Norsett and Wanner, "Solving ODEs I", sec. II.4), as SciPy's

@@ -191,7 +191,15 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Rk45<'_, S, N> {
             k[0] = self.f;
             let (y_new, error) = rk_step(self.sys, &Self::TABLEAU, t, &self.y, h, k);
             self.stats.rhs_evals += STAGES as u64;
-            let error_norm = scaled_rms(&error, &self.y, &y_new, self.opts.rtol, self.opts.atol);
+            let (rtol, atol) = (self.opts.rtol, self.opts.atol);
+            let error_norm = scaled_rms(
+                &error,
+                &self.y,
+                &y_new,
+                rtol,
+                atol,
+                self.opts.error_components,
+            );
             if !error_norm.is_finite() {
                 return Err(StepError::NonFinite { t });
             }

@@ -117,6 +117,12 @@ pub(super) fn optimize(
         span: raw.span(),
     };
     let metric = metric(&at, r.metric.as_ref(), harmonics)?;
+    if metric == Metric::DynamicFactorPeak && analysis.response_points == 0 {
+        return Err(at.err(
+            "metric",
+            "dynamic_factor_peak is the worst dynamic factor over the speed range: set analysis.response_points (and analysis.speed_range_rpm)".to_string(),
+        ));
+    }
     let variables = design_variables(&at, r.variables.as_deref(), axes)?;
     let resonance = resonance(&at, r, base, harmonics, analysis)?;
     let constraints = r
@@ -188,7 +194,8 @@ impl Located<'_> {
     }
 }
 
-/// The minimised column: a dynamic factor, the signal RMS or an `amp_` column.
+/// The minimised column: a dynamic factor (at the operating point or the worst over the
+/// speed range), the signal RMS or an `amp_` column.
 fn metric(
     at: &Located,
     raw: Option<&Spanned<String>>,
@@ -202,6 +209,7 @@ fn metric(
         ("dynamic_factor_max", Metric::DynamicFactorMax),
         ("dynamic_factor_1", Metric::DynamicFactor(1)),
         ("dynamic_factor_2", Metric::DynamicFactor(2)),
+        ("dynamic_factor_peak", Metric::DynamicFactorPeak),
         ("signal_rms", Metric::SignalRms),
     ];
     if let Some((_, m)) = fixed.iter().find(|(n, _)| *n == text) {
