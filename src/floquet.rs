@@ -113,11 +113,20 @@ pub struct FloquetAnalysis {
     pub rhs_evals: u64,
 }
 
-/// The monodromy matrix over the shared period, and the RHS evaluations it took.
+/// The monodromy matrix over the shared period, and the RHS evaluations it took. A gearbox
+/// with backlash is analysed with its meshes held in contact (the linear model): the
+/// multipliers of its own orbits come from [`crate::nonlinear::contact_orbits`].
 pub fn monodromy(gearbox: &Gearbox) -> Result<(StateMatrix, f64, u64), FloquetError> {
     if !gearbox.is_periodic() {
         return Err(FloquetError::NotPeriodic);
     }
+    let linear;
+    let gearbox = if gearbox.has_backlash() {
+        linear = gearbox.linear_mesh();
+        &linear
+    } else {
+        gearbox
+    };
     let period = 1.0 / CharacteristicFrequencies::of(gearbox).mesh_common_hz;
     // Two columns are known exactly: the rigid-body rotation u (K u = 0) stays put and the
     // rigid-body spin (C u = 0, K u = 0) advances the angles by T u. With them in place of
@@ -252,6 +261,14 @@ pub fn orbit(
     samples_per_period: usize,
     signal: Signal,
 ) -> Result<PeriodicSteadyState, FloquetError> {
+    // The linear model's orbit, as for the monodromy matrix.
+    let linear;
+    let gearbox = if gearbox.has_backlash() {
+        linear = gearbox.linear_mesh();
+        &linear
+    } else {
+        gearbox
+    };
     let (xp, mut rhs_evals) = solve_period(gearbox, State::zeros(), period, true)?;
     // (1 - Phi) x0 = xp, singular along the rigid-body pair: solve in the least-squares
     // sense with those directions dropped (the orbit's rigid offset is immaterial).

@@ -151,6 +151,17 @@ fn response_metrics(row: &mut VariantRow, gearbox: &Gearbox, study: &Study, rang
             row.dynamic_factor_peak = r.dynamic_factor_peak;
             row.speed_at_peak_rpm = r.speed_at_peak_rpm;
             row.hysteresis_rpm = r.hysteresis_rpm;
+            if r.unstable_rpm > 0.0 {
+                let sep = if row.status_reason.is_empty() {
+                    ""
+                } else {
+                    "; "
+                };
+                row.status_reason = format!(
+                    "{}{sep}the periodic orbit is unstable over {:.1} rpm of the speed range: the motion there is not periodic and dynamic_factor_peak leaves it out",
+                    row.status_reason, r.unstable_rpm
+                );
+            }
             if r.branch_end != BranchEnd::Completed {
                 let sep = if row.status_reason.is_empty() {
                     ""

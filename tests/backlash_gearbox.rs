@@ -174,3 +174,46 @@ fn shooting_reproduces_the_long_integration_with_backlash() {
     // Far below the linear model's 1.86 / 2.10: the clearance changes the answer.
     assert!(m.dynamic_factor[0] > 1.95 && m.dynamic_factor[1] > 2.2);
 }
+
+#[test]
+fn the_speed_response_without_backlash_is_the_linear_frequency_response() {
+    use gearsweep::campbell::SpeedRange;
+    use gearsweep::nonlinear::{speed_response, ResponseOptions};
+    let g = Preset::Seed.params().validate().unwrap();
+    let opts = ResponseOptions {
+        range: SpeedRange::new(860.0, 900.0).unwrap(),
+        points: 8,
+        sweep_time_s: 0.0,
+        samples_per_period: 256,
+        harmonics: 2,
+        shooting: ShootingOptions::default(),
+    };
+    let r = speed_response(&g, &opts).unwrap();
+    assert!(r.bifurcations.is_empty(), "{:?}", r.bifurcations);
+    assert!(r.branch.len() >= 8);
+    // Monotonic in speed: no fold.
+    assert!(r.branch.windows(2).all(|w| w[1].speed_rpm > w[0].speed_rpm));
+    // Each point against the linear shooting at its speed (torque held: power scaled).
+    for p in r.branch.iter().step_by(3) {
+        let mut params = Preset::Seed.params();
+        params.power_w *= p.speed_rpm / params.speed_rpm;
+        params.speed_rpm = p.speed_rpm;
+        let linear = gearsweep::floquet::periodic_steady_state(
+            &params.validate().unwrap(),
+            256,
+            Signal::Speed(Dof::Load),
+        )
+        .unwrap();
+        for i in 0..2 {
+            let (a, b) = (p.dynamic_factor[i], linear.dynamic_factor[i]);
+            assert!(
+                (a - b).abs() < 1e-4 * b,
+                "{} rpm mesh {}: {a} against {b}",
+                p.speed_rpm,
+                i + 1
+            );
+        }
+        let rms = linear.signal_rms;
+        assert!((p.load_speed_rms - rms).abs() < 1e-4 * rms);
+    }
+}

@@ -191,7 +191,7 @@ fn branch() -> Branch<2> {
         max_points: 3000,
         ..ContinuationOptions::default()
     };
-    continue_orbit::<_, _, 2, 6>(&Oscillator::at, &orbit, LOW, &opts)
+    continue_orbit::<_, _, 2, 6>(&|w| Ok(Oscillator::at(w)), &orbit, LOW, &opts)
 }
 
 #[test]

@@ -46,6 +46,11 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
         args.harmonics,
     );
     let stability = stability_scan(&params, range, args.stability_points)?;
+    if gearbox.has_backlash() {
+        eprintln!(
+            "note: with backlash, the modes, Campbell crossings and Floquet scan are the linear model's (both flanks held in contact); the nonlinear orbits, their stability and the speed response come from `gearsweep response`"
+        );
+    }
 
     if args.json {
         println!(

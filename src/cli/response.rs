@@ -84,7 +84,7 @@ pub fn run(args: &ResponseArgs) -> Result<(), CliError> {
             b[0] * 1e6,
             b[1] * 1e6
         );
-        let foot = "gearsweep response; blue: periodic orbit by continuation (solid stable, dashed unstable), purple dots: folds; red/green: run-up/run-down envelopes; grey dashes: Campbell crossings of the mean-stiffness model";
+        let foot = "gearsweep response; blue: periodic orbit by continuation (solid stable, dashed unstable), purple dots: folds, black: period doublings and tori; red/green: run-up/run-down envelopes; grey dashes: Campbell crossings of the mean-stiffness model";
         write_with(&png, |tmp| {
             plot_response(tmp, &response, &title, foot)
                 .map_err(|e| CliError::Internal(format!("plotting {}: {e}", png.display())))
@@ -117,8 +117,8 @@ fn print_summary(preset: &Preset, r: &SpeedResponse) {
         println!("  {} at {:.1} rpm", b.kind, b.parameter);
     }
     println!(
-        "largest stable dynamic factor {:.3} at {:.1} rpm; coexistence width {:.1} rpm",
-        r.dynamic_factor_peak, r.speed_at_peak_rpm, r.hysteresis_rpm
+        "largest stable dynamic factor {:.3} at {:.1} rpm; coexistence width {:.1} rpm; unstable over {:.1} rpm of the branch",
+        r.dynamic_factor_peak, r.speed_at_peak_rpm, r.hysteresis_rpm, r.unstable_rpm
     );
     for s in [&r.run_up, &r.run_down].into_iter().flatten() {
         println!(

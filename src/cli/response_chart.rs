@@ -111,9 +111,15 @@ fn draw_panel(
             5,
             CROSSING.stroke_width(1),
         ))?;
+        // Labels near the right edge go left of their line, so that they stay inside.
+        let x = if c.speed_rpm > lo + 0.85 * (hi - lo) {
+            c.speed_rpm - 0.1 * (hi - lo)
+        } else {
+            c.speed_rpm
+        };
         chart.draw_series(std::iter::once(Text::new(
             c.description.clone(),
-            (c.speed_rpm, y_max * 0.97),
+            (x, y_max * 0.97),
             (FONT, 14).into_font().color(&GREY),
         )))?;
     }

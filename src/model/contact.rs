@@ -222,7 +222,7 @@ impl<'a> ContactSystem<'a> {
             return 1.0;
         }
         let s = self.gearbox.stretch(mesh, t, q);
-        if index % GUARDS_PER_MESH == 0 {
+        if index.is_multiple_of(GUARDS_PER_MESH) {
             s
         } else {
             s + b

@@ -201,7 +201,9 @@ pub fn speed_sweep(
         let q = &x.as_slice()[..N_DOF];
         for (i, m) in gearbox.meshes().iter().enumerate() {
             let departure = (m.deflection(q) - static_deflection[i]).abs();
-            if !(departure <= DIVERGENCE * static_deflection[i].abs()) {
+            // NaN counts as departed.
+            let within = departure <= DIVERGENCE * static_deflection[i].abs();
+            if !within {
                 let rpm = from_rpm + (to_rpm - from_rpm) * (t - settle).max(0.0) / duration;
                 return ControlFlow::Break(format!(
                     "mesh {} deflection left {DIVERGENCE}x its static value at {rpm:.1} rpm: the response grows without bound there",

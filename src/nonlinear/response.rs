@@ -88,6 +88,10 @@ pub struct SpeedResponse {
     /// Width of the speed intervals where orbits coexist (between paired folds), rpm; 0
     /// without folds.
     pub hysteresis_rpm: f64,
+    /// Length of the branch (in rpm, summed over its segments) where the orbit is unstable:
+    /// there the motion is not this periodic orbit, and `dynamic_factor_peak` does not
+    /// cover it.
+    pub unstable_rpm: f64,
     pub run_up: Option<SpeedSweep>,
     pub run_down: Option<SpeedSweep>,
     /// Width between the run-up's and the run-down's jumps, rpm (when both swept).
@@ -140,9 +144,12 @@ pub fn speed_response(
         events_per_period: start.events_per_period,
         stats: SolverStats::default(),
     };
-    // Speeds between the validated ends validate too: only speed and power change.
+    // A corrector may wander outside the range (or to a negative speed): that gearbox is
+    // refused and the step halved.
     let family = |rpm: f64| {
-        ContactSystem::owned(at_speed(&base, rpm).expect("speeds inside the validated range"))
+        at_speed(&base, rpm)
+            .map(ContactSystem::owned)
+            .map_err(|e| e.to_string())
     };
     let copts = ContinuationOptions {
         range: (lo, hi),
@@ -199,6 +206,10 @@ pub fn speed_response(
         .chunks(2)
         .filter(|c| c.len() == 2)
         .fold(0.0, |sum, c| sum + (c[1] - c[0]).abs());
+    let unstable_rpm = points
+        .windows(2)
+        .filter(|w| !w[0].stable && !w[1].stable)
+        .fold(0.0, |sum, w| sum + (w[1].speed_rpm - w[0].speed_rpm).abs());
     let sweep = |direction| {
         let (from, to) = match direction {
             SweepDirection::Up => (lo, hi),
@@ -239,6 +250,7 @@ pub fn speed_response(
         dynamic_factor_peak,
         speed_at_peak_rpm,
         hysteresis_rpm,
+        unstable_rpm,
         run_up,
         run_down,
         sweep_hysteresis_rpm,

@@ -135,7 +135,7 @@ struct Linearised {
 
 impl<F, S, const N: usize> Problem<'_, F, N>
 where
-    F: Fn(f64) -> S,
+    F: Fn(f64) -> Result<S, String>,
     S: PeriodicSystem<N>,
 {
     fn z_of(&self, x: &SVector<f64, N>, p: f64) -> DVector<f64> {
@@ -157,12 +157,12 @@ where
 
     fn linearise<const M: usize>(&mut self, z: &DVector<f64>) -> Result<Linearised, String> {
         let (x0, p) = self.split(z);
-        let sys = (self.family)(p);
+        let sys = (self.family)(p)?;
         let (xt, phi, s) = flow_with_monodromy::<S, N, M>(&sys, &x0, &self.opts)?;
         accumulate(&mut self.stats, &s);
         let dp = PARAMETER_DIFFERENCE * self.p_scale;
-        let (up, s1) = flow(&(self.family)(p + dp), &x0, &self.opts)?;
-        let (down, s2) = flow(&(self.family)(p - dp), &x0, &self.opts)?;
+        let (up, s1) = flow(&(self.family)(p + dp)?, &x0, &self.opts)?;
+        let (down, s2) = flow(&(self.family)(p - dp)?, &x0, &self.opts)?;
         accumulate(&mut self.stats, &s1);
         accumulate(&mut self.stats, &s2);
         let gauges = sys.gauges();
@@ -223,7 +223,8 @@ fn rms(v: &DVector<f64>) -> f64 {
 }
 
 /// Traces the branch through `start` (an orbit of `family(p0)`) across `opts.range`.
-/// M = N (N + 1).
+/// `family` builds the system at a parameter value, or says why it cannot (a corrector that
+/// wanders out of the family's domain then fails and the step is halved). M = N (N + 1).
 pub fn continue_orbit<F, S, const N: usize, const M: usize>(
     family: &F,
     start: &Orbit<N>,
@@ -231,11 +232,21 @@ pub fn continue_orbit<F, S, const N: usize, const M: usize>(
     opts: &ContinuationOptions,
 ) -> Branch<N>
 where
-    F: Fn(f64) -> S,
+    F: Fn(f64) -> Result<S, String>,
     S: PeriodicSystem<N>,
 {
     let (lo, hi) = opts.range;
-    let scale = family(p0).scale();
+    let scale = match family(p0) {
+        Ok(sys) => sys.scale(),
+        Err(_) => {
+            return Branch {
+                points: Vec::new(),
+                bifurcations: Vec::new(),
+                end: BranchEnd::StepTooSmall { parameter: p0 },
+                stats: start.stats,
+            }
+        }
+    };
     let mut problem = Problem {
         family,
         residual_scale: scale,
@@ -346,7 +357,7 @@ fn correct<F, S, const N: usize, const M: usize>(
     opts: &ContinuationOptions,
 ) -> Option<(DVector<f64>, Linearised, usize)>
 where
-    F: Fn(f64) -> S,
+    F: Fn(f64) -> Result<S, String>,
     S: PeriodicSystem<N>,
 {
     let mut z = predicted.clone();

@@ -236,14 +236,12 @@ fn damped<S: PeriodicSystem<N>, const N: usize>(
     let mut lambda = 1.0;
     while lambda > MIN_DAMPING {
         let trial = x0 + dx * lambda;
-        match flow(sys, &trial, opts) {
-            Ok((xt, s)) => {
-                add(stats, &s);
-                if scaled_rms(&(xt - trial), &scale) < (1.0 - 0.25 * lambda) * norm {
-                    return lambda;
-                }
+        // A trial whose period fails to integrate counts as no decrease.
+        if let Ok((xt, s)) = flow(sys, &trial, opts) {
+            add(stats, &s);
+            if scaled_rms(&(xt - trial), &scale) < (1.0 - 0.25 * lambda) * norm {
+                return lambda;
             }
-            Err(_) => {}
         }
         lambda *= 0.5;
     }

@@ -57,9 +57,9 @@ fn first_crossing<const N: usize, S: Switched<N>, D: DenseOutput<N>>(
     y1: &SVector<f64, N>,
 ) -> Option<Crossing> {
     let mut first: Option<Crossing> = None;
-    for guard in 0..sys.guard_count() {
+    for (guard, &sign) in signs.iter().enumerate().take(sys.guard_count()) {
         let g1 = sys.guard(guard, t1, y1);
-        if g1 == 0.0 || g1.signum() == signs[guard] {
+        if g1 == 0.0 || g1.signum() == sign {
             continue;
         }
         let upper = first.map_or(t1, |c| c.t);
@@ -74,17 +74,17 @@ fn first_crossing<const N: usize, S: Switched<N>, D: DenseOutput<N>>(
         // earlier bound has already changed brackets there instead.
         let (hi, g_hi) = if upper < t1 {
             let v = g(upper);
-            if v == 0.0 || v.signum() == signs[guard] {
+            if v == 0.0 || v.signum() == sign {
                 continue;
             }
             (upper, v)
         } else {
             (t1, g1)
         };
-        let t = bracketed_root(g, t0, hi, signs[guard], g_hi);
+        let t = bracketed_root(g, t0, hi, sign, g_hi);
         first = Some(Crossing {
             guard,
-            rising: signs[guard] < 0.0,
+            rising: sign < 0.0,
             t,
         });
     }
@@ -157,6 +157,10 @@ where
     St: Restart<N>,
     F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
 {
+    assert!(
+        sys.guard_count() <= MAX_GUARDS,
+        "at most {MAX_GUARDS} guards are supported"
+    );
     let mut signs = [0.0; MAX_GUARDS];
     let refresh = |signs: &mut [f64; MAX_GUARDS], t: f64, y: &SVector<f64, N>| {
         for (i, s) in signs.iter_mut().enumerate().take(sys.guard_count()) {
