@@ -283,3 +283,58 @@ fn keys_lists_every_canonical_key() {
         assert!(text.contains(k), "{k}");
     }
 }
+
+#[test]
+fn response_and_orbits_refuse_what_they_cannot_do() {
+    rejects(&["response", "--points", "1"], "--points 1 is outside");
+    rejects(&["response", "--speed-range", "900:800"], "speed range");
+    rejects(&["response", "--sweep-time=-1"], "--sweep-time");
+    rejects(
+        &[
+            "response",
+            "--set",
+            "mesh.backlash=1e-5",
+            "--mesh-phase",
+            "rotation",
+        ],
+        "periodic system",
+    );
+    rejects(&["simulate", "--orbits"], "--orbits needs backlash");
+}
+
+#[test]
+fn response_json_holds_the_branch_and_both_sweeps() {
+    let out = gearsweep(&[
+        "response",
+        "--set",
+        "mesh.backlash=20e-6",
+        "--speed-range",
+        "810:830",
+        "--points",
+        "4",
+        "--sweep-time",
+        "0.5",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let branch = v["branch"].as_array().unwrap();
+    assert!(branch.len() >= 4, "{} points", branch.len());
+    let first = branch[0]["speed_rpm"].as_f64().unwrap();
+    assert!((first - 810.0).abs() < 1e-9);
+    assert!(branch
+        .iter()
+        .all(|p| p["dynamic_factor"][0].as_f64().unwrap() > 1.0));
+    assert_eq!(v["backlash_m"][0].as_f64(), Some(20e-6));
+    for sweep in ["run_up", "run_down"] {
+        assert!(
+            !v[sweep]["points"].as_array().unwrap().is_empty(),
+            "{sweep}"
+        );
+    }
+    assert!(v["branch_end"]["kind"].as_str() == Some("completed"));
+}

@@ -242,6 +242,11 @@ pub struct SimulateArgs {
     /// Print one JSON object on stdout instead of the text summary.
     #[arg(long)]
     pub json: bool,
+    /// With backlash, also find the periodic orbits by shooting from three starts (the
+    /// linear orbit, the static state, a separated start): each with its stability and
+    /// contact pattern, so coexisting orbits show.
+    #[arg(long)]
+    pub orbits: bool,
     /// Also write report.json, spectrum.csv, timeseries.csv and two PNG spectra into DIR.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,

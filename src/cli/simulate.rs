@@ -1,6 +1,11 @@
 //! `gearsweep simulate`: one gearbox, from preset and overrides to report, files and plots.
 
+use gearsweep::nonlinear::{contact_orbits, PeriodicOrbits};
+use gearsweep::orbit::ShootingOptions;
 use gearsweep::simulation::{simulate, SimulationReport};
+
+/// Samples per period of each orbit found with `--orbits`.
+const ORBIT_SAMPLES: usize = 512;
 
 use super::job::SimulateJob;
 use super::output::{self, report_json};
@@ -9,9 +14,30 @@ use super::{CliError, SimulateArgs};
 pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     let job = SimulateJob::from_args(args)?;
     super::dataset_dir::out_folder(args.out.as_deref())?;
+    if args.orbits && !(job.gearbox.has_backlash() && job.gearbox.is_periodic()) {
+        return Err(CliError::Input(
+            "--orbits needs backlash (mesh.backlash > 0) and the periodic form (mesh_phase = time, constant torques, torque driver and load, no gear errors); the linear orbit is `gearsweep modes`' and `run`'s steady_state = \"periodic\"".into(),
+        ));
+    }
     let report = simulate(&job.gearbox, &job.settings)
         .map_err(|e| CliError::Internal(format!("modal analysis failed: {e}")))?;
-    let json = report_json(&job, &report);
+    let orbits = if args.orbits {
+        let signal = job.settings.options().signal;
+        let found = contact_orbits(
+            &job.gearbox,
+            ORBIT_SAMPLES,
+            signal,
+            &ShootingOptions::default(),
+        )
+        .map_err(|e| CliError::Internal(format!("shooting failed: {e}")))?;
+        Some(found)
+    } else {
+        None
+    };
+    let mut json = report_json(&job, &report);
+    if let Some(found) = &orbits {
+        json["periodic_orbits"] = serde_json::to_value(found).expect("orbits serialise");
+    }
     if args.json {
         println!(
             "{}",
@@ -19,6 +45,9 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         );
     } else {
         print_summary(&job, &report);
+        if let Some(found) = &orbits {
+            print_orbits(found);
+        }
     }
     if let Some(dir) = &args.out {
         output::write_outputs(dir, &job, &report, &json)?;
@@ -112,8 +141,47 @@ fn print_summary(job: &SimulateJob, r: &SimulationReport) {
             m.signal_rms,
             o.signal.unit()
         );
+        if job.gearbox.has_backlash() {
+            let c = &m.contact;
+            println!(
+                "contact (share of the window): mesh 1 apart {:.4}, back flank {:.4} ({}); mesh 2 apart {:.4}, back flank {:.4} ({}); {} contact changes located",
+                c.apart_fraction[0], c.back_fraction[0], c.impact[0],
+                c.apart_fraction[1], c.back_fraction[1], c.impact[1],
+                s.stats.events
+            );
+        }
     }
     for n in &r.notes {
         println!("note: {n}");
+    }
+}
+
+fn print_orbits(found: &PeriodicOrbits) {
+    println!(
+        "periodic orbits by shooting ({} found):",
+        found.orbits.len()
+    );
+    for o in &found.orbits {
+        let c = &o.contact;
+        println!(
+            "  from the {} start: DF {:.4} / {:.4}, max |mu| {:.4} ({}), apart {:.3} / {:.3}, back {:.3} / {:.3}, {} switches per period, Newton residuals {}",
+            o.start,
+            o.steady.dynamic_factor[0],
+            o.steady.dynamic_factor[1],
+            o.multipliers.max_modulus,
+            if o.multipliers.stable { "stable" } else { "unstable" },
+            c.apart_fraction[0],
+            c.apart_fraction[1],
+            c.back_fraction[0],
+            c.back_fraction[1],
+            o.events_per_period,
+            o.residuals.iter().map(|r| format!("{r:.1e}")).collect::<Vec<_>>().join(" ")
+        );
+    }
+    for a in &found.attempts {
+        println!("  {} start: {} ({})", a.start, a.status, a.note);
+    }
+    if found.orbits.iter().all(|o| !o.multipliers.stable) {
+        println!("  no stable periodic orbit: the steady motion is not periodic with the mesh period (subharmonic, quasi-periodic or chaotic); the integration above is the answer");
     }
 }
