@@ -99,13 +99,10 @@ fn contact_variant(
         let mut result = integrated_variant(row, gearbox, study, range);
         result.row.periodic_orbits = count;
         result.row.coexisting = coexisting;
-        let sep = if result.row.status_reason.is_empty() {
-            ""
-        } else {
-            "; "
-        };
-        result.row.status_reason =
-            format!("{}{sep}{why}: integrated instead", result.row.status_reason);
+        append_reason(
+            &mut result.row.status_reason,
+            &format!("{why}: integrated instead"),
+        );
         return result;
     };
     let mut row = row;
@@ -136,8 +133,10 @@ fn contact_variant(
     }
 }
 
-/// The worst dynamic factor over the study's speed range, from the continuation.
+/// The worst dynamic factor over the study's speed range, from the continuation (its time
+/// added to the row's `wall_s`).
 fn response_metrics(row: &mut VariantRow, gearbox: &Gearbox, study: &Study, range: SpeedRange) {
+    let started = Instant::now();
     let opts = ResponseOptions {
         range,
         points: study.analysis.response_points,
@@ -152,37 +151,23 @@ fn response_metrics(row: &mut VariantRow, gearbox: &Gearbox, study: &Study, rang
             row.speed_at_peak_rpm = r.speed_at_peak_rpm;
             row.hysteresis_rpm = r.hysteresis_rpm;
             if r.unstable_rpm > 0.0 {
-                let sep = if row.status_reason.is_empty() {
-                    ""
-                } else {
-                    "; "
-                };
-                row.status_reason = format!(
-                    "{}{sep}the periodic orbit is unstable over {:.1} rpm of the speed range: the motion there is not periodic and dynamic_factor_peak leaves it out",
-                    row.status_reason, r.unstable_rpm
-                );
+                append_reason(&mut row.status_reason, &format!("the periodic orbit is unstable over {:.1} rpm of the speed range: the motion there is not periodic and dynamic_factor_peak leaves it out", r.unstable_rpm));
             }
             if r.branch_end != BranchEnd::Completed {
-                let sep = if row.status_reason.is_empty() {
-                    ""
-                } else {
-                    "; "
-                };
-                row.status_reason = format!(
-                    "{}{sep}speed response ended early ({:?}): dynamic_factor_peak covers only the traced part",
-                    row.status_reason, r.branch_end
-                );
+                append_reason(&mut row.status_reason, &format!("speed response ended early ({:?}): dynamic_factor_peak covers only the traced part", r.branch_end));
             }
         }
-        Err(e) => {
-            let sep = if row.status_reason.is_empty() {
-                ""
-            } else {
-                "; "
-            };
-            row.status_reason = format!("{}{sep}speed response: {e}", row.status_reason);
-        }
+        Err(e) => append_reason(&mut row.status_reason, &format!("speed response: {e}")),
     }
+    row.wall_s += started.elapsed().as_secs_f64();
+}
+
+/// Appends `text` to a row's reason, after a separator when it already holds one.
+fn append_reason(reason: &mut String, text: &str) {
+    if !reason.is_empty() {
+        reason.push_str("; ");
+    }
+    reason.push_str(text);
 }
 
 /// A row with the variant's parameters and models, every metric NaN or absent.
@@ -289,7 +274,7 @@ fn integrated_variant(
     {
         match floquet::analyse(gearbox) {
             Ok(f) => set_floquet(&mut row, &f),
-            Err(e) => row.status_reason = format!("{}; Floquet: {e}", row.status_reason),
+            Err(e) => append_reason(&mut row.status_reason, &format!("Floquet: {e}")),
         }
     }
     let spectrum = spectrum_rows(&report, study.output.spectra);

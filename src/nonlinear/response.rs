@@ -155,7 +155,7 @@ pub fn speed_response(
         range: (lo, hi),
         max_step: 1.0 / opts.points.max(2) as f64,
         initial_step: 0.5 / opts.points.max(2) as f64,
-        max_points: 20 * opts.points.max(2),
+        max_points: 50 * opts.points.max(2),
         shooting: opts.shooting,
         ..ContinuationOptions::default()
     };

@@ -20,6 +20,9 @@ const PARAMETER_DIFFERENCE: f64 = 1e-5;
 /// Step growth after a corrector that converged in at most `EASY_ITERATIONS`.
 const STEP_GROWTH: f64 = 1.5;
 const EASY_ITERATIONS: usize = 3;
+/// The smallest share of the tangent taken as the parameter's when capping a step (see
+/// [`ContinuationOptions::max_step`]).
+pub const MIN_PARAMETER_SHARE: f64 = 0.2;
 
 /// Settings of a continuation.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -30,7 +33,10 @@ pub struct ContinuationOptions {
     pub initial_step: f64,
     /// Smallest step before the continuation gives up (default 1e-5).
     pub min_step: f64,
-    /// Largest step (default 0.02).
+    /// Largest step in the parameter, as a share of the range (default 0.02). Where the
+    /// branch runs steeply in x0 (a resonance peak) the arclength step may be up to
+    /// 1 / [`MIN_PARAMETER_SHARE`] times longer, so that a sharp peak costs tens of points,
+    /// not hundreds.
     pub max_step: f64,
     /// Points allowed (default 500).
     pub max_points: usize,
@@ -158,7 +164,9 @@ where
     fn linearise<const M: usize>(&mut self, z: &DVector<f64>) -> Result<Linearised, String> {
         let (x0, p) = self.split(z);
         let sys = (self.family)(p)?;
-        let (xt, phi, s) = flow_with_monodromy::<S, N, M>(&sys, &x0, &self.opts)?;
+        let (xt, s0) = flow(&sys, &x0, &self.opts)?;
+        let (_, phi, s) = flow_with_monodromy::<S, N, M>(&sys, &x0, &self.opts.for_monodromy())?;
+        accumulate(&mut self.stats, &s0);
         accumulate(&mut self.stats, &s);
         let dp = PARAMETER_DIFFERENCE * self.p_scale;
         let (up, s1) = flow(&(self.family)(p + dp)?, &x0, &self.opts)?;
@@ -328,7 +336,8 @@ where
                 z = z_new;
                 tau = tau_new;
                 if iterations <= EASY_ITERATIONS {
-                    ds = (ds * STEP_GROWTH).min(opts.max_step);
+                    let share = tau[N].abs().max(MIN_PARAMETER_SHARE);
+                    ds = (ds * STEP_GROWTH).min(opts.max_step / share);
                 }
             }
             None => {

@@ -1,7 +1,8 @@
 //! Newton shooting for a periodic orbit: find x0 with x(T; x0) = x0. Each iteration
-//! integrates the state and its variational equations over one period (every switch located),
-//! which gives the residual r = x(T) - x0 and the monodromy matrix Phi = dx(T)/dx0, and
-//! solves (Phi - 1) dx = -r together with the gauge rows in the least-squares sense. Newton
+//! integrates the state over one period for the residual r = x(T) - x0, and the state with
+//! its variational equations (at a looser tolerance) for the monodromy matrix
+//! Phi = dx(T)/dx0, every switch located, and solves (Phi - 1) dx = -r together with the
+//! gauge rows in the least-squares sense. Newton
 //! converges quadratically near an orbit whose multipliers avoid 1 (Keller, 1968; Seydel,
 //! "Practical bifurcation and stability analysis", 2010, section 7.3).
 
@@ -32,6 +33,12 @@ pub struct ShootingOptions {
     pub tolerance: f64,
     /// Newton iterations allowed (default 12).
     pub max_iterations: usize,
+    /// Relative and absolute tolerance of the monodromy matrix's integration (defaults
+    /// 1e-6 and 1e-9). Newton's residual is integrated at `rtol`; its Jacobian needs less: an
+    /// error e in the Jacobian adds only e times the residual to each step, so the iteration
+    /// stays quadratic down to residuals of about e, and the multipliers are good to ~e.
+    pub monodromy_rtol: f64,
+    pub monodromy_atol: f64,
 }
 
 impl Default for ShootingOptions {
@@ -41,11 +48,22 @@ impl Default for ShootingOptions {
             atol: 1e-11,
             tolerance: 1e-7,
             max_iterations: 12,
+            monodromy_rtol: 1e-6,
+            monodromy_atol: 1e-9,
         }
     }
 }
 
 impl ShootingOptions {
+    /// The options of the monodromy matrix's integration.
+    pub fn for_monodromy(&self) -> ShootingOptions {
+        ShootingOptions {
+            rtol: self.monodromy_rtol,
+            atol: self.monodromy_atol,
+            ..*self
+        }
+    }
+
     fn stepper(&self) -> StepperOptions {
         StepperOptions {
             rtol: self.rtol,
@@ -219,7 +237,7 @@ fn newton_update<S: PeriodicSystem<N>, const N: usize>(
     dx.iter().all(|v| v.is_finite()).then_some(dx)
 }
 
-/// The Newton step's length factor: 1 when the full step lowers the residual enough
+/// The Newton step's length factor, and x(T) at the accepted trial: 1 when the full step lowers the residual enough
 /// (Armijo's test), else halved until it does, down to [`MIN_DAMPING`] (taken anyway). Far
 /// from an orbit of a nonsmooth system the full step often overshoots into another contact
 /// pattern; the damped step keeps Newton in the orbit's basin (Deuflhard, "Newton methods
@@ -231,7 +249,7 @@ fn damped<S: PeriodicSystem<N>, const N: usize>(
     norm: f64,
     opts: &ShootingOptions,
     stats: &mut SolverStats,
-) -> f64 {
+) -> (f64, Option<(SVector<f64, N>, u64)>) {
     let scale = sys.scale();
     let mut lambda = 1.0;
     while lambda > MIN_DAMPING {
@@ -240,12 +258,12 @@ fn damped<S: PeriodicSystem<N>, const N: usize>(
         if let Ok((xt, s)) = flow(sys, &trial, opts) {
             add(stats, &s);
             if scaled_rms(&(xt - trial), &scale) < (1.0 - 0.25 * lambda) * norm {
-                return lambda;
+                return (lambda, Some((xt, s.events)));
             }
         }
         lambda *= 0.5;
     }
-    lambda
+    (lambda, None)
 }
 
 /// Smallest Newton step factor tried.
@@ -267,12 +285,19 @@ pub fn shoot<S: PeriodicSystem<N>, const N: usize, const M: usize>(
         reason,
         stats,
     };
+    // x(T) of the current x0 and its switch count, when the line search already has them.
+    let mut known: Option<(SVector<f64, N>, u64)> = None;
     loop {
-        let (xt, phi, s) = match flow_with_monodromy::<S, N, M>(sys, &x0, opts) {
-            Ok(v) => v,
-            Err(e) => return Err(fail(ShootingStatus::Failed, residuals, e, stats)),
+        let (xt, events) = match known.take() {
+            Some(v) => v,
+            None => match flow(sys, &x0, opts) {
+                Ok((xt, s)) => {
+                    add(&mut stats, &s);
+                    (xt, s.events)
+                }
+                Err(e) => return Err(fail(ShootingStatus::Failed, residuals, e, stats)),
+            },
         };
-        add(&mut stats, &s);
         let r = xt - x0;
         let norm = scaled_rms(&r, &scale);
         residuals.push(norm);
@@ -280,7 +305,22 @@ pub fn shoot<S: PeriodicSystem<N>, const N: usize, const M: usize>(
             let reason = "the residual is not finite".to_string();
             return Err(fail(ShootingStatus::Failed, residuals, reason, stats));
         }
-        if norm < opts.tolerance {
+        let converged = norm < opts.tolerance;
+        if !converged && residuals.len() > opts.max_iterations {
+            let reason = format!(
+                "no periodic orbit within {} iterations",
+                opts.max_iterations
+            );
+            return Err(fail(ShootingStatus::NotConverged, residuals, reason, stats));
+        }
+        let phi = match flow_with_monodromy::<S, N, M>(sys, &x0, &opts.for_monodromy()) {
+            Ok((_, phi, s)) => {
+                add(&mut stats, &s);
+                phi
+            }
+            Err(e) => return Err(fail(ShootingStatus::Failed, residuals, e, stats)),
+        };
+        if converged {
             let multipliers =
                 floquet_multipliers(&phi, sys.neutral_multipliers()).ok_or_else(|| {
                     let reason = "the Schur decomposition of the monodromy matrix did not converge";
@@ -297,21 +337,16 @@ pub fn shoot<S: PeriodicSystem<N>, const N: usize, const M: usize>(
                 monodromy: phi,
                 multipliers,
                 residuals,
-                events_per_period: s.events,
+                events_per_period: events,
                 stats,
             });
-        }
-        if residuals.len() > opts.max_iterations {
-            let reason = format!(
-                "no periodic orbit within {} iterations",
-                opts.max_iterations
-            );
-            return Err(fail(ShootingStatus::NotConverged, residuals, reason, stats));
         }
         let Some(dx) = newton_update(sys, &x0, &r, &phi) else {
             let reason = "the Newton system could not be solved".to_string();
             return Err(fail(ShootingStatus::Failed, residuals, reason, stats));
         };
-        x0 += damped(sys, &x0, &dx, norm, opts, &mut stats) * dx;
+        let (lambda, trial) = damped(sys, &x0, &dx, norm, opts, &mut stats);
+        x0 += lambda * dx;
+        known = trial;
     }
 }
