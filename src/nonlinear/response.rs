@@ -15,7 +15,8 @@ use crate::floquet::FloquetError;
 use crate::modal::{self, ModalError};
 use crate::model::{ContactSystem, Dof, Gearbox, GearboxParams, ParamError, State, N_STATE};
 use crate::orbit::{
-    continue_orbit, Bifurcation, BifurcationKind, BranchEnd, ContinuationOptions, ShootingOptions,
+    continue_orbit, Bifurcation, BifurcationKind, BranchEnd, BranchPoint, ContinuationOptions,
+    Orbit, PeriodicSystem, ShootingOptions,
 };
 use crate::simulation::Signal;
 use crate::solver::SolverStats;
@@ -122,28 +123,8 @@ pub fn speed_response(
         |rpm: f64| at_speed(&base, rpm).map_err(|source| ResponseError::Invalid { rpm, source });
     let start_box = build(lo)?;
     build(hi)?;
-    let modal = modal::analyse(&gearbox.linear_mesh())?;
-    let natural_hz = modal.natural_frequencies_hz();
-    let orbits = contact_orbits(
-        &start_box,
-        opts.samples_per_period,
-        Signal::Speed(Dof::Load),
-        &opts.shooting,
-    )
-    .map_err(ResponseError::NotPeriodic)?;
-    let start = orbits
-        .preferred()
-        .or(orbits.orbits.first())
-        .ok_or(ResponseError::NoStartOrbit { rpm: lo })?;
-    let start_orbit = crate::orbit::Orbit {
-        x0: State::from_column_slice(&start.steady.initial_state),
-        period: start.steady.period_s,
-        monodromy: Default::default(),
-        multipliers: start.multipliers.clone(),
-        residuals: start.residuals.clone(),
-        events_per_period: start.events_per_period,
-        stats: SolverStats::default(),
-    };
+    let natural_hz = modal::analyse(&gearbox.linear_mesh())?.natural_frequencies_hz();
+    let start = start_orbit(&start_box, opts)?;
     // A corrector may wander outside the range (or to a negative speed): that gearbox is
     // refused and the step halved.
     let family = |rpm: f64| {
@@ -151,82 +132,21 @@ pub fn speed_response(
             .map(ContactSystem::owned)
             .map_err(|e| e.to_string())
     };
+    let points = opts.points.max(2) as f64;
     let copts = ContinuationOptions {
         range: (lo, hi),
-        max_step: 1.0 / opts.points.max(2) as f64,
-        initial_step: 0.5 / opts.points.max(2) as f64,
+        max_step: 1.0 / points,
+        initial_step: 0.5 / points,
         max_points: 50 * opts.points.max(2),
         shooting: opts.shooting,
         ..ContinuationOptions::default()
     };
-    let branch = continue_orbit::<_, _, N_STATE, VARIATIONAL>(&family, &start_orbit, lo, &copts);
+    let branch = continue_orbit::<_, _, N_STATE, VARIATIONAL>(&family, &start, lo, &copts);
     let mut stats = branch.stats;
-    let mut points = Vec::with_capacity(branch.points.len());
-    for p in &branch.points {
-        let g = at_speed(&base, p.parameter).expect("speeds inside the validated range");
-        let period = ContactSystem::owned(g.clone());
-        let period = crate::orbit::PeriodicSystem::period(&period);
-        let (steady, contact) = sample_orbit(
-            &g,
-            &p.x0,
-            period,
-            opts.samples_per_period,
-            Signal::Speed(Dof::Load),
-        )
-        .map_err(ResponseError::Sample)?;
-        stats.rhs_evals += steady.rhs_evals;
-        points.push(ResponsePoint {
-            speed_rpm: p.parameter,
-            dynamic_factor: steady.dynamic_factor,
-            load_speed_rms: steady.signal_rms,
-            contact_loss: contact.apart_fraction,
-            back_contact: contact.back_fraction,
-            stable: p.multipliers.stable,
-            max_modulus: p.multipliers.max_modulus,
-        });
-    }
-    let (dynamic_factor_peak, speed_at_peak_rpm) = points
-        .iter()
-        .filter(|p| p.stable)
-        .map(|p| (p.dynamic_factor[0].max(p.dynamic_factor[1]), p.speed_rpm))
-        .fold((f64::NAN, f64::NAN), |best, (df, n)| {
-            if best.0.is_nan() || df > best.0 {
-                (df, n)
-            } else {
-                best
-            }
-        });
-    let folds: Vec<f64> = branch
-        .bifurcations
-        .iter()
-        .filter(|b| b.kind == BifurcationKind::Fold)
-        .map(|b| b.parameter)
-        .collect();
-    let hysteresis_rpm = folds
-        .chunks(2)
-        .filter(|c| c.len() == 2)
-        .fold(0.0, |sum, c| sum + (c[1] - c[0]).abs());
-    let unstable_rpm = points
-        .windows(2)
-        .filter(|w| !w[0].stable && !w[1].stable)
-        .fold(0.0, |sum, w| sum + (w[1].speed_rpm - w[0].speed_rpm).abs());
-    let sweep = |direction| {
-        let (from, to) = match direction {
-            SweepDirection::Up => (lo, hi),
-            SweepDirection::Down => (hi, lo),
-        };
-        let g = at_speed(&base, from).expect("validated");
-        let settle = 0.25 * opts.sweep_time_s;
-        speed_sweep(
-            &g,
-            (from, to),
-            opts.sweep_time_s,
-            settle,
-            opts.points,
-            direction,
-        )
-    };
+    let points = sample_branch(&base, &branch.points, opts, &mut stats)?;
+    let (dynamic_factor_peak, speed_at_peak_rpm) = peak(&points);
     let (run_up, run_down) = if opts.sweep_time_s > 0.0 {
+        let sweep = |d| sweep(&base, opts, d);
         (
             Some(sweep(SweepDirection::Up)),
             Some(sweep(SweepDirection::Down)),
@@ -244,13 +164,13 @@ pub fn speed_response(
     Ok(SpeedResponse {
         range: opts.range,
         backlash_m: [gearbox.meshes()[0].backlash, gearbox.meshes()[1].backlash],
+        hysteresis_rpm: coexistence_width(&branch.bifurcations),
+        unstable_rpm: unstable_length(&points),
         branch: points,
         bifurcations: branch.bifurcations,
         branch_end: branch.end,
         dynamic_factor_peak,
         speed_at_peak_rpm,
-        hysteresis_rpm,
-        unstable_rpm,
         run_up,
         run_down,
         sweep_hysteresis_rpm,
@@ -258,4 +178,113 @@ pub fn speed_response(
         natural_hz,
         stats,
     })
+}
+
+/// The orbit the continuation starts from: the preferred one at the lowest speed.
+fn start_orbit(
+    start_box: &Gearbox,
+    opts: &ResponseOptions,
+) -> Result<Orbit<N_STATE>, ResponseError> {
+    let signal = Signal::Speed(Dof::Load);
+    let orbits = contact_orbits(start_box, opts.samples_per_period, signal, &opts.shooting)
+        .map_err(ResponseError::NotPeriodic)?;
+    let start =
+        orbits
+            .preferred()
+            .or(orbits.orbits.first())
+            .ok_or(ResponseError::NoStartOrbit {
+                rpm: opts.range.min_rpm,
+            })?;
+    Ok(Orbit {
+        x0: State::from_column_slice(&start.steady.initial_state),
+        period: start.steady.period_s,
+        monodromy: Default::default(),
+        multipliers: start.multipliers.clone(),
+        residuals: start.residuals.clone(),
+        events_per_period: start.events_per_period,
+        stats: SolverStats::default(),
+    })
+}
+
+/// Each branch point's orbit sampled over one period for its metrics.
+fn sample_branch(
+    base: &GearboxParams,
+    branch: &[BranchPoint<N_STATE>],
+    opts: &ResponseOptions,
+    stats: &mut SolverStats,
+) -> Result<Vec<ResponsePoint>, ResponseError> {
+    let mut points = Vec::with_capacity(branch.len());
+    for p in branch {
+        let g = at_speed(base, p.parameter).expect("speeds inside the validated range");
+        let period = ContactSystem::owned(g.clone()).period();
+        let signal = Signal::Speed(Dof::Load);
+        let (steady, contact) = sample_orbit(&g, &p.x0, period, opts.samples_per_period, signal)
+            .map_err(ResponseError::Sample)?;
+        stats.rhs_evals += steady.rhs_evals;
+        points.push(ResponsePoint {
+            speed_rpm: p.parameter,
+            dynamic_factor: steady.dynamic_factor,
+            load_speed_rms: steady.signal_rms,
+            contact_loss: contact.apart_fraction,
+            back_contact: contact.back_fraction,
+            stable: p.multipliers.stable,
+            max_modulus: p.multipliers.max_modulus,
+        });
+    }
+    Ok(points)
+}
+
+/// The largest dynamic factor of a stable orbit and its speed (NaN when none is stable).
+fn peak(points: &[ResponsePoint]) -> (f64, f64) {
+    points
+        .iter()
+        .filter(|p| p.stable)
+        .map(|p| (p.dynamic_factor[0].max(p.dynamic_factor[1]), p.speed_rpm))
+        .fold((f64::NAN, f64::NAN), |best, (df, n)| {
+            if best.0.is_nan() || df > best.0 {
+                (df, n)
+            } else {
+                best
+            }
+        })
+}
+
+/// Width of the speed intervals between paired folds, rpm.
+fn coexistence_width(bifurcations: &[Bifurcation]) -> f64 {
+    let folds: Vec<f64> = bifurcations
+        .iter()
+        .filter(|b| b.kind == BifurcationKind::Fold)
+        .map(|b| b.parameter)
+        .collect();
+    folds
+        .chunks(2)
+        .filter(|c| c.len() == 2)
+        .fold(0.0, |sum, c| sum + (c[1] - c[0]).abs())
+}
+
+/// Length of branch (rpm) between consecutive unstable points.
+fn unstable_length(points: &[ResponsePoint]) -> f64 {
+    points
+        .windows(2)
+        .filter(|w| !w[0].stable && !w[1].stable)
+        .fold(0.0, |sum, w| sum + (w[1].speed_rpm - w[0].speed_rpm).abs())
+}
+
+/// A run-up or run-down over the range, after a quarter of its time at the start speed.
+fn sweep(base: &GearboxParams, opts: &ResponseOptions, direction: SweepDirection) -> SpeedSweep {
+    let (lo, hi) = (opts.range.min_rpm, opts.range.max_rpm);
+    let (from, to) = match direction {
+        SweepDirection::Up => (lo, hi),
+        SweepDirection::Down => (hi, lo),
+    };
+    let g = at_speed(base, from).expect("the range's ends were validated");
+    let settle = 0.25 * opts.sweep_time_s;
+    speed_sweep(
+        &g,
+        (from, to),
+        opts.sweep_time_s,
+        settle,
+        opts.points,
+        direction,
+    )
 }
