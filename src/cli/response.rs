@@ -84,7 +84,7 @@ pub fn run(args: &ResponseArgs) -> Result<(), CliError> {
             b[0] * 1e6,
             b[1] * 1e6
         );
-        let foot = "gearsweep response; blue: periodic orbit by continuation (solid stable, dashed unstable), purple dots: folds, black: period doublings and tori; red/green: run-up/run-down envelopes; grey dashes: Campbell crossings of the mean-stiffness model";
+        let foot = "gearsweep response; blue: continued orbit (solid stable, dashed unstable); dots: folds (purple), period doublings and tori (black); red/green: run-up/run-down; grey: Campbell crossings";
         write_with(&png, |tmp| {
             plot_response(tmp, &response, &title, foot)
                 .map_err(|e| CliError::Internal(format!("plotting {}: {e}", png.display())))

@@ -20,9 +20,12 @@ const PARAMETER_DIFFERENCE: f64 = 1e-5;
 /// Step growth after a corrector that converged in at most `EASY_ITERATIONS`.
 const STEP_GROWTH: f64 = 1.5;
 const EASY_ITERATIONS: usize = 3;
+/// Consecutive tangents must agree to this cosine (about 25 degrees), else the step is
+/// retried at half the length: a guard against jumping between nearby branches.
+const MIN_TANGENT_COSINE: f64 = 0.9;
 /// The smallest share of the tangent taken as the parameter's when capping a step (see
 /// [`ContinuationOptions::max_step`]).
-pub const MIN_PARAMETER_SHARE: f64 = 0.2;
+pub const MIN_PARAMETER_SHARE: f64 = 0.5;
 
 /// Settings of a continuation.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -309,6 +312,12 @@ where
         match correct::<F, S, N, M>(&mut problem, &predicted, &tau, opts) {
             Some((z_new, lin, iterations)) => {
                 let tau_new = tangent(&lin.jacobian, &tau);
+                if tau_new.dot(&tau) < MIN_TANGENT_COSINE && ds > opts.min_step {
+                    // The branch turned sharply within the step: the corrector may have
+                    // landed on another branch. Retry shorter.
+                    ds *= 0.5;
+                    continue;
+                }
                 let (x0, p) = problem.split(&z_new);
                 if p < lo.min(hi) || p > hi.max(lo) {
                     break BranchEnd::Completed;
