@@ -319,27 +319,51 @@ pub fn orbit(
     if !out.termination.is_completed() || values.len() != samples_per_period {
         return Err(FloquetError::Solve(format!("{:?}", out.termination)));
     }
-    let mean = values.iter().sum::<f64>() / values.len() as f64;
-    let rms = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / values.len() as f64).sqrt();
-    let harmonics = periodic_harmonics(&values);
-    let stat = gearbox.static_loads().mesh_force;
-    Ok(PeriodicSteadyState {
-        period_s: period,
+    Ok(PeriodicSteadyState::from_samples(
+        gearbox,
+        &x0,
+        period,
         signal,
-        initial_state: std::array::from_fn(|i| x0[i]),
-        samples_per_period,
-        signal_harmonics: harmonics,
-        signal_rms: rms,
-        mesh_force_max: force_max,
-        mesh_force_min: force_min,
-        dynamic_factor: [force_max[0] / stat[0], force_max[1] / stat[1]],
+        &values,
+        [force_max, force_min],
         rhs_evals,
-    })
+    ))
+}
+
+impl PeriodicSteadyState {
+    /// The steady state from one period's even samples of `signal` and the mesh forces'
+    /// extremes over it ([max, min] per mesh, N), starting at `x0`.
+    pub fn from_samples(
+        gearbox: &Gearbox,
+        x0: &State,
+        period: f64,
+        signal: Signal,
+        values: &[f64],
+        [force_max, force_min]: [[f64; 2]; 2],
+        rhs_evals: u64,
+    ) -> PeriodicSteadyState {
+        let mean = values.iter().sum::<f64>() / values.len() as f64;
+        let rms =
+            (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / values.len() as f64).sqrt();
+        let stat = gearbox.static_loads().mesh_force;
+        PeriodicSteadyState {
+            period_s: period,
+            signal,
+            initial_state: std::array::from_fn(|i| x0[i]),
+            samples_per_period: values.len(),
+            signal_harmonics: periodic_harmonics(values),
+            signal_rms: rms,
+            mesh_force_max: force_max,
+            mesh_force_min: force_min,
+            dynamic_factor: [force_max[0] / stat[0], force_max[1] / stat[1]],
+            rhs_evals,
+        }
+    }
 }
 
 /// Single-sided harmonic amplitudes of one exact period of samples (no window: a whole period
 /// has no leakage). Entry 0 is the mean.
-pub fn periodic_harmonics(x: &[f64]) -> Vec<f64> {
+fn periodic_harmonics(x: &[f64]) -> Vec<f64> {
     use rustfft::num_complex::Complex as C;
     let n = x.len();
     let mut buf: Vec<C<f64>> = x.iter().map(|v| C::new(*v, 0.0)).collect();

@@ -107,17 +107,9 @@ fn contact_variant(
     };
     let mut row = row;
     row.steady_method = Some(SteadyState::Periodic);
-    let modal = match modal::analyse(gearbox) {
-        Ok(m) => m,
-        Err(e) => return failed(row, RowStatus::ModalFailure, e.to_string()),
-    };
-    fill_modes(
-        &mut row,
-        &modal,
-        gearbox,
-        range,
-        study.simulation.options().harmonics,
-    );
+    if let Err(e) = shot_modes(&mut row, gearbox, study, range) {
+        return failed(row, RowStatus::ModalFailure, e);
+    }
     fill_orbit(&mut row, gearbox, study, &orbit.steady);
     row.floquet_max_modulus = orbit.multipliers.max_modulus;
     row.stable = Some(orbit.multipliers.stable);
@@ -232,17 +224,9 @@ fn periodic_variant(
 ) -> VariantResult {
     let started = Instant::now();
     row.steady_method = Some(SteadyState::Periodic);
-    let modal = match modal::analyse(gearbox) {
-        Ok(m) => m,
-        Err(e) => return failed(row, RowStatus::ModalFailure, e.to_string()),
-    };
-    fill_modes(
-        &mut row,
-        &modal,
-        gearbox,
-        range,
-        study.simulation.options().harmonics,
-    );
+    if let Err(e) = shot_modes(&mut row, gearbox, study, range) {
+        return failed(row, RowStatus::ModalFailure, e);
+    }
     periodic_row(&mut row, gearbox, study);
     row.wall_s = started.elapsed().as_secs_f64();
     VariantResult {
@@ -284,6 +268,25 @@ fn integrated_variant(
 fn set_floquet(row: &mut VariantRow, f: &FloquetAnalysis) {
     row.floquet_max_modulus = f.max_modulus;
     row.stable = Some(f.stable);
+}
+
+/// The modes and resonance margin of a variant whose steady state is shot (no run report to
+/// take them from), or why the eigen-analysis failed.
+fn shot_modes(
+    row: &mut VariantRow,
+    gearbox: &Gearbox,
+    study: &Study,
+    range: SpeedRange,
+) -> Result<(), String> {
+    let modal = modal::analyse(gearbox).map_err(|e| e.to_string())?;
+    fill_modes(
+        row,
+        &modal,
+        gearbox,
+        range,
+        study.simulation.options().harmonics,
+    );
+    Ok(())
 }
 
 fn fill_modes(
@@ -401,5 +404,20 @@ fn spectrum_rows(r: &SimulationReport, policy: SpectraPolicy) -> Option<Spectrum
             amplitude: spectrum.amplitude.clone(),
             label: Vec::new(),
         }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::append_reason;
+
+    #[test]
+    fn a_reason_gets_a_separator_only_between_parts() {
+        // The Floquet failure of an integrated variant used to start an empty reason with "; ".
+        let mut reason = String::new();
+        append_reason(&mut reason, "Floquet: no convergence");
+        assert_eq!(reason, "Floquet: no convergence");
+        append_reason(&mut reason, "speed response: none");
+        assert_eq!(reason, "Floquet: no convergence; speed response: none");
     }
 }

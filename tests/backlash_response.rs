@@ -348,3 +348,37 @@ fn saltation_makes_the_monodromy_matrix_exact_when_the_field_jumps() {
     println!("variational {phi}, finite differences {fd}");
     assert!((phi - fd).amax() < 1e-5 * fd.amax(), "{phi} against {fd}");
 }
+
+#[test]
+fn a_family_that_refuses_a_parameter_ends_the_branch_instead_of_failing() {
+    // The gearbox's family refuses speeds that do not validate (a corrector once wandered to
+    // -13 000 rpm and the run panicked); here the oscillator refuses Omega above 0.7.
+    let start = Oscillator::at(LOW);
+    let orbit = shoot::<_, 2, 6>(
+        &start,
+        &Y::new(1.0 + MEAN, 0.0),
+        &ShootingOptions::default(),
+    )
+    .unwrap();
+    let family = |w: f64| {
+        if w > 0.7 {
+            Err(format!("Omega {w} refused"))
+        } else {
+            Ok(Oscillator::at(w))
+        }
+    };
+    let opts = ContinuationOptions {
+        range: (LOW, 1.5),
+        max_step: 0.01,
+        initial_step: 0.005,
+        ..ContinuationOptions::default()
+    };
+    let b = continue_orbit::<_, _, 2, 6>(&family, &orbit, LOW, &opts);
+    let last = b.points.last().unwrap().parameter;
+    assert!(
+        matches!(b.end, gearsweep::orbit::BranchEnd::StepTooSmall { .. }),
+        "{:?}",
+        b.end
+    );
+    assert!(last <= 0.7 && last > 0.68, "traced up to {last}");
+}

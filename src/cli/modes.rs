@@ -22,14 +22,7 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
     super::dataset_dir::out_folder(args.out.as_deref())?;
     let (preset, params) = args.model.params()?;
     let gearbox = params.validate().map_err(CliError::input)?;
-    let range = match &args.speed_range {
-        Some(text) => parse_range(text)?,
-        None => SpeedRange::new(
-            DEFAULT_RANGE[0] * params.speed_rpm,
-            DEFAULT_RANGE[1] * params.speed_rpm,
-        )
-        .map_err(CliError::input)?,
-    };
+    let range = speed_range_arg(args.speed_range.as_deref(), params.speed_rpm, DEFAULT_RANGE)?;
     if args.harmonics == 0 {
         return Err(CliError::Input("--harmonics must be at least 1".into()));
     }
@@ -91,7 +84,20 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-pub(super) fn parse_range(text: &str) -> Result<SpeedRange, CliError> {
+/// `--speed-range MIN:MAX`, or `default` (multiples of the nominal speed) when not given.
+pub(super) fn speed_range_arg(
+    text: Option<&str>,
+    nominal_rpm: f64,
+    default: [f64; 2],
+) -> Result<SpeedRange, CliError> {
+    match text {
+        Some(text) => parse_range(text),
+        None => SpeedRange::new(default[0] * nominal_rpm, default[1] * nominal_rpm)
+            .map_err(CliError::input),
+    }
+}
+
+fn parse_range(text: &str) -> Result<SpeedRange, CliError> {
     let parts: Vec<&str> = text.split([':', ',']).collect();
     let bad = || {
         CliError::Input(format!(

@@ -2,13 +2,12 @@
 //! periodic orbit continued in speed with stability and bifurcations, and a run-up and a
 //! run-down in time with their jumps.
 
-use gearsweep::campbell::SpeedRange;
 use gearsweep::model::Preset;
 use gearsweep::nonlinear::{speed_response, ResponseError, ResponseOptions, SpeedResponse};
 use gearsweep::orbit::ShootingOptions;
 
 use super::atomic::{write_atomic, write_with};
-use super::modes::parse_range;
+use super::modes::speed_range_arg;
 use super::response_chart::plot_response;
 use super::{CliError, ResponseArgs};
 
@@ -26,14 +25,7 @@ pub fn run(args: &ResponseArgs) -> Result<(), CliError> {
     super::dataset_dir::out_folder(args.out.as_deref())?;
     let (preset, params) = args.model.params()?;
     let gearbox = params.validate().map_err(CliError::input)?;
-    let range = match &args.speed_range {
-        Some(text) => parse_range(text)?,
-        None => SpeedRange::new(
-            DEFAULT_RANGE[0] * params.speed_rpm,
-            DEFAULT_RANGE[1] * params.speed_rpm,
-        )
-        .map_err(CliError::input)?,
-    };
+    let range = speed_range_arg(args.speed_range.as_deref(), params.speed_rpm, DEFAULT_RANGE)?;
     if !(POINTS[0]..=POINTS[1]).contains(&args.points) {
         return Err(CliError::Input(format!(
             "--points {} is outside [{}, {}]",

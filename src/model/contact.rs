@@ -208,10 +208,6 @@ impl<'a> ContactSystem<'a> {
         self.contact.get()
     }
 
-    pub fn gearbox(&self) -> &Gearbox {
-        &self.gearbox
-    }
-
     /// Guard `index` (mesh index / 2; s, then s + b) at (t, q); constant for a mesh
     /// without backlash, which never switches.
     #[inline]

@@ -7,7 +7,7 @@ use std::ops::ControlFlow;
 
 use serde::Serialize;
 
-use crate::floquet::{self, periodic_harmonics, FloquetError, PeriodicSteadyState};
+use crate::floquet::{self, FloquetError, PeriodicSteadyState};
 use crate::model::{ContactShare, ContactSystem, ContactTally, Dof, Gearbox, State, N_STATE};
 use crate::orbit::{flow, shoot, Multipliers, PeriodicSystem, ShootingOptions, ShootingStatus};
 use crate::simulation::{Signal, SignalProbe};
@@ -232,20 +232,15 @@ pub fn sample_orbit(
     if !out.termination.is_completed() || values.len() != samples {
         return Err(FloquetError::Solve(format!("{:?}", out.termination)));
     }
-    let mean = values.iter().sum::<f64>() / values.len() as f64;
-    let rms = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / values.len() as f64).sqrt();
-    let stat = gearbox.static_loads().mesh_force;
-    let steady = PeriodicSteadyState {
-        period_s: period,
+    let forces = [force_max, force_min];
+    let steady = PeriodicSteadyState::from_samples(
+        gearbox,
+        x0,
+        period,
         signal,
-        initial_state: std::array::from_fn(|i| x0[i]),
-        samples_per_period: samples,
-        signal_harmonics: periodic_harmonics(&values),
-        signal_rms: rms,
-        mesh_force_max: force_max,
-        mesh_force_min: force_min,
-        dynamic_factor: [force_max[0] / stat[0], force_max[1] / stat[1]],
-        rhs_evals: out.stats.rhs_evals,
-    };
+        &values,
+        forces,
+        out.stats.rhs_evals,
+    );
     Ok((steady, tally.share()))
 }

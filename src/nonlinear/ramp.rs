@@ -8,12 +8,11 @@
 //! nominal ramp and the deviations stay small. The mesh phase follows the nominal rotation,
 //! phase_i(t) = integral of f_mi(t) dt, so the mesh frequency sweeps with the speed.
 
-use std::cell::Cell;
 use std::ops::ControlFlow;
 
 use serde::Serialize;
 
-use crate::model::{ContactPattern, ContactSystem, Gearbox, State, StateMatrix, N_DOF, N_STATE};
+use crate::model::{ContactSystem, Gearbox, State, StateMatrix, N_DOF, N_STATE};
 use crate::solver::{
     integrate_switched, OdeSystem, Rk45, SampleGrid, SolverStats, StepperOptions, Switched,
 };
@@ -48,7 +47,6 @@ struct RampSystem<'a> {
     driver_acceleration: f64,
     /// Time held at the start speed before the ramp, s (the start-up transient dies out).
     settle: f64,
-    pattern: Cell<ContactPattern>,
 }
 
 impl<'a> RampSystem<'a> {
@@ -73,7 +71,6 @@ impl<'a> RampSystem<'a> {
             inertial,
             driver_acceleration: gearbox.driver_speed() * rate_ratio,
             settle,
-            pattern: Cell::new(gearbox.contact_at(0.0, &x0)),
         }
     }
 
@@ -103,7 +100,7 @@ impl<'a> RampSystem<'a> {
 impl OdeSystem<N_STATE> for RampSystem<'_> {
     fn rhs(&self, t: f64, x: &State) -> State {
         let (q, v) = x.as_slice().split_at(N_DOF);
-        let pattern = self.pattern.get();
+        let pattern = self.contact.contact();
         let w = [0, 1].map(|i| {
             let m = &self.gearbox.meshes()[i];
             let s = self.gearbox.stretch(i, t, q);
@@ -126,7 +123,7 @@ impl OdeSystem<N_STATE> for RampSystem<'_> {
     }
 
     fn jacobian(&self, t: f64, x: &State) -> StateMatrix {
-        self.gearbox.jacobian_in(t, x, self.pattern.get())
+        self.gearbox.jacobian_in(t, x, self.contact.contact())
     }
 }
 
@@ -138,9 +135,8 @@ impl Switched<N_STATE> for RampSystem<'_> {
         self.contact.guard(index, t, y)
     }
     fn switch(&self, index: usize, rising: bool, _t: f64, _y: &mut State) {
-        self.contact.set_contact(self.pattern.get());
-        let next = self.contact.after_crossing(index, rising);
-        self.pattern.set(next);
+        self.contact
+            .set_contact(self.contact.after_crossing(index, rising));
     }
 }
 

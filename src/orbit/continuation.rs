@@ -332,7 +332,6 @@ where
                     p,
                     &tau,
                     &tau_new,
-                    problem.p_scale,
                     points.len(),
                     &mut bifurcations,
                 );
@@ -404,14 +403,12 @@ where
 }
 
 /// Records the bifurcations between the last point and the new one.
-#[allow(clippy::too_many_arguments)]
 fn detect<const N: usize>(
     previous: &BranchPoint<N>,
     multipliers: &Multipliers,
     p: f64,
     tau_old: &DVector<f64>,
     tau_new: &DVector<f64>,
-    p_scale: f64,
     point: usize,
     out: &mut Vec<Bifurcation>,
 ) {
@@ -425,7 +422,6 @@ fn detect<const N: usize>(
             parameter,
             point,
         });
-        let _ = p_scale;
     }
     let (_, neg_before, complex_before) = previous.multipliers.outside();
     let (_, neg_after, complex_after) = multipliers.outside();

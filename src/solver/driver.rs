@@ -81,55 +81,109 @@ where
     St: Stepper<N>,
     F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
 {
-    let mut k = 0;
-    let mut stopped = None;
-    // Grid points at the start time come straight from the initial state.
-    while k < grid.count && grid.time(k) <= stepper.t() {
-        if let ControlFlow::Break(reason) = observe(k, grid.time(k), stepper.y()) {
-            stopped = Some(reason);
-        }
-        k += 1;
-    }
+    let mut cursor = GridCursor::start(grid, stepper.t(), stepper.y(), &mut observe);
     let termination = loop {
-        if let Some(reason) = stopped.take() {
-            break Termination::Stopped {
-                t: stepper.t(),
-                reason,
-            };
-        }
-        if stepper.t() >= t_end {
-            break Termination::Completed;
-        }
-        if stepper.stats().steps >= max_steps {
-            break Termination::MaxSteps {
-                t: stepper.t(),
-                limit: max_steps,
-            };
+        if let Some(end) = cursor.termination(stepper, t_end, max_steps) {
+            break end;
         }
         if let Err(e) = stepper.step(t_end) {
             break termination_of(e);
         }
         let t_new = stepper.t();
-        if k >= grid.count || grid.time(k) > t_new {
+        if cursor.k >= grid.count || grid.time(cursor.k) > t_new {
             continue;
         }
         let y_end = *stepper.y();
-        let dense = stepper.dense_output();
-        while k < grid.count && grid.time(k) <= t_new {
-            let ts = grid.time(k);
-            let y = if ts == t_new { y_end } else { dense.eval(ts) };
-            k += 1;
-            if let ControlFlow::Break(reason) = observe(k - 1, ts, &y) {
-                stopped = Some(reason);
-                break;
-            }
-        }
+        cursor.emit(grid, stepper.dense_output(), t_new, &y_end, &mut observe);
     };
     SolveOutcome {
         termination,
         stats: stepper.stats(),
         t_reached: stepper.t(),
-        samples: k,
+        samples: cursor.k,
+    }
+}
+
+/// The output grid's bookkeeping both driving loops share: the next grid point, and the
+/// observer's reason to stop, if it gave one.
+pub(super) struct GridCursor {
+    pub k: usize,
+    stopped: Option<String>,
+}
+
+impl GridCursor {
+    /// Hands the grid points at the start time to the observer, from the initial state.
+    pub(super) fn start<const N: usize, F>(
+        grid: &SampleGrid,
+        t0: f64,
+        y0: &SVector<f64, N>,
+        observe: &mut F,
+    ) -> GridCursor
+    where
+        F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
+    {
+        let mut c = GridCursor {
+            k: 0,
+            stopped: None,
+        };
+        while c.k < grid.count && grid.time(c.k) <= t0 {
+            if let ControlFlow::Break(reason) = observe(c.k, grid.time(c.k), y0) {
+                c.stopped = Some(reason);
+            }
+            c.k += 1;
+        }
+        c
+    }
+
+    /// Hands the grid points up to `t_last` to the observer, from `dense` (and `y_last`
+    /// exactly at `t_last`), until it asks to stop.
+    pub(super) fn emit<const N: usize, D, F>(
+        &mut self,
+        grid: &SampleGrid,
+        dense: &D,
+        t_last: f64,
+        y_last: &SVector<f64, N>,
+        observe: &mut F,
+    ) where
+        D: DenseOutput<N>,
+        F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
+    {
+        while self.k < grid.count && grid.time(self.k) <= t_last {
+            let ts = grid.time(self.k);
+            let y = if ts == t_last {
+                *y_last
+            } else {
+                dense.eval(ts)
+            };
+            self.k += 1;
+            if let ControlFlow::Break(reason) = observe(self.k - 1, ts, &y) {
+                self.stopped = Some(reason);
+                break;
+            }
+        }
+    }
+
+    /// Why the run ends before another step: the observer stopped it, the end time was
+    /// reached, or the step limit.
+    pub(super) fn termination<const N: usize, St: Stepper<N>>(
+        &mut self,
+        stepper: &St,
+        t_end: f64,
+        max_steps: u64,
+    ) -> Option<Termination> {
+        if let Some(reason) = self.stopped.take() {
+            return Some(Termination::Stopped {
+                t: stepper.t(),
+                reason,
+            });
+        }
+        if stepper.t() >= t_end {
+            return Some(Termination::Completed);
+        }
+        (stepper.stats().steps >= max_steps).then(|| Termination::MaxSteps {
+            t: stepper.t(),
+            limit: max_steps,
+        })
     }
 }
 

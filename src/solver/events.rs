@@ -13,7 +13,7 @@ use std::ops::ControlFlow;
 
 use nalgebra::SVector;
 
-use super::driver::{termination_of, SampleGrid, SolveOutcome, Termination};
+use super::driver::{termination_of, GridCursor, SampleGrid, SolveOutcome};
 use super::{DenseOutput, OdeSystem, Stepper};
 
 /// Root-finding tolerance on t, in units of the time's spacing (SciPy's brentq `xtol = 4 eps`).
@@ -172,29 +172,10 @@ where
     };
     refresh(&mut signs, stepper.t(), stepper.y());
     let mut events = 0u64;
-    let mut k = 0;
-    let mut stopped = None;
-    while k < grid.count && grid.time(k) <= stepper.t() {
-        if let ControlFlow::Break(reason) = observe(k, grid.time(k), stepper.y()) {
-            stopped = Some(reason);
-        }
-        k += 1;
-    }
+    let mut cursor = GridCursor::start(grid, stepper.t(), stepper.y(), &mut observe);
     let termination = loop {
-        if let Some(reason) = stopped.take() {
-            break Termination::Stopped {
-                t: stepper.t(),
-                reason,
-            };
-        }
-        if stepper.t() >= t_end {
-            break Termination::Completed;
-        }
-        if stepper.stats().steps >= max_steps {
-            break Termination::MaxSteps {
-                t: stepper.t(),
-                limit: max_steps,
-            };
+        if let Some(end) = cursor.termination(stepper, t_end, max_steps) {
+            break end;
         }
         if let Err(e) = stepper.step(t_end) {
             break termination_of(e);
@@ -206,15 +187,7 @@ where
             Some(c) if c.t < t_new => (c.t, dense.eval(c.t)),
             _ => (t_new, y_new),
         };
-        while k < grid.count && grid.time(k) <= t_last {
-            let ts = grid.time(k);
-            let y = if ts == t_last { y_last } else { dense.eval(ts) };
-            k += 1;
-            if let ControlFlow::Break(reason) = observe(k - 1, ts, &y) {
-                stopped = Some(reason);
-                break;
-            }
-        }
+        cursor.emit(grid, dense, t_last, &y_last, &mut observe);
         match crossing {
             Some(c) => {
                 let mut y = y_last;
@@ -233,7 +206,7 @@ where
         termination,
         stats,
         t_reached: stepper.t(),
-        samples: k,
+        samples: cursor.k,
     }
 }
 
