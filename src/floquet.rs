@@ -10,9 +10,10 @@
 use nalgebra::{Complex, SVector};
 use serde::Serialize;
 
-use crate::model::{CharacteristicFrequencies, Gearbox, State, StateMatrix, N_DOF, N_STATE};
+use crate::model::{Gearbox, State, StateMatrix, N_DOF, N_STATE};
 use crate::simulation::{Signal, SignalProbe};
-use crate::solver::{integrate, OdeSystem, Rk45, SampleGrid, Stepper, StepperOptions};
+use crate::solver::{integrate, Rk45, SampleGrid, StepperOptions};
+use crate::transition::{PeriodMap, TransitionError};
 
 /// Iteration cap of the Schur and singular value decompositions of the monodromy matrix.
 pub const SCHUR_MAX_ITERATIONS: usize = 10_000;
@@ -35,65 +36,12 @@ pub enum FloquetError {
     Solve(String),
 }
 
-/// The homogeneous system X' = A(t) X (column by column) or the forced one.
-struct PeriodSystem<'a> {
-    gearbox: &'a Gearbox,
-    /// Subtracted from the model's derivative: b for the homogeneous system, 0 when forced.
-    offset: State,
-}
-
-impl<'a> PeriodSystem<'a> {
-    fn new(gearbox: &'a Gearbox, forced: bool) -> Self {
-        let offset = if forced {
-            State::zeros()
-        } else {
-            gearbox.forcing_vector()
-        };
-        PeriodSystem { gearbox, offset }
-    }
-}
-
-impl OdeSystem<N_STATE> for PeriodSystem<'_> {
-    #[inline]
-    fn rhs(&self, t: f64, y: &State) -> State {
-        // The model is affine, A(t) y + b: its derivative less b is the homogeneous part.
-        self.gearbox.derivative(t, y) - self.offset
-    }
-
-    fn jacobian(&self, t: f64, _y: &State) -> StateMatrix {
-        self.gearbox.state_matrix(t)
-    }
-}
-
 fn opts() -> StepperOptions {
     StepperOptions {
         rtol: PERIOD_RTOL,
         atol: PERIOD_ATOL,
         ..StepperOptions::default()
     }
-}
-
-/// Solution at T of y' = A(t) y (+ b when forced) from y0, and the RHS evaluations it took.
-fn solve_period(
-    gearbox: &Gearbox,
-    y0: State,
-    period: f64,
-    forced: bool,
-) -> Result<(State, u64), FloquetError> {
-    let sys = PeriodSystem::new(gearbox, forced);
-    let mut s = Rk45::new(&sys, 0.0, y0, opts());
-    let grid = SampleGrid {
-        t0: 0.0,
-        rate_hz: 1.0,
-        count: 1,
-    };
-    let out = integrate(&mut s, period, &grid, 10_000_000, |_, _, _| {
-        std::ops::ControlFlow::Continue(())
-    });
-    if !out.termination.is_completed() {
-        return Err(FloquetError::Solve(format!("{:?}", out.termination)));
-    }
-    Ok((*s.y(), out.stats.rhs_evals))
 }
 
 /// Floquet multipliers and the stability verdict.
@@ -113,10 +61,11 @@ pub struct FloquetAnalysis {
     pub rhs_evals: u64,
 }
 
-/// The monodromy matrix over the shared period, and the RHS evaluations it took. A gearbox
-/// with backlash is analysed with its meshes held in contact (the linear model): the
-/// multipliers of its own orbits come from [`crate::nonlinear::contact_orbits`].
-pub fn monodromy(gearbox: &Gearbox) -> Result<(StateMatrix, f64, u64), FloquetError> {
+/// The one-period map x(T) = Phi x(0) + xi (the monodromy matrix Phi and the forced
+/// response xi, eleven one-period integrations at [`PERIOD_RTOL`]). A gearbox with backlash is
+/// analysed with its meshes held in contact (the linear model): the multipliers of its own
+/// orbits come from [`crate::nonlinear::contact_orbits`].
+pub fn monodromy(gearbox: &Gearbox) -> Result<PeriodMap, FloquetError> {
     if !gearbox.is_periodic() {
         return Err(FloquetError::NotPeriodic);
     }
@@ -127,39 +76,16 @@ pub fn monodromy(gearbox: &Gearbox) -> Result<(StateMatrix, f64, u64), FloquetEr
     } else {
         gearbox
     };
-    let period = 1.0 / CharacteristicFrequencies::of(gearbox).mesh_common_hz;
-    // Two columns are known exactly: the rigid-body rotation u (K u = 0) stays put and the
-    // rigid-body spin (C u = 0, K u = 0) advances the angles by T u. With them in place of
-    // the driver's unit vectors the basis B stays invertible (u_driver = 1), ten solves give
-    // the rest, and Phi = (Phi B) B^-1.
-    let u = gearbox.rigid_body_mode();
-    let mut basis = StateMatrix::identity();
-    let mut image = StateMatrix::zeros();
-    let (angle, spin) = (0, N_DOF);
-    basis.fixed_view_mut::<N_DOF, 1>(0, angle).copy_from(&u);
-    image.fixed_view_mut::<N_DOF, 1>(0, angle).copy_from(&u);
-    basis.fixed_view_mut::<N_DOF, 1>(0, spin).fill(0.0);
-    basis.fixed_view_mut::<N_DOF, 1>(N_DOF, spin).copy_from(&u);
-    image
-        .fixed_view_mut::<N_DOF, 1>(0, spin)
-        .copy_from(&(u * period));
-    image.fixed_view_mut::<N_DOF, 1>(N_DOF, spin).copy_from(&u);
-    let mut evals = 0;
-    for j in (0..N_STATE).filter(|j| *j != angle && *j != spin) {
-        let (y, n) = solve_period(gearbox, basis.column(j).into_owned(), period, false)?;
-        image.set_column(j, &y);
-        evals += n;
-    }
-    let inverse = basis
-        .try_inverse()
-        .expect("the rigid-body basis is invertible: its driver entries are 1");
-    Ok((image * inverse, period, evals))
+    PeriodMap::compute(gearbox, (PERIOD_RTOL, PERIOD_ATOL), 0.0).map_err(|e| match e {
+        TransitionError::NotLinearPeriodic => FloquetError::NotPeriodic,
+        TransitionError::Integration(t) => FloquetError::Solve(format!("{t:?}")),
+    })
 }
 
 /// Floquet multipliers of the gearbox.
 pub fn analyse(gearbox: &Gearbox) -> Result<FloquetAnalysis, FloquetError> {
-    let (phi, period, rhs_evals) = monodromy(gearbox)?;
-    multipliers(&phi, period, rhs_evals)
+    let map = monodromy(gearbox)?;
+    multipliers(&map.monodromy.phi, map.period_s, map.stats.rhs_evals)
 }
 
 /// Floquet multipliers from a monodromy matrix over `period`.
@@ -246,18 +172,17 @@ pub fn periodic_steady_state(
     samples_per_period: usize,
     signal: Signal,
 ) -> Result<PeriodicSteadyState, FloquetError> {
-    let (phi, period, rhs_evals) = monodromy(gearbox)?;
-    let mut pss = orbit(gearbox, &phi, period, samples_per_period, signal)?;
-    pss.rhs_evals += rhs_evals;
+    let map = monodromy(gearbox)?;
+    let mut pss = orbit(gearbox, &map, samples_per_period, signal)?;
+    pss.rhs_evals += map.stats.rhs_evals;
     Ok(pss)
 }
 
-/// The periodic orbit from a monodromy matrix `phi` over `period` (see
-/// [`periodic_steady_state`]); `rhs_evals` counts only this step's work.
+/// The periodic orbit from the one-period map (see [`periodic_steady_state`]); `rhs_evals`
+/// counts only this step's work.
 pub fn orbit(
     gearbox: &Gearbox,
-    phi: &StateMatrix,
-    period: f64,
+    map: &PeriodMap,
     samples_per_period: usize,
     signal: Signal,
 ) -> Result<PeriodicSteadyState, FloquetError> {
@@ -269,7 +194,8 @@ pub fn orbit(
     } else {
         gearbox
     };
-    let (xp, mut rhs_evals) = solve_period(gearbox, State::zeros(), period, true)?;
+    let (phi, xp, period) = (&map.monodromy.phi, map.monodromy.xi, map.period_s);
+    let mut rhs_evals = 0;
     // (1 - Phi) x0 = xp, singular along the rigid-body pair: solve in the least-squares
     // sense with those directions dropped (the orbit's rigid offset is immaterial).
     let m = StateMatrix::identity() - phi;
@@ -295,8 +221,7 @@ pub fn orbit(
     x0.fixed_rows_mut::<N_DOF>(N_DOF).copy_from(&v);
 
     // One period from the orbit, sampled evenly.
-    let sys = PeriodSystem::new(gearbox, true);
-    let mut s = Rk45::new(&sys, 0.0, x0, opts());
+    let mut s = Rk45::new(gearbox, 0.0, x0, opts());
     let grid = SampleGrid {
         t0: 0.0,
         rate_hz: samples_per_period as f64 / period,

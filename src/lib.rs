@@ -14,6 +14,8 @@
 //!   characteristic frequencies;
 //! - [`modal`], [`floquet`], [`campbell`]: modes, Floquet multipliers and the periodic
 //!   steady state, Campbell diagrams and resonance margins;
+//! - [`transition`]: the one-period transition map of the linear time-periodic model (exact
+//!   propagation);
 //! - [`simulation`]: one run from settings to report;
 //! - [`nonlinear`]: the gearbox with backlash: its coexisting periodic orbits, the speed
 //!   response by continuation and by run-up and run-down;
@@ -54,6 +56,7 @@ pub mod solver;
 pub mod spectrum;
 pub mod study;
 pub mod sweep;
+pub mod transition;
 pub mod util;
 
 pub use error::{Error, ModalError, ParamError, SettingsError, UnknownName};

@@ -314,12 +314,13 @@ fn periodic_row(row: &mut VariantRow, gearbox: &Gearbox, study: &Study) {
         row.status = status;
         row.status_reason = reason;
     };
-    let (phi, period, evals) = match floquet::monodromy(gearbox) {
+    let map = match floquet::monodromy(gearbox) {
         Ok(m) => m,
         Err(e) => return fail(row, RowStatus::NonFinite, e.to_string()),
     };
+    let (phi, period, evals) = (&map.monodromy.phi, map.period_s, map.stats.rhs_evals);
     row.rhs_evals = evals;
-    let f = match floquet::multipliers(&phi, period, evals) {
+    let f = match floquet::multipliers(phi, period, evals) {
         Ok(f) => f,
         Err(e) => return fail(row, RowStatus::ModalFailure, e.to_string()),
     };
@@ -334,8 +335,7 @@ fn periodic_row(row: &mut VariantRow, gearbox: &Gearbox, study: &Study) {
     let options = study.simulation.options();
     let pss = match floquet::orbit(
         gearbox,
-        &phi,
-        period,
+        &map,
         study.analysis.samples_per_period,
         options.signal,
     ) {

@@ -13,7 +13,7 @@ const LAYERS: &[&[&str]] = &[
     &["solver"],
     &["orbit"],
     &["model"],
-    &["spectrum", "modal"],
+    &["spectrum", "modal", "transition"],
     &["simulation"],
     &["floquet", "campbell"],
     &["nonlinear"],

@@ -90,6 +90,8 @@ values = [[0.1, 820.0], [0.3, 1074.0]]
 t_end = 6.0
 rtol = 1e-8
 atol = 1e-11
+# Integrated throughout (not propagated): the comparison is with the run shooting replaces.
+method = "rk45"
 
 [analysis]
 steady_state = "STEADY"

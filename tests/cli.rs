@@ -56,8 +56,9 @@ fn simulate_json_on_the_seed_preset() {
             && peaks[0]["freq_hz"].as_f64().unwrap() < 525.6
     );
     let solver = &v["solver"];
-    assert_eq!(solver["method"], "rk45");
-    assert!(solver["steps"].as_u64().unwrap() > 100_000);
+    // `auto` propagates the seed exactly: one period's columns and the window's RK45 steps.
+    assert_eq!(solver["method"], "transition");
+    assert!(solver["steps"].as_u64().unwrap() > 1_000);
     assert!(solver["rhs_evals"].as_u64().unwrap() > solver["steps"].as_u64().unwrap());
     assert!(solver["wall_s"].as_f64().unwrap() > 0.0);
     assert_eq!(v["parameters"]["mesh1.kv_ratio"], 0.2);
@@ -209,7 +210,7 @@ fn other_bad_choices_are_named() {
     );
     rejects(
         &["simulate", "--method", "rk4"],
-        "[possible values: rk45, bdf]",
+        "[possible values: rk45, bdf, transition, auto]",
     );
     rejects(
         &["simulate", "--method", "rk4"],

@@ -69,6 +69,8 @@ fn shooting_matches_the_long_time_integration() {
         t_end: 10.0,
         rtol: 1e-8,
         atol: 1e-11,
+        // Integrated throughout: the comparison is with the run shooting replaces.
+        method: gearsweep::solver::Method::Rk45,
         ..SimulationOptions::default()
     }
     .validate()

@@ -205,7 +205,7 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "S")]
     pub t_settle: Option<f64>,
     /// Integration method.
-    #[arg(long, value_parser = named::<Method>(), default_value_t = Method::Rk45)]
+    #[arg(long, value_parser = named::<Method>(), default_value_t = Method::Auto)]
     pub method: Method,
     /// Relative tolerance [default: 1e-6].
     #[arg(long, value_name = "R")]

@@ -139,3 +139,10 @@ pub fn harmonic_name(h: u32, base: &str) -> String {
         format!("{h}{base}")
     }
 }
+
+impl Gearbox {
+    /// The period both mesh stiffnesses share, T = 1 / f_common (15/1312 s for the seed), s.
+    pub fn mesh_period(&self) -> f64 {
+        1.0 / CharacteristicFrequencies::of(self).mesh_common_hz
+    }
+}

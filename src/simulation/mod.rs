@@ -2,6 +2,7 @@
 //! No I/O.
 
 mod error;
+mod exact;
 mod report;
 mod run;
 mod settings;

@@ -4,6 +4,7 @@
 use std::ops::ControlFlow;
 use std::time::Instant;
 
+use super::exact::propagate;
 use super::report::{
     CharacteristicAmplitude, RunStatus, SimulationReport, SolverReport, SteadyMetrics, TimeSeries,
 };
@@ -18,6 +19,7 @@ use crate::solver::{
     Termination,
 };
 use crate::spectrum::{find_peaks, label_peaks, leakage, presence, LabelSet, SpectrumAnalyzer};
+use crate::transition::TransitionError;
 
 /// Transient residual above which the report warns that the window is not yet steady.
 const TRANSIENT_WARNING: f64 = 1e-3;
@@ -43,6 +45,37 @@ struct Recorder {
 }
 
 impl Recorder {
+    /// Why the state at `t` counts as diverged, if it does.
+    fn diverged(&self, gearbox: &Gearbox, t: f64, x: &State) -> Option<String> {
+        let q = &x.as_slice()[..N_DOF];
+        for (i, mesh) in gearbox.meshes().iter().enumerate() {
+            let delta = mesh.deflection(q);
+            let limit = self.divergence_factor * self.static_deflection[i].abs();
+            if !delta.is_finite() || (delta - self.static_deflection[i]).abs() > limit {
+                return Some(format!(
+                    "mesh {} deflection {delta:.3e} m departs from its static value {:.3e} m \
+                     by more than {}x at t = {t:.6} s",
+                    i + 1,
+                    self.static_deflection[i],
+                    self.divergence_factor
+                ));
+            }
+        }
+        for d in Dof::ALL {
+            let dv = x[N_DOF + d.index()];
+            let nominal = self.nominal_speeds[d.index()].abs();
+            if !dv.is_finite() || dv.abs() > self.divergence_factor * nominal {
+                return Some(format!(
+                    "{} speed deviates from its nominal {nominal:.3} rad/s by {dv:.3e} rad/s \
+                     (more than {}x) at t = {t:.6} s",
+                    d.name(),
+                    self.divergence_factor
+                ));
+            }
+        }
+        None
+    }
+
     fn observe(
         &mut self,
         gearbox: &Gearbox,
@@ -51,39 +84,16 @@ impl Recorder {
         t: f64,
         x: &State,
     ) -> ControlFlow<String> {
-        let q = &x.as_slice()[..N_DOF];
-        for (i, mesh) in gearbox.meshes().iter().enumerate() {
-            let delta = mesh.deflection(q);
-            let limit = self.divergence_factor * self.static_deflection[i].abs();
-            if !delta.is_finite() || (delta - self.static_deflection[i]).abs() > limit {
-                return ControlFlow::Break(format!(
-                    "mesh {} deflection {delta:.3e} m departs from its static value {:.3e} m \
-                     by more than {}x at t = {t:.6} s",
-                    i + 1,
-                    self.static_deflection[i],
-                    self.divergence_factor
-                ));
-            }
-            if k >= self.window_start {
+        if let Some(reason) = self.diverged(gearbox, t, x) {
+            return ControlFlow::Break(reason);
+        }
+        if k >= self.window_start {
+            for i in 0..2 {
                 let w = gearbox.tooth_force(i, t, x);
-                if i == 0 {
-                    self.contact.add(gearbox.contact_at(t, x));
-                }
                 self.force_max[i] = self.force_max[i].max(w);
                 self.force_min[i] = self.force_min[i].min(w);
             }
-        }
-        for d in Dof::ALL {
-            let dv = x[N_DOF + d.index()];
-            let nominal = self.nominal_speeds[d.index()].abs();
-            if !dv.is_finite() || dv.abs() > self.divergence_factor * nominal {
-                return ControlFlow::Break(format!(
-                    "{} speed deviates from its nominal {nominal:.3} rad/s by {dv:.3e} rad/s \
-                     (more than {}x) at t = {t:.6} s",
-                    d.name(),
-                    self.divergence_factor
-                ));
-            }
+            self.contact.add(gearbox.contact_at(t, x));
         }
         if self.keep_all || k >= self.window_start {
             self.values.push(probe.value(gearbox, t, x));
@@ -134,37 +144,59 @@ pub fn simulate(
     let y0 = gearbox.initial_state();
     let opts = settings.stepper_options();
     let started = Instant::now();
-    let outcome = if gearbox.has_backlash() {
-        // Piecewise mesh forces: every contact change located and stepped to.
-        let sys = ContactSystem::new(gearbox, 0.0, &y0);
-        let (t_end, max_steps) = (o.t_end, o.max_steps);
-        match o.method {
-            Method::Rk45 => {
+    let mut notes = Vec::new();
+    let method = resolve_method(gearbox, o.method, o.series, &mut notes);
+    let outcome = match method {
+        Method::Transition => {
+            let (t_end, max_steps) = (o.t_end, o.max_steps);
+            match propagate(
+                gearbox,
+                &grid,
+                window_start,
+                t_end,
+                opts,
+                max_steps,
+                observe,
+            ) {
+                Ok(outcome) => outcome,
+                // The map's one integration failed: report it as the run's termination.
+                Err(TransitionError::Integration(termination)) => SolveOutcome {
+                    termination,
+                    stats: Default::default(),
+                    t_reached: 0.0,
+                    samples: 0,
+                },
+                Err(TransitionError::NotLinearPeriodic) => {
+                    unreachable!("resolve_method chose transition for a linear periodic gearbox")
+                }
+            }
+        }
+        _ if gearbox.has_backlash() => {
+            // Piecewise mesh forces: every contact change located and stepped to.
+            let sys = ContactSystem::new(gearbox, 0.0, &y0);
+            let (t_end, max_steps) = (o.t_end, o.max_steps);
+            if method == Method::Bdf {
+                let mut st = Bdf::new(&sys, 0.0, y0, opts);
+                integrate_switched(&sys, &mut st, t_end, &grid, max_steps, observe)
+            } else {
                 let mut st = Rk45::new(&sys, 0.0, y0, opts);
                 integrate_switched(&sys, &mut st, t_end, &grid, max_steps, observe)
             }
-            Method::Bdf => {
-                let mut st = Bdf::new(&sys, 0.0, y0, opts);
-                integrate_switched(&sys, &mut st, t_end, &grid, max_steps, observe)
-            }
         }
-    } else {
-        match o.method {
-            Method::Rk45 => run_stepper(
-                Rk45::new(gearbox, 0.0, y0, opts),
-                o.t_end,
-                &grid,
-                o.max_steps,
-                observe,
-            ),
-            Method::Bdf => run_stepper(
-                Bdf::new(gearbox, 0.0, y0, opts),
-                o.t_end,
-                &grid,
-                o.max_steps,
-                observe,
-            ),
-        }
+        Method::Bdf => run_stepper(
+            Bdf::new(gearbox, 0.0, y0, opts),
+            o.t_end,
+            &grid,
+            o.max_steps,
+            observe,
+        ),
+        Method::Rk45 | Method::Auto => run_stepper(
+            Rk45::new(gearbox, 0.0, y0, opts),
+            o.t_end,
+            &grid,
+            o.max_steps,
+            observe,
+        ),
     };
     let wall_s = started.elapsed().as_secs_f64();
     let (status, status_reason) = status_of(&outcome.termination);
@@ -173,13 +205,12 @@ pub fn simulate(
     } else {
         grid.time(window_start)
     };
-    let mut notes = Vec::new();
     if gearbox.meshes().iter().any(|m| m.shape.uses_kv()) {
         notes.push(KV_ASSUMPTION.to_string());
     }
     notes.extend(gearbox.mesh_model_notes());
     let solver = SolverReport {
-        method: o.method,
+        method,
         rtol: o.rtol,
         atol: o.atol,
         stats: outcome.stats,
@@ -212,6 +243,35 @@ pub fn simulate(
     }
     report.notes = notes;
     Ok(report)
+}
+
+/// The method a run uses: `transition` (asked for, or `auto`) where the gearbox is linear
+/// time-periodic and only the window is kept, else RK45 (with a note saying why when
+/// `transition` was asked for).
+fn resolve_method(
+    gearbox: &Gearbox,
+    wanted: Method,
+    series: SeriesPolicy,
+    notes: &mut Vec<String>,
+) -> Method {
+    if !matches!(wanted, Method::Transition | Method::Auto) {
+        return wanted;
+    }
+    let why = if !gearbox.is_periodic() || gearbox.has_backlash() {
+        "the gearbox is not linear time-periodic (gear errors, a motor, a fan, torque histories, \
+         rotation-phased meshes or backlash)"
+    } else if series == SeriesPolicy::Full {
+        "series = full keeps every sample, which exact propagation does not produce"
+    } else {
+        return Method::Transition;
+    };
+    if wanted == Method::Auto {
+        return Method::Rk45;
+    }
+    notes.push(format!(
+        "method transition does not apply here ({why}): the run was integrated with RK45"
+    ));
+    Method::Rk45
 }
 
 fn status_of(t: &Termination) -> (RunStatus, String) {

@@ -27,7 +27,8 @@ pub struct SimulationOptions {
     /// Time discarded before the steady window, s (default: the window is the last nfft
     /// samples, i.e. t_settle = t_end - nfft / sample_rate).
     pub t_settle: Option<f64>,
-    /// Integration method (default RK45, as the seed's first solve).
+    /// Integration method (default `auto`: exact propagation where the gearbox is linear
+    /// time-periodic, RK45, the seed's first solve, elsewhere).
     pub method: Method,
     /// Relative tolerance (default 1e-6).
     pub rtol: f64,
@@ -68,7 +69,7 @@ impl Default for SimulationOptions {
         SimulationOptions {
             t_end: 100.0,
             t_settle: None,
-            method: Method::Rk45,
+            method: Method::Auto,
             rtol: 1e-6,
             atol: 1e-9,
             jacobian: JacobianPolicy::EveryStep,

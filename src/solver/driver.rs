@@ -189,9 +189,15 @@ impl GridCursor {
 
 /// The termination a step error ends a run with.
 pub(super) fn termination_of(e: StepError) -> Termination {
-    match e {
-        StepError::StepSizeUnderflow { t, h } => Termination::StepSizeUnderflow { t, h },
-        StepError::NonFinite { t } => Termination::NonFinite { t },
-        StepError::SingularMatrix { t } => Termination::SingularMatrix { t },
+    Termination::from(e)
+}
+
+impl From<StepError> for Termination {
+    fn from(e: StepError) -> Termination {
+        match e {
+            StepError::StepSizeUnderflow { t, h } => Termination::StepSizeUnderflow { t, h },
+            StepError::NonFinite { t } => Termination::NonFinite { t },
+            StepError::SingularMatrix { t } => Termination::SingularMatrix { t },
+        }
     }
 }

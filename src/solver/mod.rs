@@ -75,6 +75,13 @@ pub enum Method ("solver method") {
     Rk45 = "rk45",
     /// Implicit variable-order BDF/NDF 1-5 (SciPy `BDF`).
     Bdf = "bdf",
+    /// Exact propagation of a linear time-periodic gearbox (`crate::transition`): the
+    /// one-period transition integrated once, the state carried period by period to the
+    /// steady window, the window integrated with RK45. Other gearboxes are integrated with
+    /// RK45.
+    Transition = "transition",
+    /// `transition` where it applies, else RK45 (the default).
+    Auto = "auto",
 }
 }
 
@@ -136,6 +143,17 @@ pub struct SolverStats {
     /// Switches of a piecewise field located and restarted at (teeth leaving or regaining
     /// contact); 0 for a smooth system.
     pub events: u64,
+}
+
+impl std::ops::AddAssign for SolverStats {
+    fn add_assign(&mut self, o: SolverStats) {
+        self.steps += o.steps;
+        self.rejected_steps += o.rejected_steps;
+        self.rhs_evals += o.rhs_evals;
+        self.jacobian_evals += o.jacobian_evals;
+        self.lu_decompositions += o.lu_decompositions;
+        self.events += o.events;
+    }
 }
 
 /// SciPy's `min_step`: ten units in the last place of t.

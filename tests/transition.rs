@@ -1,0 +1,170 @@
+//! Exact propagation of the linear time-periodic model against direct integration.
+
+mod common;
+
+use common::seed_with_kv;
+use gearsweep::model::{ParamKey, Preset, State, N_STATE};
+use gearsweep::simulation::{simulate, SimulationOptions, SimulationReport};
+use gearsweep::solver::{integrate, Method, Rk45, SampleGrid, Stepper, StepperOptions};
+use gearsweep::transition::PeriodMap;
+
+fn run(gearbox: &gearsweep::model::Gearbox, o: SimulationOptions) -> SimulationReport {
+    simulate(gearbox, &o.validate().unwrap()).unwrap()
+}
+
+fn options(method: Method, t_end: f64, rtol: f64) -> SimulationOptions {
+    SimulationOptions {
+        t_end,
+        method,
+        rtol,
+        atol: rtol * 1e-3,
+        ..SimulationOptions::default()
+    }
+}
+
+/// Largest relative difference of the amplitudes at f_m1, f_m2 and 2 f_m2, and of the two
+/// dynamic factors.
+fn worst_difference(a: &SimulationReport, b: &SimulationReport) -> f64 {
+    let amplitude = |r: &SimulationReport, name: &str| {
+        r.characteristic
+            .iter()
+            .find(|c| c.name == name)
+            .unwrap_or_else(|| panic!("{name} is reported"))
+            .amplitude
+    };
+    let lines = ["f_m1", "f_m2", "2f_m2"]
+        .iter()
+        .map(|n| (amplitude(a, n) / amplitude(b, n) - 1.0).abs());
+    let (da, db) = (a.metrics.as_ref().unwrap(), b.metrics.as_ref().unwrap());
+    let factors = (0..2).map(|i| (da.dynamic_factor[i] / db.dynamic_factor[i] - 1.0).abs());
+    lines.chain(factors).fold(0.0, f64::max)
+}
+
+#[test]
+fn the_period_map_carries_any_state_as_a_tight_integration_does() {
+    // Ten periods from an arbitrary state: ten matrix-vector products against one RK45
+    // integration at rtol 1e-11.
+    let g = seed_with_kv(0.2);
+    let map = PeriodMap::compute(&g, (1e-10, 1e-14), 0.0).unwrap();
+    let x0 = State::from_fn(|i, _| 1e-4 * (1.0 + i as f64).sin());
+    let mut x = x0;
+    for _ in 0..10 {
+        x = map.advance(&x);
+    }
+    let opts = StepperOptions {
+        rtol: 1e-11,
+        atol: 1e-15,
+        ..StepperOptions::default()
+    };
+    let mut st = Rk45::new(&g, 0.0, x0, opts);
+    let none = SampleGrid {
+        t0: 0.0,
+        rate_hz: 1.0,
+        count: 0,
+    };
+    let t_end = 10.0 * map.period_s;
+    let out = integrate(&mut st, t_end, &none, 10_000_000, |_, _, _| {
+        std::ops::ControlFlow::Continue(())
+    });
+    assert!(out.termination.is_completed());
+    let reference = st.y();
+    let scale = reference.amax();
+    let error = (x - reference).amax() / scale;
+    assert!(error < 1e-8, "relative error {error:.2e} after ten periods");
+    // The transition to the end of the period is the monodromy map itself.
+    let end = PeriodMap::compute(&g, (1e-10, 1e-14), map.period_s).unwrap();
+    let gap = (end.to_phase.phi - map.monodromy.phi).amax();
+    assert!(
+        gap < 1e-12,
+        "Phi(T) from the phase output differs by {gap:.1e}"
+    );
+    assert_eq!(N_STATE, 12);
+}
+
+#[test]
+fn the_seed_by_exact_propagation_matches_rk45_at_a_tight_tolerance() {
+    // 10 s of the seed (the transient long gone): propagation at the default rtol 1e-6
+    // against RK45 at 1e-10. A full RK45 run at 1e-6 is as far off as the propagation is.
+    let g = Preset::Seed.params().validate().unwrap();
+    let reference = run(&g, options(Method::Rk45, 10.0, 1e-10));
+    let exact = run(&g, options(Method::Transition, 10.0, 1e-6));
+    let direct = run(&g, options(Method::Rk45, 10.0, 1e-6));
+    assert_eq!(exact.solver.method, Method::Transition);
+    let (e, d) = (
+        worst_difference(&exact, &reference),
+        worst_difference(&direct, &reference),
+    );
+    assert!(e < 1e-5, "exact propagation differs by {e:.2e}");
+    assert!(
+        e < 2.0 * d + 1e-7,
+        "propagation {e:.2e} vs full RK45 {d:.2e}"
+    );
+    // It did far less work: one period's columns plus the window.
+    assert!(
+        exact.solver.stats.rhs_evals * 5 < direct.solver.stats.rhs_evals,
+        "{} vs {} evaluations",
+        exact.solver.stats.rhs_evals,
+        direct.solver.stats.rhs_evals
+    );
+}
+
+#[test]
+fn the_transient_is_propagated_too() {
+    // Window at 0.59 s: the slowest mode's transient is still 2 % of its start there, so a
+    // map that carried only the periodic orbit would be far off.
+    let g = Preset::Seed.params().validate().unwrap();
+    let reference = run(&g, options(Method::Rk45, 1.0, 1e-10));
+    let exact = run(&g, options(Method::Transition, 1.0, 1e-8));
+    let residual = exact.metrics.as_ref().unwrap().transient_residual;
+    assert!(residual > 1e-2, "transient residual {residual}");
+    let e = worst_difference(&exact, &reference);
+    assert!(e < 1e-6, "differs by {e:.2e}");
+}
+
+#[test]
+fn an_unstable_variant_diverges_under_propagation_as_it_does_integrated() {
+    let mut p = Preset::Seed.params();
+    p.set(ParamKey::MeshKvRatioBoth, 0.3)
+        .set(ParamKey::SpeedRpm, 1074.0);
+    let g = p.validate().unwrap();
+    let exact = run(&g, options(Method::Transition, 2.0, 1e-6));
+    let direct = run(&g, options(Method::Rk45, 2.0, 1e-6));
+    assert_eq!(exact.status.name(), "unstable", "{}", exact.status_reason);
+    assert_eq!(direct.status.name(), "unstable");
+    let at = |r: &SimulationReport| r.solver.termination.clone();
+    let time = |r: &SimulationReport| match at(r) {
+        gearsweep::solver::Termination::Stopped { t, .. } => t,
+        other => panic!("stopped by the divergence check, not {other:?}"),
+    };
+    // Checked at period starts: caught within a few periods of the sample-by-sample check.
+    let period = g.mesh_period();
+    let (te, td) = (time(&exact), time(&direct));
+    assert!(
+        (te - td).abs() < 5.0 * period,
+        "caught at {te:.4} s, integrated at {td:.4} s"
+    );
+}
+
+#[test]
+fn propagation_is_refused_with_a_note_where_the_model_is_not_linear_periodic() {
+    let mut p = Preset::Seed.params();
+    p.set(ParamKey::MeshBacklashBoth, 50e-6);
+    let g = p.validate().unwrap();
+    let asked = run(&g, options(Method::Transition, 0.5, 1e-6));
+    assert_eq!(asked.solver.method, Method::Rk45);
+    assert!(
+        asked
+            .notes
+            .iter()
+            .any(|n| n.contains("method transition does not apply")),
+        "{:?}",
+        asked.notes
+    );
+    // `auto` picks RK45 silently there, and propagation for the seed.
+    let auto = run(&g, options(Method::Auto, 0.5, 1e-6));
+    assert_eq!(auto.solver.method, Method::Rk45);
+    assert!(!auto.notes.iter().any(|n| n.contains("transition")));
+    let seed = Preset::Seed.params().validate().unwrap();
+    let auto = run(&seed, options(Method::Auto, 0.5, 1e-6));
+    assert_eq!(auto.solver.method, Method::Transition);
+}
