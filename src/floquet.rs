@@ -12,7 +12,7 @@ use serde::Serialize;
 
 use crate::model::{Gearbox, State, StateMatrix, N_DOF, N_STATE};
 use crate::simulation::{Signal, SignalProbe};
-use crate::solver::{integrate, Rk45, SampleGrid, StepperOptions};
+use crate::solver::{integrate, Dop853, SampleGrid, StepperOptions};
 use crate::transition::{PeriodMap, TransitionError};
 
 /// Iteration cap of the Schur and singular value decompositions of the monodromy matrix.
@@ -221,7 +221,7 @@ pub fn orbit(
     x0.fixed_rows_mut::<N_DOF>(N_DOF).copy_from(&v);
 
     // One period from the orbit, sampled evenly.
-    let mut s = Rk45::new(gearbox, 0.0, x0, opts());
+    let mut s = Dop853::new(gearbox, 0.0, x0, opts());
     let grid = SampleGrid {
         t0: 0.0,
         rate_hz: samples_per_period as f64 / period,

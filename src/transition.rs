@@ -15,7 +15,7 @@
 use std::ops::ControlFlow;
 
 use crate::model::{Gearbox, State, StateMatrix, N_DOF, N_STATE};
-use crate::solver::{integrate, OdeSystem, Rk45, SampleGrid, SolverStats, Stepper};
+use crate::solver::{integrate, Dop853, OdeSystem, SampleGrid, SolverStats, Stepper};
 use crate::solver::{StepperOptions, Termination};
 
 /// A run by exact propagation integrates its one-period map this much tighter than its own
@@ -174,7 +174,7 @@ fn solve_column(
     period: f64,
     options: StepperOptions,
 ) -> Result<(State, State, SolverStats), TransitionError> {
-    let mut stepper = Rk45::new(sys, 0.0, y0, options);
+    let mut stepper = Dop853::new(sys, 0.0, y0, options);
     let grid = SampleGrid {
         t0: phase,
         rate_hz: 1.0,

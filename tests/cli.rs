@@ -210,7 +210,7 @@ fn other_bad_choices_are_named() {
     );
     rejects(
         &["simulate", "--method", "rk4"],
-        "[possible values: rk45, bdf, transition, auto]",
+        "[possible values: rk45, bdf, dop853, transition, auto]",
     );
     rejects(
         &["simulate", "--method", "rk4"],

@@ -7,7 +7,7 @@ use std::ops::ControlFlow;
 
 use common::{disturbed_state, seed_with_kv, ExactLti};
 use gearsweep::model::State;
-use gearsweep::solver::{integrate, Bdf, Rk45, SampleGrid, Stepper, StepperOptions};
+use gearsweep::solver::{integrate, Bdf, Dop853, Rk45, SampleGrid, Stepper, StepperOptions};
 
 /// Largest error of a solve against the exact solution on a 2 kHz grid over 50 ms, each
 /// component scaled by atol + rtol * (its largest magnitude over the run): a global error in
@@ -142,4 +142,54 @@ fn the_static_operating_state_is_an_exact_equilibrium() {
         ControlFlow::Continue(())
     });
     assert!(worst < 1e-12, "drift {worst:e}");
+}
+
+#[test]
+fn dop853_matches_the_exact_solution_to_its_tolerance_and_needs_fewer_steps() {
+    // The dense output is what the 2 kHz grid reads, so this checks the seventh-order
+    // interpolant as much as the eighth-order steps.
+    let g = seed_with_kv(0.0);
+    let exact = ExactLti::new(&g);
+    let x0 = disturbed_state(&g);
+    for (rtol, atol) in [(1e-6, 1e-9), (1e-9, 1e-12)] {
+        let st = Dop853::new(&g, 0.0, x0, opts(rtol, atol));
+        let e = worst_error(st, &exact, &x0, rtol, atol);
+        eprintln!("dop853 rtol {rtol:e}: worst scaled global error {e:.3}");
+        assert!(e < 20.0, "rtol {rtol}: scaled error {e}");
+    }
+    // Tolerance proportionality, as for RK45.
+    let abs_err = |rtol: f64| {
+        let st = Dop853::new(&g, 0.0, x0, opts(rtol, rtol * 1e-3));
+        worst_error(st, &exact, &x0, 0.0, 1.0)
+    };
+    let (coarse, fine) = (abs_err(1e-5), abs_err(1e-8));
+    assert!(fine < coarse / 100.0, "{coarse:e} -> {fine:e}");
+    // At rtol 1e-9 the eighth-order method takes far fewer evaluations than RK45.
+    let evals = |dop: bool| {
+        let grid = SampleGrid::covering(0.0, 0.05, 2000.0);
+        let o = opts(1e-9, 1e-12);
+        let keep = |_: usize, _: f64, _: &State| ControlFlow::Continue(());
+        if dop {
+            integrate(
+                &mut Dop853::new(&g, 0.0, x0, o),
+                0.05,
+                &grid,
+                10_000_000,
+                keep,
+            )
+        } else {
+            integrate(
+                &mut Rk45::new(&g, 0.0, x0, o),
+                0.05,
+                &grid,
+                10_000_000,
+                keep,
+            )
+        }
+        .stats
+        .rhs_evals
+    };
+    let (dop, rk) = (evals(true), evals(false));
+    eprintln!("rtol 1e-9 over 50 ms: dop853 {dop} evaluations, rk45 {rk}");
+    assert!(2 * dop < rk, "dop853 {dop} vs rk45 {rk}");
 }

@@ -140,3 +140,37 @@ fn each_bdf_formula_has_its_order() {
         }
     }
 }
+
+#[test]
+fn dop853_global_error_is_eighth_order() {
+    // Fixed steps: a first step and a step limit of h, and tolerances so loose that every
+    // attempt is accepted.
+    let g = seed_with_kv(0.0);
+    let exact = ExactLti::new(&g);
+    let x0 = disturbed_state(&g);
+    let t_end = 0.01;
+    let reference = exact.at(&x0, t_end);
+    let fixed = |n: usize| {
+        let h = t_end / n as f64;
+        let o = StepperOptions {
+            rtol: 1e6,
+            atol: 1e6,
+            first_step: Some(h),
+            max_step: h,
+            ..StepperOptions::default()
+        };
+        let mut st = gearsweep::solver::Dop853::new(&g, 0.0, x0, o);
+        while st.t() < t_end * (1.0 - 1e-12) {
+            st.step(t_end).unwrap();
+        }
+        assert_eq!(st.stats().rejected_steps, 0);
+        (st.y() - reference).amax()
+    };
+    // Finer than 240 steps reaches the reference's rounding floor (~1e-13).
+    let errors: Vec<f64> = [60, 120, 240].iter().map(|&n| fixed(n)).collect();
+    let orders = observed_orders(&errors);
+    eprintln!("DOP853 fixed-step errors {errors:?}, observed orders {orders:.3?}");
+    for p in orders {
+        assert!((7.3..8.7).contains(&p), "observed order {p}");
+    }
+}

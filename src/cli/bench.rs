@@ -50,7 +50,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         "case: seed preset, t_end {} s, 20 kHz output, rtol 1e-6, atol 1e-9, {} repeats",
         args.t_end, args.repeats
     );
-    for method in [Method::Rk45, Method::Bdf] {
+    for method in [Method::Transition, Method::Rk45, Method::Bdf] {
         let settings = SimulationOptions {
             t_end: args.t_end,
             method,
@@ -74,7 +74,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
             .iter()
             .fold((f64::INFINITY, 0.0f64), |(a, b), t| (a.min(*t), b.max(*t)));
         println!(
-            "{:>5}: median {:.3} s per run (min {:.3}, max {:.3}); integration median {:.3} s; \
+            "{:>10}: median {:.3} s per run (min {:.3}, max {:.3}); integration median {:.3} s; \
              {} steps, {} rejected, {} rhs evals, {} LU; status {}",
             method.name(),
             median(total),

@@ -15,7 +15,7 @@ use crate::model::{
     CharacteristicFrequencies, ContactSystem, ContactTally, Dof, Gearbox, State, N_DOF, N_STATE,
 };
 use crate::solver::{
-    integrate, integrate_switched, Bdf, Method, Rk45, SampleGrid, SolveOutcome, Stepper,
+    integrate, integrate_switched, Bdf, Dop853, Method, Rk45, SampleGrid, SolveOutcome, Stepper,
     Termination,
 };
 use crate::spectrum::{find_peaks, label_peaks, leakage, presence, LabelSet, SpectrumAnalyzer};
@@ -178,6 +178,9 @@ pub fn simulate(
             if method == Method::Bdf {
                 let mut st = Bdf::new(&sys, 0.0, y0, opts);
                 integrate_switched(&sys, &mut st, t_end, &grid, max_steps, observe)
+            } else if method == Method::Dop853 {
+                let mut st = Dop853::new(&sys, 0.0, y0, opts);
+                integrate_switched(&sys, &mut st, t_end, &grid, max_steps, observe)
             } else {
                 let mut st = Rk45::new(&sys, 0.0, y0, opts);
                 integrate_switched(&sys, &mut st, t_end, &grid, max_steps, observe)
@@ -185,6 +188,13 @@ pub fn simulate(
         }
         Method::Bdf => run_stepper(
             Bdf::new(gearbox, 0.0, y0, opts),
+            o.t_end,
+            &grid,
+            o.max_steps,
+            observe,
+        ),
+        Method::Dop853 => run_stepper(
+            Dop853::new(gearbox, 0.0, y0, opts),
             o.t_end,
             &grid,
             o.max_steps,
@@ -247,7 +257,10 @@ pub fn simulate(
 
 /// The method a run uses: `transition` (asked for, or `auto`) where the gearbox is linear
 /// time-periodic and only the window is kept, else RK45 (with a note saying why when
-/// `transition` was asked for).
+/// `transition` was asked for). DOP853 is not `auto`'s choice: at rtol 1e-6 it needs 20-25 %
+/// fewer evaluations and is closer on the strong lines, but its noise floor under faint
+/// lines is higher (the 2.7 Hz tooth-repeat line of 2 um pitch errors comes out 5.6x too
+/// large, RK45's 1.2x; docs/performance.md).
 fn resolve_method(
     gearbox: &Gearbox,
     wanted: Method,

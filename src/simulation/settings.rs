@@ -28,7 +28,7 @@ pub struct SimulationOptions {
     /// samples, i.e. t_settle = t_end - nfft / sample_rate).
     pub t_settle: Option<f64>,
     /// Integration method (default `auto`: exact propagation where the gearbox is linear
-    /// time-periodic, RK45, the seed's first solve, elsewhere).
+    /// time-periodic, RK45, the seed's own solver, elsewhere).
     pub method: Method,
     /// Relative tolerance (default 1e-6).
     pub rtol: f64,

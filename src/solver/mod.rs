@@ -5,10 +5,14 @@
 //!
 //! - [`Rk45`]: explicit Dormand-Prince 5(4) with SciPy's step control and quartic dense output.
 //! - [`integrate_switched`]: the same loop for piecewise fields, cutting steps at every switch.
+//! - [`Dop853`]: explicit Dormand-Prince 8(5,3) with SciPy's step control and seventh-order
+//!   dense output.
 //! - [`Bdf`]: variable-order (1-5) quasi-constant-step BDF with the NDF modification, as in
 //!   SciPy's `BDF` (Shampine and Reichelt, SIAM J. Sci. Comput. 18, 1997).
 
 mod bdf;
+mod dop853;
+pub mod dop853_tableau;
 mod driver;
 mod events;
 mod linalg;
@@ -20,6 +24,7 @@ use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
 pub use bdf::{Bdf, BdfInterpolant, BDF_MAX_ORDER};
+pub use dop853::{Dop853, Dop853Interpolant};
 pub use driver::{integrate, SampleGrid, SolveOutcome, Termination};
 pub use events::{integrate_switched, Restart, Switched, MAX_GUARDS};
 pub use linalg::DenseLu;
@@ -75,6 +80,8 @@ pub enum Method ("solver method") {
     Rk45 = "rk45",
     /// Implicit variable-order BDF/NDF 1-5 (SciPy `BDF`).
     Bdf = "bdf",
+    /// Explicit Runge-Kutta 8(5,3), Dormand-Prince (SciPy `DOP853`, Hairer's code).
+    Dop853 = "dop853",
     /// Exact propagation of a linear time-periodic gearbox (`crate::transition`): the
     /// one-period transition integrated once, the state carried period by period to the
     /// steady window, the window integrated with RK45. Other gearboxes are integrated with

@@ -1,0 +1,195 @@
+"""Times gearsweep and its peers side by side, interleaved, and prints medians and ratios.
+
+    pip install -r benches/peers/requirements.txt
+    cargo build --release
+    python3 benches/peers/run.py --gearsweep target/release/gearsweep [--rounds 3] [--variants 1000]
+
+Two works, every tool at rtol 1e-6, atol 1e-9, 20 kHz output, the analysed window the last
+8192 samples:
+  1. the seed, 100 s simulated, one core: integration time (gearsweep's own `solver.wall_s`,
+     the peers' call; numba's JIT compile excluded by a warm-up). SciPy runs 2 s and is
+     scaled to 100 s (it would take minutes).
+  2. a sweep of N seed-sized variants of 2 s (bench-10k's axes: shaft 1 and 3 stiffness
+     +-20 %, kv_ratio 0.1-0.2) at 1 and 2 threads: gearsweep `run` (every metric, Parquet
+     written) against numba `prange` sweeps returning the three spectrum lines only.
+Rounds interleave the tools, so a noisy machine's slow spells fall on all of them.
+"""
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import numpy as np  # noqa: E402
+
+import peers  # noqa: E402
+
+FS = 20_000.0
+NFFT = 8192
+RTOL, ATOL = 1e-6, 1e-9
+
+
+def machine():
+    cpu = "unknown CPU"
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    return f"{cpu}, {os.cpu_count()} logical CPUs, {platform.system()}, load {load:.2f} at start"
+
+
+def gearsweep_single(binary, method, t_end=100.0):
+    cmd = [binary, "simulate", "--preset", "seed", "--t-end", str(t_end), "--method", method, "--json"]
+    started = time.perf_counter()
+    r = json.loads(subprocess.run(cmd, check=True, capture_output=True).stdout)
+    process = time.perf_counter() - started
+    return r["solver"]["wall_s"], process, r["solver"]["rhs_evals"]
+
+
+def study_text(n):
+    return f"""[study]
+name = "peers-sweep"
+[[axis]]
+key = "shaft1.stiffness"
+from = 6.56e3
+to = 9.84e3
+[[axis]]
+key = "shaft3.stiffness"
+from = 10.08e3
+to = 15.12e3
+[[axis]]
+key = "mesh.kv_ratio"
+from = 0.1
+to = 0.2
+[sampling]
+method = "lhs"
+samples = {n}
+[simulation]
+t_end = 2.0
+"""
+
+
+def gearsweep_sweep(binary, n, threads, method):
+    with tempfile.TemporaryDirectory() as d:
+        study = os.path.join(d, "study.toml")
+        with open(study, "w") as f:
+            f.write(study_text(n).replace("t_end = 2.0", f't_end = 2.0\nmethod = "{method}"'))
+        out = os.path.join(d, "out")
+        started = time.perf_counter()
+        subprocess.run([binary, "run", study, "--out", out, "--threads", str(threads)], check=True, capture_output=True)
+        return n / (time.perf_counter() - started)
+
+
+def peer_variants(p, n, seed=1):
+    rng = np.random.default_rng(seed)
+    params = np.tile(p, (n, 1))
+    params[:, peers.P_SHAFT_K] = rng.uniform(6.56e3, 9.84e3, n)
+    params[:, peers.P_SHAFT_K + 2] = rng.uniform(10.08e3, 15.12e3, n)
+    kv = rng.uniform(0.1, 0.2, n)
+    params[:, peers.P_KV] = kv * params[:, peers.P_KM]
+    params[:, peers.P_KV + 1] = kv * params[:, peers.P_KM + 1]
+    y0s = np.array([peers.static_state(row) for row in params])
+    return params, y0s
+
+
+def median_row(name, values, unit, best=None):
+    m = statistics.median(values)
+    return name, m, unit
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--gearsweep", required=True)
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--variants", type=int, default=1000)
+    ap.add_argument("--skip-sweep", action="store_true")
+    a = ap.parse_args()
+    import numba
+
+    p, x0, _ = peers.seed_parameters(a.gearsweep)
+    rhs, dp, sweep_dp, lsoda = peers.numba_kernels()
+    if lsoda is None:
+        sys.exit("numbalsoda is not installed: pip install -r benches/peers/requirements.txt")
+    address, dop853, sweep_dop = lsoda
+    t_out = peers.window_times(100.0, FS, NFFT)
+    t_eval = np.concatenate([[0.0], t_out])
+    # Warm-ups: JIT compile outside the timings.
+    dp(p, x0, 0.01, peers.window_times(0.01, FS, 16), RTOL, ATOL)
+    dop853(address, x0, np.array([0.0, 0.01]), p, RTOL, ATOL, 1_000_000_000)
+    print(f"machine: {machine()}")
+    single = {k: [] for k in ("gearsweep auto (transition)", "gearsweep rk45", "numba Dormand-Prince", "numbalsoda DOP853", "SciPy RK45 (2 s x 50)")}
+    evals = {}
+    for r in range(a.rounds):
+        w, _, e = gearsweep_single(a.gearsweep, "auto")
+        single["gearsweep auto (transition)"].append(w)
+        evals["gearsweep auto (transition)"] = e
+        started = time.perf_counter()
+        _, e = dp(p, x0, 100.0, t_out, RTOL, ATOL)
+        single["numba Dormand-Prince"].append(time.perf_counter() - started)
+        evals["numba Dormand-Prince"] = e
+        w, _, e = gearsweep_single(a.gearsweep, "rk45")
+        single["gearsweep rk45"].append(w)
+        evals["gearsweep rk45"] = e
+        started = time.perf_counter()
+        usol, ok = dop853(address, x0, t_eval, p, RTOL, ATOL, 1_000_000_000)
+        single["numbalsoda DOP853"].append(time.perf_counter() - started)
+        assert ok
+        if r == 0:
+            started = time.perf_counter()
+            _, e = peers.scipy_rk45(p, x0, 2.0, peers.window_times(2.0, FS, NFFT), RTOL, ATOL)
+            single["SciPy RK45 (2 s x 50)"].append(50 * (time.perf_counter() - started))
+            evals["SciPy RK45 (2 s x 50)"] = 50 * e
+        print(f"round {r + 1}/{a.rounds} of the 100 s run done", file=sys.stderr)
+    print("\n1. seed, 100 s simulated, one core (integration; medians of", a.rounds, "interleaved rounds)")
+    best_peer = min(statistics.median(v) for k, v in single.items() if not k.startswith("gearsweep"))
+    print(f"{'tool':32} {'median s':>10} {'rhs evals':>12} {'fastest peer / tool':>20}")
+    for k, v in single.items():
+        m = statistics.median(v)
+        print(f"{k:32} {m:10.4f} {evals.get(k, 0):12d} {best_peer / m:19.2f}x")
+    if a.skip_sweep:
+        return
+    params, y0s = peer_variants(p, a.variants)
+    t2 = peers.window_times(2.0, FS, NFFT)
+    t2_eval = np.concatenate([[0.0], t2])
+    freqs = np.array([p[peers.P_FM], p[peers.P_FM + 1], 2 * p[peers.P_FM + 1]])
+    sweep_dp(params[:2], y0s[:2], 0.01, peers.window_times(0.01, FS, 16), RTOL, ATOL, FS, freqs)
+    sweep_dop(params[:2], y0s[:2], np.concatenate([[0.0], peers.window_times(0.01, FS, 16)]), RTOL, ATOL, FS, freqs)
+    rates = {}
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        for k in ("gearsweep auto", "gearsweep rk45", "numba Dormand-Prince prange", "numbalsoda DOP853 prange"):
+            rates[(k, threads)] = []
+        for r in range(a.rounds):
+            rates[("gearsweep auto", threads)].append(gearsweep_sweep(a.gearsweep, a.variants, threads, "auto"))
+            started = time.perf_counter()
+            sweep_dp(params, y0s, 2.0, t2, RTOL, ATOL, FS, freqs)
+            rates[("numba Dormand-Prince prange", threads)].append(a.variants / (time.perf_counter() - started))
+            rates[("gearsweep rk45", threads)].append(gearsweep_sweep(a.gearsweep, a.variants, threads, "rk45"))
+            started = time.perf_counter()
+            sweep_dop(params, y0s, t2_eval, RTOL, ATOL, FS, freqs)
+            rates[("numbalsoda DOP853 prange", threads)].append(a.variants / (time.perf_counter() - started))
+            print(f"round {r + 1}/{a.rounds} of the sweeps at {threads} thread(s) done", file=sys.stderr)
+    print(f"\n2. {a.variants} variants of 2 s (variants per second, medians of {a.rounds} interleaved rounds;")
+    print("   gearsweep: every metric and the Parquet dataset; peers: three spectrum lines)")
+    print(f"{'tool':32} {'1 thread':>10} {'2 threads':>10} {'speedup':>8} {'tool / fastest peer (1, 2)':>28}")
+    for k in ("gearsweep auto", "gearsweep rk45", "numba Dormand-Prince prange", "numbalsoda DOP853 prange"):
+        r1 = statistics.median(rates[(k, 1)])
+        r2 = statistics.median(rates[(k, 2)])
+        b1 = max(statistics.median(rates[(q, 1)]) for q in ("numba Dormand-Prince prange", "numbalsoda DOP853 prange"))
+        b2 = max(statistics.median(rates[(q, 2)]) for q in ("numba Dormand-Prince prange", "numbalsoda DOP853 prange"))
+        print(f"{k:32} {r1:10.1f} {r2:10.1f} {r2 / r1:8.2f} {r1 / b1:13.2f}x {r2 / b2:12.2f}x")
+
+
+if __name__ == "__main__":
+    main()

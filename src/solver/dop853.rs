@@ -1,0 +1,272 @@
+//! Explicit Runge-Kutta 8(5,3), Dormand-Prince (Hairer's DOP853), with SciPy's step control,
+//! error norm and seventh-order dense output (`_ivp/rk.py`, class `DOP853`).
+//!
+//! At the tight tolerances of one-period solves it needs fewer right-hand sides than RK45
+//! (an eighth-order step grows as tol^(1/8), a fifth-order one as tol^(1/5)); the dense
+//! output costs three more evaluations, made only for steps that are sampled.
+
+use nalgebra::SVector;
+
+use super::dop853_tableau::{A, B, C, D, E3, E5, INTERPOLATOR_POWER, STAGES, STAGES_EXTENDED};
+use super::norm::select_initial_step;
+use super::{min_step, DenseOutput, OdeSystem, SolverStats, StepError, Stepper, StepperOptions};
+
+/// Safety factor on the optimal step-size prediction.
+const SAFETY: f64 = 0.9;
+/// Smallest factor a step may shrink by after a rejection.
+const MIN_FACTOR: f64 = 0.2;
+/// Largest factor a step may grow by after an acceptance.
+const MAX_FACTOR: f64 = 10.0;
+/// Order of the error estimator (SciPy's `error_estimator_order`).
+const ERROR_ESTIMATOR_ORDER: u32 = 7;
+/// Weight of the third-order estimate in the error norm (Hairer's 0.01).
+const E3_WEIGHT: f64 = 0.01;
+
+type Stages<const N: usize> = [SVector<f64, N>; STAGES_EXTENDED];
+
+/// The seventh-order interpolant of one step: y(t_old + x h) from the rows F (SciPy's
+/// `Dop853DenseOutput`).
+#[derive(Debug, Clone)]
+pub struct Dop853Interpolant<const N: usize> {
+    t_old: f64,
+    h: f64,
+    y_old: SVector<f64, N>,
+    f: [SVector<f64, N>; INTERPOLATOR_POWER],
+}
+
+impl<const N: usize> DenseOutput<N> for Dop853Interpolant<N> {
+    fn eval(&self, t: f64) -> SVector<f64, N> {
+        let x = (t - self.t_old) / self.h;
+        let mut y = [0.0; N];
+        for (i, row) in self.f.iter().rev().enumerate() {
+            let w = if i % 2 == 0 { x } else { 1.0 - x };
+            for (a, v) in y.iter_mut().zip(row.as_slice()) {
+                *a = (*a + v) * w;
+            }
+        }
+        self.y_old + SVector::from(y)
+    }
+}
+
+/// The Dormand-Prince 8(5,3) stepper.
+pub struct Dop853<'a, S, const N: usize> {
+    sys: &'a S,
+    opts: StepperOptions,
+    t: f64,
+    y: SVector<f64, N>,
+    /// f(t, y) (first same as last).
+    f: SVector<f64, N>,
+    h_abs: f64,
+    /// Stages of the last accepted step (0..=12), the extra three filled on demand.
+    k: Box<Stages<N>>,
+    /// Stages of the attempt in progress.
+    trial: Box<Stages<N>>,
+    t_old: f64,
+    y_old: SVector<f64, N>,
+    /// End of the last accepted step and f there (kept apart from t, y and f, which a
+    /// restart after a switch moves).
+    step_end: (f64, SVector<f64, N>, SVector<f64, N>),
+    /// The interpolant of the last accepted step, once built.
+    dense: Option<Dop853Interpolant<N>>,
+    stats: SolverStats,
+}
+
+impl<'a, S: OdeSystem<N>, const N: usize> Dop853<'a, S, N> {
+    pub fn new(sys: &'a S, t0: f64, y0: SVector<f64, N>, opts: StepperOptions) -> Self {
+        let f = sys.rhs(t0, &y0);
+        let mut stats = SolverStats {
+            rhs_evals: 1,
+            ..SolverStats::default()
+        };
+        let h_abs = opts.first_step.unwrap_or_else(|| {
+            stats.rhs_evals += 1;
+            let rhs = |t, y: &SVector<f64, N>| sys.rhs(t, y);
+            select_initial_step(
+                rhs,
+                t0,
+                &y0,
+                &f,
+                ERROR_ESTIMATOR_ORDER,
+                opts.rtol,
+                opts.atol,
+            )
+        });
+        Dop853 {
+            sys,
+            opts,
+            t: t0,
+            y: y0,
+            f,
+            h_abs: h_abs.min(opts.max_step),
+            k: Box::new([SVector::zeros(); STAGES_EXTENDED]),
+            trial: Box::new([SVector::zeros(); STAGES_EXTENDED]),
+            t_old: t0,
+            y_old: y0,
+            step_end: (t0, y0, f),
+            dense: Some(Dop853Interpolant {
+                t_old: t0,
+                h: 1.0,
+                y_old: y0,
+                f: [SVector::zeros(); INTERPOLATOR_POWER],
+            }),
+            stats,
+        }
+    }
+
+    /// One attempt of size h from (t, y) into `trial`: the new state and the error norm.
+    fn attempt(&mut self, h: f64) -> (SVector<f64, N>, f64) {
+        let (t, y) = (self.t, self.y);
+        let k = &mut self.trial;
+        k[0] = self.f;
+        for s in 1..STAGES {
+            let stage_y = y + combine(&k[..s], &A[s][..s], h);
+            k[s] = self.sys.rhs(t + C[s] * h, &stage_y);
+        }
+        let y_new = y + combine(&k[..STAGES], &B, h);
+        k[STAGES] = self.sys.rhs(t + h, &y_new);
+        self.stats.rhs_evals += STAGES as u64;
+        (y_new, self.error_norm(h, &y_new))
+    }
+
+    /// SciPy's DOP853 error norm: the fifth-order estimate, damped by the third-order one.
+    fn error_norm(&self, h: f64, y_new: &SVector<f64, N>) -> f64 {
+        let k = &self.trial;
+        let (rtol, atol) = (self.opts.rtol, self.opts.atol);
+        let n = N.min(self.opts.error_components);
+        let (mut e5, mut e3) = (0.0, 0.0);
+        for i in 0..n {
+            let (a, b) = (self.y[i].abs(), y_new[i].abs());
+            let scale = atol + rtol * if a > b { a } else { b };
+            let (mut s5, mut s3) = (0.0, 0.0);
+            for j in 0..=STAGES {
+                s5 += E5[j] * k[j][i];
+                s3 += E3[j] * k[j][i];
+            }
+            e5 += (s5 / scale).powi(2);
+            e3 += (s3 / scale).powi(2);
+        }
+        if e5 == 0.0 && e3 == 0.0 {
+            return 0.0;
+        }
+        h.abs() * e5 / ((e5 + E3_WEIGHT * e3) * n as f64).sqrt()
+    }
+
+    /// The three extra stages and the interpolant rows of the last step.
+    fn build_dense(&mut self) -> Dop853Interpolant<N> {
+        let (t_end, y_end, f_end) = self.step_end;
+        let h = t_end - self.t_old;
+        let k = &mut self.k;
+        for s in STAGES + 1..STAGES_EXTENDED {
+            let stage_y = self.y_old + combine(&k[..s], &A[s][..s], h);
+            k[s] = self.sys.rhs(self.t_old + C[s] * h, &stage_y);
+        }
+        self.stats.rhs_evals += (STAGES_EXTENDED - STAGES - 1) as u64;
+        let delta = y_end - self.y_old;
+        let f_old = k[0];
+        let mut f = [SVector::zeros(); INTERPOLATOR_POWER];
+        f[0] = delta;
+        f[1] = f_old * h - delta;
+        f[2] = delta * 2.0 - (f_end + f_old) * h;
+        for (row, d) in f[3..].iter_mut().zip(D.iter()) {
+            *row = combine(&k[..], d, h);
+        }
+        Dop853Interpolant {
+            t_old: self.t_old,
+            h,
+            y_old: self.y_old,
+            f,
+        }
+    }
+}
+
+/// h * sum_j w_j k_j, skipping zero weights, as plain element loops.
+#[inline(always)]
+fn combine<const N: usize>(k: &[SVector<f64, N>], w: &[f64], h: f64) -> SVector<f64, N> {
+    let mut acc = [0.0; N];
+    for (kj, &wj) in k.iter().zip(w) {
+        if wj != 0.0 {
+            let c = h * wj;
+            for (a, x) in acc.iter_mut().zip(kj.as_slice()) {
+                *a += c * x;
+            }
+        }
+    }
+    SVector::from(acc)
+}
+
+impl<S: OdeSystem<N>, const N: usize> super::Restart<N> for Dop853<'_, S, N> {
+    /// The step size carries over: a switch changes the field, not its time scale.
+    fn restart(&mut self, t: f64, y: SVector<f64, N>) {
+        self.t = t;
+        self.y = y;
+        self.f = self.sys.rhs(t, &y);
+        self.stats.rhs_evals += 1;
+    }
+}
+
+impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Dop853<'_, S, N> {
+    type Interpolant = Dop853Interpolant<N>;
+
+    fn t(&self) -> f64 {
+        self.t
+    }
+    fn y(&self) -> &SVector<f64, N> {
+        &self.y
+    }
+    fn t_prev(&self) -> f64 {
+        self.t_old
+    }
+    fn dense_output(&mut self) -> &Dop853Interpolant<N> {
+        if self.dense.is_none() {
+            self.dense = Some(self.build_dense());
+        }
+        self.dense.as_ref().expect("built above")
+    }
+    fn stats(&self) -> SolverStats {
+        self.stats
+    }
+
+    fn step(&mut self, t_bound: f64) -> Result<(), StepError> {
+        let t = self.t;
+        let floor = min_step(t);
+        let exponent = -1.0 / f64::from(ERROR_ESTIMATOR_ORDER + 1);
+        let mut h_abs = self.h_abs.clamp(floor, self.opts.max_step.max(floor));
+        let mut rejected = false;
+        loop {
+            if h_abs < floor {
+                return Err(StepError::StepSizeUnderflow { t, h: h_abs });
+            }
+            let t_new = (t + h_abs).min(t_bound);
+            let h = t_new - t;
+            h_abs = h.abs();
+            let (y_new, error_norm) = self.attempt(h);
+            if !error_norm.is_finite() {
+                return Err(StepError::NonFinite { t });
+            }
+            if error_norm < 1.0 {
+                let mut factor = if error_norm == 0.0 {
+                    MAX_FACTOR
+                } else {
+                    MAX_FACTOR.min(SAFETY * error_norm.powf(exponent))
+                };
+                if rejected {
+                    factor = factor.min(1.0);
+                }
+                std::mem::swap(&mut self.k, &mut self.trial);
+                self.f = self.k[STAGES];
+                self.t_old = t;
+                self.y_old = self.y;
+                self.t = t_new;
+                self.y = y_new;
+                self.step_end = (t_new, y_new, self.f);
+                self.dense = None;
+                self.h_abs = h_abs * factor;
+                self.stats.steps += 1;
+                return Ok(());
+            }
+            h_abs *= MIN_FACTOR.max(SAFETY * error_norm.powf(exponent));
+            rejected = true;
+            self.stats.rejected_steps += 1;
+        }
+    }
+}
