@@ -128,7 +128,8 @@ def main():
     dp(p, x0, 0.01, peers.window_times(0.01, FS, 16), RTOL, ATOL)
     dop853(address, x0, np.array([0.0, 0.01]), p, RTOL, ATOL, 1_000_000_000)
     print(f"machine: {machine()}")
-    single = {k: [] for k in ("gearsweep auto (transition)", "gearsweep rk45", "numba Dormand-Prince", "numbalsoda DOP853", "SciPy RK45 (2 s x 50)")}
+    names = ("gearsweep auto (transition)", "gearsweep rk45", "gearsweep dop853", "numba Dormand-Prince", "numbalsoda DOP853", "SciPy RK45 (2 s x 50)")
+    single = {k: [] for k in names}
     evals = {}
     for r in range(a.rounds):
         w, _, e = gearsweep_single(a.gearsweep, "auto")
@@ -141,6 +142,9 @@ def main():
         w, _, e = gearsweep_single(a.gearsweep, "rk45")
         single["gearsweep rk45"].append(w)
         evals["gearsweep rk45"] = e
+        w, _, e = gearsweep_single(a.gearsweep, "dop853")
+        single["gearsweep dop853"].append(w)
+        evals["gearsweep dop853"] = e
         started = time.perf_counter()
         usol, ok = dop853(address, x0, t_eval, p, RTOL, ATOL, 1_000_000_000)
         single["numbalsoda DOP853"].append(time.perf_counter() - started)
@@ -156,7 +160,8 @@ def main():
     print(f"{'tool':32} {'median s':>10} {'rhs evals':>12} {'fastest peer / tool':>20}")
     for k, v in single.items():
         m = statistics.median(v)
-        print(f"{k:32} {m:10.4f} {evals.get(k, 0):12d} {best_peer / m:19.2f}x")
+        e = f"{evals[k]:12d}" if k in evals else f"{'n/a':>12}"
+        print(f"{k:32} {m:10.4f} {e} {best_peer / m:19.2f}x")
     if a.skip_sweep:
         return
     params, y0s = peer_variants(p, a.variants)

@@ -112,6 +112,8 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     let t_steady = 1e3f64.ln() / sigma + window;
     let settings = SimulationOptions {
         t_end: t_steady,
+        // Integrated throughout: the run shooting replaces.
+        method: Method::Rk45,
         ..defaults
     }
     .validate()
@@ -149,6 +151,8 @@ fn backlash(args: &BenchArgs, linear_shot: f64) -> Result<(), CliError> {
     let linear = Preset::Seed.params().validate().map_err(CliError::input)?;
     let settings = SimulationOptions {
         t_end: args.t_end,
+        // Both integrated with RK45: the linear seed would otherwise be propagated exactly.
+        method: Method::Rk45,
         ..SimulationOptions::default()
     }
     .validate()
