@@ -169,13 +169,13 @@ where
         let sys = (self.family)(p)?;
         let (xt, s0) = flow(&sys, &x0, &self.opts)?;
         let (_, phi, s) = flow_with_monodromy::<S, N, M>(&sys, &x0, &self.opts.for_monodromy())?;
-        accumulate(&mut self.stats, &s0);
-        accumulate(&mut self.stats, &s);
+        self.stats += s0;
+        self.stats += s;
         let dp = PARAMETER_DIFFERENCE * self.p_scale;
         let (up, s1) = flow(&(self.family)(p + dp)?, &x0, &self.opts)?;
         let (down, s2) = flow(&(self.family)(p - dp)?, &x0, &self.opts)?;
-        accumulate(&mut self.stats, &s1);
-        accumulate(&mut self.stats, &s2);
+        self.stats += s1;
+        self.stats += s2;
         let gauges = sys.gauges();
         let rows = N + gauges.len();
         let mut jacobian = DMatrix::<f64>::zeros(rows, N + 1);
@@ -203,13 +203,6 @@ where
             multipliers: floquet_multipliers(&phi, sys.neutral_multipliers()),
         })
     }
-}
-
-fn accumulate(a: &mut SolverStats, b: &SolverStats) {
-    a.steps += b.steps;
-    a.rejected_steps += b.rejected_steps;
-    a.rhs_evals += b.rhs_evals;
-    a.events += b.events;
 }
 
 /// The unit null vector of `j` ((rows) x (N + 1), rank N), oriented along `previous`.

@@ -124,15 +124,6 @@ pub struct ShootingError {
     pub stats: SolverStats,
 }
 
-fn add(a: &mut SolverStats, b: &SolverStats) {
-    a.steps += b.steps;
-    a.rejected_steps += b.rejected_steps;
-    a.rhs_evals += b.rhs_evals;
-    a.jacobian_evals += b.jacobian_evals;
-    a.lu_decompositions += b.lu_decompositions;
-    a.events += b.events;
-}
-
 fn one_point() -> SampleGrid {
     SampleGrid {
         t0: 0.0,
@@ -256,7 +247,7 @@ fn damped<S: PeriodicSystem<N>, const N: usize>(
         let trial = x0 + dx * lambda;
         // A trial whose period fails to integrate counts as no decrease.
         if let Ok((xt, s)) = flow(sys, &trial, opts) {
-            add(stats, &s);
+            *stats += s;
             if scaled_rms(&(xt - trial), &scale) < (1.0 - 0.25 * lambda) * norm {
                 return (lambda, Some((xt, s.events)));
             }
@@ -292,7 +283,7 @@ pub fn shoot<S: PeriodicSystem<N>, const N: usize, const M: usize>(
             Some(v) => v,
             None => match flow(sys, &x0, opts) {
                 Ok((xt, s)) => {
-                    add(&mut stats, &s);
+                    stats += s;
                     (xt, s.events)
                 }
                 Err(e) => return Err(fail(ShootingStatus::Failed, residuals, e, stats)),
@@ -315,7 +306,7 @@ pub fn shoot<S: PeriodicSystem<N>, const N: usize, const M: usize>(
         }
         let phi = match flow_with_monodromy::<S, N, M>(sys, &x0, &opts.for_monodromy()) {
             Ok((_, phi, s)) => {
-                add(&mut stats, &s);
+                stats += s;
                 phi
             }
             Err(e) => return Err(fail(ShootingStatus::Failed, residuals, e, stats)),

@@ -7,16 +7,11 @@
 
 use nalgebra::SVector;
 
+use super::control::{accepted_factor, combine, rejected_factor};
 use super::dop853_tableau::{A, B, C, D, E3, E5, INTERPOLATOR_POWER, STAGES, STAGES_EXTENDED};
 use super::norm::select_initial_step;
 use super::{min_step, DenseOutput, OdeSystem, SolverStats, StepError, Stepper, StepperOptions};
 
-/// Safety factor on the optimal step-size prediction.
-const SAFETY: f64 = 0.9;
-/// Smallest factor a step may shrink by after a rejection.
-const MIN_FACTOR: f64 = 0.2;
-/// Largest factor a step may grow by after an acceptance.
-const MAX_FACTOR: f64 = 10.0;
 /// Order of the error estimator (SciPy's `error_estimator_order`).
 const ERROR_ESTIMATOR_ORDER: u32 = 7;
 /// Weight of the third-order estimate in the error norm (Hairer's 0.01).
@@ -179,21 +174,6 @@ impl<'a, S: OdeSystem<N>, const N: usize> Dop853<'a, S, N> {
     }
 }
 
-/// h * sum_j w_j k_j, skipping zero weights, as plain element loops.
-#[inline(always)]
-fn combine<const N: usize>(k: &[SVector<f64, N>], w: &[f64], h: f64) -> SVector<f64, N> {
-    let mut acc = [0.0; N];
-    for (kj, &wj) in k.iter().zip(w) {
-        if wj != 0.0 {
-            let c = h * wj;
-            for (a, x) in acc.iter_mut().zip(kj.as_slice()) {
-                *a += c * x;
-            }
-        }
-    }
-    SVector::from(acc)
-}
-
 impl<S: OdeSystem<N>, const N: usize> super::Restart<N> for Dop853<'_, S, N> {
     /// The step size carries over: a switch changes the field, not its time scale.
     fn restart(&mut self, t: f64, y: SVector<f64, N>) {
@@ -244,14 +224,7 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Dop853<'_, S, N> {
                 return Err(StepError::NonFinite { t });
             }
             if error_norm < 1.0 {
-                let mut factor = if error_norm == 0.0 {
-                    MAX_FACTOR
-                } else {
-                    MAX_FACTOR.min(SAFETY * error_norm.powf(exponent))
-                };
-                if rejected {
-                    factor = factor.min(1.0);
-                }
+                let factor = accepted_factor(error_norm, rejected, |e: f64| e.powf(exponent));
                 std::mem::swap(&mut self.k, &mut self.trial);
                 self.f = self.k[STAGES];
                 self.t_old = t;
@@ -264,7 +237,7 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Dop853<'_, S, N> {
                 self.stats.steps += 1;
                 return Ok(());
             }
-            h_abs *= MIN_FACTOR.max(SAFETY * error_norm.powf(exponent));
+            h_abs *= rejected_factor(error_norm, |e: f64| e.powf(exponent));
             rejected = true;
             self.stats.rejected_steps += 1;
         }

@@ -11,6 +11,7 @@
 //!   SciPy's `BDF` (Shampine and Reichelt, SIAM J. Sci. Comput. 18, 1997).
 
 mod bdf;
+mod control;
 mod dop853;
 pub mod dop853_tableau;
 mod driver;

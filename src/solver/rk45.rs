@@ -2,16 +2,10 @@
 
 use nalgebra::SVector;
 
+use super::control::{accepted_factor, combine, rejected_factor};
 use super::norm::{scaled_rms, select_initial_step};
 use super::tableau::{RkTableau, DORMAND_PRINCE_54};
 use super::{min_step, DenseOutput, OdeSystem, SolverStats, StepError, Stepper, StepperOptions};
-
-/// Safety factor on the optimal step-size prediction.
-const SAFETY: f64 = 0.9;
-/// Smallest factor a step may shrink by after a rejection.
-const MIN_FACTOR: f64 = 0.2;
-/// Largest factor a step may grow by after an acceptance.
-const MAX_FACTOR: f64 = 10.0;
 
 const STAGES: usize = 6;
 const K_ROWS: usize = 7;
@@ -36,21 +30,6 @@ pub fn rk_step<const N: usize, S: OdeSystem<N>>(
     let y_new = y + combine(&k[..STAGES], &tableau.b, h);
     k[STAGES] = sys.rhs(t + h, &y_new);
     (y_new, combine(&k[..], &tableau.e, h))
-}
-
-/// h * sum_j w_j k_j, skipping zero weights, as plain element loops the compiler vectorises.
-#[inline(always)]
-fn combine<const N: usize>(k: &[SVector<f64, N>], w: &[f64], h: f64) -> SVector<f64, N> {
-    let mut acc = [0.0; N];
-    for (kj, &wj) in k.iter().zip(w) {
-        if wj != 0.0 {
-            let c = h * wj;
-            for (a, x) in acc.iter_mut().zip(kj.iter()) {
-                *a += c * x;
-            }
-        }
-    }
-    SVector::from(acc)
 }
 
 /// error_norm^exponent for the step-size factor. The factor needs about three digits, and
@@ -204,14 +183,8 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Rk45<'_, S, N> {
                 return Err(StepError::NonFinite { t });
             }
             if error_norm < 1.0 {
-                let mut factor = if error_norm == 0.0 {
-                    MAX_FACTOR
-                } else {
-                    MAX_FACTOR.min(SAFETY * step_factor_power(error_norm, exponent))
-                };
-                if rejected {
-                    factor = factor.min(1.0);
-                }
+                let factor =
+                    accepted_factor(error_norm, rejected, |e| step_factor_power(e, exponent));
                 let dense = &mut self.buffers[spare];
                 dense.t_old = t;
                 dense.h = h;
@@ -224,7 +197,7 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Rk45<'_, S, N> {
                 self.stats.steps += 1;
                 return Ok(());
             }
-            h_abs *= MIN_FACTOR.max(SAFETY * step_factor_power(error_norm, exponent));
+            h_abs *= rejected_factor(error_norm, |e| step_factor_power(e, exponent));
             rejected = true;
             self.stats.rejected_steps += 1;
         }
