@@ -6,8 +6,8 @@
 //! (Phi(0) = 1, xi(0) = 0), and, because A is periodic, the same map carries every period:
 //! x(pT + tau) = Phi(tau) v_p + xi(tau) with v_{p+1} = Phi(T) v_p + xi(T) (Floquet's theorem;
 //! Yakubovich and Starzhinskii, "Linear differential equations with periodic coefficients",
-//! 1975, ch. II). Integrating the 13 columns [Phi, xi] once, at a tight tolerance, replaces
-//! integrating the run: 100 s of the seed are 8,747 matrix-vector products.
+//! 1975, ch. II). Integrating the columns of [Phi, xi] over one period, at a tight tolerance,
+//! replaces integrating the run: 100 s of the seed are 8,747 matrix-vector products.
 //!
 //! The accuracy is that of the one integration (its tolerances) plus the
 //! rounding of the products; tests/transition.rs checks it against RK45 runs.

@@ -3,7 +3,7 @@
 mod common;
 
 use common::seed_with_kv;
-use gearsweep::model::{ParamKey, Preset, State, N_STATE};
+use gearsweep::model::{ParamKey, Preset, State};
 use gearsweep::simulation::{simulate, SimulationOptions, SimulationReport};
 use gearsweep::solver::{integrate, Method, Rk45, SampleGrid, Stepper, StepperOptions};
 use gearsweep::transition::PeriodMap;
@@ -51,34 +51,34 @@ fn the_period_map_carries_any_state_as_a_tight_integration_does() {
     for _ in 0..10 {
         x = map.advance(&x);
     }
-    let opts = StepperOptions {
-        rtol: 1e-11,
-        atol: 1e-15,
-        ..StepperOptions::default()
+    // The reference: one RK45 solve from x0 to t at rtol 1e-11.
+    let rk45_to = |t_end: f64| {
+        let opts = StepperOptions {
+            rtol: 1e-11,
+            atol: 1e-15,
+            ..StepperOptions::default()
+        };
+        let mut st = Rk45::new(&g, 0.0, x0, opts);
+        let none = SampleGrid {
+            t0: 0.0,
+            rate_hz: 1.0,
+            count: 0,
+        };
+        let out = integrate(&mut st, t_end, &none, 10_000_000, |_, _, _| {
+            std::ops::ControlFlow::Continue(())
+        });
+        assert!(out.termination.is_completed());
+        *st.y()
     };
-    let mut st = Rk45::new(&g, 0.0, x0, opts);
-    let none = SampleGrid {
-        t0: 0.0,
-        rate_hz: 1.0,
-        count: 0,
-    };
-    let t_end = 10.0 * map.period_s;
-    let out = integrate(&mut st, t_end, &none, 10_000_000, |_, _, _| {
-        std::ops::ControlFlow::Continue(())
-    });
-    assert!(out.termination.is_completed());
-    let reference = st.y();
-    let scale = reference.amax();
-    let error = (x - reference).amax() / scale;
+    let relative = |a: State, b: State| (a - b).amax() / b.amax();
+    let error = relative(x, rk45_to(10.0 * map.period_s));
     assert!(error < 1e-8, "relative error {error:.2e} after ten periods");
-    // The transition to the end of the period is the monodromy map itself.
-    let end = PeriodMap::compute(&g, (1e-10, 1e-14), map.period_s).unwrap();
-    let gap = (end.to_phase.phi - map.monodromy.phi).amax();
-    assert!(
-        gap < 1e-12,
-        "Phi(T) from the phase output differs by {gap:.1e}"
-    );
-    assert_eq!(N_STATE, 12);
+    // The transition to an interior phase (where a window starts) against the solve stopped
+    // there.
+    let phase = 0.37 * map.period_s;
+    let part = PeriodMap::compute(&g, (1e-10, 1e-14), phase).unwrap();
+    let error = relative(part.to_phase.apply(&x0), rk45_to(phase));
+    assert!(error < 1e-8, "relative error {error:.2e} at phase 0.37 T");
 }
 
 #[test]

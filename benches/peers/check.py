@@ -47,11 +47,11 @@ def main():
     rows["gearsweep rk45"], report = gearsweep_lines(a.gearsweep, a.t_end, "rk45")
     rows["gearsweep auto"], _ = gearsweep_lines(a.gearsweep, a.t_end, "auto")
     t_out = peers.window_times(a.t_end, FS, NFFT)
-    rhs, dp, _, lsoda = peers.numba_kernels()
+    rhs, dp, _, dop = peers.numba_kernels()
     out, _ = dp(p, x0, a.t_end, t_out, 1e-6, 1e-9)
     rows["numba Dormand-Prince"] = peers.line_amplitudes(nominal + out[:, 11], p, FS)
-    if lsoda is not None:
-        address, dop853, _ = lsoda
+    if dop is not None:
+        address, dop853, _ = dop
         t_eval = np.concatenate([[0.0], t_out])
         usol, ok = dop853(address, x0, t_eval, p, 1e-6, 1e-9, 1_000_000_000)
         assert ok, "DOP853 failed"
@@ -59,10 +59,15 @@ def main():
     if a.scipy:
         y, _ = peers.scipy_rk45(p, x0, a.t_end, t_out, 1e-6, 1e-9)
         rows["SciPy RK45"] = peers.line_amplitudes(nominal + y[:, 11], p, FS)
-    # The equations themselves: the right-hand side at the static state, against the model's
-    # static loads (mesh forces W = km delta).
+    # The equations themselves: the static state is an equilibrium of the mean-stiffness
+    # model (no angular acceleration anywhere), and its mesh deflections are gearsweep's.
+    mean = p.copy()
+    mean[peers.P_KV : peers.P_KV + 2] = 0.0
     d = np.empty(peers.N_STATE)
-    rhs(0.0, x0, p, d)
+    rhs(0.0, x0, mean, d)
+    torque_scale = p[peers.P_TORQUE + 1]
+    imbalance = max(abs(d[6 + i] * p[peers.P_INERTIA + i]) for i in range(6)) / torque_scale
+    print(f"static state: largest torque imbalance {imbalance:.1e} of the load torque")
     ref = rows["gearsweep rk45"]
     worst = 0.0
     print(f"{'':24} " + " ".join(f"{n:>14}" for n in ref))
@@ -74,7 +79,7 @@ def main():
     delta = [p[12] * x0[1] - p[13] * x0[2], p[14] * x0[3] - p[15] * x0[4]]
     gap = max(abs(delta[i] / static[i] - 1) for i in range(2))
     print(f"static mesh deflections {delta} vs gearsweep {static}: rel diff {gap:.1e}")
-    if worst > TOLERANCE or gap > 1e-9:
+    if worst > TOLERANCE or gap > 1e-9 or imbalance > 1e-9:
         print(f"FAIL: a peer differs from gearsweep by more than {TOLERANCE:g}", file=sys.stderr)
         return 1
     print(f"all within {TOLERANCE:g} of gearsweep rk45")

@@ -89,22 +89,9 @@ def stiffness_matrix(p, km):
 
 
 def rhs_python(t, x, p):
-    """Seed eqs. (1)-(10): x = [angles, speed deviations] of driver, P1, G1, P2, G2, load."""
+    """Seed eqs. (1)-(10) as SciPy calls them (a new array per call)."""
     d = np.empty(N_STATE)
-    k1 = p[16] - p[18] * math.cos(2.0 * math.pi * p[20] * t)  # seed eq. 3
-    k2 = p[17] - p[19] * math.cos(2.0 * math.pi * p[21] * t)
-    w1 = k1 * (p[12] * x[1] - p[13] * x[2])  # seed eqs. 1-2
-    w2 = k2 * (p[14] * x[3] - p[15] * x[4])
-    tau1 = p[6] * (x[0] - x[1]) + p[9] * (x[6] - x[7])
-    tau2 = p[7] * (x[2] - x[3]) + p[10] * (x[8] - x[9])
-    tau3 = p[8] * (x[4] - x[5]) + p[11] * (x[10] - x[11])
-    d[0:6] = x[6:12]
-    d[6] = (p[22] - tau1) / p[0]  # (5)
-    d[7] = (tau1 - w1 * p[12]) / p[1]  # (6)
-    d[8] = (w1 * p[13] - tau2) / p[2]  # (7)
-    d[9] = (tau2 - w2 * p[14]) / p[3]  # (8)
-    d[10] = (w2 * p[15] - tau3) / p[4]  # (9)
-    d[11] = (tau3 - p[23]) / p[5]  # (10)
+    _rhs_into(t, x, p, d)
     return d
 
 
@@ -152,13 +139,12 @@ def numba_kernels():
     global _NUMBA
     if _NUMBA is not None:
         return _NUMBA
-    import numba
     from numba import njit, prange
 
     rhs = njit(cache=True, fastmath=False)(_rhs_into)
     dp = _make_dormand_prince(njit, rhs)
     sweep_dp = _make_sweep(njit, prange, dp)
-    lsoda = None
+    dop = None
     try:
         import numbalsoda  # noqa: F401
         from numba import cfunc, carray
@@ -171,17 +157,19 @@ def numba_kernels():
             q = carray(p, (P_LEN,))
             rhs(t, x, q, d)
 
-        lsoda = (rhs_c.address, dop853, _make_sweep_dop853(njit, prange, dop853, rhs_c.address))
+        dop = (rhs_c.address, dop853, _make_sweep_dop853(njit, prange, dop853, rhs_c.address))
     except ImportError:
         pass
-    _NUMBA = (rhs, dp, sweep_dp, lsoda)
+    _NUMBA = (rhs, dp, sweep_dp, dop)
     return _NUMBA
 
 
 def _rhs_into(t, x, p, d):
-    k1 = p[16] - p[18] * math.cos(2.0 * math.pi * p[20] * t)
+    """Seed eqs. (1)-(10) into d: x = [angles, speed deviations] of driver, P1, G1, P2, G2,
+    load; p laid out as P_* above."""
+    k1 = p[16] - p[18] * math.cos(2.0 * math.pi * p[20] * t)  # seed eq. 3
     k2 = p[17] - p[19] * math.cos(2.0 * math.pi * p[21] * t)
-    w1 = k1 * (p[12] * x[1] - p[13] * x[2])
+    w1 = k1 * (p[12] * x[1] - p[13] * x[2])  # seed eqs. 1-2
     w2 = k2 * (p[14] * x[3] - p[15] * x[4])
     tau1 = p[6] * (x[0] - x[1]) + p[9] * (x[6] - x[7])
     tau2 = p[7] * (x[2] - x[3]) + p[10] * (x[8] - x[9])

@@ -103,11 +103,6 @@ def peer_variants(p, n, seed=1):
     return params, y0s
 
 
-def median_row(name, values, unit, best=None):
-    m = statistics.median(values)
-    return name, m, unit
-
-
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--gearsweep", required=True)
@@ -118,10 +113,10 @@ def main():
     import numba
 
     p, x0, _ = peers.seed_parameters(a.gearsweep)
-    rhs, dp, sweep_dp, lsoda = peers.numba_kernels()
-    if lsoda is None:
+    _, dp, sweep_dp, dop = peers.numba_kernels()
+    if dop is None:
         sys.exit("numbalsoda is not installed: pip install -r benches/peers/requirements.txt")
-    address, dop853, sweep_dop = lsoda
+    address, dop853, sweep_dop = dop
     t_out = peers.window_times(100.0, FS, NFFT)
     t_eval = np.concatenate([[0.0], t_out])
     # Warm-ups: JIT compile outside the timings.

@@ -19,7 +19,6 @@ use std::cell::Cell;
 use serde::Serialize;
 
 use super::flank::{Contact, ContactPattern, IN_CONTACT};
-use super::frequencies::CharacteristicFrequencies;
 use super::gearbox::{Gearbox, Mesh, State, StateMatrix, N_DOF, N_STATE};
 use crate::orbit::PeriodicSystem;
 use crate::solver::{OdeSystem, Switched};
@@ -273,7 +272,7 @@ impl Switched<N_STATE> for ContactSystem<'_> {
 /// repeats with the meshes' shared period 1 / f_common.
 impl PeriodicSystem<N_STATE> for ContactSystem<'_> {
     fn period(&self) -> f64 {
-        1.0 / CharacteristicFrequencies::of(&self.gearbox).mesh_common_hz
+        self.gearbox.mesh_period()
     }
 
     fn enter(&self, t: f64, y: &State) {

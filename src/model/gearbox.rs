@@ -609,7 +609,7 @@ impl Gearbox {
             self.derivative_in(t, x, self.contact_at(t, x))
         } else if self.seed_form {
             // Time-phased meshes and constant torques: no policy checks on the hot path.
-            let k = self.phased_stiffnesses(t);
+            let k = [self.meshes[0].stiffness(t), self.meshes[1].stiffness(t)];
             self.derivative_with(x, k, (self.driver_torque, self.load_torque), [0.0; 2])
         } else {
             let q = &x.as_slice()[..N_DOF];
@@ -621,21 +621,6 @@ impl Gearbox {
             let torques = self.torques(t, x[N_DOF], x[2 * N_DOF - 1]);
             self.hold_prescribed_driver(self.derivative_with(x, k, torques, e))
         }
-    }
-
-    /// The seed-form derivative for given mesh stiffnesses `k` (N/m) and external torques
-    /// (N m): A(t) x + b with the stiffnesses at t already evaluated, for callers that apply
-    /// one A(t) to many columns (exact propagation). Only meaningful when
-    /// [`Self::is_periodic`].
-    #[inline(always)]
-    pub fn linear_derivative(&self, x: &State, k: [f64; 2], torques: (f64, f64)) -> State {
-        self.derivative_with(x, k, torques, [0.0; 2])
-    }
-
-    /// The seed-form mesh stiffnesses k_1(t), k_2(t), N/m.
-    #[inline(always)]
-    pub fn phased_stiffnesses(&self, t: f64) -> [f64; 2] {
-        [self.meshes[0].stiffness(t), self.meshes[1].stiffness(t)]
     }
 
     /// A prescribed-speed driver keeps its nominal speed: no deviation ever builds up.

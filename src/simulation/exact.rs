@@ -1,8 +1,8 @@
 //! A run by exact propagation (`method = "transition"`): the one-period map of the linear
 //! time-periodic model carries the state from period start to period start up to the steady
 //! window, and the window is integrated with RK45 at the run's tolerance from the propagated
-//! state. Every sample the analysis sees is an RK45 sample, as in a full run, as in a full run, but the
-//! thousands of periods before it cost one 13-column period integration.
+//! state. Every sample the analysis sees is an RK45 sample, as in a full run, but the
+//! thousands of periods before it cost one period's column integrations.
 
 use std::ops::ControlFlow;
 
