@@ -23,14 +23,24 @@ const SIN_TAYLOR: [f64; 10] = [
     1.0 / 51_090_942_171_709_440_000.0,
 ];
 
-/// sin(x) for |x| <= pi/2.
+/// sin(x) for |x| <= pi/2. The series in z = x^2 is summed by Estrin's scheme (pairs, then
+/// pairs of pairs) rather than Horner's: the same arithmetic in a dependency chain of depth
+/// five instead of ten, and this chain sits on every stage's critical path.
 #[inline]
 fn sin_half_period(x: f64) -> f64 {
+    let c = &SIN_TAYLOR;
     let z = x * x;
-    let mut p = SIN_TAYLOR[9];
-    for c in SIN_TAYLOR[..9].iter().rev() {
-        p = p * z + c;
-    }
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    let z8 = z4 * z4;
+    let p01 = c[0] + c[1] * z;
+    let p23 = c[2] + c[3] * z;
+    let p45 = c[4] + c[5] * z;
+    let p67 = c[6] + c[7] * z;
+    let p89 = c[8] + c[9] * z;
+    let p03 = p01 + p23 * z2;
+    let p47 = p45 + p67 * z2;
+    let p = p03 + p47 * z4 + p89 * z8;
     x + x * z * p
 }
 

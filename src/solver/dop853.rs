@@ -109,36 +109,43 @@ impl<'a, S: OdeSystem<N>, const N: usize> Dop853<'a, S, N> {
     }
 
     /// One attempt of size h from (t, y) into `trial`: the new state and the error norm.
+    /// The stages are spelled out one by one so that each stage sum has a constant length
+    /// and constant weights: the compiler unrolls it and drops the tableau's zeros.
     fn attempt(&mut self, h: f64) -> (SVector<f64, N>, f64) {
         let (t, y) = (self.t, self.y);
-        let k = &mut self.trial;
+        let k = &mut *self.trial;
         k[0] = self.f;
-        for s in 1..STAGES {
-            let stage_y = y + combine(&k[..s], &A[s][..s], h);
-            k[s] = self.sys.rhs(t + C[s] * h, &stage_y);
-        }
+        let sys = self.sys;
+        stage::<N, S, 1>(sys, k, t, &y, h);
+        stage::<N, S, 2>(sys, k, t, &y, h);
+        stage::<N, S, 3>(sys, k, t, &y, h);
+        stage::<N, S, 4>(sys, k, t, &y, h);
+        stage::<N, S, 5>(sys, k, t, &y, h);
+        stage::<N, S, 6>(sys, k, t, &y, h);
+        stage::<N, S, 7>(sys, k, t, &y, h);
+        stage::<N, S, 8>(sys, k, t, &y, h);
+        stage::<N, S, 9>(sys, k, t, &y, h);
+        stage::<N, S, 10>(sys, k, t, &y, h);
+        stage::<N, S, 11>(sys, k, t, &y, h);
         let y_new = y + combine(&k[..STAGES], &B, h);
-        k[STAGES] = self.sys.rhs(t + h, &y_new);
+        k[STAGES] = sys.rhs(t + h, &y_new);
         self.stats.rhs_evals += STAGES as u64;
         (y_new, self.error_norm(h, &y_new))
     }
 
     /// SciPy's DOP853 error norm: the fifth-order estimate, damped by the third-order one.
     fn error_norm(&self, h: f64, y_new: &SVector<f64, N>) -> f64 {
-        let k = &self.trial;
+        let k = &self.trial[..=STAGES];
         let (rtol, atol) = (self.opts.rtol, self.opts.atol);
         let n = N.min(self.opts.error_components);
+        let err5 = combine(k, &E5, 1.0);
+        let err3 = combine(k, &E3, 1.0);
         let (mut e5, mut e3) = (0.0, 0.0);
         for i in 0..n {
             let (a, b) = (self.y[i].abs(), y_new[i].abs());
             let scale = atol + rtol * if a > b { a } else { b };
-            let (mut s5, mut s3) = (0.0, 0.0);
-            for j in 0..=STAGES {
-                s5 += E5[j] * k[j][i];
-                s3 += E3[j] * k[j][i];
-            }
-            e5 += (s5 / scale).powi(2);
-            e3 += (s3 / scale).powi(2);
+            e5 += (err5[i] / scale).powi(2);
+            e3 += (err3[i] / scale).powi(2);
         }
         if e5 == 0.0 && e3 == 0.0 {
             return 0.0;
@@ -150,11 +157,11 @@ impl<'a, S: OdeSystem<N>, const N: usize> Dop853<'a, S, N> {
     fn build_dense(&mut self) -> Dop853Interpolant<N> {
         let (t_end, y_end, f_end) = self.step_end;
         let h = t_end - self.t_old;
-        let k = &mut self.k;
-        for s in STAGES + 1..STAGES_EXTENDED {
-            let stage_y = self.y_old + combine(&k[..s], &A[s][..s], h);
-            k[s] = self.sys.rhs(self.t_old + C[s] * h, &stage_y);
-        }
+        let k = &mut *self.k;
+        let (t_old, y_old) = (self.t_old, self.y_old);
+        stage::<N, S, 13>(self.sys, k, t_old, &y_old, h);
+        stage::<N, S, 14>(self.sys, k, t_old, &y_old, h);
+        stage::<N, S, 15>(self.sys, k, t_old, &y_old, h);
         self.stats.rhs_evals += (STAGES_EXTENDED - STAGES - 1) as u64;
         let delta = y_end - self.y_old;
         let f_old = k[0];
@@ -162,9 +169,11 @@ impl<'a, S: OdeSystem<N>, const N: usize> Dop853<'a, S, N> {
         f[0] = delta;
         f[1] = f_old * h - delta;
         f[2] = delta * 2.0 - (f_end + f_old) * h;
-        for (row, d) in f[3..].iter_mut().zip(D.iter()) {
-            *row = combine(&k[..], d, h);
-        }
+        // Constant row indices, so that each sum's zero weights are dropped at compile time.
+        f[3] = combine(&k[..], &D[0], h);
+        f[4] = combine(&k[..], &D[1], h);
+        f[5] = combine(&k[..], &D[2], h);
+        f[6] = combine(&k[..], &D[3], h);
         Dop853Interpolant {
             t_old: self.t_old,
             h,
@@ -172,6 +181,19 @@ impl<'a, S: OdeSystem<N>, const N: usize> Dop853<'a, S, N> {
             f,
         }
     }
+}
+
+/// Stage `S` of a step from (t, y): k[S] = f(t + c_S h, y + h sum_{j<S} a_Sj k_j).
+#[inline(always)]
+fn stage<const N: usize, F: OdeSystem<N>, const S: usize>(
+    sys: &F,
+    k: &mut Stages<N>,
+    t: f64,
+    y: &SVector<f64, N>,
+    h: f64,
+) {
+    let stage_y = y + combine(&k[..S], &A[S][..S], h);
+    k[S] = sys.rhs(t + C[S] * h, &stage_y);
 }
 
 impl<S: OdeSystem<N>, const N: usize> super::Restart<N> for Dop853<'_, S, N> {

@@ -15,6 +15,10 @@ const DENSE_TERMS: usize = 4;
 /// (the convergence tests do). On entry `k[0]` must hold f(t, y); on return `k` holds every
 /// stage derivative, the last being f(t + h, y_new). Returns (y_new, error estimate), the
 /// estimate being h sum e_i K_i, the difference to the embedded 4th-order solution.
+///
+/// The stages are spelled out with constant indices so that, with the tableau a constant,
+/// every stage sum has a fixed length and fixed weights, unrolled with its zeros dropped.
+#[inline(always)]
 pub fn rk_step<const N: usize, S: OdeSystem<N>>(
     sys: &S,
     tableau: &RkTableau<STAGES, K_ROWS, DENSE_TERMS>,
@@ -23,13 +27,28 @@ pub fn rk_step<const N: usize, S: OdeSystem<N>>(
     h: f64,
     k: &mut [SVector<f64, N>; K_ROWS],
 ) -> (SVector<f64, N>, SVector<f64, N>) {
-    for s in 1..STAGES {
-        let stage_y = y + combine(&k[..s], &tableau.a[s], h);
-        k[s] = sys.rhs(t + tableau.c[s] * h, &stage_y);
-    }
+    stage::<N, S, 1>(sys, tableau, t, y, h, k);
+    stage::<N, S, 2>(sys, tableau, t, y, h, k);
+    stage::<N, S, 3>(sys, tableau, t, y, h, k);
+    stage::<N, S, 4>(sys, tableau, t, y, h, k);
+    stage::<N, S, 5>(sys, tableau, t, y, h, k);
     let y_new = y + combine(&k[..STAGES], &tableau.b, h);
     k[STAGES] = sys.rhs(t + h, &y_new);
     (y_new, combine(&k[..], &tableau.e, h))
+}
+
+/// Stage `I` of a step: k[I] = f(t + c_I h, y + h sum_{j<I} a_Ij k_j).
+#[inline(always)]
+fn stage<const N: usize, S: OdeSystem<N>, const I: usize>(
+    sys: &S,
+    tableau: &RkTableau<STAGES, K_ROWS, DENSE_TERMS>,
+    t: f64,
+    y: &SVector<f64, N>,
+    h: f64,
+    k: &mut [SVector<f64, N>; K_ROWS],
+) {
+    let stage_y = y + combine(&k[..I], &tableau.a[I][..I], h);
+    k[I] = sys.rhs(t + tableau.c[I] * h, &stage_y);
 }
 
 /// error_norm^exponent for the step-size factor. The factor needs about three digits, and
