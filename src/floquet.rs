@@ -19,8 +19,8 @@ use crate::transition::{PeriodMap, TransitionError};
 pub const SCHUR_MAX_ITERATIONS: usize = 10_000;
 /// Tolerances of the one-period solves: with kv = 0 the largest multiplier matches the modal
 /// decay exp(-sigma T) to 1e-8 (tests/floquet.rs); each halving of rtol costs ~15 % more steps.
-const PERIOD_RTOL: f64 = 1e-7;
-const PERIOD_ATOL: f64 = 1e-10;
+pub const PERIOD_RTOL: f64 = 1e-7;
+pub const PERIOD_ATOL: f64 = 1e-10;
 /// A singular value of 1 - Phi below this fraction of the largest belongs to the rigid-body
 /// pair (multiplier exactly 1) and is dropped from the shooting solve.
 const RIGID_SINGULAR_TOLERANCE: f64 = 1e-9;
@@ -57,7 +57,7 @@ pub struct FloquetAnalysis {
     pub stable: bool,
     /// Growth (positive) or decay rate ln(max_modulus) / T, 1/s.
     pub growth_rate: f64,
-    /// RHS evaluations spent.
+    /// RHS evaluations spent (0 when a run's own map was reused).
     pub rhs_evals: u64,
 }
 
@@ -76,7 +76,7 @@ pub fn monodromy(gearbox: &Gearbox) -> Result<PeriodMap, FloquetError> {
     } else {
         gearbox
     };
-    PeriodMap::compute(gearbox, (PERIOD_RTOL, PERIOD_ATOL), 0.0).map_err(|e| match e {
+    PeriodMap::compute(gearbox, (PERIOD_RTOL, PERIOD_ATOL)).map_err(|e| match e {
         TransitionError::NotLinearPeriodic => FloquetError::NotPeriodic,
         TransitionError::Integration(t) => FloquetError::Solve(format!("{t:?}")),
     })
@@ -84,8 +84,24 @@ pub fn monodromy(gearbox: &Gearbox) -> Result<PeriodMap, FloquetError> {
 
 /// Floquet multipliers of the gearbox.
 pub fn analyse(gearbox: &Gearbox) -> Result<FloquetAnalysis, FloquetError> {
-    let map = monodromy(gearbox)?;
-    multipliers(&map.monodromy.phi, map.period_s, map.stats.rhs_evals)
+    analyse_with(gearbox, None)
+}
+
+/// Floquet multipliers of the gearbox from `map` (a run's own one-period map) when it was
+/// integrated at least as tightly as [`PERIOD_RTOL`] and [`PERIOD_ATOL`], else from a map
+/// integrated for the purpose.
+pub fn analyse_with(
+    gearbox: &Gearbox,
+    map: Option<&PeriodMap>,
+) -> Result<FloquetAnalysis, FloquetError> {
+    let tight = |m: &&PeriodMap| m.tolerances.0 <= PERIOD_RTOL && m.tolerances.1 <= PERIOD_ATOL;
+    match map.filter(tight) {
+        Some(m) => multipliers(&m.monodromy.phi, m.period_s, 0),
+        None => {
+            let m = monodromy(gearbox)?;
+            multipliers(&m.monodromy.phi, m.period_s, m.stats.rhs_evals)
+        }
+    }
 }
 
 /// Floquet multipliers from a monodromy matrix over `period`.

@@ -256,7 +256,7 @@ fn integrated_variant(
         && gearbox.is_periodic()
         && !gearbox.has_backlash()
     {
-        match floquet::analyse(gearbox) {
+        match floquet::analyse_with(gearbox, report.period_map.as_ref()) {
             Ok(f) => set_floquet(&mut row, &f),
             Err(e) => append_reason(&mut row.status_reason, &format!("Floquet: {e}")),
         }

@@ -12,10 +12,8 @@
 //! The accuracy is that of the one integration (its tolerances) plus the
 //! rounding of the products; tests/transition.rs checks it against RK45 runs.
 
-use std::ops::ControlFlow;
-
-use crate::model::{Gearbox, State, StateMatrix, N_DOF, N_STATE};
-use crate::solver::{integrate, Dop853, OdeSystem, SampleGrid, SolverStats, Stepper};
+use crate::model::{DofVector, Gearbox, State, StateMatrix, N_DOF, N_STATE};
+use crate::solver::{Dop853, Dop853Interpolant, OdeSystem, SolverStats, Stepper};
 use crate::solver::{StepperOptions, Termination};
 
 /// A run by exact propagation integrates its one-period map this much tighter than its own
@@ -58,11 +56,38 @@ pub struct PeriodMap {
     pub period_s: f64,
     /// x(T) = monodromy.apply(x(0)).
     pub monodromy: Transition,
-    /// The transition to the phase asked for ([`PeriodMap::compute`]).
-    pub to_phase: Transition,
+    /// The (rtol, atol) the columns were integrated at.
+    pub tolerances: (f64, f64),
     /// Work of the column integrations, summed.
     pub stats: SolverStats,
 }
+
+/// The one-period map with the whole one-period solution kept: the interpolant of every step
+/// of every column, so that x(pT + tau) = Phi(tau) v_p + xi(tau) can be read at any phase
+/// without integrating again (a run's window is read this way).
+#[derive(Debug, Clone)]
+pub struct PeriodFlow {
+    pub map: PeriodMap,
+    /// The ten integrated columns (basis vectors other than the rigid pair), by state index.
+    columns: Vec<(usize, ColumnPath)>,
+    /// xi(tau).
+    forced: ColumnPath,
+    /// The rigid-body mode u (K u = 0, C u = 0).
+    rigid: DofVector,
+    /// B^-1: coefficients of a state in the basis the columns start from.
+    basis_inverse: StateMatrix,
+}
+
+/// One column's solution over [0, T]: the interpolants of its steps, in order.
+#[derive(Debug, Clone, Default)]
+struct ColumnPath {
+    steps: Vec<Dop853Interpolant<N_STATE>>,
+}
+
+/// The basis the columns start from: unit vectors, with the rigid rotation u and spin [0; u]
+/// in place of the driver's angle and speed.
+const ANGLE: usize = 0;
+const SPIN: usize = N_DOF;
 
 /// y' = A(t) y (the model less its constant forcing b), or the model itself when forced.
 struct ColumnSystem<'a> {
@@ -83,9 +108,16 @@ impl OdeSystem<N_STATE> for ColumnSystem<'_> {
     }
 }
 
+/// Whether the column integrations keep their interpolants.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Paths {
+    Keep,
+    Drop,
+}
+
 impl PeriodMap {
     /// Integrates [Phi, xi] over one period at tolerances `rtol` and `atol` (in the columns'
-    /// units: Phi's start as unit vectors, xi is in rad and rad/s), keeping the transition to `phase` (s, in [0, T]) on the way.
+    /// units: Phi's start as unit vectors, xi is in rad and rad/s).
     ///
     /// Columns are integrated one at a time, each with its own step control: one 13-column
     /// system would step at its worst column's pace (measured 1.3x the steps, and slower).
@@ -95,68 +127,9 @@ impl PeriodMap {
     /// the forced one give the rest, and Phi = (Phi B) B^-1.
     pub fn compute(
         gearbox: &Gearbox,
-        (rtol, atol): (f64, f64),
-        phase: f64,
+        tolerances: (f64, f64),
     ) -> Result<PeriodMap, TransitionError> {
-        if !gearbox.is_periodic() || gearbox.has_backlash() {
-            return Err(TransitionError::NotLinearPeriodic);
-        }
-        let period = gearbox.mesh_period();
-        let phase = phase.clamp(0.0, period);
-        let options = StepperOptions {
-            rtol,
-            atol,
-            ..StepperOptions::default()
-        };
-        let u = gearbox.rigid_body_mode();
-        let (angle, spin) = (0, N_DOF);
-        let mut basis = StateMatrix::identity();
-        basis.fixed_view_mut::<N_DOF, 1>(0, angle).copy_from(&u);
-        basis.fixed_view_mut::<N_DOF, 1>(0, spin).fill(0.0);
-        basis.fixed_view_mut::<N_DOF, 1>(N_DOF, spin).copy_from(&u);
-        let rigid_image = |t: f64| {
-            let mut image = StateMatrix::zeros();
-            image.fixed_view_mut::<N_DOF, 1>(0, angle).copy_from(&u);
-            image
-                .fixed_view_mut::<N_DOF, 1>(0, spin)
-                .copy_from(&(u * t));
-            image.fixed_view_mut::<N_DOF, 1>(N_DOF, spin).copy_from(&u);
-            image
-        };
-        let (mut at_phase, mut at_end) = (rigid_image(phase), rigid_image(period));
-        let mut stats = SolverStats::default();
-        let homogeneous = ColumnSystem {
-            gearbox,
-            offset: gearbox.forcing_vector(),
-        };
-        for j in (0..N_STATE).filter(|j| *j != angle && *j != spin) {
-            let start = basis.column(j).into_owned();
-            let (y_phase, y_end, s) = solve_column(&homogeneous, start, phase, period, options)?;
-            at_phase.set_column(j, &y_phase);
-            at_end.set_column(j, &y_end);
-            stats += s;
-        }
-        let forced = ColumnSystem {
-            gearbox,
-            offset: State::zeros(),
-        };
-        let (xi_phase, xi_end, s) = solve_column(&forced, State::zeros(), phase, period, options)?;
-        stats += s;
-        let inverse = basis
-            .try_inverse()
-            .expect("the rigid-body basis is invertible: its driver entries are 1");
-        Ok(PeriodMap {
-            period_s: period,
-            monodromy: Transition {
-                phi: at_end * inverse,
-                xi: xi_end,
-            },
-            to_phase: Transition {
-                phi: at_phase * inverse,
-                xi: xi_phase,
-            },
-            stats,
-        })
+        Ok(PeriodFlow::integrate(gearbox, tolerances, Paths::Drop)?.map)
     }
 
     /// The state one period on from `x`.
@@ -166,27 +139,174 @@ impl PeriodMap {
     }
 }
 
-/// One column from `y0` over [0, `period`]: its value at `phase`, at the end, and the work.
+impl PeriodFlow {
+    /// [`PeriodMap::compute`], keeping every column's interpolants (three more right-hand
+    /// sides per step for DOP853's dense output).
+    pub fn compute(
+        gearbox: &Gearbox,
+        tolerances: (f64, f64),
+    ) -> Result<PeriodFlow, TransitionError> {
+        PeriodFlow::integrate(gearbox, tolerances, Paths::Keep)
+    }
+
+    fn integrate(
+        gearbox: &Gearbox,
+        tolerances: (f64, f64),
+        paths: Paths,
+    ) -> Result<PeriodFlow, TransitionError> {
+        if !gearbox.is_periodic() || gearbox.has_backlash() {
+            return Err(TransitionError::NotLinearPeriodic);
+        }
+        let period = gearbox.mesh_period();
+        let (rtol, atol) = tolerances;
+        let options = StepperOptions {
+            rtol,
+            atol,
+            ..StepperOptions::default()
+        };
+        let u = gearbox.rigid_body_mode();
+        let basis = basis(&u);
+        let mut at_end = rigid_image(&u, period);
+        let mut stats = SolverStats::default();
+        let homogeneous = ColumnSystem {
+            gearbox,
+            offset: gearbox.forcing_vector(),
+        };
+        let mut columns = Vec::with_capacity(N_STATE - 2);
+        for j in (0..N_STATE).filter(|j| *j != ANGLE && *j != SPIN) {
+            let start = basis.column(j).into_owned();
+            let (y_end, path, s) = solve_column(&homogeneous, start, period, options, paths)?;
+            at_end.set_column(j, &y_end);
+            columns.push((j, path));
+            stats += s;
+        }
+        let forced = ColumnSystem {
+            gearbox,
+            offset: State::zeros(),
+        };
+        let (xi_end, forced, s) = solve_column(&forced, State::zeros(), period, options, paths)?;
+        stats += s;
+        let basis_inverse = basis
+            .try_inverse()
+            .expect("the rigid-body basis is invertible: its driver entries are 1");
+        Ok(PeriodFlow {
+            map: PeriodMap {
+                period_s: period,
+                monodromy: Transition {
+                    phi: at_end * basis_inverse,
+                    xi: xi_end,
+                },
+                tolerances,
+                stats,
+            },
+            columns,
+            forced,
+            rigid: u,
+            basis_inverse,
+        })
+    }
+
+    /// x(tau) = Phi(tau) v + xi(tau): the state at phase `tau` (s, in [0, T]) of a period
+    /// that started at `v`.
+    pub fn state_at(&self, tau: f64, v: &State) -> State {
+        let mut out = [State::zeros()];
+        self.states_at(&[*v], &[(tau, 0)], &mut out);
+        out[0]
+    }
+
+    /// [`Self::state_at`] for many queries at once, into `out`: query (tau, p) is phase tau of
+    /// the period that started at `starts[p]`. Each column's steps are walked once, over the
+    /// queries sorted by phase.
+    pub fn states_at(&self, starts: &[State], queries: &[(f64, usize)], out: &mut [State]) {
+        assert_eq!(queries.len(), out.len(), "one output per query");
+        let period = self.map.period_s;
+        let mut order: Vec<usize> = (0..queries.len()).collect();
+        // Stable merge sort: the window's phases are a few dozen ascending runs (one per period).
+        order.sort_by(|&a, &b| queries[a].0.total_cmp(&queries[b].0));
+        let phase = |i: usize| queries[i].0.clamp(0.0, period);
+        let coefficients: Vec<State> = starts.iter().map(|v| self.basis_inverse * v).collect();
+        let of = |i: usize| &coefficients[queries[i].1];
+        for (i, o) in out.iter_mut().enumerate() {
+            let (tau, c) = (phase(i), of(i));
+            // The rigid pair, exact: c_angle [u; 0] + c_spin [tau u; u].
+            for d in 0..N_DOF {
+                o[d] = self.rigid[d] * (c[ANGLE] + tau * c[SPIN]);
+                o[N_DOF + d] = self.rigid[d] * c[SPIN];
+            }
+        }
+        self.forced.accumulate(&order, phase, |_| 1.0, out);
+        for (j, path) in &self.columns {
+            path.accumulate(&order, phase, |i| of(i)[*j], out);
+        }
+    }
+}
+
+impl ColumnPath {
+    /// out[i] += weight(i) y(phase(i)) for the queries in `order` (sorted by phase).
+    fn accumulate(
+        &self,
+        order: &[usize],
+        phase: impl Fn(usize) -> f64,
+        weight: impl Fn(usize) -> f64,
+        out: &mut [State],
+    ) {
+        let mut step = 0;
+        for &i in order {
+            let tau = phase(i);
+            while step + 1 < self.steps.len() && self.steps[step].t_end() < tau {
+                step += 1;
+            }
+            self.steps[step].add_scaled(tau, weight(i), &mut out[i]);
+        }
+    }
+}
+
+/// The columns' start: the identity with the rigid rotation [u; 0] and spin [0; u] in place
+/// of the driver's unit vectors.
+fn basis(u: &DofVector) -> StateMatrix {
+    let mut basis = StateMatrix::identity();
+    basis.fixed_view_mut::<N_DOF, 1>(0, ANGLE).copy_from(u);
+    basis.fixed_view_mut::<N_DOF, 1>(0, SPIN).fill(0.0);
+    basis.fixed_view_mut::<N_DOF, 1>(N_DOF, SPIN).copy_from(u);
+    basis
+}
+
+/// Where the rigid pair is after `t` (exact): the rotation stays, the spin turns by t u.
+fn rigid_image(u: &DofVector, t: f64) -> StateMatrix {
+    let mut image = StateMatrix::zeros();
+    image.fixed_view_mut::<N_DOF, 1>(0, ANGLE).copy_from(u);
+    image
+        .fixed_view_mut::<N_DOF, 1>(0, SPIN)
+        .copy_from(&(u * t));
+    image.fixed_view_mut::<N_DOF, 1>(N_DOF, SPIN).copy_from(u);
+    image
+}
+
+/// One column from `y0` over [0, `period`]: its end, its interpolants when kept, the work.
 fn solve_column(
     sys: &ColumnSystem,
     y0: State,
-    phase: f64,
     period: f64,
     options: StepperOptions,
-) -> Result<(State, State, SolverStats), TransitionError> {
+    paths: Paths,
+) -> Result<(State, ColumnPath, SolverStats), TransitionError> {
     let mut stepper = Dop853::new(sys, 0.0, y0, options);
-    let grid = SampleGrid {
-        t0: phase,
-        rate_hz: 1.0,
-        count: 1,
-    };
-    let mut y_phase = y0;
-    let out = integrate(&mut stepper, period, &grid, MAX_STEPS, |_, _, y| {
-        y_phase = *y;
-        ControlFlow::Continue(())
-    });
-    if !out.termination.is_completed() {
-        return Err(TransitionError::Integration(out.termination));
+    let mut path = ColumnPath::default();
+    while stepper.t() < period {
+        if stepper.stats().steps >= MAX_STEPS {
+            let t = stepper.t();
+            let limit = MAX_STEPS;
+            return Err(TransitionError::Integration(Termination::MaxSteps {
+                t,
+                limit,
+            }));
+        }
+        stepper
+            .step(period)
+            .map_err(|e| TransitionError::Integration(e.into()))?;
+        if paths == Paths::Keep {
+            path.steps.push(stepper.dense_output().clone());
+        }
     }
-    Ok((y_phase, *stepper.y(), out.stats))
+    Ok((*stepper.y(), path, stepper.stats()))
 }

@@ -6,7 +6,7 @@ use common::seed_with_kv;
 use gearsweep::model::{ParamKey, Preset, State};
 use gearsweep::simulation::{simulate, SimulationOptions, SimulationReport};
 use gearsweep::solver::{integrate, Method, Rk45, SampleGrid, Stepper, StepperOptions};
-use gearsweep::transition::PeriodMap;
+use gearsweep::transition::{PeriodFlow, PeriodMap};
 
 fn run(gearbox: &gearsweep::model::Gearbox, o: SimulationOptions) -> SimulationReport {
     simulate(gearbox, &o.validate().unwrap()).unwrap()
@@ -45,7 +45,7 @@ fn the_period_map_carries_any_state_as_a_tight_integration_does() {
     // Ten periods from an arbitrary state: ten matrix-vector products against one RK45
     // integration at rtol 1e-11.
     let g = seed_with_kv(0.2);
-    let map = PeriodMap::compute(&g, (1e-10, 1e-14), 0.0).unwrap();
+    let map = PeriodMap::compute(&g, (1e-10, 1e-14)).unwrap();
     let x0 = State::from_fn(|i, _| 1e-4 * (1.0 + i as f64).sin());
     let mut x = x0;
     for _ in 0..10 {
@@ -73,18 +73,34 @@ fn the_period_map_carries_any_state_as_a_tight_integration_does() {
     let relative = |a: State, b: State| (a - b).amax() / b.amax();
     let error = relative(x, rk45_to(10.0 * map.period_s));
     assert!(error < 1e-8, "relative error {error:.2e} after ten periods");
-    // The transition to an interior phase (where a window starts) against the solve stopped
-    // there.
-    let phase = 0.37 * map.period_s;
-    let part = PeriodMap::compute(&g, (1e-10, 1e-14), phase).unwrap();
-    let error = relative(part.to_phase.apply(&x0), rk45_to(phase));
-    assert!(error < 1e-8, "relative error {error:.2e} at phase 0.37 T");
+    // The one-period solution read at interior phases (as a window's samples are) against the
+    // solve stopped there, and the same state reached through the map a period later.
+    let flow = PeriodFlow::compute(&g, (1e-10, 1e-14)).unwrap();
+    assert_eq!(
+        flow.map.monodromy, map.monodromy,
+        "keeping the paths changes nothing"
+    );
+    for fraction in [0.0, 0.37, 0.81, 1.0] {
+        let phase = fraction * map.period_s;
+        let error = relative(flow.state_at(phase, &x0), rk45_to(phase));
+        assert!(
+            error < 1e-8,
+            "relative error {error:.2e} at phase {fraction} T"
+        );
+    }
+    let later = relative(
+        flow.state_at(0.37 * map.period_s, &map.advance(&x0)),
+        rk45_to(1.37 * map.period_s),
+    );
+    assert!(later < 1e-8, "relative error {later:.2e} at 1.37 T");
 }
 
 #[test]
 fn the_seed_by_exact_propagation_matches_rk45_at_a_tight_tolerance() {
     // 10 s of the seed (the transient long gone): propagation at the default rtol 1e-6
-    // against RK45 at 1e-10. A full RK45 run at 1e-6 is as far off as the propagation is.
+    // against RK45 at 1e-10. The window is read from the one period integrated at 1e-8, so
+    // it is closer to the reference than a full RK45 run at 1e-6 (an RK45 window from the
+    // propagated state was as far off as that run: 3e-6).
     let g = Preset::Seed.params().validate().unwrap();
     let reference = run(&g, options(Method::Rk45, 10.0, 1e-10));
     let exact = run(&g, options(Method::Transition, 10.0, 1e-6));
@@ -94,11 +110,8 @@ fn the_seed_by_exact_propagation_matches_rk45_at_a_tight_tolerance() {
         worst_difference(&exact, &reference),
         worst_difference(&direct, &reference),
     );
-    assert!(e < 1e-5, "exact propagation differs by {e:.2e}");
-    assert!(
-        e < 2.0 * d + 1e-7,
-        "propagation {e:.2e} vs full RK45 {d:.2e}"
-    );
+    assert!(e < 1e-7, "exact propagation differs by {e:.2e}");
+    assert!(e < d / 10.0, "propagation {e:.2e} vs full RK45 {d:.2e}");
     // It did far less work: one period's columns plus the window.
     assert!(
         exact.solver.stats.rhs_evals * 5 < direct.solver.stats.rhs_evals,
@@ -167,4 +180,31 @@ fn propagation_is_refused_with_a_note_where_the_model_is_not_linear_periodic() {
     let seed = Preset::Seed.params().validate().unwrap();
     let auto = run(&seed, options(Method::Auto, 0.5, 1e-6));
     assert_eq!(auto.solver.method, Method::Transition);
+}
+
+#[test]
+fn a_runs_own_map_gives_the_floquet_verdict_when_it_is_tight_enough() {
+    use gearsweep::floquet::{analyse, analyse_with};
+    let g = seed_with_kv(0.2);
+    let own = analyse(&g).unwrap();
+    // rtol 1e-6: the run's map is at 1e-8, tighter than the analysis's 1e-7, so it is used.
+    let tight = run(&g, options(Method::Auto, 0.5, 1e-6));
+    let reused = analyse_with(&g, tight.period_map.as_ref()).unwrap();
+    assert_eq!(reused.rhs_evals, 0, "no second integration");
+    let d = (reused.max_modulus - own.max_modulus).abs();
+    assert!(
+        d < 1e-7,
+        "max |mu| {} vs {}",
+        reused.max_modulus,
+        own.max_modulus
+    );
+    // rtol 1e-4: its map (1e-6) is looser, so the analysis integrates its own.
+    let loose = run(&g, options(Method::Auto, 0.5, 1e-4));
+    assert!(loose.period_map.is_some());
+    let fresh = analyse_with(&g, loose.period_map.as_ref()).unwrap();
+    assert_eq!(fresh, own);
+    // Other methods keep no map.
+    assert!(run(&g, options(Method::Rk45, 0.5, 1e-6))
+        .period_map
+        .is_none());
 }

@@ -7,6 +7,7 @@ use crate::modal::ModalAnalysis;
 use crate::model::{CharacteristicFrequencies, ContactShare, FrequencyKind, StaticLoads};
 use crate::solver::{Method, SolverStats, Termination};
 use crate::spectrum::{AmplitudeSpectrum, Peak};
+use crate::transition::PeriodMap;
 
 crate::named_enum! {
 /// How a run ended, as one word (its reason travels beside it).
@@ -126,4 +127,8 @@ pub struct SimulationReport {
     pub solver: SolverReport,
     /// Assumptions and caveats a reader of the results should know.
     pub notes: Vec<String>,
+    /// The one-period map a run by exact propagation used (its Floquet multipliers need no
+    /// second integration); `None` for the other methods.
+    #[serde(skip)]
+    pub period_map: Option<PeriodMap>,
 }

@@ -146,31 +146,24 @@ pub fn simulate(
     let started = Instant::now();
     let mut notes = Vec::new();
     let method = resolve_method(gearbox, o.method, o.series, &mut notes);
+    let mut period_map = None;
     let outcome = match method {
-        Method::Transition => {
-            let (t_end, max_steps) = (o.t_end, o.max_steps);
-            match propagate(
-                gearbox,
-                &grid,
-                window_start,
-                t_end,
-                opts,
-                max_steps,
-                observe,
-            ) {
-                Ok(outcome) => outcome,
-                // The map's one integration failed: report it as the run's termination.
-                Err(TransitionError::Integration(termination)) => SolveOutcome {
-                    termination,
-                    stats: Default::default(),
-                    t_reached: 0.0,
-                    samples: 0,
-                },
-                Err(TransitionError::NotLinearPeriodic) => {
-                    unreachable!("resolve_method chose transition for a linear periodic gearbox")
-                }
+        Method::Transition => match propagate(gearbox, &grid, window_start, opts, observe) {
+            Ok((outcome, flow)) => {
+                period_map = Some(flow.map);
+                outcome
             }
-        }
+            // The map's one integration failed: report it as the run's termination.
+            Err(TransitionError::Integration(termination)) => SolveOutcome {
+                termination,
+                stats: Default::default(),
+                t_reached: 0.0,
+                samples: 0,
+            },
+            Err(TransitionError::NotLinearPeriodic) => {
+                unreachable!("resolve_method chose transition for a linear periodic gearbox")
+            }
+        },
         _ if gearbox.has_backlash() => {
             // Piecewise mesh forces: every contact change located and stepped to.
             let sys = ContactSystem::new(gearbox, 0.0, &y0);
@@ -246,6 +239,7 @@ pub fn simulate(
         series,
         solver,
         notes: Vec::new(),
+        period_map,
     };
     if report.status.is_ok() {
         let start = grid.time(window_start);
@@ -338,12 +332,13 @@ fn analyse_window(
         .iter()
         .map(|p| (p.freq_hz, p.amplitude))
         .collect();
-    report.characteristic = report
-        .frequencies
-        .named(o.harmonics)
+    let named = report.frequencies.named(o.harmonics);
+    let line_freqs: Vec<f64> = named.iter().map(|f| f.freq_hz).collect();
+    let amplitudes = analyzer.amplitudes_at(window, fs, &line_freqs);
+    report.characteristic = named
         .into_iter()
-        .map(|f| {
-            let amplitude = analyzer.amplitude_at(window, fs, f.freq_hz);
+        .zip(amplitudes)
+        .map(|(f, amplitude)| {
             let leak = leakage(o.window, &tones, f.freq_hz, spectrum.resolution_hz());
             let p = presence(&spectrum, f.freq_hz, amplitude, o.presence_factor, leak);
             CharacteristicAmplitude {

@@ -29,7 +29,25 @@ pub struct Dop853Interpolant<const N: usize> {
     f: [SVector<f64, N>; INTERPOLATOR_POWER],
 }
 
+impl<const N: usize> Dop853Interpolant<N> {
+    /// End of the step the interpolant covers.
+    pub fn t_end(&self) -> f64 {
+        self.t_old + self.h
+    }
+
+    /// out += weight y(t), without forming y(t) apart (the inner loop of reading a
+    /// one-period solution at thousands of phases).
+    #[inline(always)]
+    pub fn add_scaled(&self, t: f64, weight: f64, out: &mut SVector<f64, N>) {
+        let y = self.eval(t);
+        for (o, v) in out.as_mut_slice().iter_mut().zip(y.as_slice()) {
+            *o += weight * v;
+        }
+    }
+}
+
 impl<const N: usize> DenseOutput<N> for Dop853Interpolant<N> {
+    #[inline]
     fn eval(&self, t: f64) -> SVector<f64, N> {
         let x = (t - self.t_old) / self.h;
         let mut y = [0.0; N];

@@ -83,10 +83,9 @@ pub enum Method ("solver method") {
     Bdf = "bdf",
     /// Explicit Runge-Kutta 8(5,3), Dormand-Prince (SciPy `DOP853`, Hairer's code).
     Dop853 = "dop853",
-    /// Exact propagation of a linear time-periodic gearbox (`crate::transition`): the
-    /// one-period transition integrated once, the state carried period by period to the
-    /// steady window, the window integrated with RK45. Other gearboxes are integrated with
-    /// RK45.
+    /// Exact propagation of a linear time-periodic gearbox (`crate::transition`): one
+    /// period integrated once (DOP853, interpolants kept), the state carried period by period,
+    /// the steady window read from the kept period. Other gearboxes are integrated with RK45.
     Transition = "transition",
     /// `transition` where it applies, else RK45 (the default).
     Auto = "auto",

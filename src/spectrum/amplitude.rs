@@ -56,7 +56,12 @@ const PHASOR_REANCHOR: usize = 256;
 
 impl SpectrumAnalyzer {
     pub fn new(nfft: usize, window: WindowKind) -> SpectrumAnalyzer {
-        let fft = FftPlanner::new().plan_fft_forward(nfft);
+        // A planner per thread: it keeps its plans, so a sweep's thousands of analyzers of one
+        // length share one plan instead of planning (a tenth of a variant's spectrum work) each.
+        thread_local! {
+            static PLANNER: std::cell::RefCell<FftPlanner<f64>> = std::cell::RefCell::new(FftPlanner::new());
+        }
+        let fft = PLANNER.with(|p| p.borrow_mut().plan_fft_forward(nfft));
         let scratch = vec![Complex::default(); fft.get_inplace_scratch_len()];
         SpectrumAnalyzer {
             window: Window::new(window, nfft),
@@ -119,21 +124,55 @@ impl SpectrumAnalyzer {
     /// discrete-time Fourier transform there, mean removed. Exact for a lone tone at that
     /// frequency; on a bin it equals the FFT's value.
     pub fn amplitude_at(&self, signal: &[f64], sample_rate_hz: f64, freq_hz: f64) -> f64 {
+        self.amplitudes_at(signal, sample_rate_hz, &[freq_hz])[0]
+    }
+
+    /// [`Self::amplitude_at`] for several frequencies: the windowed signal is formed once, and
+    /// [`LINES_AT_ONCE`] lines share each pass so that their phasor recurrences (a chain of
+    /// complex products, latency-bound alone) run side by side. Each line's arithmetic is the
+    /// one-line arithmetic, so the values do not depend on how lines are grouped.
+    pub fn amplitudes_at(&self, signal: &[f64], sample_rate_hz: f64, freqs: &[f64]) -> Vec<f64> {
         let n = signal.len().min(self.nfft());
         let mean = self.weighted_mean(&signal[..n]);
-        let omega = -std::f64::consts::TAU * freq_hz / sample_rate_hz;
-        let step = Complex::from_polar(1.0, omega);
-        let mut acc = Complex::new(0.0, 0.0);
-        let mut phasor = Complex::new(1.0, 0.0);
-        for (i, (x, w)) in signal[..n].iter().zip(&self.window.coeffs).enumerate() {
-            if i % PHASOR_REANCHOR == 0 {
-                phasor = Complex::from_polar(1.0, omega * i as f64);
-            }
-            acc += phasor * ((x - mean) * w);
-            phasor *= step;
-        }
+        let weighted: Vec<f64> = signal[..n]
+            .iter()
+            .zip(&self.window.coeffs)
+            .map(|(x, w)| (x - mean) * w)
+            .collect();
         let nyquist = sample_rate_hz / 2.0;
-        let edge = freq_hz.abs() < 1e-12 || (freq_hz - nyquist).abs() < 1e-12;
-        acc.norm() * 2.0 / self.window.sum * if edge { 0.5 } else { 1.0 }
+        let mut out = Vec::with_capacity(freqs.len());
+        for group in freqs.chunks(LINES_AT_ONCE) {
+            let mut omega = [0.0; LINES_AT_ONCE];
+            for (o, f) in omega.iter_mut().zip(group) {
+                *o = -std::f64::consts::TAU * f / sample_rate_hz;
+            }
+            let sums = windowed_dtft(&weighted, &omega);
+            for (f, acc) in group.iter().zip(sums) {
+                let edge = f.abs() < 1e-12 || (f - nyquist).abs() < 1e-12;
+                out.push(acc.norm() * 2.0 / self.window.sum * if edge { 0.5 } else { 1.0 });
+            }
+        }
+        out
     }
+}
+
+/// Lines of [`SpectrumAnalyzer::amplitudes_at`] evaluated in one pass over the signal.
+const LINES_AT_ONCE: usize = 4;
+
+/// sum_i y_i exp(i omega_l i) for each of the angular frequencies `omega` (rad per sample),
+/// by rotating phasors re-anchored every [`PHASOR_REANCHOR`] samples.
+fn windowed_dtft(y: &[f64], omega: &[f64; LINES_AT_ONCE]) -> [Complex<f64>; LINES_AT_ONCE] {
+    let step = omega.map(|w| Complex::from_polar(1.0, w));
+    let mut acc = [Complex::new(0.0, 0.0); LINES_AT_ONCE];
+    let mut phasor = [Complex::new(1.0, 0.0); LINES_AT_ONCE];
+    for (i, v) in y.iter().enumerate() {
+        if i % PHASOR_REANCHOR == 0 {
+            phasor = omega.map(|w| Complex::from_polar(1.0, w * i as f64));
+        }
+        for l in 0..LINES_AT_ONCE {
+            acc[l] += phasor[l] * v;
+            phasor[l] *= step[l];
+        }
+    }
+    acc
 }
