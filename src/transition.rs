@@ -215,49 +215,50 @@ impl PeriodFlow {
     }
 
     /// [`Self::state_at`] for many queries at once, into `out`: query (tau, p) is phase tau of
-    /// the period that started at `starts[p]`. Each column's steps are walked once, over the
-    /// queries sorted by phase.
+    /// the period that started at `starts[p]`. The queries are visited in phase order with
+    /// one cursor per column, so each column's steps are walked once and each output is
+    /// written once (scattered writes per column cost more than the arithmetic).
     pub fn states_at(&self, starts: &[State], queries: &[(f64, usize)], out: &mut [State]) {
         assert_eq!(queries.len(), out.len(), "one output per query");
         let period = self.map.period_s;
         let mut order: Vec<usize> = (0..queries.len()).collect();
-        // Stable merge sort: the window's phases are a few dozen ascending runs (one per period).
+        // Stable merge sort: a window's phases are a few dozen ascending runs (one per period).
         order.sort_by(|&a, &b| queries[a].0.total_cmp(&queries[b].0));
-        let phase = |i: usize| queries[i].0.clamp(0.0, period);
         let coefficients: Vec<State> = starts.iter().map(|v| self.basis_inverse * v).collect();
-        let of = |i: usize| &coefficients[queries[i].1];
-        for (i, o) in out.iter_mut().enumerate() {
-            let (tau, c) = (phase(i), of(i));
+        let mut forced = Cursor::default();
+        let mut cursors = vec![Cursor::default(); self.columns.len()];
+        for i in order {
+            let tau = queries[i].0.clamp(0.0, period);
+            let c = &coefficients[queries[i].1];
             // The rigid pair, exact: c_angle [u; 0] + c_spin [tau u; u].
+            let mut x = State::zeros();
             for d in 0..N_DOF {
-                o[d] = self.rigid[d] * (c[ANGLE] + tau * c[SPIN]);
-                o[N_DOF + d] = self.rigid[d] * c[SPIN];
+                x[d] = self.rigid[d] * (c[ANGLE] + tau * c[SPIN]);
+                x[N_DOF + d] = self.rigid[d] * c[SPIN];
             }
-        }
-        self.forced.accumulate(&order, phase, |_| 1.0, out);
-        for (j, path) in &self.columns {
-            path.accumulate(&order, phase, |i| of(i)[*j], out);
+            forced
+                .step_at(&self.forced, tau)
+                .add_scaled(tau, 1.0, &mut x);
+            for ((j, path), cursor) in self.columns.iter().zip(&mut cursors) {
+                cursor.step_at(path, tau).add_scaled(tau, c[*j], &mut x);
+            }
+            out[i] = x;
         }
     }
 }
 
-impl ColumnPath {
-    /// out[i] += weight(i) y(phase(i)) for the queries in `order` (sorted by phase).
-    fn accumulate(
-        &self,
-        order: &[usize],
-        phase: impl Fn(usize) -> f64,
-        weight: impl Fn(usize) -> f64,
-        out: &mut [State],
-    ) {
-        let mut step = 0;
-        for &i in order {
-            let tau = phase(i);
-            while step + 1 < self.steps.len() && self.steps[step].t_end() < tau {
-                step += 1;
-            }
-            self.steps[step].add_scaled(tau, weight(i), &mut out[i]);
+/// A position in a column's steps, moved forward as ascending phases are read.
+#[derive(Debug, Clone, Copy, Default)]
+struct Cursor(usize);
+
+impl Cursor {
+    /// The step of `path` that holds `tau` (at or after the cursor's).
+    #[inline]
+    fn step_at<'p>(&mut self, path: &'p ColumnPath, tau: f64) -> &'p Dop853Interpolant<N_STATE> {
+        while self.0 + 1 < path.steps.len() && path.steps[self.0].t_end() < tau {
+            self.0 += 1;
         }
+        &path.steps[self.0]
     }
 }
 
