@@ -9,6 +9,7 @@
 
 use serde::Serialize;
 
+use crate::modal::ModalAnalysis;
 use crate::model::{harmonic_name, CharacteristicFrequencies, Gearbox};
 
 /// The driver's operating speed range, rpm. A single speed is `min_rpm == max_rpm`.
@@ -69,12 +70,48 @@ pub fn resonance_margin(
     range: SpeedRange,
     harmonics: u32,
 ) -> ResonanceMargin {
+    margin_of(
+        natural_hz.iter().copied().enumerate(),
+        slopes,
+        range,
+        harmonics,
+    )
+}
+
+/// The critical resonance margin: [`resonance_margin`] over only the modes that hold at
+/// least `critical_energy` of their strain energy in the meshes (the modes a mesh's
+/// stiffness fluctuation excites and whose resonance loads the teeth; a mode that barely
+/// strains a mesh, like the seed's 3458 Hz load-inertia mode, does not count). Infinite,
+/// with mode 0, when no mode is critical; `critical_energy = 0` gives the plain margin.
+pub fn critical_margin(
+    modal: &ModalAnalysis,
+    slopes: [f64; 2],
+    range: SpeedRange,
+    harmonics: u32,
+    critical_energy: f64,
+) -> ResonanceMargin {
+    let critical = modal
+        .modes
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| m.strain_energy.mesh_total() >= critical_energy)
+        .map(|(j, m)| (j, m.natural_frequency_hz));
+    margin_of(critical, slopes, range, harmonics)
+}
+
+/// The margin over (0-based mode index, natural frequency) pairs.
+fn margin_of(
+    modes: impl Iterator<Item = (usize, f64)>,
+    slopes: [f64; 2],
+    range: SpeedRange,
+    harmonics: u32,
+) -> ResonanceMargin {
     let mut best = ResonanceMargin {
         margin: f64::INFINITY,
         mode: 0,
         harmonic: String::new(),
     };
-    for (j, &f_n) in natural_hz.iter().enumerate() {
+    for (j, f_n) in modes {
         for (i, slope) in slopes.iter().enumerate() {
             for h in 1..=harmonics {
                 let lo = f64::from(h) * slope * range.min_rpm;

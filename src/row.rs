@@ -5,12 +5,13 @@
 use serde::Serialize;
 
 use crate::campbell::ResonanceMargin;
-use crate::model::{harmonic_name, ContactShare, Models, ParamKey, Policy, N_DOF, SIDEBAND_ORDERS};
+use crate::modal::{StrainEnergy, ELEMENTS};
+use crate::model::{harmonic_name, ContactShare, Models, ParamKey, Policy, SIDEBAND_ORDERS};
 use crate::simulation::RunStatus;
 use crate::util::hash::Fnv1a;
 
 /// Elastic modes of the six-DOF model.
-pub const MODES: usize = N_DOF - 1;
+pub const MODES: usize = crate::modal::MODE_COUNT;
 
 crate::named_enum! {
 /// How a variant's row ended.
@@ -111,8 +112,14 @@ pub struct VariantRow {
     pub models: Models,
     pub natural_hz: [f64; MODES],
     pub damping: [f64; MODES],
+    /// The variant's modes matched to the study's base modes by shape (MAC), in base-mode
+    /// order; NaN where the match is ambiguous or no modes were computed.
+    pub tracked: [TrackedColumns; MODES],
     /// Resonance margin over the study's speed range (the variant's own speed by default).
     pub resonance: ResonanceMargin,
+    /// The same over only the modes with at least `analysis.critical_energy` of their strain
+    /// energy in the meshes (infinite, mode 0, when none is).
+    pub critical: ResonanceMargin,
     /// How the steady state was found (`None` when the variant never ran).
     pub steady_method: Option<SteadyState>,
     /// Largest Floquet multiplier modulus apart from the rigid-body pair (NaN when not
@@ -148,6 +155,28 @@ pub struct VariantRow {
     pub events: u64,
     /// Wall time of the integration, s (the one column that differs between runs).
     pub wall_s: f64,
+}
+
+/// One base mode followed through a sweep: the columns `mode{j}_hz`, `mode{j}_mac` and
+/// `mode{j}_energy_{element}`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TrackedColumns {
+    /// Natural frequency of the variant mode that matches base mode j, Hz (NaN when the best
+    /// match's MAC is below [`crate::modal::MAC_THRESHOLD`]).
+    pub hz: f64,
+    /// The MAC of that best match, 0-1 (reported even when ambiguous; NaN without modes).
+    pub mac: f64,
+    /// Its strain-energy shares (NaN when ambiguous).
+    pub energy: StrainEnergy,
+}
+
+impl TrackedColumns {
+    /// No modes computed.
+    pub const UNKNOWN: TrackedColumns = TrackedColumns {
+        hz: f64::NAN,
+        mac: f64::NAN,
+        energy: StrainEnergy::UNKNOWN,
+    };
 }
 
 impl VariantRow {
@@ -288,10 +317,23 @@ pub fn variant_columns(
     for m in 0..MODES {
         c.f64(format!("zeta_{}", m + 1), |r| r.damping[m]);
     }
+    for m in 0..MODES {
+        c.f64(format!("mode{}_hz", m + 1), |r| r.tracked[m].hz);
+        c.f64(format!("mode{}_mac", m + 1), |r| r.tracked[m].mac);
+        for (e, element) in ELEMENTS.iter().enumerate() {
+            c.f64(format!("mode{}_energy_{element}", m + 1), |r| {
+                r.tracked[m].energy.shares()[e]
+            });
+        }
+    }
     c.f64("resonance_margin", |r| r.resonance.margin);
     let modes = rows.iter().map(|r| r.resonance.mode as u32).collect();
     c.push("resonance_mode", ColumnValues::U32(modes));
     c.text("resonance_harmonic", |r| r.resonance.harmonic.clone());
+    c.f64("critical_margin", |r| r.critical.margin);
+    let modes = rows.iter().map(|r| r.critical.mode as u32).collect();
+    c.push("critical_mode", ColumnValues::U32(modes));
+    c.text("critical_harmonic", |r| r.critical.harmonic.clone());
     c.text("steady_method", |r| {
         r.steady_method.map_or("", |s| s.name()).to_string()
     });

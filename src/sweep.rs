@@ -3,15 +3,18 @@
 
 use std::time::Instant;
 
-use crate::campbell::{mesh_hz_per_rpm, resonance_margin, ResonanceMargin, SpeedRange};
+use crate::campbell::{
+    critical_margin, mesh_hz_per_rpm, resonance_margin, ResonanceMargin, SpeedRange,
+};
 use crate::floquet::{self, FloquetAnalysis, PeriodicSteadyState};
 use crate::modal;
+use crate::modal::StrainEnergy;
 use crate::model::{CharacteristicFrequencies, ContactShare, Gearbox, GearboxParams, ParamKey};
 use crate::nonlinear::{contact_orbits, speed_response, ResponseOptions};
 use crate::orbit::{BranchEnd, ShootingOptions};
 use crate::row::{
-    amplitude_names, RowStatus, SpectrumRows, SteadyState, VariantId, VariantResult, VariantRow,
-    MODES,
+    amplitude_names, RowStatus, SpectrumRows, SteadyState, TrackedColumns, VariantId,
+    VariantResult, VariantRow, MODES,
 };
 use crate::simulation::{simulate, SimulationReport};
 use crate::study::{SpectraPolicy, Stability, Study};
@@ -177,7 +180,13 @@ fn blank_row(index: u64, id: VariantId, params: &GearboxParams, amplitudes: usiz
         models: params.models,
         natural_hz: [f64::NAN; MODES],
         damping: [f64::NAN; MODES],
+        tracked: [TrackedColumns::UNKNOWN; MODES],
         resonance: ResonanceMargin {
+            margin: f64::NAN,
+            mode: 0,
+            harmonic: String::new(),
+        },
+        critical: ResonanceMargin {
             margin: f64::NAN,
             mode: 0,
             harmonic: String::new(),
@@ -249,8 +258,7 @@ fn integrated_variant(
     row.status = report.status.into();
     row.status_reason.clone_from(&report.status_reason);
     row.steady_method = Some(SteadyState::Integrate);
-    let harmonics = study.simulation.options().harmonics;
-    fill_modes(&mut row, &report.modal, gearbox, range, harmonics);
+    fill_modes(&mut row, &report.modal, gearbox, study, range);
     fill_row(&mut row, &report);
     if study.analysis.stability == Stability::Floquet
         && gearbox.is_periodic()
@@ -279,13 +287,7 @@ fn shot_modes(
     range: SpeedRange,
 ) -> Result<(), String> {
     let modal = modal::analyse(gearbox).map_err(|e| e.to_string())?;
-    fill_modes(
-        row,
-        &modal,
-        gearbox,
-        range,
-        study.simulation.options().harmonics,
-    );
+    fill_modes(row, &modal, gearbox, study, range);
     Ok(())
 }
 
@@ -293,19 +295,46 @@ fn fill_modes(
     row: &mut VariantRow,
     modal: &modal::ModalAnalysis,
     gearbox: &Gearbox,
+    study: &Study,
     range: SpeedRange,
-    harmonics: u32,
 ) {
     for (j, m) in modal.modes.iter().enumerate().take(MODES) {
         row.natural_hz[j] = m.natural_frequency_hz;
         row.damping[j] = m.damping_ratio;
     }
-    row.resonance = resonance_margin(
-        &modal.natural_frequencies_hz(),
+    // The base gearbox's modes are the reference every variant's are matched to (a few
+    // microseconds: two 6 x 6 eigen-problems).
+    let reference = study
+        .base
+        .validate()
+        .ok()
+        .and_then(|b| modal::analyse(&b).ok());
+    if let Some(reference) = reference {
+        let matches = modal::track(&reference, modal, gearbox.inertia());
+        for (t, m) in row.tracked.iter_mut().zip(matches) {
+            let mode = &modal.modes[m.index];
+            *t = TrackedColumns {
+                hz: if m.is_clear() {
+                    mode.natural_frequency_hz
+                } else {
+                    f64::NAN
+                },
+                mac: m.mac,
+                energy: if m.is_clear() {
+                    mode.strain_energy
+                } else {
+                    StrainEnergy::UNKNOWN
+                },
+            };
+        }
+    }
+    let (slopes, harmonics) = (
         mesh_hz_per_rpm(gearbox),
-        range,
-        harmonics,
+        study.simulation.options().harmonics,
     );
+    row.resonance = resonance_margin(&modal.natural_frequencies_hz(), slopes, range, harmonics);
+    let energy = study.analysis.critical_energy;
+    row.critical = critical_margin(modal, slopes, range, harmonics, energy);
 }
 
 /// The steady metrics from the periodic orbit (stability from the same monodromy matrix).

@@ -2,7 +2,8 @@
 //! types were taken from a dataset written before the columns were declared in one place
 //! (`gearsweep run studies/teeth.toml`, issue 11) and must not change by accident. The
 //! deliberate changes since: whole-number keys are integer columns (issue 12); the backlash
-//! keys, the contact and speed-response metrics and the event count were added (issue 13).
+//! keys, the contact and speed-response metrics and the event count were added (issue 13); the
+//! tracked modes with their MAC and strain-energy shares (issue 15).
 
 use gearsweep::row::{amplitude_names, variant_columns, ColumnValues};
 use gearsweep::study::parse_study;
@@ -88,9 +89,47 @@ const COLUMNS: &[(&str, &str)] = &[
     ("zeta_3", "F64"),
     ("zeta_4", "F64"),
     ("zeta_5", "F64"),
+    ("mode1_hz", "F64"),
+    ("mode1_mac", "F64"),
+    ("mode1_energy_shaft1", "F64"),
+    ("mode1_energy_shaft2", "F64"),
+    ("mode1_energy_shaft3", "F64"),
+    ("mode1_energy_mesh1", "F64"),
+    ("mode1_energy_mesh2", "F64"),
+    ("mode2_hz", "F64"),
+    ("mode2_mac", "F64"),
+    ("mode2_energy_shaft1", "F64"),
+    ("mode2_energy_shaft2", "F64"),
+    ("mode2_energy_shaft3", "F64"),
+    ("mode2_energy_mesh1", "F64"),
+    ("mode2_energy_mesh2", "F64"),
+    ("mode3_hz", "F64"),
+    ("mode3_mac", "F64"),
+    ("mode3_energy_shaft1", "F64"),
+    ("mode3_energy_shaft2", "F64"),
+    ("mode3_energy_shaft3", "F64"),
+    ("mode3_energy_mesh1", "F64"),
+    ("mode3_energy_mesh2", "F64"),
+    ("mode4_hz", "F64"),
+    ("mode4_mac", "F64"),
+    ("mode4_energy_shaft1", "F64"),
+    ("mode4_energy_shaft2", "F64"),
+    ("mode4_energy_shaft3", "F64"),
+    ("mode4_energy_mesh1", "F64"),
+    ("mode4_energy_mesh2", "F64"),
+    ("mode5_hz", "F64"),
+    ("mode5_mac", "F64"),
+    ("mode5_energy_shaft1", "F64"),
+    ("mode5_energy_shaft2", "F64"),
+    ("mode5_energy_shaft3", "F64"),
+    ("mode5_energy_mesh1", "F64"),
+    ("mode5_energy_mesh2", "F64"),
     ("resonance_margin", "F64"),
     ("resonance_mode", "U32"),
     ("resonance_harmonic", "Text"),
+    ("critical_margin", "F64"),
+    ("critical_mode", "U32"),
+    ("critical_harmonic", "Text"),
     ("steady_method", "Text"),
     ("floquet_max_modulus", "F64"),
     ("stable", "Flag"),

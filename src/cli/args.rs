@@ -93,6 +93,10 @@ pub struct ModesArgs {
     /// Mesh harmonics drawn and checked.
     #[arg(long, default_value_t = 5)]
     pub harmonics: u32,
+    /// Share of a mode's strain energy in the meshes (0-1) from which it counts for the
+    /// critical resonance margin (0: every mode).
+    #[arg(long, default_value_t = gearsweep::study::DEFAULT_CRITICAL_ENERGY, value_name = "SHARE")]
+    pub critical_energy: f64,
     /// Speeds of the Floquet stability scan (0: none).
     #[arg(long, default_value_t = 121, value_name = "N")]
     pub stability_points: usize,

@@ -3,7 +3,9 @@
 
 use serde_json::json;
 
-use gearsweep::campbell::{campbell, CampbellDiagram, SpeedRange};
+use gearsweep::campbell::{
+    campbell, critical_margin, mesh_hz_per_rpm, CampbellDiagram, ResonanceMargin, SpeedRange,
+};
 use gearsweep::floquet;
 use gearsweep::modal::{self, ModalAnalysis};
 use gearsweep::model::{GearboxParams, ParamKey, Preset};
@@ -31,7 +33,23 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
             "--harmonics must be at most 100 and --stability-points at most {MAX_STABILITY_POINTS} (each point is a Floquet analysis of a few ms)"
         )));
     }
+    if !(0.0..=1.0).contains(&args.critical_energy) {
+        return Err(CliError::Input(format!(
+            "--critical-energy {} is not a share of the strain energy: give a value in [0, 1]",
+            args.critical_energy
+        )));
+    }
     let modal = modal::analyse(&gearbox).map_err(|e| CliError::Internal(e.to_string()))?;
+    let critical = Critical {
+        energy: args.critical_energy,
+        margin: critical_margin(
+            &modal,
+            mesh_hz_per_rpm(&gearbox),
+            range,
+            args.harmonics,
+            args.critical_energy,
+        ),
+    };
     let diagram = campbell(
         &gearbox,
         &modal.natural_frequencies_hz(),
@@ -48,18 +66,18 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
     if args.json {
         println!(
             "{}",
-            serde_json::to_string_pretty(&report(&modal, &diagram, &stability))
+            serde_json::to_string_pretty(&report(&modal, &diagram, &critical, &stability))
                 .expect("serialisable")
         );
     } else {
-        print_summary(&preset, &modal, &diagram, &stability);
+        print_summary(&preset, &modal, &diagram, &critical, &stability);
     }
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir).map_err(|source| CliError::Io {
             context: format!("cannot create {}", dir.display()),
             source,
         })?;
-        let body = serde_json::to_string_pretty(&report(&modal, &diagram, &stability))
+        let body = serde_json::to_string_pretty(&report(&modal, &diagram, &critical, &stability))
             .expect("serialisable");
         write_atomic(&dir.join("modes.json"), body.as_bytes())?;
         let png = dir.join("campbell.png");
@@ -141,10 +159,33 @@ fn stability_scan(
     Ok(out)
 }
 
-fn report(modal: &ModalAnalysis, d: &CampbellDiagram, s: &[StabilityPoint]) -> serde_json::Value {
+/// The critical resonance margin and the mesh strain-energy share it was counted from.
+struct Critical {
+    energy: f64,
+    margin: ResonanceMargin,
+}
+
+impl Critical {
+    /// 1-based numbers of the modes that count.
+    fn modes(&self, modal: &ModalAnalysis) -> Vec<usize> {
+        (1..=modal.modes.len())
+            .filter(|j| modal.modes[j - 1].strain_energy.mesh_total() >= self.energy)
+            .collect()
+    }
+}
+
+fn report(
+    modal: &ModalAnalysis,
+    d: &CampbellDiagram,
+    c: &Critical,
+    s: &[StabilityPoint],
+) -> serde_json::Value {
     json!({
         "modes": modal.modes,
         "campbell": d,
+        "critical_energy": c.energy,
+        "critical_modes": c.modes(modal),
+        "critical_margin": c.margin,
         "stability_scan": s.iter().map(|p| json!({"speed_rpm": p.rpm, "floquet_max_modulus": p.max_modulus, "stable": p.max_modulus < 1.0})).collect::<Vec<_>>(),
     })
 }
@@ -153,6 +194,7 @@ fn print_summary(
     preset: &Preset,
     modal: &ModalAnalysis,
     d: &CampbellDiagram,
+    c: &Critical,
     s: &[StabilityPoint],
 ) {
     println!(
@@ -160,12 +202,23 @@ fn print_summary(
         d.range.min_rpm, d.range.max_rpm, d.nominal_rpm, d.harmonics
     );
     println!(
-        "{:>5} {:>12} {:>10} {:>12}",
-        "mode", "f_n [Hz]", "zeta", "decay [1/s]"
+        "{:>5} {:>12} {:>10} {:>12}   strain energy share: {}",
+        "mode",
+        "f_n [Hz]",
+        "zeta",
+        "decay [1/s]",
+        gearsweep::modal::ELEMENTS
+            .map(|e| format!("{e:>7}"))
+            .join(" ")
     );
     for (j, m) in modal.modes.iter().enumerate() {
+        let shares = m
+            .strain_energy
+            .shares()
+            .map(|e| format!("{e:>7.3}"))
+            .join(" ");
         println!(
-            "{:>5} {:>12.3} {:>10.5} {:>12.3}",
+            "{:>5} {:>12.3} {:>10.5} {:>12.3}                        {shares}",
             j + 1,
             m.natural_frequency_hz,
             m.damping_ratio,
@@ -180,6 +233,22 @@ fn print_summary(
         "resonance margin over the range: {:.4} (mode {}, {})",
         d.margin.margin, d.margin.mode, d.margin.harmonic
     );
+    let modes: Vec<String> = c.modes(modal).iter().map(usize::to_string).collect();
+    if modes.is_empty() {
+        println!(
+            "critical resonance margin: no mode holds {:.0} % of its strain energy in the meshes",
+            100.0 * c.energy
+        );
+    } else {
+        println!(
+            "critical resonance margin (modes {} hold at least {:.0} % of their strain energy in the meshes): {:.4} (mode {}, {})",
+            modes.join(", "),
+            100.0 * c.energy,
+            c.margin.margin,
+            c.margin.mode,
+            c.margin.harmonic
+        );
+    }
     if d.crossings.is_empty() {
         println!("no crossings in the range");
     } else {

@@ -229,7 +229,13 @@ pub struct AnalysisSettings {
     /// Points of each variant's speed response over `speed_range` by continuation (default 0:
     /// none); gives `dynamic_factor_peak`, `speed_at_peak_rpm` and `hysteresis_rpm`.
     pub response_points: usize,
+    /// Share of a mode's strain energy in the meshes, 0-1, from which the mode counts for the
+    /// critical resonance margin (default [`DEFAULT_CRITICAL_ENERGY`]; 0 counts every mode).
+    pub critical_energy: f64,
 }
+
+/// Default `analysis.critical_energy`.
+pub const DEFAULT_CRITICAL_ENERGY: f64 = 0.1;
 
 impl Default for AnalysisSettings {
     fn default() -> Self {
@@ -239,6 +245,7 @@ impl Default for AnalysisSettings {
             speed_range: None,
             samples_per_period: 512,
             response_points: 0,
+            critical_energy: DEFAULT_CRITICAL_ENERGY,
         }
     }
 }

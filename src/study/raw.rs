@@ -161,6 +161,8 @@ pub struct RawAnalysis {
     pub samples_per_period: Option<u64>,
     /// Points of each variant's speed response over `speed_range_rpm` (default 0: none).
     pub response_points: Option<Spanned<u64>>,
+    /// Mesh strain-energy share from which a mode is critical, 0-1 (default 0.1).
+    pub critical_energy: Option<Spanned<f64>>,
 }
 
 /// `[optimize]`: the surrogate, the constraints and the closed loop.

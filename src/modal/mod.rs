@@ -9,6 +9,15 @@ use thiserror::Error;
 
 use crate::model::{DofMatrix, DofVector, Gearbox, N_DOF};
 
+mod energy;
+mod tracking;
+
+pub use energy::{strain_energy, StrainEnergy, ELEMENTS};
+pub use tracking::{mac, track, TrackedMode, MAC_THRESHOLD};
+
+/// Elastic modes of the six-DOF model.
+pub const MODE_COUNT: usize = N_DOF - 1;
+
 /// Iteration cap of the symmetric and Schur eigen-solvers.
 pub const EIGEN_MAX_ITERATIONS: usize = 10_000;
 /// An eigenvalue below this fraction of the largest is the rigid-body mode (zero in exact
@@ -31,6 +40,8 @@ pub struct Mode {
     pub decay_rate: f64,
     /// Undamped mode shape in DOF order, scaled to a largest entry of +1.
     pub shape: [f64; N_DOF],
+    /// Shares of its strain energy in each shaft and mesh.
+    pub strain_energy: StrainEnergy,
 }
 
 /// The five elastic modes, ascending, and the rigid-body mode reported apart.
@@ -78,6 +89,7 @@ pub fn analyse(gearbox: &Gearbox) -> Result<ModalAnalysis, ModalError> {
             damping_ratio: zeta,
             damped_frequency_hz: wd / std::f64::consts::TAU,
             decay_rate: decay,
+            strain_energy: strain_energy(gearbox, &shape),
             shape,
         })
         .collect();
