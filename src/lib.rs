@@ -45,6 +45,7 @@
 pub mod campbell;
 pub mod error;
 pub mod floquet;
+pub mod intervals;
 pub mod modal;
 pub mod model;
 pub mod nonlinear;

@@ -16,6 +16,7 @@ const LAYERS: &[&[&str]] = &[
     &["spectrum", "modal", "transition"],
     &["simulation"],
     &["floquet", "campbell"],
+    &["intervals"],
     &["nonlinear"],
     &["row"],
     &["optimize"],

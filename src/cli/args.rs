@@ -51,6 +51,9 @@ pub enum Command {
     /// Natural frequencies, the Campbell diagram and its crossing speeds, and Floquet
     /// stability over a speed range.
     Modes(ModesArgs),
+    /// The intervals of a stiffness or inertia, the others held, where every critical mode
+    /// keeps the margin from every mesh harmonic over the speed range (exact, by bisection).
+    Intervals(IntervalsArgs),
     /// Fit a surrogate to a study's results and find the design that minimises its metric
     /// away from resonance (the study's [optimize] section).
     Optimize(OptimizeArgs),
@@ -104,6 +107,39 @@ pub struct ModesArgs {
     #[arg(long)]
     pub json: bool,
     /// Also write modes.json and campbell.png into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub struct IntervalsArgs {
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// The keys to find intervals of, comma-separated (shaft and mesh stiffnesses, inertias).
+    #[arg(long, value_name = "KEY[,KEY...]", required = true)]
+    pub vary: String,
+    /// Values searched for a key, KEY=MIN:MAX (repeatable) [default: base / 4 to base x 4].
+    #[arg(long, value_name = "KEY=MIN:MAX")]
+    pub range: Vec<String>,
+    /// Driver speed range MIN:MAX, rpm [default: nominal speed -30 % to +30 %].
+    #[arg(long, value_name = "MIN:MAX")]
+    pub speed_range: Option<String>,
+    /// Required relative margin between a natural frequency and a mesh harmonic, 0-1.
+    #[arg(long, default_value_t = 0.05, value_name = "M")]
+    pub margin: f64,
+    /// Mesh harmonics 1..H of both meshes are the excitations.
+    #[arg(long, default_value_t = 5)]
+    pub harmonics: u32,
+    /// Share of a mode's strain energy in the meshes (0-1) from which it counts (0: every mode).
+    #[arg(long, default_value_t = gearsweep::study::DEFAULT_CRITICAL_ENERGY, value_name = "SHARE")]
+    pub critical_energy: f64,
+    /// Relative tolerance of every interval end.
+    #[arg(long, default_value_t = 1e-6, value_name = "TOL")]
+    pub tolerance: f64,
+    /// Print one JSON object instead of the text summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write intervals.json into DIR.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 }

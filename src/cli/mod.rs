@@ -9,6 +9,7 @@ mod charts;
 mod dataset;
 mod dataset_dir;
 mod error;
+mod intervals;
 mod job;
 mod merge;
 mod model_flags;
@@ -31,8 +32,8 @@ use clap::Parser;
 use gearsweep::model::{ParamKey, Preset};
 
 pub use args::{
-    BenchArgs, MergeArgs, ModelArgs, ModesArgs, OptimizeArgs, ResponseArgs, RunArgs, SimulateArgs,
-    SlurmArgs,
+    BenchArgs, IntervalsArgs, MergeArgs, ModelArgs, ModesArgs, OptimizeArgs, ResponseArgs, RunArgs,
+    SimulateArgs, SlurmArgs,
 };
 use args::{Cli, Command};
 pub use error::CliError;
@@ -70,6 +71,7 @@ pub fn main() -> i32 {
         Command::Merge(args) => merge::merge(&args),
         Command::Slurm(args) => slurm::run(&args),
         Command::Modes(args) => modes::run(&args),
+        Command::Intervals(args) => intervals::run(&args),
         Command::Optimize(args) => optimize::run(&args),
         Command::Response(args) => response::run(&args),
     };

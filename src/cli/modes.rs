@@ -18,7 +18,7 @@ use super::{CliError, ModesArgs};
 const MAX_STABILITY_POINTS: usize = 100_000;
 
 /// Default operating range: the nominal speed +-30 %.
-const DEFAULT_RANGE: [f64; 2] = [0.7, 1.3];
+pub(super) const DEFAULT_RANGE: [f64; 2] = [0.7, 1.3];
 
 pub fn run(args: &ModesArgs) -> Result<(), CliError> {
     super::dataset_dir::out_folder(args.out.as_deref())?;
