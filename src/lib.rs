@@ -5,15 +5,17 @@
 //! The library is the numerical core and does no I/O. Its layers, bottom to top (a module
 //! uses only those below it; `docs/architecture.md` draws them):
 //! - [`util`]: hashing, random-access sampling, spelling suggestions, named enums;
-//! - [`solver`]: RK45 and BDF steppers with dense output, a sampling driver, and switch location
+//! - [`solver`]: RK45, DOP853 and BDF steppers with dense output, a sampling driver, and switch location
 //!   for piecewise fields;
 //! - [`orbit`]: periodic orbits of piecewise time-periodic systems by shooting, their Floquet
 //!   multipliers, pseudo-arclength continuation with bifurcations;
 //! - [`spectrum`]: amplitude spectra, peaks and their labels;
 //! - [`model`]: parameter keys and model policies declared once, the validated six-DOF model,
 //!   characteristic frequencies;
-//! - [`modal`], [`floquet`], [`campbell`]: modes, Floquet multipliers and the periodic
-//!   steady state, Campbell diagrams and resonance margins;
+//! - [`modal`], [`floquet`], [`campbell`]: modes with their strain-energy shares and MAC
+//!   tracking, Floquet multipliers and the periodic steady state, Campbell diagrams and
+//!   (critical) resonance margins;
+//! - [`intervals`]: exact safe intervals of a stiffness or inertia over a speed range;
 //! - [`transition`]: the one-period transition map of the linear time-periodic model (exact
 //!   propagation);
 //! - [`simulation`]: one run from settings to report;
@@ -21,6 +23,7 @@
 //!   response by continuation and by run-up and run-down;
 //! - [`row`]: the row of metrics a variant produces and the dataset's columns;
 //! - [`optimize`]: quadratic surrogates and constrained optimisation with Clarabel;
+//! - [`sensitivity`]: the Saltelli design and Sobol indices with bootstrap intervals;
 //! - [`study`]: study files validated into typed studies, variants drawn lazily by index;
 //! - [`sweep`]: one variant of a study run and reduced to its row.
 //!
@@ -52,6 +55,7 @@ pub mod nonlinear;
 pub mod optimize;
 pub mod orbit;
 pub mod row;
+pub mod sensitivity;
 pub mod simulation;
 pub mod solver;
 pub mod spectrum;

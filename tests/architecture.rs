@@ -19,7 +19,7 @@ const LAYERS: &[&[&str]] = &[
     &["intervals"],
     &["nonlinear"],
     &["row"],
-    &["optimize"],
+    &["optimize", "sensitivity"],
     &["study"],
     &["sweep"],
     &["error"],

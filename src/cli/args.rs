@@ -54,6 +54,9 @@ pub enum Command {
     /// The intervals of a stiffness or inertia, the others held, where every critical mode
     /// keeps the margin from every mesh harmonic over the speed range (exact, by bisection).
     Intervals(IntervalsArgs),
+    /// Sobol indices (first order and total, with bootstrap intervals) of a Saltelli study's
+    /// metrics, read from its dataset.
+    Sensitivity(SensitivityArgs),
     /// Fit a surrogate to a study's results and find the design that minimises its metric
     /// away from resonance (the study's [optimize] section).
     Optimize(OptimizeArgs),
@@ -107,6 +110,27 @@ pub struct ModesArgs {
     #[arg(long)]
     pub json: bool,
     /// Also write modes.json and campbell.png into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub struct SensitivityArgs {
+    /// Study file (TOML) with [sampling] method = "saltelli", already run with `gearsweep run`.
+    pub study: PathBuf,
+    /// Dataset directory [default: the study's output.dir].
+    #[arg(long, value_name = "DIR")]
+    pub data: Option<PathBuf>,
+    /// A metric column to analyse (repeatable) [default: dynamic_factor_max, critical_margin].
+    #[arg(long, value_name = "NAME")]
+    pub metric: Vec<String>,
+    /// Bootstrap resamples of the confidence intervals.
+    #[arg(long, default_value_t = 1000, value_name = "N")]
+    pub bootstrap: usize,
+    /// Print one JSON object instead of the text summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Where sensitivity.json and sobol_<metric>.png go [default: DATA/sensitivity].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 }

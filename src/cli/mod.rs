@@ -20,6 +20,8 @@ mod output;
 mod plot;
 mod response;
 mod response_chart;
+mod sensitivity;
+mod sensitivity_chart;
 mod shard;
 mod simulate;
 mod slurm;
@@ -33,7 +35,7 @@ use gearsweep::model::{ParamKey, Preset};
 
 pub use args::{
     BenchArgs, IntervalsArgs, MergeArgs, ModelArgs, ModesArgs, OptimizeArgs, ResponseArgs, RunArgs,
-    SimulateArgs, SlurmArgs,
+    SensitivityArgs, SimulateArgs, SlurmArgs,
 };
 use args::{Cli, Command};
 pub use error::CliError;
@@ -72,6 +74,7 @@ pub fn main() -> i32 {
         Command::Slurm(args) => slurm::run(&args),
         Command::Modes(args) => modes::run(&args),
         Command::Intervals(args) => intervals::run(&args),
+        Command::Sensitivity(args) => sensitivity::run(&args),
         Command::Optimize(args) => optimize::run(&args),
         Command::Response(args) => response::run(&args),
     };

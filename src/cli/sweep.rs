@@ -47,6 +47,9 @@ pub fn check(path: &Path, estimate: bool) -> Result<(), CliError> {
         }
         Sampling::Sobol { samples, seed } => format!("sobol, {samples} samples, seed {seed}"),
         Sampling::Random { samples, seed } => format!("random, {samples} samples, seed {seed}"),
+        Sampling::Saltelli { base_samples, seed } => {
+            format!("saltelli, {base_samples} base samples, seed {seed}")
+        }
     };
     println!("sampling: {sampling}");
     for (i, a) in study.axes.iter().enumerate() {

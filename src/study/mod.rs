@@ -183,6 +183,10 @@ pub enum Sampling {
     Sobol { samples: u64, seed: u64 },
     /// Independent uniform points.
     Random { samples: u64, seed: u64 },
+    /// Saltelli's design for Sobol indices (`crate::sensitivity`): `base_samples` (N) rows of
+    /// a 2d-dimensional Sobol sequence, each giving d + 2 variants (A, B and A with one axis
+    /// from B), N (d + 2) in all; at most 8 axes.
+    Saltelli { base_samples: u64, seed: u64 },
 }
 
 crate::named_enum! {
@@ -291,6 +295,7 @@ impl Study {
             Sampling::LatinHypercube { samples, .. }
             | Sampling::Sobol { samples, .. }
             | Sampling::Random { samples, .. } => samples,
+            Sampling::Saltelli { base_samples, .. } => base_samples * (self.axes.len() as u64 + 2),
         }
     }
 }

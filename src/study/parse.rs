@@ -11,6 +11,7 @@ pub use super::source::FileReader;
 use super::source::{syntax_error, Source};
 use crate::model::{BaseError, BaseSpec, ModelChoice, ParamKey, Policy, Preset};
 use crate::row::SteadyState;
+use crate::sensitivity::MAX_INPUTS;
 use crate::simulation::{SettingsError, Signal, SimulationOptions};
 use crate::solver::Method;
 use crate::util::named::{Named, UnknownName};
@@ -283,7 +284,10 @@ fn sampling(
                 return Err(src.err(last, "axis", "the grid has more than 2^40 variants; sample it with lhs, sobol or random instead"));
             }
         }
-        Sampling::LatinHypercube { .. } | Sampling::Random { .. } | Sampling::Sobol { .. }
+        Sampling::LatinHypercube { .. }
+        | Sampling::Random { .. }
+        | Sampling::Sobol { .. }
+        | Sampling::Saltelli { .. }
             if axes
                 .iter()
                 .any(|a| matches!(a.domain, AxisDomain::Range { count: Some(_), .. })) =>
@@ -303,6 +307,19 @@ fn sampling(
                     raw.map(|s| s.span()),
                     "sampling.samples",
                     "sobol supports at most 2^32 samples",
+                ));
+            }
+        }
+        Sampling::Saltelli { base_samples, .. } => {
+            let d = axes.len();
+            if d == 0 || d > MAX_INPUTS {
+                return Err(src.err(raw.map(|s| s.span()), "sampling.method", format!("saltelli needs 1 to {MAX_INPUTS} axes (its base is a {}-dimensional Sobol sequence), the study has {d}", 2 * MAX_INPUTS)));
+            }
+            if !(2..=1 << 32).contains(&base_samples) {
+                return Err(src.err(
+                    raw.map(|s| s.span()),
+                    "sampling.samples",
+                    "saltelli needs 2 to 2^32 base samples (N; the study has N (d + 2) variants)",
                 ));
             }
         }
@@ -347,11 +364,15 @@ fn sampling_method(
             samples: samples("random")?,
             seed,
         },
+        "saltelli" => Sampling::Saltelli {
+            base_samples: samples("saltelli")?,
+            seed,
+        },
         other => {
             let e = UnknownName::new(
                 "sampling method",
                 other,
-                &["grid", "lhs", "sobol", "random"],
+                &["grid", "lhs", "sobol", "random", "saltelli"],
             );
             return Err(src.err(
                 r.method.as_ref().map(|m| m.span()),

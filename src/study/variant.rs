@@ -3,6 +3,7 @@
 use super::{Sampling, Study};
 use crate::model::{GearboxParams, TorqueProfile};
 use crate::row::VariantId;
+use crate::sensitivity::saltelli_coordinate;
 use crate::util::hash::hash_words;
 use crate::util::sampling::{latin_hypercube, sobol, uniform};
 
@@ -43,6 +44,12 @@ impl Study {
             Sampling::Sobol { seed, .. } => {
                 for (d, axis) in self.axes.iter().enumerate() {
                     axis.apply_sampled_point(sobol(index, d, seed), &mut params);
+                }
+            }
+            Sampling::Saltelli { seed, .. } => {
+                let d = self.axes.len();
+                for (i, axis) in self.axes.iter().enumerate() {
+                    axis.apply_sampled_point(saltelli_coordinate(index, d, i, seed), &mut params);
                 }
             }
             Sampling::Random { seed, .. } => {

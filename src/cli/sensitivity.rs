@@ -1,0 +1,221 @@
+//! `gearsweep sensitivity STUDY`: Sobol indices of a Saltelli study's metrics, from its dataset.
+
+use std::path::PathBuf;
+
+use polars::prelude::*;
+use serde::Serialize;
+
+use gearsweep::row::RowStatus;
+use gearsweep::sensitivity::{sobol_indices, SobolIndices};
+use gearsweep::study::{Sampling, Study};
+
+use super::atomic::{write_atomic, write_with};
+use super::dataset::{self, polars_err, VARIANTS};
+use super::sensitivity_chart::plot_indices;
+use super::study_file::load;
+use super::{CliError, SensitivityArgs};
+
+/// Metrics analysed when none is named.
+const DEFAULT_METRICS: [&str; 2] = ["dynamic_factor_max", "critical_margin"];
+
+/// The indices of one metric, with what was left out.
+#[derive(Serialize)]
+struct MetricIndices {
+    metric: String,
+    /// Variants whose run failed (any status but ok) or whose Floquet verdict is unstable:
+    /// their Saltelli rows are dropped whole.
+    failed: usize,
+    unstable: usize,
+    indices: SobolIndices,
+}
+
+pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
+    super::dataset_dir::out_folder(args.out.as_deref())?;
+    let (study, _) = load(&args.study)?;
+    let Sampling::Saltelli { base_samples, seed } = study.sampling else {
+        return Err(CliError::Input(format!(
+            "{}: Sobol indices need the Saltelli design; set [sampling] method = \"saltelli\" and samples = N (N (d + 2) variants), then run it",
+            args.study.display()
+        )));
+    };
+    if !(10..=100_000).contains(&args.bootstrap) {
+        return Err(CliError::Input(
+            "--bootstrap must be 10 to 100000 resamples".into(),
+        ));
+    }
+    let data = args
+        .data
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(&study.output.dir));
+    let frame = complete_frame(&study, &data)?;
+    let inputs: Vec<String> = study
+        .axes
+        .iter()
+        .map(|a| {
+            a.keys
+                .iter()
+                .map(|k| k.name())
+                .collect::<Vec<_>>()
+                .join("+")
+        })
+        .collect();
+    let metrics: Vec<String> = if args.metric.is_empty() {
+        DEFAULT_METRICS.map(String::from).to_vec()
+    } else {
+        args.metric.clone()
+    };
+    let (usable, failed, unstable) = usable_rows(&frame)?;
+    let mut results = Vec::new();
+    for metric in &metrics {
+        let values = metric_values(&frame, metric, &usable)?;
+        let indices = sobol_indices(&values, inputs.len(), args.bootstrap, seed)
+            .map_err(|e| CliError::Input(format!("{metric}: {e}")))?;
+        results.push(MetricIndices {
+            metric: metric.to_string(),
+            failed,
+            unstable,
+            indices,
+        });
+    }
+    let body = serde_json::to_string_pretty(&serde_json::json!({
+        "study": study.name,
+        "base_samples": base_samples,
+        "variants": frame.height(),
+        "inputs": inputs,
+        "results": results,
+    }))
+    .expect("serialisable");
+    if args.json {
+        println!("{body}");
+    } else {
+        print_summary(&study, &inputs, &results);
+    }
+    let out = args.out.clone().unwrap_or_else(|| data.join("sensitivity"));
+    std::fs::create_dir_all(&out).map_err(|source| CliError::Io {
+        context: format!("cannot create {}", out.display()),
+        source,
+    })?;
+    write_atomic(&out.join("sensitivity.json"), body.as_bytes())?;
+    for r in &results {
+        let png = out.join(format!("sobol_{}.png", r.metric));
+        let foot = format!(
+            "gearsweep sensitivity {}: {} base rows of {} ({} failed, {} unstable variants' rows dropped), {} bootstrap resamples",
+            args.study.display(),
+            r.indices.rows_used,
+            r.indices.rows_used + r.indices.rows_dropped,
+            r.failed,
+            r.unstable,
+            r.indices.bootstrap
+        );
+        write_with(&png, |tmp| {
+            plot_indices(tmp, &inputs, &r.indices, &r.metric, &foot)
+                .map_err(|e| CliError::Internal(format!("plotting {}: {e}", png.display())))
+        })?;
+    }
+    eprintln!("wrote {}", out.display());
+    Ok(())
+}
+
+/// Every variant of the study, in index order; an incomplete dataset is refused.
+fn complete_frame(study: &Study, data: &std::path::Path) -> Result<DataFrame, CliError> {
+    let parts = dataset::parts(&data.join(VARIANTS))?;
+    let Some(frame) = dataset::concat_parts(&parts)? else {
+        return Err(CliError::Input(format!(
+            "{} holds no results; run the study first with `gearsweep run`",
+            data.join(VARIANTS).display()
+        )));
+    };
+    let frame = frame
+        .sort(["variant_index"], SortMultipleOptions::default())
+        .map_err(polars_err("sorting by variant_index"))?;
+    let expected = study.variant_count();
+    let index: Vec<Option<u64>> = frame
+        .column("variant_index")
+        .and_then(|c| c.u64().cloned())
+        .map_err(polars_err("variant_index column"))?
+        .iter()
+        .collect();
+    let complete = index.len() as u64 == expected
+        && index.iter().enumerate().all(|(i, v)| *v == Some(i as u64));
+    if !complete {
+        return Err(CliError::Input(format!(
+            "{} holds {} of the study's {expected} variants; the Saltelli estimators need every run: finish it with `gearsweep run` (it resumes)",
+            data.display(),
+            index.len()
+        )));
+    }
+    Ok(frame)
+}
+
+/// Which rows count (ok and not unstable), and how many failed and were unstable.
+fn usable_rows(frame: &DataFrame) -> Result<(Vec<bool>, usize, usize), CliError> {
+    let status: Vec<Option<RowStatus>> = frame
+        .column("status")
+        .and_then(|c| c.str().cloned())
+        .map_err(polars_err("status column"))?
+        .iter()
+        .map(|s| s.and_then(|s| s.parse().ok()))
+        .collect();
+    let stable: Vec<Option<bool>> = frame
+        .column("stable")
+        .and_then(|c| c.bool().cloned())
+        .map_err(polars_err("stable column"))?
+        .iter()
+        .collect();
+    let (mut failed, mut unstable) = (0, 0);
+    let usable = status
+        .iter()
+        .zip(&stable)
+        .map(|(s, st)| {
+            let ok = *s == Some(RowStatus::Ok);
+            failed += usize::from(!ok && *s != Some(RowStatus::Unstable));
+            let is_unstable = *s == Some(RowStatus::Unstable) || *st == Some(false);
+            unstable += usize::from(is_unstable);
+            ok && !is_unstable
+        })
+        .collect();
+    Ok((usable, failed, unstable))
+}
+
+/// The metric's column with unusable rows as NaN.
+fn metric_values(frame: &DataFrame, metric: &str, usable: &[bool]) -> Result<Vec<f64>, CliError> {
+    let column = frame
+        .column(metric)
+        .map_err(|_| CliError::Input(format!("the dataset has no column '{metric}'; name a numeric metric column (for example dynamic_factor_max, critical_margin, signal_rms, amp_f_m1)")))?;
+    let values = column
+        .cast(&DataType::Float64)
+        .map_err(|_| CliError::Input(format!("column '{metric}' is not numeric")))?;
+    let values = values.f64().map_err(polars_err("metric column"))?;
+    Ok(values
+        .iter()
+        .zip(usable)
+        .map(|(v, ok)| if *ok { v.unwrap_or(f64::NAN) } else { f64::NAN })
+        .collect())
+}
+
+fn print_summary(study: &Study, inputs: &[String], results: &[MetricIndices]) {
+    println!("gearsweep sensitivity: study '{}'", study.name);
+    for r in results {
+        let i = &r.indices;
+        println!(
+            "{}: {} base rows used of {} ({} failed and {} unstable variants; their rows dropped), variance {:.4e}",
+            r.metric,
+            i.rows_used,
+            i.rows_used + i.rows_dropped,
+            r.failed,
+            r.unstable,
+            i.variance
+        );
+        println!(
+            "  {:<28} {:>26} {:>26}",
+            "axis", "first order S_i [95 %]", "total ST_i [95 %]"
+        );
+        for (k, name) in inputs.iter().enumerate() {
+            let (s, t) = (&i.first[k], &i.total[k]);
+            println!(
+                "  {name:<28} {:>7.3} [{:>7.3}, {:>7.3}] {:>7.3} [{:>7.3}, {:>7.3}]",
+                s.value, s.low, s.high, t.value, t.low, t.high
+            );
+        }
+    }
+}

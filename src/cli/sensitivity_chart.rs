@@ -1,0 +1,122 @@
+//! The Sobol indices of one metric as a bar chart: first-order and total index per axis, with
+//! their bootstrap intervals.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use gearsweep::sensitivity::{Estimate, SobolIndices, CONFIDENCE};
+
+use super::plot::{register_font, PlotResult, FONT};
+
+/// First-order bars: dark; total: light, so the pair survives greyscale printing.
+const FIRST: RGBColor = RGBColor(20, 60, 160);
+const TOTAL: RGBColor = RGBColor(150, 180, 230);
+const GREY: RGBColor = RGBColor(90, 90, 90);
+/// Width of each bar, in slots of one axis.
+const BAR: f64 = 0.35;
+
+pub fn plot_indices(
+    path: &Path,
+    inputs: &[String],
+    indices: &SobolIndices,
+    metric: &str,
+    footnote: &str,
+) -> PlotResult {
+    register_font();
+    let (w, h) = (1700u32, 900u32);
+    let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
+    root.fill(&WHITE)?;
+    root.draw(&Text::new(
+        footnote.to_string(),
+        (20, h as i32 - 28),
+        (FONT, 18).into_font().color(&GREY),
+    ))?;
+    let root = root.margin(0, 30, 0, 0);
+    let top = indices
+        .first
+        .iter()
+        .chain(&indices.total)
+        .map(|e| e.high)
+        .filter(|v| v.is_finite())
+        .fold(1.0f64, f64::max);
+    let bottom = indices
+        .first
+        .iter()
+        .map(|e| e.low)
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, f64::min);
+    let n = inputs.len();
+    let names = inputs.to_vec();
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!(
+                "Sobol indices of {metric} ({:.0} % bootstrap intervals)",
+                100.0 * CONFIDENCE
+            ),
+            (FONT, 28),
+        )
+        .margin(20)
+        .x_label_area_size(70)
+        .y_label_area_size(90)
+        .build_cartesian_2d(-0.5..(n as f64 - 0.5), bottom..top * 1.05)?;
+    chart
+        .configure_mesh()
+        .x_labels(n)
+        .x_label_formatter(&|x| {
+            let i = x.round();
+            if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len() {
+                names[i as usize].clone()
+            } else {
+                String::new()
+            }
+        })
+        .y_desc("Index (share of the variance)")
+        .x_desc("Axis")
+        .axis_desc_style((FONT, 24))
+        .label_style((FONT, 17))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()?;
+    let bars = |estimates: &[Estimate], offset: f64, colour: RGBColor| {
+        estimates
+            .iter()
+            .enumerate()
+            .map(|(i, e)| {
+                let x = i as f64 + offset;
+                Rectangle::new(
+                    [(x - BAR / 2.0, 0.0), (x + BAR / 2.0, e.value)],
+                    colour.filled(),
+                )
+            })
+            .collect::<Vec<_>>()
+    };
+    let whiskers = |estimates: &[Estimate], offset: f64| {
+        estimates
+            .iter()
+            .enumerate()
+            .map(|(i, e)| {
+                let x = i as f64 + offset;
+                PathElement::new(vec![(x, e.low), (x, e.high)], BLACK.stroke_width(2))
+            })
+            .collect::<Vec<_>>()
+    };
+    chart
+        .draw_series(bars(&indices.first, -BAR / 2.0, FIRST))?
+        .label("first order S_i")
+        .legend(|(x, y)| Rectangle::new([(x, y - 8), (x + 20, y + 8)], FIRST.filled()));
+    chart
+        .draw_series(bars(&indices.total, BAR / 2.0, TOTAL))?
+        .label("total ST_i")
+        .legend(|(x, y)| Rectangle::new([(x, y - 8), (x + 20, y + 8)], TOTAL.filled()));
+    chart.draw_series(whiskers(&indices.first, -BAR / 2.0))?;
+    chart.draw_series(whiskers(&indices.total, BAR / 2.0))?;
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 22))
+        .border_style(BLACK)
+        .background_style(WHITE)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
