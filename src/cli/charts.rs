@@ -21,10 +21,21 @@ pub struct StabilityPoint {
     pub max_modulus: f64,
 }
 
+/// How each mode line is drawn: its share of strain energy in the meshes (line weight) and
+/// whether that makes it critical (solid blue; dashed grey when not).
+pub struct ModeWeights {
+    pub mesh_share: Vec<f64>,
+    pub critical_energy: f64,
+}
+
+/// Pixel width of a mode line: 1 for no mesh energy, up to 1 + this for all of it.
+const MESH_SHARE_WIDTH: f64 = 7.0;
+
 /// The Campbell diagram (top) and, when given, max |mu| against speed (bottom).
 pub fn plot_campbell(
     path: &Path,
     d: &CampbellDiagram,
+    weights: &ModeWeights,
     stability: &[StabilityPoint],
     title: &str,
     footnote: &str,
@@ -32,12 +43,16 @@ pub fn plot_campbell(
     register_font();
     let root = BitMapBackend::new(path, (WIDTH, HEIGHT)).into_drawing_area();
     root.fill(&WHITE)?;
-    root.draw(&Text::new(
-        footnote.to_string(),
-        (20, HEIGHT as i32 - 28),
-        (FONT, 18).into_font().color(&GREY),
-    ))?;
-    let root = root.margin(0, 30, 0, 0);
+    // The footnote, one line per '\n', from the bottom up.
+    let lines: Vec<&str> = footnote.lines().collect();
+    for (k, line) in lines.iter().rev().enumerate() {
+        root.draw(&Text::new(
+            line.to_string(),
+            (20, HEIGHT as i32 - 28 - 24 * k as i32),
+            (FONT, 18).into_font().color(&GREY),
+        ))?;
+    }
+    let root = root.margin(0, 30 + 24 * (lines.len() as u32).saturating_sub(1), 0, 0);
     let (top, bottom) = if stability.is_empty() {
         (root.clone(), None)
     } else {
@@ -68,15 +83,44 @@ pub fn plot_campbell(
         ],
         RGBColor(120, 200, 120).mix(0.18).filled(),
     )))?;
+    // The height of a label's text in Hz, from the chart's pixel mapping.
+    let px = |hz: f64| chart.as_coord_spec().translate(&(0.0, hz)).1;
+    let label_hz = 18.0 * f_top / f64::from((px(0.0) - px(f_top)).max(1));
     for (j, f) in d.natural_hz.iter().enumerate() {
-        chart.draw_series(LineSeries::new(
-            [(0.0, *f), (x_max, *f)],
-            MODE.stroke_width(2),
-        ))?;
+        let share = weights.mesh_share.get(j).copied().unwrap_or(0.0);
+        let width = 1 + (MESH_SHARE_WIDTH * share).round() as u32;
+        let critical = share >= weights.critical_energy;
+        let colour = if critical { MODE } else { GREY };
+        if critical {
+            chart.draw_series(LineSeries::new(
+                [(0.0, *f), (x_max, *f)],
+                colour.stroke_width(width),
+            ))?;
+        } else {
+            chart.draw_series(DashedLineSeries::new(
+                [(0.0, *f), (x_max, *f)],
+                12,
+                6,
+                colour.stroke_width(width),
+            ))?;
+        }
+        // Above its line, or below it when the next mode up is too close for the text.
+        let next = d.natural_hz.get(j + 1).copied().unwrap_or(f64::INFINITY);
+        let y = if next - f > 2.5 * label_hz {
+            f + 1.3 * label_hz
+        } else {
+            f - 0.55 * label_hz
+        };
         chart.draw_series(std::iter::once(Text::new(
-            format!("f_n{} = {:.1} Hz", j + 1, f),
-            (x_max * 0.005, *f + f_top * 0.008),
-            (FONT, 18).into_font().color(&MODE),
+            format!(
+                "f_n{} = {:.1} Hz, {:.0} % of its strain energy in the meshes{}",
+                j + 1,
+                f,
+                100.0 * share,
+                if critical { "" } else { " (not critical)" }
+            ),
+            (x_max * 0.005, y),
+            (FONT, 18).into_font().color(&colour),
         )))?;
     }
     for (i, slope) in d.mesh_hz_per_rpm.iter().enumerate() {

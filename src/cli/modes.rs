@@ -11,7 +11,7 @@ use gearsweep::modal::{self, ModalAnalysis};
 use gearsweep::model::{GearboxParams, ParamKey, Preset};
 
 use super::atomic::{write_atomic, write_with};
-use super::charts::{plot_campbell, StabilityPoint};
+use super::charts::{plot_campbell, ModeWeights, StabilityPoint};
 use super::{CliError, ModesArgs};
 
 /// Most speeds of a Floquet scan.
@@ -86,11 +86,21 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
             args.harmonics
         );
         let foot = format!(
-            "gearsweep modes; operating range {:.0}-{:.0} rpm shaded; dots: direct (black) and parametric (purple) crossings; lower panel: Floquet max |mu| (unstable above 1)",
-            range.min_rpm, range.max_rpm
+            "gearsweep modes; operating range {:.0}-{:.0} rpm shaded; dots: direct (black) and parametric (purple) crossings; lower panel: Floquet max |mu| (unstable above 1)\nmode line weight: the mode's share of strain energy in the meshes (dashed grey below {:.0} %: not critical, left out of the critical margin)",
+            range.min_rpm,
+            range.max_rpm,
+            100.0 * args.critical_energy
         );
+        let weights = ModeWeights {
+            mesh_share: modal
+                .modes
+                .iter()
+                .map(|m| m.strain_energy.mesh_total())
+                .collect(),
+            critical_energy: args.critical_energy,
+        };
         write_with(&png, |tmp| {
-            plot_campbell(tmp, &diagram, &stability, &title, &foot)
+            plot_campbell(tmp, &diagram, &weights, &stability, &title, &foot)
                 .map_err(|e| CliError::Internal(format!("plotting {}: {e}", png.display())))
         })?;
         eprintln!(
