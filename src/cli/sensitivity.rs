@@ -99,7 +99,7 @@ pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
     for r in &results {
         let png = out.join(format!("sobol_{}.png", r.metric));
         let foot = format!(
-            "gearsweep sensitivity {}: {} base rows of {} ({} failed, {} unstable variants' rows dropped), {} bootstrap resamples",
+            "gearsweep sensitivity {}: {} base rows of {} used ({} failed and {} unstable variants, or no value: rows dropped), {} bootstrap resamples",
             args.study.display(),
             r.indices.rows_used,
             r.indices.rows_used + r.indices.rows_dropped,
@@ -182,6 +182,12 @@ fn metric_values(frame: &DataFrame, metric: &str, usable: &[bool]) -> Result<Vec
     let column = frame
         .column(metric)
         .map_err(|_| CliError::Input(format!("the dataset has no column '{metric}'; name a numeric metric column (for example dynamic_factor_max, critical_margin, signal_rms, amp_f_m1)")))?;
+    if !(column.dtype().is_primitive_numeric() || column.dtype().is_bool()) {
+        return Err(CliError::Input(format!(
+            "column '{metric}' holds {}, not numbers; name a numeric metric column",
+            column.dtype()
+        )));
+    }
     let values = column
         .cast(&DataType::Float64)
         .map_err(|_| CliError::Input(format!("column '{metric}' is not numeric")))?;
@@ -198,14 +204,18 @@ fn print_summary(study: &Study, inputs: &[String], results: &[MetricIndices]) {
     for r in results {
         let i = &r.indices;
         println!(
-            "{}: {} base rows used of {} ({} failed and {} unstable variants; their rows dropped), variance {:.4e}",
+            "{}: {} base rows used of {}; {} dropped whole because a run failed ({} variants), was unstable ({}) or has no value of the metric; variance {:.4e}",
             r.metric,
             i.rows_used,
             i.rows_used + i.rows_dropped,
+            i.rows_dropped,
             r.failed,
             r.unstable,
             i.variance
         );
+        if i.rows_dropped > 0 {
+            println!("  the indices describe the rows kept, a biased sample of the design");
+        }
         println!(
             "  {:<28} {:>26} {:>26}",
             "axis", "first order S_i [95 %]", "total ST_i [95 %]"
