@@ -227,10 +227,10 @@ fn the_command_gives_the_indices_of_a_run_study_and_refuses_an_incomplete_one() 
     );
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let r = &json["results"][0];
-    assert_eq!(r["indices"]["rows_used"], 32);
+    assert_eq!(r["sobol"]["rows_used"], 32);
     // Shaft 3 (into the load) barely strains in the modes the meshes excite: its total index
     // for the dynamic factor is far below shaft 1's.
-    let total = |i: usize| r["indices"]["total"][i]["value"].as_f64().unwrap();
+    let total = |i: usize| r["sobol"]["total"][i]["value"].as_f64().unwrap();
     assert!(total(1) < 0.1 * total(0), "{r}");
     assert!(data
         .join("sensitivity/sobol_dynamic_factor_max.png")
@@ -246,4 +246,64 @@ fn the_command_gives_the_indices_of_a_run_study_and_refuses_an_incomplete_one() 
     let out = gearsweep(&["sensitivity", s, "--data", d]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("need every run"));
+}
+
+#[test]
+fn morris_effects_of_a_linear_function_are_its_coefficients() {
+    use gearsweep::sensitivity::{morris_coordinate, morris_effects};
+    let c = [1.0, -2.0, 0.5, 0.0];
+    let (d, r, levels, seed) = (4, 50u64, 4, 9);
+    let values: Vec<f64> = (0..r * (d as u64 + 1))
+        .map(|index| {
+            (0..d)
+                .map(|i| c[i] * morris_coordinate(index, d, i, levels, seed))
+                .sum()
+        })
+        .collect();
+    let effects = morris_effects(&values, d, levels, seed);
+    for (e, ci) in effects.iter().zip(c) {
+        assert!((e.mu_star - ci.abs()).abs() < 1e-12, "{e:?} vs {ci}");
+        assert!((e.mu - ci).abs() < 1e-12, "{e:?} vs {ci}");
+        assert!(e.sigma < 1e-12, "{e:?}");
+        assert_eq!(e.effects, r as usize);
+    }
+    // A nonlinear input has a spread of effects: f = u0^2.
+    let square: Vec<f64> = (0..r * (d as u64 + 1))
+        .map(|index| morris_coordinate(index, d, 0, levels, seed).powi(2))
+        .collect();
+    assert!(morris_effects(&square, d, levels, seed)[0].sigma > 0.1);
+}
+
+#[test]
+fn a_morris_study_moves_one_axis_per_step_on_the_grid() {
+    let study = parse_study(
+        "[study]\nname = \"m\"\n[[axis]]\nkey = \"shaft1.stiffness\"\nfrom = 4e3\nto = 16e3\n\
+         [[axis]]\nkey = \"shaft3.stiffness\"\nfrom = 6e3\nto = 24e3\n\
+         [sampling]\nmethod = \"morris\"\nsamples = 10\nlevels = 4\n",
+    )
+    .unwrap();
+    assert_eq!(study.variant_count(), 10 * 3);
+    let keys = [ParamKey::ShaftStiffness(1), ParamKey::ShaftStiffness(3)];
+    let spans = [12e3, 18e3];
+    let at = |index: u64| keys.map(|k| k.get(&study.variant(index).params).unwrap());
+    for t in 0..10 {
+        let mut moved = [false; 2];
+        for k in 0..2 {
+            let (a, b) = (at(t * 3 + k), at(t * 3 + k + 1));
+            let changed: Vec<usize> = (0..2).filter(|i| a[*i] != b[*i]).collect();
+            assert_eq!(changed.len(), 1, "trajectory {t} step {k}: {a:?} -> {b:?}");
+            let i = changed[0];
+            // Delta = p / (2 (p - 1)) = 2/3 of the range for p = 4.
+            assert!(((b[i] - a[i]).abs() / spans[i] - 2.0 / 3.0).abs() < 1e-9);
+            moved[i] = true;
+        }
+        assert_eq!(moved, [true, true]);
+    }
+    let e = parse_study(
+        "[study]\nname = \"m\"\n[[axis]]\nkey = \"shaft1.stiffness\"\nfrom = 4e3\nto = 16e3\n\
+         [sampling]\nmethod = \"morris\"\nsamples = 10\nlevels = 3\n",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("sampling.levels"), "{e}");
 }

@@ -1,11 +1,11 @@
-//! The Sobol indices of one metric as a bar chart: first-order and total index per axis, with
-//! their bootstrap intervals.
+//! Sensitivity bar charts: two bars per axis (first-order and total Sobol index with their
+//! bootstrap intervals, or Morris's mu* and sigma).
 
 use std::path::Path;
 
 use plotters::prelude::*;
 
-use gearsweep::sensitivity::{Estimate, SobolIndices, CONFIDENCE};
+use gearsweep::sensitivity::{Estimate, MorrisEffect, SobolIndices, CONFIDENCE};
 
 use super::plot::{register_font, PlotResult, FONT};
 
@@ -16,11 +16,67 @@ const GREY: RGBColor = RGBColor(90, 90, 90);
 /// Width of each bar, in slots of one axis.
 const BAR: f64 = 0.35;
 
+/// The Sobol indices of `metric`.
 pub fn plot_indices(
     path: &Path,
     inputs: &[String],
     indices: &SobolIndices,
     metric: &str,
+    footnote: &str,
+) -> PlotResult {
+    let title = format!(
+        "Sobol indices of {metric} ({:.0} % bootstrap intervals)",
+        100.0 * CONFIDENCE
+    );
+    let series = [
+        ("first order S_i", indices.first.clone()),
+        ("total ST_i", indices.total.clone()),
+    ];
+    plot_pairs(
+        path,
+        inputs,
+        &series,
+        &title,
+        "Index (share of the variance)",
+        footnote,
+    )
+}
+
+/// Morris's mu* and sigma of `metric` (no intervals).
+pub fn plot_effects(
+    path: &Path,
+    inputs: &[String],
+    effects: &[MorrisEffect],
+    metric: &str,
+    footnote: &str,
+) -> PlotResult {
+    let bare = |v: f64| Estimate {
+        value: v,
+        low: v,
+        high: v,
+    };
+    let series = [
+        (
+            "mu* (mean |EE|)",
+            effects.iter().map(|e| bare(e.mu_star)).collect(),
+        ),
+        (
+            "sigma (std EE)",
+            effects.iter().map(|e| bare(e.sigma)).collect(),
+        ),
+    ];
+    let title = format!("Morris elementary effects of {metric}");
+    let y = format!("{metric} per whole axis range");
+    plot_pairs(path, inputs, &series, &title, &y, footnote)
+}
+
+/// Two bars per input with whiskers from each estimate's interval.
+fn plot_pairs(
+    path: &Path,
+    inputs: &[String],
+    series: &[(&str, Vec<Estimate>); 2],
+    title: &str,
+    y_desc: &str,
     footnote: &str,
 ) -> PlotResult {
     register_font();
@@ -33,29 +89,20 @@ pub fn plot_indices(
         (FONT, 18).into_font().color(&GREY),
     ))?;
     let root = root.margin(0, 30, 0, 0);
-    let top = indices
-        .first
-        .iter()
-        .chain(&indices.total)
+    let all = || series.iter().flat_map(|s| s.1.iter());
+    let top = all()
         .map(|e| e.high)
         .filter(|v| v.is_finite())
-        .fold(1.0f64, f64::max);
-    let bottom = indices
-        .first
-        .iter()
+        .fold(0.0f64, f64::max);
+    let top = if top > 0.0 { top } else { 1.0 };
+    let bottom = all()
         .map(|e| e.low)
         .filter(|v| v.is_finite())
         .fold(0.0f64, f64::min);
     let n = inputs.len();
     let names = inputs.to_vec();
     let mut chart = ChartBuilder::on(&root)
-        .caption(
-            format!(
-                "Sobol indices of {metric} ({:.0} % bootstrap intervals)",
-                100.0 * CONFIDENCE
-            ),
-            (FONT, 28),
-        )
+        .caption(title, (FONT, 28))
         .margin(20)
         .x_label_area_size(70)
         .y_label_area_size(90)
@@ -71,7 +118,7 @@ pub fn plot_indices(
                 String::new()
             }
         })
-        .y_desc("Index (share of the variance)")
+        .y_desc(y_desc)
         .x_desc("Axis")
         .axis_desc_style((FONT, 24))
         .label_style((FONT, 17))
@@ -100,16 +147,17 @@ pub fn plot_indices(
             })
             .collect::<Vec<_>>()
     };
+    let [(first_label, first), (second_label, second)] = series;
     chart
-        .draw_series(bars(&indices.first, -BAR / 2.0, FIRST))?
-        .label("first order S_i")
+        .draw_series(bars(first, -BAR / 2.0, FIRST))?
+        .label(*first_label)
         .legend(|(x, y)| Rectangle::new([(x, y - 8), (x + 20, y + 8)], FIRST.filled()));
     chart
-        .draw_series(bars(&indices.total, BAR / 2.0, TOTAL))?
-        .label("total ST_i")
+        .draw_series(bars(second, BAR / 2.0, TOTAL))?
+        .label(*second_label)
         .legend(|(x, y)| Rectangle::new([(x, y - 8), (x + 20, y + 8)], TOTAL.filled()));
-    chart.draw_series(whiskers(&indices.first, -BAR / 2.0))?;
-    chart.draw_series(whiskers(&indices.total, BAR / 2.0))?;
+    chart.draw_series(whiskers(first, -BAR / 2.0))?;
+    chart.draw_series(whiskers(second, BAR / 2.0))?;
     chart
         .configure_series_labels()
         .label_font((FONT, 22))

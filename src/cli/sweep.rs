@@ -50,6 +50,11 @@ pub fn check(path: &Path, estimate: bool) -> Result<(), CliError> {
         Sampling::Saltelli { base_samples, seed } => {
             format!("saltelli, {base_samples} base samples, seed {seed}")
         }
+        Sampling::Morris {
+            trajectories,
+            levels,
+            seed,
+        } => format!("morris, {trajectories} trajectories on {levels} levels, seed {seed}"),
     };
     println!("sampling: {sampling}");
     for (i, a) in study.axes.iter().enumerate() {

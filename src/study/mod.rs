@@ -187,6 +187,13 @@ pub enum Sampling {
     /// a 2d-dimensional Sobol sequence, each giving d + 2 variants (A, B and A with one axis
     /// from B), N (d + 2) in all; at most 8 axes.
     Saltelli { base_samples: u64, seed: u64 },
+    /// Morris's elementary-effects design (`crate::sensitivity`): `trajectories` (r) paths of
+    /// d + 1 points on a `levels`-level grid, one axis moved per step; r (d + 1) variants.
+    Morris {
+        trajectories: u64,
+        levels: u32,
+        seed: u64,
+    },
 }
 
 crate::named_enum! {
@@ -296,6 +303,7 @@ impl Study {
             | Sampling::Sobol { samples, .. }
             | Sampling::Random { samples, .. } => samples,
             Sampling::Saltelli { base_samples, .. } => base_samples * (self.axes.len() as u64 + 2),
+            Sampling::Morris { trajectories, .. } => trajectories * (self.axes.len() as u64 + 1),
         }
     }
 }

@@ -11,7 +11,10 @@ pub use super::source::FileReader;
 use super::source::{syntax_error, Source};
 use crate::model::{BaseError, BaseSpec, ModelChoice, ParamKey, Policy, Preset};
 use crate::row::SteadyState;
-use crate::sensitivity::MAX_INPUTS;
+use crate::sensitivity::{DEFAULT_LEVELS, MAX_INPUTS};
+
+/// Most grid levels of a Morris design.
+const MAX_MORRIS_LEVELS: u64 = 20;
 use crate::simulation::{SettingsError, Signal, SimulationOptions};
 use crate::solver::Method;
 use crate::util::named::{Named, UnknownName};
@@ -288,6 +291,7 @@ fn sampling(
         | Sampling::Random { .. }
         | Sampling::Sobol { .. }
         | Sampling::Saltelli { .. }
+        | Sampling::Morris { .. }
             if axes
                 .iter()
                 .any(|a| matches!(a.domain, AxisDomain::Range { count: Some(_), .. })) =>
@@ -368,11 +372,22 @@ fn sampling_method(
             base_samples: samples("saltelli")?,
             seed,
         },
+        "morris" => {
+            let levels = r.levels.unwrap_or(u64::from(DEFAULT_LEVELS));
+            if !(2..=MAX_MORRIS_LEVELS).contains(&levels) || !levels.is_multiple_of(2) {
+                return Err(src.err(Some(s.span()), "sampling.levels", format!("{levels}: a Morris grid needs an even number of levels from 2 to {MAX_MORRIS_LEVELS} (default 4)")));
+            }
+            Sampling::Morris {
+                trajectories: samples("morris")?,
+                levels: levels as u32,
+                seed,
+            }
+        }
         other => {
             let e = UnknownName::new(
                 "sampling method",
                 other,
-                &["grid", "lhs", "sobol", "random", "saltelli"],
+                &["grid", "lhs", "sobol", "random", "saltelli", "morris"],
             );
             return Err(src.err(
                 r.method.as_ref().map(|m| m.span()),

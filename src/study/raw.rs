@@ -108,10 +108,13 @@ pub struct RawProfile {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawSampling {
-    /// `grid` (default), `lhs`, `sobol` or `random`.
+    /// `grid` (default), `lhs`, `sobol`, `random`, `saltelli` or `morris`.
     pub method: Option<Spanned<String>>,
-    /// Number of variants, for lhs, sobol and random.
+    /// Number of variants for lhs, sobol and random; base rows N for saltelli; trajectories r
+    /// for morris.
     pub samples: Option<u64>,
+    /// Grid levels p of a Morris design (even, default 4).
+    pub levels: Option<u64>,
     /// Seed of this sampling (default: the study seed).
     pub seed: Option<u64>,
 }

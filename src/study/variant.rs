@@ -3,7 +3,7 @@
 use super::{Sampling, Study};
 use crate::model::{GearboxParams, TorqueProfile};
 use crate::row::VariantId;
-use crate::sensitivity::saltelli_coordinate;
+use crate::sensitivity::{morris_coordinate, saltelli_coordinate};
 use crate::util::hash::hash_words;
 use crate::util::sampling::{latin_hypercube, sobol, uniform};
 
@@ -50,6 +50,13 @@ impl Study {
                 let d = self.axes.len();
                 for (i, axis) in self.axes.iter().enumerate() {
                     axis.apply_sampled_point(saltelli_coordinate(index, d, i, seed), &mut params);
+                }
+            }
+            Sampling::Morris { levels, seed, .. } => {
+                let d = self.axes.len();
+                for (i, axis) in self.axes.iter().enumerate() {
+                    let u = morris_coordinate(index, d, i, levels, seed);
+                    axis.apply_sampled_point(u, &mut params);
                 }
             }
             Sampling::Random { seed, .. } => {

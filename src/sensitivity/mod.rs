@@ -1,4 +1,5 @@
-//! Variance-based sensitivity: the Saltelli design and the Sobol indices estimated from it.
+//! Sensitivity: the Saltelli design and the Sobol indices estimated from it, and Morris's
+//! elementary effects ([`morris_effects`]).
 //!
 //! Saltelli et al., "Variance based sensitivity analysis of model output. Design and
 //! estimator for the total sensitivity index", Comput. Phys. Commun. 181 (2010): from two
@@ -12,6 +13,10 @@
 use serde::Serialize;
 
 use crate::util::sampling::{sobol, uniform};
+
+mod morris;
+
+pub use morris::{delta, morris_coordinate, morris_effects, MorrisEffect, DEFAULT_LEVELS};
 
 /// The largest number of inputs: the base Sobol point has 2d coordinates.
 pub const MAX_INPUTS: usize = crate::util::sampling::SOBOL_MAX_DIMENSIONS / 2;
