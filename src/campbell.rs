@@ -99,6 +99,15 @@ pub fn critical_margin(
     margin_of(critical, slopes, range, harmonics)
 }
 
+/// `critical_energy` when it is a share of the strain energy, [0, 1]; else what to do.
+pub fn check_critical_energy(share: f64) -> Result<f64, String> {
+    if (0.0..=1.0).contains(&share) {
+        Ok(share)
+    } else {
+        Err(format!("{share} is not a share of the strain energy: give a value in [0, 1] (0 counts every mode)"))
+    }
+}
+
 /// The margin over (0-based mode index, natural frequency) pairs.
 fn margin_of(
     modes: impl Iterator<Item = (usize, f64)>,

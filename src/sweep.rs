@@ -302,15 +302,8 @@ fn fill_modes(
         row.natural_hz[j] = m.natural_frequency_hz;
         row.damping[j] = m.damping_ratio;
     }
-    // The base gearbox's modes are the reference every variant's are matched to (a few
-    // microseconds: two 6 x 6 eigen-problems).
-    let reference = study
-        .base
-        .validate()
-        .ok()
-        .and_then(|b| modal::analyse(&b).ok());
-    if let Some(reference) = reference {
-        let matches = modal::track(&reference, modal, gearbox.inertia());
+    if let Some(reference) = &study.base_modes {
+        let matches = modal::track(reference, modal, gearbox.inertia());
         for (t, m) in row.tracked.iter_mut().zip(matches) {
             let mode = &modal.modes[m.index];
             *t = TrackedColumns {

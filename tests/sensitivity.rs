@@ -20,35 +20,17 @@ fn indices(d: usize, n: u64, f: impl Fn(&[f64]) -> f64) -> SobolIndices {
 }
 
 fn check(found: &SobolIndices, first: &[f64], total: &[f64], close: f64) {
-    for (i, (e, want)) in found.first.iter().zip(first).enumerate() {
-        assert!(
-            e.low <= *want && *want <= e.high,
-            "S_{} = {want} outside [{}, {}]",
-            i + 1,
-            e.low,
-            e.high
-        );
-        assert!(
-            (e.value - want).abs() < close,
-            "S_{}: {} vs {want}",
-            i + 1,
-            e.value
-        );
-    }
-    for (i, (e, want)) in found.total.iter().zip(total).enumerate() {
-        assert!(
-            e.low <= *want && *want <= e.high,
-            "ST_{} = {want} outside [{}, {}]",
-            i + 1,
-            e.low,
-            e.high
-        );
-        assert!(
-            (e.value - want).abs() < close,
-            "ST_{}: {} vs {want}",
-            i + 1,
-            e.value
-        );
+    for (kind, got, want) in [("S", &found.first, first), ("ST", &found.total, total)] {
+        for (i, (e, w)) in got.iter().zip(want).enumerate() {
+            let at = format!("{kind}_{}", i + 1);
+            assert!(
+                e.low <= *w && *w <= e.high,
+                "{at} = {w} outside [{}, {}]",
+                e.low,
+                e.high
+            );
+            assert!((e.value - w).abs() < close, "{at}: {} vs {w}", e.value);
+        }
     }
 }
 

@@ -9,7 +9,7 @@ use polars::io::parquet::write::KeyValueMetadata;
 use polars::prelude::*;
 
 use gearsweep::model::ParamKey;
-use gearsweep::row::{variant_columns, ColumnValues, VariantResult, VariantRow};
+use gearsweep::row::{variant_columns, ColumnValues, RowStatus, VariantResult, VariantRow};
 
 use super::atomic::{Staged, PARTIAL_PREFIX};
 use super::CliError;
@@ -262,6 +262,38 @@ pub fn done_indices(dir: &Path) -> Result<Vec<u64>, CliError> {
         done.extend(col.into_no_null_iter());
     }
     Ok(done)
+}
+
+/// Whether each row of a variants table counts as a result: status `ok` and not unstable by
+/// its Floquet verdict. Also the number of rows that failed (any other status but
+/// `unstable`) and that are unstable (by status or verdict).
+pub fn usable_rows(df: &DataFrame) -> Result<(Vec<bool>, usize, usize), CliError> {
+    let status: Vec<Option<RowStatus>> = df
+        .column("status")
+        .and_then(|c| c.str().cloned())
+        .map_err(polars_err("status column"))?
+        .iter()
+        .map(|s| s.and_then(|s| s.parse().ok()))
+        .collect();
+    let stable: Vec<Option<bool>> = df
+        .column("stable")
+        .and_then(|c| c.bool().cloned())
+        .map_err(polars_err("stable column"))?
+        .iter()
+        .collect();
+    let (mut failed, mut unstable) = (0, 0);
+    let usable = status
+        .iter()
+        .zip(&stable)
+        .map(|(s, st)| {
+            let ok = *s == Some(RowStatus::Ok);
+            let is_unstable = *s == Some(RowStatus::Unstable) || *st == Some(false);
+            failed += usize::from(!ok && *s != Some(RowStatus::Unstable));
+            unstable += usize::from(is_unstable);
+            ok && !is_unstable
+        })
+        .collect();
+    Ok((usable, failed, unstable))
 }
 
 /// Reads and concatenates every part of a folder (all parts share a schema).

@@ -75,12 +75,8 @@ fn check_settings(args: &IntervalsArgs) -> Result<(), CliError> {
     if !(1..=100).contains(&args.harmonics) {
         return Err(CliError::Input("--harmonics must be 1 to 100".into()));
     }
-    if !(0.0..=1.0).contains(&args.critical_energy) {
-        return Err(CliError::Input(format!(
-            "--critical-energy {} is not a share of the strain energy: give a value in [0, 1]",
-            args.critical_energy
-        )));
-    }
+    gearsweep::campbell::check_critical_energy(args.critical_energy)
+        .map_err(|why| CliError::Input(format!("--critical-energy {why}")))?;
     if !(args.tolerance > 0.0 && args.tolerance < 0.1) {
         return Err(CliError::Input(format!(
             "--tolerance {} must be in (0, 0.1)",

@@ -33,12 +33,8 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
             "--harmonics must be at most 100 and --stability-points at most {MAX_STABILITY_POINTS} (each point is a Floquet analysis of a few ms)"
         )));
     }
-    if !(0.0..=1.0).contains(&args.critical_energy) {
-        return Err(CliError::Input(format!(
-            "--critical-energy {} is not a share of the strain energy: give a value in [0, 1]",
-            args.critical_energy
-        )));
-    }
+    gearsweep::campbell::check_critical_energy(args.critical_energy)
+        .map_err(|why| CliError::Input(format!("--critical-energy {why}")))?;
     let modal = modal::analyse(&gearbox).map_err(|e| CliError::Internal(e.to_string()))?;
     let critical = Critical {
         energy: args.critical_energy,

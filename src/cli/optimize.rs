@@ -56,22 +56,10 @@ fn read_samples(
         .iter()
         .map(|v| col(&v.key.value_key().name()))
         .collect::<Result<_, _>>()?;
-    let status: Vec<Option<RowStatus>> = df
-        .column("status")
-        .and_then(|c| c.str().cloned())
-        .map_err(polars_err("status column"))?
-        .iter()
-        .map(|s| s.and_then(|s| s.parse().ok()))
-        .collect();
-    let stable: Vec<Option<bool>> = df
-        .column("stable")
-        .and_then(|c| c.bool().cloned())
-        .map_err(polars_err("stable column"))?
-        .iter()
-        .collect();
+    let (usable, _, _) = dataset::usable_rows(&df)?;
     let mut samples = Vec::new();
     for r in 0..total {
-        if status[r] != Some(RowStatus::Ok) || stable[r] == Some(false) {
+        if !usable[r] {
             continue;
         }
         let (Some(v), Some(u)) = (

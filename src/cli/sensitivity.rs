@@ -5,7 +5,6 @@ use std::path::PathBuf;
 use polars::prelude::*;
 use serde::Serialize;
 
-use gearsweep::row::RowStatus;
 use gearsweep::sensitivity::{morris_effects, sobol_indices, MorrisEffect, SobolIndices};
 use gearsweep::study::{Sampling, Study};
 
@@ -86,7 +85,7 @@ pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
     } else {
         args.metric.clone()
     };
-    let (usable, failed, unstable) = usable_rows(&frame)?;
+    let (usable, failed, unstable) = dataset::usable_rows(&frame)?;
     let mut results = Vec::new();
     for metric in &metrics {
         let values = metric_values(&frame, metric, &usable)?;
@@ -202,36 +201,6 @@ fn complete_frame(study: &Study, data: &std::path::Path) -> Result<DataFrame, Cl
         )));
     }
     Ok(frame)
-}
-
-/// Which rows count (ok and not unstable), and how many failed and were unstable.
-fn usable_rows(frame: &DataFrame) -> Result<(Vec<bool>, usize, usize), CliError> {
-    let status: Vec<Option<RowStatus>> = frame
-        .column("status")
-        .and_then(|c| c.str().cloned())
-        .map_err(polars_err("status column"))?
-        .iter()
-        .map(|s| s.and_then(|s| s.parse().ok()))
-        .collect();
-    let stable: Vec<Option<bool>> = frame
-        .column("stable")
-        .and_then(|c| c.bool().cloned())
-        .map_err(polars_err("stable column"))?
-        .iter()
-        .collect();
-    let (mut failed, mut unstable) = (0, 0);
-    let usable = status
-        .iter()
-        .zip(&stable)
-        .map(|(s, st)| {
-            let ok = *s == Some(RowStatus::Ok);
-            failed += usize::from(!ok && *s != Some(RowStatus::Unstable));
-            let is_unstable = *s == Some(RowStatus::Unstable) || *st == Some(false);
-            unstable += usize::from(is_unstable);
-            ok && !is_unstable
-        })
-        .collect();
-    Ok((usable, failed, unstable))
 }
 
 /// The metric's column with unusable rows as NaN.

@@ -271,6 +271,10 @@ pub struct Study {
     pub preset: Preset,
     /// Base parameters (preset plus `[base.set]`), already validated.
     pub base: GearboxParams,
+    /// The base gearbox's modes, which every variant's are tracked against (`None` when its
+    /// eigen-analysis fails); computed once here rather than per variant.
+    #[serde(skip)]
+    pub base_modes: Option<crate::modal::ModalAnalysis>,
     pub axes: Vec<Axis>,
     pub sampling: Sampling,
     pub simulation: SimulationSettings,

@@ -61,12 +61,17 @@ pub fn parse_study_with(text: &str, read: FileReader) -> Result<Study, StudyErro
         &analysis,
     )?;
     let output = output(&src, raw.output.as_ref(), &name, analysis.steady_state)?;
+    let base_modes = base
+        .validate()
+        .ok()
+        .and_then(|g| crate::modal::analyse(&g).ok());
     Ok(Study {
         name,
         description,
         seed,
         preset,
         base,
+        base_modes,
         axes,
         sampling,
         simulation,

@@ -99,12 +99,8 @@ pub(super) fn analysis(
         a.response_points = *n.get_ref() as usize;
     }
     if let Some(e) = &r.critical_energy {
-        let share = *e.get_ref();
-        if !(0.0..=1.0).contains(&share) {
-            let why = format!("{share} is not a share of the strain energy: give a value in [0, 1] (0 counts every mode)");
-            return Err(src.err(Some(e.span()), "analysis.critical_energy", why));
-        }
-        a.critical_energy = share;
+        a.critical_energy = crate::campbell::check_critical_energy(*e.get_ref())
+            .map_err(|why| src.err(Some(e.span()), "analysis.critical_energy", why))?;
     }
     Ok(a)
 }
