@@ -329,11 +329,11 @@ pub fn variant_columns(
     c.f64("resonance_margin", |r| r.resonance.margin);
     let modes = rows.iter().map(|r| r.resonance.mode as u32).collect();
     c.push("resonance_mode", ColumnValues::U32(modes));
-    c.text("resonance_harmonic", |r| r.resonance.harmonic.clone());
+    c.text("resonance_order", |r| r.resonance.order.clone());
     c.f64("critical_margin", |r| r.critical.margin);
     let modes = rows.iter().map(|r| r.critical.mode as u32).collect();
     c.push("critical_mode", ColumnValues::U32(modes));
-    c.text("critical_harmonic", |r| r.critical.harmonic.clone());
+    c.text("critical_order", |r| r.critical.order.clone());
     c.text("steady_method", |r| {
         r.steady_method.map_or("", |s| s.name()).to_string()
     });

@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use crate::campbell::{
-    critical_margin, mesh_hz_per_rpm, resonance_margin, ResonanceMargin, SpeedRange,
+    critical_margin, excitations, resonance_margin, ResonanceMargin, SpeedRange,
 };
 use crate::floquet::{self, FloquetAnalysis, PeriodicSteadyState};
 use crate::modal;
@@ -181,16 +181,8 @@ fn blank_row(index: u64, id: VariantId, params: &GearboxParams, amplitudes: usiz
         natural_hz: [f64::NAN; MODES],
         damping: [f64::NAN; MODES],
         tracked: [TrackedColumns::UNKNOWN; MODES],
-        resonance: ResonanceMargin {
-            margin: f64::NAN,
-            mode: 0,
-            harmonic: String::new(),
-        },
-        critical: ResonanceMargin {
-            margin: f64::NAN,
-            mode: 0,
-            harmonic: String::new(),
-        },
+        resonance: ResonanceMargin::missing(),
+        critical: ResonanceMargin::missing(),
         steady_method: None,
         floquet_max_modulus: f64::NAN,
         stable: None,
@@ -321,13 +313,9 @@ fn fill_modes(
             };
         }
     }
-    let (slopes, harmonics) = (
-        mesh_hz_per_rpm(gearbox),
-        study.simulation.options().harmonics,
-    );
-    row.resonance = resonance_margin(&modal.natural_frequencies_hz(), slopes, range, harmonics);
-    let energy = study.analysis.critical_energy;
-    row.critical = critical_margin(modal, slopes, range, harmonics, energy);
+    let rays = excitations(gearbox, &study.analysis.orders);
+    row.resonance = resonance_margin(&modal.natural_frequencies_hz(), &rays, range);
+    row.critical = critical_margin(modal, &rays, range, study.analysis.critical_energy);
 }
 
 /// The steady metrics from the periodic orbit (stability from the same monodromy matrix).

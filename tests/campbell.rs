@@ -4,7 +4,7 @@
 mod common;
 
 use common::seed_with_kv;
-use gearsweep::campbell::{campbell, CrossingKind, SpeedRange};
+use gearsweep::campbell::{campbell, CrossingKind, ExcitationOrders, SpeedRange};
 use gearsweep::floquet;
 use gearsweep::modal;
 use gearsweep::model::{CharacteristicFrequencies, ParamKey, Preset};
@@ -16,7 +16,12 @@ use gearsweep::sweep::run_variant;
 fn crossing_speeds_put_the_harmonic_on_the_mode() {
     let g = seed_with_kv(0.2);
     let f_n = modal::analyse(&g).unwrap().natural_frequencies_hz();
-    let d = campbell(&g, &f_n, SpeedRange::new(500.0, 1200.0).unwrap(), 5);
+    let d = campbell(
+        &g,
+        &f_n,
+        SpeedRange::new(500.0, 1200.0).unwrap(),
+        ExcitationOrders::mesh(5),
+    );
     assert!(d.crossings.iter().any(|c| c.kind == CrossingKind::Direct));
     assert!(d
         .crossings
@@ -56,7 +61,12 @@ fn crossing_speeds_put_the_harmonic_on_the_mode() {
 fn the_primary_parametric_crossing_is_where_floquet_finds_instability() {
     let g = seed_with_kv(0.3);
     let f_n = modal::analyse(&g).unwrap().natural_frequencies_hz();
-    let d = campbell(&g, &f_n, SpeedRange::new(700.0, 1200.0).unwrap(), 3);
+    let d = campbell(
+        &g,
+        &f_n,
+        SpeedRange::new(700.0, 1200.0).unwrap(),
+        ExcitationOrders::mesh(3),
+    );
     let c = d
         .crossings
         .iter()

@@ -573,7 +573,7 @@ fn every_study_error_names_its_key_and_line() {
         ),
         (
             vec!["modes", "--stability-points", "1000000000"],
-            "--stability-points at most",
+            "--stability-points must be at most",
         ),
     ] {
         let o = gearsweep(&args);

@@ -151,7 +151,7 @@ fn margins(extra: &str) -> gearsweep::row::VariantRow {
 fn the_critical_margin_ignores_modes_that_barely_strain_a_mesh() {
     let row = margins("");
     assert_eq!(row.resonance.mode, 5, "{:?}", row.resonance);
-    assert_eq!(row.resonance.harmonic, "5f_m1");
+    assert_eq!(row.resonance.order, "5f_m1");
     assert!(row.resonance.margin < 1e-3);
     assert_ne!(row.critical.mode, 5, "{:?}", row.critical);
     assert!(row.critical.margin > 10.0 * row.resonance.margin.max(1e-4));
@@ -172,4 +172,86 @@ fn a_critical_energy_outside_zero_to_one_is_refused_naming_the_key() {
         e.contains("analysis.critical_energy") && e.contains("[0, 1]"),
         "{e}"
     );
+}
+
+#[test]
+fn sidebands_and_shaft_orders_enter_the_study_margin_by_hand() {
+    // At 1296-1298 rpm, by hand from the seed's tooth counts: every critical mode against
+    // mesh harmonics 1-5, shaft orders 1-2 and the +-f_r sidebands of every mesh harmonic.
+    let row = margins("shaft_orders = 2\nsidebands = 1\ntooth_repeat = true\n");
+    let g = gearsweep::model::Preset::Seed.params().validate().unwrap();
+    let [m1, m2] = *g.meshes();
+    let per_rpm_r1 = 1.0 / 60.0;
+    let fr = [
+        per_rpm_r1,
+        per_rpm_r1 * f64::from(m1.teeth_pinion) / f64::from(m1.teeth_gear),
+        per_rpm_r1 * f64::from(m1.teeth_pinion) / f64::from(m1.teeth_gear)
+            * f64::from(m2.teeth_pinion)
+            / f64::from(m2.teeth_gear),
+    ];
+    let fm = [
+        f64::from(m1.teeth_pinion) * fr[0],
+        f64::from(m2.teeth_pinion) * fr[1],
+    ];
+    let mut rays: Vec<f64> = Vec::new();
+    for (i, f_mesh) in fm.iter().enumerate() {
+        for h in 1..=5 {
+            let carrier = f64::from(h) * f_mesh;
+            rays.push(carrier);
+            for s in [i, i + 1] {
+                rays.extend([carrier - fr[s], carrier + fr[s]]);
+            }
+        }
+    }
+    for f in fr {
+        rays.extend([f, 2.0 * f]);
+    }
+    let modal = gearsweep::modal::analyse(&g).unwrap();
+    let mut expected = f64::INFINITY;
+    for m in modal
+        .modes
+        .iter()
+        .filter(|m| m.strain_energy.mesh_total() >= 0.1)
+    {
+        for per_rpm in &rays {
+            let (lo, hi) = (per_rpm * 1296.0, per_rpm * 1298.0);
+            let f = m.natural_frequency_hz;
+            let d = if f < lo {
+                (lo - f) / lo
+            } else if f > hi {
+                (f - hi) / hi
+            } else {
+                0.0
+            };
+            expected = expected.min(d);
+        }
+    }
+    // (The tooth-repeat rays are far below every mode and never the closest.)
+    assert!(
+        (row.critical.margin - expected).abs() < 1e-12,
+        "{:?} vs {expected}",
+        row.critical
+    );
+    let mesh_only = margins("");
+    assert!(row.critical.margin < mesh_only.critical.margin);
+    assert!(
+        row.critical.order.contains("f_r"),
+        "a sideband or shaft order limits it: {:?}",
+        row.critical
+    );
+}
+
+#[test]
+fn an_order_count_out_of_range_is_refused_naming_the_key_and_flag() {
+    let text = "[study]\nname = \"m\"\n[[axis]]\nkey = \"shaft1.stiffness\"\nvalues = [8200.0]\n\
+                [analysis]\nsidebands = 500\n";
+    let e = gearsweep::study::parse_study(text).unwrap_err().to_string();
+    assert!(e.contains("analysis.sidebands") && e.contains("100"), "{e}");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_gearsweep"))
+        .args(["modes", "--shaft-orders", "101"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.starts_with("Error: --shaft-orders"), "{err}");
 }

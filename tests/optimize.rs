@@ -4,9 +4,10 @@ mod common;
 
 use nalgebra::{DMatrix, DVector};
 
-use gearsweep::campbell::{resonance_free_bands, resonance_margin, SpeedRange};
+use gearsweep::campbell::{resonance_free_bands, resonance_margin, Excitation, SpeedRange};
+use gearsweep::model::FrequencyKind;
 use gearsweep::optimize::qp::{QpError, QuadraticProgram};
-use gearsweep::optimize::search::search;
+use gearsweep::optimize::search::{search, ResonanceFree};
 use gearsweep::optimize::surrogate::{fit_quadratic, fit_quality, Convexity, FitError, Quadratic};
 use gearsweep::optimize::{optimise, Sample};
 use gearsweep::simulation::{simulate, SimulationOptions};
@@ -144,12 +145,27 @@ fn the_qp_finds_a_known_constrained_optimum() {
     assert_eq!(qp.solve().unwrap_err(), QpError::Infeasible);
 }
 
+/// Mesh harmonics 1..=h of two meshes with these Hz/rpm slopes.
+fn mesh_rays(slopes: [f64; 2], h: u32) -> Vec<Excitation> {
+    slopes
+        .iter()
+        .enumerate()
+        .flat_map(|(i, s)| {
+            (1..=h).map(move |k| Excitation {
+                order: format!("{k}f_m{}", i + 1),
+                kind: FrequencyKind::Mesh,
+                hz_per_rpm: f64::from(k) * s,
+            })
+        })
+        .collect()
+}
+
 #[test]
 fn bands_are_exactly_the_points_with_enough_margin() {
-    let slopes = [0.5, 0.3];
+    let rays = mesh_rays([0.5, 0.3], 3);
     let range = SpeedRange::new(800.0, 900.0).unwrap();
     let margin = 0.05;
-    let bands = resonance_free_bands(slopes, range, 3, margin, 2000.0);
+    let bands = resonance_free_bands(&rays, range, margin, 2000.0);
     // By hand: f_m2 [240, 270], f_m1 [400, 450], 2f_m2 [480, 540], 3f_m2 [720, 810],
     // 2f_m1 [800, 900], 3f_m1 [1200, 1350], each widened by 5 %.
     let expected = [
@@ -169,7 +185,7 @@ fn bands_are_exactly_the_points_with_enough_margin() {
     // And the margin function agrees point by point.
     for k in 1..2000 {
         let f = k as f64;
-        let m = resonance_margin(&[f], slopes, range, 3).margin;
+        let m = resonance_margin(&[f], &rays, range).margin;
         let inside = bands.iter().any(|[lo, hi]| f >= *lo && f <= *hi);
         if (m - margin).abs() > 1e-9 {
             assert_eq!(m > margin, inside, "f = {f}: margin {m}");
@@ -188,25 +204,30 @@ fn the_search_picks_the_better_side_of_a_forbidden_band() {
     };
     let freq = |u: &[f64]| Some(vec![100.0 + 50.0 * u[0]]);
     let bands = [[0.0, 90.0], [120.0, 1000.0]];
-    let out = search(&q, &[-1.0], &[1.0], &[], &bands, &[], &freq).unwrap();
+    let free = ResonanceFree {
+        bands: &bands,
+        critical: &[true],
+    };
+    let out = search(&q, &[-1.0], &[1.0], &[], &free, &[], &freq).unwrap();
     assert_eq!(out.pieces, 2);
     assert_eq!(out.candidates.len(), 2);
     let best = &out.candidates[0];
     assert!((best.u[0] + 0.2).abs() < 1e-6, "{best:?}");
     assert!((out.candidates[1].u[0] - 0.4).abs() < 1e-6);
     // A linear budget u <= -0.5 leaves only the lower side, at its bound.
-    let out = search(
-        &q,
-        &[-1.0],
-        &[1.0],
-        &[(vec![1.0], -0.5)],
-        &bands,
-        &[],
-        &freq,
-    )
-    .unwrap();
+    let out = search(&q, &[-1.0], &[1.0], &[(vec![1.0], -0.5)], &free, &[], &freq).unwrap();
     assert_eq!(out.candidates.len(), 1);
     assert!((out.candidates[0].u[0] + 0.5).abs() < 1e-6);
+    // A mode that is not critical is free: the unconstrained minimum u = 0 (f = 100, inside
+    // the forbidden band) is the one candidate.
+    let free = ResonanceFree {
+        bands: &bands,
+        critical: &[false],
+    };
+    let out = search(&q, &[-1.0], &[1.0], &[], &free, &[], &freq).unwrap();
+    assert_eq!(out.pieces, 1);
+    assert_eq!(out.candidates[0].band_of_mode, vec![None]);
+    assert!(out.candidates[0].u[0].abs() < 1e-6, "{:?}", out.candidates);
 }
 
 /// The seed gearbox's shaft and mesh stiffnesses, optimised end to end with a small budget.
@@ -287,12 +308,25 @@ fn the_seed_optimum_clears_the_resonances_and_its_prediction_holds() {
 
     // Larger resonance margin than the seed's own stiffnesses (which sit on 2f_m2).
     let seed_modes = gearsweep::modal::analyse(&base.validate().unwrap()).unwrap();
-    let seed_margin = resonance_margin(
-        &seed_modes.natural_frequencies_hz(),
-        spec.resonance.mesh_hz_per_rpm,
-        spec.resonance.range,
-        3,
-    );
+    let seed_margin = spec
+        .resonance
+        .margin_of(&seed_modes.natural_frequencies_hz());
+    // Which modes are held to the margin follows analysis.critical_energy: every mode at 0,
+    // none at 1 (no mode holds all its strain energy in the meshes).
+    let with_energy = |e: &str| {
+        let text = SEED_STUDY.replace(
+            "[analysis]\n",
+            &format!("[analysis]\ncritical_energy = {e}\n"),
+        );
+        parse_study(&text)
+            .unwrap()
+            .optimize
+            .unwrap()
+            .resonance
+            .critical_modes
+    };
+    assert_eq!(with_energy("0.0"), vec![true; 5]);
+    assert_eq!(with_energy("1.0"), vec![false; 5]);
     assert!(
         best.margin.margin >= spec.resonance.margin - 1e-9
             && best.margin.margin > seed_margin.margin,

@@ -217,6 +217,50 @@ fn the_command_gives_the_indices_of_a_run_study_and_refuses_an_incomplete_one() 
     assert!(data
         .join("sensitivity/sobol_dynamic_factor_max.png")
         .is_file());
+    // The figures folder is the dataset's own: a resume is not refused because of it.
+    let resumed = gearsweep(&["run", s, "--out", d, "--resume", "--quiet"]);
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    // A vector metric: one set of indices per matching column, one chart for the family.
+    let out = gearsweep(&[
+        "sensitivity",
+        s,
+        "--data",
+        d,
+        "--json",
+        "--metric",
+        "mode*_hz",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let results = json["results"].as_array().unwrap();
+    let names: Vec<&str> = results
+        .iter()
+        .map(|r| r["metric"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        ["mode1_hz", "mode2_hz", "mode3_hz", "mode4_hz", "mode5_hz"]
+    );
+    assert!(results.iter().all(|r| r["family"] == "mode*_hz"));
+    // The load-inertia mode (mode 5) is set by shaft 3 and the load, not by shaft 1.
+    let total = |r: &serde_json::Value, i: usize| r["sobol"]["total"][i]["value"].as_f64().unwrap();
+    assert!(
+        total(&results[4], 1) > 10.0 * total(&results[4], 0),
+        "{}",
+        results[4]
+    );
+    assert!(data.join("sensitivity/sobol_modeall_hz.png").is_file());
+    let out = gearsweep(&["sensitivity", s, "--data", d, "--metric", "nothing*"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("matches no numeric column"));
     // One part removed: the estimators need every run.
     let part = std::fs::read_dir(data.join("variants"))
         .unwrap()

@@ -88,7 +88,7 @@ fn a_sweep_reads_back_with_every_row_and_column() {
         "zeta_5",
         "resonance_margin",
         "resonance_mode",
-        "resonance_harmonic",
+        "resonance_order",
         "amp_f_r1",
         "amp_2f_m2",
         "amp_f_ap1",

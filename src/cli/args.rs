@@ -89,6 +89,45 @@ pub struct ResponseArgs {
     pub out: Option<PathBuf>,
 }
 
+/// The excitation orders of a resonance margin.
+#[derive(Args)]
+pub struct OrderArgs {
+    /// Mesh harmonics 1..H of both meshes among the excitations.
+    #[arg(long, default_value_t = 5, value_name = "H")]
+    pub harmonics: u32,
+    /// Shaft orders 1..N of all three shafts among the excitations (0: none).
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub shaft_orders: u32,
+    /// Sidebands h f_m +- k f_r of every mesh harmonic by the mesh's shafts, k = 1..N (0: none).
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub sidebands: u32,
+    /// The tooth-repeat frequency of each stage among the excitations.
+    #[arg(long)]
+    pub tooth_repeat: bool,
+}
+
+impl OrderArgs {
+    /// The checked orders, or an input error naming the flag.
+    pub fn orders(&self) -> Result<gearsweep::campbell::ExcitationOrders, super::CliError> {
+        use gearsweep::campbell::{ExcitationOrders, OrdersError};
+        ExcitationOrders {
+            mesh_harmonics: self.harmonics,
+            shaft_orders: self.shaft_orders,
+            sidebands: self.sidebands,
+            tooth_repeat: self.tooth_repeat,
+        }
+        .checked()
+        .map_err(|e| {
+            let flag = match e {
+                OrdersError::MeshHarmonics(_) => "--harmonics",
+                OrdersError::ShaftOrders(_) => "--shaft-orders",
+                OrdersError::Sidebands(_) => "--sidebands",
+            };
+            super::CliError::Input(format!("{flag}: {e}"))
+        })
+    }
+}
+
 #[derive(Args)]
 pub struct ModesArgs {
     #[command(flatten)]
@@ -96,9 +135,8 @@ pub struct ModesArgs {
     /// Driver speed range MIN:MAX, rpm [default: nominal speed -30 % to +30 %].
     #[arg(long, value_name = "MIN:MAX")]
     pub speed_range: Option<String>,
-    /// Mesh harmonics drawn and checked.
-    #[arg(long, default_value_t = 5)]
-    pub harmonics: u32,
+    #[command(flatten)]
+    pub orders: OrderArgs,
     /// Share of a mode's strain energy in the meshes (0-1) from which it counts for the
     /// critical resonance margin (0: every mode).
     #[arg(long, default_value_t = gearsweep::study::DEFAULT_CRITICAL_ENERGY, value_name = "SHARE")]
@@ -148,22 +186,24 @@ pub struct IntervalsArgs {
     /// Driver speed range MIN:MAX, rpm [default: nominal speed -30 % to +30 %].
     #[arg(long, value_name = "MIN:MAX")]
     pub speed_range: Option<String>,
-    /// Required relative margin between a natural frequency and a mesh harmonic, 0-1.
+    /// Required relative margin between a natural frequency and an excitation, 0-1.
     #[arg(long, default_value_t = 0.05, value_name = "M")]
     pub margin: f64,
-    /// Mesh harmonics 1..H of both meshes are the excitations.
-    #[arg(long, default_value_t = 5)]
-    pub harmonics: u32,
+    #[command(flatten)]
+    pub orders: OrderArgs,
     /// Share of a mode's strain energy in the meshes (0-1) from which it counts (0: every mode).
     #[arg(long, default_value_t = gearsweep::study::DEFAULT_CRITICAL_ENERGY, value_name = "SHARE")]
     pub critical_energy: f64,
-    /// Relative tolerance of every interval end.
+    /// Relative tolerance of every interval end and map boundary point.
     #[arg(long, default_value_t = 1e-6, value_name = "TOL")]
     pub tolerance: f64,
+    /// Grid points per axis of the margin map (drawn when --vary names two keys).
+    #[arg(long, default_value_t = gearsweep::intervals::DEFAULT_MAP_POINTS, value_name = "N")]
+    pub map_points: usize,
     /// Print one JSON object instead of the text summary.
     #[arg(long)]
     pub json: bool,
-    /// Also write intervals.json into DIR.
+    /// Also write intervals.json (and margin_map.png for two keys) into DIR.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 }

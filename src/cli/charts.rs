@@ -5,7 +5,8 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use gearsweep::campbell::{CampbellDiagram, CrossingKind};
+use gearsweep::campbell::{CampbellDiagram, CrossingKind, Excitation};
+use gearsweep::model::FrequencyKind;
 
 use super::plot::{register_font, PlotResult, FONT};
 
@@ -30,6 +31,26 @@ pub struct ModeWeights {
 
 /// Pixel width of a mode line: 1 for no mesh energy, up to 1 + this for all of it.
 const MESH_SHARE_WIDTH: f64 = 7.0;
+
+/// The Campbell chart's speed and frequency axis ends: 15 % beyond the range and the top mode.
+pub fn campbell_axes(d: &CampbellDiagram) -> (f64, f64) {
+    let f_top = d.natural_hz.iter().copied().fold(0.0, f64::max) * 1.15;
+    (d.range.max_rpm * 1.15, f_top)
+}
+
+/// Rays ending below this fraction of the frequency axis are not labelled.
+pub const LOW_RAY: f64 = 0.05;
+
+/// A ray's colour: mesh 1 red, mesh 2 orange (their sidebands too), shaft orders green,
+/// tooth repeat brown.
+fn ray_colour(e: &Excitation) -> RGBColor {
+    match e.kind {
+        FrequencyKind::Rotational => RGBColor(20, 130, 60),
+        FrequencyKind::ToothRepeat => RGBColor(120, 70, 20),
+        _ if e.order.contains("f_m2") => MESH[1],
+        _ => MESH[0],
+    }
+}
 
 /// The Campbell diagram (top) and, when given, max |mu| against speed (bottom).
 pub fn plot_campbell(
@@ -59,8 +80,7 @@ pub fn plot_campbell(
         let (a, b) = root.split_vertically((HEIGHT as f64 * 0.68) as u32);
         (a, Some(b))
     };
-    let x_max = d.range.max_rpm * 1.15;
-    let f_top = d.natural_hz.iter().copied().fold(0.0, f64::max) * 1.15;
+    let (x_max, f_top) = campbell_axes(d);
     let mut chart = ChartBuilder::on(&top)
         .caption(title, (FONT, 30))
         .margin(20)
@@ -123,24 +143,34 @@ pub fn plot_campbell(
             (FONT, 18).into_font().color(&colour),
         )))?;
     }
-    for (i, slope) in d.mesh_hz_per_rpm.iter().enumerate() {
-        for h in 1..=d.harmonics {
-            let s = slope * f64::from(h);
-            // Clip the ray at the top of the chart.
-            let x_end = (f_top / s).min(x_max);
-            chart.draw_series(DashedLineSeries::new(
-                [(0.0, 0.0), (x_end, s * x_end)],
-                8,
-                5,
-                MESH[i].stroke_width(1),
-            ))?;
-            let name = gearsweep::model::harmonic_name(h, &format!("f_m{}", i + 1));
-            chart.draw_series(std::iter::once(Text::new(
-                name,
-                (x_end * 0.97, s * x_end * 0.97),
-                (FONT, 17).into_font().color(&MESH[i]),
-            )))?;
+    for e in &d.excitations {
+        let s = e.hz_per_rpm;
+        // Clip the ray at the top of the chart.
+        let x_end = (f_top / s).min(x_max);
+        let colour = ray_colour(e);
+        let end = (x_end, s * x_end);
+        if e.kind == FrequencyKind::Sideband {
+            // Sidebands hug their carrier: thin dots, unlabelled (named in the crossings list).
+            chart.draw_series(DottedLineSeries::new([(0.0, 0.0), end], 3, 7, move |c| {
+                Circle::new(c, 1, colour.filled())
+            }))?;
+            continue;
         }
+        chart.draw_series(DashedLineSeries::new(
+            [(0.0, 0.0), end],
+            8,
+            5,
+            colour.stroke_width(1),
+        ))?;
+        if s * x_end < LOW_RAY * f_top {
+            // Shaft orders and tooth repeat hug the axis: named in the footnote instead.
+            continue;
+        }
+        chart.draw_series(std::iter::once(Text::new(
+            e.order.clone(),
+            (x_end * 0.97, s * x_end * 0.97),
+            (FONT, 17).into_font().color(&colour),
+        )))?;
     }
     for c in &d.crossings {
         let style = match c.kind {

@@ -24,7 +24,15 @@ const O_NOFOLLOW: i32 = 0o400000;
 /// Names a gearsweep dataset folder may hold.
 fn is_ours(name: &str) -> bool {
     [
-        MANIFEST, STUDY_COPY, VARIANTS, SPECTRA, LOCK, "slurm", "optimize",
+        MANIFEST,
+        STUDY_COPY,
+        VARIANTS,
+        SPECTRA,
+        LOCK,
+        "slurm",
+        "optimize",
+        "sensitivity",
+        "intervals",
     ]
     .contains(&name)
         || name.starts_with("shard=")

@@ -1,14 +1,14 @@
 //! `gearsweep intervals`: the safe intervals of stiffnesses and inertias, one key at a time.
 
-use gearsweep::intervals::{intervals, IntervalRequest, KeyIntervals};
-use gearsweep::model::{ParamKey, Preset};
+use std::path::Path;
 
-use super::atomic::write_atomic;
+use gearsweep::intervals::{answer, default_range, IntervalAnswer, IntervalSpec, MAX_MAP_POINTS};
+use gearsweep::model::ParamKey;
+
+use super::atomic::{write_atomic, write_with};
+use super::intervals_chart::plot_margin_map;
 use super::modes::{speed_range_arg, DEFAULT_RANGE};
 use super::{CliError, IntervalsArgs};
-
-/// The default search range: this factor below and above the base value.
-const DEFAULT_SPAN: f64 = 4.0;
 
 pub fn run(args: &IntervalsArgs) -> Result<(), CliError> {
     super::dataset_dir::out_folder(args.out.as_deref())?;
@@ -19,48 +19,78 @@ pub fn run(args: &IntervalsArgs) -> Result<(), CliError> {
     check_settings(args)?;
     let keys = parse_keys(&args.vary)?;
     let ranges = parse_ranges(&args.range, &keys)?;
-    let mut answers = Vec::with_capacity(keys.len());
-    for key in keys {
-        let base = key
-            .targets()
-            .first()
-            .copied()
-            .unwrap_or(key)
-            .get(&params)
-            .unwrap_or(f64::NAN);
-        let range = ranges
+    let spec = IntervalSpec {
+        keys: keys
             .iter()
-            .find(|(k, _)| *k == key)
-            .map_or([base / DEFAULT_SPAN, base * DEFAULT_SPAN], |(_, r)| *r);
-        let request = IntervalRequest {
-            key,
-            range,
-            speed_range,
-            margin: args.margin,
-            harmonics: args.harmonics,
-            critical_energy: args.critical_energy,
-            tolerance: args.tolerance,
-        };
-        answers.push(intervals(&params, &request).map_err(CliError::input)?);
-    }
-    let body = serde_json::to_string_pretty(&serde_json::json!({
-        "preset": preset.to_string(),
-        "intervals": answers,
-    }))
-    .expect("serialisable");
+            .map(|&key| {
+                let given = ranges.iter().find(|(k, _)| *k == key).map(|(_, r)| *r);
+                (key, given.unwrap_or_else(|| default_range(&params, key)))
+            })
+            .collect(),
+        speed_range,
+        margin: args.margin,
+        orders: args.orders.orders()?,
+        critical_energy: args.critical_energy,
+        tolerance: args.tolerance,
+        map_points: args.map_points,
+    };
+    let found = answer(&params, &spec).map_err(CliError::input)?;
+    let label = format!("preset {preset}");
     if args.json {
-        println!("{body}");
+        println!("{}", answer_json(&label, &found));
     } else {
-        print_summary(&preset, &answers);
+        print_summary(&label, &found);
     }
     if let Some(dir) = &args.out {
-        std::fs::create_dir_all(dir).map_err(|source| CliError::Io {
-            context: format!("cannot create {}", dir.display()),
-            source,
+        write_answer(dir, &label, &found)?;
+    }
+    Ok(())
+}
+
+/// The answer as JSON text.
+fn answer_json(label: &str, found: &IntervalAnswer) -> String {
+    serde_json::to_string_pretty(&serde_json::json!({
+        "design": label,
+        "intervals": found.intervals,
+        "map": found.map,
+    }))
+    .expect("serialisable")
+}
+
+/// Writes intervals.json (and margin_map.png for a map) into `dir`, each atomically.
+pub fn write_answer(dir: &Path, label: &str, found: &IntervalAnswer) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir).map_err(|source| CliError::Io {
+        context: format!("cannot create {}", dir.display()),
+        source,
+    })?;
+    let path = dir.join("intervals.json");
+    write_atomic(&path, answer_json(label, found).as_bytes())?;
+    eprintln!("wrote {}", path.display());
+    if let Some(map) = &found.map {
+        let png = dir.join("margin_map.png");
+        let r = &map.request;
+        let title = format!(
+            "Critical resonance margin over {} and {}, {label}",
+            r.keys[0].name(),
+            r.keys[1].name()
+        );
+        let foot = format!(
+            "gearsweep intervals; white: margin at least {:.1} % over {:.0}-{:.0} rpm from {}; shaded: forbidden, by the mode ~ order that forbids it\nmodes with at least {:.0} % of their strain energy in the meshes; {} x {} log grid; black: the boundary, each point bisected to {:.0e} on its grid line; {} modal analyses",
+            100.0 * r.margin,
+            r.speed_range.min_rpm,
+            r.speed_range.max_rpm,
+            r.orders.describe(),
+            100.0 * r.critical_energy,
+            map.x.len(),
+            map.y.len(),
+            r.tolerance,
+            map.evaluations
+        );
+        write_with(&png, |tmp| {
+            plot_margin_map(tmp, map, &title, &foot)
+                .map_err(|e| CliError::Internal(format!("plotting {}: {e}", png.display())))
         })?;
-        let path = dir.join("intervals.json");
-        write_atomic(&path, body.as_bytes())?;
-        eprintln!("wrote {}", path.display());
+        eprintln!("wrote {}", png.display());
     }
     Ok(())
 }
@@ -72,11 +102,14 @@ fn check_settings(args: &IntervalsArgs) -> Result<(), CliError> {
             args.margin
         )));
     }
-    if !(1..=100).contains(&args.harmonics) {
-        return Err(CliError::Input("--harmonics must be 1 to 100".into()));
-    }
     gearsweep::campbell::check_critical_energy(args.critical_energy)
         .map_err(|why| CliError::Input(format!("--critical-energy {why}")))?;
+    if !(3..=MAX_MAP_POINTS).contains(&args.map_points) {
+        return Err(CliError::Input(format!(
+            "--map-points {} must be 3 to {MAX_MAP_POINTS}",
+            args.map_points
+        )));
+    }
     if !(args.tolerance > 0.0 && args.tolerance < 0.1) {
         return Err(CliError::Input(format!(
             "--tolerance {} must be in (0, 0.1)",
@@ -122,15 +155,16 @@ fn parse_ranges(
         .collect()
 }
 
-fn print_summary(preset: &Preset, answers: &[KeyIntervals]) {
+fn print_summary(label: &str, found: &IntervalAnswer) {
+    let answers = &found.intervals;
     let Some(first) = answers.first() else { return };
     let r = &first.request;
     println!(
-        "gearsweep intervals: preset {preset}, speed range {:.1}-{:.1} rpm, margin {:.1} %, mesh harmonics 1-{}, modes with at least {:.0} % of their strain energy in the meshes; interval ends to {:.0e} relative",
+        "gearsweep intervals: {label}, speed range {:.1}-{:.1} rpm, margin {:.1} %, excitations: {}; modes with at least {:.0} % of their strain energy in the meshes; interval ends to {:.0e} relative",
         r.speed_range.min_rpm,
         r.speed_range.max_rpm,
         100.0 * r.margin,
-        r.harmonics,
+        r.orders.describe(),
         100.0 * r.critical_energy,
         r.tolerance
     );
@@ -145,7 +179,7 @@ fn print_summary(preset: &Preset, answers: &[KeyIntervals]) {
             fmt(a.base_value),
             a.base_margin.margin,
             a.base_margin.mode,
-            a.base_margin.harmonic
+            a.base_margin.order
         );
         if a.safe.is_empty() {
             println!("  no safe value in the range");

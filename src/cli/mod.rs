@@ -10,6 +10,7 @@ mod dataset;
 mod dataset_dir;
 mod error;
 mod intervals;
+mod intervals_chart;
 mod job;
 mod merge;
 mod model_flags;

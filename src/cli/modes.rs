@@ -4,7 +4,7 @@
 use serde_json::json;
 
 use gearsweep::campbell::{
-    campbell, critical_margin, mesh_hz_per_rpm, CampbellDiagram, ResonanceMargin, SpeedRange,
+    campbell, critical_margin, excitations, CampbellDiagram, ResonanceMargin, SpeedRange,
 };
 use gearsweep::floquet;
 use gearsweep::modal::{self, ModalAnalysis};
@@ -25,12 +25,10 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
     let (preset, params) = args.model.params()?;
     let gearbox = params.validate().map_err(CliError::input)?;
     let range = speed_range_arg(args.speed_range.as_deref(), params.speed_rpm, DEFAULT_RANGE)?;
-    if args.harmonics == 0 {
-        return Err(CliError::Input("--harmonics must be at least 1".into()));
-    }
-    if args.harmonics > 100 || args.stability_points > MAX_STABILITY_POINTS {
+    let orders = args.orders.orders()?;
+    if args.stability_points > MAX_STABILITY_POINTS {
         return Err(CliError::Input(format!(
-            "--harmonics must be at most 100 and --stability-points at most {MAX_STABILITY_POINTS} (each point is a Floquet analysis of a few ms)"
+            "--stability-points must be at most {MAX_STABILITY_POINTS} (each point is a Floquet analysis of a few ms)"
         )));
     }
     gearsweep::campbell::check_critical_energy(args.critical_energy)
@@ -40,18 +38,12 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
         energy: args.critical_energy,
         margin: critical_margin(
             &modal,
-            mesh_hz_per_rpm(&gearbox),
+            &excitations(&gearbox, &orders),
             range,
-            args.harmonics,
             args.critical_energy,
         ),
     };
-    let diagram = campbell(
-        &gearbox,
-        &modal.natural_frequencies_hz(),
-        range,
-        args.harmonics,
-    );
+    let diagram = campbell(&gearbox, &modal.natural_frequencies_hz(), range, orders);
     let stability = stability_scan(&params, range, args.stability_points)?;
     if gearbox.has_backlash() {
         eprintln!(
@@ -78,14 +70,16 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
         write_atomic(&dir.join("modes.json"), body.as_bytes())?;
         let png = dir.join("campbell.png");
         let title = format!(
-            "Campbell diagram, preset {preset}: modes against mesh harmonics 1-{}",
-            args.harmonics
+            "Campbell diagram, preset {preset}: modes against {}",
+            orders.describe()
         );
+        let low = low_rays(&diagram);
         let foot = format!(
-            "gearsweep modes; operating range {:.0}-{:.0} rpm shaded; dots: direct (black) and parametric (purple) crossings; lower panel: Floquet max |mu| (unstable above 1)\nmode line weight: the mode's share of strain energy in the meshes (dashed grey below {:.0} %: not critical, left out of the critical margin)",
+            "gearsweep modes; operating range {:.0}-{:.0} rpm shaded; dots: direct (black) and parametric (purple) crossings; lower panel: Floquet max |mu| (unstable above 1)\nmode line weight: the mode's share of strain energy in the meshes (dashed grey below {:.0} %: not critical, left out of the critical margin){}",
             range.min_rpm,
             range.max_rpm,
-            100.0 * args.critical_energy
+            100.0 * args.critical_energy,
+            if low.is_empty() { String::new() } else { format!("\nunlabelled near the axis (green: shaft orders, brown: tooth repeat): {low}") }
         );
         let weights = ModeWeights {
             mesh_share: modal
@@ -106,6 +100,18 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
         );
     }
     Ok(())
+}
+
+/// The rays too low on the chart to carry a label (shaft orders, tooth repeat), by name.
+fn low_rays(d: &CampbellDiagram) -> String {
+    let (x_max, f_top) = super::charts::campbell_axes(d);
+    d.excitations
+        .iter()
+        .filter(|e| e.kind != gearsweep::model::FrequencyKind::Sideband)
+        .filter(|e| e.hz_per_rpm * x_max < super::charts::LOW_RAY * f_top)
+        .map(|e| e.order.as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// `--speed-range MIN:MAX`, or `default` (multiples of the nominal speed) when not given.
@@ -204,8 +210,11 @@ fn print_summary(
     s: &[StabilityPoint],
 ) {
     println!(
-        "gearsweep modes: preset {preset}, speed range {:.1}-{:.1} rpm (nominal {:.1}), mesh harmonics 1-{}",
-        d.range.min_rpm, d.range.max_rpm, d.nominal_rpm, d.harmonics
+        "gearsweep modes: preset {preset}, speed range {:.1}-{:.1} rpm (nominal {:.1}), excitations: {}",
+        d.range.min_rpm,
+        d.range.max_rpm,
+        d.nominal_rpm,
+        d.orders.describe()
     );
     println!(
         "{:>5} {:>12} {:>10} {:>12}   strain energy share: {}",
@@ -237,7 +246,7 @@ fn print_summary(
     );
     println!(
         "resonance margin over the range: {:.4} (mode {}, {})",
-        d.margin.margin, d.margin.mode, d.margin.harmonic
+        d.margin.margin, d.margin.mode, d.margin.order
     );
     let modes: Vec<String> = c.modes(modal).iter().map(usize::to_string).collect();
     if modes.is_empty() {
@@ -252,7 +261,7 @@ fn print_summary(
             100.0 * c.energy,
             c.margin.margin,
             c.margin.mode,
-            c.margin.harmonic
+            c.margin.order
         );
     }
     if d.crossings.is_empty() {

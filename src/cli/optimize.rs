@@ -101,7 +101,7 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
     let (samples, rows) = read_samples(&spec, &data)?;
     if !args.quiet {
         eprintln!(
-            "gearsweep optimize: study '{}', metric {}, {} of {} variants usable, {} design variables, margin {} over {:.1}-{:.1} rpm",
+            "gearsweep optimize: study '{}', metric {}, {} of {} variants usable, {} design variables, margin {} over {:.1}-{:.1} rpm from {}; modes held to it (at least {:.0} % mesh strain energy somewhere in the box): {}",
             study.name,
             spec.metric.column(),
             samples.len(),
@@ -109,7 +109,10 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
             spec.variables.len(),
             spec.resonance.margin,
             spec.resonance.range.min_rpm,
-            spec.resonance.range.max_rpm
+            spec.resonance.range.max_rpm,
+            spec.resonance.orders.describe(),
+            100.0 * spec.resonance.critical_energy,
+            held_modes(&spec.resonance.critical_modes),
         );
     }
     let truth = TrueModel {
@@ -300,23 +303,31 @@ fn print_recommendation(
         format!("{:.4} ({verdict})", f.max_modulus)
     });
     println!(
-        "  resonance margin {:.4} (mode {}, {}) against the baseline's {:.4}; Floquet max |mu| {stability}",
+        "  critical resonance margin {:.4} (mode {}, {}) against the baseline's {:.4}; Floquet max |mu| {stability}",
         b.margin.margin,
         b.margin.mode,
-        b.margin.harmonic,
+        b.margin.order,
         base_margin(spec, base_row),
     );
 }
 
-/// The baseline's margin over the optimisation's speed range and harmonics.
+/// "1, 2, 4, 5" (1-based), or "none".
+fn held_modes(critical: &[bool]) -> String {
+    let held: Vec<String> = (1..=critical.len())
+        .filter(|j| critical[j - 1])
+        .map(|j| j.to_string())
+        .collect();
+    if held.is_empty() {
+        "none".into()
+    } else {
+        held.join(", ")
+    }
+}
+
+/// The baseline's margin over the optimisation's speed range, excitations and constrained
+/// modes.
 fn base_margin(spec: &OptimizeSpec, row: &VariantRow) -> f64 {
-    gearsweep::campbell::resonance_margin(
-        &row.natural_hz,
-        spec.resonance.mesh_hz_per_rpm,
-        spec.resonance.range,
-        spec.resonance.harmonics,
-    )
-    .margin
+    spec.resonance.margin_of(&row.natural_hz).margin
 }
 
 fn optimum_json(
@@ -422,10 +433,8 @@ fn candidates_frame(spec: &OptimizeSpec, o: &Outcome) -> Result<DataFrame, CliEr
         c.iter().map(|x| x.margin.mode as u32).collect::<Vec<_>>(),
     ));
     cols.push(Column::new(
-        "resonance_harmonic".into(),
-        c.iter()
-            .map(|x| x.margin.harmonic.clone())
-            .collect::<Vec<_>>(),
+        "resonance_order".into(),
+        c.iter().map(|x| x.margin.order.clone()).collect::<Vec<_>>(),
     ));
     for m in 0..c.first().map_or(0, |x| x.natural_hz.len()) {
         cols.push(Column::new(
@@ -439,7 +448,7 @@ fn candidates_frame(spec: &OptimizeSpec, o: &Outcome) -> Result<DataFrame, CliEr
             .map(|x| {
                 x.band_of_mode
                     .iter()
-                    .map(|b| b.to_string())
+                    .map(|b| b.map_or("free".to_string(), |b| b.to_string()))
                     .collect::<Vec<_>>()
                     .join(",")
             })

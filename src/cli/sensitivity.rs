@@ -10,7 +10,7 @@ use gearsweep::study::{Sampling, Study};
 
 use super::atomic::{write_atomic, write_with};
 use super::dataset::{self, polars_err, VARIANTS};
-use super::sensitivity_chart::{plot_effects, plot_indices};
+use super::sensitivity_chart::{plot_effects, plot_family, plot_indices, FamilySeries};
 use super::study_file::load;
 use super::{CliError, SensitivityArgs};
 
@@ -25,12 +25,17 @@ enum Analysis {
     Sobol(SobolIndices),
     /// Morris: elementary effects per axis.
     Morris(Vec<MorrisEffect>),
+    /// An element of a vector metric without indices (e.g. no variance), and why.
+    Undefined(String),
 }
 
 /// The indices of one metric, with what was left out.
 #[derive(Serialize)]
 struct MetricIndices {
     metric: String,
+    /// The pattern (`amp_*`) a vector metric's element came from.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    family: Option<String>,
     /// Variants whose run failed (any status but ok) or whose Floquet verdict is unstable:
     /// their Saltelli rows are dropped whole, their Morris steps lost.
     failed: usize,
@@ -80,27 +85,31 @@ pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
                 .join("+")
         })
         .collect();
-    let metrics: Vec<String> = if args.metric.is_empty() {
+    let requested: Vec<String> = if args.metric.is_empty() {
         DEFAULT_METRICS.map(String::from).to_vec()
     } else {
         args.metric.clone()
     };
+    let metrics = expand_metrics(&frame, &requested)?;
     let (usable, failed, unstable) = dataset::usable_rows(&frame)?;
     let mut results = Vec::new();
-    for metric in &metrics {
-        let values = metric_values(&frame, metric, &usable)?;
+    for (metric, family) in metrics {
+        let values = metric_values(&frame, &metric, &usable)?;
         let d = inputs.len();
         let analysis = match design {
-            Design::Saltelli { seed } => Analysis::Sobol(
-                sobol_indices(&values, d, args.bootstrap, seed)
-                    .map_err(|e| CliError::Input(format!("{metric}: {e}")))?,
-            ),
+            Design::Saltelli { seed } => match sobol_indices(&values, d, args.bootstrap, seed) {
+                Ok(i) => Analysis::Sobol(i),
+                // One element of a vector may have no variance; a named metric must.
+                Err(e) if family.is_some() => Analysis::Undefined(e.to_string()),
+                Err(e) => return Err(CliError::Input(format!("{metric}: {e}"))),
+            },
             Design::Morris { levels, seed } => {
                 Analysis::Morris(morris_effects(&values, d, levels, seed))
             }
         };
         results.push(MetricIndices {
-            metric: metric.to_string(),
+            metric,
+            family,
             failed,
             unstable,
             analysis,
@@ -124,8 +133,11 @@ pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
         source,
     })?;
     write_atomic(&out.join("sensitivity.json"), body.as_bytes())?;
-    for r in &results {
+    for r in results.iter().filter(|r| r.family.is_none()) {
         write_chart(&out, &args.study, &inputs, r)?;
+    }
+    for pattern in requested.iter().filter(|p| p.contains('*')) {
+        write_family_chart(&out, &args.study, &inputs, pattern, &results)?;
     }
     eprintln!("wrote {}", out.display());
     Ok(())
@@ -139,6 +151,7 @@ fn write_chart(
     r: &MetricIndices,
 ) -> Result<(), CliError> {
     let (kind, foot) = match &r.analysis {
+        Analysis::Undefined(_) => return Ok(()),
         Analysis::Sobol(i) => (
             "sobol",
             format!(
@@ -167,9 +180,110 @@ fn write_chart(
         match &r.analysis {
             Analysis::Sobol(i) => plot_indices(tmp, inputs, i, &r.metric, &foot),
             Analysis::Morris(e) => plot_effects(tmp, inputs, e, &r.metric, &foot),
+            Analysis::Undefined(_) => Ok(()),
         }
         .map_err(|e| CliError::Internal(format!("plotting {}: {e}", png.display())))
     })
+}
+
+/// A vector metric's chart, `<sobol|morris>_<pattern with * as "all">.png`: per axis, its
+/// total index (or mu*) across the elements.
+fn write_family_chart(
+    out: &std::path::Path,
+    study: &std::path::Path,
+    inputs: &[String],
+    pattern: &str,
+    results: &[MetricIndices],
+) -> Result<(), CliError> {
+    let members: Vec<&MetricIndices> = results
+        .iter()
+        .filter(|r| r.family.as_deref() == Some(pattern))
+        .collect();
+    let elements: Vec<String> = members.iter().map(|r| r.metric.clone()).collect();
+    let mut kind = "sobol";
+    let mut first = vec![vec![f64::NAN; elements.len()]; inputs.len()];
+    let mut total = first.clone();
+    for (e, r) in members.iter().enumerate() {
+        for k in 0..inputs.len() {
+            match &r.analysis {
+                Analysis::Sobol(i) => {
+                    first[k][e] = i.first[k].value;
+                    total[k][e] = i.total[k].value;
+                }
+                Analysis::Morris(m) => {
+                    kind = "morris";
+                    first[k][e] = m[k].mu;
+                    total[k][e] = m[k].mu_star;
+                }
+                Analysis::Undefined(_) => {}
+            }
+        }
+    }
+    let undefined = members
+        .iter()
+        .filter(|r| matches!(r.analysis, Analysis::Undefined(_)))
+        .count();
+    let foot = format!(
+        "gearsweep sensitivity {} --metric '{pattern}': {} elements, one set of indices each ({undefined} without: no variance); values in sensitivity.json",
+        study.display(),
+        elements.len()
+    );
+    let name = pattern.replace('*', "all");
+    let png = out.join(format!("{kind}_{name}.png"));
+    let family = FamilySeries {
+        elements: &elements,
+        inputs,
+        solid: &total,
+        dashed: &first,
+        morris: kind == "morris",
+    };
+    write_with(&png, |tmp| {
+        plot_family(tmp, &family, pattern, &foot)
+            .map_err(|e| CliError::Internal(format!("plotting {}: {e}", png.display())))
+    })
+}
+
+/// The metrics asked for, each with the pattern it came from: a name containing `*` is a
+/// vector metric, every numeric column it matches in dataset order.
+fn expand_metrics(
+    frame: &DataFrame,
+    requested: &[String],
+) -> Result<Vec<(String, Option<String>)>, CliError> {
+    let mut out = Vec::new();
+    for name in requested {
+        if !name.contains('*') {
+            out.push((name.clone(), None));
+            continue;
+        }
+        let matched: Vec<String> = frame
+            .columns()
+            .iter()
+            .filter(|c| c.dtype().is_primitive_numeric() && glob_match(name, c.name()))
+            .map(|c| c.name().to_string())
+            .collect();
+        if matched.is_empty() {
+            return Err(CliError::Input(format!("--metric '{name}' matches no numeric column of the dataset; a * stands for any characters (for example amp_*, mode*_hz, mode*_energy_mesh1)")));
+        }
+        out.extend(matched.into_iter().map(|m| (m, Some(name.clone()))));
+    }
+    Ok(out)
+}
+
+/// Whether `text` matches `pattern`, where `*` stands for any run of characters.
+fn glob_match(pattern: &str, text: &str) -> bool {
+    let parts: Vec<&str> = pattern.split('*').collect();
+    let (first, last) = (parts[0], parts[parts.len() - 1]);
+    if !text.starts_with(first) || text.len() < first.len() + last.len() || !text.ends_with(last) {
+        return false;
+    }
+    let mut rest = &text[first.len()..text.len() - last.len()];
+    for part in &parts[1..parts.len() - 1] {
+        match rest.find(part) {
+            Some(at) => rest = &rest[at + part.len()..],
+            None => return false,
+        }
+    }
+    true
 }
 
 /// Every variant of the study, in index order; an incomplete dataset is refused.
@@ -231,6 +345,7 @@ fn print_summary(study: &Study, inputs: &[String], results: &[MetricIndices]) {
         match &r.analysis {
             Analysis::Sobol(i) => print_sobol(&r.metric, r.failed, r.unstable, inputs, i),
             Analysis::Morris(e) => print_morris(&r.metric, r.failed, r.unstable, inputs, e),
+            Analysis::Undefined(why) => println!("{}: no indices: {why}", r.metric),
         }
     }
 }

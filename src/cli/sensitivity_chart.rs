@@ -168,3 +168,119 @@ fn plot_pairs(
     root.present()?;
     Ok(())
 }
+
+/// A vector metric's indices: per input, one value per element.
+pub struct FamilySeries<'a> {
+    pub elements: &'a [String],
+    pub inputs: &'a [String],
+    /// Total indices (Morris: mu*), `[input][element]`.
+    pub solid: &'a [Vec<f64>],
+    /// First-order indices (Morris: mu), `[input][element]`.
+    pub dashed: &'a [Vec<f64>],
+    pub morris: bool,
+}
+
+/// Lines across the elements, one colour per input: solid the total index (mu*), dashed the
+/// first-order one (mu).
+pub fn plot_family(path: &Path, f: &FamilySeries, pattern: &str, footnote: &str) -> PlotResult {
+    register_font();
+    let (w, h) = (1700u32, 950u32);
+    let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
+    root.fill(&WHITE)?;
+    root.draw(&Text::new(
+        footnote.to_string(),
+        (20, h as i32 - 28),
+        (FONT, 18).into_font().color(&GREY),
+    ))?;
+    let root = root.margin(0, 30, 0, 0);
+    let values = || {
+        f.solid
+            .iter()
+            .chain(f.dashed)
+            .flatten()
+            .filter(|v| v.is_finite())
+    };
+    let top = values().copied().fold(0.0f64, f64::max);
+    let top = if top > 0.0 { top * 1.05 } else { 1.0 };
+    let bottom = values().copied().fold(0.0f64, f64::min);
+    let n = f.elements.len();
+    let names = f.elements.to_vec();
+    let (title, y_desc, solid, dashed) = if f.morris {
+        (
+            format!("Morris elementary effects of {pattern}, per element"),
+            "per whole axis range",
+            "mu*",
+            "mu",
+        )
+    } else {
+        (
+            format!("Sobol indices of {pattern}, per element"),
+            "Index (share of the variance)",
+            "total ST_i",
+            "first order S_i",
+        )
+    };
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FONT, 28))
+        .margin(20)
+        .x_label_area_size(70)
+        .y_label_area_size(90)
+        .build_cartesian_2d(-0.5..(n as f64 - 0.5), bottom..top)?;
+    // At most about 16 element names fit under the axis.
+    let every = n.div_ceil(16).max(1);
+    chart
+        .configure_mesh()
+        .x_labels(n)
+        .x_label_formatter(&|x| {
+            let i = x.round();
+            let ok = (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len();
+            if ok && (i as usize).is_multiple_of(every) {
+                names[i as usize].clone()
+            } else {
+                String::new()
+            }
+        })
+        .y_desc(y_desc)
+        .x_desc("Element")
+        .axis_desc_style((FONT, 24))
+        .label_style((FONT, 15))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()?;
+    for (k, input) in f.inputs.iter().enumerate() {
+        let colour = Palette99::pick(k).to_rgba();
+        let points = |row: &[f64]| -> Vec<(f64, f64)> {
+            row.iter()
+                .enumerate()
+                .filter(|(_, v)| v.is_finite())
+                .map(|(e, v)| (e as f64, *v))
+                .collect()
+        };
+        chart
+            .draw_series(LineSeries::new(points(&f.solid[k]), colour.stroke_width(3)))?
+            .label(format!("{input}: {solid}"))
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], colour.stroke_width(3)));
+        chart.draw_series(
+            points(&f.solid[k])
+                .into_iter()
+                .map(|p| Circle::new(p, 4, colour.filled())),
+        )?;
+        chart
+            .draw_series(DashedLineSeries::new(
+                points(&f.dashed[k]),
+                6,
+                4,
+                colour.stroke_width(1),
+            ))?
+            .label(format!("{input}: {dashed}"))
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], colour.stroke_width(1)));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(GREY)
+        .label_font((FONT, 16))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}

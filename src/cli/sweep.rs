@@ -155,13 +155,13 @@ fn describe_optimize(opt: &gearsweep::optimize::OptimizeSpec) -> String {
         .map(|v| format!("{} [{}, {}]", v.key, v.min, v.max))
         .collect();
     format!(
-        "minimise {} over {}; {:?} fit of {:?}; margin {} from mesh harmonics 1-{} over {}-{} rpm; {} constraint(s); up to {} rounds",
+        "minimise {} over {}; {:?} fit of {:?}; margin {} from {} over {}-{} rpm; {} constraint(s); up to {} rounds",
         opt.metric.column(),
         vars.join(", "),
         opt.convexity,
         opt.transform,
         opt.resonance.margin,
-        opt.resonance.harmonics,
+        opt.resonance.orders.describe(),
         opt.resonance.range.min_rpm,
         opt.resonance.range.max_rpm,
         opt.constraints.len(),
@@ -317,6 +317,13 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         }
     }
     let (lo, hi) = shard::slice(study.variant_count(), shard);
+    // The base design's intervals are one answer per study: the first shard writes them.
+    if let (Some(spec), None | Some(shard::Shard { index: 0, .. })) = (&study.intervals, shard) {
+        let found = gearsweep::intervals::answer(&study.base, spec)
+            .map_err(|e| CliError::Input(format!("[intervals]: {e}")))?;
+        let label = format!("study '{}', base design", study.name);
+        super::intervals::write_answer(&root.join("intervals"), &label, &found)?;
+    }
     manifest(&dir, &study, &file, shard, (lo, hi))?;
     dataset::remove_partials(&vdir)?;
     dataset::remove_partials(&sdir)?;

@@ -160,7 +160,12 @@ pub fn speed_response(
         }
         _ => None,
     };
-    let diagram = campbell(gearbox, &natural_hz, opts.range, opts.harmonics);
+    let diagram = campbell(
+        gearbox,
+        &natural_hz,
+        opts.range,
+        crate::campbell::ExcitationOrders::mesh(opts.harmonics),
+    );
     Ok(SpeedResponse {
         range: opts.range,
         backlash_m: [gearbox.meshes()[0].backlash, gearbox.meshes()[1].backlash],

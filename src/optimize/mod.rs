@@ -15,7 +15,7 @@ pub mod surrogate;
 
 use serde::Serialize;
 
-use crate::campbell::SpeedRange;
+use crate::campbell::{margin_of, Excitation, ExcitationOrders, ResonanceMargin, SpeedRange};
 use crate::model::{GearboxParams, ParamKey};
 use crate::row::VariantRow;
 
@@ -91,16 +91,77 @@ impl Metric {
     }
 }
 
-/// Every natural frequency at least `margin` (relative) from every mesh harmonic 1..=harmonics
-/// over the speed range.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// Every critical natural frequency at least `margin` (relative) from every excitation over
+/// the speed range.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ResonanceAvoidance {
     pub range: SpeedRange,
-    /// Mesh frequencies per driver rpm [f_m1, f_m2], Hz/rpm, of the base gearbox (design
-    /// variables never change tooth counts).
-    pub mesh_hz_per_rpm: [f64; 2],
+    /// The orders avoided (mesh harmonics from `optimize.harmonics`, else
+    /// `simulation.harmonics`; the other orders from `[analysis]`).
+    pub orders: ExcitationOrders,
+    /// Their rays for the base gearbox (design variables never change tooth counts).
+    pub excitations: Vec<Excitation>,
     pub margin: f64,
-    pub harmonics: u32,
+    /// `analysis.critical_energy`: the mesh strain-energy share from which a mode counts.
+    pub critical_energy: f64,
+    /// Whether each mode (ascending) is constrained: critical at the centre or a corner of
+    /// the design box ([`critical_modes`]).
+    pub critical_modes: Vec<bool>,
+}
+
+impl ResonanceAvoidance {
+    /// The margin of the constrained modes among `natural_hz`.
+    pub fn margin_of(&self, natural_hz: &[f64]) -> ResonanceMargin {
+        let counted = natural_hz
+            .iter()
+            .copied()
+            .enumerate()
+            .filter(|(j, _)| self.critical_modes.get(*j).copied().unwrap_or(true));
+        margin_of(counted, &self.excitations, self.range)
+    }
+}
+
+/// Which modes the resonance constraint holds: a mode counts when its mesh strain-energy
+/// share reaches `critical_energy` at the centre of the design box or at any corner (all
+/// corners up to [`search::MAX_CORNER_DIM`] variables, else the two ends of each axis). The
+/// share is not monotone, so a mode critical only inside the box would be missed; every
+/// mode counts when `critical_energy` is 0.
+pub fn critical_modes(
+    base: &GearboxParams,
+    variables: &[DesignVariable],
+    critical_energy: f64,
+) -> Result<Vec<bool>, String> {
+    let d = variables.len();
+    let mut points: Vec<Vec<f64>> = vec![vec![0.0; d]];
+    if d <= search::MAX_CORNER_DIM {
+        points.extend((0..1usize << d).map(|mask| {
+            (0..d)
+                .map(|j| if mask >> j & 1 == 1 { 1.0 } else { -1.0 })
+                .collect()
+        }));
+    } else {
+        for j in 0..d {
+            for end in [-1.0, 1.0] {
+                let mut u = vec![0.0; d];
+                u[j] = end;
+                points.push(u);
+            }
+        }
+    }
+    let mut critical = vec![false; crate::modal::MODE_COUNT];
+    for u in &points {
+        let mut p = base.clone();
+        for (v, x) in variables.iter().zip(u) {
+            p.set(v.key, v.from_scaled(*x));
+        }
+        let at = |e: String| format!("the design at scaled point {u:?}: {e}");
+        let gearbox = p.validate().map_err(|e| at(e.to_string()))?;
+        let modal = crate::modal::analyse(&gearbox).map_err(|e| at(e.to_string()))?;
+        for (c, m) in critical.iter_mut().zip(&modal.modes) {
+            *c |= m.strain_energy.mesh_total() >= critical_energy;
+        }
+    }
+    Ok(critical)
 }
 
 crate::named_enum! {

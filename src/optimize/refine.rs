@@ -4,10 +4,10 @@
 
 use serde::Serialize;
 
-use super::search::{search, Candidate, FrequencyModel, SearchError};
+use super::search::{search, Candidate, FrequencyModel, ResonanceFree, SearchError};
 use super::surrogate::{coefficient_count, fit_quadratic, fit_quality, FitError, FitQuality};
 use super::{Convexity, OptimizeSpec, Quadratic};
-use crate::campbell::{resonance_free_bands, resonance_margin, ResonanceMargin};
+use crate::campbell::{resonance_free_bands, ResonanceMargin};
 use crate::util::sampling::latin_hypercube;
 
 /// The true model: scaled design points to their metric (None for a run that did not
@@ -42,7 +42,8 @@ pub struct CandidateReport {
     /// |predicted - true| / |true|.
     pub relative_error: Option<f64>,
     pub natural_hz: Vec<f64>,
-    pub band_of_mode: Vec<usize>,
+    /// Band index of each mode (`None`: not critical, free).
+    pub band_of_mode: Vec<Option<usize>>,
     pub margin: ResonanceMargin,
 }
 
@@ -112,13 +113,7 @@ pub fn optimise(
 ) -> Result<Outcome, OptimiseError> {
     let d = spec.variables.len();
     let r = &spec.resonance;
-    let bands = resonance_free_bands(
-        r.mesh_hz_per_rpm,
-        r.range,
-        r.harmonics,
-        r.margin,
-        f64::INFINITY,
-    );
+    let bands = resonance_free_bands(&r.excitations, r.range, r.margin, f64::INFINITY);
     let linear = spec.scaled_constraints();
     let mut trust = TrustBox::unit(d);
     let (mut rounds, mut evaluations, mut best, mut converged) = (Vec::new(), 0, None, false);
@@ -135,7 +130,10 @@ pub fn optimise(
             &trust.lower,
             &trust.upper,
             &linear,
-            &bands,
+            &ResonanceFree {
+                bands: &bands,
+                critical: &r.critical_modes,
+            },
             &inside,
             freq,
         )
@@ -286,7 +284,7 @@ fn candidate_report(
         predicted,
         true_value: truth,
         relative_error: truth.map(|t| (predicted - t).abs() / t.abs()),
-        margin: resonance_margin(&c.natural_hz, r.mesh_hz_per_rpm, r.range, r.harmonics),
+        margin: r.margin_of(&c.natural_hz),
         natural_hz: c.natural_hz.clone(),
         band_of_mode: c.band_of_mode.clone(),
     }

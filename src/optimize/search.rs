@@ -1,8 +1,9 @@
 //! Minimising a convex surrogate over the resonance-free design set.
 //!
-//! "Every natural frequency at least a margin from every mesh harmonic" is a union of
-//! pieces: each mode sits in one of the resonance-free frequency bands
-//! ([`crate::campbell::resonance_free_bands`]). Fixing a band for every mode makes the set
+//! "Every critical natural frequency at least a margin from every excitation" is a union of
+//! pieces: each critical mode sits in one of the resonance-free frequency bands
+//! ([`crate::campbell::resonance_free_bands`]); a mode that is not critical is free.
+//! Fixing a band for every critical mode makes the set
 //! (nearly) convex, since the natural frequencies vary smoothly and monotonically with
 //! stiffness. Each such piece is solved by sequential linear constraints: the frequencies are
 //! linearised at the iterate (exact modal analysis, central differences), the convex QP is
@@ -23,6 +24,8 @@ pub const SLP_MAX_ITERATIONS: usize = 40;
 const JACOBIAN_STEP: f64 = 1e-5;
 /// The iteration ends when the step (infinity norm, scaled units) is below this.
 const STEP_TOLERANCE: f64 = 1e-8;
+/// The "band" of a mode the resonance constraint does not hold: every frequency.
+const FREE: [f64; 2] = [0.0, f64::INFINITY];
 /// Band edges are tightened by this relative amount in the linearised problem, so that the
 /// exact frequencies of its solution sit inside the band.
 const BAND_INSET: f64 = 1e-7;
@@ -50,8 +53,8 @@ pub struct Piece<'a> {
 pub struct Candidate {
     pub u: Vec<f64>,
     pub predicted: f64,
-    /// Band index of each mode.
-    pub band_of_mode: Vec<usize>,
+    /// Band index of each mode (`None`: not critical, free).
+    pub band_of_mode: Vec<Option<usize>>,
     pub natural_hz: Vec<f64>,
     pub iterations: usize,
 }
@@ -95,6 +98,9 @@ pub fn solve_piece(piece: &Piece, start: &[f64], freq: &FrequencyModel) -> Optio
             qp.push_le(row, *b);
         }
         for (m, [lo, hi]) in piece.bands.iter().enumerate() {
+            if *lo <= 0.0 && hi.is_infinite() {
+                continue;
+            }
             // lo <= f_m + J_m (x - u) <= hi, edges inset.
             let row: Vec<f64> = jac.row(m).iter().copied().collect();
             let ju: f64 = row.iter().zip(&u).map(|(a, b)| a * b).sum();
@@ -207,15 +213,25 @@ pub fn frequency_ranges(
     Some(ranges)
 }
 
-/// Band assignments: for each mode a band its range reaches, non-decreasing with mode order
-/// (frequencies are ascending and bands disjoint). None when there are more than
+/// Band assignments: for each critical mode a band its range reaches, non-decreasing with
+/// mode order among the critical modes (frequencies are ascending and bands disjoint);
+/// `None` for a mode that is not critical. None when there are more than
 /// [`MAX_BAND_COMBINATIONS`].
-pub fn band_assignments(ranges: &[[f64; 2]], bands: &[[f64; 2]]) -> Option<Vec<Vec<usize>>> {
-    let reachable: Vec<Vec<usize>> = ranges
+pub fn band_assignments(
+    ranges: &[[f64; 2]],
+    bands: &[[f64; 2]],
+    critical: &[bool],
+) -> Option<Vec<Vec<Option<usize>>>> {
+    let reachable: Vec<Vec<Option<usize>>> = ranges
         .iter()
-        .map(|[lo, hi]| {
+        .enumerate()
+        .map(|(m, [lo, hi])| {
+            if !critical.get(m).copied().unwrap_or(true) {
+                return vec![None];
+            }
             (0..bands.len())
                 .filter(|&b| bands[b][1] >= *lo && bands[b][0] <= *hi)
+                .map(Some)
                 .collect()
         })
         .collect();
@@ -223,16 +239,17 @@ pub fn band_assignments(ranges: &[[f64; 2]], bands: &[[f64; 2]]) -> Option<Vec<V
     let mut current = Vec::new();
     fn walk(
         m: usize,
-        reachable: &[Vec<usize>],
-        current: &mut Vec<usize>,
-        out: &mut Vec<Vec<usize>>,
+        reachable: &[Vec<Option<usize>>],
+        current: &mut Vec<Option<usize>>,
+        out: &mut Vec<Vec<Option<usize>>>,
     ) -> bool {
         if m == reachable.len() {
             out.push(current.clone());
             return out.len() <= MAX_BAND_COMBINATIONS;
         }
+        let last = current.iter().rev().find_map(|b| *b);
         for &b in &reachable[m] {
-            if current.last().is_some_and(|&prev| b < prev) {
+            if b.zip(last).is_some_and(|(b, prev)| b < prev) {
                 continue;
             }
             current.push(b);
@@ -265,20 +282,29 @@ pub enum SearchError {
     TooManyPieces,
 }
 
-/// Minimises `surrogate` over the box, the linear rows and the resonance-free `bands`, one
-/// piece per band assignment; `starts` are design points to begin from (the best of them
-/// inside a piece is used, else the box centre).
+/// The resonance-free set a search keeps to.
+pub struct ResonanceFree<'a> {
+    /// Resonance-free frequency bands, Hz, ascending.
+    pub bands: &'a [[f64; 2]],
+    /// Whether each mode (ascending) must sit in a band; a mode beyond the list must.
+    pub critical: &'a [bool],
+}
+
+/// Minimises `surrogate` over the box, the linear rows and the resonance-free set, one piece
+/// per band assignment; `starts` are design points to begin from (the best of them inside a
+/// piece is used, else the box centre).
 pub fn search(
     surrogate: &Quadratic,
     lower: &[f64],
     upper: &[f64],
     linear: &[(Vec<f64>, f64)],
-    bands: &[[f64; 2]],
+    free: &ResonanceFree,
     starts: &[Vec<f64>],
     freq: &FrequencyModel,
 ) -> Result<SearchOutcome, SearchError> {
     let ranges = frequency_ranges(lower, upper, freq).ok_or(SearchError::NoFrequencies)?;
-    let assignments = band_assignments(&ranges, bands).ok_or(SearchError::TooManyPieces)?;
+    let assignments =
+        band_assignments(&ranges, free.bands, free.critical).ok_or(SearchError::TooManyPieces)?;
     let centre: Vec<f64> = (0..lower.len())
         .map(|j| 0.5 * (lower[j] + upper[j]))
         .collect();
@@ -293,7 +319,10 @@ pub fn search(
             lower,
             upper,
             linear,
-            bands: assignment.iter().map(|&b| bands[b]).collect(),
+            bands: assignment
+                .iter()
+                .map(|b| b.map_or(FREE, |b| free.bands[b]))
+                .collect(),
         };
         // Begin inside the piece when a known point is there (lowest surrogate first).
         let start = start_freqs

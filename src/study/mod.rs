@@ -5,6 +5,7 @@
 
 mod axes;
 mod error;
+mod intervals_section;
 mod parse;
 mod raw;
 mod sections;
@@ -243,6 +244,9 @@ pub struct AnalysisSettings {
     /// Share of a mode's strain energy in the meshes, 0-1, from which the mode counts for the
     /// critical resonance margin (default [`DEFAULT_CRITICAL_ENERGY`]; 0 counts every mode).
     pub critical_energy: f64,
+    /// The excitations of the resonance margins: mesh harmonics 1..=`simulation.harmonics`,
+    /// plus `shaft_orders`, `sidebands` and `tooth_repeat` (default none of these).
+    pub orders: crate::campbell::ExcitationOrders,
 }
 
 /// Default `analysis.critical_energy`.
@@ -257,6 +261,7 @@ impl Default for AnalysisSettings {
             samples_per_period: 512,
             response_points: 0,
             critical_energy: DEFAULT_CRITICAL_ENERGY,
+            orders: crate::campbell::ExcitationOrders::default(),
         }
     }
 }
@@ -281,6 +286,8 @@ pub struct Study {
     pub analysis: AnalysisSettings,
     /// The `[optimize]` section, if any.
     pub optimize: Option<OptimizeSpec>,
+    /// The `[intervals]` section, if any: answered at the base design by `gearsweep run`.
+    pub intervals: Option<crate::intervals::IntervalSpec>,
     pub output: OutputSettings,
 }
 

@@ -50,8 +50,8 @@ pub fn parse_study_with(text: &str, read: FileReader) -> Result<Study, StudyErro
     let simulation = simulation_options(&src, raw.simulation.as_ref())?
         .validate()
         .map_err(|e| simulation_error(&src, &e))?;
-    let analysis = analysis(&src, raw.analysis.as_ref())?;
     let harmonics = simulation.options().harmonics;
+    let analysis = analysis(&src, raw.analysis.as_ref(), harmonics)?;
     let optimize = optimize(
         &src,
         raw.optimize.as_ref(),
@@ -60,6 +60,8 @@ pub fn parse_study_with(text: &str, read: FileReader) -> Result<Study, StudyErro
         harmonics,
         &analysis,
     )?;
+    let intervals =
+        super::intervals_section::intervals(&src, raw.intervals.as_ref(), &base, &analysis)?;
     let output = output(&src, raw.output.as_ref(), &name, analysis.steady_state)?;
     let base_modes = base
         .validate()
@@ -77,6 +79,7 @@ pub fn parse_study_with(text: &str, read: FileReader) -> Result<Study, StudyErro
         simulation,
         analysis,
         optimize,
+        intervals,
         output,
     })
 }

@@ -19,7 +19,27 @@ pub struct RawStudy {
     pub simulation: Option<RawSimulation>,
     pub analysis: Option<Spanned<RawAnalysis>>,
     pub optimize: Option<Spanned<RawOptimize>>,
+    pub intervals: Option<Spanned<RawIntervals>>,
     pub output: Option<RawOutput>,
+}
+
+/// `[intervals]`: safe intervals of stiffnesses and inertias at the base design (a margin
+/// map for two keys), written next to the dataset.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawIntervals {
+    /// Keys whose intervals are found, each with the others held.
+    #[serde(default)]
+    pub vary: Vec<Spanned<String>>,
+    /// Searched range [min, max] per key (default base / 4 to base x 4).
+    #[serde(default)]
+    pub range: BTreeMap<String, [f64; 2]>,
+    /// Required relative margin, 0-1 (default 0.05).
+    pub margin: Option<f64>,
+    /// Relative tolerance of every interval end and map boundary point (default 1e-6).
+    pub tolerance: Option<f64>,
+    /// Grid points per axis of the two-key map (default 41).
+    pub map_points: Option<u64>,
 }
 
 /// `[study]`: name, description and the master seed.
@@ -166,6 +186,12 @@ pub struct RawAnalysis {
     pub response_points: Option<Spanned<u64>>,
     /// Mesh strain-energy share from which a mode is critical, 0-1 (default 0.1).
     pub critical_energy: Option<Spanned<f64>>,
+    /// Shaft orders 1..=N of every shaft among the margin's excitations (default 0: none).
+    pub shaft_orders: Option<Spanned<u32>>,
+    /// Sidebands h f_m +- k f_r, k = 1..=N, among the excitations (default 0: none).
+    pub sidebands: Option<Spanned<u32>>,
+    /// The tooth-repeat frequencies among the excitations (default false).
+    pub tooth_repeat: Option<bool>,
 }
 
 /// `[optimize]`: the surrogate, the constraints and the closed loop.

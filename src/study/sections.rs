@@ -6,11 +6,11 @@ use super::error::StudyError;
 use super::raw::{RawAnalysis, RawConstraint, RawOptimize};
 use super::source::Source;
 use super::{AnalysisSettings, Axis, AxisDomain, Stability, SteadyState};
-use crate::campbell::{mesh_hz_per_rpm, SpeedRange};
+use crate::campbell::{excitations, SpeedRange, MAX_ORDERS};
 use crate::model::{GearboxParams, ParamKey, Requirement};
 use crate::optimize::{
-    Convexity, DesignVariable, LinearConstraint, Metric, OptimizeSpec, ResonanceAvoidance,
-    Transform,
+    critical_modes, Convexity, DesignVariable, LinearConstraint, Metric, OptimizeSpec,
+    ResonanceAvoidance, Transform,
 };
 use crate::row::amplitude_names;
 use crate::util::named::{Named, UnknownName};
@@ -48,11 +48,15 @@ fn named<T: Named>(
     })
 }
 
+/// `[analysis]`; `harmonics` (`simulation.harmonics`) are the mesh harmonics among the
+/// margin's excitations.
 pub(super) fn analysis(
     src: &Source,
     raw: Option<&Spanned<RawAnalysis>>,
+    harmonics: u32,
 ) -> Result<AnalysisSettings, StudyError> {
     let mut a = AnalysisSettings::default();
+    a.orders.mesh_harmonics = harmonics;
     let Some(raw) = raw else { return Ok(a) };
     let r = raw.get_ref();
     a.steady_state = named(
@@ -102,6 +106,17 @@ pub(super) fn analysis(
         a.critical_energy = crate::campbell::check_critical_energy(*e.get_ref())
             .map_err(|why| src.err(Some(e.span()), "analysis.critical_energy", why))?;
     }
+    let count = |raw: Option<&Spanned<u32>>, key: &str| -> Result<u32, StudyError> {
+        let Some(n) = raw else { return Ok(0) };
+        if *n.get_ref() > MAX_ORDERS {
+            let why = format!("{} is above {MAX_ORDERS}", n.get_ref());
+            return Err(src.err(Some(n.span()), key, why));
+        }
+        Ok(*n.get_ref())
+    };
+    a.orders.shaft_orders = count(r.shaft_orders.as_ref(), "analysis.shaft_orders")?;
+    a.orders.sidebands = count(r.sidebands.as_ref(), "analysis.sidebands")?;
+    a.orders.tooth_repeat = r.tooth_repeat.unwrap_or(false);
     Ok(a)
 }
 
@@ -128,7 +143,7 @@ pub(super) fn optimize(
         ));
     }
     let variables = design_variables(&at, r.variables.as_deref(), axes)?;
-    let resonance = resonance(&at, r, base, harmonics, analysis)?;
+    let resonance = resonance(&at, r, base, harmonics, analysis, &variables)?;
     let constraints = r
         .constraint
         .iter()
@@ -296,6 +311,7 @@ fn resonance(
     base: &GearboxParams,
     harmonics: u32,
     analysis: &AnalysisSettings,
+    variables: &[DesignVariable],
 ) -> Result<ResonanceAvoidance, StudyError> {
     let range = match (&r.speed_range_rpm, analysis.speed_range) {
         (Some(s), _) => speed_range(at.src, s, "optimize.speed_range_rpm")?,
@@ -312,16 +328,21 @@ fn resonance(
         ));
     }
     let gearbox = base.validate().map_err(|e| at.err("base", e.to_string()))?;
-    let harmonics = match r.harmonics {
-        Some(0) => return Err(at.err("harmonics", "must be at least 1".into())),
-        Some(h) => h,
+    let mut orders = analysis.orders;
+    orders.mesh_harmonics = match r.harmonics {
+        Some(h) if (1..=MAX_ORDERS).contains(&h) => h,
+        Some(h) => return Err(at.err("harmonics", format!("{h}: give 1 to {MAX_ORDERS}"))),
         None => harmonics,
     };
+    let critical_modes = critical_modes(base, variables, analysis.critical_energy)
+        .map_err(|why| at.err("variables", why))?;
     Ok(ResonanceAvoidance {
         range,
-        mesh_hz_per_rpm: mesh_hz_per_rpm(&gearbox),
+        excitations: excitations(&gearbox, &orders),
+        orders,
         margin,
-        harmonics,
+        critical_energy: analysis.critical_energy,
+        critical_modes,
     })
 }
 

@@ -1,4 +1,5 @@
-//! Resonance over an operating speed range: the Campbell diagram, its crossing speeds, the
+//! Resonance over an operating speed range: the excitations (mesh harmonics, shaft orders,
+//! sidebands, tooth repeat), the Campbell diagram, its crossing speeds, the
 //! resonance margin, and the resonance-free frequency bands a natural frequency may sit in.
 //!
 //! In this torsional model the natural frequencies do not depend on speed (no gyroscopic
@@ -9,8 +10,12 @@
 
 use serde::Serialize;
 
+pub mod excitation;
+
+pub use excitation::{excitations, Excitation, ExcitationOrders, OrdersError, MAX_ORDERS};
+
 use crate::modal::ModalAnalysis;
-use crate::model::{harmonic_name, CharacteristicFrequencies, Gearbox};
+use crate::model::{CharacteristicFrequencies, Gearbox};
 
 /// The driver's operating speed range, rpm. A single speed is `min_rpm == max_rpm`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -52,30 +57,44 @@ pub fn mesh_hz_per_rpm(gearbox: &Gearbox) -> [f64; 2] {
     [cf.mesh_hz[0] / rpm, cf.mesh_hz[1] / rpm]
 }
 
-/// The smallest relative distance between a natural frequency and a mesh harmonic's sweep
-/// [h f_mi(min_rpm), h f_mi(max_rpm)] (0 when the harmonic crosses the mode in the range):
-/// |f_n - f| / f to the nearer end. At a single speed, |f_n - h f_m| / (h f_m).
+/// The smallest relative distance between a natural frequency and an excitation's sweep
+/// [f(min_rpm), f(max_rpm)] (0 when the excitation crosses the mode in the range):
+/// |f_n - f| / f to the nearer end. At a single speed, |f_n - f| / f.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ResonanceMargin {
     pub margin: f64,
-    /// The mode (1-based) and harmonic it is to.
+    /// The mode (1-based, 0 when no mode counts) and the excitation order it is to.
     pub mode: usize,
-    pub harmonic: String,
+    pub order: String,
 }
 
-/// The resonance margin of `natural_hz` over `range`, mesh harmonics 1..=`harmonics`.
+impl ResonanceMargin {
+    /// No mode counted: an infinite margin.
+    pub fn none() -> ResonanceMargin {
+        ResonanceMargin {
+            margin: f64::INFINITY,
+            mode: 0,
+            order: String::new(),
+        }
+    }
+
+    /// Not computed (a failed variant): NaN.
+    pub fn missing() -> ResonanceMargin {
+        ResonanceMargin {
+            margin: f64::NAN,
+            mode: 0,
+            order: String::new(),
+        }
+    }
+}
+
+/// The resonance margin of `natural_hz` over `range` from every excitation.
 pub fn resonance_margin(
     natural_hz: &[f64],
-    slopes: [f64; 2],
+    excitations: &[Excitation],
     range: SpeedRange,
-    harmonics: u32,
 ) -> ResonanceMargin {
-    margin_of(
-        natural_hz.iter().copied().enumerate(),
-        slopes,
-        range,
-        harmonics,
-    )
+    margin_of(natural_hz.iter().copied().enumerate(), excitations, range)
 }
 
 /// The critical resonance margin: [`resonance_margin`] over only the modes that hold at
@@ -85,9 +104,8 @@ pub fn resonance_margin(
 /// with mode 0, when no mode is critical; `critical_energy = 0` gives the plain margin.
 pub fn critical_margin(
     modal: &ModalAnalysis,
-    slopes: [f64; 2],
+    excitations: &[Excitation],
     range: SpeedRange,
-    harmonics: u32,
     critical_energy: f64,
 ) -> ResonanceMargin {
     let critical = modal
@@ -96,7 +114,7 @@ pub fn critical_margin(
         .enumerate()
         .filter(|(_, m)| m.strain_energy.mesh_total() >= critical_energy)
         .map(|(j, m)| (j, m.natural_frequency_hz));
-    margin_of(critical, slopes, range, harmonics)
+    margin_of(critical, excitations, range)
 }
 
 /// `critical_energy` when it is a share of the strain energy, [0, 1]; else what to do.
@@ -108,62 +126,64 @@ pub fn check_critical_energy(share: f64) -> Result<f64, String> {
     }
 }
 
+/// The frequencies [lo, hi] an excitation sweeps over `range`, Hz.
+pub fn swept(excitation: &Excitation, range: SpeedRange) -> [f64; 2] {
+    [
+        excitation.hz_per_rpm * range.min_rpm,
+        excitation.hz_per_rpm * range.max_rpm,
+    ]
+}
+
 /// The margin over (0-based mode index, natural frequency) pairs.
-fn margin_of(
+pub fn margin_of(
     modes: impl Iterator<Item = (usize, f64)>,
-    slopes: [f64; 2],
+    excitations: &[Excitation],
     range: SpeedRange,
-    harmonics: u32,
 ) -> ResonanceMargin {
-    let mut best = ResonanceMargin {
-        margin: f64::INFINITY,
-        mode: 0,
-        harmonic: String::new(),
-    };
+    let mut best = ResonanceMargin::none();
     for (j, f_n) in modes {
-        for (i, slope) in slopes.iter().enumerate() {
-            for h in 1..=harmonics {
-                let lo = f64::from(h) * slope * range.min_rpm;
-                let hi = f64::from(h) * slope * range.max_rpm;
-                let margin = if f_n < lo {
-                    (lo - f_n) / lo
-                } else if f_n > hi {
-                    (f_n - hi) / hi
-                } else {
-                    0.0
+        for e in excitations {
+            let [lo, hi] = swept(e, range);
+            let margin = if f_n < lo {
+                (lo - f_n) / lo
+            } else if f_n > hi {
+                (f_n - hi) / hi
+            } else {
+                0.0
+            };
+            if margin < best.margin {
+                best = ResonanceMargin {
+                    margin,
+                    mode: j + 1,
+                    order: e.order.clone(),
                 };
-                if margin < best.margin {
-                    best = ResonanceMargin {
-                        margin,
-                        mode: j + 1,
-                        harmonic: harmonic_name(h, &format!("f_m{}", i + 1)),
-                    };
-                }
             }
         }
     }
     best
 }
 
+/// The frequencies (Hz) a natural frequency must stay out of to keep `margin` from an
+/// excitation over `range`: ((1 - margin) f(min rpm), (1 + margin) f(max rpm)), the margin's
+/// own definition.
+pub fn forbidden_band(excitation: &Excitation, range: SpeedRange, margin: f64) -> [f64; 2] {
+    let [lo, hi] = swept(excitation, range);
+    [((1.0 - margin) * lo).max(0.0), (1.0 + margin) * hi]
+}
+
 /// Frequency intervals [lo, hi] (Hz) inside [0, f_max] where a natural frequency keeps at
-/// least `margin` from every mesh harmonic over `range`: the complement of the union of
-/// ((1 - margin) h f_mi(min), (1 + margin) h f_mi(max)). Ascending, disjoint; the last ends at
-/// `f_max`.
+/// least `margin` from every excitation over `range`: the complement of the union of the
+/// [`forbidden_band`]s. Ascending, disjoint; the last ends at `f_max`.
 pub fn resonance_free_bands(
-    slopes: [f64; 2],
+    excitations: &[Excitation],
     range: SpeedRange,
-    harmonics: u32,
     margin: f64,
     f_max: f64,
 ) -> Vec<[f64; 2]> {
-    let mut forbidden: Vec<[f64; 2]> = Vec::new();
-    for slope in slopes {
-        for h in 1..=harmonics {
-            let lo = (1.0 - margin) * f64::from(h) * slope * range.min_rpm;
-            let hi = (1.0 + margin) * f64::from(h) * slope * range.max_rpm;
-            forbidden.push([lo.max(0.0), hi]);
-        }
-    }
+    let mut forbidden: Vec<[f64; 2]> = excitations
+        .iter()
+        .map(|e| forbidden_band(e, range, margin))
+        .collect();
     forbidden.sort_by(|a, b| a[0].total_cmp(&b[0]));
     let mut bands = Vec::new();
     let mut start = 0.0;
@@ -217,23 +237,27 @@ pub struct CampbellDiagram {
     pub nominal_rpm: f64,
     /// Elastic natural frequencies (speed-independent), Hz.
     pub natural_hz: Vec<f64>,
-    /// Slopes of the mesh rays [f_m1, f_m2], Hz/rpm.
+    /// Slopes of the mesh rays [f_m1, f_m2], Hz/rpm (the parametric crossings' excitations).
     pub mesh_hz_per_rpm: [f64; 2],
-    pub harmonics: u32,
+    pub orders: ExcitationOrders,
+    /// Every ray: the excitations of `orders`.
+    pub excitations: Vec<Excitation>,
     /// Crossings inside the range, by speed.
     pub crossings: Vec<Crossing>,
-    /// Resonance margin over the range.
+    /// Resonance margin over the range, every mode counted.
     pub margin: ResonanceMargin,
 }
 
-/// The Campbell diagram of `gearbox` (natural frequencies `natural_hz`) over `range`.
+/// The Campbell diagram of `gearbox` (natural frequencies `natural_hz`) over `range`: direct
+/// crossings with every excitation of `orders`, parametric ones with the mesh frequencies.
 pub fn campbell(
     gearbox: &Gearbox,
     natural_hz: &[f64],
     range: SpeedRange,
-    harmonics: u32,
+    orders: ExcitationOrders,
 ) -> CampbellDiagram {
     let slopes = mesh_hz_per_rpm(gearbox);
+    let rays = excitations(gearbox, &orders);
     let mut crossings = Vec::new();
     let mut push = |kind, description: String, modes: Vec<usize>, freq_hz: f64, per_rpm: f64| {
         let speed_rpm = freq_hz / per_rpm;
@@ -247,20 +271,15 @@ pub fn campbell(
             });
         }
     };
+    for (j, &f_n) in natural_hz.iter().enumerate() {
+        for e in &rays {
+            let d = format!("{} = f_n{}", e.order, j + 1);
+            push(CrossingKind::Direct, d, vec![j + 1], f_n, e.hz_per_rpm);
+        }
+    }
     for (i, &slope) in slopes.iter().enumerate() {
         let fm = format!("f_m{}", i + 1);
         for (j, &f_n) in natural_hz.iter().enumerate() {
-            for h in 1..=harmonics {
-                let name = harmonic_name(h, &fm);
-                let d = format!("{name} = f_n{}", j + 1);
-                push(
-                    CrossingKind::Direct,
-                    d,
-                    vec![j + 1],
-                    f_n,
-                    f64::from(h) * slope,
-                );
-            }
             let d = format!("{fm} = 2f_n{}", j + 1);
             push(CrossingKind::Parametric, d, vec![j + 1], 2.0 * f_n, slope);
             for (k, &f_k) in natural_hz.iter().enumerate().skip(j + 1) {
@@ -281,8 +300,9 @@ pub fn campbell(
         nominal_rpm: gearbox.driver_speed() * 60.0 / std::f64::consts::TAU,
         natural_hz: natural_hz.to_vec(),
         mesh_hz_per_rpm: slopes,
-        harmonics,
-        margin: resonance_margin(natural_hz, slopes, range, harmonics),
+        orders,
+        margin: resonance_margin(natural_hz, &rays, range),
+        excitations: rays,
         crossings,
     }
 }

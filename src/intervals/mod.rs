@@ -1,6 +1,7 @@
 //! Safe intervals of one design parameter: the values of a stiffness or inertia, the others
-//! held, for which every critical mode keeps the requested margin from every mesh harmonic
-//! over the speed range.
+//! held, for which every critical mode keeps the requested margin from every excitation
+//! (mesh harmonics, and the shaft orders, sidebands and tooth repeat asked for) over the
+//! speed range.
 //!
 //! Exact, not sampled: adding stiffness adds a positive semi-definite term to K, so every
 //! natural frequency (in rank order) is non-decreasing in a stiffness, and adding inertia
@@ -13,15 +14,21 @@
 
 use serde::Serialize;
 
-use crate::campbell::{critical_margin, mesh_hz_per_rpm, ResonanceMargin, SpeedRange};
+use crate::campbell::{
+    critical_margin, excitations, forbidden_band, ExcitationOrders, ResonanceMargin, SpeedRange,
+};
 use crate::modal::{self, ModalAnalysis};
-use crate::model::{harmonic_name, GearboxParams, ParamKey};
+use crate::model::{GearboxParams, ParamKey};
 
 /// Samples of the mesh strain-energy share along each forbidden piece (the share is
 /// smooth; a change of criticality between samples closer than this is not resolved).
 const SHARE_SAMPLES: usize = 32;
 /// Bisection steps cap (the interval halves each step in log space).
 const MAX_BISECTIONS: usize = 200;
+
+pub mod map;
+
+pub use map::{margin_map, Limit, MapRequest, MarginMap, DEFAULT_MAP_POINTS, MAX_MAP_POINTS};
 
 /// How the natural frequencies move with the varied key.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -55,8 +62,8 @@ pub struct IntervalRequest {
     pub speed_range: SpeedRange,
     /// Required relative margin between a natural frequency and an excitation, 0-1.
     pub margin: f64,
-    /// Mesh harmonics 1..=harmonics of both meshes are the excitations.
-    pub harmonics: u32,
+    /// The excitations (mesh harmonics, shaft orders, sidebands, tooth repeat).
+    pub orders: ExcitationOrders,
     /// Mesh strain-energy share from which a mode counts (0: every mode).
     pub critical_energy: f64,
     /// Relative tolerance of every interval end (on the key's value).
@@ -94,6 +101,8 @@ pub enum IntervalError {
     NotMonotone { key: String },
     #[error("{key}: the range {min}:{max} is not an increasing range of positive values")]
     BadRange { key: String, min: f64, max: f64 },
+    #[error("{key} is given twice: a margin map needs two different keys")]
+    SameKeys { key: String },
     #[error("{key} = {value}: {reason}")]
     Model {
         key: String,
@@ -127,15 +136,11 @@ fn base_value(base: &GearboxParams, key: ParamKey) -> f64 {
         .expect("a stiffness or inertia key has a value")
 }
 
-/// The safe and forbidden intervals of `request.key` for the gearbox `base`.
-pub fn intervals(
-    base: &GearboxParams,
-    request: &IntervalRequest,
-) -> Result<KeyIntervals, IntervalError> {
-    let key = request.key;
+/// How the frequencies move with `key`, when it is a key intervals are found for and `range`
+/// is an increasing range of positive values.
+fn check_key(key: ParamKey, [lo, hi]: [f64; 2]) -> Result<Monotonicity, IntervalError> {
     let monotonicity =
         Monotonicity::of(key).ok_or_else(|| IntervalError::NotMonotone { key: key.name() })?;
-    let [lo, hi] = request.range;
     if !(lo > 0.0 && hi > lo && hi.is_finite()) {
         return Err(IntervalError::BadRange {
             key: key.name(),
@@ -143,13 +148,30 @@ pub fn intervals(
             max: hi,
         });
     }
+    Ok(monotonicity)
+}
+
+/// The safe and forbidden intervals of `request.key` for the gearbox `base`.
+pub fn intervals(
+    base: &GearboxParams,
+    request: &IntervalRequest,
+) -> Result<KeyIntervals, IntervalError> {
+    let key = request.key;
+    let monotonicity = check_key(key, request.range)?;
+    let [lo, hi] = request.range;
     let gearbox = base.validate().map_err(|e| IntervalError::Model {
         key: key.name(),
         value: base_value(base, key),
         reason: e.to_string(),
     })?;
-    let slopes = mesh_hz_per_rpm(&gearbox);
-    let bands = forbidden_bands(slopes, request);
+    let rays = excitations(&gearbox, &request.orders);
+    let bands: Vec<(String, f64, f64)> = rays
+        .iter()
+        .map(|e| {
+            let [lo, hi] = forbidden_band(e, request.speed_range, request.margin);
+            (e.order.clone(), lo, hi)
+        })
+        .collect();
     let frequency = |v: f64, j: usize| -> Result<f64, IntervalError> {
         Ok(modes_at(base, key, v)?.modes[j].natural_frequency_hz)
     };
@@ -198,9 +220,8 @@ pub fn intervals(
     })?;
     let base_margin = critical_margin(
         &base_modes,
-        slopes,
+        &rays,
         request.speed_range,
-        request.harmonics,
         request.critical_energy,
     );
     Ok(KeyIntervals {
@@ -211,24 +232,6 @@ pub fn intervals(
         safe,
         forbidden,
     })
-}
-
-/// (excitation name, lowest, highest) frequencies a natural frequency must stay outside:
-/// ((1 - m) h f_mi(min rpm), (1 + m) h f_mi(max rpm)), the margin's own definition
-/// ([`crate::campbell::resonance_margin`]).
-fn forbidden_bands(slopes: [f64; 2], r: &IntervalRequest) -> Vec<(String, f64, f64)> {
-    let mut bands = Vec::new();
-    for (i, slope) in slopes.iter().enumerate() {
-        for h in 1..=r.harmonics {
-            let s = f64::from(h) * slope;
-            bands.push((
-                harmonic_name(h, &format!("f_m{}", i + 1)),
-                (1.0 - r.margin) * s * r.speed_range.min_rpm,
-                (1.0 + r.margin) * s * r.speed_range.max_rpm,
-            ));
-        }
-    }
-    bands
 }
 
 /// The key value in `[lo, hi]` where the monotone `f(v)` crosses `target`, by bisection in
@@ -341,4 +344,77 @@ fn complement(pieces: &[ForbiddenInterval], [lo, hi]: [f64; 2]) -> Vec<[f64; 2]>
         safe.push([cursor, hi]);
     }
     safe
+}
+
+/// The default search range of a key: this factor below and above its base value.
+pub const DEFAULT_SPAN: f64 = 4.0;
+
+/// The default search range of `key` around `base`: base / [`DEFAULT_SPAN`] to base x it.
+pub fn default_range(base: &GearboxParams, key: ParamKey) -> [f64; 2] {
+    let v = base_value(base, key);
+    [v / DEFAULT_SPAN, v * DEFAULT_SPAN]
+}
+
+/// A whole question: the intervals of one or more keys, each with the others held, and for
+/// exactly two keys the margin map over the pair. Made by `gearsweep intervals` or a study's
+/// `[intervals]` section.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct IntervalSpec {
+    /// The keys and their searched ranges, in their units.
+    pub keys: Vec<(ParamKey, [f64; 2])>,
+    pub speed_range: SpeedRange,
+    /// Required relative margin, 0-1.
+    pub margin: f64,
+    pub orders: ExcitationOrders,
+    /// Mesh strain-energy share from which a mode counts (0: every mode).
+    pub critical_energy: f64,
+    /// Relative tolerance of every interval end and boundary point.
+    pub tolerance: f64,
+    /// Grid points per axis of the two-key map.
+    pub map_points: usize,
+}
+
+/// The answer to an [`IntervalSpec`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct IntervalAnswer {
+    pub intervals: Vec<KeyIntervals>,
+    /// The margin map, for exactly two keys.
+    pub map: Option<MarginMap>,
+}
+
+/// Answers `spec` for the gearbox `base`.
+pub fn answer(base: &GearboxParams, spec: &IntervalSpec) -> Result<IntervalAnswer, IntervalError> {
+    let intervals = spec
+        .keys
+        .iter()
+        .map(|&(key, range)| {
+            let request = IntervalRequest {
+                key,
+                range,
+                speed_range: spec.speed_range,
+                margin: spec.margin,
+                orders: spec.orders,
+                critical_energy: spec.critical_energy,
+                tolerance: spec.tolerance,
+            };
+            self::intervals(base, &request)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let map = match spec.keys.as_slice() {
+        [(kx, rx), (ky, ry)] => Some(margin_map(
+            base,
+            &MapRequest {
+                keys: [*kx, *ky],
+                ranges: [*rx, *ry],
+                points: spec.map_points,
+                speed_range: spec.speed_range,
+                margin: spec.margin,
+                orders: spec.orders,
+                critical_energy: spec.critical_energy,
+                tolerance: spec.tolerance,
+            },
+        )?),
+        _ => None,
+    };
+    Ok(IntervalAnswer { intervals, map })
 }
