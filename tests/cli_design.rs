@@ -179,6 +179,58 @@ fn optimize_writes_the_optimum_its_candidates_and_a_plot() {
 }
 
 #[test]
+fn the_kriging_path_keeps_the_best_known_design_and_compares_with_a_brute_force() {
+    let dir = scratch("kriging");
+    let study = optimisation_study(&dir, true);
+    let mut text = std::fs::read_to_string(&study).unwrap();
+    text.push_str("\n");
+    let text = text.replace(
+        "refine_samples = 20\n",
+        "refine_samples = 20\nbatch = 3\nmax_evaluations = 6\n",
+    );
+    std::fs::write(&study, text).unwrap();
+    let s = study.to_str().unwrap();
+    let o = gearsweep(&["run", s, "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let bad = gearsweep(&["optimize", s, "--surrogate", "gp", "--quiet"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(stderr(&bad).contains("--surrogate") && stderr(&bad).contains("kriging"));
+    // The study's own dataset as the "brute force": the answer can only match or beat its
+    // best feasible run, since the loop keeps every known design.
+    let data = dir.join("data");
+    let o = gearsweep(&[
+        "optimize",
+        s,
+        "--surrogate",
+        "kriging",
+        "--compare",
+        data.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = data.join("optimize");
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("optimum.json")).unwrap()).unwrap();
+    assert_eq!(v["surrogate"], "kriging");
+    assert_eq!(v["stop"], "budget");
+    assert_eq!(v["kriging_rounds"].as_array().unwrap().len(), 2);
+    let gap = v["brute_force"]["gap_percent"].as_f64().unwrap();
+    assert!(gap <= 1e-9, "the answer is never worse than a known feasible run: {gap}");
+    assert_eq!(v["brute_force"]["loop_evaluations"], 6);
+    let rec = &v["recommended"];
+    assert!(rec["resonance_margin"]["margin"].as_f64().unwrap() >= 0.04 - 1e-9);
+    let mesh = rec["design"]["mesh.stiffness"].as_f64().unwrap();
+    assert!(mesh <= 8.0e6 * (1.0 + 1e-9), "budget holds: {mesh}");
+    for png in ["history.png", "parity.png"] {
+        assert_eq!(&std::fs::read(out.join(png)).unwrap()[1..4], b"PNG", "{png}");
+    }
+    // A folder that is not a dataset: exit 2 before any run.
+    let o = gearsweep(&["optimize", s, "--compare", dir.to_str().unwrap(), "--quiet"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--compare"), "{}", stderr(&o));
+}
+
+#[test]
 fn optimize_needs_its_section() {
     let dir = scratch("nosection");
     let study = optimisation_study(&dir, false);

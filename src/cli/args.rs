@@ -221,6 +221,13 @@ pub struct OptimizeArgs {
     /// Worker threads for the true-model evaluations [default: all logical CPUs].
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
+    /// The surrogate, overriding the study's `optimize.surrogate`: quadratic or kriging.
+    #[arg(long, value_name = "KIND")]
+    pub surrogate: Option<String>,
+    /// A brute-force dataset over the same variables: report how far the answer is from
+    /// its best feasible design.
+    #[arg(long, value_name = "DIR")]
+    pub compare: Option<PathBuf>,
     /// No progress output.
     #[arg(long)]
     pub quiet: bool,

@@ -17,6 +17,8 @@ mod model_flags;
 mod modes;
 mod named_arg;
 mod optimize;
+mod optimize_chart;
+mod optimize_compare;
 mod output;
 mod plot;
 mod response;

@@ -13,14 +13,17 @@ use serde_json::json;
 
 use gearsweep::floquet;
 use gearsweep::modal;
-use gearsweep::optimize::{optimise, OptimizeSpec, Outcome, Sample};
+use gearsweep::optimize::{optimise, OptimizeSpec, Outcome, Sample, StopReason, SurrogateKind};
 use gearsweep::row::{RowStatus, VariantRow};
 use gearsweep::study::{Study, VariantId};
 use gearsweep::sweep::run_params;
+use gearsweep::util::named::Named;
 
 use super::atomic::{write_atomic, write_with};
 use super::charts::plot_parity;
 use super::dataset::{self, polars_err, VARIANTS};
+use super::optimize_chart::{plot_history, History};
+use super::optimize_compare::{brute_force_best, BruteForce};
 use super::study_file::load;
 use super::threads::thread_pool;
 use super::{CliError, OptimizeArgs};
@@ -85,12 +88,22 @@ fn metric_of(spec: &OptimizeSpec, row: &VariantRow) -> Option<f64> {
 pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
     super::dataset_dir::out_folder(args.out.as_deref())?;
     let (study, file) = load(&args.study)?;
-    let Some(spec) = study.optimize.clone() else {
+    let Some(mut spec) = study.optimize.clone() else {
         return Err(CliError::Input(format!(
             "{} has no [optimize] section; add one with at least `metric` (see docs/analysis.md)",
             args.study.display()
         )));
     };
+    if let Some(kind) = &args.surrogate {
+        spec.surrogate = SurrogateKind::parse_name(kind)
+            .map_err(|e| CliError::Input(format!("--surrogate: {e}")))?;
+    }
+    // Read before the loop runs: a bad --compare folder fails at once.
+    let brute = args
+        .compare
+        .as_deref()
+        .map(|dir| brute_force_best(&spec, dir))
+        .transpose()?;
     let data = args
         .data
         .clone()
@@ -133,7 +146,14 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
     // The baseline (the study's base design) and the recommendation, with true metrics.
     let base = &study.base;
     let base_row = run_params(&study, LOOP_INDEX_BASE - 1, VariantId::of(base), base).row;
-    let best_row = outcome.best.as_ref().and_then(|b| truth.row_at(&b.u));
+    // The recommendation may be one of the study's own runs (Kriging keeps the best known
+    // design): its full row is then run again.
+    let best_row = outcome.best.as_ref().map(|b| {
+        truth.row_at(&b.u).unwrap_or_else(|| {
+            let p = spec.params_at(base, &b.u);
+            run_params(&study, LOOP_INDEX_BASE - 2, VariantId::of(&p), &p).row
+        })
+    });
     let best_floquet = outcome.best.as_ref().and_then(|b| {
         let g = spec.params_at(base, &b.u).validate().ok()?;
         g.is_periodic().then(|| floquet::analyse(&g).ok()).flatten()
@@ -148,7 +168,15 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
         best_floquet.as_ref(),
         wall,
     );
-    write_results(&out, &spec, &outcome, &optimum, &file.identity)?;
+    let optimum = with_comparison(optimum, brute.as_ref(), &outcome, rows);
+    write_results(
+        &out,
+        &spec,
+        &outcome,
+        &optimum,
+        &file.identity,
+        brute.as_ref(),
+    )?;
     match (&outcome.best, &best_row) {
         (Some(b), Some(_)) => {
             print_recommendation(&spec, &outcome, b, &base_row, best_floquet.as_ref())
@@ -161,7 +189,7 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
     if !args.quiet {
         eprintln!(
             "gearsweep optimize: {} rounds, {} true evaluations, {:.1} s; wrote {}, candidates.parquet, parity.png",
-            outcome.rounds.len(),
+            outcome.round_count(),
             outcome.evaluations,
             wall,
             out.join("optimum.json").display()
@@ -225,8 +253,68 @@ impl TrueModel<'_> {
     }
 }
 
+/// `optimum` with the brute force's best beside the answer, printed too.
+fn with_comparison(
+    mut optimum: serde_json::Value,
+    brute: Option<&BruteForce>,
+    outcome: &Outcome,
+    study_runs: usize,
+) -> serde_json::Value {
+    let Some(b) = brute else { return optimum };
+    let answer = outcome.best.as_ref().and_then(|c| c.true_value);
+    let gap = answer.map(|a| 100.0 * (a - b.best) / b.best);
+    println!(
+        "brute force {}: best feasible {:.4} among {} feasible of {} variants; this answer {} with {} true evaluations ({} study runs + {} by the loop; {})",
+        b.dataset,
+        b.best,
+        b.feasible,
+        b.variants,
+        answer.map_or("-".into(), |a| format!("{a:.4}")),
+        study_runs + outcome.evaluations,
+        study_runs,
+        outcome.evaluations,
+        gap.map_or("no answer".into(), |g| format!("{g:+.2} % from the brute force")),
+    );
+    optimum["brute_force"] = json!({
+        "comparison": b,
+        "answer": answer,
+        "gap_percent": gap,
+        "answer_evaluations": study_runs + outcome.evaluations,
+        "study_runs": study_runs,
+        "loop_evaluations": outcome.evaluations,
+    });
+    optimum
+}
+
+/// One line per Kriging round: the fit's cross-validated quality, the expected improvement,
+/// the proposals' truth.
+fn print_kriging_rounds(spec: &OptimizeSpec, outcome: &Outcome) {
+    for r in &outcome.kriging_rounds {
+        let truths: Vec<String> = r
+            .proposals
+            .iter()
+            .map(|c| c.true_value.map_or("failed".into(), |t| format!("{t:.4}")))
+            .collect();
+        eprintln!(
+            "round {}: Kriging on {} points, {}-fold CV Q2 {:.3}; best so far {:.4}; max expected improvement {:.2e} of the spread over {} feasible candidates; proposals true {}",
+            r.round,
+            r.fit.points,
+            r.fit.folds,
+            r.fit.q2,
+            r.best_before,
+            r.max_expected_improvement,
+            r.feasible_candidates,
+            if truths.is_empty() { "-".into() } else { truths.join(", ") },
+        );
+    }
+    let _ = spec;
+}
+
 /// One line per round: the fit's quality, the pieces searched, the best candidate.
 fn print_rounds(spec: &OptimizeSpec, outcome: &Outcome) {
+    if !outcome.kriging_rounds.is_empty() {
+        return print_kriging_rounds(spec, outcome);
+    }
     let fitted = match spec.transform {
         gearsweep::optimize::Transform::Log => format!("ln({})", spec.metric.column()),
         gearsweep::optimize::Transform::None => spec.metric.column(),
@@ -258,6 +346,7 @@ fn write_results(
     outcome: &Outcome,
     optimum: &serde_json::Value,
     identity: &str,
+    brute: Option<&BruteForce>,
 ) -> Result<(), CliError> {
     std::fs::create_dir_all(out).map_err(|source| CliError::Io {
         context: format!("cannot create {}", out.display()),
@@ -267,7 +356,59 @@ fn write_results(
     write_atomic(&out.join("optimum.json"), text.as_bytes())?;
     let mut table = candidates_frame(spec, outcome)?;
     dataset::write_part(out, "candidates.parquet", &mut table, identity)?;
+    if !outcome.kriging_rounds.is_empty() {
+        history_plot(out, spec, outcome, brute)?;
+    }
     parity_plot(out, spec, outcome)
+}
+
+/// history.png: the Kriging loop's proposals and its best so far.
+fn history_plot(
+    out: &std::path::Path,
+    spec: &OptimizeSpec,
+    outcome: &Outcome,
+    brute: Option<&BruteForce>,
+) -> Result<(), CliError> {
+    let start = outcome.kriging_rounds[0].best_before;
+    let (mut proposals, mut best) = (Vec::new(), Vec::new());
+    let mut so_far = start;
+    let mut index = 0;
+    for c in outcome.kriging_rounds.iter().flat_map(|r| &r.proposals) {
+        index += 1;
+        if let Some(t) = c.true_value {
+            proposals.push((index, t));
+            if t < so_far {
+                so_far = t;
+                best.push((index, t));
+            }
+        }
+    }
+    best.push((index, so_far));
+    let metric = spec.metric.column();
+    let history = History {
+        proposals: &proposals,
+        start,
+        best: &best,
+        reference: brute.map(|b| {
+            let label = format!("brute force's best of {} feasible variants", b.feasible);
+            (b.best, label)
+        }),
+        metric: &metric,
+    };
+    let png = out.join("history.png");
+    let title = format!(
+        "Kriging search for the lowest {metric}, {} rounds",
+        outcome.kriging_rounds.len()
+    );
+    let foot = format!(
+        "gearsweep optimize, surrogate = kriging, batches of {}; stopped: {}\nevery proposal met the box, the budgets and the resonance margin before it was run",
+        spec.kriging.batch,
+        outcome.stop.map_or("-", StopReason::describe)
+    );
+    write_with(&png, |tmp| {
+        plot_history(tmp, &history, &title, &foot)
+            .map_err(|e| CliError::Internal(format!("plotting {}: {e}", png.display())))
+    })
 }
 
 /// The recommended design against the baseline.
@@ -278,10 +419,18 @@ fn print_recommendation(
     base_row: &VariantRow,
     floquet: Option<&floquet::FloquetAnalysis>,
 ) {
-    let verdict = if outcome.converged {
-        "converged"
-    } else {
-        "NOT converged: prediction and truth still differ by more than the tolerance"
+    let verdict = match (outcome.stop, outcome.converged) {
+        (Some(StopReason::NoExpectedImprovement), _) => {
+            "converged: no feasible design is expected to improve by more than ei_tolerance"
+        }
+        (Some(StopReason::Budget), _) => {
+            "stopped at max_evaluations: expected improvement remained; raise the budget to search on"
+        }
+        (Some(StopReason::NoFeasibleDesign), _) => "stopped: no feasible candidate left",
+        (None, true) => "converged",
+        (None, false) => {
+            "NOT converged: prediction and truth still differ by more than the tolerance"
+        }
     };
     let design: Vec<String> = spec
         .variables
@@ -361,6 +510,9 @@ fn optimum_json(
         "study": study.name,
         "metric": spec.metric.column(),
         "converged": o.converged,
+        "surrogate": spec.surrogate.name(),
+        "stop": o.stop,
+        "kriging_rounds": o.kriging_rounds,
         "tolerance": spec.tolerance,
         "resonance": spec.resonance,
         "resonance_free_bands_hz": o.bands,
@@ -393,7 +545,7 @@ fn optimum_json(
 }
 
 fn candidates_frame(spec: &OptimizeSpec, o: &Outcome) -> Result<DataFrame, CliError> {
-    let c: Vec<_> = o.rounds.iter().flat_map(|r| r.candidates.iter()).collect();
+    let c = o.candidates();
     let mut cols = vec![
         Column::new(
             "round".into(),
@@ -458,8 +610,24 @@ fn candidates_frame(spec: &OptimizeSpec, o: &Outcome) -> Result<DataFrame, CliEr
 }
 
 fn parity_plot(dir: &std::path::Path, spec: &OptimizeSpec, o: &Outcome) -> Result<(), CliError> {
+    let cands: Vec<(f64, f64, usize)> = o
+        .candidates()
+        .into_iter()
+        .filter_map(|c| c.true_value.map(|t| (t, c.predicted, c.round)))
+        .collect();
+    let png = dir.join("parity.png");
     let Some(last) = o.rounds.last() else {
-        return Ok(());
+        // Kriging: each proposal's predicted mean, made before it was evaluated.
+        let title = format!(
+            "Kriging prediction against true {}, {} rounds",
+            spec.metric.column(),
+            o.kriging_rounds.len()
+        );
+        let foot = "gearsweep optimize, surrogate = kriging; triangles: each proposal's predicted mean, made before its true run; the colour cycles with the round";
+        return write_with(&png, |tmp| {
+            plot_parity(tmp, &[], &cands, &spec.metric.column(), &title, foot)
+                .map_err(|e| CliError::Internal(format!("plotting {}: {e}", png.display())))
+        });
     };
     let inside = |u: &[f64]| {
         u.iter()
@@ -472,13 +640,6 @@ fn parity_plot(dir: &std::path::Path, spec: &OptimizeSpec, o: &Outcome) -> Resul
         .filter(|s| inside(&s.u))
         .map(|s| (s.y, spec.transform.inverse(last.surrogate.eval(&s.u))))
         .collect();
-    let cands: Vec<(f64, f64, usize)> = o
-        .rounds
-        .iter()
-        .flat_map(|r| r.candidates.iter())
-        .filter_map(|c| c.true_value.map(|t| (t, c.predicted, c.round)))
-        .collect();
-    let png = dir.join("parity.png");
     let title = format!(
         "Surrogate against true {}, {} rounds",
         spec.metric.column(),

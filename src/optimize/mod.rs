@@ -6,8 +6,14 @@
 //! - [`qp`]: convex QPs through Clarabel;
 //! - [`surrogate`]: quadratic fits (optionally convex), R^2 and k-fold cross-validation;
 //! - [`search`]: the non-convex resonance-free set split into bands, one convex problem each;
-//! - [`refine`]: the closed loop of fit, search, true evaluation and resampling.
+//! - [`refine`]: the closed loop of fit, search, true evaluation and resampling;
+//! - [`kriging`] and [`ego`]: the global alternative, Kriging with constrained expected
+//!   improvement;
+//! - [`outcome`]: what both loops report.
 
+pub mod ego;
+pub mod kriging;
+pub mod outcome;
 pub mod qp;
 pub mod refine;
 pub mod search;
@@ -19,7 +25,10 @@ use crate::campbell::{margin_of, Excitation, ExcitationOrders, ResonanceMargin, 
 use crate::model::{GearboxParams, ParamKey};
 use crate::row::VariantRow;
 
-pub use refine::{optimise, CandidateReport, OptimiseError, Outcome, RoundReport, Sample};
+pub use outcome::{
+    CandidateReport, KrigingRound, Outcome, RoundReport, Sample, StopReason, TrueModel,
+};
+pub use refine::OptimiseError;
 pub use surrogate::{Convexity, FitQuality, Quadratic};
 
 /// A continuous design variable and its range (physical units of its key).
@@ -165,6 +174,57 @@ pub fn critical_modes(
 }
 
 crate::named_enum! {
+/// The surrogate and the search on it.
+pub enum SurrogateKind ("surrogate") {
+    /// A convex quadratic minimised with Clarabel over the resonance-free pieces, refined in
+    /// a shrinking box (default): fast, local.
+    Quadratic = "quadratic",
+    /// Kriging with constrained expected improvement, batches of `batch` proposals per
+    /// round: global.
+    Kriging = "kriging",
+}
+}
+
+/// The Kriging loop's budget and stopping rule.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct KrigingSettings {
+    /// Proposals evaluated per round, in parallel (default 4).
+    pub batch: usize,
+    /// True evaluations in all, beyond the study's own runs (default 200).
+    pub max_evaluations: usize,
+    /// The loop stops when the best expected improvement of a feasible design is below this
+    /// fraction of the spread of the fitted values (default 1e-4).
+    pub ei_tolerance: f64,
+}
+
+impl Default for KrigingSettings {
+    fn default() -> Self {
+        KrigingSettings {
+            batch: 4,
+            max_evaluations: 200,
+            ei_tolerance: 1e-4,
+        }
+    }
+}
+
+/// Runs the study's optimisation: the quadratic loop or the Kriging one, by
+/// `spec.surrogate`. `samples` are the study's usable results, `freq` the modal model at a
+/// scaled point, `evaluate` the true model, `seed` fixes every random draw.
+pub fn optimise(
+    spec: &OptimizeSpec,
+    samples: Vec<Sample>,
+    freq: &search::FrequencyModel,
+    evaluate: &mut TrueModel,
+    seed: u64,
+) -> Result<Outcome, OptimiseError> {
+    match spec.surrogate {
+        SurrogateKind::Quadratic => refine::optimise_quadratic(spec, samples, freq, evaluate, seed),
+        SurrogateKind::Kriging => ego::optimise_kriging(spec, samples, freq, evaluate, seed)
+            .map_err(OptimiseError::Kriging),
+    }
+}
+
+crate::named_enum! {
 /// The scale the surrogate is fitted on.
 pub enum Transform ("transform") {
     /// ln(metric) (default): dynamic factors and amplitudes span decades near resonance, and
@@ -196,6 +256,10 @@ impl Transform {
 pub struct OptimizeSpec {
     pub metric: Metric,
     pub variables: Vec<DesignVariable>,
+    /// `quadratic` (default) or `kriging`.
+    pub surrogate: SurrogateKind,
+    /// The Kriging loop's settings (used with `surrogate = "kriging"`).
+    pub kriging: KrigingSettings,
     pub convexity: Convexity,
     pub transform: Transform,
     /// Cross-validation folds (default 5).

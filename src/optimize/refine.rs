@@ -2,91 +2,18 @@
 //! resonance-free pieces, evaluate the best candidates with the true model, and, until
 //! prediction and truth agree, shrink the box around the best one and sample it afresh.
 
-use serde::Serialize;
-
+use super::outcome::{CandidateReport, Outcome, RoundReport, Sample, TrueModel};
 use super::search::{search, Candidate, FrequencyModel, ResonanceFree, SearchError};
 use super::surrogate::{coefficient_count, fit_quadratic, fit_quality, FitError, FitQuality};
 use super::{Convexity, OptimizeSpec, Quadratic};
-use crate::campbell::{resonance_free_bands, ResonanceMargin};
+use crate::campbell::resonance_free_bands;
 use crate::util::sampling::latin_hypercube;
-
-/// The true model: scaled design points to their metric (None for a run that did not
-/// complete or is unstable).
-pub type TrueModel<'a> = dyn FnMut(&[Vec<f64>]) -> Vec<Option<f64>> + 'a;
-
-/// A design point (scaled) and its true metric.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Sample {
-    pub u: Vec<f64>,
-    pub y: f64,
-}
 
 /// Fits use at least this many times the coefficient count of points (the nearest samples
 /// to the box centre make up the number when the box holds too few).
 const MIN_POINTS_PER_COEFFICIENT: usize = 2;
 /// Samples on the box boundary (scaled units) count as inside.
 const BOX_SLACK: f64 = 1e-9;
-
-/// One candidate, predicted and (when simulated) true.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct CandidateReport {
-    pub round: usize,
-    /// Rank by predicted value in its round, 1 = best.
-    pub rank: usize,
-    pub u: Vec<f64>,
-    /// Design values, physical units, in variable order.
-    pub values: Vec<f64>,
-    pub predicted: f64,
-    /// The true metric (None: not simulated, or the run did not complete).
-    pub true_value: Option<f64>,
-    /// |predicted - true| / |true|.
-    pub relative_error: Option<f64>,
-    pub natural_hz: Vec<f64>,
-    /// Band index of each mode (`None`: not critical, free).
-    pub band_of_mode: Vec<Option<usize>>,
-    pub margin: ResonanceMargin,
-}
-
-/// One round of the loop.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RoundReport {
-    pub round: usize,
-    /// The box searched, scaled units.
-    pub lower: Vec<f64>,
-    pub upper: Vec<f64>,
-    pub fit: FitQuality,
-    /// The fitted surrogate, over the scaled variables, of the transformed metric (the fit
-    /// quality is in the same units).
-    pub surrogate: Quadratic,
-    /// Smallest Hessian eigenvalue of the fit (negative: not convex).
-    pub min_curvature: Option<f64>,
-    /// The fit was not convex and its convex part was minimised instead.
-    pub convexified: bool,
-    /// Band assignments examined and candidates found.
-    pub pieces: usize,
-    pub found: usize,
-    pub candidates: Vec<CandidateReport>,
-    /// New samples drawn for the next round.
-    pub new_samples: usize,
-    /// Best candidate's prediction agreed with the truth within the tolerance.
-    pub agreed: bool,
-}
-
-/// The loop's result.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Outcome {
-    pub rounds: Vec<RoundReport>,
-    /// The recommended design: the simulated candidate of the last round with the lowest true
-    /// metric.
-    pub best: Option<CandidateReport>,
-    pub converged: bool,
-    /// Resonance-free frequency bands used, Hz.
-    pub bands: Vec<[f64; 2]>,
-    /// True evaluations made (candidates and refinement samples).
-    pub evaluations: usize,
-    /// Every sample with a true value at the end (the study's and the loop's).
-    pub samples: Vec<Sample>,
-}
 
 /// Why an optimisation cannot proceed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -97,6 +24,8 @@ pub enum OptimiseError {
     Search { round: usize, source: SearchError },
     #[error("round {round}: the metric value {value} has no logarithm; set `transform = \"none\"` in [optimize]")]
     Transform { round: usize, value: f64 },
+    #[error("{0}")]
+    Kriging(crate::optimize::kriging::KrigingError),
     #[error("round {round}: no design in the box meets the bounds, the constraints and the resonance margin; lower `resonance_margin`, narrow the speed range or widen the variable ranges")]
     NoFeasibleDesign { round: usize },
 }
@@ -104,7 +33,7 @@ pub enum OptimiseError {
 /// Runs the loop. `evaluate` maps scaled points to their true metric (None for a run that did
 /// not complete or is unstable); the caller may run them in parallel. `seed` fixes the
 /// refinement samples and the cross-validation folds.
-pub fn optimise(
+pub fn optimise_quadratic(
     spec: &OptimizeSpec,
     mut samples: Vec<Sample>,
     freq: &FrequencyModel,
@@ -201,6 +130,8 @@ pub fn optimise(
     }
     Ok(Outcome {
         rounds,
+        kriging_rounds: Vec::new(),
+        stop: None,
         best,
         converged,
         bands,

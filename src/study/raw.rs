@@ -224,6 +224,15 @@ pub struct RawOptimize {
     pub max_rounds: Option<u64>,
     /// Variants sampled around the best candidate per round (default 40).
     pub refine_samples: Option<u64>,
+    /// `quadratic` (default) or `kriging`.
+    pub surrogate: Option<Spanned<String>>,
+    /// Kriging: proposals evaluated per round (default 4).
+    pub batch: Option<u64>,
+    /// Kriging: true evaluations in all (default 200).
+    pub max_evaluations: Option<u64>,
+    /// Kriging: stop when the best expected improvement is below this fraction of the
+    /// metric's spread (default 1e-4).
+    pub ei_tolerance: Option<f64>,
     /// Box width kept per round (default 0.5).
     pub shrink: Option<f64>,
     #[serde(default)]

@@ -9,8 +9,8 @@ use super::{AnalysisSettings, Axis, AxisDomain, Stability, SteadyState};
 use crate::campbell::{excitations, SpeedRange, MAX_ORDERS};
 use crate::model::{GearboxParams, ParamKey, Requirement};
 use crate::optimize::{
-    critical_modes, Convexity, DesignVariable, LinearConstraint, Metric, OptimizeSpec,
-    ResonanceAvoidance, Transform,
+    critical_modes, Convexity, DesignVariable, KrigingSettings, LinearConstraint, Metric,
+    OptimizeSpec, ResonanceAvoidance, SurrogateKind, Transform,
 };
 use crate::row::amplitude_names;
 use crate::util::named::{Named, UnknownName};
@@ -165,9 +165,33 @@ pub(super) fn optimize(
     if folds < 2 {
         return Err(at.err("folds", "cross-validation needs at least 2 folds".into()));
     }
+    let defaults = KrigingSettings::default();
+    let ei_tolerance = r.ei_tolerance.unwrap_or(defaults.ei_tolerance);
+    if !(0.0..1.0).contains(&ei_tolerance) {
+        return Err(at.err(
+            "ei_tolerance",
+            format!("{ei_tolerance} must be in [0, 1): a fraction of the metric's spread"),
+        ));
+    }
+    let kriging = KrigingSettings {
+        batch: at.count("batch", r.batch, defaults.batch as u64)?,
+        max_evaluations: at.count(
+            "max_evaluations",
+            r.max_evaluations,
+            defaults.max_evaluations as u64,
+        )?,
+        ei_tolerance,
+    };
     Ok(Some(OptimizeSpec {
         metric,
         variables,
+        surrogate: named(
+            src,
+            r.surrogate.as_ref(),
+            "optimize.surrogate",
+            SurrogateKind::Quadratic,
+        )?,
+        kriging,
         convexity: named(
             src,
             r.convexity.as_ref(),

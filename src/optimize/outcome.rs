@@ -1,0 +1,146 @@
+//! What an optimisation reports, shared by the quadratic loop ([`super::refine`]) and the
+//! Kriging one ([`super::ego`]): samples, candidates, rounds and the outcome.
+
+use serde::Serialize;
+
+use super::kriging::KrigingQuality;
+use super::surrogate::{FitQuality, Quadratic};
+use crate::campbell::ResonanceMargin;
+
+/// The true model: scaled design points to their metric (None for a run that did not
+/// complete or is unstable).
+pub type TrueModel<'a> = dyn FnMut(&[Vec<f64>]) -> Vec<Option<f64>> + 'a;
+
+/// A design point (scaled) and its true metric.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Sample {
+    pub u: Vec<f64>,
+    pub y: f64,
+}
+
+/// One candidate, predicted and (when simulated) true.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CandidateReport {
+    pub round: usize,
+    /// Rank by predicted value in its round, 1 = best.
+    pub rank: usize,
+    pub u: Vec<f64>,
+    /// Design values, physical units, in variable order.
+    pub values: Vec<f64>,
+    pub predicted: f64,
+    /// The true metric (None: not simulated, or the run did not complete).
+    pub true_value: Option<f64>,
+    /// |predicted - true| / |true|.
+    pub relative_error: Option<f64>,
+    pub natural_hz: Vec<f64>,
+    /// Band index of each mode (`None`: not critical, free).
+    pub band_of_mode: Vec<Option<usize>>,
+    pub margin: ResonanceMargin,
+}
+
+/// One round of the loop.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RoundReport {
+    pub round: usize,
+    /// The box searched, scaled units.
+    pub lower: Vec<f64>,
+    pub upper: Vec<f64>,
+    pub fit: FitQuality,
+    /// The fitted surrogate, over the scaled variables, of the transformed metric (the fit
+    /// quality is in the same units).
+    pub surrogate: Quadratic,
+    /// Smallest Hessian eigenvalue of the fit (negative: not convex).
+    pub min_curvature: Option<f64>,
+    /// The fit was not convex and its convex part was minimised instead.
+    pub convexified: bool,
+    /// Band assignments examined and candidates found.
+    pub pieces: usize,
+    pub found: usize,
+    pub candidates: Vec<CandidateReport>,
+    /// New samples drawn for the next round.
+    pub new_samples: usize,
+    /// Best candidate's prediction agreed with the truth within the tolerance.
+    pub agreed: bool,
+}
+
+/// The loop's result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Outcome {
+    /// The quadratic loop's rounds (empty for Kriging).
+    pub rounds: Vec<RoundReport>,
+    /// The Kriging loop's rounds (empty for the quadratic one).
+    pub kriging_rounds: Vec<KrigingRound>,
+    /// Why the Kriging loop stopped (`None` for the quadratic one).
+    pub stop: Option<StopReason>,
+    /// The recommended design: the simulated candidate of the last round with the lowest true
+    /// metric.
+    pub best: Option<CandidateReport>,
+    pub converged: bool,
+    /// Resonance-free frequency bands used, Hz.
+    pub bands: Vec<[f64; 2]>,
+    /// True evaluations made (candidates and refinement samples).
+    pub evaluations: usize,
+    /// Every sample with a true value at the end (the study's and the loop's).
+    pub samples: Vec<Sample>,
+}
+
+impl Outcome {
+    /// Every candidate of every round, quadratic or Kriging, in round order.
+    pub fn candidates(&self) -> Vec<&CandidateReport> {
+        self.rounds
+            .iter()
+            .flat_map(|r| r.candidates.iter())
+            .chain(self.kriging_rounds.iter().flat_map(|r| r.proposals.iter()))
+            .collect()
+    }
+
+    /// Rounds run, of either loop.
+    pub fn round_count(&self) -> usize {
+        self.rounds.len() + self.kriging_rounds.len()
+    }
+}
+
+/// Why the loop stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// `max_evaluations` true evaluations were made.
+    Budget,
+    /// The largest expected improvement of a feasible design fell below `ei_tolerance`
+    /// times the spread of the fitted values, in two rounds in a row.
+    NoExpectedImprovement,
+    /// No candidate design met the box, the budgets and the resonance margin.
+    NoFeasibleDesign,
+}
+
+impl StopReason {
+    /// What it means, for a report.
+    pub fn describe(self) -> &'static str {
+        match self {
+            StopReason::Budget => "max_evaluations reached while improvement was still expected",
+            StopReason::NoExpectedImprovement => {
+                "no feasible design expected to improve by more than ei_tolerance"
+            }
+            StopReason::NoFeasibleDesign => "no feasible candidate left",
+        }
+    }
+}
+
+/// One round of the loop.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct KrigingRound {
+    pub round: usize,
+    /// The fit's cross-validated quality, on the transformed metric.
+    pub fit: KrigingQuality,
+    /// The correlation parameters were estimated this round (else held from the last
+    /// estimate, see [`THETA_REFIT_EVERY`]).
+    pub theta_estimated: bool,
+    /// Best true value of a feasible design before the round, metric units.
+    pub best_before: f64,
+    /// The largest expected improvement of the round's first proposal, relative to the
+    /// spread of the fitted values.
+    pub max_expected_improvement: f64,
+    /// Feasible candidates the search found.
+    pub feasible_candidates: usize,
+    pub proposals: Vec<CandidateReport>,
+}
