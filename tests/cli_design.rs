@@ -215,14 +215,21 @@ fn the_kriging_path_keeps_the_best_known_design_and_compares_with_a_brute_force(
     assert_eq!(v["stop"], "budget");
     assert_eq!(v["kriging_rounds"].as_array().unwrap().len(), 2);
     let gap = v["brute_force"]["gap_percent"].as_f64().unwrap();
-    assert!(gap <= 1e-9, "the answer is never worse than a known feasible run: {gap}");
+    assert!(
+        gap <= 1e-9,
+        "the answer is never worse than a known feasible run: {gap}"
+    );
     assert_eq!(v["brute_force"]["loop_evaluations"], 6);
     let rec = &v["recommended"];
     assert!(rec["resonance_margin"]["margin"].as_f64().unwrap() >= 0.04 - 1e-9);
     let mesh = rec["design"]["mesh.stiffness"].as_f64().unwrap();
     assert!(mesh <= 8.0e6 * (1.0 + 1e-9), "budget holds: {mesh}");
     for png in ["history.png", "parity.png"] {
-        assert_eq!(&std::fs::read(out.join(png)).unwrap()[1..4], b"PNG", "{png}");
+        assert_eq!(
+            &std::fs::read(out.join(png)).unwrap()[1..4],
+            b"PNG",
+            "{png}"
+        );
     }
     // A folder that is not a dataset: exit 2 before any run.
     let o = gearsweep(&["optimize", s, "--compare", dir.to_str().unwrap(), "--quiet"]);
