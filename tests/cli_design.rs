@@ -182,8 +182,7 @@ fn optimize_writes_the_optimum_its_candidates_and_a_plot() {
 fn the_kriging_path_keeps_the_best_known_design_and_compares_with_a_brute_force() {
     let dir = scratch("kriging");
     let study = optimisation_study(&dir, true);
-    let mut text = std::fs::read_to_string(&study).unwrap();
-    text.push_str("\n");
+    let text = std::fs::read_to_string(&study).unwrap();
     let text = text.replace(
         "refine_samples = 20\n",
         "refine_samples = 20\nbatch = 3\nmax_evaluations = 6\n",
