@@ -174,3 +174,19 @@ fn the_kriging_settings_are_validated_naming_their_keys() {
         .to_string();
     assert!(e.contains("kriging") && e.contains("quadratic"), "{e}");
 }
+
+#[test]
+fn a_metric_without_a_logarithm_is_refused_not_dropped() {
+    let mut s = spec(SurrogateKind::Kriging);
+    s.transform = Transform::Log;
+    let mut samples = start();
+    samples[3].y = -0.5;
+    let freq = |_: &[f64]| Some(Vec::new());
+    let mut evaluate =
+        |pts: &[Vec<f64>]| -> Vec<Option<f64>> { pts.iter().map(|u| Some(decoy(u))).collect() };
+    let e = optimise(&s, samples, &freq, &mut evaluate, 1).unwrap_err();
+    assert!(
+        e.to_string().contains("-0.5") && e.to_string().contains("transform"),
+        "{e}"
+    );
+}

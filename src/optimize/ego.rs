@@ -91,6 +91,12 @@ pub fn optimise_kriging(
         linear: spec.scaled_constraints(),
         freq,
     };
+    if let Some(bad) = samples
+        .iter()
+        .find(|s| !spec.transform.forward(s.y).is_finite())
+    {
+        return Err(KrigingError::Transform { value: bad.y });
+    }
     // Every true value with the round that proposed it (0: the study's own samples).
     let mut known: Vec<(Sample, usize)> = samples.into_iter().map(|s| (s, 0)).collect();
     let mut failed: Vec<Vec<f64>> = Vec::new();
@@ -164,6 +170,9 @@ pub fn optimise_kriging(
         evaluations += points.len();
         for (rank, ((p, mean), t)) in proposals.iter().zip(&truth).enumerate() {
             match t {
+                // A value the transform cannot take is a failure to the fit, not a datum
+                // dropped silently: it is imputed like one and kept out of `known`.
+                Some(y) if !spec.transform.forward(*y).is_finite() => failed.push(p.u.clone()),
                 Some(y) => known.push((
                     Sample {
                         u: p.u.clone(),

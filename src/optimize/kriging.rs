@@ -51,6 +51,8 @@ pub enum KrigingError {
     },
     #[error("Kriging fit failed: {0}")]
     Fit(String),
+    #[error("the metric value {value} has no logarithm; set `transform = \"none\"` in [optimize]")]
+    Transform { value: f64 },
 }
 
 fn matrix(u: &[Vec<f64>]) -> Array2<f64> {
