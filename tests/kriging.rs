@@ -55,6 +55,11 @@ fn spec(surrogate: SurrogateKind) -> OptimizeSpec {
     }
 }
 
+/// The true model of the decoy problem.
+fn run_decoy(points: &[Vec<f64>]) -> Vec<Option<f64>> {
+    points.iter().map(|u| Some(decoy(u))).collect()
+}
+
 /// 20 Latin hypercube points and their values.
 fn start() -> Vec<Sample> {
     (0..20)
@@ -76,7 +81,7 @@ fn kriging_finds_the_narrow_global_minimum_the_quadratic_path_misses() {
     let mut count = 0;
     let mut evaluate = |pts: &[Vec<f64>]| -> Vec<Option<f64>> {
         count += pts.len();
-        pts.iter().map(|u| Some(decoy(u))).collect()
+        run_decoy(pts)
     };
     let global = optimise(
         &spec(SurrogateKind::Kriging),
@@ -96,8 +101,7 @@ fn kriging_finds_the_narrow_global_minimum_the_quadratic_path_misses() {
     );
     assert!(best.true_value.unwrap() < 0.1);
     assert!(global.stop.is_some());
-    let mut evaluate =
-        |pts: &[Vec<f64>]| -> Vec<Option<f64>> { pts.iter().map(|u| Some(decoy(u))).collect() };
+    let mut evaluate = run_decoy;
     let local = optimise(
         &spec(SurrogateKind::Quadratic),
         start(),
@@ -182,8 +186,7 @@ fn a_metric_without_a_logarithm_is_refused_not_dropped() {
     let mut samples = start();
     samples[3].y = -0.5;
     let freq = |_: &[f64]| Some(Vec::new());
-    let mut evaluate =
-        |pts: &[Vec<f64>]| -> Vec<Option<f64>> { pts.iter().map(|u| Some(decoy(u))).collect() };
+    let mut evaluate = run_decoy;
     let e = optimise(&s, samples, &freq, &mut evaluate, 1).unwrap_err();
     assert!(
         e.to_string().contains("-0.5") && e.to_string().contains("transform"),

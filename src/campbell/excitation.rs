@@ -75,8 +75,10 @@ impl ExcitationOrders {
         if self.shaft_orders > 0 {
             parts.push(format!("shaft orders 1-{}", self.shaft_orders));
         }
-        if self.sidebands > 0 {
-            parts.push(format!("sidebands +-1-{} f_r", self.sidebands));
+        match self.sidebands {
+            0 => {}
+            1 => parts.push("sidebands +-f_r".into()),
+            k => parts.push(format!("sidebands +-(1-{k}) f_r")),
         }
         if self.tooth_repeat {
             parts.push("tooth repeat".into());

@@ -8,7 +8,7 @@ use plotters::prelude::*;
 use gearsweep::campbell::{CampbellDiagram, CrossingKind, Excitation};
 use gearsweep::model::FrequencyKind;
 
-use super::plot::{register_font, PlotResult, FONT};
+use super::plot::{canvas_with_footnote, PlotResult, FONT};
 
 const WIDTH: u32 = 1600;
 const HEIGHT: u32 = 1100;
@@ -61,19 +61,7 @@ pub fn plot_campbell(
     title: &str,
     footnote: &str,
 ) -> PlotResult {
-    register_font();
-    let root = BitMapBackend::new(path, (WIDTH, HEIGHT)).into_drawing_area();
-    root.fill(&WHITE)?;
-    // The footnote, one line per '\n', from the bottom up.
-    let lines: Vec<&str> = footnote.lines().collect();
-    for (k, line) in lines.iter().rev().enumerate() {
-        root.draw(&Text::new(
-            line.to_string(),
-            (20, HEIGHT as i32 - 28 - 24 * k as i32),
-            (FONT, 18).into_font().color(&GREY),
-        ))?;
-    }
-    let root = root.margin(0, 30 + 24 * (lines.len() as u32).saturating_sub(1), 0, 0);
+    let root = canvas_with_footnote(path, (WIDTH, HEIGHT), footnote)?;
     let (top, bottom) = if stability.is_empty() {
         (root.clone(), None)
     } else {
@@ -232,15 +220,7 @@ pub fn plot_parity(
     title: &str,
     footnote: &str,
 ) -> PlotResult {
-    register_font();
-    let root = BitMapBackend::new(path, (1200, 1000)).into_drawing_area();
-    root.fill(&WHITE)?;
-    root.draw(&Text::new(
-        footnote.to_string(),
-        (20, 1000 - 28),
-        (FONT, 18).into_font().color(&GREY),
-    ))?;
-    let root = root.margin(0, 30, 0, 0);
+    let root = canvas_with_footnote(path, (1200, 1000), footnote)?;
     let all = samples
         .iter()
         .map(|p| [p.0, p.1])

@@ -264,6 +264,23 @@ pub fn done_indices(dir: &Path) -> Result<Vec<u64>, CliError> {
     Ok(done)
 }
 
+/// A numeric column (integers and booleans cast) as f64 values, or why it cannot be.
+pub fn f64_column(df: &DataFrame, name: &str) -> Result<Vec<Option<f64>>, String> {
+    let column = df
+        .column(name)
+        .map_err(|_| format!("the dataset has no column '{name}'"))?;
+    if !(column.dtype().is_primitive_numeric() || column.dtype().is_bool()) {
+        return Err(format!(
+            "column '{name}' holds {}, not numbers",
+            column.dtype()
+        ));
+    }
+    let values = column
+        .cast(&DataType::Float64)
+        .map_err(|e| format!("column '{name}': {e}"))?;
+    Ok(values.f64().expect("cast to f64").iter().collect())
+}
+
 /// Whether each row of a variants table counts as a result: status `ok` and not unstable by
 /// its Floquet verdict. Also the number of rows that failed (any other status but
 /// `unstable`) and that are unstable (by status or verdict).

@@ -7,11 +7,10 @@ use plotters::prelude::*;
 
 use gearsweep::intervals::MarginMap;
 
-use super::plot::{register_font, PlotResult, FONT};
+use super::plot::{canvas_with_footnote, PlotResult, FONT};
 
 const WIDTH: u32 = 1400;
 const HEIGHT: u32 = 1150;
-const GREY: RGBColor = RGBColor(90, 90, 90);
 const SAFE: RGBColor = RGBColor(255, 255, 255);
 /// Shades of the forbidden regions, one per limiting (mode, order), light enough for the
 /// boundary and labels to read on top.
@@ -34,18 +33,7 @@ const LABEL_HALF_WIDTH: usize = 4;
 
 /// The map as a PNG.
 pub fn plot_margin_map(path: &Path, map: &MarginMap, title: &str, footnote: &str) -> PlotResult {
-    register_font();
-    let root = BitMapBackend::new(path, (WIDTH, HEIGHT)).into_drawing_area();
-    root.fill(&WHITE)?;
-    let lines: Vec<&str> = footnote.lines().collect();
-    for (k, line) in lines.iter().rev().enumerate() {
-        root.draw(&Text::new(
-            line.to_string(),
-            (20, HEIGHT as i32 - 28 - 24 * k as i32),
-            (FONT, 18).into_font().color(&GREY),
-        ))?;
-    }
-    let root = root.margin(0, 30 + 24 * lines.len() as u32, 0, 10);
+    let root = canvas_with_footnote(path, (WIDTH, HEIGHT), footnote)?;
     let r = &map.request;
     let [xr, yr] = r.ranges;
     let mut chart = ChartBuilder::on(&root)

@@ -18,7 +18,7 @@ mod modes;
 mod named_arg;
 mod optimize;
 mod optimize_chart;
-mod optimize_compare;
+mod optimize_data;
 mod output;
 mod plot;
 mod response;

@@ -21,63 +21,15 @@ use gearsweep::util::named::Named;
 
 use super::atomic::{write_atomic, write_with};
 use super::charts::plot_parity;
-use super::dataset::{self, polars_err, VARIANTS};
+use super::dataset::{self, polars_err};
 use super::optimize_chart::{plot_history, History};
-use super::optimize_compare::{brute_force_best, BruteForce};
+use super::optimize_data::{brute_force_best, design_rows, BruteForce};
 use super::study_file::load;
 use super::threads::thread_pool;
 use super::{CliError, OptimizeArgs};
 
 /// Variant indices of the loop's own evaluations start here, far above any study's.
 const LOOP_INDEX_BASE: u64 = 1 << 48;
-
-/// The study's usable results as scaled samples: completed, not unstable, finite metric.
-fn read_samples(
-    spec: &OptimizeSpec,
-    dir: &std::path::Path,
-) -> Result<(Vec<Sample>, usize), CliError> {
-    let parts = dataset::parts(&dir.join(VARIANTS))?;
-    let Some(df) = dataset::concat_parts(&parts)? else {
-        return Err(CliError::Input(format!(
-            "{} holds no results; run the study first with `gearsweep run`",
-            dir.join(VARIANTS).display()
-        )));
-    };
-    let total = df.height();
-    let metric = spec.metric.column();
-    let col = |name: &str| -> Result<Vec<Option<f64>>, CliError> {
-        Ok(df
-            .column(name)
-            .and_then(|c| c.f64().cloned())
-            .map_err(|e| CliError::Input(format!("the dataset has no column '{name}' ({e}); was it written by this version of gearsweep run?")))?
-            .iter()
-            .collect())
-    };
-    let y = col(&metric)?;
-    let xs: Vec<Vec<Option<f64>>> = spec
-        .variables
-        .iter()
-        .map(|v| col(&v.key.value_key().name()))
-        .collect::<Result<_, _>>()?;
-    let (usable, _, _) = dataset::usable_rows(&df)?;
-    let mut samples = Vec::new();
-    for r in 0..total {
-        if !usable[r] {
-            continue;
-        }
-        let (Some(v), Some(u)) = (
-            y[r].filter(|v| v.is_finite()),
-            xs.iter()
-                .zip(&spec.variables)
-                .map(|(c, var)| c[r].map(|x| var.to_scaled(x)))
-                .collect::<Option<Vec<f64>>>(),
-        ) else {
-            continue;
-        };
-        samples.push(Sample { u, y: v });
-    }
-    Ok((samples, total))
-}
 
 /// A true evaluation's metric: None unless it completed and is not unstable.
 fn metric_of(spec: &OptimizeSpec, row: &VariantRow) -> Option<f64> {
@@ -111,7 +63,11 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
     let out = args.out.clone().unwrap_or_else(|| data.join("optimize"));
     let pool = thread_pool(args.threads)?;
     let started = Instant::now();
-    let (samples, rows) = read_samples(&spec, &data)?;
+    let (study_rows, rows) = design_rows(&spec, &data, "the study's dataset")?;
+    let samples: Vec<Sample> = study_rows
+        .into_iter()
+        .map(|r| Sample { u: r.u, y: r.y })
+        .collect();
     if !args.quiet {
         eprintln!(
             "gearsweep optimize: study '{}', metric {}, {} of {} variants usable, {} design variables, margin {} over {:.1}-{:.1} rpm from {}; modes held to it (at least {:.0} % mesh strain energy somewhere in the box): {}",

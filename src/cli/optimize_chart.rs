@@ -5,7 +5,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::plot::{register_font, PlotResult, FONT};
+use super::plot::{canvas_with_footnote, PlotResult, FONT};
 
 const GREY: RGBColor = RGBColor(90, 90, 90);
 const PROPOSAL: RGBColor = RGBColor(20, 60, 160);
@@ -27,20 +27,7 @@ pub struct History<'a> {
 
 /// The history as a PNG.
 pub fn plot_history(path: &Path, h: &History, title: &str, footnote: &str) -> PlotResult {
-    register_font();
-    let (w, ht) = (1400u32, 900u32);
-    let root = BitMapBackend::new(path, (w, ht)).into_drawing_area();
-    root.fill(&WHITE)?;
-    // The footnote, one line per '\n', from the bottom up.
-    let lines: Vec<&str> = footnote.lines().collect();
-    for (k, line) in lines.iter().rev().enumerate() {
-        root.draw(&Text::new(
-            line.to_string(),
-            (20, ht as i32 - 28 - 24 * k as i32),
-            (FONT, 18).into_font().color(&GREY),
-        ))?;
-    }
-    let root = root.margin(0, 30 + 24 * (lines.len() as u32).saturating_sub(1), 0, 0);
+    let root = canvas_with_footnote(path, (1400, 900), footnote)?;
     let n = h.best.last().map_or(1, |b| b.0).max(1);
     let values = h
         .proposals

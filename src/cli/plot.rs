@@ -74,18 +74,30 @@ fn colour(kind: FrequencyKind) -> RGBColor {
 
 pub type PlotResult = Result<(), Box<dyn std::error::Error>>;
 
+/// A white PNG canvas of `size` pixels at `path`, with `footnote` in grey at its foot (one
+/// line per '\n'); returns the drawing area above the footnote. Every chart starts here.
+pub fn canvas_with_footnote<'a>(
+    path: &'a Path,
+    size: (u32, u32),
+    footnote: &str,
+) -> Result<DrawingArea<BitMapBackend<'a>, Shift>, Box<dyn std::error::Error>> {
+    register_font();
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE)?;
+    let lines: Vec<&str> = footnote.lines().collect();
+    for (k, line) in lines.iter().rev().enumerate() {
+        root.draw(&Text::new(
+            line.to_string(),
+            (20, size.1 as i32 - 28 - 24 * k as i32),
+            (FONT, 18).into_font().color(&RGBColor(90, 90, 90)),
+        ))?;
+    }
+    Ok(root.margin(0, 30 + 24 * (lines.len() as u32).saturating_sub(1), 0, 0))
+}
+
 /// Draws `plot` to a PNG at `path`.
 pub fn plot_spectrum(path: &Path, plot: &SpectrumPlot) -> PlotResult {
-    register_font();
-    let root = BitMapBackend::new(path, (WIDTH, HEIGHT)).into_drawing_area();
-    root.fill(&WHITE)?;
-    let h = root.dim_in_pixel().1;
-    root.draw(&Text::new(
-        plot.footnote.clone(),
-        (20, h as i32 - 28),
-        (FONT, 18).into_font().color(&RGBColor(90, 90, 90)),
-    ))?;
-    let root = root.margin(0, 30, 0, 0);
+    let root = canvas_with_footnote(path, (WIDTH, HEIGHT), &plot.footnote)?;
     match plot.scale {
         AmplitudeScale::Log => {
             let range = (LOG_FLOOR..30.0).log_scale();

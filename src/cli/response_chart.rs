@@ -11,7 +11,7 @@ use gearsweep::campbell::CrossingKind;
 use gearsweep::nonlinear::{ResponsePoint, SpeedResponse, SpeedSweep};
 use gearsweep::orbit::BifurcationKind;
 
-use super::plot::{register_font, PlotResult, FONT};
+use super::plot::{canvas_with_footnote, PlotResult, FONT};
 
 const WIDTH: u32 = 1800;
 const HEIGHT: u32 = 1250;
@@ -31,15 +31,7 @@ struct Panel<'a> {
 
 /// Draws the four panels into `path`.
 pub fn plot_response(path: &Path, r: &SpeedResponse, title: &str, footnote: &str) -> PlotResult {
-    register_font();
-    let root = BitMapBackend::new(path, (WIDTH, HEIGHT)).into_drawing_area();
-    root.fill(&WHITE)?;
-    root.draw(&Text::new(
-        footnote.to_string(),
-        (20, HEIGHT as i32 - 28),
-        (FONT, 18).into_font().color(&GREY),
-    ))?;
-    let root = root.margin(0, 30, 0, 0);
+    let root = canvas_with_footnote(path, (WIDTH, HEIGHT), footnote)?;
     let (head, body) = root.split_vertically(50);
     head.draw(&Text::new(
         title.to_string(),

@@ -319,19 +319,9 @@ fn complete_frame(study: &Study, data: &std::path::Path) -> Result<DataFrame, Cl
 
 /// The metric's column with unusable rows as NaN.
 fn metric_values(frame: &DataFrame, metric: &str, usable: &[bool]) -> Result<Vec<f64>, CliError> {
-    let column = frame
-        .column(metric)
-        .map_err(|_| CliError::Input(format!("the dataset has no column '{metric}'; name a numeric metric column (for example dynamic_factor_max, critical_margin, signal_rms, amp_f_m1)")))?;
-    if !(column.dtype().is_primitive_numeric() || column.dtype().is_bool()) {
-        return Err(CliError::Input(format!(
-            "column '{metric}' holds {}, not numbers; name a numeric metric column",
-            column.dtype()
-        )));
-    }
-    let values = column
-        .cast(&DataType::Float64)
-        .map_err(|_| CliError::Input(format!("column '{metric}' is not numeric")))?;
-    let values = values.f64().map_err(polars_err("metric column"))?;
+    let values = dataset::f64_column(frame, metric).map_err(|why| {
+        CliError::Input(format!("{why}; name a numeric metric column (for example dynamic_factor_max, critical_margin, signal_rms, amp_f_m1)"))
+    })?;
     Ok(values
         .iter()
         .zip(usable)

@@ -7,7 +7,7 @@ use plotters::prelude::*;
 
 use gearsweep::sensitivity::{Estimate, MorrisEffect, SobolIndices, CONFIDENCE};
 
-use super::plot::{register_font, PlotResult, FONT};
+use super::plot::{canvas_with_footnote, PlotResult, FONT};
 
 /// First-order bars: dark; total: light, so the pair survives greyscale printing.
 const FIRST: RGBColor = RGBColor(20, 60, 160);
@@ -79,16 +79,8 @@ fn plot_pairs(
     y_desc: &str,
     footnote: &str,
 ) -> PlotResult {
-    register_font();
     let (w, h) = (1700u32, 900u32);
-    let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
-    root.fill(&WHITE)?;
-    root.draw(&Text::new(
-        footnote.to_string(),
-        (20, h as i32 - 28),
-        (FONT, 18).into_font().color(&GREY),
-    ))?;
-    let root = root.margin(0, 30, 0, 0);
+    let root = canvas_with_footnote(path, (w, h), footnote)?;
     let all = || series.iter().flat_map(|s| s.1.iter());
     let top = all()
         .map(|e| e.high)
@@ -110,14 +102,7 @@ fn plot_pairs(
     chart
         .configure_mesh()
         .x_labels(n)
-        .x_label_formatter(&|x| {
-            let i = x.round();
-            if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len() {
-                names[i as usize].clone()
-            } else {
-                String::new()
-            }
-        })
+        .x_label_formatter(&|x| category_label(&names, *x, 1))
         .y_desc(y_desc)
         .x_desc("Axis")
         .axis_desc_style((FONT, 24))
@@ -169,6 +154,18 @@ fn plot_pairs(
     Ok(())
 }
 
+/// The name of category `x` (slots at whole numbers) on a categorical axis, every `every`-th
+/// one; blank between slots.
+fn category_label(names: &[String], x: f64, every: usize) -> String {
+    let i = x.round();
+    let on_slot = (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len();
+    if on_slot && (i as usize).is_multiple_of(every) {
+        names[i as usize].clone()
+    } else {
+        String::new()
+    }
+}
+
 /// A vector metric's indices: per input, one value per element.
 pub struct FamilySeries<'a> {
     pub elements: &'a [String],
@@ -183,16 +180,8 @@ pub struct FamilySeries<'a> {
 /// Lines across the elements, one colour per input: solid the total index (mu*), dashed the
 /// first-order one (mu).
 pub fn plot_family(path: &Path, f: &FamilySeries, pattern: &str, footnote: &str) -> PlotResult {
-    register_font();
     let (w, h) = (1700u32, 950u32);
-    let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
-    root.fill(&WHITE)?;
-    root.draw(&Text::new(
-        footnote.to_string(),
-        (20, h as i32 - 28),
-        (FONT, 18).into_font().color(&GREY),
-    ))?;
-    let root = root.margin(0, 30, 0, 0);
+    let root = canvas_with_footnote(path, (w, h), footnote)?;
     let values = || {
         f.solid
             .iter()
@@ -231,15 +220,7 @@ pub fn plot_family(path: &Path, f: &FamilySeries, pattern: &str, footnote: &str)
     chart
         .configure_mesh()
         .x_labels(n)
-        .x_label_formatter(&|x| {
-            let i = x.round();
-            let ok = (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < names.len();
-            if ok && (i as usize).is_multiple_of(every) {
-                names[i as usize].clone()
-            } else {
-                String::new()
-            }
-        })
+        .x_label_formatter(&|x| category_label(&names, *x, every))
         .y_desc(y_desc)
         .x_desc("Element")
         .axis_desc_style((FONT, 24))

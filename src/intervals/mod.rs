@@ -179,20 +179,11 @@ pub fn intervals(
     for j in 0..modal::MODE_COUNT {
         for (order, f_lo, f_hi) in &bands {
             // Where f_j is inside (f_lo, f_hi): one interval of the key, by monotonicity.
-            let enter = crossing(
-                |v| frequency(v, j),
-                *f_lo,
-                [lo, hi],
-                monotonicity,
-                request.tolerance,
-            )?;
-            let leave = crossing(
-                |v| frequency(v, j),
-                *f_hi,
-                [lo, hi],
-                monotonicity,
-                request.tolerance,
-            )?;
+            let at = |target: f64| {
+                let f = |v| frequency(v, j);
+                crossing(f, target, [lo, hi], monotonicity, request.tolerance)
+            };
+            let (enter, leave) = (at(*f_lo)?, at(*f_hi)?);
             let (a, b) = match monotonicity {
                 Monotonicity::Increasing => (enter, leave),
                 Monotonicity::Decreasing => (leave, enter),

@@ -9,6 +9,7 @@
 //! Optimization Problems, 2010). The loop stops on the evaluation budget, or when no feasible
 //! design is expected to improve on the best by more than a tolerance.
 
+use super::feasible::Constraints;
 use super::kriging::{expected_improvement, Kriging, KrigingError};
 use super::outcome::{CandidateReport, KrigingRound, Outcome, Sample, StopReason, TrueModel};
 use super::search::FrequencyModel;
@@ -49,30 +50,24 @@ struct Feasible {
     natural_hz: Vec<f64>,
 }
 
-/// The feasible set: the box [-1, 1]^d, the budgets and the resonance margin.
+/// The feasible set, with each design's natural frequencies from the modal model.
 struct FeasibleSet<'a> {
-    spec: &'a OptimizeSpec,
-    linear: Vec<(Vec<f64>, f64)>,
+    constraints: Constraints<'a>,
     freq: &'a FrequencyModel<'a>,
 }
 
 impl FeasibleSet<'_> {
     fn check(&self, u: &[f64]) -> Option<Feasible> {
-        if u.iter().any(|x| !(-1.0..=1.0).contains(x)) {
+        if !self.constraints.within_budgets(u) {
             return None;
         }
-        for (row, b) in &self.linear {
-            let lhs: f64 = row.iter().zip(u).map(|(a, x)| a * x).sum();
-            if lhs > b + 1e-12 * b.abs().max(1.0) {
-                return None;
-            }
-        }
         let natural_hz = (self.freq)(u)?;
-        let r = &self.spec.resonance;
-        (r.margin_of(&natural_hz).margin >= r.margin).then(|| Feasible {
-            u: u.to_vec(),
-            natural_hz,
-        })
+        self.constraints
+            .clear_of_resonance(&natural_hz)
+            .then(|| Feasible {
+                u: u.to_vec(),
+                natural_hz,
+            })
     }
 }
 
@@ -87,8 +82,7 @@ pub fn optimise_kriging(
 ) -> Result<Outcome, KrigingError> {
     let settings = &spec.kriging;
     let set = FeasibleSet {
-        spec,
-        linear: spec.scaled_constraints(),
+        constraints: Constraints::of(spec),
         freq,
     };
     if let Some(bad) = samples
@@ -182,21 +176,16 @@ pub fn optimise_kriging(
                 )),
                 None => failed.push(p.u.clone()),
             }
-            summary.proposals.push(report(
-                spec,
-                round,
-                rank,
-                p,
-                spec.transform.inverse(*mean),
-                *t,
-            ));
+            let predicted = spec.transform.inverse(*mean);
+            let r = CandidateReport::new(spec, (round, rank), &p.u, &p.natural_hz, predicted, *t);
+            summary.proposals.push(r);
         }
         rounds.push(summary);
     };
     let best = best_feasible(&set, &known).map(|i| {
         let (s, round) = &known[i];
         let f = set.check(&s.u).expect("feasible");
-        report(spec, *round, 0, &f, s.y, Some(s.y))
+        CandidateReport::new(spec, (*round, 0), &s.u, &f.natural_hz, s.y, Some(s.y))
     });
     let r = &spec.resonance;
     Ok(Outcome {
@@ -209,34 +198,6 @@ pub fn optimise_kriging(
         evaluations,
         samples: known.into_iter().map(|(s, _)| s).collect(),
     })
-}
-
-/// A candidate's report: its prediction (metric units) and truth.
-fn report(
-    spec: &OptimizeSpec,
-    round: usize,
-    rank: usize,
-    f: &Feasible,
-    predicted: f64,
-    truth: Option<f64>,
-) -> CandidateReport {
-    CandidateReport {
-        round,
-        rank: rank + 1,
-        values: spec
-            .variables
-            .iter()
-            .zip(&f.u)
-            .map(|(v, x)| v.from_scaled(*x))
-            .collect(),
-        u: f.u.clone(),
-        predicted,
-        true_value: truth,
-        relative_error: truth.map(|t| (predicted - t).abs() / t.abs()),
-        margin: spec.resonance.margin_of(&f.natural_hz),
-        natural_hz: f.natural_hz.clone(),
-        band_of_mode: Vec::new(),
-    }
 }
 
 /// The index of the feasible known design with the lowest true value.

@@ -9,9 +9,10 @@
 //! - [`refine`]: the closed loop of fit, search, true evaluation and resampling;
 //! - [`kriging`] and [`ego`]: the global alternative, Kriging with constrained expected
 //!   improvement;
-//! - [`outcome`]: what both loops report.
+//! - [`outcome`]: what both loops report; [`feasible`]: the constraints test.
 
 pub mod ego;
+pub mod feasible;
 pub mod kriging;
 pub mod outcome;
 pub mod qp;

@@ -5,6 +5,7 @@ use serde::Serialize;
 
 use super::kriging::KrigingQuality;
 use super::surrogate::{FitQuality, Quadratic};
+use super::OptimizeSpec;
 use crate::campbell::ResonanceMargin;
 
 /// The true model: scaled design points to their metric (None for a run that did not
@@ -36,6 +37,38 @@ pub struct CandidateReport {
     /// Band index of each mode (`None`: not critical, free).
     pub band_of_mode: Vec<Option<usize>>,
     pub margin: ResonanceMargin,
+}
+
+impl CandidateReport {
+    /// The report of a candidate at scaled point `u` with natural frequencies `natural_hz`,
+    /// its prediction (metric units) and its truth; `rank` is 0-based. No band assignment
+    /// (the quadratic loop sets its own).
+    pub fn new(
+        spec: &OptimizeSpec,
+        (round, rank): (usize, usize),
+        u: &[f64],
+        natural_hz: &[f64],
+        predicted: f64,
+        truth: Option<f64>,
+    ) -> CandidateReport {
+        CandidateReport {
+            round,
+            rank: rank + 1,
+            values: spec
+                .variables
+                .iter()
+                .zip(u)
+                .map(|(v, x)| v.from_scaled(*x))
+                .collect(),
+            u: u.to_vec(),
+            predicted,
+            true_value: truth,
+            relative_error: truth.map(|t| (predicted - t).abs() / t.abs()),
+            margin: spec.resonance.margin_of(natural_hz),
+            natural_hz: natural_hz.to_vec(),
+            band_of_mode: Vec::new(),
+        }
+    }
 }
 
 /// One round of the loop.

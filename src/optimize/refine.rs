@@ -201,24 +201,10 @@ fn candidate_report(
 ) -> CandidateReport {
     // The surrogate's own value, not its convexified part's, in metric units.
     let predicted = spec.transform.inverse(model.eval(&c.u));
-    let r = &spec.resonance;
-    CandidateReport {
-        round,
-        rank: rank + 1,
-        values: spec
-            .variables
-            .iter()
-            .zip(&c.u)
-            .map(|(v, x)| v.from_scaled(*x))
-            .collect(),
-        u: c.u.clone(),
-        predicted,
-        true_value: truth,
-        relative_error: truth.map(|t| (predicted - t).abs() / t.abs()),
-        margin: r.margin_of(&c.natural_hz),
-        natural_hz: c.natural_hz.clone(),
-        band_of_mode: c.band_of_mode.clone(),
-    }
+    let mut report =
+        CandidateReport::new(spec, (round, rank), &c.u, &c.natural_hz, predicted, truth);
+    report.band_of_mode = c.band_of_mode.clone();
+    report
 }
 
 /// The box of scaled coordinates a round searches and resamples, inside [-1, 1]^d.

@@ -1,0 +1,119 @@
+//! The datasets `gearsweep optimize` reads: the study's own runs as design rows, and for
+//! `--compare DIR` a brute-force dataset over the same variables, whose best feasible row
+//! (checked against the same box, budgets and resonance margin) the answer is measured
+//! against.
+
+use std::path::Path;
+
+use serde::Serialize;
+
+use gearsweep::optimize::feasible::Constraints;
+use gearsweep::optimize::OptimizeSpec;
+
+use super::dataset::{self, VARIANTS};
+use super::CliError;
+
+/// The brute force's best feasible design.
+#[derive(Debug, Clone, Serialize)]
+pub struct BruteForce {
+    pub dataset: String,
+    /// Rows read, rows usable (completed, not unstable, with a metric), rows feasible.
+    pub variants: usize,
+    pub usable: usize,
+    pub feasible: usize,
+    pub best: f64,
+    /// The best design's values, in variable order.
+    pub design: Vec<f64>,
+}
+
+/// Reads `dir`'s variants and finds the feasible row with the lowest metric.
+pub fn brute_force_best(spec: &OptimizeSpec, dir: &Path) -> Result<BruteForce, CliError> {
+    let what = format!("--compare {}", dir.display());
+    let (rows, variants) = design_rows(spec, dir, &what)?;
+    let constraints = Constraints::of(spec);
+    let feasible: Vec<&DesignRow> = rows
+        .iter()
+        .filter(|r| {
+            constraints.within_budgets(&r.u) && constraints.clear_of_resonance(&r.natural_hz)
+        })
+        .collect();
+    let Some(best) = feasible.iter().min_by(|a, b| a.y.total_cmp(&b.y)) else {
+        return Err(CliError::Input(format!(
+            "{what}: no feasible row (in the box, within the budgets, clear of resonance); is it a study over the same variables?"
+        )));
+    };
+    Ok(BruteForce {
+        dataset: dir.display().to_string(),
+        variants,
+        usable: rows.len(),
+        feasible: feasible.len(),
+        best: best.y,
+        design: best.values.clone(),
+    })
+}
+
+/// A usable row of a dataset over the optimisation's variables.
+pub struct DesignRow {
+    /// Scaled design point.
+    pub u: Vec<f64>,
+    /// The design values, physical units, in variable order.
+    pub values: Vec<f64>,
+    /// The metric (finite).
+    pub y: f64,
+    /// Natural frequencies `f_n1_hz`.., Hz (NaN where the dataset has none).
+    pub natural_hz: Vec<f64>,
+}
+
+/// The dataset's rows that completed, are not unstable and have a finite metric and every
+/// variable; and the number of rows read. `what` names the dataset in errors.
+pub fn design_rows(
+    spec: &OptimizeSpec,
+    dir: &Path,
+    what: &str,
+) -> Result<(Vec<DesignRow>, usize), CliError> {
+    let parts = dataset::parts(&dir.join(VARIANTS))?;
+    let Some(df) = dataset::concat_parts(&parts)? else {
+        return Err(CliError::Input(format!(
+            "{what}: {} holds no results; run the study first with `gearsweep run`",
+            dir.join(VARIANTS).display()
+        )));
+    };
+    let col = |name: &str| {
+        dataset::f64_column(&df, name).map_err(|why| {
+            CliError::Input(format!(
+                "{what}: {why}; was it written by this version of gearsweep run, over the same design variables and metric?"
+            ))
+        })
+    };
+    let y = col(&spec.metric.column())?;
+    let xs: Vec<Vec<Option<f64>>> = spec
+        .variables
+        .iter()
+        .map(|v| col(&v.key.value_key().name()))
+        .collect::<Result<_, _>>()?;
+    let f_n: Vec<Vec<Option<f64>>> = (1..=gearsweep::modal::MODE_COUNT)
+        .map(|j| col(&format!("f_n{j}_hz")))
+        .collect::<Result<_, _>>()?;
+    let (usable, _, _) = dataset::usable_rows(&df)?;
+    let rows = (0..df.height())
+        .filter(|&r| usable[r])
+        .filter_map(|r| {
+            let y = y[r].filter(|v| v.is_finite())?;
+            let values = xs.iter().map(|c| c[r]).collect::<Option<Vec<f64>>>()?;
+            let u = spec
+                .variables
+                .iter()
+                .zip(&values)
+                .map(|(var, x)| var.to_scaled(*x))
+                .collect();
+            let natural_hz = f_n.iter().map(|c| c[r].unwrap_or(f64::NAN)).collect();
+            Some(DesignRow {
+                u,
+                values,
+                y,
+                natural_hz,
+            })
+        })
+        .collect();
+    Ok((rows, df.height()))
+}
