@@ -281,12 +281,16 @@ samples = 10
     assert_eq!(e.line, Some(17));
     let e = parse_study(&format!("{base}variables = [\"shaft2.damping\"]\n")).unwrap_err();
     assert!(e.message.contains("not a sampled range axis"), "{e}");
+    // A listed-values axis is a discrete design variable, which only Kriging takes.
     let e = parse_study(&format!("{base}variables = [\"shaft1.stiffness\"]\n")).unwrap_err();
-    assert!(
-        e.message
-            .contains("axis shaft2.damping is not a design variable"),
-        "{e}"
-    );
+    assert_eq!(e.key, "optimize.surrogate");
+    assert!(e.message.contains("need surrogate = \"kriging\""), "{e}");
+    let spec = parse_study(&format!("{base}surrogate = \"kriging\"\n"))
+        .unwrap()
+        .optimize
+        .unwrap();
+    assert_eq!(spec.discrete.len(), 1);
+    assert_eq!(spec.discrete[0].levels.len(), 2);
     let one_axis = base.replace(
         "[[axis]]\nkey = \"shaft2.damping\"\nvalues = [10.0, 20.0]\n\n",
         "",

@@ -2,7 +2,7 @@
 //! decoy local one, and the surrogate's own fit and expected improvement.
 
 use gearsweep::campbell::{ExcitationOrders, SpeedRange};
-use gearsweep::model::ParamKey;
+use gearsweep::model::{GearboxParams, ParamKey};
 use gearsweep::optimize::kriging::{expected_improvement, Kriging};
 use gearsweep::optimize::{
     optimise, Convexity, DesignVariable, KrigingSettings, Metric, OptimizeSpec, ResonanceAvoidance,
@@ -29,6 +29,10 @@ fn spec(surrogate: SurrogateKind) -> OptimizeSpec {
     OptimizeSpec {
         metric: Metric::SignalRms,
         variables: vec![variable(1), variable(2)],
+        discrete: Vec::new(),
+        base: gearsweep::model::Preset::Seed.params(),
+        costs: Vec::new(),
+        tolerances: None,
         surrogate,
         kriging: KrigingSettings {
             batch: 3,
@@ -55,9 +59,13 @@ fn spec(surrogate: SurrogateKind) -> OptimizeSpec {
     }
 }
 
-/// The true model of the decoy problem.
-fn run_decoy(points: &[Vec<f64>]) -> Vec<Option<f64>> {
-    points.iter().map(|u| Some(decoy(u))).collect()
+/// The true model of the decoy problem (the two keys hold the scaled point itself).
+fn run_decoy(designs: &[GearboxParams]) -> Vec<Option<f64>> {
+    let at = |p: &GearboxParams, i| ParamKey::ShaftStiffness(i).get(p).unwrap();
+    designs
+        .iter()
+        .map(|p| Some(decoy(&[at(p, 1), at(p, 2)])))
+        .collect()
 }
 
 /// 20 Latin hypercube points and their values.
@@ -79,7 +87,7 @@ fn start() -> Vec<Sample> {
 fn kriging_finds_the_narrow_global_minimum_the_quadratic_path_misses() {
     let freq = |_: &[f64]| Some(Vec::new());
     let mut count = 0;
-    let mut evaluate = |pts: &[Vec<f64>]| -> Vec<Option<f64>> {
+    let mut evaluate = |pts: &[GearboxParams]| -> Vec<Option<f64>> {
         count += pts.len();
         run_decoy(pts)
     };

@@ -293,11 +293,11 @@ fn the_seed_optimum_clears_the_resonances_and_its_prediction_holds() {
             .ok()
             .map(|m| m.natural_frequencies_hz())
     };
-    let mut evaluate = |pts: &[Vec<f64>]| -> Vec<Option<f64>> {
-        pts.iter()
-            .map(|u| {
-                let p = spec.params_at(&base, u);
-                let r = run_params(&study, 0, gearsweep::study::VariantId::of(&p), &p).row;
+    let mut evaluate = |designs: &[gearsweep::model::GearboxParams]| -> Vec<Option<f64>> {
+        designs
+            .iter()
+            .map(|p| {
+                let r = run_params(&study, 0, gearsweep::study::VariantId::of(p), p).row;
                 (r.status == gearsweep::row::RowStatus::Ok).then(|| spec.metric.of_row(&r))
             })
             .collect()

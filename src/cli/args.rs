@@ -228,6 +228,17 @@ pub struct OptimizeArgs {
     /// its best feasible design.
     #[arg(long, value_name = "DIR")]
     pub compare: Option<PathBuf>,
+    /// Kriging, a round at a time: write the next N proposals as a study into --out DIR
+    /// (OUT/round-K.toml) and stop; run it with `gearsweep run` or `slurm`, then --tell DIR.
+    #[arg(long, value_name = "N")]
+    pub ask: Option<usize>,
+    /// Kriging: read the results of the round written by --ask into DIR, then write the next
+    /// (or, when the loop has ended, the answer into DIR).
+    #[arg(long, value_name = "DIR")]
+    pub tell: Option<PathBuf>,
+    /// Kriging: continue a killed run from OUT/state.json (saved after every round).
+    #[arg(long)]
+    pub resume: bool,
     /// No progress output.
     #[arg(long)]
     pub quiet: bool,

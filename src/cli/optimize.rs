@@ -13,6 +13,7 @@ use serde_json::json;
 
 use gearsweep::floquet;
 use gearsweep::modal;
+use gearsweep::model::GearboxParams;
 use gearsweep::optimize::{optimise, OptimizeSpec, Outcome, Sample, StopReason, SurrogateKind};
 use gearsweep::row::{RowStatus, VariantRow};
 use gearsweep::study::{Study, VariantId};
@@ -24,12 +25,15 @@ use super::charts::plot_parity;
 use super::dataset::{self, polars_err};
 use super::optimize_chart::{plot_history, History};
 use super::optimize_data::{brute_force_best, design_rows, BruteForce};
+use super::optimize_steps::{Drive, Loop};
 use super::study_file::load;
 use super::threads::thread_pool;
 use super::{CliError, OptimizeArgs};
 
 /// Variant indices of the loop's own evaluations start here, far above any study's.
 const LOOP_INDEX_BASE: u64 = 1 << 48;
+/// Most proposals one `--ask` writes.
+const MAX_ASK: usize = 10_000;
 
 /// A true evaluation's metric: None unless it completed and is not unstable.
 fn metric_of(spec: &OptimizeSpec, row: &VariantRow) -> Option<f64> {
@@ -50,6 +54,25 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
         spec.surrogate = SurrogateKind::parse_name(kind)
             .map_err(|e| CliError::Input(format!("--surrogate: {e}")))?;
     }
+    let drive = Drive::of(args)?;
+    if let Some(n) = args.ask {
+        if !(1..=MAX_ASK).contains(&n) {
+            return Err(CliError::Input(format!(
+                "--ask {n}: give 1 to {MAX_ASK} proposals"
+            )));
+        }
+        spec.kriging.batch = n;
+    }
+    if spec.surrogate == SurrogateKind::Quadratic {
+        if let Some(what) = spec.needs_kriging() {
+            return Err(CliError::Input(format!("{what} need --surrogate kriging")));
+        }
+        if drive.is_stepwise() {
+            return Err(CliError::Input(
+                "--ask, --tell and --resume drive the Kriging loop; add --surrogate kriging (or set optimize.surrogate)".into(),
+            ));
+        }
+    }
     // Read before the loop runs: a bad --compare folder fails at once.
     let brute = args
         .compare
@@ -60,22 +83,30 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
         .data
         .clone()
         .unwrap_or_else(|| PathBuf::from(&study.output.dir));
-    let out = args.out.clone().unwrap_or_else(|| data.join("optimize"));
+    let out = match &drive {
+        Drive::Tell(dir) => dir.clone(),
+        _ => args.out.clone().unwrap_or_else(|| data.join("optimize")),
+    };
     let pool = thread_pool(args.threads)?;
     let started = Instant::now();
-    let (study_rows, rows) = design_rows(&spec, &data, "the study's dataset")?;
+    // A round told needs no dataset of the study: its samples are in the saved state.
+    let (study_rows, rows) = match drive {
+        Drive::Tell(_) => (Vec::new(), 0),
+        _ => design_rows(&spec, &data, "the study's dataset")?,
+    };
     let samples: Vec<Sample> = study_rows
         .into_iter()
         .map(|r| Sample { u: r.u, y: r.y })
         .collect();
     if !args.quiet {
         eprintln!(
-            "gearsweep optimize: study '{}', metric {}, {} of {} variants usable, {} design variables, margin {} over {:.1}-{:.1} rpm from {}; modes held to it (at least {:.0} % mesh strain energy somewhere in the box): {}",
+            "gearsweep optimize: study '{}', metric {} ({}), {} of {} variants usable, {} design variables, margin {} over {:.1}-{:.1} rpm from {}; modes held to it (at least {:.0} % mesh strain energy somewhere in the box): {}",
             study.name,
             spec.metric.column(),
+            metric_meaning(&study, &spec),
             samples.len(),
             rows,
-            spec.variables.len(),
+            spec.dimension(),
             spec.resonance.margin,
             spec.resonance.range.min_rpm,
             spec.resonance.range.max_rpm,
@@ -93,9 +124,25 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
         quiet: args.quiet,
     };
     let freq = |u: &[f64]| truth.natural_frequencies(u);
-    let mut evaluate = |points: &[Vec<f64>]| truth.evaluate(points);
-    let outcome = optimise(&spec, samples, &freq, &mut evaluate, study.seed)
-        .map_err(|e| CliError::Input(format!("optimisation failed: {e}")))?;
+    let mut evaluate = |designs: &[GearboxParams]| truth.evaluate(designs);
+    let outcome = match spec.surrogate {
+        SurrogateKind::Quadratic => optimise(&spec, samples, &freq, &mut evaluate, study.seed)
+            .map_err(|e| CliError::Input(format!("optimisation failed: {e}")))?,
+        SurrogateKind::Kriging => {
+            let driver = Loop {
+                spec: &spec,
+                freq: &freq,
+                identity: &file.identity,
+                study_text: &file.text,
+                out: &out,
+                quiet: args.quiet,
+            };
+            match driver.drive(&drive, samples, study.seed, &mut evaluate)? {
+                Some(outcome) => outcome,
+                None => return Ok(()),
+            }
+        }
+    };
     if !args.quiet {
         print_rounds(&spec, &outcome);
     }
@@ -105,10 +152,10 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
     // The recommendation may be one of the study's own runs (Kriging keeps the best known
     // design): its full row is then run again.
     let best_row = outcome.best.as_ref().map(|b| {
-        truth.row_at(&b.u).unwrap_or_else(|| {
-            let p = spec.params_at(base, &b.u);
-            run_params(&study, LOOP_INDEX_BASE - 2, VariantId::of(&p), &p).row
-        })
+        let p = spec.params_at(base, &b.u);
+        truth
+            .row_at(&p)
+            .unwrap_or_else(|| run_params(&study, LOOP_INDEX_BASE - 2, VariantId::of(&p), &p).row)
     });
     let best_floquet = outcome.best.as_ref().and_then(|b| {
         let g = spec.params_at(base, &b.u).validate().ok()?;
@@ -160,7 +207,7 @@ struct TrueModel<'a> {
     spec: &'a OptimizeSpec,
     pool: &'a rayon::ThreadPool,
     next_index: AtomicU64,
-    evaluated: Mutex<Vec<(Vec<f64>, VariantRow)>>,
+    evaluated: Mutex<Vec<(GearboxParams, VariantRow)>>,
     quiet: bool,
 }
 
@@ -171,23 +218,22 @@ impl TrueModel<'_> {
         modal::analyse(&g).ok().map(|m| m.natural_frequencies_hz())
     }
 
-    /// The metric at every point, from true runs in parallel.
-    fn evaluate(&self, points: &[Vec<f64>]) -> Vec<Option<f64>> {
+    /// The metric of every design, from true runs in parallel.
+    fn evaluate(&self, designs: &[GearboxParams]) -> Vec<Option<f64>> {
         let t = Instant::now();
         let rows: Vec<VariantRow> = self.pool.install(|| {
-            points
+            designs
                 .par_iter()
-                .map(|u| {
-                    let p = self.spec.params_at(&self.study.base, u);
+                .map(|p| {
                     let index = self.next_index.fetch_add(1, Ordering::Relaxed);
-                    run_params(self.study, index, VariantId::of(&p), &p).row
+                    run_params(self.study, index, VariantId::of(p), p).row
                 })
                 .collect()
         });
         if !self.quiet {
             eprintln!(
                 "  evaluated {} designs with the true model in {:.2} s",
-                points.len(),
+                designs.len(),
                 t.elapsed().as_secs_f64()
             );
         }
@@ -195,16 +241,16 @@ impl TrueModel<'_> {
         self.evaluated
             .lock()
             .expect("not poisoned")
-            .extend(points.iter().cloned().zip(rows));
+            .extend(designs.iter().cloned().zip(rows));
         values
     }
 
-    /// The row of a point already evaluated.
-    fn row_at(&self, u: &[f64]) -> Option<VariantRow> {
+    /// The row of a design already evaluated.
+    fn row_at(&self, design: &GearboxParams) -> Option<VariantRow> {
         let evaluated = self.evaluated.lock().expect("not poisoned");
         evaluated
             .iter()
-            .find(|(v, _)| v == u)
+            .find(|(p, _)| p == design)
             .map(|(_, r)| r.clone())
     }
 }
@@ -251,12 +297,24 @@ fn print_kriging_rounds(spec: &OptimizeSpec, outcome: &Outcome) {
             .iter()
             .map(|c| c.true_value.map_or("failed".into(), |t| format!("{t:.4}")))
             .collect();
+        let Some(fit) = &r.fit else {
+            eprintln!(
+                "start: {} study designs evaluated under the tolerances; quantiles {}",
+                r.proposals.len(),
+                if truths.is_empty() {
+                    "-".into()
+                } else {
+                    truths.join(", ")
+                },
+            );
+            continue;
+        };
         eprintln!(
             "round {}: Kriging on {} points, {}-fold CV Q2 {:.3}; best so far {:.4}; max expected improvement {:.2e} of the spread over {} feasible candidates; proposals true {}",
             r.round,
-            r.fit.points,
-            r.fit.folds,
-            r.fit.q2,
+            fit.points,
+            fit.folds,
+            fit.q2,
             r.best_before,
             r.max_expected_improvement,
             r.feasible_candidates,
@@ -315,6 +373,7 @@ fn write_results(
     if !outcome.kriging_rounds.is_empty() {
         history_plot(out, spec, outcome, brute)?;
     }
+    super::optimize_front::write_front(out, spec, outcome, identity)?;
     parity_plot(out, spec, outcome)
 }
 
@@ -393,8 +452,38 @@ fn print_recommendation(
         .iter()
         .zip(&b.values)
         .map(|(v, x)| format!("{} = {:.6e}", v.key.name(), x))
+        .chain(
+            spec.discrete
+                .iter()
+                .zip(&b.levels)
+                .map(|(d, l)| format!("{} = {l}", d.name)),
+        )
         .collect();
     println!("recommended ({verdict}): {}", design.join(", "));
+    if let (Some(cost), Some(c)) = (spec.costs.first(), b.cost) {
+        println!(
+            "  the knee of a {}-point Pareto front: {} = {c:.6e}; all of it in front.parquet and front.png",
+            outcome.front.len(),
+            cost.name
+        );
+    }
+    if let Some(e) = b.estimate {
+        println!(
+            "  the quantile is estimated from {} scattered copies ({} failed): {:.4}, {:.0} % interval {:.4}-{:.4}",
+            e.samples,
+            e.failed,
+            e.value,
+            100.0 * spec.tolerances.as_ref().map_or(0.95, |t| t.confidence),
+            e.lower,
+            e.upper
+        );
+    }
+    if let Some(p) = b.violation {
+        println!(
+            "  P[margin < {}] = {:.3} ({:.3}-{:.3})",
+            spec.resonance.margin, p.value, p.lower, p.upper
+        );
+    }
     println!(
         "  {}: predicted {:.4}, true {:.4} ({:+.2} %); baseline {:.4}",
         spec.metric.column(),
@@ -414,6 +503,22 @@ fn print_recommendation(
         b.margin.order,
         base_margin(spec, base_row),
     );
+}
+
+/// What the minimised number is: the metric at the operating point or over the speed range,
+/// and under tolerances its quantile.
+pub fn metric_meaning(study: &Study, spec: &OptimizeSpec) -> String {
+    let nominal = spec
+        .metric
+        .meaning(study.base.speed_rpm, study.analysis.speed_range);
+    match &spec.tolerances {
+        None => nominal,
+        Some(t) => format!(
+            "the {:.0} % quantile over {} scattered copies of each design of {nominal}",
+            100.0 * t.quantile,
+            t.samples
+        ),
+    }
 }
 
 /// "1, 2, 4, 5" (1-based), or "none".
@@ -465,7 +570,12 @@ fn optimum_json(
     json!({
         "study": study.name,
         "metric": spec.metric.column(),
+        "metric_meaning": metric_meaning(study, spec),
         "converged": o.converged,
+        "discrete_variables": spec.discrete,
+        "objectives": spec.costs,
+        "tolerances": spec.tolerances,
+        "front": o.front,
         "surrogate": spec.surrogate.name(),
         "stop": o.stop,
         "kriging_rounds": o.kriging_rounds,
@@ -473,7 +583,12 @@ fn optimum_json(
         "resonance": spec.resonance,
         "resonance_free_bands_hz": o.bands,
         "recommended": o.best.as_ref().map(|b| json!({
-            "design": spec.variables.iter().zip(&b.values).map(|(v, x)| (v.key.name(), json!(x))).collect::<serde_json::Map<_, _>>(),
+            "design": spec.variables.iter().zip(&b.values).map(|(v, x)| (v.key.name(), json!(x)))
+                .chain(spec.discrete.iter().zip(&b.levels).map(|(d, l)| (d.name.clone(), json!(l))))
+                .collect::<serde_json::Map<_, _>>(),
+            "cost": b.cost,
+            "quantile_estimate": b.estimate,
+            "violation_probability": b.violation,
             "scaled": b.u,
             "round": b.round,
             "predicted": b.predicted,
@@ -517,6 +632,29 @@ fn candidates_frame(spec: &OptimizeSpec, o: &Outcome) -> Result<DataFrame, CliEr
             v.key.name().into(),
             c.iter().map(|x| x.values[j]).collect::<Vec<_>>(),
         ));
+    }
+    for (j, d) in spec.discrete.iter().enumerate() {
+        cols.push(Column::new(
+            d.name.clone().into(),
+            c.iter().map(|x| x.levels[j].clone()).collect::<Vec<_>>(),
+        ));
+    }
+    if let Some(cost) = spec.costs.first() {
+        let costs: Vec<Option<f64>> = c.iter().map(|x| x.cost).collect();
+        cols.push(Column::new(cost.name.clone().into(), costs));
+        let caps: Vec<Option<f64>> = c.iter().map(|x| x.cap).collect();
+        cols.push(Column::new("cost_cap".into(), caps));
+    }
+    if spec.tolerances.is_some() {
+        let pick = |f: fn(&gearsweep::optimize::Estimate) -> f64| {
+            c.iter()
+                .map(|x| x.estimate.map(|e| f(&e)))
+                .collect::<Vec<Option<f64>>>()
+        };
+        cols.push(Column::new("quantile_lower".into(), pick(|e| e.lower)));
+        cols.push(Column::new("quantile_upper".into(), pick(|e| e.upper)));
+        let p: Vec<Option<f64>> = c.iter().map(|x| x.violation.map(|e| e.value)).collect();
+        cols.push(Column::new("violation_probability".into(), p));
     }
     cols.push(Column::new(
         "predicted".into(),

@@ -8,7 +8,7 @@ use std::path::Path;
 use serde::Serialize;
 
 use gearsweep::optimize::feasible::Constraints;
-use gearsweep::optimize::OptimizeSpec;
+use gearsweep::optimize::{DiscreteVariable, Level, OptimizeSpec};
 
 use super::dataset::{self, VARIANTS};
 use super::CliError;
@@ -34,7 +34,7 @@ pub fn brute_force_best(spec: &OptimizeSpec, dir: &Path) -> Result<BruteForce, C
     let feasible: Vec<&DesignRow> = rows
         .iter()
         .filter(|r| {
-            constraints.within_budgets(&r.u) && constraints.clear_of_resonance(&r.natural_hz)
+            constraints.within_budgets(&r.u) && constraints.clear_of_resonance(&r.u, &r.natural_hz)
         })
         .collect();
     let Some(best) = feasible.iter().min_by(|a, b| a.y.total_cmp(&b.y)) else {
@@ -91,6 +91,11 @@ pub fn design_rows(
         .iter()
         .map(|v| col(&v.key.value_key().name()))
         .collect::<Result<_, _>>()?;
+    let levels: Vec<Vec<Option<usize>>> = spec
+        .discrete
+        .iter()
+        .map(|d| discrete_levels(&df, d).map_err(|why| CliError::Input(format!("{what}: {why}"))))
+        .collect::<Result<_, _>>()?;
     let f_n: Vec<Vec<Option<f64>>> = (1..=gearsweep::modal::MODE_COUNT)
         .map(|j| col(&format!("f_n{j}_hz")))
         .collect::<Result<_, _>>()?;
@@ -100,12 +105,15 @@ pub fn design_rows(
         .filter_map(|r| {
             let y = y[r].filter(|v| v.is_finite())?;
             let values = xs.iter().map(|c| c[r]).collect::<Option<Vec<f64>>>()?;
-            let u = spec
+            let mut u: Vec<f64> = spec
                 .variables
                 .iter()
                 .zip(&values)
                 .map(|(var, x)| var.to_scaled(*x))
                 .collect();
+            for (d, l) in spec.discrete.iter().zip(&levels) {
+                u.push(d.coordinate(l[r]?));
+            }
             let natural_hz = f_n.iter().map(|c| c[r].unwrap_or(f64::NAN)).collect();
             Some(DesignRow {
                 u,
@@ -116,4 +124,35 @@ pub fn design_rows(
         })
         .collect();
     Ok((rows, df.height()))
+}
+
+/// The level of a discrete variable in each row (None: a value not among its levels).
+fn discrete_levels(
+    df: &polars::prelude::DataFrame,
+    d: &DiscreteVariable,
+) -> Result<Vec<Option<usize>>, String> {
+    let n = df.height();
+    let mut out: Vec<Option<usize>> = (0..n).map(|_| Some(0)).collect();
+    let mut candidates: Vec<Vec<usize>> = vec![(0..d.levels.len()).collect(); n];
+    for (j, key) in d.keys.iter().enumerate() {
+        let col = dataset::f64_column(df, &key.value_key().name())?;
+        for (r, c) in candidates.iter_mut().enumerate() {
+            c.retain(|&i| matches!(&d.levels[i], Level::Values(v) if col[r] == Some(v[j])));
+        }
+    }
+    if let Some(Level::Model(choice)) = d.levels.first() {
+        let name = choice.policy().column();
+        let col = df
+            .column(name)
+            .and_then(|c| c.str().cloned())
+            .map_err(|_| format!("the dataset has no text column '{name}'"))?;
+        for (r, c) in candidates.iter_mut().enumerate() {
+            let value = col.get(r);
+            c.retain(|&i| matches!(&d.levels[i], Level::Model(m) if Some(m.value()) == value));
+        }
+    }
+    for (o, c) in out.iter_mut().zip(&candidates) {
+        *o = c.first().copied();
+    }
+    Ok(out)
 }

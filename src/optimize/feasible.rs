@@ -32,9 +32,9 @@ impl<'a> Constraints<'a> {
             })
     }
 
-    /// Every held mode at least the margin from every excitation (NaN frequencies: not).
-    pub fn clear_of_resonance(&self, natural_hz: &[f64]) -> bool {
-        let r = &self.spec.resonance;
-        r.margin_of(natural_hz).margin >= r.margin
+    /// Every held mode of the design at `u` at least the margin from every excitation (NaN
+    /// frequencies: not).
+    pub fn clear_of_resonance(&self, u: &[f64], natural_hz: &[f64]) -> bool {
+        self.spec.margin_at(u, natural_hz).margin >= self.spec.resonance.margin
     }
 }

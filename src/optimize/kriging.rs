@@ -29,13 +29,15 @@ pub struct Kriging {
 }
 
 /// How well a Kriging model predicts points it was not fitted to.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct KrigingQuality {
     pub points: usize,
     pub folds: usize,
     /// Predictive coefficient Q2 = 1 - PRESS / TSS over the folds (1 is perfect).
+    #[serde(with = "crate::util::json_float")]
     pub q2: f64,
     /// Root mean square of the fold predictions' errors, in the fitted units.
+    #[serde(with = "crate::util::json_float")]
     pub cv_rmse: f64,
     pub theta: Vec<f64>,
 }
@@ -53,6 +55,10 @@ pub enum KrigingError {
     Fit(String),
     #[error("the metric value {value} has no logarithm; set `transform = \"none\"` in [optimize]")]
     Transform { value: f64 },
+    #[error("true values were told with no proposals asked; ask first")]
+    NothingAsked,
+    #[error("{got} true values were told for {expected} designs asked; tell one per design, in the order asked")]
+    WrongCount { expected: usize, got: usize },
 }
 
 fn matrix(u: &[Vec<f64>]) -> Array2<f64> {

@@ -11,25 +11,33 @@
 //!   improvement;
 //! - [`outcome`]: what both loops report; [`feasible`]: the constraints test.
 
+pub mod discrete;
 pub mod ego;
 pub mod feasible;
 pub mod kriging;
 pub mod outcome;
+pub mod pareto;
 pub mod qp;
 pub mod refine;
+pub mod robust;
 pub mod search;
 pub mod surrogate;
 
 use serde::Serialize;
 
-use crate::campbell::{margin_of, Excitation, ExcitationOrders, ResonanceMargin, SpeedRange};
+use crate::campbell::{
+    excitations, margin_of, Excitation, ExcitationOrders, ResonanceMargin, SpeedRange,
+};
 use crate::model::{GearboxParams, ParamKey};
 use crate::row::VariantRow;
 
+pub use discrete::{DiscreteKind, DiscreteVariable, Level};
 pub use outcome::{
     CandidateReport, KrigingRound, Outcome, RoundReport, Sample, StopReason, TrueModel,
 };
+pub use pareto::{LinearCost, ParetoPoint};
 pub use refine::OptimiseError;
+pub use robust::{Estimate, Spread, Tolerance, Tolerances};
 pub use surrogate::{Convexity, FitQuality, Quadratic};
 
 /// A continuous design variable and its range (physical units of its key).
@@ -89,6 +97,21 @@ impl Metric {
         }
     }
 
+    /// What it measures, for every report: at the operating point `speed_rpm`, or the worst
+    /// over the speed range of the speed response.
+    pub fn meaning(&self, speed_rpm: f64, range: Option<SpeedRange>) -> String {
+        match self {
+            Metric::DynamicFactorPeak => match range {
+                Some(r) => format!(
+                    "the largest dynamic factor of a stable orbit over {:.0}-{:.0} rpm, from the speed response's continuation",
+                    r.min_rpm, r.max_rpm
+                ),
+                None => "the largest dynamic factor over the speed range".into(),
+            },
+            m => format!("{} at the operating point, {speed_rpm:.0} rpm", m.column()),
+        }
+    }
+
     /// Its value in a row (NaN when the variant did not complete).
     pub fn of_row(&self, row: &VariantRow) -> f64 {
         match self {
@@ -122,12 +145,18 @@ pub struct ResonanceAvoidance {
 impl ResonanceAvoidance {
     /// The margin of the constrained modes among `natural_hz`.
     pub fn margin_of(&self, natural_hz: &[f64]) -> ResonanceMargin {
+        self.margin_with(natural_hz, &self.excitations)
+    }
+
+    /// The margin of the constrained modes among `natural_hz` from `excitations` (a design's
+    /// own when it changes tooth counts).
+    pub fn margin_with(&self, natural_hz: &[f64], excitations: &[Excitation]) -> ResonanceMargin {
         let counted = natural_hz
             .iter()
             .copied()
             .enumerate()
             .filter(|(j, _)| self.critical_modes.get(*j).copied().unwrap_or(true));
-        margin_of(counted, &self.excitations, self.range)
+        margin_of(counted, excitations, self.range)
     }
 }
 
@@ -137,11 +166,10 @@ impl ResonanceAvoidance {
 /// share is not monotone, so a mode critical only inside the box would be missed; every
 /// mode counts when `critical_energy` is 0.
 pub fn critical_modes(
-    base: &GearboxParams,
-    variables: &[DesignVariable],
+    d: usize,
+    design: &dyn Fn(&[f64]) -> GearboxParams,
     critical_energy: f64,
 ) -> Result<Vec<bool>, String> {
-    let d = variables.len();
     let mut points: Vec<Vec<f64>> = vec![vec![0.0; d]];
     if d <= search::MAX_CORNER_DIM {
         points.extend((0..1usize << d).map(|mask| {
@@ -160,10 +188,7 @@ pub fn critical_modes(
     }
     let mut critical = vec![false; crate::modal::MODE_COUNT];
     for u in &points {
-        let mut p = base.clone();
-        for (v, x) in variables.iter().zip(u) {
-            p.set(v.key, v.from_scaled(*x));
-        }
+        let p = design(u);
         let at = |e: String| format!("the design at scaled point {u:?}: {e}");
         let gearbox = p.validate().map_err(|e| at(e.to_string()))?;
         let modal = crate::modal::analyse(&gearbox).map_err(|e| at(e.to_string()))?;
@@ -219,7 +244,12 @@ pub fn optimise(
     seed: u64,
 ) -> Result<Outcome, OptimiseError> {
     match spec.surrogate {
-        SurrogateKind::Quadratic => refine::optimise_quadratic(spec, samples, freq, evaluate, seed),
+        SurrogateKind::Quadratic => {
+            if let Some(what) = spec.needs_kriging() {
+                return Err(OptimiseError::NeedsKriging(what));
+            }
+            refine::optimise_quadratic(spec, samples, freq, evaluate, seed)
+        }
         SurrogateKind::Kriging => ego::optimise_kriging(spec, samples, freq, evaluate, seed)
             .map_err(OptimiseError::Kriging),
     }
@@ -256,7 +286,20 @@ impl Transform {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct OptimizeSpec {
     pub metric: Metric,
+    /// The continuous design variables: the first coordinates of a scaled design point.
     pub variables: Vec<DesignVariable>,
+    /// The discrete ones (listed values, model choices): the coordinates after them
+    /// (Kriging only).
+    pub discrete: Vec<DiscreteVariable>,
+    /// The study's base gearbox, which every design sets its values on.
+    #[serde(skip)]
+    pub base: GearboxParams,
+    /// Linear costs minimised beside the metric (`objectives`): with any, the answer is a
+    /// Pareto front (Kriging only).
+    pub costs: Vec<LinearCost>,
+    /// `[optimize.tolerances]`: the metric becomes a quantile and the resonance constraint
+    /// a probability over the scattered designs (Kriging only).
+    pub tolerances: Option<Tolerances>,
     /// `quadratic` (default) or `kriging`.
     pub surrogate: SurrogateKind,
     /// The Kriging loop's settings (used with `surrogate = "kriging"`).
@@ -280,13 +323,90 @@ pub struct OptimizeSpec {
 }
 
 impl OptimizeSpec {
-    /// Scaled point to parameters, on top of `base`.
+    /// Scaled point to parameters, on top of `base`; discrete coordinates take their nearest
+    /// level.
     pub fn params_at(&self, base: &GearboxParams, u: &[f64]) -> GearboxParams {
         let mut p = base.clone();
         for (v, x) in self.variables.iter().zip(u) {
             p.set(v.key, v.from_scaled(*x));
         }
+        let rest = u.get(self.variables.len()..).unwrap_or(&[]);
+        for (v, x) in self.discrete.iter().zip(rest) {
+            v.apply(v.level_of(*x), &mut p);
+        }
         p
+    }
+
+    /// The design at scaled point `u`, on the study's base gearbox.
+    pub fn design(&self, u: &[f64]) -> GearboxParams {
+        self.params_at(&self.base, u)
+    }
+
+    /// What of the section only the Kriging loop does (discrete variables, objectives,
+    /// tolerances), if any.
+    pub fn needs_kriging(&self) -> Option<&'static str> {
+        if !self.discrete.is_empty() {
+            Some("discrete design variables (listed values or model choices)")
+        } else if !self.costs.is_empty() {
+            Some("several objectives")
+        } else if self.tolerances.is_some() {
+            Some("[optimize.tolerances]")
+        } else {
+            None
+        }
+    }
+
+    /// Coordinates of a design point: continuous, then discrete.
+    pub fn dimension(&self) -> usize {
+        self.variables.len() + self.discrete.len()
+    }
+
+    /// `u` with every discrete coordinate on its nearest level.
+    pub fn snap(&self, u: &mut [f64]) {
+        let nc = self.variables.len();
+        for (v, x) in self.discrete.iter().zip(&mut u[nc..]) {
+            *x = v.snap(*x);
+        }
+    }
+
+    /// The surrogate's inputs at `u`: the continuous coordinates, then each discrete
+    /// variable's ([`DiscreteVariable::features`]).
+    pub fn features(&self, u: &[f64]) -> Vec<f64> {
+        let nc = self.variables.len();
+        let mut out = u[..nc].to_vec();
+        for (v, x) in self.discrete.iter().zip(&u[nc..]) {
+            v.features(*x, &mut out);
+        }
+        out
+    }
+
+    /// The level labels of `u`'s discrete coordinates (`28/70`, `contact_length`).
+    pub fn level_labels(&self, u: &[f64]) -> Vec<String> {
+        let nc = self.variables.len();
+        self.discrete
+            .iter()
+            .zip(u.get(nc..).unwrap_or(&[]))
+            .map(|(v, x)| v.label(v.level_of(*x)))
+            .collect()
+    }
+
+    /// The critical resonance margin of the design at `u` with natural frequencies
+    /// `natural_hz`: from the base's excitations, or from the design's own when a discrete
+    /// variable changes tooth counts (a design that fails validation has margin 0).
+    pub fn margin_at(&self, u: &[f64], natural_hz: &[f64]) -> ResonanceMargin {
+        if !self.discrete.iter().any(DiscreteVariable::moves_teeth) {
+            return self.resonance.margin_of(natural_hz);
+        }
+        match self.design(u).validate() {
+            Ok(g) => {
+                let own = excitations(&g, &self.resonance.orders);
+                self.resonance.margin_with(natural_hz, &own)
+            }
+            Err(_) => ResonanceMargin {
+                margin: 0.0,
+                ..ResonanceMargin::none()
+            },
+        }
     }
 
     /// The scaled point of `params`' design values.

@@ -1,19 +1,21 @@
 //! What an optimisation reports, shared by the quadratic loop ([`super::refine`]) and the
 //! Kriging one ([`super::ego`]): samples, candidates, rounds and the outcome.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::kriging::KrigingQuality;
+use super::pareto::ParetoPoint;
+use super::robust::Estimate;
 use super::surrogate::{FitQuality, Quadratic};
 use super::OptimizeSpec;
 use crate::campbell::ResonanceMargin;
 
-/// The true model: scaled design points to their metric (None for a run that did not
-/// complete or is unstable).
-pub type TrueModel<'a> = dyn FnMut(&[Vec<f64>]) -> Vec<Option<f64>> + 'a;
+/// The true model: designs to their metric (None for a run that did not complete or is
+/// unstable). The caller may run them in parallel.
+pub type TrueModel<'a> = dyn FnMut(&[crate::model::GearboxParams]) -> Vec<Option<f64>> + 'a;
 
 /// A design point (scaled) and its true metric.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Sample {
     pub u: Vec<f64>,
     pub y: f64,
@@ -28,6 +30,15 @@ pub struct CandidateReport {
     pub u: Vec<f64>,
     /// Design values, physical units, in variable order.
     pub values: Vec<f64>,
+    /// The discrete variables' levels (`28/70`, `contact_length`), in their order.
+    pub levels: Vec<String>,
+    /// The linear cost of a Pareto search (`objectives`), and the cap it was proposed under.
+    pub cost: Option<f64>,
+    pub cap: Option<f64>,
+    /// Under tolerances: the metric's quantile (the true value) with its interval, and
+    /// P[margin < resonance_margin] with its interval.
+    pub estimate: Option<Estimate>,
+    pub violation: Option<Estimate>,
     pub predicted: f64,
     /// The true metric (None: not simulated, or the run did not complete).
     pub true_value: Option<f64>,
@@ -60,11 +71,16 @@ impl CandidateReport {
                 .zip(u)
                 .map(|(v, x)| v.from_scaled(*x))
                 .collect(),
+            levels: spec.level_labels(u),
+            cost: spec.costs.first().map(|c| c.at(spec, u)),
+            cap: None,
+            estimate: None,
+            violation: None,
             u: u.to_vec(),
             predicted,
             true_value: truth,
             relative_error: truth.map(|t| (predicted - t).abs() / t.abs()),
-            margin: spec.resonance.margin_of(natural_hz),
+            margin: spec.margin_at(u, natural_hz),
             natural_hz: natural_hz.to_vec(),
             band_of_mode: Vec::new(),
         }
@@ -115,6 +131,9 @@ pub struct Outcome {
     pub evaluations: usize,
     /// Every sample with a true value at the end (the study's and the loop's).
     pub samples: Vec<Sample>,
+    /// With `objectives`: the Pareto front of the evaluated feasible designs, by ascending
+    /// cost, its knee marked (the recommendation `best`).
+    pub front: Vec<ParetoPoint>,
 }
 
 impl Outcome {
@@ -134,7 +153,7 @@ impl Outcome {
 }
 
 /// Why the loop stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StopReason {
     /// `max_evaluations` true evaluations were made.
@@ -163,8 +182,9 @@ impl StopReason {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct KrigingRound {
     pub round: usize,
-    /// The fit's cross-validated quality, on the transformed metric.
-    pub fit: KrigingQuality,
+    /// The fit's cross-validated quality, on the transformed metric (None: the robust
+    /// start, which evaluates study designs under the tolerances before any fit).
+    pub fit: Option<KrigingQuality>,
     /// The correlation parameters were estimated this round (else held from the last
     /// estimate, see [`THETA_REFIT_EVERY`]).
     pub theta_estimated: bool,

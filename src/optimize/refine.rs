@@ -26,6 +26,8 @@ pub enum OptimiseError {
     Transform { round: usize, value: f64 },
     #[error("{0}")]
     Kriging(crate::optimize::kriging::KrigingError),
+    #[error("{0} need surrogate = \"kriging\": the quadratic path is continuous, single-objective and nominal")]
+    NeedsKriging(&'static str),
     #[error("round {round}: no design in the box meets the bounds, the constraints and the resonance margin; lower `resonance_margin`, narrow the speed range or widen the variable ranges")]
     NoFeasibleDesign { round: usize },
 }
@@ -71,7 +73,7 @@ pub fn optimise_quadratic(
             return Err(OptimiseError::NoFeasibleDesign { round });
         }
         let chosen: Vec<_> = found.candidates.iter().take(spec.candidates).collect();
-        let truth = evaluate(&chosen.iter().map(|c| c.u.clone()).collect::<Vec<_>>());
+        let truth = evaluate(&chosen.iter().map(|c| spec.design(&c.u)).collect::<Vec<_>>());
         evaluations += chosen.len();
         let mut reports = Vec::new();
         for (rank, (c, t)) in chosen.iter().zip(&truth).enumerate() {
@@ -99,7 +101,7 @@ pub fn optimise_quadratic(
                 .map_or_else(|| trust.centre(), |b| b.u.clone());
             trust.shrink_around(&centre, spec.shrink);
             let fresh = trust.latin_hypercube(spec.refine_samples as u64, seed ^ round as u64);
-            let truth = evaluate(&fresh);
+            let truth = evaluate(&fresh.iter().map(|u| spec.design(u)).collect::<Vec<_>>());
             evaluations += fresh.len();
             for (u, t) in fresh.into_iter().zip(truth) {
                 if let Some(y) = t {
@@ -137,6 +139,7 @@ pub fn optimise_quadratic(
         bands,
         evaluations,
         samples,
+        front: Vec::new(),
     })
 }
 

@@ -6,6 +6,7 @@
 mod axes;
 mod error;
 mod intervals_section;
+mod optimize_design;
 mod parse;
 mod raw;
 mod sections;

@@ -59,6 +59,7 @@ pub fn parse_study_with(text: &str, read: FileReader) -> Result<Study, StudyErro
         &base,
         harmonics,
         &analysis,
+        seed,
     )?;
     let intervals =
         super::intervals_section::intervals(&src, raw.intervals.as_ref(), &base, &analysis)?;

@@ -237,6 +237,46 @@ pub struct RawOptimize {
     pub shrink: Option<f64>,
     #[serde(default)]
     pub constraint: Vec<Spanned<RawConstraint>>,
+    /// Several objectives: the metric, then the name of an `[[optimize.cost]]` (Kriging).
+    pub objectives: Option<Spanned<Vec<String>>>,
+    /// Linear costs of design values an objective can name.
+    #[serde(default)]
+    pub cost: Vec<Spanned<RawCost>>,
+    /// Tolerances: the metric as a quantile, the margin as a probability (Kriging).
+    pub tolerances: Option<Spanned<RawTolerances>>,
+}
+
+/// A linear cost `sum terms[key] * key`, minimised as an objective.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCost {
+    pub name: String,
+    pub terms: BTreeMap<String, f64>,
+}
+
+/// `[optimize.tolerances]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTolerances {
+    /// Scenarios per design (default 32).
+    pub samples: Option<u64>,
+    /// Quantile of the metric minimised (default 0.95).
+    pub quantile: Option<f64>,
+    /// Largest P[margin < resonance_margin] allowed (default: the nominal margin only).
+    pub max_probability: Option<f64>,
+    /// Confidence of the reported intervals (default 0.95).
+    pub confidence: Option<f64>,
+    /// Per key: `{ normal = sigma }` or `{ uniform = half_width }`, relative.
+    #[serde(default)]
+    pub spread: BTreeMap<String, RawSpread>,
+}
+
+/// One key's distribution, relative to its nominal value.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSpread {
+    pub normal: Option<f64>,
+    pub uniform: Option<f64>,
 }
 
 /// A linear budget: `min <= sum terms[key] * key <= max`.

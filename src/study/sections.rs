@@ -3,6 +3,7 @@
 use toml::Spanned;
 
 use super::error::StudyError;
+use super::optimize_design::{costs, discrete_variables, tolerances};
 use super::raw::{RawAnalysis, RawConstraint, RawOptimize};
 use super::source::Source;
 use super::{AnalysisSettings, Axis, AxisDomain, Stability, SteadyState};
@@ -128,6 +129,7 @@ pub(super) fn optimize(
     base: &GearboxParams,
     harmonics: u32,
     analysis: &AnalysisSettings,
+    seed: u64,
 ) -> Result<Option<OptimizeSpec>, StudyError> {
     let Some(raw) = raw else { return Ok(None) };
     let r = raw.get_ref();
@@ -143,7 +145,16 @@ pub(super) fn optimize(
         ));
     }
     let variables = design_variables(&at, r.variables.as_deref(), axes)?;
-    let resonance = resonance(&at, r, base, harmonics, analysis, &variables)?;
+    let discrete = discrete_variables(axes);
+    let resonance = resonance(&at, r, base, harmonics, analysis)?;
+    let is_variable = |k: ParamKey| {
+        variables.iter().any(|v| v.key.overlaps(k))
+            || discrete
+                .iter()
+                .any(|d| d.keys.iter().any(|x| x.overlaps(k)))
+    };
+    let costs = costs(src, r, &metric, &is_variable)?;
+    let tolerances = tolerances(src, r.tolerances.as_ref(), seed)?;
     let constraints = r
         .constraint
         .iter()
@@ -182,9 +193,13 @@ pub(super) fn optimize(
         )?,
         ei_tolerance,
     };
-    Ok(Some(OptimizeSpec {
+    let mut spec = OptimizeSpec {
         metric,
         variables,
+        discrete,
+        base: base.clone(),
+        costs,
+        tolerances,
         surrogate: named(
             src,
             r.surrogate.as_ref(),
@@ -212,7 +227,20 @@ pub(super) fn optimize(
         max_rounds: at.count("max_rounds", r.max_rounds, DEFAULT_MAX_ROUNDS)?,
         refine_samples: at.count("refine_samples", r.refine_samples, DEFAULT_REFINE_SAMPLES)?,
         shrink,
-    }))
+    };
+    if let (SurrogateKind::Quadratic, Some(what)) = (spec.surrogate, spec.needs_kriging()) {
+        return Err(at.err(
+            "surrogate",
+            format!("{what} need surrogate = \"kriging\" (the quadratic path is continuous, single-objective and nominal)"),
+        ));
+    }
+    spec.resonance.critical_modes = critical_modes(
+        spec.dimension(),
+        &|u: &[f64]| spec.design(u),
+        analysis.critical_energy,
+    )
+    .map_err(|why| at.err("variables", why))?;
+    Ok(Some(spec))
 }
 
 /// The `[optimize]` table's location, for its errors.
@@ -310,20 +338,25 @@ fn design_variables(
             })
             .collect::<Result<_, _>>()?,
     };
-    if chosen.is_empty() {
+    let discrete = |a: &Axis| matches!(a.domain, AxisDomain::Points(_) | AxisDomain::Models(_));
+    if chosen.is_empty() && !axes.iter().any(discrete) {
         return Err(at.err("variables", "the study has no sampled range axis to optimise over; add `[[axis]]` entries with `from` and `to` and sample them with lhs, sobol or random".into()));
     }
     let is_variable = |k: &ParamKey| chosen.iter().any(|v| v.key == *k);
     if let Some(a) = axes
         .iter()
-        .find(|a| a.keys.is_empty() || !a.keys.iter().all(is_variable))
+        .find(|a| !discrete(a) && (a.keys.is_empty() || !a.keys.iter().all(is_variable)))
     {
         return Err(at.err("variables", format!("axis {} is not a design variable; optimize needs every axis to be one (fix the others in [base.set])", a.name())));
     }
-    let moves_harmonics =
-        |k: ParamKey| k == ParamKey::SpeedRpm || k.requirement() == Requirement::TeethCount;
-    if chosen.iter().any(|v| moves_harmonics(v.key)) {
-        return Err(at.err("variables", "speed and tooth counts cannot be design variables: they move the mesh harmonics the resonance constraint is built on".into()));
+    if chosen.iter().any(|v| v.key == ParamKey::SpeedRpm) {
+        return Err(at.err("variables", "the speed cannot be a design variable: the design must hold over the speed range (analysis.speed_range_rpm); put the speed's scatter in [optimize.tolerances]".into()));
+    }
+    if let Some(v) = chosen
+        .iter()
+        .find(|v| v.key.requirement() == Requirement::TeethCount)
+    {
+        return Err(at.err("variables", format!("{} is a whole number: list its values (with the mating gear's, to hold the ratio) as a coupled axis, `keys = [...]` and `values = [[...], ...]`, which optimises them as a discrete variable", v.key)));
     }
     Ok(chosen)
 }
@@ -335,7 +368,6 @@ fn resonance(
     base: &GearboxParams,
     harmonics: u32,
     analysis: &AnalysisSettings,
-    variables: &[DesignVariable],
 ) -> Result<ResonanceAvoidance, StudyError> {
     let range = match (&r.speed_range_rpm, analysis.speed_range) {
         (Some(s), _) => speed_range(at.src, s, "optimize.speed_range_rpm")?,
@@ -358,15 +390,14 @@ fn resonance(
         Some(h) => return Err(at.err("harmonics", format!("{h}: give 1 to {MAX_ORDERS}"))),
         None => harmonics,
     };
-    let critical_modes = critical_modes(base, variables, analysis.critical_energy)
-        .map_err(|why| at.err("variables", why))?;
     Ok(ResonanceAvoidance {
         range,
         excitations: excitations(&gearbox, &orders),
         orders,
         margin,
         critical_energy: analysis.critical_energy,
-        critical_modes,
+        // Set once the whole section is known ([`critical_modes`]).
+        critical_modes: Vec::new(),
     })
 }
 

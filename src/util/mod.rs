@@ -3,6 +3,7 @@
 //! is chosen by name in files and on the command line.
 
 pub mod hash;
+pub mod json_float;
 pub mod named;
 pub mod sampling;
 pub mod spelling;
