@@ -64,6 +64,22 @@ pub enum Command {
     /// and unstable branches, bifurcations) and a run-up and a run-down in time with their
     /// jumps; with backlash, the nonlinear frequency response.
     Response(ResponseArgs),
+    /// One self-contained HTML page of a dataset and the analyses beside it
+    /// (DIR/report/index.html): the study, each metric against each axis, failures, the
+    /// base design's modes, intervals, sensitivity and the optimum.
+    Report(ReportArgs),
+}
+
+#[derive(Args)]
+pub struct ReportArgs {
+    /// Dataset directory written by `gearsweep run`.
+    pub dir: PathBuf,
+    /// Columns to plot (repeat; default: dynamic_factor_max, critical_margin, signal_rms).
+    #[arg(long = "metric", value_name = "NAME")]
+    pub metrics: Vec<String>,
+    /// Open the page with the system's browser (xdg-open or open) when there is one.
+    #[arg(long)]
+    pub open: bool,
 }
 
 #[derive(Args)]

@@ -33,6 +33,7 @@ fn is_ours(name: &str) -> bool {
         "optimize",
         "sensitivity",
         "intervals",
+        "report",
     ]
     .contains(&name)
         || name.starts_with("shard=")

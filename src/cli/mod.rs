@@ -24,6 +24,7 @@ mod optimize_steps;
 mod output;
 mod pareto_chart;
 mod plot;
+mod report;
 mod response;
 mod response_chart;
 mod sensitivity;
@@ -40,8 +41,8 @@ use clap::Parser;
 use gearsweep::model::{ParamKey, Preset};
 
 pub use args::{
-    BenchArgs, IntervalsArgs, MergeArgs, ModelArgs, ModesArgs, OptimizeArgs, ResponseArgs, RunArgs,
-    SensitivityArgs, SimulateArgs, SlurmArgs,
+    BenchArgs, IntervalsArgs, MergeArgs, ModelArgs, ModesArgs, OptimizeArgs, ReportArgs,
+    ResponseArgs, RunArgs, SensitivityArgs, SimulateArgs, SlurmArgs,
 };
 use args::{Cli, Command};
 pub use error::CliError;
@@ -82,6 +83,7 @@ pub fn main() -> i32 {
         Command::Intervals(args) => intervals::run(&args),
         Command::Sensitivity(args) => sensitivity::run(&args),
         Command::Optimize(args) => optimize::run(&args),
+        Command::Report(args) => report::run(&args),
         Command::Response(args) => response::run(&args),
     };
     match result {
