@@ -131,3 +131,39 @@ fn an_optimisation_beside_the_dataset_gets_its_section() {
     assert!(html.contains("Best variants by signal_rms"));
     assert!(!html.contains("<h2>dynamic_factor_max</h2>"));
 }
+
+#[test]
+fn a_study_with_input_files_is_reported_from_its_own_file_and_only_that() {
+    let dir = scratch("inputs");
+    std::fs::write(
+        dir.join("load.csv"),
+        "time_s,factor\n0.0,1.0\n0.4,1.02\n0.8,1.0\n",
+    )
+    .unwrap();
+    let axes = "[[axis]]\ntorque = \"load\"\nprofiles = [{ kind = \"constant\" }, { kind = \"csv\", path = \"load.csv\" }]\n\
+        [[axis]]\nkey = \"mesh.kv_ratio\"\nvalues = [0.1, 0.2]\n\
+        [sampling]\nmethod = \"grid\"\n[simulation]\nt_end = 0.8\n";
+    let text = format!(
+        "[study]\nname = \"inputs\"\n{axes}\n[output]\ndir = \"{}\"\n",
+        dir.join("data").display()
+    );
+    let study = dir.join("study.toml");
+    std::fs::write(&study, &text).unwrap();
+    let o = gearsweep(&["run", study.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let data = dir.join("data");
+    let d = data.to_str().unwrap();
+    // The copy cannot find load.csv beside it: exit 2, pointing to --study.
+    let o = gearsweep(&["report", d]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--study"), "{}", stderr(&o));
+    let o = gearsweep(&["report", d, "--study", study.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(data.join("report/index.html").exists());
+    // Another study (here: an edited one) is refused.
+    let edited = dir.join("edited.toml");
+    std::fs::write(&edited, text.replace("[0.1, 0.2]", "[0.1, 0.3]")).unwrap();
+    let o = gearsweep(&["report", d, "--study", edited.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("is not the study"), "{}", stderr(&o));
+}

@@ -77,6 +77,10 @@ pub struct ReportArgs {
     /// Columns to plot (repeat; default: dynamic_factor_max, critical_margin, signal_rms).
     #[arg(long = "metric", value_name = "NAME")]
     pub metrics: Vec<String>,
+    /// The study file the dataset was run from [default: DIR/study.toml, its copy]; needed
+    /// when the study reads input files (torque histories), which are found beside it.
+    #[arg(long, value_name = "FILE")]
+    pub study: Option<PathBuf>,
     /// Open the page with the system's browser (xdg-open or open) when there is one.
     #[arg(long)]
     pub open: bool,

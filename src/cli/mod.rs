@@ -20,6 +20,7 @@ mod optimize;
 mod optimize_chart;
 mod optimize_data;
 mod optimize_front;
+mod optimize_output;
 mod optimize_steps;
 mod output;
 mod pareto_chart;

@@ -22,19 +22,36 @@ pub struct Data {
 }
 
 impl Data {
-    pub fn read(dir: &Path) -> Result<Data, CliError> {
-        let study_file = dir.join("study.toml");
-        if !study_file.exists() {
+    /// Reads the dataset in `dir` and its study: `study_file`, or the copy `dir/study.toml`.
+    pub fn read(dir: &Path, study_file: Option<&Path>) -> Result<Data, CliError> {
+        let copy = dir.join("study.toml");
+        if !copy.exists() {
             return Err(CliError::Input(format!(
                 "{} has no study.toml: is it a dataset folder written by `gearsweep run`? (a sharded run is merged first with `gearsweep merge`)",
                 dir.display()
             )));
         }
-        let (study, _) = load(&study_file)?;
-        let manifest = std::fs::read_to_string(dir.join("manifest.json"))
+        let manifest: serde_json::Value = std::fs::read_to_string(dir.join("manifest.json"))
             .ok()
             .and_then(|t| serde_json::from_str(&t).ok())
             .unwrap_or(serde_json::Value::Null);
+        let (study, file) = match study_file {
+            None => load(&copy).map_err(|e| {
+                CliError::Input(format!(
+                    "{e}; the copy's input files are looked for beside it: give the study file the dataset was run from with --study FILE"
+                ))
+            })?,
+            Some(path) => load(path)?,
+        };
+        let written_by = manifest["study_hash"].as_str().unwrap_or_default();
+        if let Some(path) = study_file.filter(|_| file.identity != written_by) {
+            return Err(CliError::Input(format!(
+                "{} is not the study {} was run from (its identity is {}, the dataset's {written_by}); give the study file of this dataset",
+                path.display(),
+                dir.display(),
+                file.identity
+            )));
+        }
         let parts = dataset::parts(&dir.join(VARIANTS))?;
         let df = dataset::concat_parts(&parts)?.ok_or_else(|| {
             CliError::Input(format!(
@@ -95,7 +112,9 @@ impl Data {
                 AxisDomain::Models(c) => {
                     Some((a.name(), c[0].policy().column().to_string(), false))
                 }
-                AxisDomain::Profiles { .. } => None,
+                AxisDomain::Profiles { side, .. } => {
+                    Some((a.name(), format!("{}_torque_profile", side.name()), false))
+                }
                 _ => a
                     .keys
                     .first()

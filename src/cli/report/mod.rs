@@ -30,7 +30,7 @@ const DEFAULT_METRICS: [&[&str]; 3] = [
 
 pub fn run(args: &ReportArgs) -> Result<(), CliError> {
     let started = Instant::now();
-    let data = Data::read(&args.dir)?;
+    let data = Data::read(&args.dir, args.study.as_deref())?;
     let metrics = choose_metrics(&data, &args.metrics)?;
     let mut page = Page::new(&format!("gearsweep report: {}", data.study.name));
     sections::study(&mut page, &data);

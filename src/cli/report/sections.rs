@@ -20,6 +20,10 @@ const MAX_POINTS: usize = 2000;
 const MIN_POINTS: usize = 300;
 /// Histogram bins.
 const BINS: usize = 40;
+/// A metric whose values differ by less than this (relative) is constant: stated, not drawn.
+const CONSTANT: f64 = 1e-9;
+/// Characters of a level's name in a caption.
+const LEVEL_LABEL: usize = 48;
 /// Rows of the failed and best tables.
 const MAX_FAILED_ROWS: usize = 100;
 const BEST_ROWS: usize = 10;
@@ -177,6 +181,17 @@ pub fn metrics(page: &mut Page, d: &Data, metrics: &[String]) -> Result<(), CliE
             .filter(|v| v.is_finite())
             .collect();
         let missing = values.len() - finite.len();
+        if let (Some(lo), Some(hi)) = (
+            finite.iter().copied().reduce(f64::min),
+            finite.iter().copied().reduce(f64::max),
+        ) {
+            if hi - lo <= CONSTANT * hi.abs().max(lo.abs()).max(1.0) {
+                page.paragraph(&format!(
+                    "{m} is {lo:.6} for every variant with a value ({missing} without one): nothing to plot."
+                ));
+                continue;
+            }
+        }
         page.grid_start();
         if !finite.is_empty() {
             let svg = svg::histogram(&finite, BINS, m).map_err(chart_err)?;
@@ -190,18 +205,23 @@ pub fn metrics(page: &mut Page, d: &Data, metrics: &[String]) -> Result<(), CliE
             );
         }
         for (name, column, numeric) in &axes {
+            let mut levels: Vec<String> = Vec::new();
             let xs: Vec<Option<f64>> = if *numeric {
                 d.numeric(column).unwrap_or_default()
             } else {
                 let text = d.text(column);
-                let mut levels: Vec<String> = text.clone();
-                levels.dedup();
+                levels = text.clone();
                 levels.sort();
                 levels.dedup();
                 text.iter()
                     .map(|t| levels.iter().position(|l| l == t).map(|i| i as f64))
                     .collect()
             };
+            let legend: Vec<String> = levels
+                .iter()
+                .enumerate()
+                .map(|(i, l)| format!("{i} = {}", l.chars().take(LEVEL_LABEL).collect::<String>()))
+                .collect();
             let points: Vec<(f64, Option<f64>, Outcome)> = drawn
                 .iter()
                 .filter_map(|&r| {
@@ -217,7 +237,7 @@ pub fn metrics(page: &mut Page, d: &Data, metrics: &[String]) -> Result<(), CliE
                 &svg,
                 &format!(
                     "{m} against {name}{}: blue circles ok, orange triangles unstable (Floquet), red crosses failed; a variant without a value sits on the floor; {rule}.",
-                    if *numeric { "" } else { " (levels in alphabetical order, 0, 1, ...)" }
+                    if *numeric { String::new() } else { format!(" (levels by name: {})", legend.join(", ")) }
                 ),
             );
         }

@@ -100,6 +100,7 @@ pub fn histogram(values: &[f64], bins: usize, label: &str) -> Svg {
             .x_desc(&label)
             .y_desc("variants")
             .x_label_formatter(&x_tick)
+            .y_labels((top as usize).clamp(2, 10))
             .y_label_formatter(&|v| format!("{v:.0}"))
             .axis_desc_style((FONT, 20))
             .label_style((FONT, 17))
