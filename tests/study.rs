@@ -241,12 +241,38 @@ fn the_shipped_studies_are_valid() {
         ("teeth", 63),
         ("lhs-stiffness", 1000),
         ("backlash", 15),
+        ("report-demo", 192),
+        ("optimize-teeth", 200),
+        ("optimize-teeth-brute", 20000),
+        ("optimize-pareto", 300),
     ] {
         let path = format!("{}/studies/{file}.toml", env!("CARGO_MANIFEST_DIR"));
         let s = parse_study(&std::fs::read_to_string(&path).unwrap())
             .unwrap_or_else(|e| panic!("{path}: {e}"));
         assert_eq!(s.variant_count(), count, "{file}");
     }
+    // The mixed-integer study's tooth pairs are discrete variables at their held ratios,
+    // and the Pareto study's second objective is its cost.
+    let read = |file: &str| {
+        let path = format!("{}/studies/{file}.toml", env!("CARGO_MANIFEST_DIR"));
+        parse_study(&std::fs::read_to_string(path).unwrap()).unwrap()
+    };
+    let teeth = read("optimize-teeth").optimize.unwrap();
+    assert_eq!(teeth.discrete.len(), 2);
+    assert_eq!(teeth.variables.len(), 3);
+    for d in &teeth.discrete {
+        let ratios: Vec<f64> = d
+            .levels
+            .iter()
+            .map(|l| match l {
+                gearsweep::optimize::Level::Values(v) => v[1] / v[0],
+                gearsweep::optimize::Level::Model(_) => unreachable!(),
+            })
+            .collect();
+        assert!(ratios.iter().all(|r| (r - ratios[0]).abs() < 1e-12), "{ratios:?}");
+    }
+    let pareto = read("optimize-pareto").optimize.unwrap();
+    assert_eq!(pareto.costs[0].name, "total_shaft_stiffness");
 }
 
 #[test]
