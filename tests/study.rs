@@ -269,7 +269,10 @@ fn the_shipped_studies_are_valid() {
                 gearsweep::optimize::Level::Model(_) => unreachable!(),
             })
             .collect();
-        assert!(ratios.iter().all(|r| (r - ratios[0]).abs() < 1e-12), "{ratios:?}");
+        assert!(
+            ratios.iter().all(|r| (r - ratios[0]).abs() < 1e-12),
+            "{ratios:?}"
+        );
     }
     let pareto = read("optimize-pareto").optimize.unwrap();
     assert_eq!(pareto.costs[0].name, "total_shaft_stiffness");
