@@ -245,6 +245,7 @@ fn the_shipped_studies_are_valid() {
         ("optimize-teeth", 200),
         ("optimize-teeth-brute", 20000),
         ("optimize-pareto", 300),
+        ("optimize-robust", 300),
     ] {
         let path = format!("{}/studies/{file}.toml", env!("CARGO_MANIFEST_DIR"));
         let s = parse_study(&std::fs::read_to_string(&path).unwrap())
