@@ -238,6 +238,7 @@ pub fn heatmap(h: &Heat, metric: &str) -> Svg {
         root.fill(&WHITE)?;
         let (plot, bar) = root.split_horizontally(700);
         let mut chart = ChartBuilder::on(&plot)
+            .caption(format!("{metric} per cell"), (FONT, 18))
             .margin(14)
             .x_label_area_size(56)
             .y_label_area_size(80)
@@ -289,12 +290,11 @@ pub fn heatmap(h: &Heat, metric: &str) -> Svg {
             )?;
         }
         let mut scale = ChartBuilder::on(&bar)
-            .margin_top(14)
+            .margin_top(40)
             .margin_bottom(62)
             .margin_right(40)
             .y_label_area_size(0)
             .right_y_label_area_size(60)
-            .caption(metric, (FONT, 15))
             .build_cartesian_2d(0.0..1.0, lo..hi)?;
         scale
             .configure_mesh()
