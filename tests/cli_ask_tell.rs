@@ -138,3 +138,42 @@ fn ask_run_tell_gives_the_local_loop_s_answer_and_resume_adds_nothing() {
         assert!(stderr(&o).starts_with("Error: "), "{}", stderr(&o));
     }
 }
+
+#[test]
+fn ask_under_tolerances_writes_a_study_of_every_scattered_copy() {
+    let dir = scratch("tolerances");
+    let study = study(&dir);
+    // A tolerance on a design variable (shaft2.stiffness) and on another key.
+    let text = std::fs::read_to_string(&study).unwrap().replace(
+        "[output]",
+        "[optimize.tolerances]\nsamples = 4\nquantile = 0.75\n\
+         spread.\"shaft2.stiffness\" = { normal = 0.05 }\n\
+         spread.\"speed_rpm\" = { uniform = 0.02 }\n\n[output]",
+    );
+    std::fs::write(&study, text).unwrap();
+    let s = study.to_str().unwrap();
+    assert!(gearsweep(&["run", s, "--quiet"]).status.success());
+    let steps = dir.join("steps");
+    let o = gearsweep(&[
+        "optimize",
+        s,
+        "--ask",
+        "3",
+        "--out",
+        steps.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The robust start: 10 study designs per coordinate (20), each in 4 scattered copies.
+    let round = steps.join("round-0.toml");
+    let o = gearsweep(&["check", round.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout).into_owned() + &stderr(&o);
+    assert!(out.contains("80 variants"), "{out}");
+    let text = std::fs::read_to_string(&round).unwrap();
+    assert_eq!(
+        text.matches("\"shaft2.stiffness\"").count(),
+        1,
+        "{text:.400}"
+    );
+}

@@ -29,6 +29,20 @@ pub struct ModeWeights {
     pub critical_energy: f64,
 }
 
+impl ModeWeights {
+    /// Each mode's mesh strain-energy share, critical from `critical_energy`.
+    pub fn of(modal: &gearsweep::modal::ModalAnalysis, critical_energy: f64) -> ModeWeights {
+        ModeWeights {
+            mesh_share: modal
+                .modes
+                .iter()
+                .map(|m| m.strain_energy.mesh_total())
+                .collect(),
+            critical_energy,
+        }
+    }
+}
+
 /// Pixel width of a mode line: 1 for no mesh energy, up to 1 + this for all of it.
 const MESH_SHARE_WIDTH: f64 = 7.0;
 

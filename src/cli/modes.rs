@@ -81,14 +81,7 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
             100.0 * args.critical_energy,
             if low.is_empty() { String::new() } else { format!("\nunlabelled near the axis (green: shaft orders, brown: tooth repeat): {low}") }
         );
-        let weights = ModeWeights {
-            mesh_share: modal
-                .modes
-                .iter()
-                .map(|m| m.strain_energy.mesh_total())
-                .collect(),
-            critical_energy: args.critical_energy,
-        };
+        let weights = ModeWeights::of(&modal, args.critical_energy);
         write_with(&png, |tmp| {
             plot_campbell(tmp, &diagram, &weights, &stability, &title, &foot)
                 .map_err(|e| CliError::Internal(format!("plotting {}: {e}", png.display())))

@@ -206,7 +206,10 @@ impl Loop<'_> {
             ));
         }
         let designs = KrigingState::designs(self.spec, points);
-        let mut keys: Vec<gearsweep::model::ParamKey> = self
+        // Each key once (a tolerance is often on a design variable). Overlapping keys are
+        // all kept, in order: an alias then a key it sets gives each mesh its own value.
+        let mut keys: Vec<gearsweep::model::ParamKey> = Vec::new();
+        let every = self
             .spec
             .variables
             .iter()
@@ -222,9 +225,12 @@ impl Loop<'_> {
                     .tolerances
                     .iter()
                     .flat_map(|t| t.entries.iter().map(|e| e.key)),
-            )
-            .collect();
-        keys.dedup();
+            );
+        for key in every {
+            if !keys.contains(&key) {
+                keys.push(key);
+            }
+        }
         let mut table: toml::Table = toml::from_str(self.study_text)
             .map_err(|e| CliError::Input(format!("the study no longer parses: {e}")))?;
         for section in ["axis", "sampling", "optimize", "intervals"] {

@@ -178,15 +178,16 @@ impl StopReason {
     }
 }
 
-/// One round of the loop.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct KrigingRound {
+/// One round of the Kriging loop, with its proposals: as reported ([`CandidateReport`]) or
+/// as the loop's saved state records them ([`super::ego::Proposal`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct KrigingRound<P = CandidateReport> {
     pub round: usize,
     /// The fit's cross-validated quality, on the transformed metric (None: the robust
     /// start, which evaluates study designs under the tolerances before any fit).
     pub fit: Option<KrigingQuality>,
     /// The correlation parameters were estimated this round (else held from the last
-    /// estimate, see [`THETA_REFIT_EVERY`]).
+    /// estimate, every few rounds).
     pub theta_estimated: bool,
     /// Best true value of a feasible design before the round, metric units.
     pub best_before: f64,
@@ -195,5 +196,25 @@ pub struct KrigingRound {
     pub max_expected_improvement: f64,
     /// Feasible candidates the search found.
     pub feasible_candidates: usize,
-    pub proposals: Vec<CandidateReport>,
+    pub proposals: Vec<P>,
+}
+
+impl<P> KrigingRound<P> {
+    /// The same round with each proposal (and its 0-based rank) mapped.
+    pub fn with_proposals<Q>(&self, mut f: impl FnMut(usize, &P) -> Q) -> KrigingRound<Q> {
+        KrigingRound {
+            round: self.round,
+            fit: self.fit.clone(),
+            theta_estimated: self.theta_estimated,
+            best_before: self.best_before,
+            max_expected_improvement: self.max_expected_improvement,
+            feasible_candidates: self.feasible_candidates,
+            proposals: self
+                .proposals
+                .iter()
+                .enumerate()
+                .map(|(rank, p)| f(rank, p))
+                .collect(),
+        }
+    }
 }

@@ -167,10 +167,48 @@ fn drawn_rows(n: usize, charts: usize) -> (Vec<usize>, String) {
     )
 }
 
+/// An axis as the scatters plot it: its value in each row, and for a categorical axis
+/// (model choices, torque histories) its level names, the values being their indices.
+struct AxisValues {
+    name: String,
+    xs: Vec<Option<f64>>,
+    levels: Vec<String>,
+}
+
+/// Every plotted axis, each column read once.
+fn axis_values(d: &Data) -> Vec<AxisValues> {
+    d.axis_columns()
+        .into_iter()
+        .map(|(name, column, numeric)| {
+            if numeric {
+                let xs = d.numeric(&column).unwrap_or_default();
+                return AxisValues {
+                    name,
+                    xs,
+                    levels: Vec::new(),
+                };
+            }
+            let text = d.text(&column);
+            let index: std::collections::BTreeMap<&str, usize> = {
+                let mut names: Vec<&str> = text.iter().map(String::as_str).collect();
+                names.sort_unstable();
+                names.dedup();
+                names.into_iter().enumerate().map(|(i, n)| (n, i)).collect()
+            };
+            let xs = text
+                .iter()
+                .map(|t| Some(index[t.as_str()] as f64))
+                .collect();
+            let levels = index.keys().map(|k| k.to_string()).collect();
+            AxisValues { name, xs, levels }
+        })
+        .collect()
+}
+
 /// A histogram per metric, each against each axis, and a heat map for a two-axis grid.
 pub fn metrics(page: &mut Page, d: &Data, metrics: &[String]) -> Result<(), CliError> {
-    let axes = d.axis_columns();
-    let (drawn, rule) = drawn_rows(d.rows(), metrics.len() * axes.len());
+    let plotted = axis_values(d);
+    let (drawn, rule) = drawn_rows(d.rows(), metrics.len() * plotted.len());
     for m in metrics {
         let values = d.numeric(m).map_err(CliError::Input)?;
         page.heading(2, m);
@@ -204,19 +242,7 @@ pub fn metrics(page: &mut Page, d: &Data, metrics: &[String]) -> Result<(), CliE
                 ),
             );
         }
-        for (name, column, numeric) in &axes {
-            let mut levels: Vec<String> = Vec::new();
-            let xs: Vec<Option<f64>> = if *numeric {
-                d.numeric(column).unwrap_or_default()
-            } else {
-                let text = d.text(column);
-                levels = text.clone();
-                levels.sort();
-                levels.dedup();
-                text.iter()
-                    .map(|t| levels.iter().position(|l| l == t).map(|i| i as f64))
-                    .collect()
-            };
+        for AxisValues { name, xs, levels } in &plotted {
             let legend: Vec<String> = levels
                 .iter()
                 .enumerate()
@@ -237,7 +263,7 @@ pub fn metrics(page: &mut Page, d: &Data, metrics: &[String]) -> Result<(), CliE
                 &svg,
                 &format!(
                     "{m} against {name}{}: blue circles ok, orange triangles unstable (Floquet), red crosses failed; a variant without a value sits on the floor; {rule}.",
-                    if *numeric { String::new() } else { format!(" (levels by name: {})", legend.join(", ")) }
+                    if levels.is_empty() { String::new() } else { format!(" (levels by name: {})", legend.join(", ")) }
                 ),
             );
         }
@@ -306,18 +332,21 @@ pub fn tables(page: &mut Page, d: &Data, metrics: &[String]) {
     let index = d.numeric("variant_index").unwrap_or_default();
     let status = d.text("status");
     let reason = d.text("status_reason");
-    let axis_values = |r: usize| -> Vec<String> {
-        axes.iter()
-            .map(|(_, c, numeric)| match numeric {
-                true => d
-                    .numeric(c)
-                    .ok()
-                    .and_then(|v| v[r])
-                    .map_or("-".into(), svg::tick),
-                false => d.text(c)[r].clone(),
-            })
-            .collect()
-    };
+    // Each axis column as text, read once (a row's cells are picked from them).
+    let axis_text: Vec<Vec<String>> = axes
+        .iter()
+        .map(|(_, c, numeric)| match numeric {
+            true => d
+                .numeric(c)
+                .unwrap_or_else(|_| vec![None; d.rows()])
+                .into_iter()
+                .map(|v| v.map_or("-".into(), svg::tick))
+                .collect(),
+            false => d.text(c),
+        })
+        .collect();
+    let axis_values =
+        |r: usize| -> Vec<String> { axis_text.iter().map(|c| c[r].clone()).collect() };
     let id = |r: usize| index[r].map_or("-".into(), |i| format!("{i:.0}"));
     let mut header: Vec<String> = vec!["variant".into()];
     header.extend(axes.iter().map(|a| a.0.clone()));
@@ -418,14 +447,7 @@ pub fn base_modes(page: &mut Page, d: &Data) -> Result<(), CliError> {
     let mut orders = s.analysis.orders;
     orders.mesh_harmonics = s.simulation.options().harmonics;
     let diagram = campbell(&gearbox, &modal.natural_frequencies_hz(), range, orders);
-    let weights = ModeWeights {
-        mesh_share: modal
-            .modes
-            .iter()
-            .map(|m| m.strain_energy.mesh_total())
-            .collect(),
-        critical_energy: s.analysis.critical_energy,
-    };
+    let weights = ModeWeights::of(&modal, s.analysis.critical_energy);
     let tmp = tempfile::Builder::new()
         .suffix(".png")
         .tempfile()

@@ -51,33 +51,57 @@ fn significant(v: f64) -> String {
     format!("{v:.digits$}")
 }
 
-/// Whether positive values spanning more than [`LOG_SPAN`] are drawn on a log scale.
-pub fn wants_log(values: &[f64]) -> bool {
-    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    lo > 0.0 && hi / lo > LOG_SPAN
+/// A value axis: linear, or log10 when all values are positive and span more than
+/// [`LOG_SPAN`] (dynamic factors near resonance would squash the bulk under the peaks).
+#[derive(Debug, Clone, Copy)]
+struct Scale {
+    log: bool,
+}
+
+impl Scale {
+    fn of(values: impl Iterator<Item = f64> + Clone) -> Scale {
+        let lo = values.clone().fold(f64::INFINITY, f64::min);
+        let hi = values.fold(f64::NEG_INFINITY, f64::max);
+        Scale {
+            log: lo > 0.0 && hi / lo > LOG_SPAN,
+        }
+    }
+
+    /// A value's coordinate on the axis.
+    fn map(self, v: f64) -> f64 {
+        if self.log {
+            v.log10()
+        } else {
+            v
+        }
+    }
+
+    fn label(self, name: &str) -> String {
+        if self.log {
+            format!("{name} (log scale)")
+        } else {
+            name.to_string()
+        }
+    }
+
+    /// A coordinate's tick label.
+    fn tick(self, v: &f64) -> String {
+        if self.log {
+            significant(10f64.powf(*v))
+        } else {
+            tick(*v)
+        }
+    }
 }
 
 /// Counts of `values` in `bins` equal bins over their range (of log10 values when they
 /// span more than [`LOG_SPAN`]).
 pub fn histogram(values: &[f64], bins: usize, label: &str) -> Svg {
     register_font();
-    let log = wants_log(values);
-    let logged: Vec<f64>;
-    let (values, label) = match log {
-        true => {
-            logged = values.iter().map(|v| v.log10()).collect();
-            (logged.as_slice(), format!("{label} (log scale)"))
-        }
-        false => (values, label.to_string()),
-    };
-    let x_tick = move |v: &f64| {
-        if log {
-            significant(10f64.powf(*v))
-        } else {
-            tick(*v)
-        }
-    };
+    let scale = Scale::of(values.iter().copied());
+    let values: Vec<f64> = values.iter().map(|v| scale.map(*v)).collect();
+    let label = scale.label(label);
+    let x_tick = |v: &f64| scale.tick(v);
     let (lo, hi) = span(values.iter().copied());
     let width = (hi - lo) / bins as f64;
     let mut counts = vec![0u32; bins];
@@ -119,30 +143,13 @@ pub fn histogram(values: &[f64], bins: usize, label: &str) -> Svg {
 /// chart's floor with its outcome's marker.
 pub fn scatter(points: &[(f64, Option<f64>, Outcome)], x_label: &str, y_label: &str) -> Svg {
     register_font();
-    // Positive values over more than a decade and a half (dynamic factors near resonance)
-    // are drawn on a log scale, so the bulk is not squashed under the peaks.
-    let values = points.iter().filter_map(|p| p.1);
-    let lo = values.clone().fold(f64::INFINITY, f64::min);
-    let hi = values.fold(f64::NEG_INFINITY, f64::max);
-    let log = lo > 0.0 && hi / lo > LOG_SPAN;
-    let points: Vec<(f64, Option<f64>, Outcome)> = match log {
-        true => points
-            .iter()
-            .map(|p| (p.0, p.1.map(f64::log10), p.2))
-            .collect(),
-        false => points.to_vec(),
-    };
-    let y_label = match log {
-        true => format!("{y_label} (log scale)"),
-        false => y_label.to_string(),
-    };
-    let y_tick = move |v: &f64| {
-        if log {
-            significant(10f64.powf(*v))
-        } else {
-            tick(*v)
-        }
-    };
+    let scale = Scale::of(points.iter().filter_map(|p| p.1));
+    let points: Vec<(f64, Option<f64>, Outcome)> = points
+        .iter()
+        .map(|p| (p.0, p.1.map(|y| scale.map(y)), p.2))
+        .collect();
+    let y_label = scale.label(y_label);
+    let y_tick = |v: &f64| scale.tick(v);
     let points = points.as_slice();
     let (x0, x1) = span(points.iter().map(|p| p.0));
     let (y0, y1) = span(points.iter().filter_map(|p| p.1));

@@ -19,7 +19,7 @@ mod record;
 use serde::{Deserialize, Serialize};
 
 use super::kriging::{Kriging, KrigingError};
-use super::outcome::{CandidateReport, KrigingRound, Outcome, Sample, StopReason, TrueModel};
+use super::outcome::{CandidateReport, Outcome, Sample, StopReason, TrueModel};
 use super::pareto::{self, ParetoPoint};
 use super::search::FrequencyModel;
 use super::OptimizeSpec;
@@ -430,33 +430,22 @@ impl KrigingState {
         let kriging_rounds = self
             .rounds
             .iter()
-            .map(|r| KrigingRound {
-                round: r.round,
-                fit: r.fit.clone(),
-                theta_estimated: r.theta_estimated,
-                best_before: r.best_before,
-                max_expected_improvement: r.max_expected_improvement,
-                feasible_candidates: r.feasible_candidates,
-                proposals: r
-                    .proposals
-                    .iter()
-                    .enumerate()
-                    .map(|(rank, p)| {
-                        let predicted = spec.transform.inverse(p.mean);
-                        let mut c = CandidateReport::new(
-                            spec,
-                            (r.round, rank),
-                            &p.u,
-                            &p.natural_hz,
-                            predicted,
-                            p.truth,
-                        );
-                        c.cap = p.cap;
-                        c.estimate = p.estimate;
-                        c.violation = p.violation;
-                        c
-                    })
-                    .collect(),
+            .map(|r| {
+                r.with_proposals(|rank, p| {
+                    let predicted = spec.transform.inverse(p.mean);
+                    let mut c = CandidateReport::new(
+                        spec,
+                        (r.round, rank),
+                        &p.u,
+                        &p.natural_hz,
+                        predicted,
+                        p.truth,
+                    );
+                    c.cap = p.cap;
+                    c.estimate = p.estimate;
+                    c.violation = p.violation;
+                    c
+                })
             })
             .collect();
         let stop = self.stop.unwrap_or(StopReason::Budget);

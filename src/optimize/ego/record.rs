@@ -3,7 +3,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::super::kriging::KrigingQuality;
 use super::super::outcome::Sample;
 use super::super::robust::Estimate;
 
@@ -36,13 +35,4 @@ pub struct Proposal {
 }
 
 /// One round as recorded.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RoundRecord {
-    pub round: usize,
-    pub fit: Option<KrigingQuality>,
-    pub theta_estimated: bool,
-    pub best_before: f64,
-    pub max_expected_improvement: f64,
-    pub feasible_candidates: usize,
-    pub proposals: Vec<Proposal>,
-}
+pub type RoundRecord = super::super::outcome::KrigingRound<Proposal>;
