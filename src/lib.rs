@@ -2,7 +2,8 @@
 //! "a six DOF dynamic model of a two-stage gearbox" (MATEC Web of Conferences 347, 00030,
 //! 2021), called "the seed" throughout.
 //!
-//! The library is the numerical core and does no I/O. Its layers, bottom to top (a module
+//! The numerical core does no I/O; [`dataset`] and [`runner`], on top of it, read and write
+//! studies and datasets. Its layers, bottom to top (a module
 //! uses only those below it; `docs/architecture.md` draws them):
 //! - [`util`]: hashing, random-access sampling, spelling suggestions, named enums;
 //! - [`solver`]: RK45, DOP853 and BDF steppers with dense output, a sampling driver, and switch location
@@ -25,9 +26,12 @@
 //! - [`optimize`]: quadratic surrogates and constrained optimisation with Clarabel;
 //! - [`sensitivity`]: the Saltelli design and Sobol indices with bootstrap intervals;
 //! - [`study`]: study files validated into typed studies, variants drawn lazily by index;
-//! - [`sweep`]: one variant of a study run and reduced to its row.
+//! - [`sweep`]: one variant of a study run and reduced to its row;
+//! - [`dataset`]: the one layer that touches files: study files and their identity, the
+//!   output-folder policy, datasets written and read with their guarantees, shards, merge;
+//! - [`runner`]: a study's variants across threads into a dataset or memory.
 //!
-//! The `gearsweep` binary (files, plots, the command line) sits on top.
+//! The `gearsweep` binary (arguments, messages, exit codes, plots) sits on top.
 //!
 //! ```
 //! use gearsweep::model::{ParamKey, Preset};
@@ -46,6 +50,7 @@
 //! ```
 
 pub mod campbell;
+pub mod dataset;
 pub mod error;
 pub mod floquet;
 pub mod intervals;
@@ -55,6 +60,7 @@ pub mod nonlinear;
 pub mod optimize;
 pub mod orbit;
 pub mod row;
+pub mod runner;
 pub mod sensitivity;
 pub mod simulation;
 pub mod solver;

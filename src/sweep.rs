@@ -149,7 +149,15 @@ fn response_metrics(row: &mut VariantRow, gearbox: &Gearbox, study: &Study, rang
                 append_reason(&mut row.status_reason, &format!("the periodic orbit is unstable over {:.1} rpm of the speed range: the motion there is not periodic and dynamic_factor_peak leaves it out", r.unstable_rpm));
             }
             if r.branch_end != BranchEnd::Completed {
-                append_reason(&mut row.status_reason, &format!("speed response ended early ({:?}): dynamic_factor_peak covers only the traced part", r.branch_end));
+                let end = match r.branch_end {
+                    crate::orbit::BranchEnd::StepTooSmall { parameter } => {
+                        format!(
+                            "the corrector failed down to its smallest step at {parameter:.1} rpm"
+                        )
+                    }
+                    other => other.to_string(),
+                };
+                append_reason(&mut row.status_reason, &format!("speed response ended early ({end}): dynamic_factor_peak covers only the traced part"));
             }
         }
         Err(e) => append_reason(&mut row.status_reason, &format!("speed response: {e}")),

@@ -22,6 +22,8 @@ const LAYERS: &[&[&str]] = &[
     &["optimize", "sensitivity"],
     &["study"],
     &["sweep"],
+    &["dataset"],
+    &["runner"],
     &["error"],
 ];
 

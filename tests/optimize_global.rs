@@ -284,3 +284,40 @@ fn ask_and_tell_through_saved_state_give_the_uninterrupted_result() {
     // Telling twice, or the wrong count, is refused.
     assert!(state.tell(&s, &[Some(1.0)]).is_err());
 }
+
+/// A record with every value that JSON has no number for reads back exactly (the robust
+/// start's NaN mean was written as null, and no saved state could be read again).
+#[test]
+fn a_saved_round_without_a_fit_reads_back() {
+    use gearsweep::optimize::ego::{Proposal, RoundRecord};
+    let proposal = Proposal {
+        u: vec![0.5, -1.0],
+        natural_hz: vec![12.0, f64::NAN],
+        mean: f64::NAN,
+        cap: Some(f64::INFINITY),
+        feasible: false,
+        violation: None,
+        truth: Some(f64::NEG_INFINITY),
+        estimate: None,
+    };
+    let round = RoundRecord {
+        round: 0,
+        fit: None,
+        theta_estimated: false,
+        best_before: f64::NAN,
+        max_expected_improvement: f64::NAN,
+        feasible_candidates: 0,
+        proposals: vec![proposal],
+    };
+    let text = serde_json::to_string(&round).unwrap();
+    assert!(
+        !text.contains("null,") || text.contains("\"fit\":null"),
+        "{text}"
+    );
+    let back: RoundRecord = serde_json::from_str(&text).unwrap();
+    assert_eq!(serde_json::to_string(&back).unwrap(), text);
+    assert!(back.best_before.is_nan() && back.proposals[0].mean.is_nan());
+    assert!(back.proposals[0].natural_hz[1].is_nan());
+    assert_eq!(back.proposals[0].cap, Some(f64::INFINITY));
+    assert_eq!(back.proposals[0].truth, Some(f64::NEG_INFINITY));
+}

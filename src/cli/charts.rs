@@ -8,7 +8,7 @@ use plotters::prelude::*;
 use gearsweep::campbell::{CampbellDiagram, CrossingKind, Excitation};
 use gearsweep::model::FrequencyKind;
 
-use super::plot::{canvas_with_footnote, PlotResult, FONT};
+use super::plot::{canvas_with_footnote, padded_span, plot_nothing, PlotResult, FONT};
 
 const WIDTH: u32 = 1600;
 const HEIGHT: u32 = 1100;
@@ -234,18 +234,16 @@ pub fn plot_parity(
     title: &str,
     footnote: &str,
 ) -> PlotResult {
-    let root = canvas_with_footnote(path, (1200, 1000), footnote)?;
     let all = samples
         .iter()
         .map(|p| [p.0, p.1])
         .chain(candidates.iter().map(|c| [c.0, c.1]))
-        .flatten()
-        .filter(|v| v.is_finite());
-    let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-        (a.min(v), b.max(v))
-    });
-    let pad = 0.05 * (hi - lo).max(1e-12);
-    let (lo, hi) = (lo - pad, hi + pad);
+        .flatten();
+    let Some((lo, hi)) = padded_span(all, 0.05) else {
+        let why = "no design has both a prediction and a true value: nothing to compare";
+        return plot_nothing(path, (1200, 1000), title, why, footnote);
+    };
+    let root = canvas_with_footnote(path, (1200, 1000), footnote)?;
     let mut chart = ChartBuilder::on(&root)
         .caption(title, (FONT, 28))
         .margin(20)

@@ -24,6 +24,17 @@ pub enum CliError {
     Internal(String),
 }
 
+impl From<gearsweep::dataset::DatasetError> for CliError {
+    fn from(e: gearsweep::dataset::DatasetError) -> CliError {
+        use gearsweep::dataset::DatasetError;
+        match e {
+            e if e.is_bad_input() => CliError::Input(e.to_string()),
+            DatasetError::Io { context, source } => CliError::Io { context, source },
+            e => CliError::Internal(e.to_string()),
+        }
+    }
+}
+
 impl CliError {
     pub fn input(e: impl std::fmt::Display) -> CliError {
         CliError::Input(e.to_string())

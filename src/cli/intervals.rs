@@ -1,17 +1,14 @@
 //! `gearsweep intervals`: the safe intervals of stiffnesses and inertias, one key at a time.
 
-use std::path::Path;
-
+use gearsweep::dataset::{write_with, OutputFolder, OutputKind};
 use gearsweep::intervals::{answer, default_range, IntervalAnswer, IntervalSpec, MAX_MAP_POINTS};
 use gearsweep::model::ParamKey;
 
-use super::atomic::{write_atomic, write_with};
 use super::intervals_chart::plot_margin_map;
 use super::modes::{speed_range_arg, DEFAULT_RANGE};
 use super::{CliError, IntervalsArgs};
 
 pub fn run(args: &IntervalsArgs) -> Result<(), CliError> {
-    super::dataset_dir::out_folder(args.out.as_deref())?;
     let (preset, params) = args.model.params()?;
     params.validate().map_err(CliError::input)?;
     let speed_range =
@@ -19,6 +16,11 @@ pub fn run(args: &IntervalsArgs) -> Result<(), CliError> {
     check_settings(args)?;
     let keys = parse_keys(&args.vary)?;
     let ranges = parse_ranges(&args.range, &keys)?;
+    let out = args
+        .out
+        .as_deref()
+        .map(|d| OutputFolder::claim(d, OutputKind::Intervals, "--out"))
+        .transpose()?;
     let spec = IntervalSpec {
         keys: keys
             .iter()
@@ -36,13 +38,14 @@ pub fn run(args: &IntervalsArgs) -> Result<(), CliError> {
     };
     let found = answer(&params, &spec).map_err(CliError::input)?;
     let label = format!("preset {preset}");
+    // Files first: a reader that closes stdout early must not lose them.
+    if let Some(folder) = &out {
+        write_answer(folder, &label, &found)?;
+    }
     if args.json {
         println!("{}", answer_json(&label, &found));
     } else {
         print_summary(&label, &found);
-    }
-    if let Some(dir) = &args.out {
-        write_answer(dir, &label, &found)?;
     }
     Ok(())
 }
@@ -57,17 +60,18 @@ fn answer_json(label: &str, found: &IntervalAnswer) -> String {
     .expect("serialisable")
 }
 
-/// Writes intervals.json (and margin_map.png for a map) into `dir`, each atomically.
-pub fn write_answer(dir: &Path, label: &str, found: &IntervalAnswer) -> Result<(), CliError> {
-    std::fs::create_dir_all(dir).map_err(|source| CliError::Io {
-        context: format!("cannot create {}", dir.display()),
-        source,
-    })?;
-    let path = dir.join("intervals.json");
-    write_atomic(&path, answer_json(label, found).as_bytes())?;
-    eprintln!("wrote {}", path.display());
+/// Writes intervals.json (and margin_map.png for a map) into `folder`, each atomically, in
+/// place of its earlier answer.
+pub fn write_answer(
+    folder: &OutputFolder,
+    label: &str,
+    found: &IntervalAnswer,
+) -> Result<(), CliError> {
+    folder.replace_previous()?;
+    folder.write("intervals.json", answer_json(label, found).as_bytes())?;
+    eprintln!("wrote {}", folder.path("intervals.json").display());
     if let Some(map) = &found.map {
-        let png = dir.join("margin_map.png");
+        let png = folder.path("margin_map.png");
         let r = &map.request;
         let title = format!(
             "Critical resonance margin over {} and {}, {label}",

@@ -3,11 +3,8 @@
 //! 3 the run itself failed (unstable, non-finite, step underflow), its report still written.
 
 mod args;
-mod atomic;
 mod bench;
 mod charts;
-mod dataset;
-mod dataset_dir;
 mod error;
 mod intervals;
 mod intervals_chart;
@@ -30,10 +27,8 @@ mod response;
 mod response_chart;
 mod sensitivity;
 mod sensitivity_chart;
-mod shard;
 mod simulate;
 mod slurm;
-mod study_file;
 mod sweep;
 mod threads;
 
@@ -48,8 +43,31 @@ pub use args::{
 use args::{Cli, Command};
 pub use error::CliError;
 
+/// Exit code of a process ended by a closed pipe (128 + SIGPIPE), as a shell reports it.
+const BROKEN_PIPE_EXIT: i32 = 141;
+
+/// A reader that closes stdout early (`| head -1`) ends the printing, not the work: every
+/// command writes its files before it prints, and the broken pipe then ends the process
+/// quietly, as it ends any Unix tool, instead of with a panic.
+fn quiet_broken_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let text = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if text.contains("failed printing to stdout") && text.contains("Broken pipe") {
+            std::process::exit(BROKEN_PIPE_EXIT);
+        }
+        default(info);
+    }));
+}
+
 /// Runs the command line and returns the process exit code.
 pub fn main() -> i32 {
+    quiet_broken_pipe();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {

@@ -10,9 +10,9 @@ use gearsweep::floquet;
 use gearsweep::modal::{self, ModalAnalysis};
 use gearsweep::model::{GearboxParams, ParamKey, Preset};
 
-use super::atomic::{write_atomic, write_with};
 use super::charts::{plot_campbell, ModeWeights, StabilityPoint};
 use super::{CliError, ModesArgs};
+use gearsweep::dataset::{write_with, OutputFolder, OutputKind};
 
 /// Most speeds of a Floquet scan.
 const MAX_STABILITY_POINTS: usize = 100_000;
@@ -21,7 +21,6 @@ const MAX_STABILITY_POINTS: usize = 100_000;
 pub(super) const DEFAULT_RANGE: [f64; 2] = [0.7, 1.3];
 
 pub fn run(args: &ModesArgs) -> Result<(), CliError> {
-    super::dataset_dir::out_folder(args.out.as_deref())?;
     let (preset, params) = args.model.params()?;
     let gearbox = params.validate().map_err(CliError::input)?;
     let range = speed_range_arg(args.speed_range.as_deref(), params.speed_rpm, DEFAULT_RANGE)?;
@@ -33,6 +32,11 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
     }
     gearsweep::campbell::check_critical_energy(args.critical_energy)
         .map_err(|why| CliError::Input(format!("--critical-energy {why}")))?;
+    let out = args
+        .out
+        .as_deref()
+        .map(|d| OutputFolder::claim(d, OutputKind::Modes, "--out"))
+        .transpose()?;
     let modal = modal::analyse(&gearbox).map_err(|e| CliError::Internal(e.to_string()))?;
     let critical = Critical {
         energy: args.critical_energy,
@@ -51,24 +55,13 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
         );
     }
 
-    if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&report(&modal, &diagram, &critical, &stability))
-                .expect("serialisable")
-        );
-    } else {
-        print_summary(&preset, &modal, &diagram, &critical, &stability);
-    }
-    if let Some(dir) = &args.out {
-        std::fs::create_dir_all(dir).map_err(|source| CliError::Io {
-            context: format!("cannot create {}", dir.display()),
-            source,
-        })?;
-        let body = serde_json::to_string_pretty(&report(&modal, &diagram, &critical, &stability))
-            .expect("serialisable");
-        write_atomic(&dir.join("modes.json"), body.as_bytes())?;
-        let png = dir.join("campbell.png");
+    let body = serde_json::to_string_pretty(&report(&modal, &diagram, &critical, &stability))
+        .expect("serialisable");
+    // Files first: a reader that closes stdout early must not lose them.
+    if let Some(folder) = &out {
+        folder.replace_previous()?;
+        folder.write("modes.json", body.as_bytes())?;
+        let png = folder.path("campbell.png");
         let title = format!(
             "Campbell diagram, preset {preset}: modes against {}",
             orders.describe()
@@ -88,9 +81,14 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
         })?;
         eprintln!(
             "wrote {} and {}",
-            dir.join("modes.json").display(),
+            folder.path("modes.json").display(),
             png.display()
         );
+    }
+    if args.json {
+        println!("{body}");
+    } else {
+        print_summary(&preset, &modal, &diagram, &critical, &stability);
     }
     Ok(())
 }

@@ -19,10 +19,11 @@ use gearsweep::study::{Study, VariantId};
 use gearsweep::sweep::run_params;
 use gearsweep::util::named::Named;
 
+use gearsweep::dataset::{Dataset, OutputFolder, OutputKind, ReadPolicy, StudyFile};
+
 use super::optimize_data::{brute_force_best, design_rows, BruteForce};
 use super::optimize_output::{base_margin, metric_meaning, optimum_json, write_results};
-use super::optimize_steps::{Drive, Loop};
-use super::study_file::load;
+use super::optimize_steps::{prepare_folder, Drive, Loop};
 use super::threads::thread_pool;
 use super::{CliError, OptimizeArgs};
 
@@ -38,8 +39,8 @@ fn metric_of(spec: &OptimizeSpec, row: &VariantRow) -> Option<f64> {
 }
 
 pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
-    super::dataset_dir::out_folder(args.out.as_deref())?;
-    let (study, file) = load(&args.study)?;
+    let file = StudyFile::load(&args.study)?;
+    let study = &file.study;
     let Some(mut spec) = study.optimize.clone() else {
         return Err(CliError::Input(format!(
             "{} has no [optimize] section; add one with at least `metric` (see docs/analysis.md)",
@@ -57,7 +58,6 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
                 "--ask {n}: give 1 to {MAX_ASK} proposals"
             )));
         }
-        spec.kriging.batch = n;
     }
     if spec.surrogate == SurrogateKind::Quadratic {
         if let Some(what) = spec.needs_kriging() {
@@ -73,22 +73,31 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
     let brute = args
         .compare
         .as_deref()
-        .map(|dir| brute_force_best(&spec, dir))
+        .map(|dir| brute_force_best(&spec, study, dir))
         .transpose()?;
     let data = args
         .data
         .clone()
         .unwrap_or_else(|| PathBuf::from(&study.output.dir));
-    let out = match &drive {
-        Drive::Tell(dir) => dir.clone(),
-        _ => args.out.clone().unwrap_or_else(|| data.join("optimize")),
+    let (out, flag) = match &drive {
+        Drive::Tell(dir) => (dir.clone(), "--tell"),
+        _ => (
+            args.out.clone().unwrap_or_else(|| data.join("optimize")),
+            "--out",
+        ),
     };
     let pool = thread_pool(args.threads)?;
-    let started = Instant::now();
     // A round told needs no dataset of the study: its samples are in the saved state.
-    let (study_rows, rows) = match drive {
-        Drive::Tell(_) => (Vec::new(), 0),
-        _ => design_rows(&spec, &data, "the study's dataset")?,
+    let study_data = match drive {
+        Drive::Tell(_) => None,
+        _ => Some(Dataset::open(&data, &file, ReadPolicy::Complete)?),
+    };
+    let folder = OutputFolder::claim(&out, OutputKind::Optimize, flag)?;
+    spec.kriging.batch = prepare_folder(&folder, &drive, &file, args.ask, spec.kriging.batch)?;
+    let started = Instant::now();
+    let (study_rows, rows) = match &study_data {
+        None => (Vec::new(), 0),
+        Some(d) => design_rows(&spec, d, "the study's dataset")?,
     };
     let samples: Vec<Sample> = study_rows
         .into_iter()
@@ -99,7 +108,7 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
             "gearsweep optimize: study '{}', metric {} ({}), {} of {} variants usable, {} design variables, margin {} over {:.1}-{:.1} rpm from {}; modes held to it (at least {:.0} % mesh strain energy somewhere in the box): {}",
             study.name,
             spec.metric.column(),
-            metric_meaning(&study, &spec),
+            metric_meaning(study, &spec),
             samples.len(),
             rows,
             spec.dimension(),
@@ -112,7 +121,7 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
         );
     }
     let truth = TrueModel {
-        study: &study,
+        study,
         spec: &spec,
         pool: &pool,
         next_index: AtomicU64::new(LOOP_INDEX_BASE),
@@ -130,7 +139,7 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
                 freq: &freq,
                 identity: &file.identity,
                 study_text: &file.text,
-                out: &out,
+                folder: &folder,
                 quiet: args.quiet,
             };
             match driver.drive(&drive, samples, study.seed, &mut evaluate)? {
@@ -144,14 +153,14 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
     }
     // The baseline (the study's base design) and the recommendation, with true metrics.
     let base = &study.base;
-    let base_row = run_params(&study, LOOP_INDEX_BASE - 1, VariantId::of(base), base).row;
+    let base_row = run_params(study, LOOP_INDEX_BASE - 1, VariantId::of(base), base).row;
     // The recommendation may be one of the study's own runs (Kriging keeps the best known
     // design): its full row is then run again.
     let best_row = outcome.best.as_ref().map(|b| {
         let p = spec.params_at(base, &b.u);
         truth
             .row_at(&p)
-            .unwrap_or_else(|| run_params(&study, LOOP_INDEX_BASE - 2, VariantId::of(&p), &p).row)
+            .unwrap_or_else(|| run_params(study, LOOP_INDEX_BASE - 2, VariantId::of(&p), &p).row)
     });
     let best_floquet = outcome.best.as_ref().and_then(|b| {
         let g = spec.params_at(base, &b.u).validate().ok()?;
@@ -159,7 +168,7 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
     });
     let wall = started.elapsed().as_secs_f64();
     let optimum = optimum_json(
-        &study,
+        study,
         &spec,
         &outcome,
         &base_row,
@@ -169,7 +178,7 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
     );
     let optimum = with_comparison(optimum, brute.as_ref(), &outcome, rows);
     write_results(
-        &out,
+        &folder,
         &spec,
         &outcome,
         &optimum,

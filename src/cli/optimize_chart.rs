@@ -5,7 +5,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::plot::{canvas_with_footnote, PlotResult, FONT};
+use super::plot::{canvas_with_footnote, padded_span, plot_nothing, PlotResult, FONT};
 
 const GREY: RGBColor = RGBColor(90, 90, 90);
 const PROPOSAL: RGBColor = RGBColor(20, 60, 160);
@@ -27,7 +27,6 @@ pub struct History<'a> {
 
 /// The history as a PNG.
 pub fn plot_history(path: &Path, h: &History, title: &str, footnote: &str) -> PlotResult {
-    let root = canvas_with_footnote(path, (1400, 900), footnote)?;
     let n = h.best.last().map_or(1, |b| b.0).max(1);
     let values = h
         .proposals
@@ -35,13 +34,18 @@ pub fn plot_history(path: &Path, h: &History, title: &str, footnote: &str) -> Pl
         .map(|p| p.1)
         .chain([h.start])
         .chain(h.reference.iter().map(|r| r.0));
-    let lo = values.clone().fold(f64::INFINITY, f64::min);
+    let Some((lo, hi)) = padded_span(values, 0.0) else {
+        let why = "no design had a true value: nothing to show";
+        return plot_nothing(path, (1400, 900), title, why, footnote);
+    };
     // The proposals' spread can dwarf the improvement: cap the axis at three times the
-    // start's distance above the lowest value.
-    let hi = values
-        .fold(f64::NEG_INFINITY, f64::max)
-        .min(h.start + 3.0 * (h.start - lo).abs().max(1e-9));
+    // start's distance above the lowest value (when the start has a value).
+    let hi = match h.start.is_finite() {
+        true => hi.min(h.start + 3.0 * (h.start - lo).abs().max(1e-9)),
+        false => hi,
+    };
     let pad = 0.05 * (hi - lo).max(1e-12);
+    let root = canvas_with_footnote(path, (1400, 900), footnote)?;
     let mut chart = ChartBuilder::on(&root)
         .caption(title, (FONT, 28))
         .margin(20)
@@ -71,6 +75,8 @@ pub fn plot_history(path: &Path, h: &History, title: &str, footnote: &str) -> Pl
         steps.push((*i as f64, last));
         steps.push((*i as f64, *v));
     }
+    // Before the first feasible value there is no best to draw.
+    steps.retain(|s| s.1.is_finite());
     chart
         .draw_series(LineSeries::new(steps, BEST.stroke_width(3)))?
         .label("best feasible so far")

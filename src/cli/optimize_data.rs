@@ -7,10 +7,12 @@ use std::path::Path;
 
 use serde::Serialize;
 
+use gearsweep::dataset::parts::f64_column;
+use gearsweep::dataset::{Dataset, ReadPolicy};
 use gearsweep::optimize::feasible::Constraints;
 use gearsweep::optimize::{DiscreteVariable, Level, OptimizeSpec};
+use gearsweep::study::Study;
 
-use super::dataset::{self, VARIANTS};
 use super::CliError;
 
 /// The brute force's best feasible design.
@@ -26,10 +28,35 @@ pub struct BruteForce {
     pub design: Vec<f64>,
 }
 
-/// Reads `dir`'s variants and finds the feasible row with the lowest metric.
-pub fn brute_force_best(spec: &OptimizeSpec, dir: &Path) -> Result<BruteForce, CliError> {
+/// Reads `dir`'s variants and finds the feasible row with the lowest metric. The dataset is
+/// read with its own study (a brute force is a study of its own), which must describe the
+/// same gearbox, simulation and analysis as `study`.
+pub fn brute_force_best(
+    spec: &OptimizeSpec,
+    study: &Study,
+    dir: &Path,
+) -> Result<BruteForce, CliError> {
     let what = format!("--compare {}", dir.display());
-    let (rows, variants) = design_rows(spec, dir, &what)?;
+    let (dataset, file) = Dataset::open_own(dir, ReadPolicy::Complete)?;
+    let other = &file.study;
+    let differs = [
+        (other.base != study.base, "base gearbox ([base])"),
+        (
+            other.simulation != study.simulation,
+            "simulation settings ([simulation])",
+        ),
+        (
+            other.analysis != study.analysis,
+            "analysis settings ([analysis])",
+        ),
+    ];
+    if let Some((_, what_differs)) = differs.iter().find(|d| d.0) {
+        return Err(CliError::Input(format!(
+            "{what}: its study '{}' has another {what_differs} than '{}'; a brute force is compared only over the same gearbox and settings",
+            other.name, study.name
+        )));
+    }
+    let (rows, variants) = design_rows(spec, &dataset, &what)?;
     let constraints = Constraints::of(spec);
     let feasible: Vec<&DesignRow> = rows
         .iter()
@@ -68,18 +95,12 @@ pub struct DesignRow {
 /// variable; and the number of rows read. `what` names the dataset in errors.
 pub fn design_rows(
     spec: &OptimizeSpec,
-    dir: &Path,
+    dataset: &Dataset,
     what: &str,
 ) -> Result<(Vec<DesignRow>, usize), CliError> {
-    let parts = dataset::parts(&dir.join(VARIANTS))?;
-    let Some(df) = dataset::concat_parts(&parts)? else {
-        return Err(CliError::Input(format!(
-            "{what}: {} holds no results; run the study first with `gearsweep run`",
-            dir.join(VARIANTS).display()
-        )));
-    };
+    let df = dataset.variants();
     let col = |name: &str| {
-        dataset::f64_column(&df, name).map_err(|why| {
+        f64_column(df, name).map_err(|why| {
             CliError::Input(format!(
                 "{what}: {why}; was it written by this version of gearsweep run, over the same design variables and metric?"
             ))
@@ -94,12 +115,12 @@ pub fn design_rows(
     let levels: Vec<Vec<Option<usize>>> = spec
         .discrete
         .iter()
-        .map(|d| discrete_levels(&df, d).map_err(|why| CliError::Input(format!("{what}: {why}"))))
+        .map(|d| discrete_levels(df, d).map_err(|why| CliError::Input(format!("{what}: {why}"))))
         .collect::<Result<_, _>>()?;
     let f_n: Vec<Vec<Option<f64>>> = (1..=gearsweep::modal::MODE_COUNT)
         .map(|j| col(&format!("f_n{j}_hz")))
         .collect::<Result<_, _>>()?;
-    let (usable, _, _) = dataset::usable_rows(&df)?;
+    let usable = dataset.usable()?.rows;
     let rows = (0..df.height())
         .filter(|&r| usable[r])
         .filter_map(|r| {
@@ -135,7 +156,7 @@ fn discrete_levels(
     let mut out: Vec<Option<usize>> = (0..n).map(|_| Some(0)).collect();
     let mut candidates: Vec<Vec<usize>> = vec![(0..d.levels.len()).collect(); n];
     for (j, key) in d.keys.iter().enumerate() {
-        let col = dataset::f64_column(df, &key.value_key().name())?;
+        let col = f64_column(df, &key.value_key().name())?;
         for (r, c) in candidates.iter_mut().enumerate() {
             c.retain(|&i| matches!(&d.levels[i], Level::Values(v) if col[r] == Some(v[j])));
         }

@@ -6,8 +6,9 @@ use polars::prelude::*;
 
 use gearsweep::optimize::{OptimizeSpec, Outcome};
 
-use super::atomic::write_with;
-use super::dataset::{self, polars_err};
+use gearsweep::dataset::parts::{polars_err, write_part};
+use gearsweep::dataset::write_with;
+
 use super::pareto_chart::{plot_front, FrontPlot};
 use super::CliError;
 
@@ -47,7 +48,7 @@ pub fn write_front(
     ));
     let mut table =
         DataFrame::new(f.len(), cols).map_err(polars_err("building the front table"))?;
-    dataset::write_part(out, "front.parquet", &mut table, identity)?;
+    write_part(out, "front.parquet", &mut table, identity)?;
     let evaluated: Vec<(f64, f64)> = outcome
         .candidates()
         .iter()

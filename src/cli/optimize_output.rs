@@ -9,35 +9,34 @@ use gearsweep::optimize::{OptimizeSpec, Outcome, StopReason};
 use gearsweep::row::VariantRow;
 use gearsweep::study::Study;
 
-use super::atomic::{write_atomic, write_with};
+use gearsweep::dataset::parts::{polars_err, write_part};
+use gearsweep::dataset::{write_with, OutputFolder};
+
 use super::charts::plot_parity;
-use super::dataset::{self, polars_err};
 use super::optimize_chart::{plot_history, History};
 use super::optimize_data::BruteForce;
 use super::CliError;
 
 /// optimum.json, candidates.parquet and parity.png into `out`.
+/// optimum.json is written last: its presence says the optimisation finished.
 pub fn write_results(
-    out: &std::path::Path,
+    folder: &OutputFolder,
     spec: &OptimizeSpec,
     outcome: &Outcome,
     optimum: &serde_json::Value,
     identity: &str,
     brute: Option<&BruteForce>,
 ) -> Result<(), CliError> {
-    std::fs::create_dir_all(out).map_err(|source| CliError::Io {
-        context: format!("cannot create {}", out.display()),
-        source,
-    })?;
-    let text = serde_json::to_string_pretty(optimum).expect("serialisable");
-    write_atomic(&out.join("optimum.json"), text.as_bytes())?;
+    let out = folder.dir();
     let mut table = candidates_frame(spec, outcome)?;
-    dataset::write_part(out, "candidates.parquet", &mut table, identity)?;
+    write_part(out, "candidates.parquet", &mut table, identity)?;
     if !outcome.kriging_rounds.is_empty() {
         history_plot(out, spec, outcome, brute)?;
     }
     super::optimize_front::write_front(out, spec, outcome, identity)?;
-    parity_plot(out, spec, outcome)
+    parity_plot(out, spec, outcome)?;
+    let text = serde_json::to_string_pretty(optimum).expect("serialisable");
+    Ok(folder.write("optimum.json", text.as_bytes())?)
 }
 
 /// history.png: the Kriging loop's proposals and its best so far.
@@ -55,7 +54,7 @@ fn history_plot(
         index += 1;
         if let Some(t) = c.true_value {
             proposals.push((index, t));
-            if t < so_far {
+            if so_far.is_nan() || t < so_far {
                 so_far = t;
                 best.push((index, t));
             }
@@ -269,7 +268,7 @@ fn candidates_frame(spec: &OptimizeSpec, o: &Outcome) -> Result<DataFrame, CliEr
             })
             .collect::<Vec<_>>(),
     ));
-    DataFrame::new(c.len(), cols).map_err(polars_err("building the candidates table"))
+    Ok(DataFrame::new(c.len(), cols).map_err(polars_err("building the candidates table"))?)
 }
 
 fn parity_plot(dir: &std::path::Path, spec: &OptimizeSpec, o: &Outcome) -> Result<(), CliError> {

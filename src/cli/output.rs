@@ -1,15 +1,15 @@
-//! The JSON report and the files `simulate --out` writes, each atomically ([`super::atomic`]).
+//! The JSON report and the files `simulate --out` writes, each atomically
+//! ([`gearsweep::dataset::atomic`]).
 
 use std::fmt::Write as _;
-use std::fs;
 use std::path::Path;
 
 use serde_json::{json, Value};
 
+use gearsweep::dataset::{write_with, OutputFolder};
 use gearsweep::simulation::SimulationReport;
 use gearsweep::spectrum::AmplitudeSpectrum;
 
-use super::atomic::{write_atomic, write_with};
 use super::job::SimulateJob;
 use super::plot::{plot_spectrum, MarkSet, SpectrumPlot};
 use super::CliError;
@@ -70,27 +70,23 @@ pub fn report_json(job: &SimulateJob, r: &SimulationReport) -> Value {
 }
 
 /// Writes report.json, timeseries.csv and, for a completed run, spectrum.csv and the plots.
+/// The folder's earlier outputs are replaced whole (a failed run writes no spectrum: an old
+/// one must not stay beside its report).
 pub fn write_outputs(
-    dir: &Path,
+    folder: &OutputFolder,
     job: &SimulateJob,
     r: &SimulationReport,
     json: &Value,
 ) -> Result<(), CliError> {
-    fs::create_dir_all(dir).map_err(|source| CliError::Io {
-        context: format!("cannot create output directory {}", dir.display()),
-        source,
-    })?;
+    folder.replace_previous()?;
     let pretty = serde_json::to_string_pretty(json).expect("report serialises");
-    write_atomic(&dir.join("report.json"), pretty.as_bytes())?;
-    write_atomic(
-        &dir.join("timeseries.csv"),
-        timeseries_csv(job, r).as_bytes(),
-    )?;
+    folder.write("report.json", pretty.as_bytes())?;
+    folder.write("timeseries.csv", timeseries_csv(job, r).as_bytes())?;
     let Some(spectrum) = &r.spectrum else {
         return Ok(());
     };
-    write_atomic(&dir.join("spectrum.csv"), spectrum_csv(spectrum).as_bytes())?;
-    write_plots(dir, job, r, spectrum)
+    folder.write("spectrum.csv", spectrum_csv(spectrum).as_bytes())?;
+    write_plots(folder.dir(), job, r, spectrum)
 }
 
 /// `t_s,<signal>_<unit>` rows of the recorded series.

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::plot::{canvas_with_footnote, PlotResult, FONT};
+use super::plot::{canvas_with_footnote, plot_nothing, PlotResult, FONT};
 
 const GREY: RGBColor = RGBColor(170, 170, 170);
 const FRONT: RGBColor = RGBColor(20, 60, 160);
@@ -21,6 +21,13 @@ pub struct FrontPlot<'a> {
 }
 
 pub fn plot_front(path: &Path, p: &FrontPlot, title: &str, footnote: &str) -> PlotResult {
+    if p.front
+        .iter()
+        .all(|q| !(q.0.is_finite() && q.1.is_finite()))
+    {
+        let why = "no feasible design was evaluated: the front is empty";
+        return plot_nothing(path, (1400, 900), title, why, footnote);
+    }
     let root = canvas_with_footnote(path, (1400, 900), footnote)?;
     let span = |pick: fn(&(f64, f64)) -> f64, points: &[(f64, f64)]| {
         let lo = points.iter().map(pick).fold(f64::INFINITY, f64::min);

@@ -95,6 +95,46 @@ pub fn canvas_with_footnote<'a>(
     Ok(root.margin(0, 30 + 24 * (lines.len() as u32).saturating_sub(1), 0, 0))
 }
 
+/// The span of the finite `values`, padded by `pad` of its width on each side (a single
+/// value gets a small span), or `None` when no value is finite: a chart built on an empty or
+/// infinite range would hang plotters.
+pub fn padded_span(values: impl IntoIterator<Item = f64>, pad: f64) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if lo > hi {
+        return None;
+    }
+    let width = (hi - lo).max(1e-12 * hi.abs().max(1.0));
+    Some((lo - pad * width, hi + pad * width))
+}
+
+/// A chart with nothing to draw: its title and why, where the figure would have been.
+pub fn plot_nothing(
+    path: &Path,
+    size: (u32, u32),
+    title: &str,
+    why: &str,
+    footnote: &str,
+) -> PlotResult {
+    let root = canvas_with_footnote(path, size, footnote)?;
+    root.draw(&Text::new(
+        title.to_string(),
+        (40, 40),
+        (FONT, 28).into_font(),
+    ))?;
+    root.draw(&Text::new(
+        why.to_string(),
+        (40, size.1 as i32 / 2),
+        (FONT, 26).into_font().color(&RGBColor(150, 30, 30)),
+    ))?;
+    root.present()?;
+    Ok(())
+}
+
 /// Draws `plot` to a PNG at `path`.
 pub fn plot_spectrum(path: &Path, plot: &SpectrumPlot) -> PlotResult {
     let root = canvas_with_footnote(path, (WIDTH, HEIGHT), &plot.footnote)?;

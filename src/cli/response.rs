@@ -6,10 +6,10 @@ use gearsweep::model::Preset;
 use gearsweep::nonlinear::{speed_response, ResponseError, ResponseOptions, SpeedResponse};
 use gearsweep::orbit::ShootingOptions;
 
-use super::atomic::{write_atomic, write_with};
 use super::modes::speed_range_arg;
 use super::response_chart::plot_response;
 use super::{CliError, ResponseArgs};
+use gearsweep::dataset::{write_with, OutputFolder, OutputKind};
 
 /// Default range: the nominal speed -30 % to +25 % (the seed is parametrically unstable
 /// above about 1040 rpm, where mesh 1 meets twice mode 1).
@@ -22,7 +22,6 @@ const MAX_SWEEP_TIME: f64 = 3600.0;
 const SAMPLES_PER_PERIOD: usize = 256;
 
 pub fn run(args: &ResponseArgs) -> Result<(), CliError> {
-    super::dataset_dir::out_folder(args.out.as_deref())?;
     let (preset, params) = args.model.params()?;
     let gearbox = params.validate().map_err(CliError::input)?;
     let range = speed_range_arg(args.speed_range.as_deref(), params.speed_rpm, DEFAULT_RANGE)?;
@@ -43,6 +42,11 @@ pub fn run(args: &ResponseArgs) -> Result<(), CliError> {
             "--speed-range needs MIN < MAX for a response".into(),
         ));
     }
+    let out = args
+        .out
+        .as_deref()
+        .map(|d| OutputFolder::claim(d, OutputKind::Response, "--out"))
+        .transpose()?;
     let opts = ResponseOptions {
         range,
         points: args.points,
@@ -58,18 +62,11 @@ pub fn run(args: &ResponseArgs) -> Result<(), CliError> {
         other => CliError::Internal(other.to_string()),
     })?;
     let body = serde_json::to_string_pretty(&response).expect("serialisable");
-    if args.json {
-        println!("{body}");
-    } else {
-        print_summary(&preset, &response);
-    }
-    if let Some(dir) = &args.out {
-        std::fs::create_dir_all(dir).map_err(|source| CliError::Io {
-            context: format!("cannot create {}", dir.display()),
-            source,
-        })?;
-        write_atomic(&dir.join("response.json"), body.as_bytes())?;
-        let png = dir.join("response.png");
+    // Files first: a reader that closes stdout early must not lose them.
+    if let Some(folder) = &out {
+        folder.replace_previous()?;
+        folder.write("response.json", body.as_bytes())?;
+        let png = folder.path("response.png");
         let b = response.backlash_m;
         let title = format!(
             "Speed response, preset {preset}, backlash {:.0} / {:.0} um, torque held at its operating value",
@@ -83,9 +80,14 @@ pub fn run(args: &ResponseArgs) -> Result<(), CliError> {
         })?;
         eprintln!(
             "wrote {} and {}",
-            dir.join("response.json").display(),
+            folder.path("response.json").display(),
             png.display()
         );
+    }
+    if args.json {
+        println!("{body}");
+    } else {
+        print_summary(&preset, &response);
     }
     Ok(())
 }

@@ -5,13 +5,11 @@ use std::path::PathBuf;
 use polars::prelude::*;
 use serde::Serialize;
 
+use gearsweep::dataset::{write_with, Dataset, OutputFolder, OutputKind, ReadPolicy, StudyFile};
 use gearsweep::sensitivity::{morris_effects, sobol_indices, MorrisEffect, SobolIndices};
 use gearsweep::study::{Sampling, Study};
 
-use super::atomic::{write_atomic, write_with};
-use super::dataset::{self, polars_err, VARIANTS};
 use super::sensitivity_chart::{plot_effects, plot_family, plot_indices, FamilySeries};
-use super::study_file::load;
 use super::{CliError, SensitivityArgs};
 
 /// Metrics analysed when none is named.
@@ -52,8 +50,8 @@ enum Design {
 }
 
 pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
-    super::dataset_dir::out_folder(args.out.as_deref())?;
-    let (study, _) = load(&args.study)?;
+    let file = StudyFile::load(&args.study)?;
+    let study = &file.study;
     let design = match study.sampling {
         Sampling::Saltelli { seed, .. } => Design::Saltelli { seed },
         Sampling::Morris { levels, seed, .. } => Design::Morris { levels, seed },
@@ -73,7 +71,18 @@ pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
         .data
         .clone()
         .unwrap_or_else(|| PathBuf::from(&study.output.dir));
-    let frame = complete_frame(&study, &data)?;
+    let dataset = Dataset::open(&data, &file, ReadPolicy::Complete)?;
+    if let Some(s) = dataset.manifest().shard {
+        return Err(CliError::Input(format!(
+            "{} is shard {} of {}; the indices need every variant: merge the shards with `gearsweep merge` and give the merged folder",
+            data.display(),
+            s.index,
+            s.count
+        )));
+    }
+    let out = args.out.clone().unwrap_or_else(|| data.join("sensitivity"));
+    let folder = OutputFolder::claim(&out, OutputKind::Sensitivity, "--out")?;
+    let frame = dataset.variants();
     let inputs: Vec<String> = study
         .axes
         .iter()
@@ -90,11 +99,12 @@ pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
     } else {
         args.metric.clone()
     };
-    let metrics = expand_metrics(&frame, &requested)?;
-    let (usable, failed, unstable) = dataset::usable_rows(&frame)?;
+    let metrics = expand_metrics(frame, &requested)?;
+    let usable = dataset.usable()?;
+    let (failed, unstable) = (usable.failed, usable.unstable);
     let mut results = Vec::new();
     for (metric, family) in metrics {
-        let values = metric_values(&frame, &metric, &usable)?;
+        let values = metric_values(&dataset, &metric, &usable.rows)?;
         let d = inputs.len();
         let analysis = match design {
             Design::Saltelli { seed } => match sobol_indices(&values, d, args.bootstrap, seed) {
@@ -122,17 +132,9 @@ pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
         "results": results,
     }))
     .expect("serialisable");
-    if args.json {
-        println!("{body}");
-    } else {
-        print_summary(&study, &inputs, &results);
-    }
-    let out = args.out.clone().unwrap_or_else(|| data.join("sensitivity"));
-    std::fs::create_dir_all(&out).map_err(|source| CliError::Io {
-        context: format!("cannot create {}", out.display()),
-        source,
-    })?;
-    write_atomic(&out.join("sensitivity.json"), body.as_bytes())?;
+    // Files first: a reader that closes stdout early must not lose them.
+    folder.replace_previous()?;
+    folder.write("sensitivity.json", body.as_bytes())?;
     for r in results.iter().filter(|r| r.family.is_none()) {
         write_chart(&out, &args.study, &inputs, r)?;
     }
@@ -140,6 +142,11 @@ pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
         write_family_chart(&out, &args.study, &inputs, pattern, &results)?;
     }
     eprintln!("wrote {}", out.display());
+    if args.json {
+        println!("{body}");
+    } else {
+        print_summary(study, &inputs, &results);
+    }
     Ok(())
 }
 
@@ -286,40 +293,9 @@ fn glob_match(pattern: &str, text: &str) -> bool {
     true
 }
 
-/// Every variant of the study, in index order; an incomplete dataset is refused.
-fn complete_frame(study: &Study, data: &std::path::Path) -> Result<DataFrame, CliError> {
-    let parts = dataset::parts(&data.join(VARIANTS))?;
-    let Some(frame) = dataset::concat_parts(&parts)? else {
-        return Err(CliError::Input(format!(
-            "{} holds no results; run the study first with `gearsweep run`",
-            data.join(VARIANTS).display()
-        )));
-    };
-    let frame = frame
-        .sort(["variant_index"], SortMultipleOptions::default())
-        .map_err(polars_err("sorting by variant_index"))?;
-    let expected = study.variant_count();
-    let index: Vec<Option<u64>> = frame
-        .column("variant_index")
-        .and_then(|c| c.u64().cloned())
-        .map_err(polars_err("variant_index column"))?
-        .iter()
-        .collect();
-    let complete = index.len() as u64 == expected
-        && index.iter().enumerate().all(|(i, v)| *v == Some(i as u64));
-    if !complete {
-        return Err(CliError::Input(format!(
-            "{} holds {} of the study's {expected} variants; the Saltelli estimators need every run: finish it with `gearsweep run` (it resumes)",
-            data.display(),
-            index.len()
-        )));
-    }
-    Ok(frame)
-}
-
 /// The metric's column with unusable rows as NaN.
-fn metric_values(frame: &DataFrame, metric: &str, usable: &[bool]) -> Result<Vec<f64>, CliError> {
-    let values = dataset::f64_column(frame, metric).map_err(|why| {
+fn metric_values(dataset: &Dataset, metric: &str, usable: &[bool]) -> Result<Vec<f64>, CliError> {
+    let values = dataset.numeric(metric).map_err(|why| {
         CliError::Input(format!("{why}; name a numeric metric column (for example dynamic_factor_max, critical_margin, signal_rms, amp_f_m1)"))
     })?;
     Ok(values

@@ -7,18 +7,24 @@ use gearsweep::simulation::{simulate, SimulationReport};
 /// Samples per period of each orbit found with `--orbits`.
 const ORBIT_SAMPLES: usize = 512;
 
+use gearsweep::dataset::{OutputFolder, OutputKind};
+
 use super::job::SimulateJob;
 use super::output::{self, report_json};
 use super::{CliError, SimulateArgs};
 
 pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     let job = SimulateJob::from_args(args)?;
-    super::dataset_dir::out_folder(args.out.as_deref())?;
     if args.orbits && !(job.gearbox.has_backlash() && job.gearbox.is_periodic()) {
         return Err(CliError::Input(
             "--orbits needs backlash (mesh.backlash > 0) and the periodic form (mesh_phase = time, constant torques, torque driver and load, no gear errors); the linear orbit is `gearsweep modes`' and `run`'s steady_state = \"periodic\"".into(),
         ));
     }
+    let out = args
+        .out
+        .as_deref()
+        .map(|d| OutputFolder::claim(d, OutputKind::Simulation, "--out"))
+        .transpose()?;
     let report = simulate(&job.gearbox, &job.settings)
         .map_err(|e| CliError::Internal(format!("modal analysis failed: {e}")))?;
     let orbits = if args.orbits {
@@ -38,6 +44,10 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     if let Some(found) = &orbits {
         json["periodic_orbits"] = serde_json::to_value(found).expect("orbits serialise");
     }
+    // Files first: a reader that closes stdout early must not lose them.
+    if let Some(folder) = &out {
+        output::write_outputs(folder, &job, &report, &json)?;
+    }
     if args.json {
         println!(
             "{}",
@@ -48,11 +58,8 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         if let Some(found) = &orbits {
             print_orbits(found);
         }
-    }
-    if let Some(dir) = &args.out {
-        output::write_outputs(dir, &job, &report, &json)?;
-        if !args.json {
-            println!("wrote {}", dir.display());
+        if let Some(folder) = &out {
+            println!("wrote {}", folder.dir().display());
         }
     }
     if report.status.is_ok() {

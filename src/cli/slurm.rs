@@ -8,8 +8,10 @@ use std::process::Command;
 
 use serde_json::json;
 
-use super::atomic::write_atomic;
-use super::study_file::load;
+use gearsweep::dataset::folder::check_folder;
+use gearsweep::dataset::{Manifest, OutputFolder, OutputKind, StudyFile};
+
+use super::threads::MAX_THREADS;
 use super::{CliError, SlurmArgs};
 
 /// Where the scripts, the job ids and the task logs go, under the results directory.
@@ -128,7 +130,8 @@ fn sbatch(args: &[&str]) -> Result<u64, CliError> {
 }
 
 pub fn run(args: &SlurmArgs) -> Result<(), CliError> {
-    let (study, _) = load(&args.study)?;
+    let file = StudyFile::load(&args.study)?;
+    let study = &file.study;
     let variants = study.variant_count();
     check_args(args, variants)?;
     let out = absolute(
@@ -155,8 +158,10 @@ pub fn run(args: &SlurmArgs) -> Result<(), CliError> {
         context: "cannot find the gearsweep binary's own path".into(),
         source,
     })?;
+    check_results_folder(&out)?;
     let scripts = scripts(args, &study.name, variants, &binary, &study_path, &out);
-    let dir = out.join(SLURM_DIR);
+    let folder = OutputFolder::claim(&out.join(SLURM_DIR), OutputKind::Slurm, "--out")?;
+    let dir = folder.dir().to_path_buf();
     std::fs::create_dir_all(dir.join("logs")).map_err(|source| CliError::Io {
         context: format!("cannot create {}", dir.join("logs").display()),
         source,
@@ -167,8 +172,8 @@ pub fn run(args: &SlurmArgs) -> Result<(), CliError> {
         logs: dir.join("logs"),
         out,
     };
-    write_atomic(&paths.array, scripts.array.as_bytes())?;
-    write_atomic(&paths.merge, scripts.merge.as_bytes())?;
+    folder.write("array.sbatch", scripts.array.as_bytes())?;
+    folder.write("merge.sbatch", scripts.merge.as_bytes())?;
     println!(
         "gearsweep slurm: study '{}', {variants} variants in {} tasks of {} CPUs",
         study.name, args.tasks, args.cpus_per_task
@@ -179,7 +184,7 @@ pub fn run(args: &SlurmArgs) -> Result<(), CliError> {
         paths.merge.display()
     );
     if args.submit {
-        submit(args, &study.name, &paths, &dir)
+        submit(args, &study.name, &paths, &folder)
     } else {
         print_manual(&paths);
         Ok(())
@@ -202,8 +207,11 @@ fn check_args(args: &SlurmArgs, variants: u64) -> Result<(), CliError> {
             args.tasks
         )));
     }
-    if args.cpus_per_task == 0 {
-        return Err(CliError::Input("--cpus-per-task must be at least 1".into()));
+    if args.cpus_per_task == 0 || args.cpus_per_task as usize > MAX_THREADS {
+        return Err(CliError::Input(format!(
+            "--cpus-per-task {} must be between 1 and {MAX_THREADS} (each task runs with as many threads)",
+            args.cpus_per_task
+        )));
     }
     if let Some(p) = &args.partition {
         directive("partition", p, |c| {
@@ -211,9 +219,44 @@ fn check_args(args: &SlurmArgs, variants: u64) -> Result<(), CliError> {
         })?;
     }
     if let Some(t) = &args.time {
-        directive("time", t, |c| c.is_ascii_digit() || ":-".contains(c))?;
+        if !is_slurm_time(t) {
+            return Err(CliError::Input(format!(
+                "--time '{t}' is not a Slurm time limit; give minutes, MM:SS, HH:MM:SS, D-HH, D-HH:MM or D-HH:MM:SS (for example 2:00:00)"
+            )));
+        }
     }
     Ok(())
+}
+
+/// Whether `t` is one of sbatch's time formats (`M`, `M:S`, `H:M:S`, `D-H`, `D-H:M`,
+/// `D-H:M:S`), every field digits, the limit above zero.
+fn is_slurm_time(t: &str) -> bool {
+    let (days, clock) = match t.split_once('-') {
+        Some((d, c)) => (Some(d), c),
+        None => (None, t),
+    };
+    let fields: Vec<&str> = clock.split(':').collect();
+    let digits = |f: &str| !f.is_empty() && f.len() <= 6 && f.bytes().all(|b| b.is_ascii_digit());
+    let shape = match days {
+        Some(d) => digits(d) && (1..=3).contains(&fields.len()),
+        None => (1..=3).contains(&fields.len()),
+    };
+    let nonzero = t.bytes().any(|b| (b'1'..=b'9').contains(&b));
+    shape && fields.iter().all(|f| digits(f)) && nonzero
+}
+
+/// Refuses a results folder the array cannot fill: a file, foreign files, or an unsharded
+/// run's results (the tasks write shard=I folders beside them, and merge would refuse them).
+fn check_results_folder(out: &Path) -> Result<(), CliError> {
+    check_folder(out, OutputKind::Dataset, "--out")?;
+    match Manifest::read(out)? {
+        Some(m) if m.merged_from_shards.is_none() => Err(CliError::Input(format!(
+            "{} holds the results of an unsharded run of '{}'; a job array writes shard=I folders that could never be merged there: choose another --out",
+            out.display(),
+            m.study
+        ))),
+        _ => Ok(()),
+    }
 }
 
 /// The two commands that submit the scripts by hand.
@@ -232,7 +275,12 @@ fn print_manual(paths: &Written) {
 }
 
 /// Submits the array, then the merge chained after it, and records both ids in jobs.json.
-fn submit(args: &SlurmArgs, study: &str, paths: &Written, dir: &Path) -> Result<(), CliError> {
+fn submit(
+    args: &SlurmArgs,
+    study: &str,
+    paths: &Written,
+    folder: &OutputFolder,
+) -> Result<(), CliError> {
     let array_id = sbatch(&[&paths.array.to_string_lossy()])?;
     let dependency = format!("--dependency=afterok:{array_id}");
     let merge_id = sbatch(&[
@@ -250,7 +298,7 @@ fn submit(args: &SlurmArgs, study: &str, paths: &Written, dir: &Path) -> Result<
         "results": paths.out,
     });
     let text = serde_json::to_string_pretty(&jobs).expect("json");
-    write_atomic(&dir.join("jobs.json"), text.as_bytes())?;
+    folder.write("jobs.json", text.as_bytes())?;
     println!(
         "submitted array job {array_id} ({} tasks) and merge job {merge_id} (afterok:{array_id})",
         args.tasks

@@ -6,28 +6,25 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressStyle};
-use rayon::prelude::*;
-use serde_json::json;
 
-use gearsweep::row::VariantResult;
+use gearsweep::dataset::{
+    DatasetWriter, OutputFolder, OutputKind, Resume, Shard, StudyFile, VARIANTS,
+};
+use gearsweep::runner::{run_study, Observer};
 use gearsweep::study::{AxisDomain, Sampling, Study};
-use gearsweep::sweep::{characteristic_names, run_variant};
+use gearsweep::sweep::run_variant;
 
-use super::atomic::write_atomic;
-use super::dataset::{self, SPECTRA, VARIANTS};
-use super::dataset_dir::{check_output_folder, lock, MANIFEST, STUDY_COPY};
-use super::shard::{self, Shard};
-use super::study_file::{load, StudyFile};
 use super::{CliError, RunArgs};
 
 /// Seconds between log lines when stderr is not a terminal.
 const LOG_INTERVAL: Duration = Duration::from_secs(10);
 
 pub fn check(path: &Path, estimate: bool) -> Result<(), CliError> {
-    let (study, _) = load(path)?;
+    let file = StudyFile::load(path)?;
+    let study = &file.study;
     println!("study '{}': {} variants", study.name, study.variant_count());
     if estimate {
-        print_estimate(&study);
+        print_estimate(study);
     }
     if !study.description.is_empty() {
         println!("  {}", study.description);
@@ -169,54 +166,6 @@ fn describe_optimize(opt: &gearsweep::optimize::OptimizeSpec) -> String {
     )
 }
 
-/// Writes the manifest of a fresh dataset (or one whose manifest was lost), or checks that a
-/// resumed one was made by this study and its inputs.
-fn manifest(
-    dir: &Path,
-    study: &Study,
-    file: &StudyFile,
-    shard: Option<Shard>,
-    range: (u64, u64),
-) -> Result<(), CliError> {
-    let path = dir.join(MANIFEST);
-    if path.exists() {
-        let old: serde_json::Value = std::fs::read_to_string(&path)
-            .ok()
-            .and_then(|s| serde_json::from_str(&s).ok())
-            .ok_or_else(|| {
-                CliError::Input(format!(
-                    "{} is unreadable; remove it or choose another --out",
-                    path.display()
-                ))
-            })?;
-        if old["study_hash"] != file.identity.as_str() {
-            return Err(different_version(dir));
-        }
-        return Ok(());
-    }
-    let m = json!({
-        "study": study.name,
-        "study_hash": file.identity,
-        "variant_count": study.variant_count(),
-        "shard": shard.map(|s| json!({"index": s.index, "count": s.count})),
-        "variant_range": [range.0, range.1],
-        "gearsweep_version": env!("CARGO_PKG_VERSION"),
-    });
-    write_atomic(
-        &path,
-        serde_json::to_string_pretty(&m).expect("json").as_bytes(),
-    )?;
-    write_atomic(&dir.join(STUDY_COPY), file.text.as_bytes())
-}
-
-/// Resuming would mix two versions of the study.
-pub fn different_version(dir: &Path) -> CliError {
-    CliError::Input(format!(
-        "{} was made by a different version of this study file or of a file it reads; resuming would mix settings. Choose another --out",
-        dir.display()
-    ))
-}
-
 /// Progress on a terminal (a bar) or in a log (a line every LOG_INTERVAL).
 struct Progress {
     bar: Option<ProgressBar>,
@@ -248,7 +197,15 @@ impl Progress {
         }
     }
 
-    fn advance(&mut self, n: u64) {
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+impl Observer for Progress {
+    fn advanced(&mut self, n: u64) {
         self.done += n;
         if let Some(b) = &self.bar {
             b.inc(n);
@@ -266,19 +223,15 @@ impl Progress {
             );
         }
     }
-
-    fn finish(&self) {
-        if let Some(b) = &self.bar {
-            b.finish_and_clear();
-        }
-    }
 }
 
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
-    let (study, file) = load(&args.study)?;
-    let shard = shard::resolve(args.shard.as_deref(), args.shard_count, |name| {
-        std::env::var(name).ok()
-    })?;
+    let file = StudyFile::load(&args.study)?;
+    let study = &file.study;
+    let shard =
+        gearsweep::dataset::shard::resolve(args.shard.as_deref(), args.shard_count, |name| {
+            std::env::var(name).ok()
+        })?;
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -287,100 +240,48 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(&study.output.dir));
-    let dir = match shard {
-        Some(s) => root.join(format!("shard={}", s.index)),
-        None => root.clone(),
+    let resume = if args.resume {
+        Resume::Continue
+    } else {
+        Resume::Refuse
     };
-    check_output_folder(&root)?;
-    check_output_folder(&dir)?;
-    let (vdir, sdir) = (dir.join(VARIANTS), dir.join(SPECTRA));
-    let existing = dataset::parts(&vdir)?;
-    if !existing.is_empty() && !args.resume {
-        return Err(CliError::Input(format!(
-            "{} already holds results; pass --resume to complete it, or choose another --out",
-            vdir.display()
-        )));
-    }
-    let _lock = lock(&dir)?;
-    // Every part carries the study's identity, so a resume is checked even without the
-    // manifest.
-    for part in &existing {
-        match dataset::part_identity(part)? {
-            Some(id) if id == file.identity => {}
-            Some(_) => return Err(different_version(&dir)),
-            None => {
-                return Err(CliError::Input(format!(
-                    "{} was written by an earlier gearsweep whose parts carry no study identity and whose columns differ (whole-number keys are integer columns now); run the study into a new --out",
-                    dir.display()
-                )))
-            }
-        }
-    }
-    let (lo, hi) = shard::slice(study.variant_count(), shard);
+    let mut writer = DatasetWriter::open(&file, &root, shard, resume)?;
     // The base design's intervals are one answer per study: the first shard writes them.
-    if let (Some(spec), None | Some(shard::Shard { index: 0, .. })) = (&study.intervals, shard) {
+    if let (Some(spec), None | Some(Shard { index: 0, .. })) = (&study.intervals, shard) {
         let found = gearsweep::intervals::answer(&study.base, spec)
             .map_err(|e| CliError::Input(format!("[intervals]: {e}")))?;
         let label = format!("study '{}', base design", study.name);
-        super::intervals::write_answer(&root.join("intervals"), &label, &found)?;
+        let folder = OutputFolder::claim(&root.join("intervals"), OutputKind::Intervals, "--out")?;
+        super::intervals::write_answer(&folder, &label, &found)?;
     }
-    manifest(&dir, &study, &file, shard, (lo, hi))?;
-    dataset::remove_partials(&vdir)?;
-    dataset::remove_partials(&sdir)?;
-    dataset::settle_spectra(&vdir, &sdir)?;
-    // The indices already written, as a set: nothing is allocated per variant of the slice.
-    let done: std::collections::BTreeSet<u64> = dataset::done_indices(&vdir)?
-        .into_iter()
-        .filter(|i| (lo..hi).contains(i))
-        .collect();
-    let already = done.len() as u64;
+    let (lo, hi) = writer.range();
+    let already = writer.done_count();
     if !args.quiet {
         let which = shard.map_or(String::new(), |s| format!(" ({s}: variants {lo}..{hi})"));
         eprintln!(
             "gearsweep run: study '{}', {} variants{which}, {already} already done, {threads} threads, output {}",
             study.name,
             hi - lo,
-            dir.display()
+            writer.dir().display()
         );
     }
-    let names = characteristic_names(&study);
     let mut progress = Progress::new(hi - lo - already, args.quiet);
-    let mut counts: std::collections::BTreeMap<String, u64> = std::collections::BTreeMap::new();
-    let started = Instant::now();
-    let mut todo = (lo..hi).filter(|i| !done.contains(i)).peekable();
-    while todo.peek().is_some() {
-        let chunk: Vec<u64> = todo
-            .by_ref()
-            .take(study.output.chunk_size as usize)
-            .collect();
-        // Results come back in index order whatever the threads did.
-        let results: Vec<VariantResult> =
-            pool.install(|| chunk.par_iter().map(|&i| run_variant(&study, i)).collect());
-        dataset::write_chunk(
-            &vdir,
-            &sdir,
-            chunk[0],
-            &results,
-            &names,
-            &study.alias_axes(),
-            &file.identity,
-        )?;
-        for r in &results {
-            *counts.entry(r.row.status.name().to_string()).or_default() += 1;
-        }
-        progress.advance(chunk.len() as u64);
-    }
+    let summary = pool.install(|| run_study(study, (lo, hi), &mut writer, &mut progress))?;
     progress.finish();
     if !args.quiet {
-        let ran: u64 = counts.values().sum();
-        let secs = started.elapsed().as_secs_f64();
-        let summary: Vec<String> = counts.iter().map(|(s, n)| format!("{n} {s}")).collect();
+        let secs = summary.seconds;
+        let counts: Vec<String> = summary
+            .statuses
+            .iter()
+            .map(|(s, n)| format!("{n} {s}"))
+            .collect();
         eprintln!(
-            "gearsweep run: ran {ran} variants in {secs:.1} s ({:.1}/s){}{}; dataset {}",
-            ran as f64 / secs.max(1e-9),
-            if summary.is_empty() { "" } else { ": " },
-            summary.join(", "),
-            vdir.display()
+            "gearsweep run: ran {} variants in {secs:.1} s ({:.1}/s){}{}; dataset {}",
+            summary.ran,
+            summary.ran as f64 / secs.max(1e-9),
+            if counts.is_empty() { "" } else { ": " },
+            counts.join(", "),
+            writer.dir().join(VARIANTS).display()
         );
     }
     Ok(())

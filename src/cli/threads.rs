@@ -3,7 +3,7 @@
 use super::CliError;
 
 /// Most worker threads: more than any machine has cores is a typo.
-const MAX_THREADS: usize = 1024;
+pub(super) const MAX_THREADS: usize = 1024;
 
 /// A pool of `threads` workers (all logical CPUs by default).
 pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, CliError> {

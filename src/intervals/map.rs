@@ -110,6 +110,11 @@ pub fn margin_map(base: &GearboxParams, request: &MapRequest) -> Result<MarginMa
             key: request.keys[0].name(),
         });
     }
+    if request.keys[0].overlaps(request.keys[1]) {
+        return Err(IntervalError::Overlapping {
+            keys: [request.keys[0].name(), request.keys[1].name()],
+        });
+    }
     let gearbox = base.validate().map_err(|e| IntervalError::Model {
         key: request.keys[0].name(),
         value: base_value(base, request.keys[0]),

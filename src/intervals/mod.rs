@@ -103,6 +103,8 @@ pub enum IntervalError {
     BadRange { key: String, min: f64, max: f64 },
     #[error("{key} is given twice: a margin map needs two different keys")]
     SameKeys { key: String },
+    #[error("{} and {} overlap (an alias sets every mesh, its own mesh among them): one axis of the map would move the other; vary the meshes one by one (mesh1.stiffness,mesh2.stiffness) or the alias alone", keys[0], keys[1])]
+    Overlapping { keys: [String; 2] },
     #[error("{key} = {value}: {reason}")]
     Model {
         key: String,

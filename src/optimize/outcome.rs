@@ -17,7 +17,9 @@ pub type TrueModel<'a> = dyn FnMut(&[crate::model::GearboxParams]) -> Vec<Option
 /// A design point (scaled) and its true metric.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Sample {
+    #[serde(with = "crate::util::json_float::vec")]
     pub u: Vec<f64>,
+    #[serde(with = "crate::util::json_float")]
     pub y: f64,
 }
 
@@ -189,10 +191,13 @@ pub struct KrigingRound<P = CandidateReport> {
     /// The correlation parameters were estimated this round (else held from the last
     /// estimate, every few rounds).
     pub theta_estimated: bool,
-    /// Best true value of a feasible design before the round, metric units.
+    /// Best true value of a feasible design before the round, metric units (NaN before
+    /// any).
+    #[serde(with = "crate::util::json_float")]
     pub best_before: f64,
     /// The largest expected improvement of the round's first proposal, relative to the
-    /// spread of the fitted values.
+    /// spread of the fitted values (NaN in a round without a fit).
+    #[serde(with = "crate::util::json_float")]
     pub max_expected_improvement: f64,
     /// Feasible candidates the search found.
     pub feasible_candidates: usize,

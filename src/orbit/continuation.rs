@@ -112,6 +112,19 @@ pub enum BranchEnd {
     MaxPoints,
 }
 
+impl std::fmt::Display for BranchEnd {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            BranchEnd::Completed => write!(f, "the branch left the range"),
+            BranchEnd::StepTooSmall { parameter } => write!(
+                f,
+                "the corrector failed down to the smallest step at {parameter:.2}"
+            ),
+            BranchEnd::MaxPoints => write!(f, "the point limit was reached"),
+        }
+    }
+}
+
 /// A traced branch of periodic orbits.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Branch<const N: usize> {

@@ -41,6 +41,11 @@ pub(super) fn intervals(
         if keys.iter().any(|(k, _)| *k == key) {
             return Err(at(format!("{key} is named twice")));
         }
+        if let Some((other, _)) = keys.iter().find(|(k, _)| k.overlaps(key)) {
+            return Err(at(format!(
+                "{key} overlaps {other} (an alias sets every mesh): one axis of the map would move the other; vary the meshes one by one or the alias alone"
+            )));
+        }
         keys.push((key, default_range(base, key)));
     }
     for (name, range) in &r.range {
@@ -56,6 +61,13 @@ pub(super) fn intervals(
             return Err(err(
                 "intervals.range",
                 format!("{key} = [{lo}, {hi}] is not an increasing range of positive values"),
+            ));
+        }
+        let (min, max) = key.value_key().range();
+        if lo < min || hi > max {
+            return Err(err(
+                "intervals.range",
+                format!("{key} = [{lo:e}, {hi:e}] leaves the key's physical range [{min:e}, {max:e}] ({})", key.unit()),
             ));
         }
         slot.1 = *range;

@@ -56,6 +56,7 @@ pub(super) fn costs(
         .enumerate()
         .map(|(i, c)| cost(src, i, c, is_variable))
         .collect::<Result<_, _>>()?;
+    check_cost_names(src, r, &declared, metric)?;
     let Some(objectives) = &r.objectives else {
         return Ok(Vec::new());
     };
@@ -86,6 +87,41 @@ pub(super) fn costs(
     Ok(vec![cost])
 }
 
+/// Column names a front table already has beside a cost's.
+const FRONT_COLUMNS: [&str; 1] = ["knee"];
+/// Largest coefficient magnitude of a cost term: a larger one overflows the cost of a design
+/// to infinity for ordinary key values.
+const MAX_COEFFICIENT: f64 = 1e100;
+
+/// Every cost named, once, and by no name a front table's other columns have (the metric,
+/// a key, `knee`): each becomes a column of front.parquet.
+fn check_cost_names(
+    src: &Source,
+    r: &RawOptimize,
+    declared: &[LinearCost],
+    metric: &Metric,
+) -> Result<(), StudyError> {
+    for (i, (c, raw)) in declared.iter().zip(&r.cost).enumerate() {
+        let err = |m: String| src.err(Some(raw.span()), format!("optimize.cost[{i}].name"), m);
+        let name = c.name.trim();
+        if name.is_empty() {
+            return Err(err("a cost needs a name (it is the front's column)".into()));
+        }
+        if declared[..i].iter().any(|d| d.name == c.name) {
+            return Err(err(format!(
+                "a second cost named '{name}'; give each cost its own name"
+            )));
+        }
+        if name == metric.column() || FRONT_COLUMNS.contains(&name) || ParamKey::parse(name).is_ok()
+        {
+            return Err(err(format!(
+                "'{name}' is the name of the metric, a key or another column of front.parquet; name the cost after what it measures (for example \"shaft_cost\")"
+            )));
+        }
+    }
+    Ok(())
+}
+
 fn cost(
     src: &Source,
     i: usize,
@@ -102,8 +138,10 @@ fn cost(
                 "{key} is not set by a design variable; a cost is of the design's values"
             )));
         }
-        if !a.is_finite() {
-            return Err(err(format!("coefficient of {key} is not finite")));
+        if !a.is_finite() || a.abs() > MAX_COEFFICIENT {
+            return Err(err(format!(
+                "coefficient of {key} is {a:.3e}; give a finite one of magnitude at most {MAX_COEFFICIENT:e} (rescale the cost's unit)"
+            )));
         }
         terms.push((key, *a));
     }

@@ -16,7 +16,8 @@ mod svg;
 use std::path::Path;
 use std::time::Instant;
 
-use super::atomic::write_atomic;
+use gearsweep::dataset::{OutputFolder, OutputKind};
+
 use super::{CliError, ReportArgs};
 use data::Data;
 use page::Page;
@@ -32,6 +33,7 @@ pub fn run(args: &ReportArgs) -> Result<(), CliError> {
     let started = Instant::now();
     let data = Data::read(&args.dir, args.study.as_deref())?;
     let metrics = choose_metrics(&data, &args.metrics)?;
+    let folder = OutputFolder::claim(&args.dir.join("report"), OutputKind::Report, "DIR/report")?;
     let mut page = Page::new(&format!("gearsweep report: {}", data.study.name));
     sections::study(&mut page, &data);
     sections::metrics(&mut page, &data, &metrics)?;
@@ -44,19 +46,14 @@ pub fn run(args: &ReportArgs) -> Result<(), CliError> {
         env!("CARGO_PKG_VERSION"),
         started.elapsed().as_secs_f64()
     ));
-    let out = args.dir.join("report");
-    std::fs::create_dir_all(&out).map_err(|source| CliError::Io {
-        context: format!("cannot create {}", out.display()),
-        source,
-    })?;
-    let file = out.join("index.html");
+    let file = folder.path("index.html");
     let html = page.finish();
-    write_atomic(&file, html.as_bytes())?;
+    folder.write("index.html", html.as_bytes())?;
     eprintln!(
-        "wrote {} ({:.1} MB, {} variants)",
+        "wrote {} ({:.1} MB; dataset {})",
         file.display(),
         html.len() as f64 / 1e6,
-        data.rows()
+        data.completeness()
     );
     if args.open {
         open(&file);
@@ -103,8 +100,12 @@ fn open(file: &Path) {
     } else {
         "xdg-open"
     };
-    match std::process::Command::new(opener).arg(file).spawn() {
-        Ok(_) => eprintln!("opened {} with {opener}", file.display()),
+    match std::process::Command::new(opener).arg(file).status() {
+        Ok(s) if s.success() => eprintln!("opened {} with {opener}", file.display()),
+        Ok(s) => eprintln!(
+            "note: {opener} failed ({s}); open {} in a browser",
+            file.display()
+        ),
         Err(e) => eprintln!(
             "note: could not start {opener} ({e}); open {} in a browser",
             file.display()

@@ -19,6 +19,7 @@ figcaption { font-size: 0.88em; color: #444; margin-top: 0.4em; }
 code { background: #f3f3f3; padding: 0 0.25em; }
 .grid { display: grid; grid-template-columns: repeat(auto-fill, minmax(480px, 1fr)); gap: 0 1.2em; }
 .note { color: #555; font-size: 0.9em; }
+.warning { background: #fff3cd; border-left: 4px solid #d39e00; padding: 0.5em 0.8em; }
 @media print { body { margin: 0; max-width: none; } h2 { page-break-after: avoid; break-after: avoid; } .grid { display: block; } }
 ";
 

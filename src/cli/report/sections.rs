@@ -3,7 +3,7 @@
 //! the base design's modes and Campbell diagram.
 
 use gearsweep::campbell::{campbell, SpeedRange};
-use gearsweep::modal;
+use gearsweep::dataset::Completeness;
 use gearsweep::study::Sampling;
 
 use super::super::charts::{plot_campbell, ModeWeights};
@@ -40,14 +40,20 @@ pub fn study(page: &mut Page, d: &Data) {
     if !s.description.is_empty() {
         page.paragraph(&s.description);
     }
-    let version = d.manifest["gearsweep_version"].as_str().unwrap_or("?");
-    let hash = d.manifest["study_hash"].as_str().unwrap_or("?");
+    let m = d.dataset.manifest();
     page.paragraph(&format!(
-        "Dataset {} — {} variants, written by gearsweep {version}, study hash {hash}, seed {}.",
+        "Dataset {} — {}, written by gearsweep {}, study hash {}, seed {}.",
         d.dir.display(),
-        d.rows(),
+        d.completeness(),
+        m.gearsweep_version,
+        m.study_hash,
         s.seed
     ));
+    if let Completeness::Incomplete { done, expected, .. } = d.dataset.completeness() {
+        page.raw(&format!(
+            "<p class=\"warning\"><strong>This dataset is incomplete: {done} of {expected} variants.</strong> Every figure and table below shows only the variants written so far.</p>"
+        ));
+    }
     page.heading(2, "Design and sampling");
     let models: Vec<String> = s
         .base
@@ -415,7 +421,8 @@ pub fn base_modes(page: &mut Page, d: &Data) -> Result<(), CliError> {
         page.paragraph("The base gearbox does not validate, so it has no modes.");
         return Ok(());
     };
-    let Ok(modal) = modal::analyse(&gearbox) else {
+    // The study's own analysis of its base, the one every variant's MAC tracking uses.
+    let Some(modal) = &s.base_modes else {
         page.paragraph("The base gearbox's modal analysis failed.");
         return Ok(());
     };
@@ -447,7 +454,7 @@ pub fn base_modes(page: &mut Page, d: &Data) -> Result<(), CliError> {
     let mut orders = s.analysis.orders;
     orders.mesh_harmonics = s.simulation.options().harmonics;
     let diagram = campbell(&gearbox, &modal.natural_frequencies_hz(), range, orders);
-    let weights = ModeWeights::of(&modal, s.analysis.critical_energy);
+    let weights = ModeWeights::of(modal, s.analysis.critical_energy);
     let tmp = tempfile::Builder::new()
         .suffix(".png")
         .tempfile()

@@ -21,15 +21,21 @@ pub struct Known {
 /// One proposal and, once told, its truth.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Proposal {
+    #[serde(with = "crate::util::json_float::vec")]
     pub u: Vec<f64>,
+    #[serde(with = "crate::util::json_float::vec")]
     pub natural_hz: Vec<f64>,
-    /// The believer's mean, on the fitted (transformed) scale.
+    /// The believer's mean, on the fitted (transformed) scale (NaN in the robust start,
+    /// which has no fit).
+    #[serde(with = "crate::util::json_float")]
     pub mean: f64,
+    #[serde(with = "crate::util::json_float::option")]
     pub cap: Option<f64>,
     /// It met the constraints when proposed (every loop proposal does; a study design of
     /// the robust start may not).
     pub feasible: bool,
     pub violation: Option<Estimate>,
+    #[serde(with = "crate::util::json_float::option")]
     pub truth: Option<f64>,
     pub estimate: Option<Estimate>,
 }

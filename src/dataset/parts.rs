@@ -1,6 +1,7 @@
-//! The Parquet dataset of a sweep: one row per variant in `variants/part-*.parquet`, spectra
+//! The Parquet parts of a dataset: one row per variant in `variants/part-*.parquet`, spectra
 //! in `spectra/part-*.parquet` (long format). Parts are written under a hidden temporary name
-//! and renamed when complete, so a killed run leaves only whole files.
+//! and renamed when complete, so a killed run leaves only whole files; every part carries the
+//! study's identity in its key-value metadata.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -8,25 +9,20 @@ use std::path::{Path, PathBuf};
 use polars::io::parquet::write::KeyValueMetadata;
 use polars::prelude::*;
 
-use gearsweep::model::ParamKey;
-use gearsweep::row::{variant_columns, ColumnValues, RowStatus, VariantResult, VariantRow};
+use crate::model::ParamKey;
+use crate::row::{variant_columns, ColumnValues, RowStatus, VariantResult, VariantRow};
 
-use super::atomic::{Staged, PARTIAL_PREFIX};
-use super::CliError;
+use super::atomic::Staged;
+use super::DatasetError;
 
-/// Folder of the one-row-per-variant table inside a dataset.
-pub const VARIANTS: &str = "variants";
-/// Folder of the spectra table.
-pub const SPECTRA: &str = "spectra";
-
-fn io(context: impl Into<String>) -> impl FnOnce(std::io::Error) -> CliError {
-    let context = context.into();
-    move |source| CliError::Io { context, source }
+fn io(context: impl Into<String>) -> impl FnOnce(std::io::Error) -> DatasetError {
+    DatasetError::io(context)
 }
 
-pub fn polars_err(context: impl Into<String>) -> impl FnOnce(PolarsError) -> CliError {
+/// A polars failure while building or writing a table: gearsweep's, not the input's.
+pub fn polars_err(context: impl Into<String>) -> impl FnOnce(PolarsError) -> DatasetError {
     let context = context.into();
-    move |e| CliError::Internal(format!("{context}: {e}"))
+    move |e| DatasetError::Internal(format!("{context}: {e}"))
 }
 
 /// The variants table of a chunk of results (in the order given), column by column as
@@ -35,7 +31,7 @@ pub fn variants_frame(
     results: &[VariantResult],
     amplitude_names: &[String],
     aliases: &[ParamKey],
-) -> Result<DataFrame, CliError> {
+) -> Result<DataFrame, DatasetError> {
     let rows: Vec<&VariantRow> = results.iter().map(|r| &r.row).collect();
     let cols = variant_columns(&rows, amplitude_names, aliases)
         .into_iter()
@@ -55,7 +51,7 @@ pub fn variants_frame(
 }
 
 /// The spectra table of a chunk (long format), or `None` when no variant kept one.
-pub fn spectra_frame(results: &[VariantResult]) -> Result<Option<DataFrame>, CliError> {
+pub fn spectra_frame(results: &[VariantResult]) -> Result<Option<DataFrame>, DatasetError> {
     let (mut ids, mut freq, mut amp, mut label) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut any_labels = false;
     for r in results {
@@ -110,7 +106,7 @@ pub fn write_part(
     name: &str,
     df: &mut DataFrame,
     identity: &str,
-) -> Result<(), CliError> {
+) -> Result<(), DatasetError> {
     fs::create_dir_all(dir).map_err(io(format!("cannot create {}", dir.display())))?;
     let mut staged = Staged::new(&dir.join(name))?;
     let tmp = staged.path().display().to_string();
@@ -132,12 +128,13 @@ pub fn write_part(
 
 /// The study identity a part was written with (`None` for parts from before parts carried
 /// it).
-pub fn part_identity(path: &Path) -> Result<Option<String>, CliError> {
+pub fn part_identity(path: &Path) -> Result<Option<String>, DatasetError> {
     let file = fs::File::open(path).map_err(io(format!("cannot open {}", path.display())))?;
     let mut reader = ParquetReader::new(file);
-    let metadata = reader
-        .get_metadata()
-        .map_err(polars_err(format!("reading {}", path.display())))?;
+    let metadata = reader.get_metadata().map_err(|e| DatasetError::BadPart {
+        path: path.to_path_buf(),
+        why: e.to_string(),
+    })?;
     Ok(metadata.key_value_metadata().as_ref().and_then(|kv| {
         kv.iter()
             .find(|e| e.key == IDENTITY_KEY)
@@ -157,7 +154,7 @@ pub fn write_chunk(
     amplitude_names: &[String],
     aliases: &[ParamKey],
     identity: &str,
-) -> Result<(), CliError> {
+) -> Result<(), DatasetError> {
     let name = part_name(first_index);
     let pending = format!("{name}{PENDING}");
     let spectra = spectra_frame(results)?;
@@ -181,7 +178,7 @@ pub fn write_chunk(
 /// Completes or removes what a killed run left in `sdir`: a pending spectra part whose
 /// variants part exists is moved into place; one without it, or a spectra part without its
 /// variants part, is removed (its chunk will be run again).
-pub fn settle_spectra(vdir: &Path, sdir: &Path) -> Result<(), CliError> {
+pub fn settle_spectra(vdir: &Path, sdir: &Path) -> Result<(), DatasetError> {
     if !sdir.exists() {
         return Ok(());
     }
@@ -208,7 +205,7 @@ pub fn settle_spectra(vdir: &Path, sdir: &Path) -> Result<(), CliError> {
 }
 
 /// The complete part files of a table folder, sorted by name.
-pub fn parts(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
+pub fn parts(dir: &Path) -> Result<Vec<PathBuf>, DatasetError> {
     if !dir.exists() {
         return Ok(Vec::new());
     }
@@ -224,41 +221,29 @@ pub fn parts(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
     Ok(out)
 }
 
-/// Removes temporary files left by a killed run.
-pub fn remove_partials(dir: &Path) -> Result<usize, CliError> {
-    if !dir.exists() {
-        return Ok(0);
-    }
-    let mut n = 0;
-    for e in fs::read_dir(dir)
-        .map_err(io(format!("cannot list {}", dir.display())))?
-        .flatten()
-    {
-        if e.file_name().to_string_lossy().starts_with(PARTIAL_PREFIX) {
-            fs::remove_file(e.path())
-                .map_err(io(format!("cannot remove {}", e.path().display())))?;
-            n += 1;
-        }
-    }
-    Ok(n)
-}
-
-pub fn read_parquet(path: &Path) -> Result<DataFrame, CliError> {
+/// A whole part; one polars cannot read is a bad part (truncated, or not a table at all).
+pub fn read_parquet(path: &Path) -> Result<DataFrame, DatasetError> {
     let file = fs::File::open(path).map_err(io(format!("cannot open {}", path.display())))?;
     ParquetReader::new(file)
         .finish()
-        .map_err(polars_err(format!("reading {}", path.display())))
+        .map_err(|e| DatasetError::BadPart {
+            path: path.to_path_buf(),
+            why: e.to_string(),
+        })
 }
 
 /// Variant indices already present in a variants folder.
-pub fn done_indices(dir: &Path) -> Result<Vec<u64>, CliError> {
+pub fn done_indices(dir: &Path) -> Result<Vec<u64>, DatasetError> {
     let mut done = Vec::new();
     for p in parts(dir)? {
         let df = read_parquet(&p)?;
         let col = df
             .column("variant_index")
             .and_then(|c| c.u64().cloned())
-            .map_err(polars_err(format!("{} has no variant_index", p.display())))?;
+            .map_err(|e| DatasetError::BadPart {
+                path: p.clone(),
+                why: format!("no variant_index column: {e}"),
+            })?;
         done.extend(col.into_no_null_iter());
     }
     Ok(done)
@@ -284,7 +269,7 @@ pub fn f64_column(df: &DataFrame, name: &str) -> Result<Vec<Option<f64>>, String
 /// Whether each row of a variants table counts as a result: status `ok` and not unstable by
 /// its Floquet verdict. Also the number of rows that failed (any other status but
 /// `unstable`) and that are unstable (by status or verdict).
-pub fn usable_rows(df: &DataFrame) -> Result<(Vec<bool>, usize, usize), CliError> {
+pub(super) fn usable_rows(df: &DataFrame) -> Result<(Vec<bool>, usize, usize), DatasetError> {
     let status: Vec<Option<RowStatus>> = df
         .column("status")
         .and_then(|c| c.str().cloned())
@@ -313,16 +298,31 @@ pub fn usable_rows(df: &DataFrame) -> Result<(Vec<bool>, usize, usize), CliError
     Ok((usable, failed, unstable))
 }
 
-/// Reads and concatenates every part of a folder (all parts share a schema).
-pub fn concat_parts(paths: &[PathBuf]) -> Result<Option<DataFrame>, CliError> {
+/// Reads and concatenates every part of a folder. A part whose columns differ from the
+/// first's is a bad part (another version's, or another table's).
+pub fn concat_parts(paths: &[PathBuf]) -> Result<Option<DataFrame>, DatasetError> {
     let mut out: Option<DataFrame> = None;
     for p in paths {
         let df = read_parquet(p)?;
         match &mut out {
             None => out = Some(df),
             Some(acc) => {
+                if acc.schema() != df.schema() {
+                    return Err(DatasetError::BadPart {
+                        path: p.clone(),
+                        why: format!(
+                            "its {} columns differ from the {} of {}",
+                            df.width(),
+                            acc.width(),
+                            paths[0].display()
+                        ),
+                    });
+                }
                 acc.vstack_mut_owned(df)
-                    .map_err(polars_err(format!("appending {}", p.display())))?;
+                    .map_err(|e| DatasetError::BadPart {
+                        path: p.clone(),
+                        why: e.to_string(),
+                    })?;
             }
         }
     }

@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use super::CliError;
+use super::DatasetError;
 
 /// Where the shard came from, named in the run's log.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -32,10 +32,10 @@ impl fmt::Display for Shard {
     }
 }
 
-fn number(name: &str, text: &str) -> Result<u64, CliError> {
+fn number(name: &str, text: &str) -> Result<u64, DatasetError> {
     text.trim()
         .parse()
-        .map_err(|_| CliError::Input(format!("{name} = '{text}' is not a whole number")))
+        .map_err(|_| DatasetError::Shard(format!("{name} = '{text}' is not a whole number")))
 }
 
 /// Resolves the shard: `--shard` first, then Slurm's array variables (the index made 0-based
@@ -46,15 +46,15 @@ pub fn resolve(
     flag: Option<&str>,
     count: Option<u64>,
     env: impl Fn(&str) -> Option<String>,
-) -> Result<Option<Shard>, CliError> {
+) -> Result<Option<Shard>, DatasetError> {
     let check = |index: u64, n: u64, source: ShardSource, text: &str| {
         if n == 0 || index >= n {
-            return Err(CliError::Input(format!(
+            return Err(DatasetError::Shard(format!(
                 "shard {text} is not I/N with 0 <= I < N (for example 0/4)"
             )));
         }
         if let Some(c) = count.filter(|c| *c != n) {
-            return Err(CliError::Input(format!(
+            return Err(DatasetError::Shard(format!(
                 "--shard-count {c} disagrees with the {n} shards of {text}"
             )));
         }
@@ -66,7 +66,7 @@ pub fn resolve(
     };
     if let Some(text) = flag {
         let bad = || {
-            CliError::Input(format!(
+            DatasetError::Shard(format!(
                 "shard '{text}' is not I/N with 0 <= I < N (for example 0/4)"
             ))
         };
@@ -87,7 +87,7 @@ pub fn resolve(
             None => 0,
         };
         let index = id.checked_sub(min).ok_or_else(|| {
-            CliError::Input(format!(
+            DatasetError::Shard(format!(
                 "SLURM_ARRAY_TASK_ID {id} is below SLURM_ARRAY_TASK_MIN {min}"
             ))
         })?;
@@ -101,7 +101,7 @@ pub fn resolve(
     if let Some(i) = env("JOB_COMPLETION_INDEX") {
         let index = number("JOB_COMPLETION_INDEX", &i)?;
         let Some(n) = count else {
-            return Err(CliError::Input(
+            return Err(DatasetError::Shard(
                 "JOB_COMPLETION_INDEX is set but the shard count is not: pass --shard-count N, N the Indexed Job's completions".into(),
             ));
         };
@@ -113,7 +113,7 @@ pub fn resolve(
         );
     }
     if let Some(n) = count {
-        return Err(CliError::Input(format!(
+        return Err(DatasetError::Shard(format!(
             "--shard-count {n} needs a shard index: --shard I/{n}, a Slurm array task or JOB_COMPLETION_INDEX"
         )));
     }

@@ -1,0 +1,120 @@
+//! Why a dataset or an output folder could not be read or written, with the path and what
+//! to do. Every variant but [`DatasetError::Io`] and [`DatasetError::Internal`] is bad input:
+//! nothing was written.
+
+use std::path::PathBuf;
+
+use thiserror::Error;
+
+/// Who is writing a dataset, or that nobody is.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Writer {
+    /// A live process holds the folder's lock; its own description (pid, host, start).
+    Running { holder: String },
+    /// Nobody: the run that wrote it ended (or was killed) before finishing.
+    Stopped,
+}
+
+impl std::fmt::Display for Writer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Writer::Running { holder } => write!(f, "being written now by {holder}"),
+            Writer::Stopped => write!(f, "its run was stopped before it finished"),
+        }
+    }
+}
+
+/// A dataset or output folder refused, or an I/O failure.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum DatasetError {
+    /// Reading or writing a file failed (not the user's input).
+    #[error("{context}: {source}")]
+    Io {
+        context: String,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A study file that cannot be read or does not validate.
+    #[error("{path}: {message}")]
+    StudyFile { path: PathBuf, message: String },
+    /// A path that must be a folder is a file.
+    #[error("{flag} {path} is a file, not a folder; choose a new or empty folder")]
+    NotAFolder { flag: &'static str, path: PathBuf },
+    /// A folder, or an entry of one, is a symbolic link.
+    #[error("{path} is a symbolic link; gearsweep writes only into folders it made itself. Remove the link or choose another {flag}")]
+    Link { flag: &'static str, path: PathBuf },
+    /// A folder holding a file gearsweep did not write there.
+    #[error("{dir} is not a gearsweep {kind} folder (it holds '{name}', which gearsweep did not write); choose a new or empty {flag}")]
+    Foreign {
+        flag: &'static str,
+        kind: &'static str,
+        dir: PathBuf,
+        name: String,
+    },
+    /// A folder that cannot be created or written (read-only, no permission).
+    #[error("cannot write into {dir}: {source}; choose a folder you can write")]
+    Unwritable {
+        dir: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// Another gearsweep holds the folder's lock.
+    #[error("{dir} is being written by another gearsweep ({holder}); wait for it to finish, or choose another folder")]
+    Locked { dir: PathBuf, holder: String },
+    /// Not a dataset (no manifest, unreadable manifest, no results).
+    #[error("{dir} is not a dataset of gearsweep run: {why}")]
+    NotADataset { dir: PathBuf, why: String },
+    /// A dataset made by another study, or by this one before an edit of it or its inputs.
+    #[error("{dir} was made by a different study, or by this one before it or a file it reads was edited (dataset {found}, study {expected}); mixing them would give wrong answers. Run the study into another folder, or give the study it was run from")]
+    DifferentStudy {
+        dir: PathBuf,
+        expected: String,
+        found: String,
+    },
+    /// Shard folders that were never merged.
+    #[error("{dir} holds {shards} shard=I folders but no merged dataset; join them first with `gearsweep merge {dir}`")]
+    Unmerged { dir: PathBuf, shards: usize },
+    /// Fewer rows than the dataset's variant range.
+    #[error("{dir} holds {done} of its {expected} variants ({writer}); finish it with `gearsweep run STUDY --resume --out {dir}`")]
+    Incomplete {
+        dir: PathBuf,
+        done: u64,
+        expected: u64,
+        writer: Writer,
+    },
+    /// `run` into a folder with results, without `--resume`.
+    #[error("{dir} already holds results; pass --resume to complete it, or choose another --out")]
+    HasResults { dir: PathBuf },
+    /// A part file that is not a whole Parquet table of this dataset.
+    #[error("{path} is not a readable part of this dataset ({why}); it may be truncated or copied from elsewhere: remove it and complete the dataset with `gearsweep run STUDY --resume`")]
+    BadPart { path: PathBuf, why: String },
+    /// A variant index present twice, or outside the dataset's range.
+    #[error("{dir}: {why}; the dataset is mixed. Run the study into a new folder")]
+    Mixed { dir: PathBuf, why: String },
+    /// A column missing or of the wrong type.
+    #[error("{dir}: {why}")]
+    Column { dir: PathBuf, why: String },
+    /// An earlier run's state that this run would silently discard.
+    #[error("{dir} holds the state of an optimisation that did not finish; pass --resume to continue it, or choose another --out (or remove {dir})")]
+    Unfinished { dir: PathBuf },
+    /// A shard that is not I/N, shard variables that disagree, shards that cannot be merged.
+    #[error("{0}")]
+    Shard(String),
+    /// A failure that is gearsweep's, not the input's.
+    #[error("{0}")]
+    Internal(String),
+}
+
+impl DatasetError {
+    /// Whether the error is the input's (exit 2), not the machine's.
+    pub fn is_bad_input(&self) -> bool {
+        !matches!(self, DatasetError::Io { .. } | DatasetError::Internal(_))
+    }
+
+    /// An I/O error with the operation and path it concerned.
+    pub fn io(context: impl Into<String>) -> impl FnOnce(std::io::Error) -> DatasetError {
+        let context = context.into();
+        move |source| DatasetError::Io { context, source }
+    }
+}

@@ -1,0 +1,326 @@
+//! The output-folder policy every writing command follows. A folder is claimed for one kind
+//! of output: it must be a real folder (no symbolic link, not a file), hold nothing but what
+//! gearsweep writes for that kind, and one writer at a time holds its advisory lock (released
+//! by the kernel when the process ends, so a killed writer never blocks the next one). A
+//! killed writer's temporaries are removed on the claim; a fresh write first removes the
+//! kind's earlier outputs, so a folder never holds half of one run and half of another.
+
+use std::fs::{self, File, OpenOptions, TryLockError};
+use std::io::Write as _;
+use std::os::unix::fs::OpenOptionsExt as _;
+use std::path::{Path, PathBuf};
+
+use super::atomic::{remove_partials, write_atomic, PARTIAL_PREFIX};
+use super::{DatasetError, Writer, MANIFEST, SPECTRA, STUDY_COPY, VARIANTS};
+
+/// The lock file inside every folder gearsweep writes.
+pub const LOCK: &str = ".gearsweep.lock";
+
+/// `open(2)`'s O_NOFOLLOW on Linux: the lock file is never opened through a planted link.
+const O_NOFOLLOW: i32 = 0o400000;
+
+crate::named_enum! {
+/// What a folder holds, and so which names in it are gearsweep's.
+pub enum OutputKind ("output kind") {
+    /// A study's dataset (`gearsweep run`, `merge`).
+    Dataset = "dataset",
+    /// One simulation's report, series, spectrum and plots (`simulate --out`).
+    Simulation = "simulation",
+    /// Modes, Campbell diagram (`modes --out`).
+    Modes = "modes",
+    /// Safe intervals and the margin map (`intervals --out`, a study's `intervals/`).
+    Intervals = "intervals",
+    /// The speed response (`response --out`).
+    Response = "response",
+    /// Sensitivity indices and their charts (`sensitivity`).
+    Sensitivity = "sensitivity",
+    /// An optimisation's answer, state and rounds (`optimize`).
+    Optimize = "optimize",
+    /// The study report page (`report`).
+    Report = "report",
+    /// Slurm scripts and logs (`slurm`).
+    Slurm = "slurm",
+}
+}
+
+impl OutputKind {
+    /// Whether `name` (an entry of the folder) is an output of this kind.
+    fn writes(self, name: &str) -> bool {
+        let png = name.ends_with(".png");
+        let round = |n: &str| {
+            n.strip_prefix("round-")
+                .map(|r| r.strip_suffix(".toml").unwrap_or(r))
+                .is_some_and(|r| !r.is_empty() && r.bytes().all(|b| b.is_ascii_digit()))
+        };
+        match self {
+            OutputKind::Dataset => {
+                [MANIFEST, STUDY_COPY, VARIANTS, SPECTRA].contains(&name)
+                    || ["slurm", "optimize", "sensitivity", "intervals", "report"].contains(&name)
+                    || name.starts_with("shard=")
+            }
+            OutputKind::Simulation => {
+                ["report.json", "timeseries.csv", "spectrum.csv"].contains(&name)
+                    || (png && name.starts_with("spectrum_"))
+            }
+            OutputKind::Modes => ["modes.json", "campbell.png"].contains(&name),
+            OutputKind::Intervals => ["intervals.json", "margin_map.png"].contains(&name),
+            OutputKind::Response => ["response.json", "response.png"].contains(&name),
+            OutputKind::Sensitivity => {
+                name == "sensitivity.json"
+                    || (png && (name.starts_with("sobol_") || name.starts_with("morris_")))
+            }
+            OutputKind::Optimize => {
+                [
+                    "optimum.json",
+                    "candidates.parquet",
+                    "parity.png",
+                    "history.png",
+                    STATE_FILE,
+                    "front.parquet",
+                    "front.png",
+                ]
+                .contains(&name)
+                    || round(name)
+            }
+            OutputKind::Report => name == "index.html",
+            OutputKind::Slurm => {
+                ["array.sbatch", "merge.sbatch", "logs", "jobs.json"].contains(&name)
+            }
+        }
+    }
+
+    /// Whether `name` belongs in a folder of this kind (its outputs, the lock, temporaries).
+    pub fn owns(self, name: &str) -> bool {
+        name == LOCK || name.starts_with(PARTIAL_PREFIX) || self.writes(name)
+    }
+}
+
+/// The optimiser's saved state inside an optimisation folder.
+pub const STATE_FILE: &str = "state.json";
+
+/// Refuses `dir` unless it is missing, or a real folder of `kind`'s outputs. `flag` names
+/// the option the user gave it with, for the message.
+pub fn check_folder(dir: &Path, kind: OutputKind, flag: &'static str) -> Result<(), DatasetError> {
+    let Ok(meta) = fs::symlink_metadata(dir) else {
+        return Ok(());
+    };
+    if meta.file_type().is_symlink() {
+        return Err(DatasetError::Link {
+            flag,
+            path: dir.to_path_buf(),
+        });
+    }
+    if !meta.is_dir() {
+        return Err(DatasetError::NotAFolder {
+            flag,
+            path: dir.to_path_buf(),
+        });
+    }
+    let entries =
+        fs::read_dir(dir).map_err(DatasetError::io(format!("cannot list {}", dir.display())))?;
+    let mut names = Vec::new();
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().to_string();
+        if !kind.owns(&name) {
+            return Err(DatasetError::Foreign {
+                flag,
+                kind: kind.name(),
+                dir: dir.to_path_buf(),
+                name,
+            });
+        }
+        if e.file_type().is_ok_and(|t| t.is_symlink()) {
+            return Err(DatasetError::Link {
+                flag,
+                path: e.path(),
+            });
+        }
+        names.push(name);
+    }
+    let has = |n: &str| names.iter().any(|x| x == n);
+    if kind == OutputKind::Dataset && has(STUDY_COPY) && !has(MANIFEST) && !has(VARIANTS) {
+        return Err(DatasetError::NotADataset {
+            dir: dir.to_path_buf(),
+            why: format!(
+                "a {STUDY_COPY} without a manifest or results; choose a new or empty {flag}"
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// A folder claimed for one kind of output, locked until dropped.
+#[derive(Debug)]
+pub struct OutputFolder {
+    dir: PathBuf,
+    kind: OutputKind,
+    _lock: File,
+}
+
+impl OutputFolder {
+    /// Checks `dir` ([`check_folder`]), creates it, takes its lock and removes a killed
+    /// writer's temporaries. Nothing of an earlier output is touched yet.
+    pub fn claim(
+        dir: &Path,
+        kind: OutputKind,
+        flag: &'static str,
+    ) -> Result<OutputFolder, DatasetError> {
+        check_folder(dir, kind, flag)?;
+        let unwritable = |source| DatasetError::Unwritable {
+            dir: dir.to_path_buf(),
+            source,
+        };
+        fs::create_dir_all(dir).map_err(unwritable)?;
+        let lock = take_lock(dir)?;
+        remove_partials(dir)?;
+        Ok(OutputFolder {
+            dir: dir.to_path_buf(),
+            kind,
+            _lock: lock,
+        })
+    }
+
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// `dir/name`.
+    pub fn path(&self, name: &str) -> PathBuf {
+        self.dir.join(name)
+    }
+
+    /// Whether the folder holds `name`.
+    pub fn has(&self, name: &str) -> bool {
+        fs::symlink_metadata(self.path(name)).is_ok()
+    }
+
+    /// Removes every earlier output of the folder's kind (files and round folders), so the
+    /// outputs about to be written are never mixed with a previous run's. Not for a dataset,
+    /// whose results are resumed, never replaced.
+    pub fn replace_previous(&self) -> Result<usize, DatasetError> {
+        assert!(
+            self.kind != OutputKind::Dataset,
+            "a dataset is resumed, never replaced"
+        );
+        let entries = fs::read_dir(&self.dir).map_err(DatasetError::io(format!(
+            "cannot list {}",
+            self.dir.display()
+        )))?;
+        let mut removed = 0;
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().to_string();
+            if !self.kind.writes(&name) {
+                continue;
+            }
+            let path = e.path();
+            let gone = if e.file_type().is_ok_and(|t| t.is_dir()) {
+                fs::remove_dir_all(&path)
+            } else {
+                fs::remove_file(&path)
+            };
+            gone.map_err(DatasetError::io(format!(
+                "cannot remove {}",
+                path.display()
+            )))?;
+            removed += 1;
+        }
+        Ok(removed)
+    }
+
+    /// Writes `dir/name` atomically.
+    pub fn write(&self, name: &str, bytes: &[u8]) -> Result<(), DatasetError> {
+        debug_assert!(
+            self.kind.owns(name),
+            "{name} is no output of a {} folder",
+            self.kind.name()
+        );
+        write_atomic(&self.path(name), bytes)
+    }
+}
+
+/// Takes `dir`'s exclusive lock, or refuses with the holder's description.
+fn take_lock(dir: &Path) -> Result<File, DatasetError> {
+    let path = dir.join(LOCK);
+    let mut file = OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .custom_flags(O_NOFOLLOW)
+        .open(&path)
+        .map_err(|source| match source.kind() {
+            std::io::ErrorKind::PermissionDenied | std::io::ErrorKind::ReadOnlyFilesystem => {
+                DatasetError::Unwritable {
+                    dir: dir.to_path_buf(),
+                    source,
+                }
+            }
+            _ => DatasetError::Io {
+                context: format!("cannot open the lock file {}", path.display()),
+                source,
+            },
+        })?;
+    match file.try_lock() {
+        Ok(()) => {}
+        Err(TryLockError::WouldBlock) => {
+            return Err(DatasetError::Locked {
+                dir: dir.to_path_buf(),
+                holder: holder(&path),
+            })
+        }
+        Err(TryLockError::Error(source)) => {
+            return Err(DatasetError::Io {
+                context: format!("cannot lock {}", path.display()),
+                source,
+            })
+        }
+    }
+    let host = fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default();
+    let since = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let holder = format!(
+        "pid {} on {} since unix time {since}",
+        std::process::id(),
+        host.trim()
+    );
+    // The holder's name is information only; the lock is the flock on this open file.
+    let _ = file.set_len(0).and_then(|()| writeln!(file, "{holder}"));
+    Ok(file)
+}
+
+/// The lock holder's own description.
+fn holder(lock: &Path) -> String {
+    let text = fs::read_to_string(lock).unwrap_or_default();
+    match text.trim() {
+        "" => "a process that has not yet named itself".into(),
+        t => t.to_string(),
+    }
+}
+
+/// Whether a writer holds `dir`'s lock now (a probe: a shared lock taken and let go).
+pub fn writer(dir: &Path) -> Writer {
+    let path = dir.join(LOCK);
+    let Ok(file) = OpenOptions::new()
+        .read(true)
+        .custom_flags(O_NOFOLLOW)
+        .open(&path)
+    else {
+        return Writer::Stopped;
+    };
+    match file.try_lock_shared() {
+        Err(TryLockError::WouldBlock) => Writer::Running {
+            holder: holder(&path),
+        },
+        _ => Writer::Stopped,
+    }
+}
+
+/// Refuses an `--out` that names an existing file or link before anything runs (for
+/// commands that claim their folder only once they know what they write).
+pub fn out_folder(out: Option<&Path>, kind: OutputKind) -> Result<(), DatasetError> {
+    match out {
+        Some(dir) => check_folder(dir, kind, "--out"),
+        None => Ok(()),
+    }
+}

@@ -1,0 +1,299 @@
+//! Reading a dataset: the one way any command or program reads what `gearsweep run` wrote.
+//! [`Dataset::open`] checks the identity of the manifest and of every part against the study,
+//! that each variant is there once and belongs to the folder's range, and who is writing;
+//! it says whether the dataset is complete, incomplete (being written or stopped) or merged.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+use polars::prelude::{DataFrame, SortMultipleOptions};
+
+use super::folder::writer;
+use super::manifest::Manifest;
+use super::parts::{self, concat_parts, part_identity};
+use super::{DatasetError, StudyFile, Writer, STUDY_COPY, VARIANTS};
+
+/// Which datasets a reader takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReadPolicy {
+    /// Every variant of the folder's range, and no writer at work (an optimisation, Sobol
+    /// indices: a missing row would bias them).
+    Complete,
+    /// Whatever is there, said so (a report of a run in progress).
+    AllowIncomplete,
+}
+
+/// Whether a dataset holds all of its variants.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Completeness {
+    Complete,
+    Incomplete {
+        done: u64,
+        expected: u64,
+        writer: Writer,
+    },
+}
+
+/// A dataset read and checked.
+#[derive(Debug)]
+pub struct Dataset {
+    dir: PathBuf,
+    manifest: Manifest,
+    completeness: Completeness,
+    variants: DataFrame,
+}
+
+/// Rows that count as results, and the counts of those that do not.
+#[derive(Debug, Clone)]
+pub struct Usable {
+    /// Per row: status ok and not unstable by its Floquet verdict.
+    pub rows: Vec<bool>,
+    /// Rows that failed (any status but ok and unstable).
+    pub failed: usize,
+    /// Rows unstable by status or verdict.
+    pub unstable: usize,
+}
+
+impl Dataset {
+    /// Opens the dataset in `dir` made by `study`, or says why it cannot be read.
+    pub fn open(
+        dir: &Path,
+        study: &StudyFile,
+        policy: ReadPolicy,
+    ) -> Result<Dataset, DatasetError> {
+        Dataset::open_identity(dir, &study.identity, policy)
+    }
+
+    /// Opens the dataset in `dir` made by the study of identity `identity`.
+    pub fn open_identity(
+        dir: &Path,
+        identity: &str,
+        policy: ReadPolicy,
+    ) -> Result<Dataset, DatasetError> {
+        let manifest = manifest_of(dir)?;
+        if manifest.study_hash != identity {
+            return Err(DatasetError::DifferentStudy {
+                dir: dir.to_path_buf(),
+                expected: identity.to_string(),
+                found: manifest.study_hash.clone(),
+            });
+        }
+        let vdir = dir.join(VARIANTS);
+        let paths = parts::parts(&vdir)?;
+        for p in &paths {
+            match part_identity(p)? {
+                Some(id) if id == identity => {}
+                Some(found) => {
+                    return Err(DatasetError::DifferentStudy {
+                        dir: p.clone(),
+                        expected: identity.to_string(),
+                        found,
+                    })
+                }
+                None => {
+                    return Err(DatasetError::NotADataset {
+                        dir: dir.to_path_buf(),
+                        why: format!(
+                            "{} carries no study identity (an earlier gearsweep's part, or not gearsweep's); run the study into a new folder",
+                            p.display()
+                        ),
+                    })
+                }
+            }
+        }
+        let writer = writer(dir);
+        let Some(variants) = concat_parts(&paths)? else {
+            return Err(DatasetError::Incomplete {
+                dir: dir.to_path_buf(),
+                done: 0,
+                expected: manifest.expected(),
+                writer,
+            });
+        };
+        let done = check_indices(dir, &manifest, &variants)?;
+        // A resumed run's parts interleave: the table is handed out in index order.
+        let variants = variants
+            .sort(["variant_index"], SortMultipleOptions::default())
+            .map_err(parts::polars_err("sorting by variant_index"))?;
+        let completeness = match (done == manifest.expected(), &writer) {
+            (true, Writer::Stopped) => Completeness::Complete,
+            _ => Completeness::Incomplete {
+                done,
+                expected: manifest.expected(),
+                writer,
+            },
+        };
+        if let (
+            ReadPolicy::Complete,
+            Completeness::Incomplete {
+                done,
+                expected,
+                writer,
+            },
+        ) = (policy, &completeness)
+        {
+            return Err(DatasetError::Incomplete {
+                dir: dir.to_path_buf(),
+                done: *done,
+                expected: *expected,
+                writer: writer.clone(),
+            });
+        }
+        Ok(Dataset {
+            dir: dir.to_path_buf(),
+            manifest,
+            completeness,
+            variants,
+        })
+    }
+
+    /// Opens the dataset in `dir` with the study copy it keeps (`dir/study.toml`), whose
+    /// input files are looked for beside the copy.
+    pub fn open_own(dir: &Path, policy: ReadPolicy) -> Result<(Dataset, StudyFile), DatasetError> {
+        manifest_of(dir)?;
+        let copy = dir.join(STUDY_COPY);
+        if !copy.exists() {
+            return Err(DatasetError::NotADataset {
+                dir: dir.to_path_buf(),
+                why: format!("it has no {STUDY_COPY}, the copy of the study it was run from"),
+            });
+        }
+        let study = StudyFile::load(&copy).map_err(|e| match e {
+            DatasetError::StudyFile { path, message } => DatasetError::StudyFile {
+                path,
+                message: format!("{message}; a copy's input files are looked for beside it: give the study file the dataset was run from"),
+            },
+            e => e,
+        })?;
+        Ok((Dataset::open(dir, &study, policy)?, study))
+    }
+
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    pub fn manifest(&self) -> &Manifest {
+        &self.manifest
+    }
+
+    pub fn completeness(&self) -> &Completeness {
+        &self.completeness
+    }
+
+    /// Shards the dataset was merged from, if it was.
+    pub fn merged_from(&self) -> Option<u64> {
+        self.manifest.merged_from_shards
+    }
+
+    /// The variants table, one row per variant, in variant-index order.
+    pub fn variants(&self) -> &DataFrame {
+        &self.variants
+    }
+
+    pub fn rows(&self) -> usize {
+        self.variants.height()
+    }
+
+    /// One line on what the folder holds, for logs and pages.
+    pub fn describe(&self) -> String {
+        let merged = self
+            .merged_from()
+            .map_or(String::new(), |n| format!(", merged from {n} shards"));
+        match &self.completeness {
+            Completeness::Complete => format!("complete: {} variants{merged}", self.rows()),
+            Completeness::Incomplete {
+                done,
+                expected,
+                writer,
+            } => format!("INCOMPLETE: {done} of {expected} variants ({writer}){merged}"),
+        }
+    }
+
+    /// Which rows count as results.
+    pub fn usable(&self) -> Result<Usable, DatasetError> {
+        let (rows, failed, unstable) =
+            parts::usable_rows(&self.variants).map_err(|e| DatasetError::Column {
+                dir: self.dir.clone(),
+                why: e.to_string(),
+            })?;
+        Ok(Usable {
+            rows,
+            failed,
+            unstable,
+        })
+    }
+
+    /// A numeric column (integers and booleans cast) as f64 values.
+    pub fn numeric(&self, name: &str) -> Result<Vec<Option<f64>>, DatasetError> {
+        parts::f64_column(&self.variants, name).map_err(|why| DatasetError::Column {
+            dir: self.dir.clone(),
+            why,
+        })
+    }
+}
+
+/// The manifest of a dataset folder, or why there is none.
+fn manifest_of(dir: &Path) -> Result<Manifest, DatasetError> {
+    if !dir.is_dir() {
+        return Err(DatasetError::NotADataset {
+            dir: dir.to_path_buf(),
+            why: "no such folder; run the study first with `gearsweep run STUDY` (it writes [output] dir, or --out)".into(),
+        });
+    }
+    if let Some(m) = Manifest::read(dir)? {
+        return Ok(m);
+    }
+    let shards = std::fs::read_dir(dir)
+        .map_err(DatasetError::io(format!("cannot list {}", dir.display())))?
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with("shard="))
+        .count();
+    if shards > 0 {
+        return Err(DatasetError::Unmerged {
+            dir: dir.to_path_buf(),
+            shards,
+        });
+    }
+    Err(DatasetError::NotADataset {
+        dir: dir.to_path_buf(),
+        why: "it has no manifest.json".into(),
+    })
+}
+
+/// Every row's variant index once and inside the folder's range; the count of variants.
+fn check_indices(
+    dir: &Path,
+    manifest: &Manifest,
+    variants: &DataFrame,
+) -> Result<u64, DatasetError> {
+    let column = variants
+        .column("variant_index")
+        .and_then(|c| c.u64().cloned())
+        .map_err(|e| DatasetError::Column {
+            dir: dir.to_path_buf(),
+            why: format!("no variant_index column of whole numbers ({e})"),
+        })?;
+    let [lo, hi] = manifest.variant_range;
+    let mut seen = BTreeSet::new();
+    for i in column.iter() {
+        let Some(i) = i else {
+            return Err(DatasetError::Mixed {
+                dir: dir.to_path_buf(),
+                why: "a row has no variant_index".into(),
+            });
+        };
+        if !(lo..hi).contains(&i) {
+            return Err(DatasetError::Mixed {
+                dir: dir.to_path_buf(),
+                why: format!("variant {i} is outside the folder's range {lo}..{hi}"),
+            });
+        }
+        if !seen.insert(i) {
+            return Err(DatasetError::Mixed {
+                dir: dir.to_path_buf(),
+                why: format!("variant {i} is there twice"),
+            });
+        }
+    }
+    Ok(seen.len() as u64)
+}

@@ -1,0 +1,109 @@
+//! Running a study: its variants fanned across the current rayon pool a chunk at a time, each
+//! chunk handed in index order to a [`Sink`] (a dataset folder, memory), progress told to an
+//! [`Observer`]. The command line installs its thread pool and supplies a progress bar.
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use crate::dataset::{DatasetError, DatasetWriter};
+use crate::row::VariantResult;
+use crate::study::Study;
+use crate::sweep::run_variant;
+
+/// Where the results of a run go.
+pub trait Sink {
+    /// Whether variant `index` is already there (a resumed run skips it).
+    fn is_done(&self, index: u64) -> bool;
+    /// Takes one chunk of results, in index order.
+    fn accept(&mut self, results: Vec<VariantResult>) -> Result<(), DatasetError>;
+}
+
+impl Sink for DatasetWriter {
+    fn is_done(&self, index: u64) -> bool {
+        DatasetWriter::is_done(self, index)
+    }
+
+    fn accept(&mut self, results: Vec<VariantResult>) -> Result<(), DatasetError> {
+        self.write(&results)
+    }
+}
+
+/// Results kept in memory, in index order.
+#[derive(Debug, Default)]
+pub struct MemorySink {
+    pub results: Vec<VariantResult>,
+}
+
+impl Sink for MemorySink {
+    fn is_done(&self, _index: u64) -> bool {
+        false
+    }
+
+    fn accept(&mut self, results: Vec<VariantResult>) -> Result<(), DatasetError> {
+        self.results.extend(results);
+        Ok(())
+    }
+}
+
+/// Told of a run's progress.
+pub trait Observer {
+    /// `n` more variants are done and written.
+    fn advanced(&mut self, n: u64);
+}
+
+/// An observer that ignores everything.
+pub struct Silent;
+
+impl Observer for Silent {
+    fn advanced(&mut self, _n: u64) {}
+}
+
+/// What a run did.
+#[derive(Debug, Clone, Default)]
+pub struct RunSummary {
+    /// Variants run (not those already done).
+    pub ran: u64,
+    /// Variants per row status name.
+    pub statuses: BTreeMap<&'static str, u64>,
+    /// Wall time, s.
+    pub seconds: f64,
+}
+
+/// Runs the variants of `range` that `sink` does not have yet, `study.output.chunk_size` at a
+/// time, on the current rayon pool.
+pub fn run_study(
+    study: &Study,
+    range: (u64, u64),
+    sink: &mut dyn Sink,
+    observer: &mut dyn Observer,
+) -> Result<RunSummary, DatasetError> {
+    let started = Instant::now();
+    let mut summary = RunSummary::default();
+    let chunk_size = study.output.chunk_size as usize;
+    let mut next = range.0;
+    loop {
+        let mut chunk = Vec::with_capacity(chunk_size);
+        while next < range.1 && chunk.len() < chunk_size {
+            if !sink.is_done(next) {
+                chunk.push(next);
+            }
+            next += 1;
+        }
+        if chunk.is_empty() {
+            break;
+        }
+        // Results come back in index order whatever the threads did.
+        let results: Vec<VariantResult> =
+            chunk.par_iter().map(|&i| run_variant(study, i)).collect();
+        for r in &results {
+            *summary.statuses.entry(r.row.status.name()).or_default() += 1;
+        }
+        sink.accept(results)?;
+        summary.ran += chunk.len() as u64;
+        observer.advanced(chunk.len() as u64);
+    }
+    summary.seconds = started.elapsed().as_secs_f64();
+    Ok(summary)
+}

@@ -1,0 +1,454 @@
+//! Every command keeps the dataset's guarantees (issue 25): the defects found when
+//! `optimize`, `--tell`, `report`, `slurm`, `intervals` and the printing commands each read
+//! and wrote folders their own way. Each test runs the binary; `GEARSWEEP_BIN` may name an
+//! older build, to see a test fail before its fix.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use common::{bin, gearsweep};
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gearsweep-cmds-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn refused(o: &Output, needle: &str) {
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(o));
+    assert!(stderr(o).starts_with("Error: "), "{}", stderr(o));
+    assert!(
+        stderr(o).contains(needle),
+        "wanted '{needle}' in: {}",
+        stderr(o)
+    );
+}
+
+fn ok(o: &Output) {
+    assert!(o.status.success(), "{}", stderr(o));
+}
+
+/// A two-variable Kriging study of short periodic runs; `extra` lands in [optimize].
+fn study(dir: &Path, kv: f64, margin: f64, extra: &str) -> PathBuf {
+    let text = format!(
+        r#"
+[study]
+name = "cmds"
+seed = 3
+
+[base.set]
+"mesh.kv_ratio" = {kv}
+
+[[axis]]
+key = "shaft2.stiffness"
+from = 19.95e3
+to = 79.8e3
+
+[[axis]]
+key = "mesh.stiffness"
+from = 2.31e6
+to = 9.24e6
+
+[sampling]
+method = "lhs"
+samples = 24
+
+[analysis]
+steady_state = "periodic"
+speed_range_rpm = [790.0, 850.0]
+
+[optimize]
+metric = "dynamic_factor_max"
+surrogate = "kriging"
+batch = 3
+max_evaluations = 6
+resonance_margin = {margin}
+harmonics = 3
+{extra}
+
+[output]
+dir = "{}"
+"#,
+        dir.join("data").display()
+    );
+    let path = dir.join("study.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// Runs `args` and waits at most `limit`; a hang fails the test instead of stalling it.
+fn within(args: &[&str], limit: Duration) -> Output {
+    let mut child = Command::new(bin())
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if started.elapsed() > limit {
+            child.kill().unwrap();
+            panic!("gearsweep {args:?} still running after {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    child.wait_with_output().unwrap()
+}
+
+fn partials(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .map(|r| {
+            r.flatten()
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect::<Vec<String>>()
+        })
+        .unwrap_or_default()
+        .into_iter()
+        .filter(|n: &String| n.starts_with(".partial-"))
+        .collect()
+}
+
+#[test]
+fn optimize_refuses_the_dataset_of_the_study_before_an_edit() {
+    let dir = scratch("edited");
+    let s = study(&dir, 0.2, 0.04, "");
+    ok(&gearsweep(&["run", s.to_str().unwrap(), "--quiet"]));
+    study(&dir, 0.35, 0.04, "");
+    let o = gearsweep(&["optimize", s.to_str().unwrap(), "--quiet"]);
+    refused(&o, "different study");
+    assert!(!dir.join("data/optimize/optimum.json").exists());
+    // --compare takes only a brute force of the same gearbox.
+    let o = gearsweep(&[
+        "optimize",
+        s.to_str().unwrap(),
+        "--compare",
+        dir.join("data").to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+#[test]
+fn no_feasible_candidate_ends_without_a_hang_or_a_panic() {
+    let dir = scratch("infeasible");
+    let s = study(&dir, 0.2, 0.3, "");
+    ok(&gearsweep(&["run", s.to_str().unwrap(), "--quiet"]));
+    let o = within(
+        &["optimize", s.to_str().unwrap(), "--quiet"],
+        Duration::from_secs(300),
+    );
+    assert_ne!(o.status.code(), Some(101), "{}", stderr(&o));
+    let out = dir.join("data/optimize");
+    assert!(out.join("optimum.json").exists(), "{}", stderr(&o));
+    assert!(std::fs::metadata(out.join("parity.png")).unwrap().len() > 1000);
+    assert!(partials(&out).is_empty(), "{:?}", partials(&out));
+}
+
+#[test]
+fn a_state_under_tolerances_reads_back() {
+    let dir = scratch("robust");
+    let tol = "[optimize.tolerances]\nsamples = 4\nspread.\"shaft2.stiffness\" = { normal = 0.05 }";
+    let s = study(&dir, 0.2, 0.04, tol);
+    ok(&gearsweep(&["run", s.to_str().unwrap(), "--quiet"]));
+    let steps = dir.join("steps");
+    let st = steps.to_str().unwrap();
+    ok(&gearsweep(&[
+        "optimize",
+        s.to_str().unwrap(),
+        "--ask",
+        "3",
+        "--out",
+        st,
+        "--quiet",
+    ]));
+    // Asking again reads the state (the start round's mean is NaN).
+    ok(&gearsweep(&[
+        "optimize",
+        s.to_str().unwrap(),
+        "--ask",
+        "3",
+        "--out",
+        st,
+        "--quiet",
+    ]));
+}
+
+#[test]
+fn tell_takes_only_the_round_s_own_results_and_the_loop_s_batch() {
+    let dir = scratch("tell");
+    let s = study(&dir, 0.2, 0.04, "");
+    let ss = s.to_str().unwrap();
+    ok(&gearsweep(&["run", ss, "--quiet"]));
+    let steps = dir.join("steps");
+    let st = steps.to_str().unwrap();
+    // The README's `--ask 8` on a study of batch 3: --tell goes on with 8.
+    ok(&gearsweep(&[
+        "optimize", ss, "--ask", "8", "--out", st, "--quiet",
+    ]));
+    let round = steps.join("round-1.toml");
+    let text = std::fs::read_to_string(&round).unwrap();
+    std::fs::write(&round, format!("{text}\n# edited\n")).unwrap();
+    ok(&gearsweep(&["run", round.to_str().unwrap(), "--quiet"]));
+    refused(
+        &gearsweep(&["optimize", ss, "--tell", st, "--quiet"]),
+        "edited",
+    );
+    std::fs::write(&round, &text).unwrap();
+    let _ = std::fs::remove_dir_all(steps.join("round-1"));
+    // Another study's dataset copied into the round's folder.
+    let copy = |from: &Path, to: &Path| {
+        let o = Command::new("cp")
+            .arg("-r")
+            .arg(from)
+            .arg(to)
+            .output()
+            .unwrap();
+        assert!(o.status.success());
+    };
+    copy(&dir.join("data"), &steps.join("round-1"));
+    refused(
+        &gearsweep(&["optimize", ss, "--tell", st, "--quiet"]),
+        "different study",
+    );
+    let _ = std::fs::remove_dir_all(steps.join("round-1"));
+    ok(&gearsweep(&["run", round.to_str().unwrap(), "--quiet"]));
+    ok(&gearsweep(&["optimize", ss, "--tell", st, "--quiet"]));
+    // The round used up the budget: the loop has its answer.
+    assert!(steps.join("optimum.json").exists());
+}
+
+#[test]
+fn a_fresh_optimisation_never_discards_an_unfinished_one() {
+    let dir = scratch("unfinished");
+    let s = study(&dir, 0.2, 0.04, "");
+    let ss = s.to_str().unwrap();
+    ok(&gearsweep(&["run", ss, "--quiet"]));
+    let steps = dir.join("steps");
+    let st = steps.to_str().unwrap();
+    ok(&gearsweep(&[
+        "optimize", ss, "--ask", "3", "--out", st, "--quiet",
+    ]));
+    let state = std::fs::read(steps.join("state.json")).unwrap();
+    refused(
+        &gearsweep(&["optimize", ss, "--out", st, "--quiet"]),
+        "--resume",
+    );
+    assert_eq!(std::fs::read(steps.join("state.json")).unwrap(), state);
+    // Another --ask N than the loop's is refused, the loop's own goes on.
+    refused(
+        &gearsweep(&["optimize", ss, "--ask", "5", "--out", st, "--quiet"]),
+        "--ask 3",
+    );
+}
+
+#[test]
+fn a_quadratic_run_over_a_kriging_folder_leaves_none_of_its_files() {
+    let dir = scratch("replace");
+    let s = study(&dir, 0.2, 0.04, "");
+    let ss = s.to_str().unwrap();
+    ok(&gearsweep(&["run", ss, "--quiet"]));
+    ok(&gearsweep(&["optimize", ss, "--quiet"]));
+    let out = dir.join("data/optimize");
+    assert!(out.join("history.png").exists() && out.join("state.json").exists());
+    ok(&gearsweep(&[
+        "optimize",
+        ss,
+        "--surrogate",
+        "quadratic",
+        "--quiet",
+    ]));
+    assert!(out.join("optimum.json").exists());
+    assert!(!out.join("history.png").exists());
+    assert!(!out.join("state.json").exists());
+}
+
+/// A small grid study for the commands that read datasets (no optimisation).
+fn grid(dir: &Path) -> PathBuf {
+    let text = r#"
+[study]
+name = "grid"
+[[axis]]
+key = "shaft1.stiffness"
+values = [7000.0, 8200.0, 9000.0, 9900.0]
+[simulation]
+t_end = 0.2
+nfft = 1024
+[output]
+chunk_size = 1
+spectra = "peaks"
+"#;
+    let path = dir.join("grid.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn report_reads_a_merged_sharded_dataset_and_says_when_one_is_incomplete() {
+    let dir = scratch("report");
+    let g = grid(&dir);
+    let out = dir.join("out");
+    let (gs, os) = (g.to_str().unwrap(), out.to_str().unwrap());
+    for shard in ["0/2", "1/2"] {
+        ok(&gearsweep(&[
+            "run", gs, "--out", os, "--shard", shard, "--quiet",
+        ]));
+    }
+    refused(&gearsweep(&["report", os]), "gearsweep merge");
+    ok(&gearsweep(&["merge", os]));
+    ok(&gearsweep(&["report", os]));
+    let page = std::fs::read_to_string(out.join("report/index.html")).unwrap();
+    assert!(
+        page.contains("merged from 2 shards"),
+        "the page says what it shows"
+    );
+    // A run stopped before its last chunk (its last part lost): the page says so.
+    let part = dir.join("part");
+    ok(&gearsweep(&[
+        "run",
+        gs,
+        "--out",
+        part.to_str().unwrap(),
+        "--quiet",
+    ]));
+    std::fs::remove_file(part.join("variants/part-000000000003.parquet")).unwrap();
+    ok(&gearsweep(&["report", part.to_str().unwrap()]));
+    let page = std::fs::read_to_string(part.join("report/index.html")).unwrap();
+    assert!(
+        page.contains("This dataset is incomplete"),
+        "no note of the missing variants"
+    );
+}
+
+#[test]
+fn report_never_writes_through_a_planted_link() {
+    let dir = scratch("link");
+    let g = grid(&dir);
+    let out = dir.join("out");
+    ok(&gearsweep(&[
+        "run",
+        g.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]));
+    let foreign = dir.join("foreign");
+    std::fs::create_dir_all(&foreign).unwrap();
+    std::fs::write(foreign.join("index.html"), "precious").unwrap();
+    std::os::unix::fs::symlink(&foreign, out.join("report")).unwrap();
+    refused(
+        &gearsweep(&["report", out.to_str().unwrap()]),
+        "symbolic link",
+    );
+    assert_eq!(
+        std::fs::read_to_string(foreign.join("index.html")).unwrap(),
+        "precious"
+    );
+}
+
+#[test]
+fn a_closed_stdout_loses_no_output_file() {
+    let dir = scratch("pipe");
+    let out = dir.join("sim");
+    let script = format!(
+        "'{}' simulate --t-end 0.5 --out '{}' | head -c 1 > /dev/null",
+        bin(),
+        out.display()
+    );
+    let o = Command::new("sh").arg("-c").arg(&script).output().unwrap();
+    assert!(o.status.success());
+    assert!(out.join("report.json").exists(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+}
+
+#[test]
+fn slurm_refuses_arrays_certain_to_fail() {
+    let dir = scratch("slurm");
+    let g = grid(&dir);
+    let gs = g.to_str().unwrap();
+    let out = dir.join("out");
+    let os = out.to_str().unwrap();
+    refused(
+        &gearsweep(&[
+            "slurm",
+            gs,
+            "--tasks",
+            "2",
+            "--cpus-per-task",
+            "100000",
+            "--out",
+            os,
+        ]),
+        "--cpus-per-task",
+    );
+    refused(
+        &gearsweep(&["slurm", gs, "--tasks", "2", "--time=-5", "--out", os]),
+        "--time",
+    );
+    ok(&gearsweep(&["run", gs, "--out", os, "--quiet"]));
+    refused(
+        &gearsweep(&["slurm", gs, "--tasks", "2", "--out", os]),
+        "unsharded",
+    );
+    let foreign = dir.join("foreign");
+    std::fs::create_dir_all(&foreign).unwrap();
+    std::fs::write(foreign.join("notes.txt"), "mine").unwrap();
+    refused(
+        &gearsweep(&[
+            "slurm",
+            gs,
+            "--tasks",
+            "2",
+            "--out",
+            foreign.to_str().unwrap(),
+        ]),
+        "notes.txt",
+    );
+    assert!(!foreign.join("slurm").exists());
+}
+
+#[test]
+fn check_refuses_what_optimize_would_fail_on_late() {
+    let dir = scratch("costs");
+    let base = "objectives = [\"dynamic_factor_max\", \"stiffness\"]\n[[optimize.cost]]\nname = \"{name}\"\nterms = {{ \"shaft2.stiffness\" = {a} }}";
+    let s = study(
+        &dir,
+        0.2,
+        0.04,
+        &base
+            .replace("{name}", "stiffness")
+            .replace("{a}", "1e308")
+            .replace("{{", "{")
+            .replace("}}", "}"),
+    );
+    refused(&gearsweep(&["check", s.to_str().unwrap()]), "coefficient");
+    let named = base
+        .replace("{name}", "dynamic_factor_max")
+        .replace("{a}", "1.0")
+        .replace("{{", "{")
+        .replace("}}", "}")
+        .replace("\"stiffness\"]", "\"dynamic_factor_max\"]");
+    let s = study(&dir, 0.2, 0.04, &named);
+    let o = gearsweep(&["check", s.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+#[test]
+fn intervals_refuse_an_alias_beside_its_own_mesh() {
+    let o = gearsweep(&["intervals", "--vary", "mesh.stiffness,mesh1.stiffness"]);
+    refused(&o, "overlap");
+    let dir = scratch("intervals");
+    let text = "[study]\nname = \"i\"\n[[axis]]\nkey = \"shaft1.stiffness\"\nvalues = [7000.0]\n[intervals]\nvary = [\"mesh.stiffness\", \"mesh1.stiffness\"]\n";
+    std::fs::write(dir.join("i.toml"), text).unwrap();
+    refused(
+        &gearsweep(&["check", dir.join("i.toml").to_str().unwrap()]),
+        "overlaps",
+    );
+}
