@@ -3,20 +3,29 @@
 
 use thiserror::Error;
 
-pub use crate::campbell::SpeedRangeError;
+pub use crate::campbell::{OrdersError, SpeedRangeError};
+pub use crate::dataset::DatasetError;
+pub use crate::driver::DriverError;
 pub use crate::floquet::FloquetError;
+pub use crate::intervals::IntervalError;
 pub use crate::modal::ModalError;
 pub use crate::model::{BaseError, ParamError};
+pub use crate::nonlinear::ResponseError;
+pub use crate::optimize::kriging::KrigingError;
 pub use crate::optimize::qp::QpError;
 pub use crate::optimize::search::SearchError;
 pub use crate::optimize::surrogate::FitError;
 pub use crate::optimize::OptimiseError;
+pub use crate::orbit::ShootingError;
+pub use crate::sensitivity::SensitivityError;
 pub use crate::simulation::SettingsError;
 pub use crate::study::StudyError;
+pub use crate::transition::TransitionError;
 pub use crate::util::named::UnknownName;
 
 /// Any error of the library.
-#[derive(Debug, Clone, PartialEq, Error)]
+#[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum Error {
     #[error(transparent)]
     Param(#[from] ParamError),
@@ -29,9 +38,19 @@ pub enum Error {
     #[error(transparent)]
     Modal(#[from] ModalError),
     #[error(transparent)]
+    Transition(#[from] TransitionError),
+    #[error(transparent)]
     Floquet(#[from] FloquetError),
     #[error(transparent)]
+    Shooting(#[from] ShootingError),
+    #[error(transparent)]
     SpeedRange(#[from] SpeedRangeError),
+    #[error(transparent)]
+    Orders(#[from] OrdersError),
+    #[error(transparent)]
+    Interval(#[from] IntervalError),
+    #[error(transparent)]
+    Response(#[from] ResponseError),
     #[error(transparent)]
     Study(#[from] StudyError),
     #[error(transparent)]
@@ -42,4 +61,34 @@ pub enum Error {
     Search(#[from] SearchError),
     #[error(transparent)]
     Optimise(#[from] OptimiseError),
+    #[error(transparent)]
+    Kriging(#[from] KrigingError),
+    #[error(transparent)]
+    Sensitivity(#[from] SensitivityError),
+    #[error(transparent)]
+    Dataset(#[from] DatasetError),
+    #[error(transparent)]
+    Driver(#[from] DriverError),
+}
+
+impl Error {
+    /// Whether the error is the input's (a bad key, study, folder or request), not the
+    /// machine's or the numerics'.
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            Error::Dataset(e) => e.is_bad_input(),
+            Error::Driver(e) => e.is_bad_input(),
+            Error::Modal(_)
+            | Error::Transition(_)
+            | Error::Floquet(_)
+            | Error::Shooting(_)
+            | Error::Fit(_)
+            | Error::Qp(_)
+            | Error::Search(_)
+            | Error::Optimise(_)
+            | Error::Kriging(_)
+            | Error::Response(_) => false,
+            _ => true,
+        }
+    }
 }

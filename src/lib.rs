@@ -29,7 +29,9 @@
 //! - [`sweep`]: one variant of a study run and reduced to its row;
 //! - [`dataset`]: the one layer that touches files: study files and their identity, the
 //!   output-folder policy, datasets written and read with their guarantees, shards, merge;
-//! - [`runner`]: a study's variants across threads into a dataset or memory.
+//! - [`runner`]: a study's variants across threads into a dataset or memory;
+//! - [`driver`]: a study's optimisation from its dataset to its answer: the true model, the
+//!   saved state, ask/tell rounds checked against their own study and proposals.
 //!
 //! The `gearsweep` binary (arguments, messages, exit codes, plots) sits on top.
 //!
@@ -51,6 +53,7 @@
 
 pub mod campbell;
 pub mod dataset;
+pub mod driver;
 pub mod error;
 pub mod floquet;
 pub mod intervals;

@@ -24,6 +24,7 @@ const LAYERS: &[&[&str]] = &[
     &["sweep"],
     &["dataset"],
     &["runner"],
+    &["driver"],
     &["error"],
 ];
 

@@ -123,7 +123,7 @@ fn optimize_refuses_the_dataset_of_the_study_before_an_edit() {
     ok(&gearsweep(&["run", s.to_str().unwrap(), "--quiet"]));
     study(&dir, 0.35, 0.04, "");
     let o = gearsweep(&["optimize", s.to_str().unwrap(), "--quiet"]);
-    refused(&o, "different study");
+    refused(&o, "another study");
     assert!(!dir.join("data/optimize/optimum.json").exists());
     // --compare takes only a brute force of the same gearbox.
     let o = gearsweep(&[
@@ -216,7 +216,7 @@ fn tell_takes_only_the_round_s_own_results_and_the_loop_s_batch() {
     copy(&dir.join("data"), &steps.join("round-1"));
     refused(
         &gearsweep(&["optimize", ss, "--tell", st, "--quiet"]),
-        "different study",
+        "another study",
     );
     let _ = std::fs::remove_dir_all(steps.join("round-1"));
     ok(&gearsweep(&["run", round.to_str().unwrap(), "--quiet"]));

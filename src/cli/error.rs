@@ -35,6 +35,15 @@ impl From<gearsweep::dataset::DatasetError> for CliError {
     }
 }
 
+impl From<gearsweep::driver::DriverError> for CliError {
+    fn from(e: gearsweep::driver::DriverError) -> CliError {
+        match e {
+            gearsweep::driver::DriverError::Dataset(d) => d.into(),
+            e => CliError::Input(e.to_string()),
+        }
+    }
+}
+
 impl CliError {
     pub fn input(e: impl std::fmt::Display) -> CliError {
         CliError::Input(e.to_string())

@@ -1,273 +1,145 @@
-//! `gearsweep optimize STUDY`: read the study's results, fit the surrogate, minimise it away
-//! from resonance, and refine against the true model; the outputs are written by
-//! [`super::optimize_output`].
+//! `gearsweep optimize STUDY`: the study's optimisation by the library's driver
+//! ([`gearsweep::driver`]), its progress, answer and charts printed and drawn here.
 
-use std::path::PathBuf;
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::Mutex;
-use std::time::Instant;
-
-use rayon::prelude::*;
-use serde_json::json;
-
+use gearsweep::dataset::StudyFile;
+use gearsweep::driver::{Answer, BruteForce, Drive, Event, Finished, Optimisation, Request};
 use gearsweep::floquet;
-use gearsweep::modal;
-use gearsweep::model::GearboxParams;
-use gearsweep::optimize::{optimise, OptimizeSpec, Outcome, Sample, StopReason, SurrogateKind};
-use gearsweep::row::{RowStatus, VariantRow};
-use gearsweep::study::{Study, VariantId};
-use gearsweep::sweep::run_params;
+use gearsweep::optimize::{OptimizeSpec, Outcome, StopReason, SurrogateKind};
+use gearsweep::row::VariantRow;
 use gearsweep::util::named::Named;
 
-use gearsweep::dataset::{Dataset, OutputFolder, OutputKind, ReadPolicy, StudyFile};
+use gearsweep::driver::answer::{base_margin, metric_meaning};
 
-use super::optimize_data::{brute_force_best, design_rows, BruteForce};
-use super::optimize_output::{base_margin, metric_meaning, optimum_json, write_results};
-use super::optimize_steps::{prepare_folder, Drive, Loop};
+use super::optimize_output::write_charts;
 use super::threads::thread_pool;
 use super::{CliError, OptimizeArgs};
 
-/// Variant indices of the loop's own evaluations start here, far above any study's.
-const LOOP_INDEX_BASE: u64 = 1 << 48;
-/// Most proposals one `--ask` writes.
-const MAX_ASK: usize = 10_000;
-
-/// A true evaluation's metric: None unless it completed and is not unstable.
-fn metric_of(spec: &OptimizeSpec, row: &VariantRow) -> Option<f64> {
-    let v = spec.metric.of_row(row);
-    (row.status == RowStatus::Ok && row.stable != Some(false) && v.is_finite()).then_some(v)
+/// The drive the flags ask for.
+fn drive_of(args: &OptimizeArgs) -> Result<Drive, CliError> {
+    match (args.ask, &args.tell, args.resume) {
+        (Some(_), Some(_), _) => Err(CliError::Input(
+            "--ask and --tell are two steps: --ask N --out DIR first, then run the proposals, then --tell DIR".into(),
+        )),
+        (_, Some(_), true) | (Some(_), _, true) => Err(CliError::Input(
+            "--resume continues the loop run here; --ask and --tell keep their state in DIR already".into(),
+        )),
+        (Some(n), None, false) => Ok(Drive::Ask(n)),
+        (None, Some(_), false) => Ok(Drive::Tell),
+        (None, None, resume) => Ok(Drive::Local { resume }),
+    }
 }
 
 pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
     let file = StudyFile::load(&args.study)?;
-    let study = &file.study;
-    let Some(mut spec) = study.optimize.clone() else {
-        return Err(CliError::Input(format!(
-            "{} has no [optimize] section; add one with at least `metric` (see docs/analysis.md)",
-            args.study.display()
-        )));
-    };
-    if let Some(kind) = &args.surrogate {
-        spec.surrogate = SurrogateKind::parse_name(kind)
-            .map_err(|e| CliError::Input(format!("--surrogate: {e}")))?;
-    }
-    let drive = Drive::of(args)?;
-    if let Some(n) = args.ask {
-        if !(1..=MAX_ASK).contains(&n) {
-            return Err(CliError::Input(format!(
-                "--ask {n}: give 1 to {MAX_ASK} proposals"
-            )));
-        }
-    }
-    if spec.surrogate == SurrogateKind::Quadratic {
-        if let Some(what) = spec.needs_kriging() {
-            return Err(CliError::Input(format!("{what} need --surrogate kriging")));
-        }
-        if drive.is_stepwise() {
-            return Err(CliError::Input(
-                "--ask, --tell and --resume drive the Kriging loop; add --surrogate kriging (or set optimize.surrogate)".into(),
-            ));
-        }
-    }
-    // Read before the loop runs: a bad --compare folder fails at once.
-    let brute = args
-        .compare
+    let surrogate = args
+        .surrogate
         .as_deref()
-        .map(|dir| brute_force_best(&spec, study, dir))
-        .transpose()?;
-    let data = args
-        .data
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(&study.output.dir));
-    let (out, flag) = match &drive {
-        Drive::Tell(dir) => (dir.clone(), "--tell"),
-        _ => (
-            args.out.clone().unwrap_or_else(|| data.join("optimize")),
-            "--out",
-        ),
+        .map(SurrogateKind::parse_name)
+        .transpose()
+        .map_err(|e| CliError::Input(format!("--surrogate: {e}")))?;
+    let drive = drive_of(args)?;
+    let request = Request {
+        surrogate,
+        drive,
+        data: args.data.clone(),
+        out: args.tell.clone().or_else(|| args.out.clone()),
+        compare: args.compare.clone(),
     };
     let pool = thread_pool(args.threads)?;
-    // A round told needs no dataset of the study: its samples are in the saved state.
-    let study_data = match drive {
-        Drive::Tell(_) => None,
-        _ => Some(Dataset::open(&data, &file, ReadPolicy::Complete)?),
-    };
-    let folder = OutputFolder::claim(&out, OutputKind::Optimize, flag)?;
-    spec.kriging.batch = prepare_folder(&folder, &drive, &file, args.ask, spec.kriging.batch)?;
-    let started = Instant::now();
-    let (study_rows, rows) = match &study_data {
-        None => (Vec::new(), 0),
-        Some(d) => design_rows(&spec, d, "the study's dataset")?,
-    };
-    let samples: Vec<Sample> = study_rows
-        .into_iter()
-        .map(|r| Sample { u: r.u, y: r.y })
-        .collect();
+    let opt = Optimisation::prepare(&file, &request)?;
+    let spec = &opt.spec;
     if !args.quiet {
         eprintln!(
-            "gearsweep optimize: study '{}', metric {} ({}), {} of {} variants usable, {} design variables, margin {} over {:.1}-{:.1} rpm from {}; modes held to it (at least {:.0} % mesh strain energy somewhere in the box): {}",
-            study.name,
+            "gearsweep optimize: study '{}', metric {} ({}), {} of {} variants usable, {} design variables, {}",
+            file.study.name,
             spec.metric.column(),
-            metric_meaning(study, &spec),
-            samples.len(),
-            rows,
+            metric_meaning(&file.study, spec),
+            opt.samples.len(),
+            opt.study_rows,
             spec.dimension(),
-            spec.resonance.margin,
-            spec.resonance.range.min_rpm,
-            spec.resonance.range.max_rpm,
-            spec.resonance.orders.describe(),
-            100.0 * spec.resonance.critical_energy,
-            held_modes(&spec.resonance.critical_modes),
+            resonance_line(spec),
         );
     }
-    let truth = TrueModel {
-        study,
-        spec: &spec,
-        pool: &pool,
-        next_index: AtomicU64::new(LOOP_INDEX_BASE),
-        evaluated: Mutex::new(Vec::new()),
-        quiet: args.quiet,
-    };
-    let freq = |u: &[f64]| truth.natural_frequencies(u);
-    let mut evaluate = |designs: &[GearboxParams]| truth.evaluate(designs);
-    let outcome = match spec.surrogate {
-        SurrogateKind::Quadratic => optimise(&spec, samples, &freq, &mut evaluate, study.seed)
-            .map_err(|e| CliError::Input(format!("optimisation failed: {e}")))?,
-        SurrogateKind::Kriging => {
-            let driver = Loop {
-                spec: &spec,
-                freq: &freq,
-                identity: &file.identity,
-                study_text: &file.text,
-                folder: &folder,
-                quiet: args.quiet,
-            };
-            match driver.drive(&drive, samples, study.seed, &mut evaluate)? {
-                Some(outcome) => outcome,
-                None => return Ok(()),
-            }
+    let quiet = args.quiet;
+    let mut on = |e: Event| match e {
+        Event::Evaluated { designs, seconds } if !quiet => {
+            eprintln!("  evaluated {designs} designs with the true model in {seconds:.2} s")
         }
+        _ => {}
     };
-    if !args.quiet {
-        print_rounds(&spec, &outcome);
-    }
-    // The baseline (the study's base design) and the recommendation, with true metrics.
-    let base = &study.base;
-    let base_row = run_params(study, LOOP_INDEX_BASE - 1, VariantId::of(base), base).row;
-    // The recommendation may be one of the study's own runs (Kriging keeps the best known
-    // design): its full row is then run again.
-    let best_row = outcome.best.as_ref().map(|b| {
-        let p = spec.params_at(base, &b.u);
-        truth
-            .row_at(&p)
-            .unwrap_or_else(|| run_params(study, LOOP_INDEX_BASE - 2, VariantId::of(&p), &p).row)
-    });
-    let best_floquet = outcome.best.as_ref().and_then(|b| {
-        let g = spec.params_at(base, &b.u).validate().ok()?;
-        g.is_periodic().then(|| floquet::analyse(&g).ok()).flatten()
-    });
-    let wall = started.elapsed().as_secs_f64();
-    let optimum = optimum_json(
-        study,
-        &spec,
-        &outcome,
-        &base_row,
-        best_row.as_ref(),
-        best_floquet.as_ref(),
-        wall,
-    );
-    let optimum = with_comparison(optimum, brute.as_ref(), &outcome, rows);
-    write_results(
-        &folder,
-        &spec,
-        &outcome,
-        &optimum,
-        &file.identity,
-        brute.as_ref(),
-    )?;
-    match (&outcome.best, &best_row) {
-        (Some(b), Some(_)) => {
-            print_recommendation(&spec, &outcome, b, &base_row, best_floquet.as_ref())
+    let answer = match pool.install(|| opt.run(&mut on))? {
+        Finished::Asked {
+            round,
+            proposals,
+            file: round_file,
+        } => {
+            println!(
+                "round {round}: {proposals} proposals written to {}; run them with `gearsweep run {}` (or `gearsweep slurm`), then `gearsweep optimize STUDY --tell {}`",
+                round_file.display(),
+                round_file.display(),
+                opt.out().display()
+            );
+            return Ok(());
         }
-        _ => println!(
-            "no candidate completed a true run; see {}",
-            out.join("optimum.json").display()
-        ),
+        Finished::Answered(answer) => answer,
+    };
+    let outcome = &answer.outcome;
+    if !quiet {
+        if let Some(stop) = outcome.stop {
+            eprintln!("  stopped: {}", stop.describe());
+        }
+        print_rounds(spec, outcome);
     }
-    if !args.quiet {
+    opt.write(&answer)?;
+    write_charts(opt.out(), spec, outcome, opt.brute.as_ref())?;
+    if let Some(b) = &opt.brute {
+        print_comparison(b, outcome, opt.study_rows);
+    }
+    print_answer(&opt, &answer);
+    if !quiet {
         eprintln!(
             "gearsweep optimize: {} rounds, {} true evaluations, {:.1} s; wrote {}, candidates.parquet, parity.png",
             outcome.round_count(),
             outcome.evaluations,
-            wall,
-            out.join("optimum.json").display()
+            answer.wall_s,
+            opt.out().join("optimum.json").display()
         );
     }
     Ok(())
 }
 
-/// The true model the loop evaluates: the study's own runs, across the pool, every row kept.
-struct TrueModel<'a> {
-    study: &'a Study,
-    spec: &'a OptimizeSpec,
-    pool: &'a rayon::ThreadPool,
-    next_index: AtomicU64,
-    evaluated: Mutex<Vec<(GearboxParams, VariantRow)>>,
-    quiet: bool,
+/// "margin M over A-B rpm from ORDERS; modes held to it (...): 1, 2"
+fn resonance_line(spec: &OptimizeSpec) -> String {
+    let r = &spec.resonance;
+    format!(
+        "margin {} over {:.1}-{:.1} rpm from {}; modes held to it (at least {:.0} % mesh strain energy somewhere in the box): {}",
+        r.margin,
+        r.range.min_rpm,
+        r.range.max_rpm,
+        r.orders.describe(),
+        100.0 * r.critical_energy,
+        held_modes(&r.critical_modes),
+    )
 }
 
-impl TrueModel<'_> {
-    /// Natural frequencies at scaled point `u` (None when the design is not physical).
-    fn natural_frequencies(&self, u: &[f64]) -> Option<Vec<f64>> {
-        let g = self.spec.params_at(&self.study.base, u).validate().ok()?;
-        modal::analyse(&g).ok().map(|m| m.natural_frequencies_hz())
-    }
-
-    /// The metric of every design, from true runs in parallel.
-    fn evaluate(&self, designs: &[GearboxParams]) -> Vec<Option<f64>> {
-        let t = Instant::now();
-        let rows: Vec<VariantRow> = self.pool.install(|| {
-            designs
-                .par_iter()
-                .map(|p| {
-                    let index = self.next_index.fetch_add(1, Ordering::Relaxed);
-                    run_params(self.study, index, VariantId::of(p), p).row
-                })
-                .collect()
-        });
-        if !self.quiet {
-            eprintln!(
-                "  evaluated {} designs with the true model in {:.2} s",
-                designs.len(),
-                t.elapsed().as_secs_f64()
-            );
-        }
-        let values = rows.iter().map(|r| metric_of(self.spec, r)).collect();
-        self.evaluated
-            .lock()
-            .expect("not poisoned")
-            .extend(designs.iter().cloned().zip(rows));
-        values
-    }
-
-    /// The row of a design already evaluated.
-    fn row_at(&self, design: &GearboxParams) -> Option<VariantRow> {
-        let evaluated = self.evaluated.lock().expect("not poisoned");
-        evaluated
-            .iter()
-            .find(|(p, _)| p == design)
-            .map(|(_, r)| r.clone())
+fn print_answer(opt: &Optimisation, answer: &Answer) {
+    match (&answer.outcome.best, &answer.best_row) {
+        (Some(b), Some(_)) => print_recommendation(
+            &opt.spec,
+            &answer.outcome,
+            b,
+            &answer.base_row,
+            answer.best_floquet.as_ref(),
+        ),
+        _ => println!(
+            "no candidate completed a true run; see {}",
+            opt.out().join("optimum.json").display()
+        ),
     }
 }
 
-/// `optimum` with the brute force's best beside the answer, printed too.
-fn with_comparison(
-    mut optimum: serde_json::Value,
-    brute: Option<&BruteForce>,
-    outcome: &Outcome,
-    study_runs: usize,
-) -> serde_json::Value {
-    let Some(b) = brute else { return optimum };
+/// The brute force's best beside the answer.
+fn print_comparison(b: &BruteForce, outcome: &Outcome, study_runs: usize) {
     let answer = outcome.best.as_ref().and_then(|c| c.true_value);
     let gap = answer.map(|a| 100.0 * (a - b.best) / b.best);
     println!(
@@ -282,15 +154,6 @@ fn with_comparison(
         outcome.evaluations,
         gap.map_or("no answer".into(), |g| format!("{g:+.2} % from the brute force")),
     );
-    optimum["brute_force"] = json!({
-        "comparison": b,
-        "answer": answer,
-        "gap_percent": gap,
-        "answer_evaluations": study_runs + outcome.evaluations,
-        "study_runs": study_runs,
-        "loop_evaluations": outcome.evaluations,
-    });
-    optimum
 }
 
 /// One line per Kriging round: the fit's cross-validated quality, the expected improvement,

@@ -1,54 +1,25 @@
-//! front.parquet and front.png: the Pareto front of an optimisation with `objectives`.
+//! front.png: the Pareto front of an optimisation with `objectives` (its table,
+//! front.parquet, is the library's: [`gearsweep::driver::answer::front_frame`]).
 
 use std::path::Path;
 
-use polars::prelude::*;
-
-use gearsweep::optimize::{OptimizeSpec, Outcome};
-
-use gearsweep::dataset::parts::{polars_err, write_part};
 use gearsweep::dataset::write_with;
+use gearsweep::optimize::{OptimizeSpec, Outcome};
 
 use super::pareto_chart::{plot_front, FrontPlot};
 use super::CliError;
 
-/// Writes the front (one row per design, by ascending cost, the knee marked) and its chart.
-pub fn write_front(
+/// Draws the front, every evaluated design and the knee.
+pub fn write_front_chart(
     out: &Path,
     spec: &OptimizeSpec,
     outcome: &Outcome,
-    identity: &str,
 ) -> Result<(), CliError> {
     let Some(cost) = spec.costs.first() else {
         return Ok(());
     };
     let f = &outcome.front;
     let metric = spec.metric.column();
-    let mut cols = Vec::new();
-    for (j, v) in spec.variables.iter().enumerate() {
-        let values: Vec<f64> = f.iter().map(|p| v.from_scaled(p.u[j])).collect();
-        cols.push(Column::new(v.key.name().into(), values));
-    }
-    for (j, d) in spec.discrete.iter().enumerate() {
-        let nc = spec.variables.len();
-        let labels: Vec<String> = f.iter().map(|p| d.label(d.level_of(p.u[nc + j]))).collect();
-        cols.push(Column::new(d.name.clone().into(), labels));
-    }
-    cols.push(Column::new(
-        metric.clone().into(),
-        f.iter().map(|p| p.metric).collect::<Vec<_>>(),
-    ));
-    cols.push(Column::new(
-        cost.name.clone().into(),
-        f.iter().map(|p| p.cost).collect::<Vec<_>>(),
-    ));
-    cols.push(Column::new(
-        "knee".into(),
-        f.iter().map(|p| p.knee).collect::<Vec<_>>(),
-    ));
-    let mut table =
-        DataFrame::new(f.len(), cols).map_err(polars_err("building the front table"))?;
-    write_part(out, "front.parquet", &mut table, identity)?;
     let evaluated: Vec<(f64, f64)> = outcome
         .candidates()
         .iter()

@@ -5,7 +5,9 @@ use std::path::PathBuf;
 use polars::prelude::*;
 use serde::Serialize;
 
-use gearsweep::dataset::{write_with, Dataset, OutputFolder, OutputKind, ReadPolicy, StudyFile};
+use gearsweep::dataset::{
+    write_with, Dataset, DatasetError, OutputFolder, OutputKind, ReadPolicy, StudyFile,
+};
 use gearsweep::sensitivity::{morris_effects, sobol_indices, MorrisEffect, SobolIndices};
 use gearsweep::study::{Sampling, Study};
 
@@ -49,6 +51,16 @@ enum Design {
     Morris { levels: u32, seed: u64 },
 }
 
+impl Design {
+    /// Whose estimators the design feeds, for messages.
+    fn name(self) -> &'static str {
+        match self {
+            Design::Saltelli { .. } => "Saltelli (Sobol indices)",
+            Design::Morris { .. } => "Morris (elementary effects)",
+        }
+    }
+}
+
 pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
     let file = StudyFile::load(&args.study)?;
     let study = &file.study;
@@ -71,7 +83,13 @@ pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
         .data
         .clone()
         .unwrap_or_else(|| PathBuf::from(&study.output.dir));
-    let dataset = Dataset::open(&data, &file, ReadPolicy::Complete)?;
+    let dataset = Dataset::open(&data, &file, ReadPolicy::Complete).map_err(|e| match e {
+        DatasetError::Incomplete { .. } => CliError::Input(format!(
+            "{e}; the {} estimators need every run",
+            design.name()
+        )),
+        e => e.into(),
+    })?;
     if let Some(s) = dataset.manifest().shard {
         return Err(CliError::Input(format!(
             "{} is shard {} of {}; the indices need every variant: merge the shards with `gearsweep merge` and give the merged folder",

@@ -63,10 +63,10 @@ pub enum DatasetError {
     #[error("{dir} is being written by another gearsweep ({holder}); wait for it to finish, or choose another folder")]
     Locked { dir: PathBuf, holder: String },
     /// Not a dataset (no manifest, unreadable manifest, no results).
-    #[error("{dir} is not a dataset of gearsweep run: {why}")]
+    #[error("{dir} is not a gearsweep dataset: {why}")]
     NotADataset { dir: PathBuf, why: String },
     /// A dataset made by another study, or by this one before an edit of it or its inputs.
-    #[error("{dir} was made by a different study, or by this one before it or a file it reads was edited (dataset {found}, study {expected}); mixing them would give wrong answers. Run the study into another folder, or give the study it was run from")]
+    #[error("{dir} was made by another study, or by a different version of this study file or of a file it reads (dataset {found}, study {expected}); mixing them would give wrong answers. Run the study into another folder, or give the study it was run from")]
     DifferentStudy {
         dir: PathBuf,
         expected: String,

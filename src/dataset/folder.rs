@@ -129,7 +129,8 @@ pub fn check_folder(dir: &Path, kind: OutputKind, flag: &'static str) -> Result<
                 name,
             });
         }
-        if e.file_type().is_ok_and(|t| t.is_symlink()) {
+        // A planted temporary is removed by the claim (the link, never its target).
+        if e.file_type().is_ok_and(|t| t.is_symlink()) && !name.starts_with(PARTIAL_PREFIX) {
             return Err(DatasetError::Link {
                 flag,
                 path: e.path(),
@@ -149,12 +150,31 @@ pub fn check_folder(dir: &Path, kind: OutputKind, flag: &'static str) -> Result<
     Ok(())
 }
 
-/// A folder claimed for one kind of output, locked until dropped.
+/// A folder claimed for one kind of output, locked until dropped. A folder the claim made
+/// and nothing was written to is removed again when dropped: input refused after the claim
+/// leaves nothing behind.
 #[derive(Debug)]
 pub struct OutputFolder {
     dir: PathBuf,
     kind: OutputKind,
+    /// The claim created the folder.
+    created: bool,
     _lock: File,
+}
+
+impl Drop for OutputFolder {
+    fn drop(&mut self) {
+        if !self.created {
+            return;
+        }
+        let only_lock = fs::read_dir(&self.dir)
+            .map(|entries| entries.flatten().all(|e| e.file_name() == LOCK))
+            .unwrap_or(false);
+        if only_lock {
+            let _ = fs::remove_file(self.dir.join(LOCK));
+            let _ = fs::remove_dir(&self.dir);
+        }
+    }
 }
 
 impl OutputFolder {
@@ -170,12 +190,14 @@ impl OutputFolder {
             dir: dir.to_path_buf(),
             source,
         };
+        let created = !dir.exists();
         fs::create_dir_all(dir).map_err(unwritable)?;
         let lock = take_lock(dir)?;
         remove_partials(dir)?;
         Ok(OutputFolder {
             dir: dir.to_path_buf(),
             kind,
+            created,
             _lock: lock,
         })
     }

@@ -256,7 +256,7 @@ fn manifest_of(dir: &Path) -> Result<Manifest, DatasetError> {
     }
     Err(DatasetError::NotADataset {
         dir: dir.to_path_buf(),
-        why: "it has no manifest.json".into(),
+        why: "it has no manifest.json or study.toml of a run; run the study first with `gearsweep run STUDY --out DIR` (a sharded run's shards are joined with `gearsweep merge DIR`)".into(),
     })
 }
 

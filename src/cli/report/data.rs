@@ -7,7 +7,7 @@ use polars::prelude::*;
 
 use gearsweep::study::{AxisDomain, Study};
 
-use gearsweep::dataset::{parts::f64_column, Dataset, ReadPolicy, StudyFile};
+use gearsweep::dataset::{parts::f64_column, Dataset, DatasetError, ReadPolicy, StudyFile};
 
 use super::super::CliError;
 use super::svg::Outcome;
@@ -25,13 +25,23 @@ impl Data {
     /// A dataset still being written, or stopped, is read as it is and said to be so.
     pub fn read(dir: &Path, study_file: Option<&Path>) -> Result<Data, CliError> {
         let (dataset, file) = match study_file {
-            None => Dataset::open_own(dir, ReadPolicy::AllowIncomplete)?,
+            None => Dataset::open_own(dir, ReadPolicy::AllowIncomplete).map_err(|e| match e {
+                DatasetError::StudyFile { .. } => CliError::Input(format!("{e} with --study FILE")),
+                e => e.into(),
+            })?,
             Some(path) => {
                 let file = StudyFile::load(path)?;
-                (
-                    Dataset::open(dir, &file, ReadPolicy::AllowIncomplete)?,
-                    file,
-                )
+                let dataset = Dataset::open(dir, &file, ReadPolicy::AllowIncomplete).map_err(
+                    |e| match e {
+                        DatasetError::DifferentStudy { .. } => CliError::Input(format!(
+                            "{} is not the study {} was run from: {e}",
+                            path.display(),
+                            dir.display()
+                        )),
+                        e => e.into(),
+                    },
+                )?;
+                (dataset, file)
             }
         };
         let usable = dataset.usable()?;

@@ -1,24 +1,24 @@
-//! The Kriging loop's driving at the edge: on this machine with its state saved after every
-//! round (`--resume` continues a killed run), or a round at a time as studies
-//! (`--ask N` writes the next proposals as a study for `gearsweep run` or `slurm`,
-//! `--tell DIR` reads its results and writes the round after). One state machine,
-//! [`KrigingState`], drives both, so the two give the same designs for the same seed.
+//! The Kriging loop's driving: here with its state saved after every round (`--resume`
+//! continues a killed run), or a round at a time as studies (`--ask N` writes the next
+//! proposals as a study for `gearsweep run` or `slurm`, `--tell DIR` reads its results and
+//! writes the round after). One state machine, [`KrigingState`], drives both, so the two give
+//! the same designs for the same seed.
 
 use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use gearsweep::dataset::folder::STATE_FILE;
-use gearsweep::dataset::{Dataset, DatasetError, OutputFolder, ReadPolicy, StudyFile};
-use gearsweep::model::ParamKey;
-use gearsweep::optimize::ego::{Ask, KrigingState};
-use gearsweep::optimize::search::FrequencyModel;
-use gearsweep::optimize::{OptimizeSpec, Outcome, Sample};
+use crate::dataset::folder::STATE_FILE;
+use crate::dataset::{Dataset, DatasetError, OutputFolder, ReadPolicy, StudyFile};
+use crate::model::ParamKey;
+use crate::optimize::ego::{Ask, KrigingState};
+use crate::optimize::search::FrequencyModel;
+use crate::optimize::{OptimizeSpec, Outcome, Sample};
 
-use super::{CliError, OptimizeArgs};
+use super::DriverError;
 
-/// The answer's file; its presence says a loop finished.
-const OPTIMUM: &str = "optimum.json";
+/// The answer's file; its presence says an optimisation finished.
+pub const OPTIMUM: &str = "optimum.json";
 
 /// What is saved: the loop's state and what it must be resumed with.
 #[derive(Serialize, Deserialize)]
@@ -35,21 +35,23 @@ struct Saved {
 }
 
 /// Reads the saved state of `folder`, if it holds one, checked to be `file`'s.
-fn read_saved(folder: &OutputFolder, file: &StudyFile) -> Result<Option<Saved>, CliError> {
+fn read_saved(folder: &OutputFolder, identity: &str) -> Result<Option<Saved>, DriverError> {
     let path = folder.path(STATE_FILE);
     if !path.exists() {
         return Ok(None);
     }
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| CliError::Input(format!("cannot read {}: {e}", path.display())))?;
-    let saved: Saved = serde_json::from_str(&text).map_err(|e| {
-        CliError::Input(format!("{} is not an optimiser state: {e}", path.display()))
-    })?;
-    if saved.identity != file.identity {
-        return Err(CliError::Input(format!(
-            "{} belongs to another study, or to this one before it was edited; start afresh with another --out",
-            path.display()
-        )));
+    let state = |why: String| DriverError::State {
+        path: path.clone(),
+        why,
+    };
+    let text =
+        std::fs::read_to_string(&path).map_err(|e| state(format!("cannot be read ({e})")))?;
+    let saved: Saved = serde_json::from_str(&text)
+        .map_err(|e| state(format!("is not an optimiser state ({e})")))?;
+    if saved.identity != identity {
+        return Err(state(
+            "belongs to another study, or to this one before it was edited; start afresh with another --out".into(),
+        ));
     }
     Ok(Some(saved))
 }
@@ -61,16 +63,15 @@ fn read_saved(folder: &OutputFolder, file: &StudyFile) -> Result<Option<Saved>, 
 pub fn prepare_folder(
     folder: &OutputFolder,
     drive: &Drive,
-    file: &StudyFile,
-    ask: Option<usize>,
+    identity: &str,
     batch: usize,
-) -> Result<usize, CliError> {
-    let saved = read_saved(folder, file)?;
+) -> Result<usize, DriverError> {
+    let saved = read_saved(folder, identity)?;
     let nothing = |what: &str| {
-        CliError::Input(format!(
-            "{} holds no optimiser state ({STATE_FILE}); there is nothing to {what}: start without --resume or --tell (--ask N --out DIR starts an ask/tell loop)",
-            folder.dir().display()
-        ))
+        DriverError::State {
+        path: folder.path(STATE_FILE),
+        why: format!("there is none, so nothing to {what}: start without --resume or --tell (--ask N --out DIR starts an ask/tell loop)"),
+    }
     };
     match (drive, saved) {
         (Drive::Local { resume: false }, saved) => {
@@ -84,52 +85,50 @@ pub fn prepare_folder(
             Ok(batch)
         }
         (Drive::Local { resume: true }, s) => Ok(s.ok_or_else(|| nothing("resume"))?.batch),
-        (Drive::Tell(_), s) => Ok(s.ok_or_else(|| nothing("tell"))?.batch),
-        (Drive::Ask, None) => {
+        (Drive::Tell, s) => Ok(s.ok_or_else(|| nothing("tell"))?.batch),
+        (Drive::Ask(n), None) => {
             folder.replace_previous()?;
-            Ok(ask.unwrap_or(batch))
+            Ok(*n)
         }
-        (Drive::Ask, Some(s)) => match ask {
-            Some(n) if n != s.batch => Err(CliError::Input(format!(
-                "{} holds an ask/tell loop of {} proposals per round; ask its next round with --ask {} (or start another loop in another --out)",
-                folder.dir().display(),
-                s.batch,
-                s.batch
-            ))),
-            _ => Ok(s.batch),
-        },
+        (Drive::Ask(n), Some(s)) if *n != s.batch => Err(DriverError::Setting(format!(
+            "{} holds an ask/tell loop of {} proposals per round; ask its next round with --ask {} (or start another loop in another --out)",
+            folder.dir().display(),
+            s.batch,
+            s.batch
+        ))),
+        (Drive::Ask(_), Some(s)) => Ok(s.batch),
     }
 }
 
 /// How the loop is driven this time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Drive {
     /// The whole loop here (`resume`: from the saved state).
     Local { resume: bool },
-    /// Start, or go on from the saved state, and write the next proposals (`--ask N`).
-    Ask,
-    /// Tell the pending round's results from DIR, then write the next proposals.
-    Tell(PathBuf),
+    /// Start, or go on from the saved state, and write the next N proposals as a study.
+    Ask(usize),
+    /// Tell the pending round's results from its folder, then write the next proposals.
+    Tell,
 }
 
 impl Drive {
-    pub fn of(args: &OptimizeArgs) -> Result<Drive, CliError> {
-        match (args.ask, &args.tell, args.resume) {
-            (Some(_), Some(_), _) => Err(CliError::Input(
-                "--ask and --tell are two steps: --ask N --out DIR first, then run the proposals, then --tell DIR".into(),
-            )),
-            (_, Some(_), true) | (Some(_), _, true) => Err(CliError::Input(
-                "--resume continues the loop run here; --ask and --tell keep their state in DIR already".into(),
-            )),
-            (Some(_), None, false) => Ok(Drive::Ask),
-            (None, Some(dir), false) => Ok(Drive::Tell(dir.clone())),
-            (None, None, resume) => Ok(Drive::Local { resume }),
-        }
-    }
-
-    /// Whether this drive is a step of ask/tell (which the quadratic path has not).
+    /// Whether this drive is a step of ask/tell or a resume (which the quadratic path has
+    /// not).
     pub fn is_stepwise(&self) -> bool {
         !matches!(self, Drive::Local { resume: false })
     }
+}
+
+/// How a drive ended.
+pub enum Driven {
+    /// The loop has its answer.
+    Ended(Outcome),
+    /// Round `round`'s proposals were written as the study `file`, to be run by the user.
+    Asked {
+        round: usize,
+        proposals: usize,
+        file: PathBuf,
+    },
 }
 
 /// The parts of the loop the edge supplies.
@@ -139,21 +138,18 @@ pub struct Loop<'a> {
     pub identity: &'a str,
     pub study_text: &'a str,
     pub folder: &'a OutputFolder,
-    pub quiet: bool,
 }
 
 impl Loop<'_> {
-    /// Runs the drive: `Some(outcome)` when the loop has ended, `None` when proposals were
-    /// written for the user to run.
+    /// Runs the drive to its answer, or to proposals written for the user to run.
     pub fn drive(
         &self,
         drive: &Drive,
         samples: Vec<Sample>,
         seed: u64,
-        evaluate: &mut gearsweep::optimize::TrueModel,
-    ) -> Result<Option<Outcome>, CliError> {
-        let start =
-            |samples| KrigingState::start(self.spec, samples, self.freq, seed).map_err(kriging_err);
+        evaluate: &mut crate::optimize::TrueModel,
+    ) -> Result<Driven, DriverError> {
+        let start = |samples| KrigingState::start(self.spec, samples, self.freq, seed);
         match drive {
             Drive::Local { resume } => {
                 let mut state = match resume {
@@ -161,27 +157,23 @@ impl Loop<'_> {
                     false => start(samples)?,
                 };
                 let mut saved = Ok(());
-                let stop = state
-                    .run(self.spec, self.freq, evaluate, &mut |s| {
-                        if saved.is_ok() {
-                            saved = self.save(s, None);
-                        }
-                    })
-                    .map_err(kriging_err)?;
+                let stop = state.run(self.spec, self.freq, evaluate, &mut |s| {
+                    if saved.is_ok() {
+                        saved = self.save(s, None);
+                    }
+                })?;
                 saved?;
-                if !self.quiet {
-                    eprintln!("  stopped: {}", stop.describe());
-                }
-                Ok(Some(state.outcome(self.spec, self.freq)))
+                let _ = stop;
+                Ok(Driven::Ended(state.outcome(self.spec, self.freq)))
             }
-            Drive::Ask => {
+            Drive::Ask(_) => {
                 let state = match self.folder.has(STATE_FILE) {
                     true => self.load()?.state,
                     false => start(samples)?,
                 };
                 self.next(state)
             }
-            Drive::Tell(dir) => {
+            Drive::Tell => {
                 let saved = self.load()?;
                 let mut state = saved.state;
                 let Some((round, points)) = state.pending.as_ref().map(|p| {
@@ -190,14 +182,17 @@ impl Loop<'_> {
                         p.proposals.iter().map(|x| x.u.clone()).collect::<Vec<_>>(),
                     )
                 }) else {
-                    return Err(CliError::Input(format!(
-                        "{} has no round waiting for results; ask for one with --ask N --out {}",
-                        dir.display(),
-                        dir.display()
-                    )));
+                    let dir = self.folder.dir();
+                    return Err(DriverError::State {
+                        path: self.folder.path(STATE_FILE),
+                        why: format!(
+                            "no round is waiting for results; ask for one with --ask N --out {}",
+                            dir.display()
+                        ),
+                    });
                 };
                 let values = self.read_round(round, &points, saved.round_identity.as_deref())?;
-                state.tell(self.spec, &values).map_err(kriging_err)?;
+                state.tell(self.spec, &values)?;
                 self.save(&state, None)?;
                 self.next(state)
             }
@@ -205,33 +200,31 @@ impl Loop<'_> {
     }
 
     /// Asks the next round and writes it as a study, or ends the loop.
-    fn next(&self, mut state: KrigingState) -> Result<Option<Outcome>, CliError> {
-        let ask = state.ask(self.spec, self.freq).map_err(kriging_err)?;
+    fn next(&self, mut state: KrigingState) -> Result<Driven, DriverError> {
+        let ask = state.ask(self.spec, self.freq)?;
         match ask {
-            Ask::Stopped(stop) => {
+            Ask::Stopped(_) => {
                 self.save(&state, None)?;
-                if !self.quiet {
-                    eprintln!("  stopped: {}", stop.describe());
-                }
-                Ok(Some(state.outcome(self.spec, self.freq)))
+                Ok(Driven::Ended(state.outcome(self.spec, self.freq)))
             }
             Ask::Evaluate(points) => {
                 let round = state.pending.as_ref().map_or(0, |p| p.round);
                 let (file, identity) = self.write_round(round, &points)?;
                 self.save(&state, Some(identity))?;
-                let out = self.folder.dir().display();
-                println!(
-                    "round {round}: {} proposals written to {}; run them with `gearsweep run {}` (or `gearsweep slurm`), then `gearsweep optimize STUDY --tell {out}`",
-                    points.len(),
-                    file.display(),
-                    file.display(),
-                );
-                Ok(None)
+                Ok(Driven::Asked {
+                    round,
+                    proposals: points.len(),
+                    file,
+                })
             }
         }
     }
 
-    fn save(&self, state: &KrigingState, round_identity: Option<String>) -> Result<(), CliError> {
+    fn save(
+        &self,
+        state: &KrigingState,
+        round_identity: Option<String>,
+    ) -> Result<(), DriverError> {
         let saved = Saved {
             identity: self.identity.to_string(),
             batch: self.spec.kriging.batch,
@@ -242,24 +235,11 @@ impl Loop<'_> {
         Ok(self.folder.write(STATE_FILE, text.as_bytes())?)
     }
 
-    fn load(&self) -> Result<Saved, CliError> {
-        let path = self.folder.path(STATE_FILE);
-        let text = std::fs::read_to_string(&path).map_err(|e| {
-            CliError::Input(format!(
-                "cannot read {}: {e}; there is nothing to resume (start without --resume/--tell)",
-                path.display()
-            ))
-        })?;
-        let saved: Saved = serde_json::from_str(&text).map_err(|e| {
-            CliError::Input(format!("{} is not an optimiser state: {e}", path.display()))
-        })?;
-        if saved.identity != self.identity {
-            return Err(CliError::Input(format!(
-                "{} belongs to another study, or to this one before it was edited; start afresh with another --out",
-                path.display()
-            )));
-        }
-        Ok(saved)
+    fn load(&self) -> Result<Saved, DriverError> {
+        read_saved(self.folder, self.identity)?.ok_or_else(|| DriverError::State {
+            path: self.folder.path(STATE_FILE),
+            why: "there is none, so nothing to resume (start without --resume/--tell)".into(),
+        })
     }
 
     /// The keys a round's study lists, each once, in order (a tolerance is often on a design
@@ -293,16 +273,16 @@ impl Loop<'_> {
         &self,
         round: usize,
         points: &[Vec<f64>],
-    ) -> Result<(PathBuf, String), CliError> {
+    ) -> Result<(PathBuf, String), DriverError> {
         if !self.spec.discrete.iter().all(|d| !d.keys.is_empty()) {
-            return Err(CliError::Input(
+            return Err(DriverError::Setting(
                 "--ask writes designs as a study of listed key values, which a model choice is not; run the loop here (without --ask)".into(),
             ));
         }
         let designs = KrigingState::designs(self.spec, points);
         let keys = self.round_keys();
         let mut table: toml::Table = toml::from_str(self.study_text)
-            .map_err(|e| CliError::Input(format!("the study no longer parses: {e}")))?;
+            .map_err(|e| DriverError::Setting(format!("the study no longer parses: {e}")))?;
         for section in ["axis", "sampling", "optimize", "intervals"] {
             table.remove(section);
         }
@@ -355,29 +335,32 @@ impl Loop<'_> {
         round: usize,
         points: &[Vec<f64>],
         asked: Option<&str>,
-    ) -> Result<Vec<Option<f64>>, CliError> {
+    ) -> Result<Vec<Option<f64>>, DriverError> {
         let toml = self.folder.path(&format!("round-{round}.toml"));
         let file = StudyFile::load(&toml)?;
         if asked.is_some_and(|id| id != file.identity) {
-            return Err(CliError::Input(format!(
-                "{} is not the study --ask wrote for round {round} (it was edited since); its results cannot be told. Restore it, or start the loop afresh in another --out",
-                toml.display()
-            )));
+            return Err(DriverError::RoundEdited { path: toml, round });
         }
         let data = self.round_dir(round);
         let dataset = Dataset::open(&data, &file, ReadPolicy::Complete).map_err(|e| match e {
-            DatasetError::NotADataset { .. } | DatasetError::Incomplete { .. } => CliError::Input(format!(
-                "{e}; run round {round} with `gearsweep run {}` (or `gearsweep slurm` and `merge`) before --tell",
-                toml.display()
-            )),
+            DatasetError::NotADataset { .. } | DatasetError::Incomplete { .. } => {
+                DriverError::RoundNotRun {
+                    why: e.to_string(),
+                    round,
+                    study: toml.clone(),
+                }
+            }
             e => e.into(),
         })?;
         let designs = KrigingState::designs(self.spec, points);
         let expected = designs.len();
+        let not_the_round = |why: String| DriverError::NotTheRound {
+            dir: data.clone(),
+            why,
+        };
         if dataset.rows() != expected {
-            return Err(CliError::Input(format!(
-                "{}: {} rows, but round {round} asked for {expected} designs",
-                data.display(),
+            return Err(not_the_round(format!(
+                "{} rows, but round {round} asked for {expected} designs",
                 dataset.rows()
             )));
         }
@@ -393,17 +376,15 @@ impl Loop<'_> {
         for r in 0..dataset.rows() {
             let i = index[r].map_or(usize::MAX, |i| i as usize);
             let Some(design) = designs.get(i) else {
-                return Err(CliError::Input(format!(
-                    "{}: variant {i} is none of the round's {expected} designs",
-                    data.display()
+                return Err(not_the_round(format!(
+                    "variant {i} is none of the round's {expected} designs"
                 )));
             };
             for (k, column) in &keys {
                 let asked = k.value_key().get(design);
                 if column[r] != asked {
-                    return Err(CliError::Input(format!(
-                        "{}: variant {i} has {} = {}, but round {round} asked for {}; these results are not the round's",
-                        data.display(),
+                    return Err(not_the_round(format!(
+                        "variant {i} has {} = {}, but round {round} asked for {}",
                         k.value_key().name(),
                         column[r].map_or("nothing".into(), |v| format!("{v}")),
                         asked.map_or("nothing".into(), |v| format!("{v}")),
@@ -414,8 +395,4 @@ impl Loop<'_> {
         }
         Ok(values)
     }
-}
-
-fn kriging_err(e: gearsweep::optimize::kriging::KrigingError) -> CliError {
-    CliError::Input(format!("optimisation failed: {e}"))
 }

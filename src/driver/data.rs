@@ -1,4 +1,4 @@
-//! The datasets `gearsweep optimize` reads: the study's own runs as design rows, and for
+//! The datasets an optimisation reads: the study's own runs as design rows, and for
 //! `--compare DIR` a brute-force dataset over the same variables, whose best feasible row
 //! (checked against the same box, budgets and resonance margin) the answer is measured
 //! against.
@@ -7,13 +7,13 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use gearsweep::dataset::parts::f64_column;
-use gearsweep::dataset::{Dataset, ReadPolicy};
-use gearsweep::optimize::feasible::Constraints;
-use gearsweep::optimize::{DiscreteVariable, Level, OptimizeSpec};
-use gearsweep::study::Study;
+use crate::dataset::parts::f64_column;
+use crate::dataset::{Dataset, ReadPolicy};
+use crate::optimize::feasible::Constraints;
+use crate::optimize::{DiscreteVariable, Level, OptimizeSpec};
+use crate::study::Study;
 
-use super::CliError;
+use super::DriverError;
 
 /// The brute force's best feasible design.
 #[derive(Debug, Clone, Serialize)]
@@ -35,9 +35,13 @@ pub fn brute_force_best(
     spec: &OptimizeSpec,
     study: &Study,
     dir: &Path,
-) -> Result<BruteForce, CliError> {
+) -> Result<BruteForce, DriverError> {
     let what = format!("--compare {}", dir.display());
-    let (dataset, file) = Dataset::open_own(dir, ReadPolicy::Complete)?;
+    let (dataset, file) =
+        Dataset::open_own(dir, ReadPolicy::Complete).map_err(|source| DriverError::Compare {
+            what: what.clone(),
+            source,
+        })?;
     let other = &file.study;
     let differs = [
         (other.base != study.base, "base gearbox ([base])"),
@@ -50,11 +54,13 @@ pub fn brute_force_best(
             "analysis settings ([analysis])",
         ),
     ];
-    if let Some((_, what_differs)) = differs.iter().find(|d| d.0) {
-        return Err(CliError::Input(format!(
-            "{what}: its study '{}' has another {what_differs} than '{}'; a brute force is compared only over the same gearbox and settings",
-            other.name, study.name
-        )));
+    if let Some((_, differs)) = differs.iter().find(|d| d.0) {
+        return Err(DriverError::OtherGearbox {
+            what,
+            other: other.name.clone(),
+            study: study.name.clone(),
+            differs,
+        });
     }
     let (rows, variants) = design_rows(spec, &dataset, &what)?;
     let constraints = Constraints::of(spec);
@@ -65,9 +71,7 @@ pub fn brute_force_best(
         })
         .collect();
     let Some(best) = feasible.iter().min_by(|a, b| a.y.total_cmp(&b.y)) else {
-        return Err(CliError::Input(format!(
-            "{what}: no feasible row (in the box, within the budgets, clear of resonance); is it a study over the same variables?"
-        )));
+        return Err(DriverError::NoFeasibleRow { what });
     };
     Ok(BruteForce {
         dataset: dir.display().to_string(),
@@ -97,13 +101,12 @@ pub fn design_rows(
     spec: &OptimizeSpec,
     dataset: &Dataset,
     what: &str,
-) -> Result<(Vec<DesignRow>, usize), CliError> {
+) -> Result<(Vec<DesignRow>, usize), DriverError> {
     let df = dataset.variants();
     let col = |name: &str| {
-        f64_column(df, name).map_err(|why| {
-            CliError::Input(format!(
-                "{what}: {why}; was it written by this version of gearsweep run, over the same design variables and metric?"
-            ))
+        f64_column(df, name).map_err(|why| DriverError::Column {
+            what: what.to_string(),
+            why,
         })
     };
     let y = col(&spec.metric.column())?;
@@ -115,9 +118,14 @@ pub fn design_rows(
     let levels: Vec<Vec<Option<usize>>> = spec
         .discrete
         .iter()
-        .map(|d| discrete_levels(df, d).map_err(|why| CliError::Input(format!("{what}: {why}"))))
+        .map(|d| {
+            discrete_levels(df, d).map_err(|why| DriverError::Column {
+                what: what.to_string(),
+                why,
+            })
+        })
         .collect::<Result<_, _>>()?;
-    let f_n: Vec<Vec<Option<f64>>> = (1..=gearsweep::modal::MODE_COUNT)
+    let f_n: Vec<Vec<Option<f64>>> = (1..=crate::modal::MODE_COUNT)
         .map(|j| col(&format!("f_n{j}_hz")))
         .collect::<Result<_, _>>()?;
     let usable = dataset.usable()?.rows;
