@@ -18,7 +18,7 @@ use crate::transition::{PeriodMap, TransitionError};
 /// Iteration cap of the Schur and singular value decompositions of the monodromy matrix.
 pub const SCHUR_MAX_ITERATIONS: usize = 10_000;
 /// Tolerances of the one-period solves: with kv = 0 the largest multiplier matches the modal
-/// decay exp(-sigma T) to 1e-8 (tests/floquet.rs); each halving of rtol costs ~15 % more steps.
+/// decay exp(-sigma T) to 1e-8 (tests/suite/floquet.rs); each halving of rtol costs ~15 % more steps.
 pub const PERIOD_RTOL: f64 = 1e-7;
 pub const PERIOD_ATOL: f64 = 1e-10;
 /// A singular value of 1 - Phi below this fraction of the largest belongs to the rigid-body

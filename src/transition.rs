@@ -10,7 +10,7 @@
 //! replaces integrating the run: 100 s of the seed are 8,747 matrix-vector products.
 //!
 //! The accuracy is that of the one integration (its tolerances) plus the
-//! rounding of the products; tests/transition.rs checks it against RK45 runs.
+//! rounding of the products; tests/suite/transition.rs checks it against RK45 runs.
 
 use crate::model::{DofVector, Gearbox, State, StateMatrix, N_DOF, N_STATE};
 use crate::solver::{Dop853, Dop853Interpolant, OdeSystem, SolverStats, Stepper};
@@ -20,7 +20,7 @@ use crate::solver::{StepperOptions, Termination};
 /// rtol and atol: the error of Phi(T) is carried into every later period, amplified up to
 /// 1 / (1 - |mu|) (~14 for the seed's slowest mode). At 1e-2 the seed's spectrum lines and
 /// dynamic factors agree with an RK45 run at rtol 1e-10 as well as a full RK45 run at the
-/// run's rtol does (tests/transition.rs): the window's own integration sets the error.
+/// run's rtol does (tests/suite/transition.rs): the window's own integration sets the error.
 pub const RUN_TOLERANCE_FACTOR: f64 = 1e-2;
 /// Step limit of each column's integration.
 const MAX_STEPS: u64 = 1_000_000;

@@ -1,6 +1,6 @@
 //! Floquet multipliers and the periodic steady state against independent answers.
 
-mod common;
+use crate::common;
 
 use common::seed_with_kv;
 use gearsweep::floquet::{analyse, periodic_steady_state};

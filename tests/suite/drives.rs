@@ -1,6 +1,6 @@
 //! Speed-dependent drives and loads: the induction motor, the fan and the prescribed speed.
 
-mod common;
+use crate::common;
 
 use common::{assert_jacobian_matches_differences, disturbed_state};
 use gearsweep::model::{Dof, DriverModel, LoadModel, MeshPhase, ParamKey, Preset, TorqueProfile};

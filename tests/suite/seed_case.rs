@@ -1,7 +1,7 @@
 //! The seed gearbox end to end: energy balance of the simulated motion, RK45 against BDF, and
 //! what its steady spectrum contains.
 
-mod common;
+use crate::common;
 
 use std::ops::ControlFlow;
 

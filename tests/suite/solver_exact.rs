@@ -1,7 +1,7 @@
 //! Both solvers against the exact solution of the time-invariant gearbox (kv = 0), which is
 //! linear with constant coefficients and solved exactly by the matrix exponential.
 
-mod common;
+use crate::common;
 
 use std::ops::ControlFlow;
 

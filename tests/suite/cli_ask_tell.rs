@@ -1,7 +1,7 @@
 //! The Kriging loop a round at a time through studies (`optimize --ask N`, `gearsweep run`,
 //! `optimize --tell DIR`) against the same loop run here, `--resume`, and their bad input.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

@@ -2,7 +2,7 @@
 //! and (ignored here, run by `.ci/slurm-cluster` on a real one-node Slurm) a submitted job
 //! array whose merged dataset must equal a single-machine run.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

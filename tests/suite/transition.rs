@@ -1,6 +1,6 @@
 //! Exact propagation of the linear time-periodic model against direct integration.
 
-mod common;
+use crate::common;
 
 use common::seed_with_kv;
 use gearsweep::model::{ParamKey, Preset, State};

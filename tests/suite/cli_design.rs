@@ -1,6 +1,6 @@
 //! `gearsweep modes` and `gearsweep optimize` as a user meets them, and their bad input.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

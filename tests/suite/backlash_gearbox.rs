@@ -2,7 +2,7 @@
 //! Jacobian is exact on every piece, nonlinear shooting reproduces a long time integration,
 //! and variant ids keep their values.
 
-mod common;
+use crate::common;
 
 use common::assert_jacobian_matches_differences;
 use gearsweep::model::{

@@ -3,7 +3,7 @@
 //! contact and speed-response columns; and the optimiser's range metric refused without a
 //! speed response.
 
-mod common;
+use crate::common;
 
 use common::dataset::read;
 use common::gearsweep;

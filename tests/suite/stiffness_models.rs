@@ -1,7 +1,7 @@
 //! The contact-length mesh stiffness (exact and as its Fourier series), the involute geometry
 //! it rests on, and the ISO 6336-1 mean stiffness, against independent answers.
 
-mod common;
+use crate::common;
 
 use gearsweep::model::{
     contact_length_coefficient, inverse_involute, involute, iso_stiffness, MeshPhase, MeshShape,

@@ -5,7 +5,7 @@
 //! Each test runs the binary; `GEARSWEEP_BIN` may name another build (an older one, to see a
 //! test fail before its fix).
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};

@@ -1,6 +1,6 @@
 //! `gearsweep run`, `--resume`, `--shard` and `merge`, read back with Polars.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -1,7 +1,7 @@
 //! The model against hand-computed values from the seed paper's Table 1, and its assembled
 //! matrices against its term-by-term equations (5)-(10).
 
-mod common;
+use crate::common;
 
 use common::{assert_jacobian_matches_differences, disturbed_state, seed_with_kv};
 use gearsweep::model::{CharacteristicFrequencies, ParamKey, Preset, N_DOF};

@@ -1,7 +1,7 @@
 //! Measured orders of accuracy: Dormand-Prince 5(4) with fixed steps, its embedded error
 //! estimate, and each BDF/NDF formula of order 1 to 5 started from an exact history.
 
-mod common;
+use crate::common;
 
 use common::{disturbed_state, seed_with_kv, ExactLti};
 use gearsweep::model::{Gearbox, State};

@@ -1,7 +1,7 @@
 //! Modal analysis against independent answers: Holzer's transfer method for the natural
 //! frequencies and shapes, and the quadratic eigenproblem for the damped modes.
 
-mod common;
+use crate::common;
 
 use nalgebra::{Complex, DMatrix};
 

@@ -1,7 +1,7 @@
 //! Gear errors: which frequencies they put into the response, how much, and the exact
 //! Jacobian they change.
 
-mod common;
+use crate::common;
 
 use common::{assert_jacobian_matches_differences, disturbed_state};
 use gearsweep::model::{MeshPhase, ParamKey, Preset, ToothedGear};

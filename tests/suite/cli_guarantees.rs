@@ -3,7 +3,7 @@
 //! and wrote folders their own way. Each test runs the binary; `GEARSWEEP_BIN` may name an
 //! older build, to see a test fail before its fix.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};

@@ -1,7 +1,7 @@
 //! The Campbell diagram against the model's own frequencies, and its parametric crossings
 //! against Floquet analysis; the periodic steady state as a sweep metric against integration.
 
-mod common;
+use crate::common;
 
 use common::seed_with_kv;
 use gearsweep::campbell::{campbell, CrossingKind, ExcitationOrders, SpeedRange};

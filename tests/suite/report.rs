@@ -2,7 +2,7 @@
 //! counts those of the dataset, a heat map, the base modes), the optimisation section when
 //! an optimisation sits beside the dataset, and bad input.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

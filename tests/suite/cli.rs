@@ -1,6 +1,6 @@
 //! The command line as a user meets it: `simulate --json`, `--out`, and bad input.
 
-mod common;
+use crate::common;
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};

@@ -1,7 +1,5 @@
 //! Surrogates, QPs, resonance bands and the closed loop against answers known independently.
 
-mod common;
-
 use nalgebra::{DMatrix, DVector};
 
 use gearsweep::campbell::{resonance_free_bands, resonance_margin, Excitation, SpeedRange};

@@ -2,7 +2,7 @@
 //! one short run of each peer against gearsweep on the spectrum lines f_m1, f_m2, 2 f_m2.
 //! Skipped, with a message, where Python or numba is not installed (CI has neither).
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 
