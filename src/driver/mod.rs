@@ -182,7 +182,7 @@ impl<'a> Optimisation<'a> {
                     folder: &self.folder,
                 };
                 match driver.drive(&self.drive, samples, study.seed, &mut evaluate)? {
-                    Driven::Ended(outcome) => outcome,
+                    Driven::Ended(outcome) => *outcome,
                     Driven::Asked {
                         round,
                         proposals,

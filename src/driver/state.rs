@@ -122,7 +122,7 @@ impl Drive {
 /// How a drive ended.
 pub enum Driven {
     /// The loop has its answer.
-    Ended(Outcome),
+    Ended(Box<Outcome>),
     /// Round `round`'s proposals were written as the study `file`, to be run by the user.
     Asked {
         round: usize,
@@ -164,7 +164,7 @@ impl Loop<'_> {
                 })?;
                 saved?;
                 let _ = stop;
-                Ok(Driven::Ended(state.outcome(self.spec, self.freq)))
+                Ok(Driven::Ended(Box::new(state.outcome(self.spec, self.freq))))
             }
             Drive::Ask(_) => {
                 let state = match self.folder.has(STATE_FILE) {
@@ -205,7 +205,7 @@ impl Loop<'_> {
         match ask {
             Ask::Stopped(_) => {
                 self.save(&state, None)?;
-                Ok(Driven::Ended(state.outcome(self.spec, self.freq)))
+                Ok(Driven::Ended(Box::new(state.outcome(self.spec, self.freq))))
             }
             Ask::Evaluate(points) => {
                 let round = state.pending.as_ref().map_or(0, |p| p.round);
