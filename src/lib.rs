@@ -2,36 +2,37 @@
 //! "a six DOF dynamic model of a two-stage gearbox" (MATEC Web of Conferences 347, 00030,
 //! 2021), called "the seed" throughout.
 //!
-//! The numerical core does no I/O; [`dataset`] and [`runner`], on top of it, read and write
-//! studies and datasets. Its layers, bottom to top (a module
-//! uses only those below it; `docs/architecture.md` draws them):
+//! The numerical core (up to [`variant_run`]) does no I/O; [`dataset`], [`runner`] and
+//! [`driver`], on top of it, read and write studies, datasets and outputs. The layers, bottom
+//! to top, as `tests/suite/architecture.rs` checks them (a module uses only those below it;
+//! `docs/architecture.md` draws them):
 //! - [`util`]: hashing, random-access sampling, spelling suggestions, named enums;
-//! - [`solver`]: RK45, DOP853 and BDF steppers with dense output, a sampling driver, and switch location
-//!   for piecewise fields;
+//! - [`solver`]: RK45, DOP853 and BDF steppers with dense output, a sampling driver, and
+//!   switch location for piecewise fields;
 //! - [`orbit`]: periodic orbits of piecewise time-periodic systems by shooting, their Floquet
 //!   multipliers, pseudo-arclength continuation with bifurcations;
-//! - [`spectrum`]: amplitude spectra, peaks and their labels;
 //! - [`model`]: parameter keys and model policies declared once, the validated six-DOF model,
 //!   characteristic frequencies;
-//! - [`modal`], [`floquet`], [`campbell`]: modes with their strain-energy shares and MAC
-//!   tracking, Floquet multipliers and the periodic steady state, Campbell diagrams and
-//!   (critical) resonance margins;
-//! - [`intervals`]: exact safe intervals of a stiffness or inertia over a speed range;
-//! - [`transition`]: the one-period transition map of the linear time-periodic model (exact
-//!   propagation);
+//! - [`spectrum`], [`modal`], [`transition`]: amplitude spectra, peaks and their labels; modes
+//!   with their strain-energy shares and MAC tracking; the one-period transition map of the
+//!   linear time-periodic model (exact propagation);
 //! - [`simulation`]: one run from settings to report;
+//! - [`floquet`], [`campbell`]: Floquet multipliers and the periodic steady state, Campbell
+//!   diagrams and (critical) resonance margins;
+//! - [`intervals`]: exact safe intervals of a stiffness or inertia over a speed range;
 //! - [`nonlinear`]: the gearbox with backlash: its coexisting periodic orbits, the speed
 //!   response by continuation and by run-up and run-down;
 //! - [`row`]: the row of metrics a variant produces and the dataset's columns;
-//! - [`optimize`]: quadratic surrogates and constrained optimisation with Clarabel;
-//! - [`sensitivity`]: the Saltelli design and Sobol indices with bootstrap intervals;
+//! - [`optimize`], [`sensitivity`]: surrogates, Kriging and constrained optimisation with
+//!   Clarabel; the Saltelli and Morris designs, Sobol indices and elementary effects;
 //! - [`study`]: study files validated into typed studies, variants drawn lazily by index;
-//! - [`sweep`]: one variant of a study run and reduced to its row;
+//! - [`variant_run`]: one variant of a study run and reduced to its row;
 //! - [`dataset`]: the one layer that touches files: study files and their identity, the
 //!   output-folder policy, datasets written and read with their guarantees, shards, merge;
 //! - [`runner`]: a study's variants across threads into a dataset or memory;
 //! - [`driver`]: a study's optimisation from its dataset to its answer: the true model, the
-//!   saved state, ask/tell rounds checked against their own study and proposals.
+//!   saved state, ask/tell rounds checked against their own study and proposals;
+//! - [`error`]: [`Error`], every module's error gathered.
 //!
 //! The `gearsweep` binary (arguments, messages, exit codes, plots) sits on top.
 //!
@@ -69,8 +70,8 @@ pub mod simulation;
 pub mod solver;
 pub mod spectrum;
 pub mod study;
-pub mod sweep;
 pub mod transition;
 pub mod util;
+pub mod variant_run;
 
 pub use error::{Error, ModalError, ParamError, SettingsError, UnknownName};

@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use crate::dataset::{DatasetError, DatasetWriter};
 use crate::row::VariantResult;
 use crate::study::Study;
-use crate::sweep::run_variant;
+use crate::variant_run::run_variant;
 
 /// Where the results of a run go.
 pub trait Sink {

@@ -62,6 +62,8 @@ pub fn mesh_hz_per_rpm(gearbox: &Gearbox) -> [f64; 2] {
 /// |f_n - f| / f to the nearer end. At a single speed, |f_n - f| / f.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ResonanceMargin {
+    /// Infinite when no mode counts; JSON has no infinity, so it is written "inf".
+    #[serde(serialize_with = "crate::util::json_float::serialize")]
     pub margin: f64,
     /// The mode (1-based, 0 when no mode counts) and the excitation order it is to.
     pub mode: usize,

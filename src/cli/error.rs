@@ -13,6 +13,9 @@ pub enum CliError {
     /// The run ended early; its report was still printed or written.
     #[error("the run ended with status '{}': {reason}", status.name())]
     RunFailed { status: RunStatus, reason: String },
+    /// The computation ran and found no answer (no periodic orbit to continue).
+    #[error("{0}")]
+    NoAnswer(String),
     /// Writing output failed.
     #[error("{context}: {source}")]
     Io {
@@ -52,7 +55,7 @@ impl CliError {
     pub fn exit_code(&self) -> i32 {
         match self {
             CliError::Input(_) => 2,
-            CliError::RunFailed { .. } => 3,
+            CliError::RunFailed { .. } | CliError::NoAnswer(_) => 3,
             CliError::Io { .. } | CliError::Internal(_) => 1,
         }
     }

@@ -16,6 +16,16 @@ pub fn run(args: &IntervalsArgs) -> Result<(), CliError> {
     check_settings(args)?;
     let keys = parse_keys(&args.vary)?;
     let ranges = parse_ranges(&args.range, &keys)?;
+    if let Some((i, _)) = ranges
+        .iter()
+        .enumerate()
+        .find(|(i, (k, _))| ranges[..*i].iter().any(|(o, _)| o == k))
+    {
+        return Err(CliError::Input(format!(
+            "--range {} is given twice; give each key one range",
+            ranges[i].0.name()
+        )));
+    }
     let out = args
         .out
         .as_deref()

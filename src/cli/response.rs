@@ -59,6 +59,8 @@ pub fn run(args: &ResponseArgs) -> Result<(), CliError> {
         ResponseError::Invalid { .. } | ResponseError::NotPeriodic(_) => {
             CliError::Input(e.to_string())
         }
+        // The computation ran and found nothing: the run's own failure, exit 3.
+        ResponseError::NoStartOrbit { .. } => CliError::NoAnswer(e.to_string()),
         other => CliError::Internal(other.to_string()),
     })?;
     let body = serde_json::to_string_pretty(&response).expect("serialisable");
@@ -102,7 +104,7 @@ fn print_summary(preset: &Preset, r: &SpeedResponse) {
     );
     let unstable = r.branch.iter().filter(|p| !p.stable).count();
     println!(
-        "continuation: {} orbits ({} unstable), ended {:?}",
+        "continuation: {} orbits ({} unstable), ended: {}",
         r.branch.len(),
         unstable,
         r.branch_end
@@ -116,7 +118,7 @@ fn print_summary(preset: &Preset, r: &SpeedResponse) {
     );
     for s in [&r.run_up, &r.run_down].into_iter().flatten() {
         println!(
-            "run-{} over {:.0} s: largest jump {:+.3} in dynamic factor at {:.1} rpm{}",
+            "run-{} over {} s: largest jump {:+.3} in dynamic factor at {:.1} rpm{}",
             s.direction,
             s.duration_s,
             s.jump_size,

@@ -112,6 +112,16 @@ pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
                 .join("+")
         })
         .collect();
+    let twice = args
+        .metric
+        .iter()
+        .enumerate()
+        .find(|(i, m)| args.metric[..*i].contains(m));
+    if let Some((_, m)) = twice {
+        return Err(CliError::Input(format!(
+            "--metric {m} is given twice; name each metric once"
+        )));
+    }
     let requested: Vec<String> = if args.metric.is_empty() {
         DEFAULT_METRICS.map(String::from).to_vec()
     } else {

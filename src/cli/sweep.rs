@@ -12,7 +12,7 @@ use gearsweep::dataset::{
 };
 use gearsweep::runner::{run_study, Observer};
 use gearsweep::study::{AxisDomain, Sampling, Study};
-use gearsweep::sweep::run_variant;
+use gearsweep::variant_run::run_variant;
 
 use super::{CliError, RunArgs};
 

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use crate::model::ParamKey;
 use crate::row::VariantResult;
-use crate::sweep::characteristic_names;
+use crate::variant_run::characteristic_names;
 
 use super::atomic::remove_partials;
 use super::folder::{check_folder, OutputFolder, OutputKind};

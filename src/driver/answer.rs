@@ -7,7 +7,7 @@ use serde_json::json;
 use crate::dataset::parts::polars_err;
 use crate::dataset::DatasetError;
 use crate::floquet;
-use crate::optimize::{OptimizeSpec, Outcome};
+use crate::optimize::{Level, OptimizeSpec, Outcome};
 use crate::row::VariantRow;
 use crate::study::Study;
 
@@ -78,8 +78,8 @@ pub fn optimum_json(
         "resonance": spec.resonance,
         "resonance_free_bands_hz": o.bands,
         "recommended": o.best.as_ref().map(|b| json!({
-            "design": spec.variables.iter().zip(&b.values).map(|(v, x)| (v.key.name(), json!(x)))
-                .chain(spec.discrete.iter().zip(&b.levels).map(|(d, l)| (d.name.clone(), json!(l))))
+            "design": design_json(spec, b),
+            "levels": spec.discrete.iter().zip(&b.levels).map(|(d, l)| (d.name.clone(), json!(l)))
                 .collect::<serde_json::Map<_, _>>(),
             "cost": b.cost,
             "quantile_estimate": b.estimate,
@@ -248,4 +248,29 @@ pub fn comparison_json(b: &BruteForce, outcome: &Outcome, study_runs: usize) -> 
         "study_runs": study_runs,
         "loop_evaluations": outcome.evaluations,
     })
+}
+
+/// A design as each key with its number: the continuous variables, then every key of each
+/// discrete level (a coupled tooth pair gives both counts); a model choice by its value.
+fn design_json(spec: &OptimizeSpec, b: &crate::optimize::CandidateReport) -> serde_json::Value {
+    let mut design: serde_json::Map<String, serde_json::Value> = spec
+        .variables
+        .iter()
+        .zip(&b.values)
+        .map(|(v, x)| (v.key.name(), json!(x)))
+        .collect();
+    let nc = spec.variables.len();
+    for (j, d) in spec.discrete.iter().enumerate() {
+        match &d.levels[d.level_of(b.u[nc + j])] {
+            Level::Values(values) => {
+                for (k, v) in d.keys.iter().zip(values) {
+                    design.insert(k.name(), json!(v));
+                }
+            }
+            Level::Model(choice) => {
+                design.insert(choice.policy().name().to_string(), json!(choice.value()));
+            }
+        }
+    }
+    serde_json::Value::Object(design)
 }

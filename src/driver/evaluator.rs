@@ -11,7 +11,7 @@ use crate::model::GearboxParams;
 use crate::optimize::OptimizeSpec;
 use crate::row::{RowStatus, VariantRow};
 use crate::study::{Study, VariantId};
-use crate::sweep::run_params;
+use crate::variant_run::run_params;
 
 /// Variant indices of the loop's own evaluations start here, far above any study's.
 pub const LOOP_INDEX_BASE: u64 = 1 << 48;

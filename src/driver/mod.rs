@@ -26,7 +26,7 @@ use crate::model::GearboxParams;
 use crate::optimize::{optimise, OptimizeSpec, Outcome, Sample, SurrogateKind};
 use crate::row::VariantRow;
 use crate::study::VariantId;
-use crate::sweep::run_params;
+use crate::variant_run::run_params;
 
 pub use data::BruteForce;
 pub use error::DriverError;

@@ -21,7 +21,7 @@ const LAYERS: &[&[&str]] = &[
     &["row"],
     &["optimize", "sensitivity"],
     &["study"],
-    &["sweep"],
+    &["variant_run"],
     &["dataset"],
     &["runner"],
     &["driver"],
@@ -395,12 +395,12 @@ fn the_reader_sees_a_known_cycle_and_a_known_arrow() {
     .collect();
     assert_eq!(cycles(&edges), vec![vec!["a".to_string(), "b".to_string()]]);
     let (_, edges) = library();
-    let sweep = edges
-        .get(&vec!["sweep".to_string()])
-        .expect("sweep.rs is read");
+    let variant_run = edges
+        .get(&vec!["variant_run".to_string()])
+        .expect("variant_run.rs is read");
     assert!(
-        sweep.contains(&vec!["study".to_string()]),
-        "sweep uses study: {sweep:?}"
+        variant_run.contains(&vec!["study".to_string()]),
+        "variant_run uses study: {variant_run:?}"
     );
     let keys = edges
         .get(&vec!["model".to_string(), "keys".to_string()])

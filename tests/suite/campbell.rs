@@ -10,7 +10,7 @@ use gearsweep::modal;
 use gearsweep::model::{CharacteristicFrequencies, ParamKey, Preset};
 use gearsweep::row::{RowStatus, SteadyState};
 use gearsweep::study::parse_study;
-use gearsweep::sweep::run_variant;
+use gearsweep::variant_run::run_variant;
 
 #[test]
 fn crossing_speeds_put_the_harmonic_on_the_mode() {

@@ -452,3 +452,17 @@ fn intervals_refuse_an_alias_beside_its_own_mesh() {
         "overlaps",
     );
 }
+
+#[test]
+fn a_setting_given_twice_is_refused_not_silently_dropped() {
+    let o = gearsweep(&[
+        "intervals",
+        "--vary",
+        "mesh1.stiffness",
+        "--range",
+        "mesh1.stiffness=1e6:2e7",
+        "--range",
+        "mesh1.stiffness=2e6:3e7",
+    ]);
+    refused(&o, "given twice");
+}

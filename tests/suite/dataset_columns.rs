@@ -7,7 +7,7 @@
 
 use gearsweep::row::{amplitude_names, variant_columns, ColumnValues};
 use gearsweep::study::parse_study;
-use gearsweep::sweep::run_variant;
+use gearsweep::variant_run::run_variant;
 
 /// (column, type) in dataset order, for the default 5 mesh harmonics.
 const COLUMNS: &[(&str, &str)] = &[

@@ -144,7 +144,7 @@ fn margins(extra: &str) -> gearsweep::row::VariantRow {
          [simulation]\nt_end = 0.5\n[analysis]\nspeed_range_rpm = [1296.0, 1298.0]\n{extra}"
     );
     let study = gearsweep::study::parse_study(&text).unwrap();
-    gearsweep::sweep::run_variant(&study, 0).row
+    gearsweep::variant_run::run_variant(&study, 0).row
 }
 
 #[test]

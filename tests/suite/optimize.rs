@@ -10,7 +10,7 @@ use gearsweep::optimize::surrogate::{fit_quadratic, fit_quality, Convexity, FitE
 use gearsweep::optimize::{optimise, Sample};
 use gearsweep::simulation::{simulate, SimulationOptions};
 use gearsweep::study::parse_study;
-use gearsweep::sweep::{run_params, run_variant};
+use gearsweep::variant_run::{run_params, run_variant};
 
 /// A scattered, reproducible design of n points in [-1, 1]^d.
 fn points(n: usize, d: usize) -> Vec<Vec<f64>> {

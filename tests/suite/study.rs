@@ -3,8 +3,8 @@
 
 use gearsweep::model::ParamKey;
 use gearsweep::study::{parse_study, Sampling};
-use gearsweep::sweep::characteristic_names;
 use gearsweep::util::sampling::{latin_hypercube, permute, sobol};
+use gearsweep::variant_run::characteristic_names;
 
 const GRID: &str = r#"
 [study]
