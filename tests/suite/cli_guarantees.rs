@@ -466,3 +466,72 @@ fn a_setting_given_twice_is_refused_not_silently_dropped() {
     ]);
     refused(&o, "given twice");
 }
+
+#[test]
+fn an_infinite_margin_is_written_as_a_number_json_can_read_back() {
+    // No mode carries all of its strain energy in the meshes: no mode counts, the margin is
+    // infinite (JSON's null said nothing of that).
+    let o = gearsweep(&["modes", "--json", "--critical-energy", "1"]);
+    ok(&o);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        v["critical_margin"]["margin"], "inf",
+        "{}",
+        v["critical_margin"]
+    );
+}
+
+#[test]
+fn optimum_json_gives_each_key_of_a_tooth_pair_its_number() {
+    let dir = scratch("pair");
+    let text = format!(
+        r#"
+[study]
+name = "pair"
+seed = 5
+[[axis]]
+keys = ["teeth.pinion1", "teeth.gear1"]
+values = [[32, 80], [40, 100]]
+[[axis]]
+key = "mesh.stiffness"
+from = 2.31e6
+to = 9.24e6
+[sampling]
+method = "lhs"
+samples = 16
+[analysis]
+steady_state = "periodic"
+speed_range_rpm = [790.0, 850.0]
+[optimize]
+metric = "dynamic_factor_max"
+surrogate = "kriging"
+batch = 2
+max_evaluations = 2
+resonance_margin = 0.02
+harmonics = 3
+[output]
+dir = "{}"
+"#,
+        dir.join("data").display()
+    );
+    let s = dir.join("pair.toml");
+    std::fs::write(&s, text).unwrap();
+    ok(&gearsweep(&["run", s.to_str().unwrap(), "--quiet"]));
+    ok(&gearsweep(&["optimize", s.to_str().unwrap(), "--quiet"]));
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("data/optimize/optimum.json")).unwrap())
+            .unwrap();
+    let design = &v["recommended"]["design"];
+    let (p, g) = (
+        design["teeth.pinion1"].as_f64(),
+        design["teeth.gear1"].as_f64(),
+    );
+    assert!(
+        matches!((p, g), (Some(32.0), Some(80.0)) | (Some(40.0), Some(100.0))),
+        "{design}"
+    );
+    let label = v["recommended"]["levels"]["teeth.pinion1+teeth.gear1"]
+        .as_str()
+        .unwrap();
+    assert_eq!(label, format!("{}/{}", p.unwrap(), g.unwrap()));
+}
