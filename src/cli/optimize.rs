@@ -105,7 +105,14 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
             opt.out().join("optimum.json").display()
         );
     }
-    Ok(())
+    match (&outcome.best, &answer.best_row) {
+        (Some(_), Some(_)) => Ok(()),
+        // Written, but there is no design to recommend: the optimisation's own failure.
+        _ => Err(CliError::NoAnswer(format!(
+            "no feasible design completed a true run ({}); widen the box, lower resonance_margin or raise the budget",
+            outcome.stop.map_or("the loop ended", StopReason::describe)
+        ))),
+    }
 }
 
 /// "margin M over A-B rpm from ORDERS; modes held to it (...): 1, 2"

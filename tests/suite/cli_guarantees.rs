@@ -145,7 +145,9 @@ fn no_feasible_candidate_ends_without_a_hang_or_a_panic() {
         &["optimize", s.to_str().unwrap(), "--quiet"],
         Duration::from_secs(300),
     );
-    assert_ne!(o.status.code(), Some(101), "{}", stderr(&o));
+    // Written, but no design to recommend: the optimisation's own failure, exit 3.
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no feasible design"), "{}", stderr(&o));
     let out = dir.join("data/optimize");
     assert!(out.join("optimum.json").exists(), "{}", stderr(&o));
     assert!(std::fs::metadata(out.join("parity.png")).unwrap().len() > 1000);
