@@ -165,21 +165,44 @@ pub fn contact_orbits(
             }
         };
         found.rhs_evals += orbit.stats.rhs_evals;
-        let again = found.orbits.iter().position(|o| {
+        let near = |o: &ContactOrbit| {
             let x = State::from_column_slice(&o.steady.initial_state);
             crate::orbit::scaled_rms(&(x - orbit.x0), &scale) < SAME_ORBIT
+        };
+        let sampled = match found.orbits.iter().position(near) {
+            Some(i) => Err(i),
+            None => Ok(sample_orbit(
+                gearbox,
+                &orbit.x0,
+                orbit.period,
+                samples_per_period,
+                signal,
+            )?),
+        };
+        // Starts apart in state can still be one motion (a rigid rotation of the whole train
+        // moves every angle and changes no force): the orbits are compared by what they do.
+        let sampled = sampled.and_then(|(steady, contact)| {
+            match found
+                .orbits
+                .iter()
+                .position(|o| same_motion(&o.steady, &steady))
+            {
+                Some(i) => Err(i),
+                None => Ok((steady, contact)),
+            }
         });
-        if let Some(i) = again {
-            found.attempts.push(StartAttempt {
-                start,
-                status: ShootingStatus::Converged,
-                residuals: orbit.residuals,
-                note: format!("the orbit found from the {} start", found.orbits[i].start),
-            });
-            continue;
-        }
-        let (steady, contact) =
-            sample_orbit(gearbox, &orbit.x0, orbit.period, samples_per_period, signal)?;
+        let (steady, contact) = match sampled {
+            Ok(s) => s,
+            Err(i) => {
+                found.attempts.push(StartAttempt {
+                    start,
+                    status: ShootingStatus::Converged,
+                    residuals: orbit.residuals,
+                    note: format!("the orbit found from the {} start", found.orbits[i].start),
+                });
+                continue;
+            }
+        };
         found.rhs_evals += steady.rhs_evals;
         found.orbits.push(ContactOrbit {
             start,
@@ -191,6 +214,22 @@ pub fn contact_orbits(
         });
     }
     Ok(found)
+}
+
+/// Whether two sampled orbits are one motion: their mesh-force extremes and the harmonics of
+/// their signal agree to [`SAME_ORBIT`] of each quantity's size.
+fn same_motion(a: &PeriodicSteadyState, b: &PeriodicSteadyState) -> bool {
+    let close = |x: &[f64], y: &[f64]| {
+        let size = x.iter().chain(y).fold(0.0f64, |m, v| m.max(v.abs()));
+        x.len() == y.len()
+            && x.iter()
+                .zip(y)
+                .all(|(p, q)| (p - q).abs() <= SAME_ORBIT * size.max(f64::MIN_POSITIVE))
+    };
+    (a.period_s - b.period_s).abs() <= SAME_ORBIT * a.period_s
+        && close(&a.mesh_force_max, &b.mesh_force_max)
+        && close(&a.mesh_force_min, &b.mesh_force_min)
+        && close(&a.signal_harmonics, &b.signal_harmonics)
 }
 
 /// One period from `x0` sampled evenly `samples` times: harmonics of `signal`, mesh forces,

@@ -537,3 +537,22 @@ dir = "{}"
         .unwrap();
     assert_eq!(label, format!("{}/{}", p.unwrap(), g.unwrap()));
 }
+
+#[test]
+fn one_motion_found_from_two_starts_is_one_orbit() {
+    // Backlash too small to open: the teeth never part, so there is one periodic motion,
+    // whichever start Newton came from (a rigid rotation of the train separates the starts).
+    let o = gearsweep(&[
+        "simulate",
+        "--set",
+        "mesh.backlash=1e-12",
+        "--orbits",
+        "--t-end",
+        "0.5",
+        "--json",
+    ]);
+    ok(&o);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let orbits = v["periodic_orbits"]["orbits"].as_array().unwrap();
+    assert_eq!(orbits.len(), 1, "{}", v["periodic_orbits"]["attempts"]);
+}
