@@ -150,19 +150,30 @@ fn describe_optimize(opt: &gearsweep::optimize::OptimizeSpec) -> String {
         .variables
         .iter()
         .map(|v| format!("{} [{}, {}]", v.key, v.min, v.max))
+        .chain(opt.discrete.iter().map(|d| {
+            let levels: Vec<String> = (0..d.levels.len()).map(|i| d.label(i)).collect();
+            format!("{} {{{}}}", d.name, levels.join(", "))
+        }))
         .collect();
+    let search = match opt.surrogate {
+        gearsweep::optimize::SurrogateKind::Kriging => format!(
+            "Kriging EGO, batches of {}, up to {} evaluations, EI tolerance {:e}",
+            opt.kriging.batch, opt.kriging.max_evaluations, opt.kriging.ei_tolerance
+        ),
+        gearsweep::optimize::SurrogateKind::Quadratic => format!(
+            "quadratic {:?} fit of {:?}, up to {} rounds",
+            opt.convexity, opt.transform, opt.max_rounds
+        ),
+    };
     format!(
-        "minimise {} over {}; {:?} fit of {:?}; margin {} from {} over {}-{} rpm; {} constraint(s); up to {} rounds",
+        "minimise {} over {}; {search}; margin {} from {} over {}-{} rpm; {} constraint(s)",
         opt.metric.column(),
         vars.join(", "),
-        opt.convexity,
-        opt.transform,
         opt.resonance.margin,
         opt.resonance.orders.describe(),
         opt.resonance.range.min_rpm,
         opt.resonance.range.max_rpm,
         opt.constraints.len(),
-        opt.max_rounds
     )
 }
 

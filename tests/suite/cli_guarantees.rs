@@ -556,3 +556,15 @@ fn one_motion_found_from_two_starts_is_one_orbit() {
     let orbits = v["periodic_orbits"]["orbits"].as_array().unwrap();
     assert_eq!(orbits.len(), 1, "{}", v["periodic_orbits"]["attempts"]);
 }
+
+#[test]
+fn check_describes_a_kriging_study_with_its_own_settings_and_discrete_variables() {
+    let study = format!("{}/studies/optimize-teeth.toml", env!("CARGO_MANIFEST_DIR"));
+    let o = gearsweep(&["check", &study]);
+    ok(&o);
+    let text = String::from_utf8_lossy(&o.stdout);
+    let line = text.lines().find(|l| l.starts_with("optimize:")).unwrap();
+    assert!(line.contains("Kriging EGO, batches of 4"), "{line}");
+    assert!(line.contains("teeth.pinion1+teeth.gear1 {24/60"), "{line}");
+    assert!(!line.contains("fit of"), "{line}");
+}
