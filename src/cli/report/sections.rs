@@ -9,7 +9,7 @@ use gearsweep::study::Sampling;
 use super::super::charts::{plot_campbell, ModeWeights};
 use super::super::CliError;
 use super::data::Data;
-use super::page::Page;
+use super::page::{self, Page};
 use super::svg::{self, Heat, Outcome};
 
 /// Points all the scatters of a page draw together (each draws at most
@@ -51,7 +51,8 @@ pub fn study(page: &mut Page, d: &Data) {
     ));
     if let Completeness::Incomplete { done, expected, .. } = d.dataset.completeness() {
         page.raw(&format!(
-            "<p class=\"warning\"><strong>This dataset is incomplete: {done} of {expected} variants.</strong> Every figure and table below shows only the variants written so far.</p>"
+            "<p class=\"warning\"><strong>This dataset is incomplete: {done} of {expected} variants.</strong> Every figure and table below shows only the variants written so far; finish it with <code>gearsweep run STUDY --resume --out {}</code> and report it again.</p>",
+            page::escape(&d.dir.display().to_string())
         ));
     }
     page.heading(2, "Design and sampling");
