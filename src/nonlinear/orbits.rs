@@ -169,31 +169,49 @@ pub fn contact_orbits(
             let x = State::from_column_slice(&o.steady.initial_state);
             crate::orbit::scaled_rms(&(x - orbit.x0), &scale) < SAME_ORBIT
         };
-        let sampled = match found.orbits.iter().position(near) {
-            Some(i) => Err(i),
-            None => Ok(sample_orbit(
-                gearbox,
-                &orbit.x0,
-                orbit.period,
-                samples_per_period,
-                signal,
-            )?),
-        };
+        let sample = || sample_orbit(gearbox, &orbit.x0, orbit.period, samples_per_period, signal);
         // Starts apart in state can still be one motion (a rigid rotation of the whole train
         // moves every angle and changes no force): the orbits are compared by what they do.
-        let sampled = sampled.and_then(|(steady, contact)| {
-            match found
-                .orbits
-                .iter()
-                .position(|o| same_motion(&o.steady, &steady))
-            {
-                Some(i) => Err(i),
-                None => Ok((steady, contact)),
+        let (same, sampled) = match found.orbits.iter().position(near) {
+            Some(i) => (Some(i), None),
+            None => {
+                let (steady, contact) = sample()?;
+                let i = found
+                    .orbits
+                    .iter()
+                    .position(|o| same_motion(&o.steady, &steady));
+                (i, Some((steady, contact)))
             }
-        });
-        let (steady, contact) = match sampled {
-            Ok(s) => s,
-            Err(i) => {
+        };
+        let (steady, contact) = match (same, sampled) {
+            (None, Some(s)) => s,
+            // The run from rest's own start is the one kept: the row and the speed response
+            // start from it.
+            (Some(i), s) if start == OrbitStart::Static => {
+                let (steady, contact) = match s {
+                    Some(s) => s,
+                    None => sample()?,
+                };
+                found.rhs_evals += steady.rhs_evals;
+                let kept = ContactOrbit {
+                    start,
+                    steady,
+                    contact,
+                    multipliers: orbit.multipliers,
+                    residuals: orbit.residuals,
+                    events_per_period: orbit.events_per_period,
+                };
+                let old = std::mem::replace(&mut found.orbits[i], kept);
+                found.attempts.push(StartAttempt {
+                    start: old.start,
+                    status: ShootingStatus::Converged,
+                    residuals: old.residuals,
+                    note: format!("the orbit found from the {start} start"),
+                });
+                continue;
+            }
+            (Some(i), s) => {
+                found.rhs_evals += s.map_or(0, |(steady, _)| steady.rhs_evals);
                 found.attempts.push(StartAttempt {
                     start,
                     status: ShootingStatus::Converged,
@@ -202,6 +220,7 @@ pub fn contact_orbits(
                 });
                 continue;
             }
+            (None, None) => unreachable!("an orbit unmatched by state is sampled"),
         };
         found.rhs_evals += steady.rhs_evals;
         found.orbits.push(ContactOrbit {
