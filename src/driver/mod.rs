@@ -1,5 +1,5 @@
-//! The optimisation driver: a study's optimisation from its dataset to its answer, the same
-//! for every frontend. [`Optimisation::prepare`] reads the study's dataset through
+//! The analyses of a study from its dataset, the same for every frontend: the optimisation
+//! driver (a study's optimisation from its dataset to its answer) and the sensitivity indices. [`Optimisation::prepare`] reads the study's dataset through
 //! [`Dataset::open`] (identity and completeness checked), claims the output folder under its
 //! policy and settles a saved state; [`Optimisation::run`] drives the quadratic loop or the
 //! Kriging state machine (here, resumed, or a round at a time by ask/tell) against the
@@ -8,12 +8,14 @@
 //! - [`data`]: the study's runs as design rows, a brute force's best feasible row;
 //! - [`evaluator`]: the true model, the study's runs of each proposed design;
 //! - [`state`]: the saved state, `--resume`, `--ask`/`--tell` rounds as studies;
-//! - [`answer`]: optimum.json, the candidates and front tables.
+//! - [`answer`]: optimum.json, the candidates and front tables;
+//! - [`sensitivity`]: a Saltelli or Morris study's indices from its dataset.
 
 pub mod answer;
 pub mod data;
 mod error;
 pub mod evaluator;
+pub mod sensitivity;
 pub mod state;
 
 use std::path::{Path, PathBuf};
