@@ -164,7 +164,7 @@ pub(super) fn tolerances(
     let r = raw.get_ref();
     let err =
         |key: &str, m: String| src.err(Some(raw.span()), format!("optimize.tolerances.{key}"), m);
-    let mut entries = Vec::new();
+    let mut entries: Vec<Tolerance> = Vec::new();
     for (name, s) in &r.spread {
         let key = ParamKey::parse(name).map_err(|e| err("spread", e.to_string()))?;
         if key.requirement() == Requirement::TeethCount {
@@ -183,6 +183,15 @@ pub(super) fn tolerances(
                 ))
             }
         };
+        if let Some(other) = entries.iter().find(|t| t.key.overlaps(key)) {
+            return Err(err(
+                "spread",
+                format!(
+                    "{key} overlaps {} (an alias scatters every mesh it sets): give the meshes their own spreads or the alias alone",
+                    other.key
+                ),
+            ));
+        }
         entries.push(Tolerance { key, spread });
     }
     if entries.is_empty() {

@@ -358,6 +358,13 @@ fn sampling_method(
             )
         })
     };
+    if method != "morris" && r.levels.is_some() {
+        return Err(src.err(
+            Some(s.span()),
+            "sampling.levels",
+            format!("`levels` is the Morris grid's; {method} sampling takes none: remove it or choose method = \"morris\""),
+        ));
+    }
     Ok(match method {
         "grid" => {
             if r.samples.is_some() {

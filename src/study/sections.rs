@@ -97,9 +97,19 @@ pub(super) fn analysis(
                 format!("{} is outside [{lo}, {hi}]", n.get_ref()),
             ));
         }
-        if a.speed_range.is_none() {
-            let why = "a speed response needs analysis.speed_range_rpm = [min, max]";
-            return Err(src.err(span, key, why.to_string()));
+        match a.speed_range {
+            None => {
+                let why = "a speed response needs analysis.speed_range_rpm = [min, max]";
+                return Err(src.err(span, key, why.to_string()));
+            }
+            Some(r) if r.max_rpm <= r.min_rpm => {
+                let why = format!(
+                    "a speed response needs a range of speeds, not the single speed {} rpm: give analysis.speed_range_rpm = [min, max] with min < max",
+                    r.min_rpm
+                );
+                return Err(src.err(span, key, why));
+            }
+            Some(_) => {}
         }
         a.response_points = *n.get_ref() as usize;
     }

@@ -568,3 +568,28 @@ fn check_describes_a_kriging_study_with_its_own_settings_and_discrete_variables(
     assert!(line.contains("teeth.pinion1+teeth.gear1 {24/60"), "{line}");
     assert!(!line.contains("fit of"), "{line}");
 }
+
+#[test]
+fn check_refuses_settings_run_would_refuse_or_ignore() {
+    let dir = scratch("check");
+    let axis =
+        "[study]\nname = \"c\"\n[[axis]]\nkey = \"shaft1.stiffness\"\nfrom = 5000.0\nto = 9000.0\n";
+    let cases = [
+        (
+            "[sampling]\nmethod = \"saltelli\"\nsamples = 8\nlevels = 4\n",
+            "sampling.levels",
+        ),
+        (
+            "[sampling]\nmethod = \"lhs\"\nsamples = 4\n[analysis]\nspeed_range_rpm = [820.0, 820.0]\nresponse_points = 8\n[base.set]\n\"mesh.backlash\" = 5e-5\n",
+            "range of speeds",
+        ),
+    ];
+    for (i, (extra, needle)) in cases.iter().enumerate() {
+        let path = dir.join(format!("c{i}.toml"));
+        std::fs::write(&path, format!("{axis}{extra}")).unwrap();
+        refused(&gearsweep(&["check", path.to_str().unwrap()]), needle);
+    }
+    let spread = "[optimize.tolerances]\nsamples = 4\nspread.\"mesh.stiffness\" = { normal = 0.05 }\nspread.\"mesh1.stiffness\" = { normal = 0.05 }";
+    let s = study(&dir, 0.2, 0.04, spread);
+    refused(&gearsweep(&["check", s.to_str().unwrap()]), "overlaps");
+}
