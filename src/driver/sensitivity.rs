@@ -164,6 +164,25 @@ pub fn sensitivity(
     for (metric, family) in metrics {
         let values = metric_values(&dataset, &metric, &usable.rows)?;
         let d = inputs.len();
+        // A column with no value at all (no mode ever critical, say) has no indices; its rows
+        // did not fail. A default metric is then skipped and said so, a named one refused.
+        if values.iter().all(|v| !v.is_finite()) {
+            let why = format!(
+                "{metric} has no finite value in any of the {} usable rows: it is undefined for this study",
+                usable.rows.iter().filter(|u| **u).count()
+            );
+            if !req.metrics.is_empty() && family.is_none() {
+                return Err(DriverError::Setting(format!("{why}; name another metric")));
+            }
+            results.push(MetricIndices {
+                metric,
+                family,
+                failed: usable.failed,
+                unstable: usable.unstable,
+                analysis: Analysis::Undefined(why),
+            });
+            continue;
+        }
         let analysis = match design {
             Design::Saltelli { seed } => match sobol_indices(&values, d, req.bootstrap, seed) {
                 Ok(i) => Analysis::Sobol(i),

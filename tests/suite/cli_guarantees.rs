@@ -593,3 +593,40 @@ fn check_refuses_settings_run_would_refuse_or_ignore() {
     let s = study(&dir, 0.2, 0.04, spread);
     refused(&gearsweep(&["check", s.to_str().unwrap()]), "overlaps");
 }
+
+#[test]
+fn sensitivity_skips_a_default_metric_that_has_no_value_and_refuses_a_named_one() {
+    let dir = scratch("undefined");
+    // No mode carries all of its energy in the meshes: the critical margin is infinite in
+    // every row, so it has no indices (its rows did not fail).
+    let text = format!(
+        "[study]\nname = \"u\"\n[[axis]]\nkey = \"shaft1.stiffness\"\nfrom = 5000.0\nto = 9000.0\n[[axis]]\nkey = \"shaft2.stiffness\"\nfrom = 30000.0\nto = 50000.0\n[sampling]\nmethod = \"saltelli\"\nsamples = 8\n[simulation]\nt_end = 0.3\nnfft = 1024\n[analysis]\ncritical_energy = 1.0\n[output]\ndir = \"{}\"\n",
+        dir.join("data").display()
+    );
+    let s = dir.join("u.toml");
+    std::fs::write(&s, text).unwrap();
+    let ss = s.to_str().unwrap();
+    ok(&gearsweep(&["run", ss, "--quiet"]));
+    let o = gearsweep(&["sensitivity", ss, "--json"]);
+    ok(&o);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let results = v["results"].as_array().unwrap();
+    let margin = results
+        .iter()
+        .find(|r| r["metric"] == "critical_margin")
+        .unwrap();
+    assert!(
+        margin["undefined"]
+            .as_str()
+            .unwrap()
+            .contains("no finite value"),
+        "{margin}"
+    );
+    let df = results
+        .iter()
+        .find(|r| r["metric"] == "dynamic_factor_max")
+        .unwrap();
+    assert!(df["sobol"].is_object(), "{df}");
+    let o = gearsweep(&["sensitivity", ss, "--metric", "critical_margin"]);
+    refused(&o, "no finite value");
+}
