@@ -337,12 +337,3 @@ pub fn writer(dir: &Path) -> Writer {
         _ => Writer::Stopped,
     }
 }
-
-/// Refuses an `--out` that names an existing file or link before anything runs (for
-/// commands that claim their folder only once they know what they write).
-pub fn out_folder(out: Option<&Path>, kind: OutputKind) -> Result<(), DatasetError> {
-    match out {
-        Some(dir) => check_folder(dir, kind, "--out"),
-        None => Ok(()),
-    }
-}

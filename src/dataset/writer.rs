@@ -28,7 +28,6 @@ pub enum Resume {
 
 /// The open writer of one dataset folder (a whole study, or one shard of it).
 pub struct DatasetWriter {
-    root: PathBuf,
     dir: PathBuf,
     identity: String,
     amplitude_names: Vec<String>,
@@ -58,9 +57,10 @@ impl DatasetWriter {
             return Err(DatasetError::HasResults { dir: vdir });
         }
         let folder = OutputFolder::claim(&dir, OutputKind::Dataset, "--out")?;
-        if let Some(m) = Manifest::read(&dir)? {
+        let manifest = Manifest::read(&dir)?;
+        if let Some(m) = &manifest {
             if m.study_hash != file.identity {
-                return Err(different(&dir, file, m.study_hash));
+                return Err(different(&dir, file, m.study_hash.clone()));
             }
         }
         // Every part carries the study's identity, so a resume is checked even without the
@@ -79,7 +79,7 @@ impl DatasetWriter {
         }
         let study = &file.study;
         let range = slice(study.variant_count(), shard);
-        if Manifest::read(&dir)?.is_none() {
+        if manifest.is_none() {
             Manifest {
                 study: study.name.clone(),
                 study_hash: file.identity.clone(),
@@ -104,7 +104,6 @@ impl DatasetWriter {
             .filter(|i| (range.0..range.1).contains(i))
             .collect();
         Ok(DatasetWriter {
-            root: root.to_path_buf(),
             dir,
             identity: file.identity.clone(),
             amplitude_names: characteristic_names(study),
@@ -113,11 +112,6 @@ impl DatasetWriter {
             done,
             _folder: folder,
         })
-    }
-
-    /// The dataset's root (the folder of every shard).
-    pub fn root(&self) -> &Path {
-        &self.root
     }
 
     /// The folder written: the root, or its `shard=I`.

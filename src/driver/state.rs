@@ -157,13 +157,13 @@ impl Loop<'_> {
                     false => start(samples)?,
                 };
                 let mut saved = Ok(());
-                let stop = state.run(self.spec, self.freq, evaluate, &mut |s| {
+                // The stop reason is kept in the state, and so in the outcome.
+                state.run(self.spec, self.freq, evaluate, &mut |s| {
                     if saved.is_ok() {
                         saved = self.save(s, None);
                     }
                 })?;
                 saved?;
-                let _ = stop;
                 Ok(Driven::Ended(Box::new(state.outcome(self.spec, self.freq))))
             }
             Drive::Ask(_) => {

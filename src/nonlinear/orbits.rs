@@ -113,9 +113,11 @@ fn starts(
     } else {
         rest
     };
+    // The run from rest's own start first: one motion found from several starts is kept as
+    // the first one's, and the row and the speed response start from the static one.
     vec![
-        (OrbitStart::LinearOrbit, linear),
         (OrbitStart::Static, warm),
+        (OrbitStart::LinearOrbit, linear),
         (OrbitStart::Separated, Ok(separated)),
     ]
 }
@@ -169,59 +171,32 @@ pub fn contact_orbits(
             let x = State::from_column_slice(&o.steady.initial_state);
             crate::orbit::scaled_rms(&(x - orbit.x0), &scale) < SAME_ORBIT
         };
-        let sample = || sample_orbit(gearbox, &orbit.x0, orbit.period, samples_per_period, signal);
+        let merged = |found: &mut PeriodicOrbits, i: usize, residuals| {
+            let note = format!("the orbit found from the {} start", found.orbits[i].start);
+            found.attempts.push(StartAttempt {
+                start,
+                status: ShootingStatus::Converged,
+                residuals,
+                note,
+            });
+        };
+        if let Some(i) = found.orbits.iter().position(near) {
+            merged(&mut found, i, orbit.residuals);
+            continue;
+        }
+        let (steady, contact) =
+            sample_orbit(gearbox, &orbit.x0, orbit.period, samples_per_period, signal)?;
         // Starts apart in state can still be one motion (a rigid rotation of the whole train
         // moves every angle and changes no force): the orbits are compared by what they do.
-        let (same, sampled) = match found.orbits.iter().position(near) {
-            Some(i) => (Some(i), None),
-            None => {
-                let (steady, contact) = sample()?;
-                let i = found
-                    .orbits
-                    .iter()
-                    .position(|o| same_motion(&o.steady, &steady));
-                (i, Some((steady, contact)))
-            }
-        };
-        let (steady, contact) = match (same, sampled) {
-            (None, Some(s)) => s,
-            // The run from rest's own start is the one kept: the row and the speed response
-            // start from it.
-            (Some(i), s) if start == OrbitStart::Static => {
-                let (steady, contact) = match s {
-                    Some(s) => s,
-                    None => sample()?,
-                };
-                found.rhs_evals += steady.rhs_evals;
-                let kept = ContactOrbit {
-                    start,
-                    steady,
-                    contact,
-                    multipliers: orbit.multipliers,
-                    residuals: orbit.residuals,
-                    events_per_period: orbit.events_per_period,
-                };
-                let old = std::mem::replace(&mut found.orbits[i], kept);
-                found.attempts.push(StartAttempt {
-                    start: old.start,
-                    status: ShootingStatus::Converged,
-                    residuals: old.residuals,
-                    note: format!("the orbit found from the {start} start"),
-                });
-                continue;
-            }
-            (Some(i), s) => {
-                found.rhs_evals += s.map_or(0, |(steady, _)| steady.rhs_evals);
-                found.attempts.push(StartAttempt {
-                    start,
-                    status: ShootingStatus::Converged,
-                    residuals: orbit.residuals,
-                    note: format!("the orbit found from the {} start", found.orbits[i].start),
-                });
-                continue;
-            }
-            (None, None) => unreachable!("an orbit unmatched by state is sampled"),
-        };
+        if let Some(i) = found
+            .orbits
+            .iter()
+            .position(|o| same_motion(&o.steady, &steady))
+        {
+            found.rhs_evals += steady.rhs_evals;
+            merged(&mut found, i, orbit.residuals);
+            continue;
+        }
         found.rhs_evals += steady.rhs_evals;
         found.orbits.push(ContactOrbit {
             start,

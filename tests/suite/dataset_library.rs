@@ -11,11 +11,10 @@ use gearsweep::dataset::{
 };
 use gearsweep::runner::{run_study, MemorySink, Silent};
 
+use crate::common;
+
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gearsweep-lib-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch("lib", name)
 }
 
 /// A 4-variant study of short runs, 2 per part; `kv` is the base's kv/km.

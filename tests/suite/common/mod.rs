@@ -4,6 +4,7 @@
 
 pub mod dataset;
 
+use std::path::PathBuf;
 use std::process::{Command, Output};
 
 use nalgebra::DMatrix;
@@ -103,4 +104,17 @@ pub fn assert_jacobian_matches_differences(g: &Gearbox, t: f64, x: &State, conte
             );
         }
     }
+}
+
+/// A fresh, empty scratch folder `gearsweep-<what>-<pid>-<name>` in the temporary directory.
+pub fn scratch(what: &str, name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gearsweep-{what}-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A run's standard error, as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
 }
