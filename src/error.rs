@@ -4,6 +4,8 @@
 use thiserror::Error;
 
 pub use crate::campbell::{OrdersError, SpeedRangeError};
+pub use crate::chart::ChartError;
+pub use crate::command::CommandError;
 pub use crate::dataset::DatasetError;
 pub use crate::driver::DriverError;
 pub use crate::floquet::FloquetError;
@@ -15,8 +17,10 @@ pub use crate::optimize::kriging::KrigingError;
 pub use crate::optimize::qp::QpError;
 pub use crate::optimize::search::SearchError;
 pub use crate::optimize::surrogate::FitError;
-pub use crate::optimize::OptimiseError;
+pub use crate::optimize::OptimizeError;
 pub use crate::orbit::ShootingError;
+pub use crate::report::ReportError;
+pub use crate::runner::ThreadsError;
 pub use crate::sensitivity::SensitivityError;
 pub use crate::simulation::SettingsError;
 pub use crate::study::StudyError;
@@ -60,7 +64,7 @@ pub enum Error {
     #[error(transparent)]
     Search(#[from] SearchError),
     #[error(transparent)]
-    Optimise(#[from] OptimiseError),
+    Optimize(#[from] OptimizeError),
     #[error(transparent)]
     Kriging(#[from] KrigingError),
     #[error(transparent)]
@@ -69,6 +73,14 @@ pub enum Error {
     Dataset(#[from] DatasetError),
     #[error(transparent)]
     Driver(#[from] DriverError),
+    #[error(transparent)]
+    Chart(#[from] ChartError),
+    #[error(transparent)]
+    Command(#[from] CommandError),
+    #[error(transparent)]
+    Report(#[from] ReportError),
+    #[error(transparent)]
+    Threads(#[from] ThreadsError),
 }
 
 impl Error {
@@ -78,6 +90,9 @@ impl Error {
         match self {
             Error::Dataset(e) => e.is_bad_input(),
             Error::Driver(e) => e.is_bad_input(),
+            Error::Command(e) => e.is_bad_input(),
+            Error::Report(e) => e.is_bad_input(),
+            Error::Chart(_) => false,
             Error::Modal(_)
             | Error::Transition(_)
             | Error::Floquet(_)
@@ -85,7 +100,7 @@ impl Error {
             | Error::Fit(_)
             | Error::Qp(_)
             | Error::Search(_)
-            | Error::Optimise(_)
+            | Error::Optimize(_)
             | Error::Kriging(_)
             | Error::Response(_) => false,
             _ => true,

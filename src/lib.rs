@@ -2,8 +2,8 @@
 //! "a six DOF dynamic model of a two-stage gearbox" (MATEC Web of Conferences 347, 00030,
 //! 2021), called "the seed" throughout.
 //!
-//! The numerical core (up to [`variant_run`]) does no I/O; [`dataset`], [`runner`] and
-//! [`driver`], on top of it, read and write studies, datasets and outputs. The layers, bottom
+//! The numerical core (up to [`variant_run`]) does no I/O; [`dataset`] and the layers on top
+//! of it read and write studies, datasets and outputs, every file through [`dataset`]. The layers, bottom
 //! to top, as `tests/suite/architecture.rs` checks them (a module uses only those below it;
 //! `docs/architecture.md` draws them):
 //! - [`util`]: hashing, random-access sampling, spelling suggestions, named enums;
@@ -23,18 +23,23 @@
 //! - [`nonlinear`]: the gearbox with backlash: its coexisting periodic orbits, the speed
 //!   response by continuation and by run-up and run-down;
 //! - [`row`]: the row of metrics a variant produces and the dataset's columns;
-//! - [`optimize`], [`sensitivity`]: surrogates, Kriging and constrained optimisation with
+//! - [`optimize`], [`sensitivity`]: surrogates, Kriging and constrained optimization with
 //!   Clarabel; the Saltelli and Morris designs, Sobol indices and elementary effects;
 //! - [`study`]: study files validated into typed studies, variants drawn lazily by index;
 //! - [`variant_run`]: one variant of a study run and reduced to its row;
 //! - [`dataset`]: the one layer that touches files: study files and their identity, the
 //!   output-folder policy, datasets written and read with their guarantees, shards, merge;
 //! - [`runner`]: a study's variants across threads into a dataset or memory;
-//! - [`driver`]: a study's optimisation from its dataset to its answer: the true model, the
+//! - [`driver`]: a study's optimization from its dataset to its answer: the true model, the
 //!   saved state, ask/tell rounds checked against their own study and proposals;
+//! - [`chart`]: the PNG charts every frontend draws the same way;
+//! - [`command`]: each command's computation as a frontend calls it: a typed request, its
+//!   answer, the answer's JSON and the files it writes (simulate, modes, intervals,
+//!   response, the study-level charts, a study described, Slurm scripts);
+//! - [`report`]: one self-contained HTML page of a dataset and the analyses beside it;
 //! - [`error`]: [`Error`], every module's error gathered.
 //!
-//! The `gearsweep` binary (arguments, messages, exit codes, plots) sits on top.
+//! The `gearsweep` binary (arguments, messages, exit codes, printing) sits on top.
 //!
 //! ```
 //! use gearsweep::model::{ParamKey, Preset};
@@ -53,6 +58,8 @@
 //! ```
 
 pub mod campbell;
+pub mod chart;
+pub mod command;
 pub mod dataset;
 pub mod driver;
 pub mod error;
@@ -63,6 +70,7 @@ pub mod model;
 pub mod nonlinear;
 pub mod optimize;
 pub mod orbit;
+pub mod report;
 pub mod row;
 pub mod runner;
 pub mod sensitivity;

@@ -1,6 +1,6 @@
 //! The row one variant of a study produces, and the dataset's columns declared once: their
 //! names, types and order come from [`variant_columns`] alone, so the Parquet writer, the
-//! optimiser and the docs cannot disagree. Pure: the runner at the edge writes the rows.
+//! optimizer and the docs cannot disagree. Pure: the runner at the edge writes the rows.
 
 use serde::Serialize;
 
@@ -14,20 +14,8 @@ use crate::util::hash::Fnv1a;
 pub const MODES: usize = crate::modal::MODE_COUNT;
 
 crate::named_enum! {
-/// How a variant's row ended.
-pub enum RowStatus ("row status") {
-    /// Completed; every metric is valid.
-    Ok = "ok",
-    /// The response grew without bound, or the largest Floquet multiplier exceeds 1.
-    Unstable = "unstable",
-    /// The response or the solver produced NaN or infinity.
-    NonFinite = "non_finite",
-    /// The step size underflowed.
-    StepSizeUnderflow = "step_size_underflow",
-    /// The step limit was reached before t_end.
-    MaxSteps = "max_steps",
-    /// BDF's iteration matrix was singular.
-    SingularMatrix = "singular_matrix",
+/// Why a variant ended before any run could (so it has no run status).
+pub enum SetupFailure ("setup failure") {
     /// The parameters are not physical (the reason names the key).
     Invalid = "invalid",
     /// An eigen-analysis did not converge.
@@ -35,16 +23,59 @@ pub enum RowStatus ("row status") {
 }
 }
 
+/// How a variant's row ended: its run's own status (`ok`, `unstable`, `non_finite`, ...), or
+/// a failure before any run. Written as the status's name in the `status` column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum RowStatus {
+    Run(RunStatus),
+    Setup(SetupFailure),
+}
+
+impl RowStatus {
+    /// Completed; every metric is valid.
+    pub const OK: RowStatus = RowStatus::Run(RunStatus::Ok);
+    /// The response grew without bound, or the largest Floquet multiplier exceeds 1.
+    pub const UNSTABLE: RowStatus = RowStatus::Run(RunStatus::Unstable);
+    /// The response or the solver produced NaN or infinity.
+    pub const NON_FINITE: RowStatus = RowStatus::Run(RunStatus::NonFinite);
+    pub const INVALID: RowStatus = RowStatus::Setup(SetupFailure::Invalid);
+    pub const MODAL_FAILURE: RowStatus = RowStatus::Setup(SetupFailure::ModalFailure);
+
+    /// The name in the `status` column.
+    pub fn name(self) -> &'static str {
+        match self {
+            RowStatus::Run(s) => s.name(),
+            RowStatus::Setup(f) => f.name(),
+        }
+    }
+}
+
 impl From<RunStatus> for RowStatus {
     fn from(s: RunStatus) -> RowStatus {
-        match s {
-            RunStatus::Ok => RowStatus::Ok,
-            RunStatus::Unstable => RowStatus::Unstable,
-            RunStatus::NonFinite => RowStatus::NonFinite,
-            RunStatus::StepSizeUnderflow => RowStatus::StepSizeUnderflow,
-            RunStatus::MaxSteps => RowStatus::MaxSteps,
-            RunStatus::SingularMatrix => RowStatus::SingularMatrix,
-        }
+        RowStatus::Run(s)
+    }
+}
+
+impl std::str::FromStr for RowStatus {
+    type Err = crate::util::named::UnknownName;
+
+    /// A `status` column's value: a run status, else a setup failure.
+    fn from_str(text: &str) -> Result<RowStatus, Self::Err> {
+        text.parse::<RunStatus>()
+            .map(RowStatus::Run)
+            .or_else(|_| text.parse::<SetupFailure>().map(RowStatus::Setup))
+    }
+}
+
+impl Serialize for RowStatus {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+impl std::fmt::Display for RowStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -393,4 +424,25 @@ pub fn variant_columns(
     c.u64("events", |r| r.events);
     c.f64("wall_s", |r| r.wall_s);
     c.out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{RowStatus, SetupFailure};
+    use crate::simulation::RunStatus;
+
+    #[test]
+    fn every_row_status_reads_back_from_its_column_name() {
+        let all: Vec<RowStatus> = RunStatus::ALL
+            .iter()
+            .map(|&s| RowStatus::Run(s))
+            .chain(SetupFailure::ALL.iter().map(|&f| RowStatus::Setup(f)))
+            .collect();
+        for s in &all {
+            assert_eq!(s.name().parse::<RowStatus>().unwrap(), *s);
+        }
+        assert_eq!(RowStatus::OK.name(), "ok");
+        assert_eq!(RowStatus::MODAL_FAILURE.name(), "modal_failure");
+        assert!("finished".parse::<RowStatus>().is_err());
+    }
 }

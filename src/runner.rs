@@ -107,3 +107,28 @@ pub fn run_study(
     summary.seconds = started.elapsed().as_secs_f64();
     Ok(summary)
 }
+
+/// Most worker threads: more than any machine has cores is a typo.
+pub const MAX_THREADS: usize = 1024;
+
+/// A worker pool that cannot be made.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ThreadsError {
+    #[error("{0} must be between 1 and {MAX_THREADS}")]
+    OutOfRange(usize),
+    #[error("cannot start the worker threads: {0}")]
+    Pool(#[from] rayon::ThreadPoolBuildError),
+}
+
+/// A pool of `threads` workers (default: all logical CPUs), for [`run_study`] to run in.
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, ThreadsError> {
+    let threads =
+        threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if threads == 0 || threads > MAX_THREADS {
+        return Err(ThreadsError::OutOfRange(threads));
+    }
+    Ok(rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?)
+}

@@ -52,7 +52,7 @@ pub fn run_params(
     let row = blank_row(index, id, resolved, characteristic_names(study).len());
     let gearbox = match validated {
         Ok(g) => g,
-        Err(e) => return failed(row, RowStatus::Invalid, e.to_string()),
+        Err(e) => return failed(row, RowStatus::INVALID, e.to_string()),
     };
     let range = study
         .analysis
@@ -69,7 +69,7 @@ pub fn run_params(
         } else {
             integrated_variant(row, &gearbox, study, range)
         };
-    if study.analysis.response_points > 0 && result.row.status == RowStatus::Ok {
+    if study.analysis.response_points > 0 && result.row.status == RowStatus::OK {
         response_metrics(&mut result.row, &gearbox, study, range);
     }
     result
@@ -111,7 +111,7 @@ fn contact_variant(
     let mut row = row;
     row.steady_method = Some(SteadyState::Periodic);
     if let Err(e) = shot_modes(&mut row, gearbox, study, range) {
-        return failed(row, RowStatus::ModalFailure, e);
+        return failed(row, RowStatus::MODAL_FAILURE, e);
     }
     fill_orbit(&mut row, gearbox, study, &orbit.steady);
     row.floquet_max_modulus = orbit.multipliers.max_modulus;
@@ -178,7 +178,7 @@ fn blank_row(index: u64, id: VariantId, params: &GearboxParams, amplitudes: usiz
     VariantRow {
         index,
         id,
-        status: RowStatus::Ok,
+        status: RowStatus::OK,
         status_reason: String::new(),
         params: ParamKey::columns()
             .map(|k| k.get(params).expect("column"))
@@ -234,7 +234,7 @@ fn periodic_variant(
     let started = Instant::now();
     row.steady_method = Some(SteadyState::Periodic);
     if let Err(e) = shot_modes(&mut row, gearbox, study, range) {
-        return failed(row, RowStatus::ModalFailure, e);
+        return failed(row, RowStatus::MODAL_FAILURE, e);
     }
     periodic_row(&mut row, gearbox, study);
     row.wall_s = started.elapsed().as_secs_f64();
@@ -253,7 +253,7 @@ fn integrated_variant(
 ) -> VariantResult {
     let report = match simulate(gearbox, &study.simulation) {
         Ok(r) => r,
-        Err(e) => return failed(row, RowStatus::ModalFailure, e.to_string()),
+        Err(e) => return failed(row, RowStatus::MODAL_FAILURE, e.to_string()),
     };
     row.status = report.status.into();
     row.status_reason.clone_from(&report.status_reason);
@@ -334,13 +334,13 @@ fn periodic_row(row: &mut VariantRow, gearbox: &Gearbox, study: &Study) {
     };
     let map = match floquet::monodromy(gearbox) {
         Ok(m) => m,
-        Err(e) => return fail(row, RowStatus::NonFinite, e.to_string()),
+        Err(e) => return fail(row, RowStatus::NON_FINITE, e.to_string()),
     };
     let (phi, period, evals) = (&map.monodromy.phi, map.period_s, map.stats.rhs_evals);
     row.rhs_evals = evals;
     let f = match floquet::multipliers(phi, period, evals) {
         Ok(f) => f,
-        Err(e) => return fail(row, RowStatus::ModalFailure, e.to_string()),
+        Err(e) => return fail(row, RowStatus::MODAL_FAILURE, e.to_string()),
     };
     set_floquet(row, &f);
     if !f.stable {
@@ -348,7 +348,7 @@ fn periodic_row(row: &mut VariantRow, gearbox: &Gearbox, study: &Study) {
             "largest Floquet multiplier |mu| = {:.4} > 1: parametric instability, growing at {:.3}/s; no steady state",
             f.max_modulus, f.growth_rate
         );
-        return fail(row, RowStatus::Unstable, reason);
+        return fail(row, RowStatus::UNSTABLE, reason);
     }
     let options = study.simulation.options();
     let pss = match floquet::orbit(
@@ -358,7 +358,7 @@ fn periodic_row(row: &mut VariantRow, gearbox: &Gearbox, study: &Study) {
         options.signal,
     ) {
         Ok(p) => p,
-        Err(e) => return fail(row, RowStatus::NonFinite, e.to_string()),
+        Err(e) => return fail(row, RowStatus::NON_FINITE, e.to_string()),
     };
     row.rhs_evals += pss.rhs_evals;
     fill_orbit(row, gearbox, study, &pss);

@@ -9,7 +9,7 @@ use crate::model::{harmonic_name, CharacteristicFrequencies, FrequencyKind, Gear
 /// Most orders of any one family.
 pub const MAX_ORDERS: u32 = 100;
 
-/// Which excitation orders count, for the margins, the intervals and the optimiser.
+/// Which excitation orders count, for the margins, the intervals and the optimizer.
 /// The default (mesh harmonics 1-5 only) is the margin of the seed and of the earlier
 /// datasets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

@@ -124,7 +124,10 @@ pub fn check_critical_energy(share: f64) -> Result<f64, String> {
     if (0.0..=1.0).contains(&share) {
         Ok(share)
     } else {
-        Err(format!("{share} is not a share of the strain energy: give a value in [0, 1] (0 counts every mode)"))
+        Err(format!(
+            "{} is not a share of the strain energy: give a value in [0, 1] (0 counts every mode)",
+            crate::util::shown::Shown(share)
+        ))
     }
 }
 

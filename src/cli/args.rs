@@ -12,7 +12,7 @@ use gearsweep::solver::Method;
 
 use super::model_flags::ModelFlags;
 use super::named_arg::named;
-use super::plot::AmplitudeScale;
+use gearsweep::chart::spectrum::AmplitudeScale;
 
 #[derive(Parser)]
 #[command(

@@ -8,31 +8,9 @@ use gearsweep::orbit::{flow, shoot, ShootingOptions};
 use gearsweep::simulation::{simulate, SimulationOptions};
 use gearsweep::solver::Method;
 
+use gearsweep::command::bench::{machine, median};
+
 use super::{BenchArgs, CliError};
-
-/// Median of a non-empty sample.
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
-/// CPU model from /proc/cpuinfo, for the record that goes with the figures.
-fn cpu_model() -> String {
-    std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("model name"))
-                .and_then(|l| l.split(':').nth(1))
-                .map(|m| m.trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown CPU".to_string())
-}
 
 pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     if args.repeats == 0 || args.repeats > 1000 {
@@ -41,11 +19,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         ));
     }
     let gearbox = Preset::Seed.params().validate().map_err(CliError::input)?;
-    println!(
-        "machine: {}, {} logical CPUs; one thread per run",
-        cpu_model(),
-        std::thread::available_parallelism().map_or(1, |n| n.get())
-    );
+    println!("machine: {}; one thread per run", machine());
     println!(
         "case: seed preset, t_end {} s, 20 kHz output, rtol 1e-6, atol 1e-9, {} repeats",
         args.t_end, args.repeats

@@ -47,6 +47,48 @@ impl From<gearsweep::driver::DriverError> for CliError {
     }
 }
 
+impl From<gearsweep::command::CommandError> for CliError {
+    fn from(e: gearsweep::command::CommandError) -> CliError {
+        use gearsweep::command::{CommandError, OptionStyle};
+        match e {
+            CommandError::Dataset(d) => d.into(),
+            e if e.is_bad_input() => CliError::Input(e.describe(OptionStyle::Flag)),
+            e if e.found_nothing() => CliError::NoAnswer(e.to_string()),
+            e => CliError::Internal(e.to_string()),
+        }
+    }
+}
+
+impl From<gearsweep::chart::ChartError> for CliError {
+    fn from(e: gearsweep::chart::ChartError) -> CliError {
+        match e {
+            gearsweep::chart::ChartError::Write(d) => d.into(),
+            e => CliError::Internal(e.to_string()),
+        }
+    }
+}
+
+impl From<gearsweep::report::ReportError> for CliError {
+    fn from(e: gearsweep::report::ReportError) -> CliError {
+        match e {
+            gearsweep::report::ReportError::Dataset(d) => d.into(),
+            e if e.is_bad_input() => CliError::Input(e.to_string()),
+            e => CliError::Internal(e.to_string()),
+        }
+    }
+}
+
+impl From<gearsweep::runner::ThreadsError> for CliError {
+    fn from(e: gearsweep::runner::ThreadsError) -> CliError {
+        match e {
+            gearsweep::runner::ThreadsError::OutOfRange(_) => {
+                CliError::Input(format!("--threads {e}"))
+            }
+            e => CliError::Internal(e.to_string()),
+        }
+    }
+}
+
 impl CliError {
     pub fn input(e: impl std::fmt::Display) -> CliError {
         CliError::Input(e.to_string())

@@ -1,11 +1,12 @@
 //! `gearsweep intervals`: the safe intervals of stiffnesses and inertias, one key at a time.
 
-use gearsweep::dataset::{write_with, OutputFolder, OutputKind};
-use gearsweep::intervals::{answer, default_range, IntervalAnswer, IntervalSpec, MAX_MAP_POINTS};
+use gearsweep::command::intervals::{check, to_json, write};
+use gearsweep::command::modes::DEFAULT_RANGE;
+use gearsweep::dataset::{OutputFolder, OutputKind};
+use gearsweep::intervals::{answer, default_range, IntervalAnswer, IntervalSpec};
 use gearsweep::model::ParamKey;
 
-use super::intervals_chart::plot_margin_map;
-use super::modes::{speed_range_arg, DEFAULT_RANGE};
+use super::modes::speed_range_arg;
 use super::{CliError, IntervalsArgs};
 
 pub fn run(args: &IntervalsArgs) -> Result<(), CliError> {
@@ -13,7 +14,6 @@ pub fn run(args: &IntervalsArgs) -> Result<(), CliError> {
     params.validate().map_err(CliError::input)?;
     let speed_range =
         speed_range_arg(args.speed_range.as_deref(), params.speed_rpm, DEFAULT_RANGE)?;
-    check_settings(args)?;
     let keys = parse_keys(&args.vary)?;
     let ranges = parse_ranges(&args.range, &keys)?;
     if let Some((i, _)) = ranges
@@ -26,11 +26,6 @@ pub fn run(args: &IntervalsArgs) -> Result<(), CliError> {
             ranges[i].0.name()
         )));
     }
-    let out = args
-        .out
-        .as_deref()
-        .map(|d| OutputFolder::claim(d, OutputKind::Intervals, "--out"))
-        .transpose()?;
     let spec = IntervalSpec {
         keys: keys
             .iter()
@@ -46,89 +41,32 @@ pub fn run(args: &IntervalsArgs) -> Result<(), CliError> {
         tolerance: args.tolerance,
         map_points: args.map_points,
     };
+    check(&spec)?;
+    let out = args
+        .out
+        .as_deref()
+        .map(|d| OutputFolder::claim(d, OutputKind::Intervals, "--out"))
+        .transpose()?;
     let found = answer(&params, &spec).map_err(CliError::input)?;
     let label = format!("preset {preset}");
     // Files first: a reader that closes stdout early must not lose them.
     if let Some(folder) = &out {
-        write_answer(folder, &label, &found)?;
+        write(folder, &label, &found)?;
+        for name in ["intervals.json", "margin_map.png"]
+            .iter()
+            .filter(|n| folder.has(n))
+        {
+            eprintln!("wrote {}", folder.path(name).display());
+        }
     }
     if args.json {
-        println!("{}", answer_json(&label, &found));
+        let json = to_json(&label, &found);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json).expect("serialisable")
+        );
     } else {
         print_summary(&label, &found);
-    }
-    Ok(())
-}
-
-/// The answer as JSON text.
-fn answer_json(label: &str, found: &IntervalAnswer) -> String {
-    serde_json::to_string_pretty(&serde_json::json!({
-        "design": label,
-        "intervals": found.intervals,
-        "map": found.map,
-    }))
-    .expect("serialisable")
-}
-
-/// Writes intervals.json (and margin_map.png for a map) into `folder`, each atomically, in
-/// place of its earlier answer.
-pub fn write_answer(
-    folder: &OutputFolder,
-    label: &str,
-    found: &IntervalAnswer,
-) -> Result<(), CliError> {
-    folder.replace_previous()?;
-    folder.write("intervals.json", answer_json(label, found).as_bytes())?;
-    eprintln!("wrote {}", folder.path("intervals.json").display());
-    if let Some(map) = &found.map {
-        let png = folder.path("margin_map.png");
-        let r = &map.request;
-        let title = format!(
-            "Critical resonance margin over {} and {}, {label}",
-            r.keys[0].name(),
-            r.keys[1].name()
-        );
-        let foot = format!(
-            "gearsweep intervals; white: margin at least {:.1} % over {:.0}-{:.0} rpm from {}; shaded: forbidden, by the mode ~ order that forbids it\nmodes with at least {:.0} % of their strain energy in the meshes; {} x {} log grid; black: the boundary, each point bisected to {:.0e} on its grid line; {} modal analyses",
-            100.0 * r.margin,
-            r.speed_range.min_rpm,
-            r.speed_range.max_rpm,
-            r.orders.describe(),
-            100.0 * r.critical_energy,
-            map.x.len(),
-            map.y.len(),
-            r.tolerance,
-            map.evaluations
-        );
-        write_with(&png, |tmp| {
-            plot_margin_map(tmp, map, &title, &foot)
-                .map_err(|e| CliError::Internal(format!("plotting {}: {e}", png.display())))
-        })?;
-        eprintln!("wrote {}", png.display());
-    }
-    Ok(())
-}
-
-fn check_settings(args: &IntervalsArgs) -> Result<(), CliError> {
-    if !(args.margin >= 0.0 && args.margin < 1.0) {
-        return Err(CliError::Input(format!(
-            "--margin {} must be in [0, 1)",
-            args.margin
-        )));
-    }
-    gearsweep::campbell::check_critical_energy(args.critical_energy)
-        .map_err(|why| CliError::Input(format!("--critical-energy {why}")))?;
-    if !(3..=MAX_MAP_POINTS).contains(&args.map_points) {
-        return Err(CliError::Input(format!(
-            "--map-points {} must be 3 to {MAX_MAP_POINTS}",
-            args.map_points
-        )));
-    }
-    if !(args.tolerance > 0.0 && args.tolerance < 0.1) {
-        return Err(CliError::Input(format!(
-            "--tolerance {} must be in (0, 0.1)",
-            args.tolerance
-        )));
     }
     Ok(())
 }

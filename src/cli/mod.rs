@@ -4,31 +4,20 @@
 
 mod args;
 mod bench;
-mod charts;
 mod error;
 mod intervals;
-mod intervals_chart;
-mod job;
 mod merge;
+mod model_args;
 mod model_flags;
 mod modes;
 mod named_arg;
 mod optimize;
-mod optimize_chart;
-mod optimize_front;
-mod optimize_output;
-mod output;
-mod pareto_chart;
-mod plot;
 mod report;
 mod response;
-mod response_chart;
 mod sensitivity;
-mod sensitivity_chart;
 mod simulate;
 mod slurm;
 mod sweep;
-mod threads;
 
 use clap::Parser;
 

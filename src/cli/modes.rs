@@ -1,108 +1,50 @@
 //! `gearsweep modes`: natural frequencies, the Campbell diagram over a speed range with its
-//! crossing speeds, and Floquet stability across the range.
+//! crossing speeds, and Floquet stability across the range ([`gearsweep::command::modes`]).
 
-use serde_json::json;
+use gearsweep::campbell::SpeedRange;
+use gearsweep::chart::campbell::StabilityPoint;
+use gearsweep::command::default_speed_range;
+use gearsweep::command::modes::{modes, ModesAnswer, ModesRequest, BACKLASH_NOTE, DEFAULT_RANGE};
+use gearsweep::dataset::{OutputFolder, OutputKind};
+use gearsweep::model::Preset;
 
-use gearsweep::campbell::{
-    campbell, critical_margin, excitations, CampbellDiagram, ResonanceMargin, SpeedRange,
-};
-use gearsweep::floquet;
-use gearsweep::modal::{self, ModalAnalysis};
-use gearsweep::model::{GearboxParams, ParamKey, Preset};
-
-use super::charts::{plot_campbell, ModeWeights, StabilityPoint};
 use super::{CliError, ModesArgs};
-use gearsweep::dataset::{write_with, OutputFolder, OutputKind};
-
-/// Most speeds of a Floquet scan.
-const MAX_STABILITY_POINTS: usize = 100_000;
-
-/// Default operating range: the nominal speed +-30 %.
-pub(super) const DEFAULT_RANGE: [f64; 2] = [0.7, 1.3];
 
 pub fn run(args: &ModesArgs) -> Result<(), CliError> {
     let (preset, params) = args.model.params()?;
-    let gearbox = params.validate().map_err(CliError::input)?;
-    let range = speed_range_arg(args.speed_range.as_deref(), params.speed_rpm, DEFAULT_RANGE)?;
-    let orders = args.orders.orders()?;
-    if args.stability_points > MAX_STABILITY_POINTS {
-        return Err(CliError::Input(format!(
-            "--stability-points must be at most {MAX_STABILITY_POINTS} (each point is a Floquet analysis of a few ms)"
-        )));
-    }
-    gearsweep::campbell::check_critical_energy(args.critical_energy)
-        .map_err(|why| CliError::Input(format!("--critical-energy {why}")))?;
+    let request = ModesRequest {
+        range: speed_range_arg(args.speed_range.as_deref(), params.speed_rpm, DEFAULT_RANGE)?,
+        orders: args.orders.orders()?,
+        critical_energy: args.critical_energy,
+        stability_points: args.stability_points,
+    };
     let out = args
         .out
         .as_deref()
         .map(|d| OutputFolder::claim(d, OutputKind::Modes, "--out"))
         .transpose()?;
-    let modal = modal::analyse(&gearbox).map_err(|e| CliError::Internal(e.to_string()))?;
-    let critical = Critical {
-        energy: args.critical_energy,
-        margin: critical_margin(
-            &modal,
-            &excitations(&gearbox, &orders),
-            range,
-            args.critical_energy,
-        ),
-    };
-    let diagram = campbell(&gearbox, &modal.natural_frequencies_hz(), range, orders);
-    let stability = stability_scan(&params, range, args.stability_points)?;
-    if gearbox.has_backlash() {
-        eprintln!(
-            "note: with backlash, the modes, Campbell crossings and Floquet scan are the linear model's (both flanks held in contact); the nonlinear orbits, their stability and the speed response come from `gearsweep response`"
-        );
+    let answer = modes(&params, &request)?;
+    if answer.backlash {
+        eprintln!("note: {BACKLASH_NOTE}");
     }
-
-    let body = serde_json::to_string_pretty(&report(&modal, &diagram, &critical, &stability))
-        .expect("serialisable");
     // Files first: a reader that closes stdout early must not lose them.
     if let Some(folder) = &out {
-        folder.replace_previous()?;
-        folder.write("modes.json", body.as_bytes())?;
-        let png = folder.path("campbell.png");
-        let title = format!(
-            "Campbell diagram, preset {preset}: modes against {}",
-            orders.describe()
-        );
-        let low = low_rays(&diagram);
-        let foot = format!(
-            "gearsweep modes; operating range {:.0}-{:.0} rpm shaded; dots: direct (black) and parametric (purple) crossings; lower panel: Floquet max |mu| (unstable above 1)\nmode line weight: the mode's share of strain energy in the meshes (dashed grey below {:.0} %: not critical, left out of the critical margin){}",
-            range.min_rpm,
-            range.max_rpm,
-            100.0 * args.critical_energy,
-            if low.is_empty() { String::new() } else { format!("\nunlabelled near the axis (green: shaft orders, brown: tooth repeat): {low}") }
-        );
-        let weights = ModeWeights::of(&modal, args.critical_energy);
-        write_with(&png, |tmp| {
-            plot_campbell(tmp, &diagram, &weights, &stability, &title, &foot)
-                .map_err(|e| CliError::Internal(format!("plotting {}: {e}", png.display())))
-        })?;
+        answer.write(folder, &format!("preset {preset}"))?;
         eprintln!(
             "wrote {} and {}",
             folder.path("modes.json").display(),
-            png.display()
+            folder.path("campbell.png").display()
         );
     }
     if args.json {
-        println!("{body}");
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&answer.to_json()).expect("serialisable")
+        );
     } else {
-        print_summary(&preset, &modal, &diagram, &critical, &stability);
+        print_summary(&preset, &answer);
     }
     Ok(())
-}
-
-/// The rays too low on the chart to carry a label (shaft orders, tooth repeat), by name.
-fn low_rays(d: &CampbellDiagram) -> String {
-    let (x_max, f_top) = super::charts::campbell_axes(d);
-    d.excitations
-        .iter()
-        .filter(|e| e.kind != gearsweep::model::FrequencyKind::Sideband)
-        .filter(|e| e.hz_per_rpm * x_max < super::charts::LOW_RAY * f_top)
-        .map(|e| e.order.as_str())
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 /// `--speed-range MIN:MAX`, or `default` (multiples of the nominal speed) when not given.
@@ -113,8 +55,7 @@ pub(super) fn speed_range_arg(
 ) -> Result<SpeedRange, CliError> {
     match text {
         Some(text) => parse_range(text),
-        None => SpeedRange::new(default[0] * nominal_rpm, default[1] * nominal_rpm)
-            .map_err(CliError::input),
+        None => Ok(default_speed_range(nominal_rpm, default)?),
     }
 }
 
@@ -133,73 +74,8 @@ fn parse_range(text: &str) -> Result<SpeedRange, CliError> {
     SpeedRange::new(lo, hi).map_err(CliError::input)
 }
 
-/// Floquet max |mu| at `points` speeds over the range (none for a non-periodic gearbox).
-fn stability_scan(
-    params: &GearboxParams,
-    range: SpeedRange,
-    points: usize,
-) -> Result<Vec<StabilityPoint>, CliError> {
-    let mut out = Vec::new();
-    for k in 0..points {
-        let rpm = if points == 1 {
-            range.min_rpm
-        } else {
-            range.min_rpm + (range.max_rpm - range.min_rpm) * k as f64 / (points - 1) as f64
-        };
-        let mut p = params.clone();
-        p.set(ParamKey::SpeedRpm, rpm);
-        let g = p.validate().map_err(CliError::input)?;
-        if !g.is_periodic() {
-            return Ok(Vec::new());
-        }
-        let f = floquet::analyse(&g)
-            .map_err(|e| CliError::Internal(format!("Floquet analysis at {rpm:.1} rpm: {e}")))?;
-        out.push(StabilityPoint {
-            rpm,
-            max_modulus: f.max_modulus,
-        });
-    }
-    Ok(out)
-}
-
-/// The critical resonance margin and the mesh strain-energy share it was counted from.
-struct Critical {
-    energy: f64,
-    margin: ResonanceMargin,
-}
-
-impl Critical {
-    /// 1-based numbers of the modes that count.
-    fn modes(&self, modal: &ModalAnalysis) -> Vec<usize> {
-        (1..=modal.modes.len())
-            .filter(|j| modal.modes[j - 1].strain_energy.mesh_total() >= self.energy)
-            .collect()
-    }
-}
-
-fn report(
-    modal: &ModalAnalysis,
-    d: &CampbellDiagram,
-    c: &Critical,
-    s: &[StabilityPoint],
-) -> serde_json::Value {
-    json!({
-        "modes": modal.modes,
-        "campbell": d,
-        "critical_energy": c.energy,
-        "critical_modes": c.modes(modal),
-        "critical_margin": c.margin,
-        "stability_scan": s.iter().map(|p| json!({"speed_rpm": p.rpm, "floquet_max_modulus": p.max_modulus, "stable": p.max_modulus < 1.0})).collect::<Vec<_>>(),
-    })
-}
-
-fn print_summary(
-    preset: &Preset,
-    modal: &ModalAnalysis,
-    d: &CampbellDiagram,
-    c: &Critical,
-    s: &[StabilityPoint],
-) {
+fn print_summary(preset: &Preset, answer: &ModesAnswer) {
+    let (modal, d, s) = (&answer.modal, &answer.diagram, &answer.stability);
     println!(
         "gearsweep modes: preset {preset}, speed range {:.1}-{:.1} rpm (nominal {:.1}), excitations: {}",
         d.range.min_rpm,
@@ -239,20 +115,24 @@ fn print_summary(
         "resonance margin over the range: {:.4} (mode {}, {})",
         d.margin.margin, d.margin.mode, d.margin.order
     );
-    let modes: Vec<String> = c.modes(modal).iter().map(usize::to_string).collect();
+    let modes: Vec<String> = answer
+        .critical_modes()
+        .iter()
+        .map(usize::to_string)
+        .collect();
     if modes.is_empty() {
         println!(
             "critical resonance margin: no mode holds {:.0} % of its strain energy in the meshes",
-            100.0 * c.energy
+            100.0 * answer.critical_energy
         );
     } else {
         println!(
             "critical resonance margin (modes {} hold at least {:.0} % of their strain energy in the meshes): {:.4} (mode {}, {})",
             modes.join(", "),
-            100.0 * c.energy,
-            c.margin.margin,
-            c.margin.mode,
-            c.margin.order
+            100.0 * answer.critical_energy,
+            answer.critical_margin.margin,
+            answer.critical_margin.mode,
+            answer.critical_margin.order
         );
     }
     if d.crossings.is_empty() {

@@ -1,8 +1,8 @@
-//! `gearsweep optimize STUDY`: the study's optimisation by the library's driver
+//! `gearsweep optimize STUDY`: the study's optimization by the library's driver
 //! ([`gearsweep::driver`]), its progress, answer and charts printed and drawn here.
 
 use gearsweep::dataset::StudyFile;
-use gearsweep::driver::{Answer, BruteForce, Drive, Event, Finished, Optimisation, Request};
+use gearsweep::driver::{Answer, BruteForce, Drive, Event, Finished, Optimization, Request};
 use gearsweep::floquet;
 use gearsweep::optimize::{OptimizeSpec, Outcome, StopReason, SurrogateKind};
 use gearsweep::row::VariantRow;
@@ -10,9 +10,9 @@ use gearsweep::util::named::Named;
 
 use gearsweep::driver::answer::{base_margin, metric_meaning};
 
-use super::optimize_output::write_charts;
-use super::threads::thread_pool;
 use super::{CliError, OptimizeArgs};
+use gearsweep::command::figures::optimize_charts;
+use gearsweep::runner::thread_pool;
 
 /// The drive the flags ask for.
 fn drive_of(args: &OptimizeArgs) -> Result<Drive, CliError> {
@@ -46,7 +46,7 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
         compare: args.compare.clone(),
     };
     let pool = thread_pool(args.threads)?;
-    let opt = Optimisation::prepare(&file, &request)?;
+    let opt = Optimization::prepare(&file, &request)?;
     let spec = &opt.spec;
     if !args.quiet {
         eprintln!(
@@ -91,7 +91,7 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
         print_rounds(spec, outcome);
     }
     opt.write(&answer)?;
-    write_charts(opt.out(), spec, outcome, opt.brute.as_ref())?;
+    optimize_charts(opt.out(), spec, outcome, opt.brute.as_ref())?;
     if let Some(b) = &opt.brute {
         print_comparison(b, outcome, opt.study_rows);
     }
@@ -107,7 +107,7 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
     }
     match (&outcome.best, &answer.best_row) {
         (Some(_), Some(_)) => Ok(()),
-        // Written, but there is no design to recommend: the optimisation's own failure.
+        // Written, but there is no design to recommend: the optimization's own failure.
         _ => Err(CliError::NoAnswer(format!(
             "no feasible design completed a true run ({}); widen the box, lower resonance_margin or raise the budget",
             outcome.stop.map_or("the loop ended", StopReason::describe)
@@ -129,7 +129,7 @@ fn resonance_line(spec: &OptimizeSpec) -> String {
     )
 }
 
-fn print_answer(opt: &Optimisation, answer: &Answer) {
+fn print_answer(opt: &Optimization, answer: &Answer) {
     match (&answer.outcome.best, &answer.best_row) {
         (Some(b), Some(_)) => print_recommendation(
             &opt.spec,

@@ -1,61 +1,34 @@
-//! `gearsweep simulate`: one gearbox, from preset and overrides to report, files and plots.
+//! `gearsweep simulate`: one gearbox, from preset and overrides to report, files and plots
+//! ([`gearsweep::command::simulate`]).
 
-use gearsweep::nonlinear::{contact_orbits, PeriodicOrbits};
-use gearsweep::orbit::ShootingOptions;
-use gearsweep::simulation::{simulate, SimulationReport};
-
-/// Samples per period of each orbit found with `--orbits`.
-const ORBIT_SAMPLES: usize = 512;
-
+use gearsweep::command::simulate::SimulateJob;
 use gearsweep::dataset::{OutputFolder, OutputKind};
+use gearsweep::nonlinear::PeriodicOrbits;
+use gearsweep::simulation::{Signal, SimulationOptions, SimulationReport};
 
-use super::job::SimulateJob;
-use super::output::{self, report_json};
 use super::{CliError, SimulateArgs};
 
 pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
-    let job = SimulateJob::from_args(args)?;
-    if args.orbits && !(job.gearbox.has_backlash() && job.gearbox.is_periodic()) {
-        return Err(CliError::Input(
-            "--orbits needs backlash (mesh.backlash > 0) and the periodic form (mesh_phase = time, constant torques, torque driver and load, no gear errors); the linear orbit is `gearsweep modes`' and `run`'s steady_state = \"periodic\"".into(),
-        ));
-    }
+    let job = job(args)?;
     let out = args
         .out
         .as_deref()
         .map(|d| OutputFolder::claim(d, OutputKind::Simulation, "--out"))
         .transpose()?;
-    let report = simulate(&job.gearbox, &job.settings)
-        .map_err(|e| CliError::Internal(format!("modal analysis failed: {e}")))?;
-    let orbits = if args.orbits {
-        let signal = job.settings.options().signal;
-        let found = contact_orbits(
-            &job.gearbox,
-            ORBIT_SAMPLES,
-            signal,
-            &ShootingOptions::default(),
-        )
-        .map_err(|e| CliError::Internal(format!("shooting failed: {e}")))?;
-        Some(found)
-    } else {
-        None
-    };
-    let mut json = report_json(&job, &report);
-    if let Some(found) = &orbits {
-        json["periodic_orbits"] = serde_json::to_value(found).expect("orbits serialise");
-    }
+    let answer = job.run()?;
+    let report = &answer.report;
     // Files first: a reader that closes stdout early must not lose them.
     if let Some(folder) = &out {
-        output::write_outputs(folder, &job, &report, &json)?;
+        answer.write(folder, &job)?;
     }
     if args.json {
         println!(
             "{}",
-            serde_json::to_string_pretty(&json).expect("report serialises")
+            serde_json::to_string_pretty(&answer.json).expect("report serialises")
         );
     } else {
-        print_summary(&job, &report);
-        if let Some(found) = &orbits {
+        print_summary(&job, report);
+        if let Some(found) = &answer.orbits {
             print_orbits(found);
         }
         if let Some(folder) = &out {
@@ -70,6 +43,33 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
             reason: report.status_reason.clone(),
         })
     }
+}
+
+/// The job the flags describe, validated before anything runs or is written.
+fn job(args: &SimulateArgs) -> Result<SimulateJob, CliError> {
+    let (preset, params) = args.model.params()?;
+    let mut o = SimulationOptions::default();
+    o.t_end = args.t_end.unwrap_or(o.t_end);
+    o.t_settle = args.t_settle;
+    o.method = args.method;
+    o.rtol = args.rtol.unwrap_or(o.rtol);
+    o.atol = args.atol.unwrap_or(o.atol);
+    o.sample_rate_hz = args.sample_rate.unwrap_or(o.sample_rate_hz);
+    o.nfft = args.nfft.unwrap_or(o.nfft);
+    if let Some(s) = &args.signal {
+        o.signal = s.parse::<Signal>().map_err(CliError::input)?;
+    }
+    o.harmonics = args.harmonics.unwrap_or(o.harmonics);
+    o.presence_factor = args.presence_factor.unwrap_or(o.presence_factor);
+    o.peak_threshold = args.peak_threshold.unwrap_or(o.peak_threshold);
+    o.series = args.series;
+    Ok(SimulateJob::new(
+        preset,
+        params,
+        o,
+        args.plot_scale,
+        args.orbits,
+    )?)
 }
 
 fn print_summary(job: &SimulateJob, r: &SimulationReport) {

@@ -7,12 +7,10 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use gearsweep::dataset::{
-    DatasetWriter, OutputFolder, OutputKind, Resume, Shard, StudyFile, VARIANTS,
-};
-use gearsweep::runner::{run_study, Observer};
-use gearsweep::study::{AxisDomain, Sampling, Study};
-use gearsweep::variant_run::run_variant;
+use gearsweep::command::describe::{self, describe};
+use gearsweep::command::intervals::write_study_intervals;
+use gearsweep::dataset::{DatasetWriter, Resume, StudyFile, VARIANTS};
+use gearsweep::runner::{run_study, thread_pool, Observer};
 
 use super::{CliError, RunArgs};
 
@@ -21,160 +19,16 @@ const LOG_INTERVAL: Duration = Duration::from_secs(10);
 
 pub fn check(path: &Path, estimate: bool) -> Result<(), CliError> {
     let file = StudyFile::load(path)?;
-    let study = &file.study;
-    println!("study '{}': {} variants", study.name, study.variant_count());
+    let lines = describe(&file.study);
+    println!("{}", lines[0]);
     if estimate {
-        print_estimate(study);
+        let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
+        println!("estimate: {}", describe::estimate(&file.study, threads));
     }
-    if !study.description.is_empty() {
-        println!("  {}", study.description);
+    for line in &lines[1..] {
+        println!("{line}");
     }
-    let models: Vec<String> = study
-        .base
-        .models
-        .choices()
-        .iter()
-        .map(|c| format!("{} = {}", c.policy(), c.value()))
-        .collect();
-    println!("base: preset {}; {}", study.preset, models.join(", "));
-    let sampling = match study.sampling {
-        Sampling::Grid => "full grid".to_string(),
-        Sampling::LatinHypercube { samples, seed } => {
-            format!("latin hypercube, {samples} samples, seed {seed}")
-        }
-        Sampling::Sobol { samples, seed } => format!("sobol, {samples} samples, seed {seed}"),
-        Sampling::Random { samples, seed } => format!("random, {samples} samples, seed {seed}"),
-        Sampling::Saltelli { base_samples, seed } => {
-            format!("saltelli, {base_samples} base samples, seed {seed}")
-        }
-        Sampling::Morris {
-            trajectories,
-            levels,
-            seed,
-        } => format!("morris, {trajectories} trajectories on {levels} levels, seed {seed}"),
-    };
-    println!("sampling: {sampling}");
-    for (i, a) in study.axes.iter().enumerate() {
-        println!("axis {i}: {}: {}", a.name(), describe_domain(&a.domain));
-    }
-    let o = study.simulation.options();
-    println!(
-        "simulation: {} s, {} rtol {:e}, {} Hz, nfft {}, signal {}",
-        o.t_end, o.method, o.rtol, o.sample_rate_hz, o.nfft, o.signal
-    );
-    let a = &study.analysis;
-    println!(
-        "analysis: steady state {:?}, stability {:?}, resonance margin {}",
-        a.steady_state,
-        a.stability,
-        a.speed_range
-            .map_or("at each variant's speed".to_string(), |r| format!(
-                "over {}-{} rpm",
-                r.min_rpm, r.max_rpm
-            ))
-    );
-    if let Some(opt) = &study.optimize {
-        println!("optimize: {}", describe_optimize(opt));
-    }
-    println!(
-        "output: {} (spectra: {:?}, {} variants per part)",
-        study.output.dir, study.output.spectra, study.output.chunk_size
-    );
     Ok(())
-}
-
-/// Variants timed by `check --estimate`, spread over the study.
-const TIMED_VARIANTS: u64 = 3;
-
-/// Times a few variants (first, middle, last) and extrapolates to the whole study on all
-/// logical CPUs. An estimate: variants near a resonance or unstable ones cost more or less.
-fn print_estimate(study: &Study) {
-    let n = study.variant_count();
-    let picks: Vec<u64> = (0..TIMED_VARIANTS.min(n))
-        .map(|k| k * (n - 1) / (TIMED_VARIANTS - 1).max(1))
-        .collect();
-    let started = Instant::now();
-    for &i in &picks {
-        run_variant(study, i);
-    }
-    let per_variant = started.elapsed().as_secs_f64() / picks.len() as f64;
-    let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
-    let total = per_variant * n as f64 / threads as f64;
-    println!(
-        "estimate: {} on {threads} threads ({per_variant:.3} s per variant, timed on variants {picks:?}; approximate: variants differ)",
-        duration(total)
-    );
-}
-
-/// Seconds as s, min, h, days or years.
-fn duration(s: f64) -> String {
-    match s {
-        s if s < 120.0 => format!("{s:.1} s"),
-        s if s < 7200.0 => format!("{:.1} min", s / 60.0),
-        s if s < 172_800.0 => format!("{:.1} h", s / 3600.0),
-        s if s < 3.0e7 => format!("{:.1} days", s / 86_400.0),
-        s => format!("{:.2e} years", s / 3.156e7),
-    }
-}
-
-/// One line on an axis's values.
-fn describe_domain(domain: &AxisDomain) -> String {
-    match domain {
-        AxisDomain::Points(p) if p.len() <= 6 => format!("{} values {:?}", p.len(), p),
-        AxisDomain::Points(p) => {
-            format!("{} values from {:?} to {:?}", p.len(), p[0], p[p.len() - 1])
-        }
-        AxisDomain::Profiles { profiles, .. } => {
-            let names: Vec<String> = profiles.iter().map(|p| p.to_string()).collect();
-            format!("{} profiles: {}", profiles.len(), names.join(", "))
-        }
-        AxisDomain::Models(choices) => {
-            let names: Vec<&str> = choices.iter().map(|c| c.value()).collect();
-            format!("{} models: {}", choices.len(), names.join(", "))
-        }
-        AxisDomain::Range {
-            from,
-            to,
-            spacing,
-            count,
-        } => format!(
-            "{from} to {to}, {spacing:?} spacing{}",
-            count.map_or(String::new(), |c| format!(", {c} grid points"))
-        ),
-    }
-}
-
-/// One line on an `[optimize]` section.
-fn describe_optimize(opt: &gearsweep::optimize::OptimizeSpec) -> String {
-    let vars: Vec<String> = opt
-        .variables
-        .iter()
-        .map(|v| format!("{} [{}, {}]", v.key, v.min, v.max))
-        .chain(opt.discrete.iter().map(|d| {
-            let levels: Vec<String> = (0..d.levels.len()).map(|i| d.label(i)).collect();
-            format!("{} {{{}}}", d.name, levels.join(", "))
-        }))
-        .collect();
-    let search = match opt.surrogate {
-        gearsweep::optimize::SurrogateKind::Kriging => format!(
-            "Kriging EGO, batches of {}, up to {} evaluations, EI tolerance {:e}",
-            opt.kriging.batch, opt.kriging.max_evaluations, opt.kriging.ei_tolerance
-        ),
-        gearsweep::optimize::SurrogateKind::Quadratic => format!(
-            "quadratic {:?} fit of {:?}, up to {} rounds",
-            opt.convexity, opt.transform, opt.max_rounds
-        ),
-    };
-    format!(
-        "minimise {} over {}; {search}; margin {} from {} over {}-{} rpm; {} constraint(s)",
-        opt.metric.column(),
-        vars.join(", "),
-        opt.resonance.margin,
-        opt.resonance.orders.describe(),
-        opt.resonance.range.min_rpm,
-        opt.resonance.range.max_rpm,
-        opt.constraints.len(),
-    )
 }
 
 /// Progress on a terminal (a bar) or in a log (a line every LOG_INTERVAL).
@@ -246,7 +100,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let pool = super::threads::thread_pool(Some(threads))?;
+    let pool = thread_pool(Some(threads))?;
     let root = args
         .out
         .clone()
@@ -258,13 +112,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     };
     let mut writer = DatasetWriter::open(&file, &root, shard, resume)?;
     // The base design's intervals are one answer per study: the first shard writes them.
-    if let (Some(spec), None | Some(Shard { index: 0, .. })) = (&study.intervals, shard) {
-        let found = gearsweep::intervals::answer(&study.base, spec)
-            .map_err(|e| CliError::Input(format!("[intervals]: {e}")))?;
-        let label = format!("study '{}', base design", study.name);
-        let folder = OutputFolder::claim(&root.join("intervals"), OutputKind::Intervals, "--out")?;
-        super::intervals::write_answer(&folder, &label, &found)?;
-    }
+    write_study_intervals(study, &root, shard)?;
     let (lo, hi) = writer.range();
     let already = writer.done_count();
     if !args.quiet {

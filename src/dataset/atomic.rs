@@ -118,3 +118,46 @@ pub fn remove_partials(dir: &Path) -> Result<usize, DatasetError> {
     }
     Ok(n)
 }
+
+/// The bytes `write` puts into a scratch file with `suffix` (an encoder may go by it), read
+/// back; the file is removed. For encoders that write only to a path.
+pub fn through_scratch_file<E: From<DatasetError>>(
+    suffix: &str,
+    write: impl FnOnce(&Path) -> Result<(), E>,
+) -> Result<Vec<u8>, E> {
+    let file = Builder::new()
+        .prefix(PARTIAL_PREFIX)
+        .suffix(suffix)
+        .tempfile()
+        .map_err(DatasetError::io("cannot create a scratch file"))?;
+    write(file.path())?;
+    let bytes = fs::read(file.path()).map_err(DatasetError::io(format!(
+        "cannot read back {}",
+        file.path().display()
+    )))?;
+    Ok(bytes)
+}
+
+/// The files `*.<ext>` directly in `dir`, by name, each read whole; none when `dir` is not a
+/// folder. How a page embeds an output folder's charts.
+pub fn read_files(dir: &Path, ext: &str) -> Result<Vec<(String, Vec<u8>)>, DatasetError> {
+    if !dir.is_dir() {
+        return Ok(Vec::new());
+    }
+    let entries =
+        fs::read_dir(dir).map_err(DatasetError::io(format!("cannot list {}", dir.display())))?;
+    let mut paths: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == ext))
+        .collect();
+    paths.sort();
+    paths
+        .into_iter()
+        .map(|p| {
+            let bytes =
+                fs::read(&p).map_err(DatasetError::io(format!("cannot read {}", p.display())))?;
+            let name = p.file_name().unwrap_or_default().to_string_lossy().into();
+            Ok((name, bytes))
+        })
+        .collect()
+}

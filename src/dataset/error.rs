@@ -96,7 +96,7 @@ pub enum DatasetError {
     #[error("{dir}: {why}")]
     Column { dir: PathBuf, why: String },
     /// An earlier run's state that this run would silently discard.
-    #[error("{dir} holds the state of an optimisation that did not finish; pass --resume to continue it, or choose another --out (or remove {dir})")]
+    #[error("{dir} holds the state of an optimization that did not finish; pass --resume to continue it, or choose another --out (or remove {dir})")]
     Unfinished { dir: PathBuf },
     /// A shard that is not I/N, shard variables that disagree, shards that cannot be merged.
     #[error("{0}")]

@@ -34,7 +34,7 @@ pub enum OutputKind ("output kind") {
     Response = "response",
     /// Sensitivity indices and their charts (`sensitivity`).
     Sensitivity = "sensitivity",
-    /// An optimisation's answer, state and rounds (`optimize`).
+    /// An optimization's answer, state and rounds (`optimize`).
     Optimize = "optimize",
     /// The study report page (`report`).
     Report = "report",
@@ -95,7 +95,7 @@ impl OutputKind {
     }
 }
 
-/// The optimiser's saved state inside an optimisation folder.
+/// The optimizer's saved state inside an optimization folder.
 pub const STATE_FILE: &str = "state.json";
 
 /// Refuses `dir` unless it is missing, or a real folder of `kind`'s outputs. `flag` names
@@ -247,6 +247,34 @@ impl OutputFolder {
             removed += 1;
         }
         Ok(removed)
+    }
+
+    /// The bytes of `dir/name`, or `None` when the folder does not hold it.
+    pub fn read(&self, name: &str) -> Result<Option<Vec<u8>>, DatasetError> {
+        let path = self.path(name);
+        match fs::read(&path) {
+            Ok(bytes) => Ok(Some(bytes)),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+            Err(e) => Err(DatasetError::io(format!("cannot read {}", path.display()))(
+                e,
+            )),
+        }
+    }
+
+    /// Creates the subfolder `dir/name` (kept if it is there), for files others write into
+    /// it (a cluster's task logs).
+    pub fn create_subfolder(&self, name: &str) -> Result<PathBuf, DatasetError> {
+        debug_assert!(
+            self.kind.owns(name),
+            "{name} is no output of a {} folder",
+            self.kind.name()
+        );
+        let path = self.path(name);
+        fs::create_dir_all(&path).map_err(DatasetError::io(format!(
+            "cannot create {}",
+            path.display()
+        )))?;
+        Ok(path)
     }
 
     /// Writes `dir/name` atomically.

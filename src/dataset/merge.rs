@@ -94,7 +94,11 @@ pub fn merge_shards(root: &Path) -> Result<MergeSummary, DatasetError> {
         )));
     }
     let replaced = clear_previous_merge(root)?;
-    let mut variants = concat_frames(opened.iter().map(|d| d.variants().clone()))?
+    let shard_tables = opened
+        .iter()
+        .map(|d| Ok((d.dir().join(VARIANTS), d.variants().clone())));
+    let mut variants = parts::stack(shard_tables)?
+        .ok_or_else(|| DatasetError::Internal("no shard to merge".into()))?
         .sort(["variant_index"], SortMultipleOptions::default())
         .map_err(parts::polars_err("sorting the merged variants"))?;
     let name = part_name(0);
@@ -129,20 +133,6 @@ pub fn merge_shards(root: &Path) -> Result<MergeSummary, DatasetError> {
         variants: first.variant_count,
         replaced,
     })
-}
-
-fn concat_frames(frames: impl Iterator<Item = DataFrame>) -> Result<DataFrame, DatasetError> {
-    let mut out: Option<DataFrame> = None;
-    for df in frames {
-        match &mut out {
-            None => out = Some(df),
-            Some(acc) => {
-                acc.vstack_mut_owned(df)
-                    .map_err(parts::polars_err("joining the shards' variants"))?;
-            }
-        }
-    }
-    out.ok_or_else(|| DatasetError::Internal("no shard to merge".into()))
 }
 
 /// Removes the tables of a previous merge (its manifest says `merged_from_shards`), so a merge

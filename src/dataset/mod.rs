@@ -23,7 +23,7 @@ pub mod shard;
 pub mod study_file;
 pub mod writer;
 
-pub use atomic::{write_atomic, write_with};
+pub use atomic::{read_files, through_scratch_file, write_atomic, write_with};
 pub use error::{DatasetError, Writer};
 pub use folder::{OutputFolder, OutputKind};
 pub use manifest::Manifest;

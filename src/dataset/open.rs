@@ -16,7 +16,7 @@ use super::{DatasetError, StudyFile, Writer, STUDY_COPY, VARIANTS};
 /// Which datasets a reader takes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ReadPolicy {
-    /// Every variant of the folder's range, and no writer at work (an optimisation, Sobol
+    /// Every variant of the folder's range, and no writer at work (an optimization, Sobol
     /// indices: a missing row would bias them).
     Complete,
     /// Whatever is there, said so (a report of a run in progress).

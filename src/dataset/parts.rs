@@ -288,9 +288,9 @@ pub(super) fn usable_rows(df: &DataFrame) -> Result<(Vec<bool>, usize, usize), D
         .iter()
         .zip(&stable)
         .map(|(s, st)| {
-            let ok = *s == Some(RowStatus::Ok);
-            let is_unstable = *s == Some(RowStatus::Unstable) || *st == Some(false);
-            failed += usize::from(!ok && *s != Some(RowStatus::Unstable));
+            let ok = *s == Some(RowStatus::OK);
+            let is_unstable = *s == Some(RowStatus::UNSTABLE) || *st == Some(false);
+            failed += usize::from(!ok && *s != Some(RowStatus::UNSTABLE));
             unstable += usize::from(is_unstable);
             ok && !is_unstable
         })
@@ -301,30 +301,37 @@ pub(super) fn usable_rows(df: &DataFrame) -> Result<(Vec<bool>, usize, usize), D
 /// Reads and concatenates every part of a folder. A part whose columns differ from the
 /// first's is a bad part (another version's, or another table's).
 pub fn concat_parts(paths: &[PathBuf]) -> Result<Option<DataFrame>, DatasetError> {
-    let mut out: Option<DataFrame> = None;
-    for p in paths {
-        let df = read_parquet(p)?;
-        match &mut out {
-            None => out = Some(df),
-            Some(acc) => {
-                if acc.schema() != df.schema() {
-                    return Err(DatasetError::BadPart {
-                        path: p.clone(),
-                        why: format!(
-                            "its {} columns differ from the {} of {}",
-                            df.width(),
-                            acc.width(),
-                            paths[0].display()
-                        ),
-                    });
-                }
-                acc.vstack_mut_owned(df)
-                    .map_err(|e| DatasetError::BadPart {
-                        path: p.clone(),
-                        why: e.to_string(),
-                    })?;
-            }
+    stack(paths.iter().map(|p| Ok((p.clone(), read_parquet(p)?))))
+}
+
+/// Tables of one schema stacked in order, each named by the path it came from; one of
+/// another schema (a truncated or foreign part) is refused as a bad part. `None` for none.
+pub fn stack(
+    tables: impl IntoIterator<Item = Result<(PathBuf, DataFrame), DatasetError>>,
+) -> Result<Option<DataFrame>, DatasetError> {
+    let mut out: Option<(PathBuf, DataFrame)> = None;
+    for table in tables {
+        let (path, df) = table?;
+        let Some((first, acc)) = &mut out else {
+            out = Some((path, df));
+            continue;
+        };
+        if acc.schema() != df.schema() {
+            return Err(DatasetError::BadPart {
+                why: format!(
+                    "its {} columns differ from the {} of {}",
+                    df.width(),
+                    acc.width(),
+                    first.display()
+                ),
+                path,
+            });
         }
+        acc.vstack_mut_owned(df)
+            .map_err(|e| DatasetError::BadPart {
+                path,
+                why: e.to_string(),
+            })?;
     }
-    Ok(out)
+    Ok(out.map(|(_, df)| df))
 }

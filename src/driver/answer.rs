@@ -1,4 +1,4 @@
-//! The answer of an optimisation as data: optimum.json, the candidates table and the Pareto
+//! The answer of an optimization as data: optimum.json, the candidates table and the Pareto
 //! front table, the same for every frontend.
 
 use polars::prelude::*;
@@ -28,7 +28,7 @@ pub fn metric_meaning(study: &Study, spec: &OptimizeSpec) -> String {
         ),
     }
 }
-/// The baseline's margin over the optimisation's speed range, excitations and constrained
+/// The baseline's margin over the optimization's speed range, excitations and constrained
 /// modes.
 pub fn base_margin(spec: &OptimizeSpec, row: &VariantRow) -> f64 {
     spec.resonance.margin_of(&row.natural_hz).margin

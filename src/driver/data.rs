@@ -1,4 +1,4 @@
-//! The datasets an optimisation reads: the study's own runs as design rows, and for
+//! The datasets an optimization reads: the study's own runs as design rows, and for
 //! `--compare DIR` a brute-force dataset over the same variables, whose best feasible row
 //! (checked against the same box, budgets and resonance margin) the answer is measured
 //! against.
@@ -83,7 +83,7 @@ pub fn brute_force_best(
     })
 }
 
-/// A usable row of a dataset over the optimisation's variables.
+/// A usable row of a dataset over the optimization's variables.
 pub struct DesignRow {
     /// Scaled design point.
     pub u: Vec<f64>,

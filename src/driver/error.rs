@@ -1,4 +1,4 @@
-//! Why a study's optimisation could not be driven. Every variant but a dataset's I/O failure
+//! Why a study's optimization could not be driven. Every variant but a dataset's I/O failure
 //! is bad input: nothing was written.
 
 use std::path::PathBuf;
@@ -7,9 +7,9 @@ use thiserror::Error;
 
 use crate::dataset::DatasetError;
 use crate::optimize::kriging::KrigingError;
-use crate::optimize::OptimiseError;
+use crate::optimize::OptimizeError;
 
-/// An optimisation refused or failed.
+/// An optimization refused or failed.
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum DriverError {
@@ -30,7 +30,7 @@ pub enum DriverError {
     /// A setting the drive or the surrogate cannot take.
     #[error("{0}")]
     Setting(String),
-    /// A dataset without a column the optimisation reads.
+    /// A dataset without a column the optimization reads.
     #[error("{what}: {why}; was it written by this version of gearsweep run, over the same design variables and metric?")]
     Column { what: String, why: String },
     /// A brute force with no feasible row.
@@ -60,10 +60,10 @@ pub enum DriverError {
         round: usize,
         study: PathBuf,
     },
-    #[error("optimisation failed: {0}")]
+    #[error("optimization failed: {0}")]
     Kriging(#[from] KrigingError),
-    #[error("optimisation failed: {0}")]
-    Optimise(#[from] OptimiseError),
+    #[error("optimization failed: {0}")]
+    Optimize(#[from] OptimizeError),
 }
 
 impl DriverError {

@@ -1,4 +1,4 @@
-//! The true model an optimisation evaluates: the study's own runs of each design, across the
+//! The true model an optimization evaluates: the study's own runs of each design, across the
 //! current rayon pool, every row kept for the answer.
 
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -19,10 +19,10 @@ pub const LOOP_INDEX_BASE: u64 = 1 << 48;
 /// A true evaluation's metric: None unless it completed and is not unstable.
 pub fn metric_of(spec: &OptimizeSpec, row: &VariantRow) -> Option<f64> {
     let v = spec.metric.of_row(row);
-    (row.status == RowStatus::Ok && row.stable != Some(false) && v.is_finite()).then_some(v)
+    (row.status == RowStatus::OK && row.stable != Some(false) && v.is_finite()).then_some(v)
 }
 
-/// The study's runs of the designs an optimisation proposes.
+/// The study's runs of the designs an optimization proposes.
 pub struct StudyEvaluator<'a> {
     study: &'a Study,
     spec: &'a OptimizeSpec,

@@ -1,7 +1,7 @@
-//! The analyses of a study from its dataset, the same for every frontend: the optimisation
-//! driver (a study's optimisation from its dataset to its answer) and the sensitivity indices. [`Optimisation::prepare`] reads the study's dataset through
+//! The analyses of a study from its dataset, the same for every frontend: the optimization
+//! driver (a study's optimization from its dataset to its answer) and the sensitivity indices. [`Optimization::prepare`] reads the study's dataset through
 //! [`Dataset::open`] (identity and completeness checked), claims the output folder under its
-//! policy and settles a saved state; [`Optimisation::run`] drives the quadratic loop or the
+//! policy and settles a saved state; [`Optimization::run`] drives the quadratic loop or the
 //! Kriging state machine (here, resumed, or a round at a time by ask/tell) against the
 //! study's own runs, and returns the answer as data.
 //!
@@ -25,7 +25,7 @@ use crate::dataset::parts::write_part;
 use crate::dataset::{Dataset, OutputFolder, OutputKind, ReadPolicy, StudyFile};
 use crate::floquet::{self, FloquetAnalysis};
 use crate::model::GearboxParams;
-use crate::optimize::{optimise, OptimizeSpec, Outcome, Sample, SurrogateKind};
+use crate::optimize::{optimize, OptimizeSpec, Outcome, Sample, SurrogateKind};
 use crate::row::VariantRow;
 use crate::study::VariantId;
 use crate::variant_run::run_params;
@@ -40,7 +40,7 @@ pub use state::OPTIMUM;
 /// Most proposals one `--ask` writes.
 pub const MAX_ASK: usize = 10_000;
 
-/// What to optimise and where.
+/// What to optimize and where.
 #[derive(Debug, Clone)]
 pub struct Request {
     /// In place of the study's `optimize.surrogate`.
@@ -61,8 +61,8 @@ pub enum Event {
     Evaluated { designs: usize, seconds: f64 },
 }
 
-/// An optimisation ready to run: its study, settings, folder and starting samples.
-pub struct Optimisation<'a> {
+/// An optimization ready to run: its study, settings, folder and starting samples.
+pub struct Optimization<'a> {
     pub file: &'a StudyFile,
     pub spec: OptimizeSpec,
     pub drive: Drive,
@@ -74,7 +74,7 @@ pub struct Optimisation<'a> {
     pub brute: Option<BruteForce>,
 }
 
-/// How an optimisation ended.
+/// How an optimization ended.
 pub enum Finished {
     /// The proposals of `round` were written as a study for the user to run.
     Asked {
@@ -99,9 +99,9 @@ pub struct Answer {
     pub wall_s: f64,
 }
 
-impl<'a> Optimisation<'a> {
+impl<'a> Optimization<'a> {
     /// Validates the request against the study, reads its dataset, claims the folder.
-    pub fn prepare(file: &'a StudyFile, req: &Request) -> Result<Optimisation<'a>, DriverError> {
+    pub fn prepare(file: &'a StudyFile, req: &Request) -> Result<Optimization<'a>, DriverError> {
         let study = &file.study;
         let mut spec = study
             .optimize
@@ -146,7 +146,7 @@ impl<'a> Optimisation<'a> {
             .into_iter()
             .map(|r| Sample { u: r.u, y: r.y })
             .collect();
-        Ok(Optimisation {
+        Ok(Optimization {
             file,
             spec,
             drive: req.drive,
@@ -174,7 +174,7 @@ impl<'a> Optimisation<'a> {
         };
         let samples = self.samples.clone();
         let outcome = match spec.surrogate {
-            SurrogateKind::Quadratic => optimise(spec, samples, &freq, &mut evaluate, study.seed)?,
+            SurrogateKind::Quadratic => optimize(spec, samples, &freq, &mut evaluate, study.seed)?,
             SurrogateKind::Kriging => {
                 let driver = state::Loop {
                     spec,

@@ -17,7 +17,7 @@ use crate::optimize::{OptimizeSpec, Outcome, Sample};
 
 use super::DriverError;
 
-/// The answer's file; its presence says an optimisation finished.
+/// The answer's file; its presence says an optimization finished.
 pub const OPTIMUM: &str = "optimum.json";
 
 /// What is saved: the loop's state and what it must be resumed with.
@@ -37,17 +37,15 @@ struct Saved {
 /// Reads the saved state of `folder`, if it holds one, checked to be `file`'s.
 fn read_saved(folder: &OutputFolder, identity: &str) -> Result<Option<Saved>, DriverError> {
     let path = folder.path(STATE_FILE);
-    if !path.exists() {
-        return Ok(None);
-    }
     let state = |why: String| DriverError::State {
         path: path.clone(),
         why,
     };
-    let text =
-        std::fs::read_to_string(&path).map_err(|e| state(format!("cannot be read ({e})")))?;
-    let saved: Saved = serde_json::from_str(&text)
-        .map_err(|e| state(format!("is not an optimiser state ({e})")))?;
+    let Some(bytes) = folder.read(STATE_FILE)? else {
+        return Ok(None);
+    };
+    let saved: Saved = serde_json::from_slice(&bytes)
+        .map_err(|e| state(format!("is not an optimizer state ({e})")))?;
     if saved.identity != identity {
         return Err(state(
             "belongs to another study, or to this one before it was edited; start afresh with another --out".into(),

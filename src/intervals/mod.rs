@@ -12,6 +12,7 @@
 //! strain-energy share at least the threshold) is then checked along each forbidden piece
 //! (sampled, with bisection at each change), since the share is not monotone.
 
+use crate::util::shown::Shown;
 use serde::Serialize;
 
 use crate::campbell::{
@@ -99,13 +100,13 @@ pub struct KeyIntervals {
 pub enum IntervalError {
     #[error("{key}: the natural frequencies are not monotone in this key; intervals are found for shaft and mesh stiffnesses and inertias")]
     NotMonotone { key: String },
-    #[error("{key}: the range {min}:{max} is not an increasing range of positive values")]
+    #[error("{key}: the range {}:{} is not an increasing range of positive values", Shown(*min), Shown(*max))]
     BadRange { key: String, min: f64, max: f64 },
     #[error("{key} is given twice: a margin map needs two different keys")]
     SameKeys { key: String },
     #[error("{} and {} overlap (an alias sets every mesh, its own mesh among them): one axis of the map would move the other; vary the meshes one by one (mesh1.stiffness,mesh2.stiffness) or the alias alone", keys[0], keys[1])]
     Overlapping { keys: [String; 2] },
-    #[error("{key} = {value}: {reason}")]
+    #[error("{key} = {}: {reason}", Shown(*value))]
     Model {
         key: String,
         value: f64,

@@ -2,6 +2,8 @@
 
 use thiserror::Error;
 
+use crate::util::shown::Shown;
+
 use super::requirement::Requirement;
 use crate::util::spelling::did_you_mean;
 
@@ -21,13 +23,13 @@ pub enum ParamError {
     BadAssignment { text: String },
     #[error("{key}: '{text}' is not a finite number")]
     NotANumber { key: String, text: String },
-    #[error("{key} = {value} is not physical: it {requirement}")]
+    #[error("{key} = {} is not physical: it {requirement}", Shown(*value))]
     NonPhysical {
         key: String,
         value: f64,
         requirement: Requirement,
     },
-    #[error("{key} = {value} is outside its physical range [{min:e}, {max:e}] {unit}; check the value and its unit")]
+    #[error("{key} = {} is outside its physical range [{min:e}, {max:e}] {unit}; check the value and its unit", Shown(*value))]
     OutOfRange {
         key: String,
         value: f64,

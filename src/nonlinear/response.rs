@@ -6,6 +6,7 @@
 //! power scales with the speed), as in a frequency response at constant mean load (Kahraman
 //! and Singh, J. Sound Vib. 142, 1990).
 
+use crate::util::shown::Shown;
 use serde::Serialize;
 
 use super::orbits::{contact_orbits, sample_orbit};
@@ -43,7 +44,7 @@ pub struct ResponseOptions {
 /// Why a speed response cannot be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ResponseError {
-    #[error("the gearbox at {rpm} rpm is not valid: {source}")]
+    #[error("the gearbox at {} rpm is not valid: {source}", Shown(*rpm))]
     Invalid { rpm: f64, source: ParamError },
     #[error("{0}; the speed response needs a periodic system (time-phased meshes, constant torques, torque driver and load, no gear errors)")]
     NotPeriodic(FloquetError),

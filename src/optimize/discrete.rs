@@ -1,5 +1,5 @@
 //! Discrete design variables: a study axis of listed values (tooth counts with a held stage
-//! ratio, as a coupled `keys`/`values` axis gives them) or of model choices. The optimiser
+//! ratio, as a coupled `keys`/`values` axis gives them) or of model choices. The optimizer
 //! sees each as one coordinate in [-1, 1] whose admissible points are its levels,
 //! -1 + 2 i / (L - 1); every point it proposes is on them (snapped in the search, never a
 //! continuous answer rounded afterwards). Kriging sees an ordinal variable (listed numbers,

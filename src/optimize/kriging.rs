@@ -9,7 +9,7 @@ use linfa::prelude::*;
 use ndarray::{Array1, Array2};
 use serde::Serialize;
 
-/// Likelihood-optimisation restarts of a fit (egobox-gp's default is 10; the design space
+/// Likelihood-optimization restarts of a fit (egobox-gp's default is 10; the design space
 /// is small and scaled, so fewer suffice).
 const LIKELIHOOD_STARTS: usize = 4;
 /// Bounds of each correlation length parameter theta on the [-1, 1] scaled axes.

@@ -1,4 +1,4 @@
-//! Surrogate-based design optimisation: quadratic response surfaces fitted to sweep results,
+//! Surrogate-based design optimization: quadratic response surfaces fitted to sweep results,
 //! minimised with Clarabel subject to bounds, linear budgets and resonance avoidance, and
 //! refined against the true model until prediction and truth agree. No I/O: the caller
 //! supplies the data and evaluates the true model.
@@ -36,7 +36,7 @@ pub use outcome::{
     CandidateReport, KrigingRound, Outcome, RoundReport, Sample, StopReason, TrueModel,
 };
 pub use pareto::{LinearCost, ParetoPoint};
-pub use refine::OptimiseError;
+pub use refine::OptimizeError;
 pub use robust::{Estimate, Spread, Tolerance, Tolerances};
 pub use surrogate::{Convexity, FitQuality, Quadratic};
 
@@ -233,25 +233,25 @@ impl Default for KrigingSettings {
     }
 }
 
-/// Runs the study's optimisation: the quadratic loop or the Kriging one, by
+/// Runs the study's optimization: the quadratic loop or the Kriging one, by
 /// `spec.surrogate`. `samples` are the study's usable results, `freq` the modal model at a
 /// scaled point, `evaluate` the true model, `seed` fixes every random draw.
-pub fn optimise(
+pub fn optimize(
     spec: &OptimizeSpec,
     samples: Vec<Sample>,
     freq: &search::FrequencyModel,
     evaluate: &mut TrueModel,
     seed: u64,
-) -> Result<Outcome, OptimiseError> {
+) -> Result<Outcome, OptimizeError> {
     match spec.surrogate {
         SurrogateKind::Quadratic => {
             if let Some(what) = spec.needs_kriging() {
-                return Err(OptimiseError::NeedsKriging(what));
+                return Err(OptimizeError::NeedsKriging(what));
             }
-            refine::optimise_quadratic(spec, samples, freq, evaluate, seed)
+            refine::optimize_quadratic(spec, samples, freq, evaluate, seed)
         }
-        SurrogateKind::Kriging => ego::optimise_kriging(spec, samples, freq, evaluate, seed)
-            .map_err(OptimiseError::Kriging),
+        SurrogateKind::Kriging => ego::optimize_kriging(spec, samples, freq, evaluate, seed)
+            .map_err(OptimizeError::Kriging),
     }
 }
 

@@ -1,4 +1,4 @@
-//! What an optimisation reports, shared by the quadratic loop ([`super::refine`]) and the
+//! What an optimization reports, shared by the quadratic loop ([`super::refine`]) and the
 //! Kriging one ([`super::ego`]): samples, candidates, rounds and the outcome.
 
 use serde::{Deserialize, Serialize};

@@ -15,9 +15,9 @@ const MIN_POINTS_PER_COEFFICIENT: usize = 2;
 /// Samples on the box boundary (scaled units) count as inside.
 const BOX_SLACK: f64 = 1e-9;
 
-/// Why an optimisation cannot proceed.
+/// Why an optimization cannot proceed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum OptimiseError {
+pub enum OptimizeError {
     #[error("round {round}: {source}")]
     Fit { round: usize, source: FitError },
     #[error("round {round}: {source}")]
@@ -35,13 +35,13 @@ pub enum OptimiseError {
 /// Runs the loop. `evaluate` maps scaled points to their true metric (None for a run that did
 /// not complete or is unstable); the caller may run them in parallel. `seed` fixes the
 /// refinement samples and the cross-validation folds.
-pub fn optimise_quadratic(
+pub fn optimize_quadratic(
     spec: &OptimizeSpec,
     mut samples: Vec<Sample>,
     freq: &FrequencyModel,
     evaluate: &mut TrueModel,
     seed: u64,
-) -> Result<Outcome, OptimiseError> {
+) -> Result<Outcome, OptimizeError> {
     let d = spec.variables.len();
     let r = &spec.resonance;
     let bands = resonance_free_bands(&r.excitations, r.range, r.margin, f64::INFINITY);
@@ -68,9 +68,9 @@ pub fn optimise_quadratic(
             &inside,
             freq,
         )
-        .map_err(|source| OptimiseError::Search { round, source })?;
+        .map_err(|source| OptimizeError::Search { round, source })?;
         if found.candidates.is_empty() {
-            return Err(OptimiseError::NoFeasibleDesign { round });
+            return Err(OptimizeError::NoFeasibleDesign { round });
         }
         let chosen: Vec<_> = found.candidates.iter().take(spec.candidates).collect();
         let truth = evaluate(&chosen.iter().map(|c| spec.design(&c.u)).collect::<Vec<_>>());
@@ -161,18 +161,18 @@ fn fit_round(
     trust: &TrustBox,
     round: usize,
     seed: u64,
-) -> Result<RoundFit, OptimiseError> {
+) -> Result<RoundFit, OptimizeError> {
     let d = spec.variables.len();
     let points = points_for_fit(samples, &trust.lower, &trust.upper, coefficient_count(d));
     let u: Vec<Vec<f64>> = points.iter().map(|s| s.u.clone()).collect();
     let y: Vec<f64> = points.iter().map(|s| spec.transform.forward(s.y)).collect();
     if let Some(bad) = y.iter().position(|v| !v.is_finite()) {
-        return Err(OptimiseError::Transform {
+        return Err(OptimizeError::Transform {
             round,
             value: points[bad].y,
         });
     }
-    let fit_err = |source| OptimiseError::Fit { round, source };
+    let fit_err = |source| OptimizeError::Fit { round, source };
     let model = fit_quadratic(&u, &y, spec.convexity).map_err(fit_err)?;
     let folds = spec.folds.min(u.len()).max(2);
     let quality = fit_quality(&model, &u, &y, spec.convexity, folds, seed).map_err(fit_err)?;

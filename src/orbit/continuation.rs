@@ -447,3 +447,21 @@ fn detect<const N: usize>(
         });
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::BranchEnd;
+
+    #[test]
+    fn a_branch_end_reads_as_words() {
+        let end = BranchEnd::StepTooSmall { parameter: 820.0 }.to_string();
+        assert_eq!(
+            end,
+            "the corrector failed down to the smallest step at 820.00"
+        );
+        assert_eq!(
+            BranchEnd::MaxPoints.to_string(),
+            "the point limit was reached"
+        );
+    }
+}

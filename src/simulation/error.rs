@@ -2,12 +2,14 @@
 
 use thiserror::Error;
 
+use crate::util::shown::Shown;
+
 use crate::util::spelling::did_you_mean;
 
 /// A simulation or spectrum setting that cannot be used.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SettingsError {
-    #[error("{name} = {value} is not allowed: it {requirement}")]
+    #[error("{name} = {} is not allowed: it {requirement}", Shown(*value))]
     OutOfRange {
         name: &'static str,
         value: f64,

@@ -439,3 +439,13 @@ fn check_physical(at: &AxisAt, keys: &[ParamKey], domain: &AxisDomain) -> Result
     }
     Ok(())
 }
+
+/// The choices of every model axis.
+pub(super) fn model_axes(axes: &[Axis]) -> Vec<&[ModelChoice]> {
+    axes.iter()
+        .filter_map(|a| match &a.domain {
+            AxisDomain::Models(c) => Some(c.as_slice()),
+            _ => None,
+        })
+        .collect()
+}

@@ -1,6 +1,7 @@
 //! Validation of the `[intervals]` section: the keys, ranges and settings of the safe
 //! intervals (and, for two keys, the margin map) a study's run writes next to its dataset.
 
+use crate::util::shown::Shown;
 use toml::Spanned;
 
 use super::error::StudyError;
@@ -60,7 +61,11 @@ pub(super) fn intervals(
         if !(lo > 0.0 && hi > lo && hi.is_finite()) {
             return Err(err(
                 "intervals.range",
-                format!("{key} = [{lo}, {hi}] is not an increasing range of positive values"),
+                format!(
+                    "{key} = [{}, {}] is not an increasing range of positive values",
+                    Shown(lo),
+                    Shown(hi)
+                ),
             ));
         }
         let (min, max) = key.value_key().range();
@@ -76,14 +81,14 @@ pub(super) fn intervals(
     if !(0.0..1.0).contains(&margin) {
         return Err(err(
             "intervals.margin",
-            format!("{margin} must be in [0, 1): a relative distance"),
+            format!("{} must be in [0, 1): a relative distance", Shown(margin)),
         ));
     }
     let tolerance = r.tolerance.unwrap_or(DEFAULT_TOLERANCE);
     if !(tolerance > 0.0 && tolerance < 0.1) {
         return Err(err(
             "intervals.tolerance",
-            format!("{tolerance} must be in (0, 0.1)"),
+            format!("{} must be in (0, 0.1)", Shown(tolerance)),
         ));
     }
     let map_points = r.map_points.unwrap_or(DEFAULT_MAP_POINTS as u64);

@@ -159,6 +159,7 @@ pub(super) fn tolerances(
     src: &Source,
     raw: Option<&Spanned<RawTolerances>>,
     seed: u64,
+    unused: &dyn Fn(ParamKey) -> Option<String>,
 ) -> Result<Option<Tolerances>, StudyError> {
     let Some(raw) = raw else { return Ok(None) };
     let r = raw.get_ref();
@@ -171,6 +172,12 @@ pub(super) fn tolerances(
             return Err(err(
                 "spread",
                 format!("{key} is a whole number; tooth counts have no tolerance"),
+            ));
+        }
+        if let Some(why) = unused(key) {
+            return Err(err(
+                "spread",
+                format!("{key} has no effect in this study ({why}); scattering it would change nothing: remove it or choose the model that uses it"),
             ));
         }
         let spread = match (s.normal, s.uniform) {

@@ -3,13 +3,13 @@
 
 use toml::Spanned;
 
-use super::axes::{validate_axis, validate_model_axis, validate_profile_axis};
+use super::axes::{model_axes, validate_axis, validate_model_axis, validate_profile_axis};
 use super::error::StudyError;
 use super::raw::{RawAxis, RawBase, RawHeader, RawOutput, RawSampling, RawSimulation, RawStudy};
 use super::sections::{analysis, optimize};
 pub use super::source::FileReader;
 use super::source::{syntax_error, Source};
-use crate::model::{BaseError, BaseSpec, ModelChoice, ParamKey, Policy, Preset};
+use crate::model::{BaseError, BaseSpec, GearboxParams, ModelChoice, ParamKey, Policy, Preset};
 use crate::row::SteadyState;
 use crate::sensitivity::{DEFAULT_LEVELS, MAX_INPUTS};
 
@@ -20,7 +20,7 @@ use crate::solver::Method;
 use crate::util::named::{Named, UnknownName};
 use crate::util::sampling::SOBOL_MAX_DIMENSIONS;
 
-use super::{Axis, AxisDomain, OutputSettings, Sampling, SpectraPolicy, Study};
+use super::{AnalysisSettings, Axis, AxisDomain, OutputSettings, Sampling, SpectraPolicy, Study};
 
 /// Default variants per Parquet part.
 const DEFAULT_CHUNK_SIZE: u64 = 1000;
@@ -52,6 +52,7 @@ pub fn parse_study_with(text: &str, read: FileReader) -> Result<Study, StudyErro
         .map_err(|e| simulation_error(&src, &e))?;
     let harmonics = simulation.options().harmonics;
     let analysis = analysis(&src, raw.analysis.as_ref(), harmonics)?;
+    response_applies(&src, &analysis, &base, &axes)?;
     let optimize = optimize(
         &src,
         raw.optimize.as_ref(),
@@ -137,14 +138,30 @@ fn axes(src: &Source, raw: &[Spanned<RawAxis>], read: FileReader) -> Result<Vec<
     Ok(axes)
 }
 
-/// The choices of every model axis.
-fn model_axes(axes: &[Axis]) -> Vec<&[ModelChoice]> {
-    axes.iter()
-        .filter_map(|a| match &a.domain {
-            AxisDomain::Models(c) => Some(c.as_slice()),
-            _ => None,
-        })
-        .collect()
+/// Refuses a speed response no variant can have: it needs the periodic form (time-phased
+/// meshes, constant torques, torque driver and load, no gear errors), and without a model or
+/// torque-profile axis every variant has the base's form.
+fn response_applies(
+    src: &Source,
+    analysis: &AnalysisSettings,
+    base: &GearboxParams,
+    axes: &[Axis],
+) -> Result<(), StudyError> {
+    let varies_form = axes.iter().any(|a| {
+        matches!(
+            a.domain,
+            AxisDomain::Models(_) | AxisDomain::Profiles { .. }
+        )
+    });
+    let periodic = base.validate().map_or(true, |g| g.is_periodic());
+    if analysis.response_points == 0 || varies_form || periodic {
+        return Ok(());
+    }
+    Err(src.err_at(
+        src.key_line("analysis", "response_points"),
+        "analysis.response_points",
+        "a speed response needs the periodic form (mesh_phase = time, constant torques, torque driver and load, no gear errors), which no variant of this study has: remove response_points or change [base]",
+    ))
 }
 
 /// `[base]`: the preset, its overrides and models, built by the same [`BaseSpec`] as

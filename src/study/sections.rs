@@ -1,5 +1,6 @@
 //! Validation of the `[analysis]` and `[optimize]` sections.
 
+use crate::util::shown::Shown;
 use toml::Spanned;
 
 use super::error::StudyError;
@@ -164,7 +165,9 @@ pub(super) fn optimize(
                 .any(|d| d.keys.iter().any(|x| x.overlaps(k)))
     };
     let costs = costs(src, r, &metric, &is_variable)?;
-    let tolerances = tolerances(src, r.tolerances.as_ref(), seed)?;
+    let model_axes = super::axes::model_axes(axes);
+    let unused = |k: ParamKey| crate::model::unused_by_all(k, base.models, &model_axes);
+    let tolerances = tolerances(src, r.tolerances.as_ref(), seed, &unused)?;
     let constraints = r
         .constraint
         .iter()
@@ -175,7 +178,7 @@ pub(super) fn optimize(
     if !(tolerance > 0.0 && tolerance.is_finite()) {
         return Err(at.err(
             "tolerance",
-            format!("{tolerance} must be a positive relative error"),
+            format!("{} must be a positive relative error", Shown(tolerance)),
         ));
     }
     let shrink = r.shrink.unwrap_or(DEFAULT_SHRINK);
@@ -350,7 +353,7 @@ fn design_variables(
     };
     let discrete = |a: &Axis| matches!(a.domain, AxisDomain::Points(_) | AxisDomain::Models(_));
     if chosen.is_empty() && !axes.iter().any(discrete) {
-        return Err(at.err("variables", "the study has no sampled range axis to optimise over; add `[[axis]]` entries with `from` and `to` and sample them with lhs, sobol or random".into()));
+        return Err(at.err("variables", "the study has no sampled range axis to optimize over; add `[[axis]]` entries with `from` and `to` and sample them with lhs, sobol or random".into()));
     }
     let is_variable = |k: &ParamKey| chosen.iter().any(|v| v.key == *k);
     if let Some(a) = axes
@@ -366,7 +369,7 @@ fn design_variables(
         .iter()
         .find(|v| v.key.requirement() == Requirement::TeethCount)
     {
-        return Err(at.err("variables", format!("{} is a whole number: list its values (with the mating gear's, to hold the ratio) as a coupled axis, `keys = [...]` and `values = [[...], ...]`, which optimises them as a discrete variable", v.key)));
+        return Err(at.err("variables", format!("{} is a whole number: list its values (with the mating gear's, to hold the ratio) as a coupled axis, `keys = [...]` and `values = [[...], ...]`, which optimizes them as a discrete variable", v.key)));
     }
     Ok(chosen)
 }
@@ -390,7 +393,7 @@ fn resonance(
     if !(0.0..1.0).contains(&margin) {
         return Err(at.err(
             "resonance_margin",
-            format!("{margin} must be in [0, 1): a relative distance"),
+            format!("{} must be in [0, 1): a relative distance", Shown(margin)),
         ));
     }
     let gearbox = base.validate().map_err(|e| at.err("base", e.to_string()))?;

@@ -54,6 +54,26 @@ impl Source<'_> {
             .map(|n| n + 1)
     }
 
+    /// The line of `key` itself when `line` is its table's header: a table's span starts at
+    /// its header, but a user looks for the key (`optimize.tolerances.dynamic_factor`, found
+    /// as `dynamic_factor = ...` below `[optimize.tolerances]`, or below the k-th
+    /// `[[optimize.cost]]` when that header is the one `line` names).
+    fn key_line_below(&self, line: usize, key: &str) -> usize {
+        let lines: Vec<&str> = self.text.lines().collect();
+        let is_header = |n: usize| lines.get(n - 1).is_some_and(|l| l.trim().starts_with('['));
+        let field = key.rsplit('.').next().unwrap_or(key);
+        if !is_header(line) || field.contains('[') || field == key {
+            return line;
+        }
+        (line + 1..=lines.len())
+            .take_while(|&n| !is_header(n))
+            .find(|&n| {
+                let name = lines[n - 1].split('=').next().unwrap_or_default();
+                lines[n - 1].contains('=') && name.trim().trim_matches('"') == field
+            })
+            .unwrap_or(line)
+    }
+
     /// An error at a known line.
     pub(super) fn err_at(
         &self,
@@ -61,9 +81,10 @@ impl Source<'_> {
         key: impl Into<String>,
         message: impl Into<String>,
     ) -> StudyError {
+        let key = key.into();
         StudyError {
-            line,
-            key: key.into(),
+            line: line.map(|l| self.key_line_below(l, &key)),
+            key,
             message: message.into(),
         }
     }
@@ -74,11 +95,7 @@ impl Source<'_> {
         key: impl Into<String>,
         message: impl Into<String>,
     ) -> StudyError {
-        StudyError {
-            line: span.map(|s| self.line(s)),
-            key: key.into(),
-            message: message.into(),
-        }
+        self.err_at(span.map(|s| self.line(s)), key, message)
     }
 }
 

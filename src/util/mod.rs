@@ -6,4 +6,5 @@ pub mod hash;
 pub mod json_float;
 pub mod named;
 pub mod sampling;
+pub mod shown;
 pub mod spelling;

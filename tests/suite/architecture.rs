@@ -25,6 +25,9 @@ const LAYERS: &[&[&str]] = &[
     &["dataset"],
     &["runner"],
     &["driver"],
+    &["chart"],
+    &["command"],
+    &["report"],
     &["error"],
 ];
 
@@ -413,4 +416,41 @@ fn the_reader_sees_a_known_cycle_and_a_known_arrow() {
         expand("a::{b, c::{d, e as f}}"),
         [vec!["a", "b"], vec!["a", "c", "d"], vec!["a", "c", "e"]]
     );
+}
+
+/// Whether a file's code (comments removed) opens, lists or writes files itself.
+fn touches_files(text: &str) -> bool {
+    let starts_word = |i: usize| {
+        text[..i]
+            .chars()
+            .next_back()
+            .is_none_or(|c| !(c.is_alphanumeric() || c == '_'))
+    };
+    ["fs::", "File::", "OpenOptions", "tempfile::"]
+        .iter()
+        .any(|p| text.match_indices(p).any(|(i, _)| starts_word(i)))
+}
+
+#[test]
+fn only_the_dataset_layer_touches_files() {
+    // The numerical core does no I/O, and the command line reaches files only through the
+    // library, so every file rule (atomic writes, folder policy, identity) is kept in one
+    // place. The one exception reads the CPU model a benchmark names beside its figures.
+    let tree = Tree::load(&src());
+    let allowed = |m: &Module| {
+        m.first().is_some_and(|f| f == "dataset") || m.as_slice() == ["command", "bench"]
+    };
+    let offenders: Vec<String> = tree
+        .files
+        .iter()
+        .filter(|(m, text)| !allowed(m) && touches_files(text))
+        .map(|(m, _)| m.join("/"))
+        .collect();
+    assert!(
+        offenders.is_empty(),
+        "files outside src/dataset that touch the file system: {offenders:?}"
+    );
+    // The check reads what it should: the dataset's atomic writes do touch files.
+    let atomic = &tree.files[&vec!["dataset".to_string(), "atomic".to_string()]];
+    assert!(touches_files(atomic));
 }

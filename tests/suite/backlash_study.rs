@@ -1,6 +1,6 @@
 //! A study over backlash, run with `gearsweep run` and read back with Polars: nonlinear
 //! shooting where a stable orbit exists, integration with the reason where none does, the
-//! contact and speed-response columns; and the optimiser's range metric refused without a
+//! contact and speed-response columns; and the optimizer's range metric refused without a
 //! speed response.
 
 use crate::common;

@@ -132,7 +132,7 @@ fn periodic_sweep_rows_match_integrated_ones() {
             continue;
         }
         ok += 1;
-        assert_eq!((p.status, q.status), (RowStatus::Ok, RowStatus::Ok));
+        assert_eq!((p.status, q.status), (RowStatus::OK, RowStatus::OK));
         for k in 0..2 {
             let rel = (p.dynamic_factor[k] - q.dynamic_factor[k]).abs() / q.dynamic_factor[k];
             assert!(

@@ -63,7 +63,7 @@ fn modes_rejects_a_reversed_speed_range() {
     );
 }
 
-fn optimisation_study(dir: &Path, with_section: bool) -> PathBuf {
+fn optimization_study(dir: &Path, with_section: bool) -> PathBuf {
     let mut text = format!(
         r#"
 [study]
@@ -121,7 +121,7 @@ max = 8.0e6
 #[test]
 fn optimize_writes_the_optimum_its_candidates_and_a_plot() {
     let dir = scratch("optimize");
-    let study = optimisation_study(&dir, true);
+    let study = optimization_study(&dir, true);
     let s = study.to_str().unwrap();
     let o = gearsweep(&["optimize", s, "--quiet"]);
     assert_eq!(o.status.code(), Some(2), "before any run");
@@ -181,7 +181,7 @@ fn optimize_writes_the_optimum_its_candidates_and_a_plot() {
 #[test]
 fn the_kriging_path_keeps_the_best_known_design_and_compares_with_a_brute_force() {
     let dir = scratch("kriging");
-    let study = optimisation_study(&dir, true);
+    let study = optimization_study(&dir, true);
     let text = std::fs::read_to_string(&study).unwrap();
     let text = text.replace(
         "refine_samples = 20\n",
@@ -239,7 +239,7 @@ fn the_kriging_path_keeps_the_best_known_design_and_compares_with_a_brute_force(
 #[test]
 fn optimize_needs_its_section() {
     let dir = scratch("nosection");
-    let study = optimisation_study(&dir, false);
+    let study = optimization_study(&dir, false);
     let o = gearsweep(&["optimize", study.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
@@ -278,7 +278,7 @@ samples = 10
         e.message.contains("did you mean 'dynamic_factor_max'"),
         "{e}"
     );
-    assert_eq!(e.line, Some(17));
+    assert_eq!(e.line, Some(18), "the metric's own line, not [optimize]'s");
     let e = parse_study(&format!("{base}variables = [\"shaft2.damping\"]\n")).unwrap_err();
     assert!(e.message.contains("not a sampled range axis"), "{e}");
     // A listed-values axis is a discrete design variable, which only Kriging takes.

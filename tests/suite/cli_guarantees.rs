@@ -138,7 +138,7 @@ fn no_feasible_candidate_ends_without_a_hang_or_a_panic() {
         &["optimize", s.to_str().unwrap(), "--quiet"],
         Duration::from_secs(300),
     );
-    // Written, but no design to recommend: the optimisation's own failure, exit 3.
+    // Written, but no design to recommend: the optimization's own failure, exit 3.
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     assert!(stderr(&o).contains("no feasible design"), "{}", stderr(&o));
     let out = dir.join("data/optimize");
@@ -221,7 +221,7 @@ fn tell_takes_only_the_round_s_own_results_and_the_loop_s_batch() {
 }
 
 #[test]
-fn a_fresh_optimisation_never_discards_an_unfinished_one() {
+fn a_fresh_optimization_never_discards_an_unfinished_one() {
     let dir = scratch("unfinished");
     let s = study(&dir, 0.2, 0.04, "");
     let ss = s.to_str().unwrap();
@@ -265,7 +265,7 @@ fn a_quadratic_run_over_a_kriging_folder_leaves_none_of_its_files() {
     assert!(!out.join("state.json").exists());
 }
 
-/// A small grid study for the commands that read datasets (no optimisation).
+/// A small grid study for the commands that read datasets (no optimization).
 fn grid(dir: &Path) -> PathBuf {
     let text = r#"
 [study]
@@ -320,6 +320,45 @@ fn report_reads_a_merged_sharded_dataset_and_says_when_one_is_incomplete() {
         page.contains("This dataset is incomplete"),
         "no note of the missing variants"
     );
+}
+
+#[test]
+fn report_open_says_when_the_browser_could_not_be_started() {
+    use std::os::unix::fs::PermissionsExt as _;
+    let dir = scratch("open");
+    let g = grid(&dir);
+    let out = dir.join("out");
+    let os = out.to_str().unwrap();
+    ok(&gearsweep(&[
+        "run",
+        g.to_str().unwrap(),
+        "--out",
+        os,
+        "--quiet",
+    ]));
+    // An xdg-open that fails, first on the PATH.
+    let bin = dir.join("bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let opener = bin.join("xdg-open");
+    std::fs::write(&opener, "#!/bin/sh\nexit 4\n").unwrap();
+    std::fs::set_permissions(&opener, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let o = std::process::Command::new(common::bin())
+        .args(["report", os, "--open"])
+        .env("PATH", path)
+        .output()
+        .unwrap();
+    ok(&o);
+    let err = stderr(&o);
+    assert!(
+        err.contains("xdg-open failed") && err.contains("open "),
+        "{err}"
+    );
+    assert!(!err.contains("opened"), "{err}");
 }
 
 #[test]
@@ -559,7 +598,7 @@ fn check_describes_a_kriging_study_with_its_own_settings_and_discrete_variables(
     let line = text.lines().find(|l| l.starts_with("optimize:")).unwrap();
     assert!(line.contains("Kriging EGO, batches of 4"), "{line}");
     assert!(line.contains("teeth.pinion1+teeth.gear1 {24/60"), "{line}");
-    assert!(!line.contains("fit of"), "{line}");
+    assert!(!line.contains("quadratic"), "{line}");
 }
 
 #[test]
@@ -576,6 +615,10 @@ fn check_refuses_settings_run_would_refuse_or_ignore() {
             "[sampling]\nmethod = \"lhs\"\nsamples = 4\n[analysis]\nspeed_range_rpm = [820.0, 820.0]\nresponse_points = 8\n[base.set]\n\"mesh.backlash\" = 5e-5\n",
             "range of speeds",
         ),
+        (
+            "[sampling]\nmethod = \"lhs\"\nsamples = 4\n[base]\ndriver = \"induction_motor\"\n[analysis]\nspeed_range_rpm = [700.0, 900.0]\nresponse_points = 8\n",
+            "analysis.response_points: a speed response needs the periodic form",
+        ),
     ];
     for (i, (extra, needle)) in cases.iter().enumerate() {
         let path = dir.join(format!("c{i}.toml"));
@@ -585,6 +628,13 @@ fn check_refuses_settings_run_would_refuse_or_ignore() {
     let spread = "[optimize.tolerances]\nsamples = 4\nspread.\"mesh.stiffness\" = { normal = 0.05 }\nspread.\"mesh1.stiffness\" = { normal = 0.05 }";
     let s = study(&dir, 0.2, 0.04, spread);
     refused(&gearsweep(&["check", s.to_str().unwrap()]), "overlaps");
+    let unused =
+        "[optimize.tolerances]\nsamples = 4\nspread.\"driver.rated_slip\" = { normal = 0.05 }";
+    let s = study(&dir, 0.2, 0.04, unused);
+    refused(
+        &gearsweep(&["check", s.to_str().unwrap()]),
+        "driver.rated_slip has no effect in this study",
+    );
 }
 
 #[test]

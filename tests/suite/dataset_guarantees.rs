@@ -534,7 +534,7 @@ fn every_study_error_names_its_key_and_line() {
         ),
         (
             format!("{base}[base.set]\n\"teeth.gear1\" = 1.0e9\n"),
-            "line 7: base: teeth.gear1 = 1000000000 is outside its physical range",
+            "line 7: base: teeth.gear1 = 1e9 is outside its physical range",
         ),
         (
             format!("{base}[base.set]\nspeed_rpm = 1e300\n"),
@@ -544,7 +544,7 @@ fn every_study_error_names_its_key_and_line() {
             format!(
                 "[study]\nname = \"x\"\n{seventeen}[sampling]\nmethod = \"sobol\"\nsamples = 8\n"
             ),
-            "line 71: sampling.method: sobol supports at most 16 axes",
+            "line 72: sampling.method: sobol supports at most 16 axes",
         ),
     ];
     for (text, needle) in cases {

@@ -5,7 +5,7 @@ use gearsweep::campbell::{ExcitationOrders, SpeedRange};
 use gearsweep::model::{GearboxParams, ParamKey};
 use gearsweep::optimize::kriging::{expected_improvement, Kriging};
 use gearsweep::optimize::{
-    optimise, Convexity, DesignVariable, KrigingSettings, Metric, OptimizeSpec, ResonanceAvoidance,
+    optimize, Convexity, DesignVariable, KrigingSettings, Metric, OptimizeSpec, ResonanceAvoidance,
     Sample, StopReason, SurrogateKind, Transform,
 };
 use gearsweep::util::sampling::latin_hypercube;
@@ -91,7 +91,7 @@ fn kriging_finds_the_narrow_global_minimum_the_quadratic_path_misses() {
         count += pts.len();
         run_decoy(pts)
     };
-    let global = optimise(
+    let global = optimize(
         &spec(SurrogateKind::Kriging),
         start(),
         &freq,
@@ -110,7 +110,7 @@ fn kriging_finds_the_narrow_global_minimum_the_quadratic_path_misses() {
     assert!(best.true_value.unwrap() < 0.1);
     assert!(global.stop.is_some());
     let mut evaluate = run_decoy;
-    let local = optimise(
+    let local = optimize(
         &spec(SurrogateKind::Quadratic),
         start(),
         &freq,
@@ -195,7 +195,7 @@ fn a_metric_without_a_logarithm_is_refused_not_dropped() {
     samples[3].y = -0.5;
     let freq = |_: &[f64]| Some(Vec::new());
     let mut evaluate = run_decoy;
-    let e = optimise(&s, samples, &freq, &mut evaluate, 1).unwrap_err();
+    let e = optimize(&s, samples, &freq, &mut evaluate, 1).unwrap_err();
     assert!(
         e.to_string().contains("-0.5") && e.to_string().contains("transform"),
         "{e}"

@@ -7,7 +7,7 @@ use gearsweep::model::FrequencyKind;
 use gearsweep::optimize::qp::{QpError, QuadraticProgram};
 use gearsweep::optimize::search::{search, ResonanceFree};
 use gearsweep::optimize::surrogate::{fit_quadratic, fit_quality, Convexity, FitError, Quadratic};
-use gearsweep::optimize::{optimise, Sample};
+use gearsweep::optimize::{optimize, Sample};
 use gearsweep::simulation::{simulate, SimulationOptions};
 use gearsweep::study::parse_study;
 use gearsweep::variant_run::{run_params, run_variant};
@@ -228,10 +228,10 @@ fn the_search_picks_the_better_side_of_a_forbidden_band() {
     assert!(out.candidates[0].u[0].abs() < 1e-6, "{:?}", out.candidates);
 }
 
-/// The seed gearbox's shaft and mesh stiffnesses, optimised end to end with a small budget.
+/// The seed gearbox's shaft and mesh stiffnesses, optimized end to end with a small budget.
 const SEED_STUDY: &str = r#"
 [study]
-name = "seed-optimise"
+name = "seed-optimize"
 seed = 5
 
 [[axis]]
@@ -277,7 +277,7 @@ fn the_seed_optimum_clears_the_resonances_and_its_prediction_holds() {
     let spec = study.optimize.clone().unwrap();
     let samples: Vec<Sample> = (0..study.variant_count())
         .map(|i| (study.variant(i).params, run_variant(&study, i).row))
-        .filter(|(_, r)| r.status == gearsweep::row::RowStatus::Ok && r.stable == Some(true))
+        .filter(|(_, r)| r.status == gearsweep::row::RowStatus::OK && r.stable == Some(true))
         .map(|(p, r)| Sample {
             u: spec.scaled(&p),
             y: spec.metric.of_row(&r),
@@ -296,11 +296,11 @@ fn the_seed_optimum_clears_the_resonances_and_its_prediction_holds() {
             .iter()
             .map(|p| {
                 let r = run_params(&study, 0, gearsweep::study::VariantId::of(p), p).row;
-                (r.status == gearsweep::row::RowStatus::Ok).then(|| spec.metric.of_row(&r))
+                (r.status == gearsweep::row::RowStatus::OK).then(|| spec.metric.of_row(&r))
             })
             .collect()
     };
-    let out = optimise(&spec, samples, &freq, &mut evaluate, 1).unwrap();
+    let out = optimize(&spec, samples, &freq, &mut evaluate, 1).unwrap();
     assert!(out.converged, "{:#?}", out.rounds);
     let best = out.best.unwrap();
 
@@ -361,7 +361,7 @@ fn the_seed_optimum_clears_the_resonances_and_its_prediction_holds() {
         "{true_df} vs seed {seed_df:?}"
     );
     eprintln!(
-        "seed-optimise: {} rounds, {} evaluations; DF predicted {:.4}, integrated {true_df:.4}, seed {:.4}; margin {:.4} vs seed {:.4}",
+        "seed-optimize: {} rounds, {} evaluations; DF predicted {:.4}, integrated {true_df:.4}, seed {:.4}; margin {:.4} vs seed {:.4}",
         out.rounds.len(),
         out.evaluations,
         best.predicted,

@@ -4,7 +4,7 @@
 
 use gearsweep::campbell::{ExcitationOrders, SpeedRange};
 use gearsweep::model::{GearboxParams, MeshShape, ModelChoice, ParamKey, Preset};
-use gearsweep::optimize::ego::{optimise_kriging, Ask, KrigingState};
+use gearsweep::optimize::ego::{optimize_kriging, Ask, KrigingState};
 use gearsweep::optimize::{
     Convexity, DesignVariable, DiscreteKind, DiscreteVariable, KrigingSettings, Level, LinearCost,
     Metric, OptimizeSpec, ResonanceAvoidance, Sample, Spread, SurrogateKind, Tolerance, Tolerances,
@@ -123,7 +123,7 @@ fn a_mixed_integer_optimum_is_found_on_its_levels() {
     ];
     let samples = start(&s, 15, &mixed);
     let mut evaluate = |d: &[GearboxParams]| d.iter().map(|p| Some(mixed(p))).collect();
-    let out = optimise_kriging(&s, samples, &no_modes, &mut evaluate, 3).unwrap();
+    let out = optimize_kriging(&s, samples, &no_modes, &mut evaluate, 3).unwrap();
     // Every proposal sits on the levels.
     for c in out.candidates() {
         for (j, d) in s.discrete.iter().enumerate() {
@@ -151,7 +151,7 @@ fn under_tolerances_the_wide_valley_beats_the_narrow_one() {
     let f = |p: &GearboxParams| valleys(value(p, 1));
     let nominal = spec(&[(1.0, 3.0)], 40, 2);
     let mut evaluate = |d: &[GearboxParams]| d.iter().map(|p| Some(f(p))).collect();
-    let out = optimise_kriging(
+    let out = optimize_kriging(
         &nominal,
         start(&nominal, 12, &f),
         &no_modes,
@@ -179,7 +179,7 @@ fn under_tolerances_the_wide_valley_beats_the_narrow_one() {
         seed: 9,
     });
     let out =
-        optimise_kriging(&robust, start(&robust, 12, &f), &no_modes, &mut evaluate, 5).unwrap();
+        optimize_kriging(&robust, start(&robust, 12, &f), &no_modes, &mut evaluate, 5).unwrap();
     let best = out.best.unwrap();
     let x = best.values[0];
     assert!((1.3..1.6).contains(&x), "robust optimum {x}");
@@ -214,7 +214,7 @@ fn the_front_of_a_metric_against_a_linear_cost_is_the_closed_form() {
         terms: vec![(key(1), 1.0)],
     }];
     let mut evaluate = |d: &[GearboxParams]| d.iter().map(|p| Some(f(p))).collect();
-    let out = optimise_kriging(&s, start(&s, 12, &f), &no_modes, &mut evaluate, 2).unwrap();
+    let out = optimize_kriging(&s, start(&s, 12, &f), &no_modes, &mut evaluate, 2).unwrap();
     let front = &out.front;
     assert!(front.len() >= 8, "{} points", front.len());
     // Every front point on or above the curve, and close to it.
@@ -259,7 +259,7 @@ fn ask_and_tell_through_saved_state_give_the_uninterrupted_result() {
     let s = spec(&[(1.0, 3.0), (-1.0, 1.0)], 24, 3);
     let samples = start(&s, 12, &f);
     let mut evaluate = |d: &[GearboxParams]| d.iter().map(|p| Some(f(p))).collect::<Vec<_>>();
-    let whole = optimise_kriging(&s, samples.clone(), &no_modes, &mut evaluate, 4).unwrap();
+    let whole = optimize_kriging(&s, samples.clone(), &no_modes, &mut evaluate, 4).unwrap();
 
     let mut state = KrigingState::start(&s, samples, &no_modes, 4).unwrap();
     let mut rounds = 0;

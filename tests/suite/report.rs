@@ -1,6 +1,6 @@
 //! `gearsweep report` as a user meets it: a grid study's page (self-contained, its status
-//! counts those of the dataset, a heat map, the base modes), the optimisation section when
-//! an optimisation sits beside the dataset, and bad input.
+//! counts those of the dataset, a heat map, the base modes), the optimization section when
+//! an optimization sits beside the dataset, and bad input.
 
 use crate::common;
 
@@ -106,7 +106,7 @@ fn a_grid_study_gets_a_self_contained_page_with_its_counts_and_a_heat_map() {
 }
 
 #[test]
-fn an_optimisation_beside_the_dataset_gets_its_section() {
+fn an_optimization_beside_the_dataset_gets_its_section() {
     let dir = scratch("opt");
     let lhs = "[[axis]]\nkey = \"shaft2.stiffness\"\nfrom = 19.95e3\nto = 79.8e3\n\
         [[axis]]\nkey = \"mesh.stiffness\"\nfrom = 2.31e6\nto = 9.24e6\n\
@@ -122,7 +122,7 @@ fn an_optimisation_beside_the_dataset_gets_its_section() {
     let o = gearsweep(&["report", data.to_str().unwrap(), "--metric", "signal_rms"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let html = std::fs::read_to_string(data.join("report/index.html")).unwrap();
-    assert!(html.contains("<h2>Optimisation</h2>"));
+    assert!(html.contains("<h2>Optimization</h2>"));
     assert!(
         html.contains("Surrogate kriging, 2 true evaluations"),
         "{html:.0}"

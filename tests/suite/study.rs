@@ -210,6 +210,9 @@ fn broken_study_files_name_the_key_and_line() {
         ("[study]\nname = \"x\"\n[[axis]]\nkey = \"teeth.gear1\"\nfrom = 70.0\nto = 90.0\n[sampling]\nmethod = \"lhs\"\nsamples = 5\n".to_string(), "tooth counts are whole numbers"),
         ("[base]\npreset = \"seed\"\n".to_string(), "study"),
         ("[study]\nname = \"x\"\n[base]\npreset = \"seed\"\n[base.set]\n\"inertia.load\" = -1.0\n".to_string(), "line 6: base: inertia.load = -1 is not physical"),
+        // A semantic error names the key's own line, not its table's header.
+        ("[study]\nname = \"x\"\n[intervals]\nvary = [\"shaft1.stiffness\"]\nmargin = 1.5\n".to_string(), "line 5: intervals.margin"),
+        ("[study]\nname = \"x\"\n[intervals]\nvary = [\"shaft1.stiffness\"]\n\ntolerance = 0.5\nmargin = 0.1\n".to_string(), "line 6: intervals.tolerance"),
     ];
     for (text, needle) in cases {
         let e = err(&text);

@@ -1,4 +1,4 @@
-//! Constrained efficient global optimisation (EGO) on a Kriging surrogate, as an ask/tell
+//! Constrained efficient global optimization (EGO) on a Kriging surrogate, as an ask/tell
 //! state machine. Each round fits Kriging to every true value so far, proposes a batch of
 //! designs that maximise the expected improvement over the feasible set ([`ask`]), and
 //! takes their true values ([`tell`]). The feasible set is the box (discrete variables on
@@ -31,7 +31,7 @@ pub use record::{Known, Proposal, RoundRecord};
 
 /// The correlation parameters are estimated by maximum likelihood in round 1 and every this
 /// many rounds after; in between they are held (a fit with them held costs one Cholesky
-/// factorisation instead of a likelihood optimisation: 0.02 s against 1.5 s at 300 points).
+/// factorisation instead of a likelihood optimization: 0.02 s against 1.5 s at 300 points).
 const THETA_REFIT_EVERY: usize = 5;
 /// Cross-validation folds of each round's quality.
 const QUALITY_FOLDS: usize = 5;
@@ -492,7 +492,7 @@ impl KrigingState {
 /// The whole loop from the study's samples (what `gearsweep optimize` runs without
 /// `--ask`/`--tell`): `evaluate` gives true values (None for a run that did not complete
 /// or is unstable), `seed` fixes the candidate pools.
-pub fn optimise_kriging(
+pub fn optimize_kriging(
     spec: &OptimizeSpec,
     samples: Vec<Sample>,
     freq: &FrequencyModel,

@@ -5,9 +5,9 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use gearsweep::sensitivity::{Estimate, MorrisEffect, SobolIndices, CONFIDENCE};
+use crate::sensitivity::{Estimate, MorrisEffect, SobolIndices, CONFIDENCE};
 
-use super::plot::{canvas_with_footnote, PlotResult, FONT};
+use super::canvas::{canvas_with_footnote, PlotResult, FONT};
 
 /// First-order bars: dark; total: light, so the pair survives greyscale printing.
 const FIRST: RGBColor = RGBColor(20, 60, 160);

@@ -5,11 +5,11 @@ use std::path::{Path, PathBuf};
 
 use polars::prelude::*;
 
-use gearsweep::study::{AxisDomain, Study};
+use crate::study::{AxisDomain, Study};
 
-use gearsweep::dataset::{parts::f64_column, Dataset, DatasetError, ReadPolicy, StudyFile};
+use crate::dataset::{parts::f64_column, Dataset, DatasetError, ReadPolicy, StudyFile};
 
-use super::super::CliError;
+use super::error::ReportError;
 use super::svg::Outcome;
 
 pub struct Data {
@@ -23,21 +23,21 @@ pub struct Data {
 impl Data {
     /// Reads the dataset in `dir` and its study: `study_file`, or the copy `dir/study.toml`.
     /// A dataset still being written, or stopped, is read as it is and said to be so.
-    pub fn read(dir: &Path, study_file: Option<&Path>) -> Result<Data, CliError> {
+    pub fn read(dir: &Path, study_file: Option<&Path>) -> Result<Data, ReportError> {
         let (dataset, file) = match study_file {
             None => Dataset::open_own(dir, ReadPolicy::AllowIncomplete).map_err(|e| match e {
-                DatasetError::StudyFile { .. } => CliError::Input(format!("{e} with --study FILE")),
+                DatasetError::StudyFile { .. } => ReportError::NeedsStudy(Box::new(e)),
                 e => e.into(),
             })?,
             Some(path) => {
                 let file = StudyFile::load(path)?;
                 let dataset = Dataset::open(dir, &file, ReadPolicy::AllowIncomplete).map_err(
                     |e| match e {
-                        DatasetError::DifferentStudy { .. } => CliError::Input(format!(
-                            "{} is not the study {} was run from: {e}",
-                            path.display(),
-                            dir.display()
-                        )),
+                        DatasetError::DifferentStudy { .. } => ReportError::WrongStudy {
+                            study: path.to_path_buf(),
+                            dir: dir.to_path_buf(),
+                            source: Box::new(e),
+                        },
                         e => e.into(),
                     },
                 )?;
@@ -49,7 +49,10 @@ impl Data {
             .variants()
             .column("status")
             .and_then(|c| c.str().cloned())
-            .map_err(|e| CliError::Input(format!("{}: no status column ({e})", dir.display())))?;
+            .map_err(|e| ReportError::Column {
+                dir: dir.to_path_buf(),
+                why: format!("no status column ({e})"),
+            })?;
         let outcome = usable
             .rows
             .iter()

@@ -5,7 +5,7 @@
 
 use plotters::prelude::*;
 
-use super::super::plot::{register_font, FONT};
+use crate::chart::{register_font, FONT};
 
 const OK: RGBColor = RGBColor(31, 78, 160);
 const UNSTABLE: RGBColor = RGBColor(214, 110, 0);

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::plot::{canvas_with_footnote, padded_span, plot_nothing, PlotResult, FONT};
+use super::canvas::{canvas_with_footnote, padded_span, plot_nothing, PlotResult, FONT};
 
 const GREY: RGBColor = RGBColor(90, 90, 90);
 const PROPOSAL: RGBColor = RGBColor(20, 60, 160);

@@ -1,8 +1,8 @@
-//! The Kriging optimiser driven by ask and tell with an evaluation of your own: here a short
+//! The Kriging optimizer driven by ask and tell with an evaluation of your own: here a short
 //! simulation per design, which could as well be a finite-element model or a test rig. The
 //! library proposes designs clear of resonance; you report their values.
 //!
-//! `cargo run --release --example optimise_own_evaluator`
+//! `cargo run --release --example optimize_own_evaluator`
 
 use gearsweep::dataset::StudyFile;
 use gearsweep::modal;

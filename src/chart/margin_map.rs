@@ -5,9 +5,9 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use gearsweep::intervals::MarginMap;
+use crate::intervals::MarginMap;
 
-use super::plot::{canvas_with_footnote, PlotResult, FONT};
+use super::canvas::{canvas_with_footnote, PlotResult, FONT};
 
 const WIDTH: u32 = 1400;
 const HEIGHT: u32 = 1150;

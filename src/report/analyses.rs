@@ -4,8 +4,10 @@
 
 use std::path::Path;
 
-use super::super::CliError;
+use crate::dataset::read_files;
+
 use super::data::Data;
+use super::error::ReportError;
 use super::page::Page;
 
 /// What each analysis folder is and how it is made.
@@ -20,10 +22,10 @@ const FOLDERS: [(&str, &str, &str); 3] = [
         "Sensitivity indices",
         "gearsweep sensitivity STUDY",
     ),
-    ("optimize", "Optimisation", "gearsweep optimize STUDY"),
+    ("optimize", "Optimization", "gearsweep optimize STUDY"),
 ];
 
-pub fn all(page: &mut Page, d: &Data) -> Result<(), CliError> {
+pub fn all(page: &mut Page, d: &Data) -> Result<(), ReportError> {
     for (folder, title, command) in FOLDERS {
         let dir = d.dir.join(folder);
         if !dir.is_dir() {
@@ -33,14 +35,7 @@ pub fn all(page: &mut Page, d: &Data) -> Result<(), CliError> {
         if folder == "optimize" {
             optimum(page, &dir);
         }
-        for png in pngs(&dir)? {
-            let bytes = std::fs::read(&png).map_err(|source| CliError::Io {
-                context: format!("cannot read {}", png.display()),
-                source,
-            })?;
-            let name = png
-                .file_name()
-                .map_or(String::new(), |n| n.to_string_lossy().into());
+        for (name, bytes) in read_files(&dir, "png")? {
             page.png_figure(
                 &bytes,
                 &name,
@@ -51,25 +46,12 @@ pub fn all(page: &mut Page, d: &Data) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The PNGs of a folder, by name.
-fn pngs(dir: &Path) -> Result<Vec<std::path::PathBuf>, CliError> {
-    let mut out: Vec<_> = std::fs::read_dir(dir)
-        .map_err(|source| CliError::Io {
-            context: format!("cannot list {}", dir.display()),
-            source,
-        })?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "png"))
-        .collect();
-    out.sort();
-    Ok(out)
-}
-
 /// The recommendation of optimum.json: design, metric, margin, stop and the comparison.
 fn optimum(page: &mut Page, dir: &Path) {
-    let Some(v) = std::fs::read_to_string(dir.join("optimum.json"))
+    let Some(v) = read_files(dir, "json")
         .ok()
-        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|files| files.into_iter().find(|(name, _)| name == "optimum.json"))
+        .and_then(|(_, bytes)| serde_json::from_slice::<serde_json::Value>(&bytes).ok())
     else {
         return;
     };

@@ -7,11 +7,11 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use gearsweep::campbell::CrossingKind;
-use gearsweep::nonlinear::{ResponsePoint, SpeedResponse, SpeedSweep};
-use gearsweep::orbit::BifurcationKind;
+use crate::campbell::CrossingKind;
+use crate::nonlinear::{ResponsePoint, SpeedResponse, SpeedSweep};
+use crate::orbit::BifurcationKind;
 
-use super::plot::{canvas_with_footnote, PlotResult, FONT};
+use super::canvas::{canvas_with_footnote, PlotResult, FONT};
 
 const WIDTH: u32 = 1800;
 const HEIGHT: u32 = 1250;
@@ -26,7 +26,7 @@ const GREY: RGBColor = RGBColor(90, 90, 90);
 struct Panel<'a> {
     y_desc: &'a str,
     branch: fn(&ResponsePoint) -> f64,
-    sweep: Option<fn(&gearsweep::nonlinear::SweepPoint) -> f64>,
+    sweep: Option<fn(&crate::nonlinear::SweepPoint) -> f64>,
 }
 
 /// Draws the four panels into `path`.
@@ -118,8 +118,8 @@ fn draw_panel(
     if let Some(f) = panel.sweep {
         for s in &sweeps {
             let color = match s.direction {
-                gearsweep::nonlinear::SweepDirection::Up => UP,
-                gearsweep::nonlinear::SweepDirection::Down => DOWN,
+                crate::nonlinear::SweepDirection::Up => UP,
+                crate::nonlinear::SweepDirection::Down => DOWN,
             };
             chart
                 .draw_series(LineSeries::new(

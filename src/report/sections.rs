@@ -2,15 +2,15 @@
 //! against each axis, a heat map for two-axis grids), the failed and the best variants, and
 //! the base design's modes and Campbell diagram.
 
-use gearsweep::campbell::{campbell, SpeedRange};
-use gearsweep::dataset::Completeness;
-use gearsweep::study::Sampling;
+use crate::campbell::{campbell, SpeedRange};
+use crate::dataset::Completeness;
+use crate::study::Sampling;
 
-use super::super::charts::{plot_campbell, ModeWeights};
-use super::super::CliError;
 use super::data::Data;
+use super::error::ReportError;
 use super::page::{self, Page};
 use super::svg::{self, Heat, Outcome};
+use crate::chart::campbell::{plot_campbell, ModeWeights};
 
 /// Points all the scatters of a page draw together (each draws at most
 /// [`MAX_POINTS`] and at least [`MIN_POINTS`]); beyond, every k-th variant. Bounds the page
@@ -28,8 +28,11 @@ const LEVEL_LABEL: usize = 48;
 const MAX_FAILED_ROWS: usize = 100;
 const BEST_ROWS: usize = 10;
 
-fn chart_err(e: Box<dyn std::error::Error>) -> CliError {
-    CliError::Internal(format!("drawing a report chart: {e}"))
+fn chart_err(e: Box<dyn std::error::Error>) -> ReportError {
+    ReportError::Chart(crate::chart::ChartError::Draw {
+        path: "index.html".into(),
+        message: e.to_string(),
+    })
 }
 
 /// Name, description, base, axes and sampling, counts by status, times, solver statistics
@@ -213,11 +216,15 @@ fn axis_values(d: &Data) -> Vec<AxisValues> {
 }
 
 /// A histogram per metric, each against each axis, and a heat map for a two-axis grid.
-pub fn metrics(page: &mut Page, d: &Data, metrics: &[String]) -> Result<(), CliError> {
+pub fn metrics(page: &mut Page, d: &Data, metrics: &[String]) -> Result<(), ReportError> {
     let plotted = axis_values(d);
     let (drawn, rule) = drawn_rows(d.rows(), metrics.len() * plotted.len());
     for m in metrics {
-        let values = d.numeric(m).map_err(CliError::Input)?;
+        let values = d.numeric(m).map_err(|why| ReportError::Metric {
+            metric: m.clone(),
+            why,
+            dir: d.dir.clone(),
+        })?;
         page.heading(2, m);
         let finite: Vec<f64> = values
             .iter()
@@ -281,7 +288,7 @@ pub fn metrics(page: &mut Page, d: &Data, metrics: &[String]) -> Result<(), CliE
 }
 
 /// For a grid over exactly two numeric axes: the metric per cell, with the resonance lines.
-fn heat_map(page: &mut Page, d: &Data, m: &str, values: &[Option<f64>]) -> Result<(), CliError> {
+fn heat_map(page: &mut Page, d: &Data, m: &str, values: &[Option<f64>]) -> Result<(), ReportError> {
     let axes = d.axis_columns();
     if d.study.sampling != Sampling::Grid || axes.len() != 2 || !axes.iter().all(|a| a.2) {
         return Ok(());
@@ -415,7 +422,7 @@ pub fn tables(page: &mut Page, d: &Data, metrics: &[String]) {
 }
 
 /// The base gearbox's modes and its Campbell diagram over the study's speed range.
-pub fn base_modes(page: &mut Page, d: &Data) -> Result<(), CliError> {
+pub fn base_modes(page: &mut Page, d: &Data) -> Result<(), ReportError> {
     let s = &d.study;
     page.heading(2, "The base design's modes");
     let Ok(gearbox) = s.base.validate() else {
@@ -456,13 +463,6 @@ pub fn base_modes(page: &mut Page, d: &Data) -> Result<(), CliError> {
     orders.mesh_harmonics = s.simulation.options().harmonics;
     let diagram = campbell(&gearbox, &modal.natural_frequencies_hz(), range, orders);
     let weights = ModeWeights::of(modal, s.analysis.critical_energy);
-    let tmp = tempfile::Builder::new()
-        .suffix(".png")
-        .tempfile()
-        .map_err(|source| CliError::Io {
-            context: "cannot create a temporary file for the Campbell diagram".into(),
-            source,
-        })?;
     let title = format!(
         "Campbell diagram of the base design: modes against {}",
         orders.describe()
@@ -473,11 +473,8 @@ pub fn base_modes(page: &mut Page, d: &Data) -> Result<(), CliError> {
         range.max_rpm,
         100.0 * s.analysis.critical_energy
     );
-    plot_campbell(tmp.path(), &diagram, &weights, &[], &title, &foot).map_err(chart_err)?;
-    let png = std::fs::read(tmp.path()).map_err(|source| CliError::Io {
-        context: "cannot read the Campbell diagram back".into(),
-        source,
-    })?;
+    let png =
+        crate::chart::render_png(|tmp| plot_campbell(tmp, &diagram, &weights, &[], &title, &foot))?;
     page.png_figure(
         &png,
         "Campbell diagram",

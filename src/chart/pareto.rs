@@ -1,11 +1,11 @@
-//! The Pareto front of a several-objective optimisation: every evaluated feasible design,
+//! The Pareto front of a several-objective optimization: every evaluated feasible design,
 //! the front joined by steps, and the recommended knee.
 
 use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::plot::{canvas_with_footnote, plot_nothing, PlotResult, FONT};
+use super::canvas::{canvas_with_footnote, plot_nothing, PlotResult, FONT};
 
 const GREY: RGBColor = RGBColor(170, 170, 170);
 const FRONT: RGBColor = RGBColor(20, 60, 160);

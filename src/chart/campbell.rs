@@ -1,14 +1,14 @@
-//! Design charts: the Campbell diagram with a Floquet stability strip, and the optimiser's
+//! Design charts: the Campbell diagram with a Floquet stability strip, and the optimizer's
 //! predicted-against-true parity plot.
 
 use std::path::Path;
 
 use plotters::prelude::*;
 
-use gearsweep::campbell::{CampbellDiagram, CrossingKind, Excitation};
-use gearsweep::model::FrequencyKind;
+use crate::campbell::{CampbellDiagram, CrossingKind, Excitation};
+use crate::model::FrequencyKind;
 
-use super::plot::{canvas_with_footnote, padded_span, plot_nothing, PlotResult, FONT};
+use super::canvas::{canvas_with_footnote, padded_span, plot_nothing, PlotResult, FONT};
 
 const WIDTH: u32 = 1600;
 const HEIGHT: u32 = 1100;
@@ -17,7 +17,9 @@ const MESH: [RGBColor; 2] = [RGBColor(200, 30, 30), RGBColor(230, 120, 0)];
 const GREY: RGBColor = RGBColor(90, 90, 90);
 
 /// Floquet max |mu| at a speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StabilityPoint {
+    /// Driver speed, rpm.
     pub rpm: f64,
     pub max_modulus: f64,
 }
@@ -31,7 +33,7 @@ pub struct ModeWeights {
 
 impl ModeWeights {
     /// Each mode's mesh strain-energy share, critical from `critical_energy`.
-    pub fn of(modal: &gearsweep::modal::ModalAnalysis, critical_energy: f64) -> ModeWeights {
+    pub fn of(modal: &crate::modal::ModalAnalysis, critical_energy: f64) -> ModeWeights {
         ModeWeights {
             mesh_share: modal
                 .modes

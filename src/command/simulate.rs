@@ -1,21 +1,116 @@
-//! The JSON report and the files `simulate --out` writes, each atomically
-//! ([`gearsweep::dataset::atomic`]).
+//! One simulation: the job (gearbox, settings, plot scale) validated before anything runs,
+//! its report with the periodic orbits of a gearbox with backlash if asked, the report's JSON
+//! (`simulate --json`, report.json), and the files `simulate --out` writes.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
 use serde_json::{json, Value};
 
-use gearsweep::dataset::{write_with, OutputFolder};
-use gearsweep::simulation::SimulationReport;
-use gearsweep::spectrum::AmplitudeSpectrum;
+use crate::chart::save;
+use crate::chart::spectrum::{plot_spectrum, AmplitudeScale, MarkSet, SpectrumPlot};
+use crate::dataset::OutputFolder;
+use crate::model::{Gearbox, GearboxParams, Preset};
+use crate::nonlinear::{contact_orbits, PeriodicOrbits};
+use crate::orbit::ShootingOptions;
+use crate::simulation::{simulate, SimulationOptions, SimulationReport, SimulationSettings};
+use crate::spectrum::AmplitudeSpectrum;
 
-use super::job::SimulateJob;
-use super::plot::{plot_spectrum, MarkSet, SpectrumPlot};
-use super::CliError;
+use super::CommandError;
+
+/// Samples per period of each orbit found with `orbits`.
+const ORBIT_SAMPLES: usize = 512;
+
+/// Everything a simulation needs, validated before anything runs or is written.
+#[derive(Debug, Clone)]
+pub struct SimulateJob {
+    /// The preset the gearbox started from (named in reports and titles).
+    pub preset: Preset,
+    /// The parameters, every override and model choice applied.
+    pub params: GearboxParams,
+    pub gearbox: Gearbox,
+    pub settings: SimulationSettings,
+    /// The amplitude axis of the spectrum plots (default log).
+    pub plot_scale: AmplitudeScale,
+    /// Whether to search the periodic orbits of a gearbox with backlash (default no).
+    pub orbits: bool,
+}
+
+/// What a simulation found: the run's report and, if asked, the orbits with backlash.
+#[derive(Debug, Clone)]
+pub struct SimulateAnswer {
+    pub report: SimulationReport,
+    pub orbits: Option<PeriodicOrbits>,
+    /// The JSON `simulate --json` prints and report.json holds.
+    pub json: Value,
+}
+
+/// Refused `orbits` (a gearbox they do not apply to).
+const ORBITS_NEED: &str = "needs backlash (mesh.backlash > 0) and the periodic form (mesh_phase = time, constant torques, torque driver and load, no gear errors); the linear orbit is `gearsweep modes`' and `run`'s steady_state = \"periodic\"";
+
+impl SimulateJob {
+    /// Validates `params` and `options` into a job.
+    pub fn new(
+        preset: Preset,
+        params: GearboxParams,
+        options: SimulationOptions,
+        plot_scale: AmplitudeScale,
+        orbits: bool,
+    ) -> Result<SimulateJob, CommandError> {
+        let gearbox = params.validate()?;
+        let settings = options.validate()?;
+        if orbits && !(gearbox.has_backlash() && gearbox.is_periodic()) {
+            return Err(CommandError::option("orbits", ORBITS_NEED));
+        }
+        Ok(SimulateJob {
+            preset,
+            params,
+            gearbox,
+            settings,
+            plot_scale,
+            orbits,
+        })
+    }
+
+    /// Runs the job. A run that ends early is an answer too: its status says why.
+    pub fn run(&self) -> Result<SimulateAnswer, CommandError> {
+        let report = simulate(&self.gearbox, &self.settings)?;
+        let orbits = if self.orbits {
+            let signal = self.settings.options().signal;
+            Some(
+                contact_orbits(
+                    &self.gearbox,
+                    ORBIT_SAMPLES,
+                    signal,
+                    &ShootingOptions::default(),
+                )
+                .map_err(CommandError::Shooting)?,
+            )
+        } else {
+            None
+        };
+        let mut json = report_json(self, &report);
+        if let Some(found) = &orbits {
+            json["periodic_orbits"] = serde_json::to_value(found).expect("orbits serialise");
+        }
+        Ok(SimulateAnswer {
+            report,
+            orbits,
+            json,
+        })
+    }
+}
+
+impl SimulateAnswer {
+    /// Writes report.json, timeseries.csv and, for a completed run, spectrum.csv and the
+    /// spectrum plots into `folder`.
+    pub fn write(&self, folder: &OutputFolder, job: &SimulateJob) -> Result<(), CommandError> {
+        write_outputs(folder, job, &self.report, &self.json)
+    }
+}
 
 /// The one JSON object `simulate --json` prints and `report.json` holds.
-pub fn report_json(job: &SimulateJob, r: &SimulationReport) -> Value {
+fn report_json(job: &SimulateJob, r: &SimulationReport) -> Value {
     // The resolved values: km from ISO 6336 when that is the source.
     let params: serde_json::Map<String, Value> = job
         .gearbox
@@ -72,12 +167,12 @@ pub fn report_json(job: &SimulateJob, r: &SimulationReport) -> Value {
 /// Writes report.json, timeseries.csv and, for a completed run, spectrum.csv and the plots.
 /// The folder's earlier outputs are replaced whole (a failed run writes no spectrum: an old
 /// one must not stay beside its report).
-pub fn write_outputs(
+fn write_outputs(
     folder: &OutputFolder,
     job: &SimulateJob,
     r: &SimulationReport,
     json: &Value,
-) -> Result<(), CliError> {
+) -> Result<(), CommandError> {
     folder.replace_previous()?;
     let pretty = serde_json::to_string_pretty(json).expect("report serialises");
     folder.write("report.json", pretty.as_bytes())?;
@@ -158,7 +253,7 @@ fn write_plots(
     job: &SimulateJob,
     r: &SimulationReport,
     spectrum: &AmplitudeSpectrum,
-) -> Result<(), CliError> {
+) -> Result<(), CommandError> {
     let signal = job.settings.options().signal;
     let footnote = plot_footnote(job, r, spectrum);
     let views = [
@@ -187,10 +282,7 @@ fn write_plots(
             marks,
             scale: job.plot_scale,
         };
-        write_with(&path, |tmp| {
-            plot_spectrum(tmp, &plot)
-                .map_err(|e| CliError::Internal(format!("plotting {}: {e}", path.display())))
-        })?;
+        save(&path, |tmp| plot_spectrum(tmp, &plot))?;
     }
     Ok(())
 }

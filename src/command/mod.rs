@@ -1,0 +1,156 @@
+//! Each one-gearbox command's computation, as any frontend calls it: a typed request,
+//! validated once, its answer, the answer's JSON (the one `--json` prints) and the files it
+//! writes into an output folder. The CLI parses flags into these requests and prints; the
+//! Python package builds the same requests from keyword arguments.
+//!
+//! - [`simulate`]: one run, its report JSON, series, spectrum and plots;
+//! - [`modes`]: modes, the Campbell diagram, the critical margin and a Floquet scan;
+//! - [`intervals`]: the safe intervals of stiffnesses and inertias;
+//! - [`response`]: the speed response with backlash;
+//! - [`figures`]: the charts of the study-level answers (sensitivity, optimization);
+//! - [`describe`]: a study described in words, as `check` prints it;
+//! - [`slurm`]: the job scripts of a study on a Slurm cluster;
+//! - [`bench`]: the machine and the medians a benchmark reports.
+
+pub mod bench;
+pub mod describe;
+pub mod figures;
+pub mod intervals;
+pub mod modes;
+pub mod response;
+pub mod simulate;
+pub mod slurm;
+
+use thiserror::Error;
+
+use crate::campbell::{SpeedRange, SpeedRangeError};
+use crate::chart::ChartError;
+use crate::dataset::DatasetError;
+use crate::floquet::FloquetError;
+use crate::intervals::IntervalError;
+use crate::modal::ModalError;
+use crate::model::ParamError;
+use crate::nonlinear::ResponseError;
+use crate::simulation::SettingsError;
+
+/// How an option is named in a message: a command-line flag (`--speed-range`) or a keyword
+/// argument (`speed_range=`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OptionStyle {
+    Flag,
+    Keyword,
+}
+
+impl OptionStyle {
+    /// `option` (a snake_case name) in this style.
+    pub fn name(self, option: &str) -> String {
+        match self {
+            OptionStyle::Flag => format!("--{}", option.replace('_', "-")),
+            OptionStyle::Keyword => format!("{option}="),
+        }
+    }
+}
+
+/// Why a command's request was refused or its computation failed.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum CommandError {
+    /// An option outside its range; `option` is its snake_case name.
+    #[error("{option} {message}")]
+    Option {
+        option: &'static str,
+        message: String,
+    },
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    #[error(transparent)]
+    Settings(#[from] SettingsError),
+    #[error(transparent)]
+    SpeedRange(#[from] SpeedRangeError),
+    #[error(transparent)]
+    Interval(#[from] IntervalError),
+    /// A study's `[intervals]` section that cannot be answered.
+    #[error("[intervals]: {0}")]
+    StudyIntervals(IntervalError),
+    #[error(transparent)]
+    Response(#[from] ResponseError),
+    #[error("modal analysis failed: {0}")]
+    Modal(#[from] ModalError),
+    #[error("Floquet analysis at {rpm:.1} rpm: {source}")]
+    Floquet {
+        rpm: f64,
+        #[source]
+        source: FloquetError,
+    },
+    #[error("shooting failed: {0}")]
+    Shooting(#[source] FloquetError),
+    #[error(transparent)]
+    Chart(#[from] ChartError),
+    #[error(transparent)]
+    Sbatch(#[from] slurm::SbatchError),
+    #[error(transparent)]
+    Dataset(#[from] DatasetError),
+}
+
+impl CommandError {
+    fn option(option: &'static str, message: impl Into<String>) -> CommandError {
+        CommandError::Option {
+            option,
+            message: message.into(),
+        }
+    }
+
+    /// Whether the request was at fault (nothing was computed or written).
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            CommandError::Option { .. }
+            | CommandError::Param(_)
+            | CommandError::Settings(_)
+            | CommandError::SpeedRange(_)
+            | CommandError::Interval(_)
+            | CommandError::StudyIntervals(_) => true,
+            CommandError::Response(e) => matches!(
+                e,
+                ResponseError::Invalid { .. } | ResponseError::NotPeriodic(_)
+            ),
+            CommandError::Dataset(e) => e.is_bad_input(),
+            _ => false,
+        }
+    }
+
+    /// Whether the computation ran and found no answer (no periodic orbit to start from).
+    pub fn found_nothing(&self) -> bool {
+        matches!(
+            self,
+            CommandError::Response(ResponseError::NoStartOrbit { .. })
+        )
+    }
+
+    /// The message, with an option named in `style`.
+    pub fn describe(&self, style: OptionStyle) -> String {
+        match self {
+            CommandError::Option { option, message } => {
+                format!("{} {message}", style.name(option))
+            }
+            other => other.to_string(),
+        }
+    }
+}
+
+/// `default` (multiples of the nominal speed) as a speed range.
+pub fn default_speed_range(
+    nominal_rpm: f64,
+    default: [f64; 2],
+) -> Result<SpeedRange, CommandError> {
+    Ok(SpeedRange::new(
+        default[0] * nominal_rpm,
+        default[1] * nominal_rpm,
+    )?)
+}
+
+/// Checks a mesh strain-energy share (0-1) named `option`.
+fn check_share(option: &'static str, share: f64) -> Result<(), CommandError> {
+    crate::campbell::check_critical_energy(share)
+        .map(|_| ())
+        .map_err(|why| CommandError::option(option, why))
+}

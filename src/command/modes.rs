@@ -1,0 +1,178 @@
+//! Modes of one gearbox: natural frequencies with their strain-energy shares, the Campbell
+//! diagram over a speed range with its crossings, the critical resonance margin and a
+//! Floquet stability scan; modes.json and campbell.png.
+
+use serde_json::{json, Value};
+
+use crate::campbell::{
+    campbell, critical_margin, excitations, CampbellDiagram, ExcitationOrders, ResonanceMargin,
+    SpeedRange,
+};
+use crate::chart::campbell::{campbell_axes, plot_campbell, ModeWeights, StabilityPoint, LOW_RAY};
+use crate::chart::save;
+use crate::dataset::OutputFolder;
+use crate::floquet;
+use crate::modal::{self, ModalAnalysis};
+use crate::model::{FrequencyKind, GearboxParams, ParamKey};
+
+use super::{check_share, CommandError};
+
+/// Most speeds of a Floquet scan (each is a Floquet analysis of a few ms).
+pub const MAX_STABILITY_POINTS: usize = 100_000;
+/// Default operating range: the nominal speed -30 % to +30 %.
+pub const DEFAULT_RANGE: [f64; 2] = [0.7, 1.3];
+
+/// What to compute.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModesRequest {
+    /// Driver speed range, rpm (default [`DEFAULT_RANGE`] of the nominal speed).
+    pub range: SpeedRange,
+    /// The excitations of the Campbell diagram and the margins.
+    pub orders: ExcitationOrders,
+    /// Share of a mode's strain energy in the meshes (0-1) from which it counts for the
+    /// critical margin (default [`crate::study::DEFAULT_CRITICAL_ENERGY`]).
+    pub critical_energy: f64,
+    /// Speeds of the Floquet stability scan (0: none; default 121).
+    pub stability_points: usize,
+}
+
+/// The answer.
+#[derive(Debug, Clone)]
+pub struct ModesAnswer {
+    pub modal: ModalAnalysis,
+    pub diagram: CampbellDiagram,
+    pub critical_energy: f64,
+    pub critical_margin: ResonanceMargin,
+    /// Floquet max |mu| across the range (empty for a gearbox that is not time-periodic).
+    pub stability: Vec<StabilityPoint>,
+    /// Whether the gearbox has backlash (the modes are then the linear model's).
+    pub backlash: bool,
+}
+
+/// Said beside the answer of a gearbox with backlash.
+pub const BACKLASH_NOTE: &str = "with backlash, the modes, Campbell crossings and Floquet scan are the linear model's (both flanks held in contact); the nonlinear orbits, their stability and the speed response come from `gearsweep response`";
+
+/// Computes the answer for `params`.
+pub fn modes(params: &GearboxParams, req: &ModesRequest) -> Result<ModesAnswer, CommandError> {
+    if req.stability_points > MAX_STABILITY_POINTS {
+        return Err(CommandError::option(
+            "stability_points",
+            format!("must be at most {MAX_STABILITY_POINTS} (each point is a Floquet analysis of a few ms)"),
+        ));
+    }
+    check_share("critical_energy", req.critical_energy)?;
+    let gearbox = params.validate()?;
+    let modal = modal::analyse(&gearbox)?;
+    let critical_margin = critical_margin(
+        &modal,
+        &excitations(&gearbox, &req.orders),
+        req.range,
+        req.critical_energy,
+    );
+    let diagram = campbell(
+        &gearbox,
+        &modal.natural_frequencies_hz(),
+        req.range,
+        req.orders,
+    );
+    let stability = stability_scan(params, req.range, req.stability_points)?;
+    Ok(ModesAnswer {
+        modal,
+        diagram,
+        critical_energy: req.critical_energy,
+        critical_margin,
+        stability,
+        backlash: gearbox.has_backlash(),
+    })
+}
+
+/// Floquet max |mu| at `points` speeds over the range (none for a non-periodic gearbox).
+fn stability_scan(
+    params: &GearboxParams,
+    range: SpeedRange,
+    points: usize,
+) -> Result<Vec<StabilityPoint>, CommandError> {
+    let mut out = Vec::new();
+    for k in 0..points {
+        let rpm = if points == 1 {
+            range.min_rpm
+        } else {
+            range.min_rpm + (range.max_rpm - range.min_rpm) * k as f64 / (points - 1) as f64
+        };
+        let mut p = params.clone();
+        p.set(ParamKey::SpeedRpm, rpm);
+        let g = p.validate()?;
+        if !g.is_periodic() {
+            return Ok(Vec::new());
+        }
+        let f = floquet::analyse(&g).map_err(|source| CommandError::Floquet { rpm, source })?;
+        out.push(StabilityPoint {
+            rpm,
+            max_modulus: f.max_modulus,
+        });
+    }
+    Ok(out)
+}
+
+impl ModesAnswer {
+    /// 1-based numbers of the modes that count for the critical margin.
+    pub fn critical_modes(&self) -> Vec<usize> {
+        (1..=self.modal.modes.len())
+            .filter(|j| self.modal.modes[j - 1].strain_energy.mesh_total() >= self.critical_energy)
+            .collect()
+    }
+
+    /// The JSON `modes --json` prints and modes.json holds.
+    pub fn to_json(&self) -> Value {
+        json!({
+            "modes": self.modal.modes,
+            "campbell": self.diagram,
+            "critical_energy": self.critical_energy,
+            "critical_modes": self.critical_modes(),
+            "critical_margin": self.critical_margin,
+            "stability_scan": self.stability.iter().map(|p| json!({
+                "speed_rpm": p.rpm,
+                "floquet_max_modulus": p.max_modulus,
+                "stable": p.max_modulus < 1.0,
+            })).collect::<Vec<_>>(),
+        })
+    }
+
+    /// Writes modes.json and campbell.png into `folder` in place of its earlier outputs;
+    /// `design` names the gearbox in the chart's title ("preset seed").
+    pub fn write(&self, folder: &OutputFolder, design: &str) -> Result<(), CommandError> {
+        folder.replace_previous()?;
+        let body = serde_json::to_string_pretty(&self.to_json()).expect("serialisable");
+        folder.write("modes.json", body.as_bytes())?;
+        let d = &self.diagram;
+        let title = format!(
+            "Campbell diagram, {design}: modes against {}",
+            d.orders.describe()
+        );
+        let low = low_rays(d);
+        let foot = format!(
+            "gearsweep modes; operating range {:.0}-{:.0} rpm shaded; dots: direct (black) and parametric (purple) crossings; lower panel: Floquet max |mu| (unstable above 1)\nmode line weight: the mode's share of strain energy in the meshes (dashed grey below {:.0} %: not critical, left out of the critical margin){}",
+            d.range.min_rpm,
+            d.range.max_rpm,
+            100.0 * self.critical_energy,
+            if low.is_empty() { String::new() } else { format!("\nunlabelled near the axis (green: shaft orders, brown: tooth repeat): {low}") }
+        );
+        let weights = ModeWeights::of(&self.modal, self.critical_energy);
+        save(&folder.path("campbell.png"), |tmp| {
+            plot_campbell(tmp, d, &weights, &self.stability, &title, &foot)
+        })?;
+        Ok(())
+    }
+}
+
+/// The rays too low on the chart to carry a label (shaft orders, tooth repeat), by name.
+fn low_rays(d: &CampbellDiagram) -> String {
+    let (x_max, f_top) = campbell_axes(d);
+    d.excitations
+        .iter()
+        .filter(|e| e.kind != FrequencyKind::Sideband)
+        .filter(|e| e.hz_per_rpm * x_max < LOW_RAY * f_top)
+        .map(|e| e.order.as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
+}

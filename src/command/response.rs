@@ -1,0 +1,101 @@
+//! The speed response of one gearbox (with or without backlash): its periodic orbit continued
+//! in speed with stability and bifurcations, a run-up and a run-down in time with their
+//! jumps; response.json and response.png.
+
+use crate::campbell::SpeedRange;
+use crate::chart::response::plot_response;
+use crate::chart::save;
+use crate::dataset::OutputFolder;
+use crate::model::Gearbox;
+use crate::nonlinear::{speed_response, ResponseOptions, SpeedResponse};
+use crate::orbit::ShootingOptions;
+use crate::util::shown::Shown;
+
+use super::CommandError;
+
+/// Default range: the nominal speed -30 % to +25 % (the seed is parametrically unstable
+/// above about 1040 rpm, where mesh 1 meets twice mode 1).
+pub const DEFAULT_RANGE: [f64; 2] = [0.7, 1.25];
+/// Bounds of `points` (each point is a few shooting solves).
+pub const POINTS: [usize; 2] = [4, 2000];
+/// Longest run-up or run-down, s (a sweep costs about 1/30 of its duration here).
+pub const MAX_SWEEP_TIME: f64 = 3600.0;
+/// Samples per period of each orbit's metrics.
+const SAMPLES_PER_PERIOD: usize = 256;
+/// Mesh harmonics of the Campbell crossings the chart marks.
+const HARMONICS: u32 = 2;
+
+/// What to compute.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ResponseRequest {
+    /// Driver speed range, rpm, MIN < MAX (default [`DEFAULT_RANGE`] of the nominal speed).
+    pub range: SpeedRange,
+    /// Points across the range: the continuation steps at most 1/N of it, the sweeps have N
+    /// speed bins (default 60).
+    pub points: usize,
+    /// Duration of each run-up and run-down, s (0: none; default 20).
+    pub sweep_time_s: f64,
+}
+
+impl ResponseRequest {
+    fn options(&self) -> Result<ResponseOptions, CommandError> {
+        if !(POINTS[0]..=POINTS[1]).contains(&self.points) {
+            return Err(CommandError::option(
+                "points",
+                format!("{} is outside [{}, {}]", self.points, POINTS[0], POINTS[1]),
+            ));
+        }
+        if !(0.0..=MAX_SWEEP_TIME).contains(&self.sweep_time_s) {
+            return Err(CommandError::option(
+                "sweep_time",
+                format!(
+                    "{} s is outside [0, {MAX_SWEEP_TIME}] (0: no run-up and run-down)",
+                    Shown(self.sweep_time_s)
+                ),
+            ));
+        }
+        if self.range.max_rpm <= self.range.min_rpm {
+            return Err(CommandError::option(
+                "speed_range",
+                "needs MIN < MAX for a response",
+            ));
+        }
+        Ok(ResponseOptions {
+            range: self.range,
+            points: self.points,
+            sweep_time_s: self.sweep_time_s,
+            samples_per_period: SAMPLES_PER_PERIOD,
+            harmonics: HARMONICS,
+            shooting: ShootingOptions::default(),
+        })
+    }
+}
+
+/// Checks `req` without computing (a frontend claims its output folder in between).
+pub fn check(req: &ResponseRequest) -> Result<(), CommandError> {
+    req.options().map(|_| ())
+}
+
+/// The speed response of `gearbox`.
+pub fn response(gearbox: &Gearbox, req: &ResponseRequest) -> Result<SpeedResponse, CommandError> {
+    Ok(speed_response(gearbox, &req.options()?)?)
+}
+
+/// Writes response.json and response.png into `folder` in place of its earlier outputs;
+/// `design` names the gearbox in the chart's title ("preset seed").
+pub fn write(folder: &OutputFolder, design: &str, r: &SpeedResponse) -> Result<(), CommandError> {
+    folder.replace_previous()?;
+    let body = serde_json::to_string_pretty(r).expect("serialisable");
+    folder.write("response.json", body.as_bytes())?;
+    let b = r.backlash_m;
+    let title = format!(
+        "Speed response, {design}, backlash {:.0} / {:.0} um, torque held at its operating value",
+        b[0] * 1e6,
+        b[1] * 1e6
+    );
+    let foot = "gearsweep response; blue: continued orbit (solid stable, dashed unstable); dots: folds (purple), period doublings and tori (black); red/green: run-up/run-down; grey: Campbell crossings";
+    save(&folder.path("response.png"), |tmp| {
+        plot_response(tmp, r, &title, foot)
+    })?;
+    Ok(())
+}
