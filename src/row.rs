@@ -172,6 +172,13 @@ pub struct VariantRow {
     pub periodic_orbits: u32,
     /// More than one orbit found (None when shooting was not used).
     pub coexisting: Option<bool>,
+    /// Stable attractors found: the stable periodic orbits of period 1 to 4 mesh periods and
+    /// the distinct motions that are not periodic (0 when no search applies: integrated
+    /// runs that are not of the periodic form; 1 for a stable linear orbit).
+    pub attractors: u32,
+    /// The largest dynamic factor over every stable attractor found, either mesh (NaN when
+    /// no search applies): what the gearbox can settle in at its worst.
+    pub dynamic_factor_worst: f64,
     /// Over the speed range, by continuation (NaN without `analysis.response_points`): the
     /// largest dynamic factor of a stable orbit, its speed (rpm), and the width of the
     /// coexistence intervals between folds (rpm, 0 when none).
@@ -414,6 +421,9 @@ pub fn variant_columns(
     let orbits = rows.iter().map(|r| r.periodic_orbits).collect();
     c.push("periodic_orbits", ColumnValues::U32(orbits));
     c.flag("coexisting_orbits", |r| r.coexisting);
+    let attractors = rows.iter().map(|r| r.attractors).collect();
+    c.push("attractors", ColumnValues::U32(attractors));
+    c.f64("dynamic_factor_worst", |r| r.dynamic_factor_worst);
     c.f64("dynamic_factor_peak", |r| r.dynamic_factor_peak);
     c.f64("speed_at_peak_rpm", |r| r.speed_at_peak_rpm);
     c.f64("hysteresis_rpm", |r| r.hysteresis_rpm);

@@ -10,7 +10,7 @@ use crate::floquet::{self, FloquetAnalysis, PeriodicSteadyState};
 use crate::modal;
 use crate::modal::StrainEnergy;
 use crate::model::{CharacteristicFrequencies, ContactShare, Gearbox, GearboxParams, ParamKey};
-use crate::nonlinear::{contact_orbits, speed_response, ResponseOptions};
+use crate::nonlinear::{attractors, speed_response, AttractorOptions, ResponseOptions};
 use crate::orbit::{BranchEnd, ShootingOptions};
 use crate::row::{
     amplitude_names, RowStatus, SpectrumRows, SteadyState, TrackedColumns, VariantId,
@@ -64,7 +64,13 @@ pub fn run_params(
             if gearbox.has_backlash() {
                 contact_variant(row, &gearbox, study, range)
             } else {
-                periodic_variant(row, &gearbox, study, range)
+                let mut result = periodic_variant(row, &gearbox, study, range);
+                // A linear gearbox has one steady state: its orbit, when stable.
+                if result.row.stable == Some(true) {
+                    result.row.attractors = 1;
+                    result.row.dynamic_factor_worst = result.row.dynamic_factor_max();
+                }
+                result
             }
         } else {
             integrated_variant(row, &gearbox, study, range)
@@ -86,22 +92,38 @@ fn contact_variant(
     let started = Instant::now();
     let signal = study.simulation.options().signal;
     let samples = study.analysis.samples_per_period;
-    let found = contact_orbits(gearbox, samples, signal, &ShootingOptions::default());
+    let search = AttractorOptions {
+        samples_per_period: samples,
+        ..AttractorOptions::default()
+    };
+    let found = attractors(gearbox, signal, &search);
     let (count, coexisting, fallback_reason) = match &found {
-        Ok(f) => (f.orbits.len() as u32, Some(f.coexisting()), None),
+        Ok(f) => (
+            f.periodic.orbits.len() as u32,
+            Some(f.periodic.coexisting()),
+            None,
+        ),
         Err(e) => (0, None, Some(e.to_string())),
     };
+    let (attractor_count, worst) = found.as_ref().map_or((0, f64::NAN), |f| {
+        (f.count() as u32, f.worst_dynamic_factor())
+    });
     let preferred = found
         .as_ref()
         .ok()
-        .and_then(|f| f.preferred().map(|o| (o, f.rhs_evals)));
+        .and_then(|f| f.periodic.preferred().map(|o| (o, f.periodic.rhs_evals)));
     let Some((orbit, rhs_evals)) = preferred else {
         let why = fallback_reason.unwrap_or_else(|| {
-            format!("no stable periodic orbit among the {count} found from 3 starts")
+            format!(
+                "no stable periodic orbit among the {count} found from {} starts",
+                3 + search.scattered_starts
+            )
         });
         let mut result = integrated_variant(row, gearbox, study, range);
         result.row.periodic_orbits = count;
         result.row.coexisting = coexisting;
+        result.row.attractors = attractor_count;
+        result.row.dynamic_factor_worst = worst;
         append_reason(
             &mut result.row.status_reason,
             &format!("{why}: integrated instead"),
@@ -119,6 +141,8 @@ fn contact_variant(
     row.contact = Some(orbit.contact);
     row.periodic_orbits = count;
     row.coexisting = coexisting;
+    row.attractors = attractor_count;
+    row.dynamic_factor_worst = worst;
     row.rhs_evals = rhs_evals;
     row.events = orbit.events_per_period;
     row.wall_s = started.elapsed().as_secs_f64();
@@ -202,6 +226,8 @@ fn blank_row(index: u64, id: VariantId, params: &GearboxParams, amplitudes: usiz
         contact: None,
         periodic_orbits: 0,
         coexisting: None,
+        attractors: 0,
+        dynamic_factor_worst: f64::NAN,
         dynamic_factor_peak: f64::NAN,
         speed_at_peak_rpm: f64::NAN,
         hysteresis_rpm: f64::NAN,

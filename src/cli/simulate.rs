@@ -3,7 +3,7 @@
 
 use gearsweep::command::simulate::SimulateJob;
 use gearsweep::dataset::{OutputFolder, OutputKind};
-use gearsweep::nonlinear::PeriodicOrbits;
+use gearsweep::nonlinear::Attractors;
 use gearsweep::simulation::{Signal, SimulationOptions, SimulationReport};
 
 use super::{CliError, SimulateArgs};
@@ -163,15 +163,21 @@ fn print_summary(job: &SimulateJob, r: &SimulationReport) {
     }
 }
 
-fn print_orbits(found: &PeriodicOrbits) {
+fn print_orbits(found: &Attractors) {
+    let o = &found.options;
     println!(
-        "periodic orbits by shooting ({} found):",
-        found.orbits.len()
+        "attractors: {} stable ({} periodic orbits found, periods 1-{} of the mesh period, from {} starts); worst dynamic factor {:.4}",
+        found.count(),
+        found.periodic.orbits.len(),
+        o.max_period,
+        3 + o.scattered_starts,
+        found.worst_dynamic_factor()
     );
-    for o in &found.orbits {
+    for o in &found.periodic.orbits {
         let c = &o.contact;
         println!(
-            "  from the {} start: DF {:.4} / {:.4}, max |mu| {:.4} ({}), apart {:.3} / {:.3}, back {:.3} / {:.3}, {} switches per period, Newton residuals {}",
+            "  period {}T from the {} start: DF {:.4} / {:.4}, max |mu| {:.4} ({}), apart {:.3} / {:.3}, back {:.3} / {:.3}, {} switches per period, Newton residuals {}",
+            o.period_multiple,
             o.start,
             o.steady.dynamic_factor[0],
             o.steady.dynamic_factor[1],
@@ -185,10 +191,18 @@ fn print_orbits(found: &PeriodicOrbits) {
             o.residuals.iter().map(|r| format!("{r:.1e}")).collect::<Vec<_>>().join(" ")
         );
     }
-    for a in &found.attempts {
-        println!("  {} start: {} ({})", a.start, a.status, a.note);
+    for m in &found.not_periodic {
+        println!(
+            "  not periodic up to {}T (quasi-periodic or chaotic), from the {} start {}: DF {:.4} / {:.4} over the integration (Poincare points repeat to {:.1e} at best)",
+            o.max_period,
+            m.start,
+            m.start_number,
+            m.dynamic_factor[0],
+            m.dynamic_factor[1],
+            m.repeat_distance
+        );
     }
-    if found.orbits.iter().all(|o| !o.multipliers.stable) {
-        println!("  no stable periodic orbit: the steady motion is not periodic with the mesh period (subharmonic, quasi-periodic or chaotic); the integration above is the answer");
+    for a in &found.periodic.attempts {
+        println!("  {} start: {} ({})", a.start, a.status, a.note);
     }
 }

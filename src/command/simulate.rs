@@ -11,15 +11,11 @@ use crate::chart::save;
 use crate::chart::spectrum::{plot_spectrum, AmplitudeScale, MarkSet, SpectrumPlot};
 use crate::dataset::OutputFolder;
 use crate::model::{Gearbox, GearboxParams, Preset};
-use crate::nonlinear::{contact_orbits, PeriodicOrbits};
-use crate::orbit::ShootingOptions;
+use crate::nonlinear::{attractors, AttractorOptions, Attractors};
 use crate::simulation::{simulate, SimulationOptions, SimulationReport, SimulationSettings};
 use crate::spectrum::AmplitudeSpectrum;
 
 use super::CommandError;
-
-/// Samples per period of each orbit found with `orbits`.
-const ORBIT_SAMPLES: usize = 512;
 
 /// Everything a simulation needs, validated before anything runs or is written.
 #[derive(Debug, Clone)]
@@ -32,15 +28,15 @@ pub struct SimulateJob {
     pub settings: SimulationSettings,
     /// The amplitude axis of the spectrum plots (default log).
     pub plot_scale: AmplitudeScale,
-    /// Whether to search the periodic orbits of a gearbox with backlash (default no).
+    /// Whether to search every attractor of a gearbox with backlash (default no).
     pub orbits: bool,
 }
 
-/// What a simulation found: the run's report and, if asked, the orbits with backlash.
+/// What a simulation found: the run's report and, if asked, the attractors with backlash.
 #[derive(Debug, Clone)]
 pub struct SimulateAnswer {
     pub report: SimulationReport,
-    pub orbits: Option<PeriodicOrbits>,
+    pub orbits: Option<Attractors>,
     /// The JSON `simulate --json` prints and report.json holds.
     pub json: Value,
 }
@@ -78,20 +74,21 @@ impl SimulateJob {
         let orbits = if self.orbits {
             let signal = self.settings.options().signal;
             Some(
-                contact_orbits(
-                    &self.gearbox,
-                    ORBIT_SAMPLES,
-                    signal,
-                    &ShootingOptions::default(),
-                )
-                .map_err(CommandError::Shooting)?,
+                attractors(&self.gearbox, signal, &AttractorOptions::default())
+                    .map_err(CommandError::Shooting)?,
             )
         } else {
             None
         };
         let mut json = report_json(self, &report);
         if let Some(found) = &orbits {
-            json["periodic_orbits"] = serde_json::to_value(found).expect("orbits serialise");
+            json["periodic_orbits"] =
+                serde_json::to_value(&found.periodic).expect("orbits serialise");
+            json["not_periodic"] =
+                serde_json::to_value(&found.not_periodic).expect("motions serialise");
+            json["attractors"] = json!(found.count());
+            json["dynamic_factor_worst"] = json!(found.worst_dynamic_factor());
+            json["attractor_search"] = serde_json::to_value(found.options).expect("options");
         }
         Ok(SimulateAnswer {
             report,

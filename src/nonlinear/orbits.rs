@@ -7,14 +7,14 @@ use std::ops::ControlFlow;
 
 use serde::Serialize;
 
-use crate::floquet::{self, FloquetError, PeriodicSteadyState};
+use crate::floquet::{self, FloquetError, ForceExtremes, PeriodicSteadyState};
 use crate::model::{ContactShare, ContactSystem, ContactTally, Dof, Gearbox, State, N_STATE};
 use crate::orbit::{flow, shoot, Multipliers, PeriodicSystem, ShootingOptions, ShootingStatus};
 use crate::simulation::{Signal, SignalProbe};
-use crate::solver::{integrate_switched, Rk45, SampleGrid, StepperOptions};
+use crate::solver::{integrate_switched_observing_steps, Rk45, SampleGrid, StepperOptions};
 
 /// Packed size of the state and its sensitivity matrix, 12 (12 + 1).
-const VARIATIONAL: usize = N_STATE * (N_STATE + 1);
+pub(super) const VARIATIONAL: usize = N_STATE * (N_STATE + 1);
 /// Two orbits are one when their starts differ by less than this scaled RMS.
 const SAME_ORBIT: f64 = 1e-4;
 
@@ -28,6 +28,9 @@ pub enum OrbitStart ("orbit start") {
     Static = "static",
     /// The static shape scaled so that mesh 1 sits in the middle of its gap, at rest.
     Separated = "separated",
+    /// One of the low-discrepancy starts spread over the state space around the static state,
+    /// settled by integration before shooting.
+    Scattered = "scattered",
 }
 }
 
@@ -36,6 +39,9 @@ pub enum OrbitStart ("orbit start") {
 pub struct ContactOrbit {
     /// The first start that converged to it.
     pub start: OrbitStart,
+    /// Its period in periods of the field: 1 for the mesh-periodic orbit, n for a period-n
+    /// (subharmonic) one.
+    pub period_multiple: usize,
     /// Its harmonics, mesh forces and dynamic factors, as for the linear orbit.
     pub steady: PeriodicSteadyState,
     /// Share of the period each mesh spends apart and on its back flank, and its impact class.
@@ -89,7 +95,7 @@ impl PeriodicOrbits {
 const WARM_UP_PERIODS: usize = 40;
 
 /// The start states, in order.
-fn starts(
+pub(super) fn starts(
     gearbox: &Gearbox,
     opts: &ShootingOptions,
 ) -> Vec<(OrbitStart, Result<State, FloquetError>)> {
@@ -200,6 +206,7 @@ pub fn contact_orbits(
         found.rhs_evals += steady.rhs_evals;
         found.orbits.push(ContactOrbit {
             start,
+            period_multiple: 1,
             steady,
             contact,
             multipliers: orbit.multipliers,
@@ -212,7 +219,7 @@ pub fn contact_orbits(
 
 /// Whether two sampled orbits are one motion: their mesh-force extremes and the harmonics of
 /// their signal agree to [`SAME_ORBIT`] of each quantity's size.
-fn same_motion(a: &PeriodicSteadyState, b: &PeriodicSteadyState) -> bool {
+pub(super) fn same_motion(a: &PeriodicSteadyState, b: &PeriodicSteadyState) -> bool {
     let close = |x: &[f64], y: &[f64]| {
         let size = x.iter().chain(y).fold(0.0f64, |m, v| m.max(v.abs()));
         x.len() == y.len()
@@ -249,23 +256,25 @@ pub fn sample_orbit(
     };
     let probe = SignalProbe::new(signal, gearbox);
     let mut values = Vec::with_capacity(samples);
-    let mut force_max = [f64::NEG_INFINITY; 2];
-    let mut force_min = [f64::INFINITY; 2];
+    let mut forces = ForceExtremes::new(gearbox);
     let mut tally = ContactTally::default();
-    let out = integrate_switched(&sys, &mut st, period, &grid, u64::MAX, |_, t, x| {
-        values.push(probe.value(gearbox, t, x));
-        tally.add(gearbox.contact_at(t, x));
-        for i in 0..2 {
-            let f = gearbox.tooth_force(i, t, x);
-            force_max[i] = force_max[i].max(f);
-            force_min[i] = force_min[i].min(f);
-        }
-        ControlFlow::Continue(())
-    });
+    let out = integrate_switched_observing_steps(
+        &sys,
+        &mut st,
+        period,
+        &grid,
+        u64::MAX,
+        |_, t, x| {
+            values.push(probe.value(gearbox, t, x));
+            tally.add(gearbox.contact_at(t, x));
+            ControlFlow::Continue(())
+        },
+        &mut forces,
+    );
     if !out.termination.is_completed() || values.len() != samples {
         return Err(FloquetError::Solve(format!("{:?}", out.termination)));
     }
-    let forces = [force_max, force_min];
+    let forces = [forces.max, forces.min];
     let steady = PeriodicSteadyState::from_samples(
         gearbox,
         x0,

@@ -1,11 +1,13 @@
 //! Periodic orbits of piecewise-smooth, time-periodic systems: Newton shooting with the
 //! monodromy matrix from the variational equations ([`shooting`]), their Floquet multipliers,
 //! and pseudo-arclength continuation in a parameter with fold, period-doubling and torus
-//! detection ([`continuation`]). Generic over the system: the gearbox with backlash is one
+//! detection ([`continuation`]); period-n orbits by shooting over n periods ([`Repeated`]).
+//! Generic over the system: the gearbox with backlash is one
 //! ([`crate::model::ContactSystem`]), a one-DOF clearance oscillator in the tests another.
 
 mod continuation;
 mod multipliers;
+mod repeated;
 mod shooting;
 mod variational;
 
@@ -18,6 +20,7 @@ pub use continuation::{
     ContinuationOptions,
 };
 pub use multipliers::{floquet_multipliers, Multipliers};
+pub use repeated::Repeated;
 pub use shooting::scaled_rms;
 pub use shooting::{
     flow, flow_with_monodromy, shoot, Orbit, ShootingError, ShootingOptions, ShootingStatus,

@@ -7,7 +7,7 @@ use std::ops::ControlFlow;
 use nalgebra::SVector;
 use serde::Serialize;
 
-use super::{DenseOutput, SolverStats, StepError, Stepper};
+use super::{DenseOutput, OnStep, SolverStats, StepError, Stepper};
 
 /// Output times t0 + k / rate, k = 0..count.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -75,11 +75,28 @@ pub fn integrate<const N: usize, St, F>(
     t_end: f64,
     grid: &SampleGrid,
     max_steps: u64,
-    mut observe: F,
+    observe: F,
 ) -> SolveOutcome
 where
     St: Stepper<N>,
     F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
+{
+    integrate_observing_steps(stepper, t_end, grid, max_steps, observe, &mut ())
+}
+
+/// [`integrate`], with every accepted step also handed to `on_step` with its interpolant.
+pub fn integrate_observing_steps<const N: usize, St, F, O>(
+    stepper: &mut St,
+    t_end: f64,
+    grid: &SampleGrid,
+    max_steps: u64,
+    mut observe: F,
+    on_step: &mut O,
+) -> SolveOutcome
+where
+    St: Stepper<N>,
+    F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
+    O: OnStep<N>,
 {
     let mut cursor = GridCursor::start(grid, stepper.t(), stepper.y(), &mut observe);
     let termination = loop {
@@ -89,7 +106,8 @@ where
         if let Err(e) = stepper.step(t_end) {
             break termination_of(e);
         }
-        let t_new = stepper.t();
+        let (t_prev, t_new) = (stepper.t_prev(), stepper.t());
+        on_step.step(t_prev, t_new, stepper.dense_output());
         if cursor.k >= grid.count || grid.time(cursor.k) > t_new {
             continue;
         }

@@ -14,7 +14,7 @@ use std::ops::ControlFlow;
 use nalgebra::SVector;
 
 use super::driver::{termination_of, GridCursor, SampleGrid, SolveOutcome};
-use super::{DenseOutput, OdeSystem, Stepper};
+use super::{DenseOutput, OdeSystem, OnStep, Stepper};
 
 /// Root-finding tolerance on t, in units of the time's spacing (SciPy's brentq `xtol = 4 eps`).
 const ROOT_ULPS: f64 = 4.0;
@@ -150,12 +150,32 @@ pub fn integrate_switched<const N: usize, Sys, St, F>(
     t_end: f64,
     grid: &SampleGrid,
     max_steps: u64,
-    mut observe: F,
+    observe: F,
 ) -> SolveOutcome
 where
     Sys: Switched<N>,
     St: Restart<N>,
     F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
+{
+    integrate_switched_observing_steps(sys, stepper, t_end, grid, max_steps, observe, &mut ())
+}
+
+/// [`integrate_switched`], with every accepted step (cut at its switch, so on one piece)
+/// also handed to `on_step` with its interpolant.
+pub fn integrate_switched_observing_steps<const N: usize, Sys, St, F, O>(
+    sys: &Sys,
+    stepper: &mut St,
+    t_end: f64,
+    grid: &SampleGrid,
+    max_steps: u64,
+    mut observe: F,
+    on_step: &mut O,
+) -> SolveOutcome
+where
+    Sys: Switched<N>,
+    St: Restart<N>,
+    F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
+    O: OnStep<N>,
 {
     assert!(
         sys.guard_count() <= MAX_GUARDS,
@@ -187,6 +207,7 @@ where
             Some(c) if c.t < t_new => (c.t, dense.eval(c.t)),
             _ => (t_new, y_new),
         };
+        on_step.step(t_prev, t_last, dense);
         cursor.emit(grid, dense, t_last, &y_last, &mut observe);
         match crossing {
             Some(c) => {

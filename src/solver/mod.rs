@@ -16,6 +16,7 @@ mod dop853;
 pub mod dop853_tableau;
 mod driver;
 mod events;
+pub mod extremes;
 mod linalg;
 mod norm;
 mod rk45;
@@ -26,8 +27,11 @@ use serde::{Deserialize, Serialize};
 
 pub use bdf::{Bdf, BdfInterpolant, BDF_MAX_ORDER};
 pub use dop853::{Dop853, Dop853Interpolant};
-pub use driver::{integrate, SampleGrid, SolveOutcome, Termination};
-pub use events::{integrate_switched, Restart, Switched, MAX_GUARDS};
+pub use driver::{integrate, integrate_observing_steps, SampleGrid, SolveOutcome, Termination};
+pub use events::{
+    integrate_switched, integrate_switched_observing_steps, Restart, Switched, MAX_GUARDS,
+};
+pub use extremes::{step_max, OnStep};
 pub use linalg::DenseLu;
 pub use norm::{rms_norm, select_initial_step};
 pub use rk45::{rk_step, Rk45, Rk45Interpolant};

@@ -213,6 +213,8 @@ const COLUMNS: &[(&str, &str)] = &[
     ("impact_2", "Text"),
     ("periodic_orbits", "U32"),
     ("coexisting_orbits", "Flag"),
+    ("attractors", "U32"),
+    ("dynamic_factor_worst", "F64"),
     ("dynamic_factor_peak", "F64"),
     ("speed_at_peak_rpm", "F64"),
     ("hysteresis_rpm", "F64"),

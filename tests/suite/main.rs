@@ -5,6 +5,7 @@
 mod common;
 
 mod architecture;
+mod attractors;
 mod backlash_events;
 mod backlash_gearbox;
 mod backlash_response;

@@ -1,0 +1,131 @@
+//! Every steady state of a gearbox with backlash (`nonlinear::attractors`), and peak tooth
+//! forces read from the dense output rather than from samples.
+
+use std::ops::ControlFlow;
+
+use gearsweep::floquet::periodic_steady_state;
+use gearsweep::model::{ContactSystem, Dof, Gearbox, ParamKey, Preset, State};
+use gearsweep::nonlinear::{attractors, AttractorOptions};
+use gearsweep::orbit::{flow, scaled_rms, PeriodicSystem, ShootingOptions};
+use gearsweep::simulation::Signal;
+use gearsweep::solver::{integrate, Dop853, SampleGrid, StepperOptions};
+
+fn seed_with(backlash: f64, rpm: f64) -> Gearbox {
+    let mut p = Preset::Seed.params();
+    p.set(ParamKey::MeshBacklashBoth, backlash);
+    p.set(ParamKey::SpeedRpm, rpm);
+    p.validate().unwrap()
+}
+
+const LOAD_SPEED: Signal = Signal::Speed(Dof::Load);
+
+#[test]
+fn the_period_three_orbit_of_the_seed_near_975_rpm_is_found_and_is_the_worst() {
+    // Between the period-1 branches' fold and 976 rpm the seed with 50 um backlash also
+    // settles in an orbit that repeats every third mesh period, with larger tooth forces.
+    let g = seed_with(50e-6, 974.0);
+    let found = attractors(&g, LOAD_SPEED, &AttractorOptions::default()).unwrap();
+    let three = found
+        .periodic
+        .orbits
+        .iter()
+        .find(|o| o.period_multiple == 3 && o.multipliers.stable)
+        .unwrap_or_else(|| panic!("no stable period-3 orbit: {:#?}", found.periodic.attempts));
+    let worst_one = found
+        .stable_orbits()
+        .filter(|o| o.period_multiple == 1)
+        .map(|o| o.steady.dynamic_factor[0].max(o.steady.dynamic_factor[1]))
+        .fold(f64::NAN, f64::max);
+    let df3 = three.steady.dynamic_factor[0].max(three.steady.dynamic_factor[1]);
+    assert!(
+        df3 > 1.05 * worst_one,
+        "period 3 {df3} against period 1 {worst_one}"
+    );
+    let every = found
+        .stable_orbits()
+        .map(|o| o.steady.dynamic_factor)
+        .chain(found.not_periodic.iter().map(|m| m.dynamic_factor))
+        .flatten()
+        .fold(f64::NAN, f64::max);
+    assert_eq!(found.worst_dynamic_factor(), every);
+    assert!(every >= df3);
+    assert!(found.count() >= 2);
+    // Independently: from its start the motion returns after three periods, not after one,
+    // and stays on it (stable) for thirty.
+    let sys = ContactSystem::new(&g, 0.0, &g.initial_state());
+    let opts = ShootingOptions::default();
+    let x0 = State::from_column_slice(&three.steady.initial_state);
+    let mut x = x0;
+    let mut after = Vec::new();
+    for _ in 0..30 {
+        x = flow(&sys, &x, &opts).unwrap().0;
+        after.push(scaled_rms(&(x - x0), &sys.scale()));
+    }
+    assert!(after[0] > 1e-2, "it is not a period-1 orbit: {}", after[0]);
+    assert!(after[2] < 1e-5 && after[29] < 1e-4, "{:?}", &after[..3]);
+}
+
+#[test]
+fn an_orbit_with_no_contact_loss_is_counted_once() {
+    // Backlash too small to open: every start settles in the one orbit of the linear mesh.
+    let g = seed_with(1e-12, 820.0);
+    let found = attractors(&g, LOAD_SPEED, &AttractorOptions::default()).unwrap();
+    assert_eq!(found.count(), 1, "{:#?}", found.periodic.orbits);
+    assert_eq!(found.stable_orbits().count(), 1);
+    assert!(found.not_periodic.is_empty());
+}
+
+/// The seed with a first gear of 71 teeth: its mesh stiffnesses share a period of 71 mesh-1
+/// cycles, so 512 samples per period are about 7 per mesh cycle.
+fn long_period() -> Gearbox {
+    let mut p = Preset::Seed.params();
+    p.set(ParamKey::parse("teeth.pinion1").unwrap(), 28.0);
+    p.set(ParamKey::parse("teeth.gear1").unwrap(), 71.0);
+    p.validate().unwrap()
+}
+
+#[test]
+fn peak_tooth_forces_come_from_the_dense_output_not_the_samples() {
+    let g = long_period();
+    let cycles = g.mesh_period() * g.meshes()[0].frequency_hz;
+    assert!(
+        (cycles - 71.0).abs() < 1e-6,
+        "{cycles} mesh cycles per period"
+    );
+    let orbit = periodic_steady_state(&g, 512, LOAD_SPEED).unwrap();
+    // The reference: the same orbit integrated at a tight tolerance and sampled 64 times per
+    // mesh cycle; its every 8.875th sample is what 512 samples see.
+    let x0 = State::from_column_slice(&orbit.initial_state);
+    let opts = StepperOptions {
+        rtol: 1e-11,
+        atol: 1e-14,
+        ..StepperOptions::default()
+    };
+    let mut st = Dop853::new(&g, 0.0, x0, opts);
+    let n = 64 * 71;
+    let grid = SampleGrid {
+        t0: 0.0,
+        rate_hz: n as f64 / orbit.period_s,
+        count: n,
+    };
+    let mut force = Vec::with_capacity(n);
+    integrate(&mut st, orbit.period_s, &grid, u64::MAX, |_, t, x| {
+        force.push(g.tooth_force(0, t, x));
+        ControlFlow::Continue(())
+    });
+    let stat = g.static_loads().mesh_force[0];
+    let fine = force.iter().copied().fold(f64::NAN, f64::max) / stat;
+    let sampled = (0..512)
+        .map(|k| force[k * n / 512])
+        .fold(f64::NAN, f64::max)
+        / stat;
+    assert!(
+        fine - sampled > 1e-3 * fine,
+        "512 samples must miss the peak here (fine {fine}, sampled {sampled})"
+    );
+    let df = orbit.dynamic_factor[0];
+    assert!(
+        (df - fine).abs() < 1e-4 * fine && df >= fine * (1.0 - 1e-6),
+        "dense {df} against the 64-per-cycle reference {fine}"
+    );
+}
