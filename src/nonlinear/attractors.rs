@@ -18,7 +18,8 @@ use super::orbits::{
 use crate::floquet::{FloquetError, ForceExtremes};
 use crate::model::{ContactSystem, Gearbox, State, N_DOF, N_STATE};
 use crate::orbit::{
-    flow, scaled_rms, shoot, PeriodicSystem, Repeated, ShootingOptions, ShootingStatus,
+    flow, scaled_rms, settle, shoot_period, PeriodicSystem, Settled, ShootingOptions,
+    ShootingStatus,
 };
 use crate::simulation::Signal;
 use crate::solver::{integrate_switched_observing_steps, Rk45, SampleGrid, StepperOptions};
@@ -26,9 +27,6 @@ use crate::util::sampling::sobol;
 
 /// Seed of the scattered starts' Sobol sequence (fixed: the search is reproducible).
 const SCATTER_SEED: u64 = 0x5EA6_C4A7;
-/// Poincaré points of a settled motion that repeat to this scaled RMS count as periodic; the
-/// Newton iteration then refines the orbit.
-const REPEATS: f64 = 1e-3;
 /// Periods a motion that repeats with no period up to `max_period` is integrated for its
 /// dynamic factor.
 const NON_PERIODIC_PERIODS: usize = 100;
@@ -134,12 +132,18 @@ pub fn attractors(
         )
     }));
     for (start, number, x0) in starts {
-        let settled = settle(&sys, &x0, opts, &mut periodic.rhs_evals);
+        let loose = opts.shooting.for_monodromy();
+        let settled = settle(&sys, &x0, opts.settle_periods, opts.max_period, &loose);
+        if let Ok(s) = &settled {
+            periodic.rhs_evals += s.stats.rhs_evals;
+        }
         match settled {
             Err(why) => periodic
                 .attempts
                 .push(attempt(start, number, ShootingStatus::Failed, why)),
-            Ok((x, Some(n))) => shoot_period(
+            Ok(Settled {
+                x, period: Some(n), ..
+            }) => add_periodic(
                 gearbox,
                 &sys,
                 signal,
@@ -150,7 +154,7 @@ pub fn attractors(
                 x,
                 n,
             )?,
-            Ok((x, None)) => {
+            Ok(Settled { x, .. }) => {
                 let motion = non_periodic(
                     gearbox,
                     &sys,
@@ -223,33 +227,9 @@ fn scattered(gearbox: &Gearbox, sys: &ContactSystem, k: usize, width: f64) -> St
     x
 }
 
-/// Integrates `x0` over the settling periods; the state at the end and the smallest n whose
-/// Poincaré points repeat, if one does.
-fn settle(
-    sys: &ContactSystem,
-    x0: &State,
-    opts: &AttractorOptions,
-    rhs_evals: &mut u64,
-) -> Result<(State, Option<usize>), String> {
-    let loose = opts.shooting.for_monodromy();
-    let scale = sys.scale();
-    let mut points = vec![*x0];
-    let mut x = *x0;
-    for _ in 0..opts.settle_periods.max(2 * opts.max_period) {
-        let (next, stats) = flow(sys, &x, &loose)?;
-        *rhs_evals += stats.rhs_evals;
-        x = next;
-        points.push(x);
-    }
-    let last = points.len() - 1;
-    let period = (1..=opts.max_period)
-        .find(|&n| scaled_rms(&(points[last] - points[last - n]), &scale) < REPEATS);
-    Ok((x, period))
-}
-
 /// Shoots a period-`n` orbit from the settled state `x` and keeps it when it is new.
 #[allow(clippy::too_many_arguments)]
-fn shoot_period(
+fn add_periodic(
     gearbox: &Gearbox,
     sys: &ContactSystem,
     signal: Signal,
@@ -260,15 +240,8 @@ fn shoot_period(
     x: State,
     n: usize,
 ) -> Result<(), FloquetError> {
-    let shot = |x: &State, n: usize| {
-        let repeated = Repeated {
-            inner: sys,
-            times: n,
-        };
-        shoot::<_, N_STATE, VARIATIONAL>(&repeated, x, &opts.shooting)
-    };
-    let mut orbit = match shot(&x, n) {
-        Ok(o) => o,
+    let (orbit, n) = match shoot_period::<_, N_STATE, VARIATIONAL>(sys, &x, n, &opts.shooting) {
+        Ok(found) => found,
         Err(e) => {
             found.rhs_evals += e.stats.rhs_evals;
             found
@@ -278,15 +251,6 @@ fn shoot_period(
         }
     };
     found.rhs_evals += orbit.stats.rhs_evals;
-    // A transient with a negative multiplier repeats every second period first: the orbit
-    // shot over n periods may have a shorter one, which it is then counted with.
-    let mut n = n;
-    if let Some(d) = shorter_period(sys, &orbit.x0, n, &opts.shooting) {
-        if let Ok(o) = shot(&orbit.x0, d) {
-            found.rhs_evals += o.stats.rhs_evals;
-            (orbit, n) = (o, d);
-        }
-    }
     let samples = opts.samples_per_period * n;
     let (steady, contact) = sample_orbit(gearbox, &orbit.x0, orbit.period, samples, signal)?;
     found.rhs_evals += steady.rhs_evals;
@@ -314,25 +278,6 @@ fn shoot_period(
         events_per_period: orbit.events_per_period,
     });
     Ok(())
-}
-
-/// The shortest period d < n (a divisor of n) after which the orbit through `x0` repeats, if
-/// it has one.
-fn shorter_period(
-    sys: &ContactSystem,
-    x0: &State,
-    n: usize,
-    opts: &ShootingOptions,
-) -> Option<usize> {
-    let scale = sys.scale();
-    let mut x = *x0;
-    for d in 1..n {
-        x = flow(sys, &x, opts).ok()?.0;
-        if n.is_multiple_of(d) && scaled_rms(&(x - x0), &scale) < 10.0 * opts.tolerance {
-            return Some(d);
-        }
-    }
-    None
 }
 
 /// A motion that repeats with no period searched: its dynamic factor over

@@ -20,7 +20,7 @@ pub use continuation::{
     ContinuationOptions,
 };
 pub use multipliers::{floquet_multipliers, Multipliers};
-pub use repeated::Repeated;
+pub use repeated::{settle, shoot_period, Repeated, Settled, REPEATS};
 pub use shooting::scaled_rms;
 pub use shooting::{
     flow, flow_with_monodromy, shoot, Orbit, ShootingError, ShootingOptions, ShootingStatus,

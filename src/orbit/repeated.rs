@@ -1,11 +1,95 @@
-//! A periodic system seen over n of its periods, so that shooting finds its period-n orbits
-//! (subharmonics: x(nT) = x0 with x(T) != x0) with the same Newton iteration, the same
-//! switches and saltation, and multipliers of the n-period map.
+//! Period-n orbits (subharmonics: x(nT) = x0 with x(T) != x0). [`Repeated`] sees a periodic
+//! system over n of its periods, so shooting finds them with the same Newton iteration,
+//! switches and saltation, and the multipliers are the n-period map's. [`settle`] integrates
+//! a start until its Poincaré points x(kT) repeat and says after how many periods;
+//! [`shoot_period`] shoots the orbit and finds its true (shortest) period.
 
 use nalgebra::{SMatrix, SVector};
 
+use super::shooting::{flow, scaled_rms, shoot, Orbit, ShootingError, ShootingOptions};
 use super::PeriodicSystem;
-use crate::solver::{OdeSystem, Switched};
+use crate::solver::{OdeSystem, SolverStats, Switched};
+
+/// Poincaré points of a settled motion that repeat to this scaled RMS count as periodic; the
+/// Newton iteration then refines the orbit.
+pub const REPEATS: f64 = 1e-3;
+
+/// A start integrated for a number of periods: where it ended, its Poincaré points' repeat
+/// distance for each n = 1..max_period, and the smallest n under [`REPEATS`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settled<const N: usize> {
+    pub x: SVector<f64, N>,
+    /// Scaled RMS of x(KT) - x((K - n)T), n = 1..max_period.
+    pub repeat: Vec<f64>,
+    pub period: Option<usize>,
+    pub stats: SolverStats,
+}
+
+/// Integrates `x0` over `periods` periods (at `opts`' tolerances) and classifies the motion.
+pub fn settle<S: PeriodicSystem<N>, const N: usize>(
+    sys: &S,
+    x0: &SVector<f64, N>,
+    periods: usize,
+    max_period: usize,
+    opts: &ShootingOptions,
+) -> Result<Settled<N>, String> {
+    let scale = sys.scale();
+    let mut points = vec![*x0];
+    let mut stats = SolverStats::default();
+    for _ in 0..periods.max(2 * max_period) {
+        let (next, s) = flow(sys, points.last().expect("a start"), opts)?;
+        stats += s;
+        points.push(next);
+    }
+    let last = points.len() - 1;
+    let repeat: Vec<f64> = (1..=max_period)
+        .map(|n| scaled_rms(&(points[last] - points[last - n]), &scale))
+        .collect();
+    let period = repeat.iter().position(|&d| d < REPEATS).map(|i| i + 1);
+    Ok(Settled {
+        x: points[last],
+        repeat,
+        period,
+        stats,
+    })
+}
+
+/// Shoots the period-`n` orbit near `x`; when it returns sooner (a transient with a negative
+/// multiplier repeats every second period first), the orbit of its shortest period. The
+/// orbit and that period.
+pub fn shoot_period<S: PeriodicSystem<N>, const N: usize, const M: usize>(
+    sys: &S,
+    x: &SVector<f64, N>,
+    n: usize,
+    opts: &ShootingOptions,
+) -> Result<(Orbit<N>, usize), ShootingError> {
+    let shot = |x: &SVector<f64, N>, n: usize| {
+        shoot::<_, N, M>(
+            &Repeated {
+                inner: sys,
+                times: n,
+            },
+            x,
+            opts,
+        )
+    };
+    let orbit = shot(x, n)?;
+    let scale = sys.scale();
+    let mut y = orbit.x0;
+    for d in 1..n {
+        let Ok((next, _)) = flow(sys, &y, opts) else {
+            break;
+        };
+        y = next;
+        if n.is_multiple_of(d) && scaled_rms(&(y - orbit.x0), &scale) < 10.0 * opts.tolerance {
+            if let Ok(mut shorter) = shot(&orbit.x0, d) {
+                shorter.stats += orbit.stats;
+                return Ok((shorter, d));
+            }
+        }
+    }
+    Ok((orbit, n))
+}
 
 /// `inner` with period `times` x its own.
 pub struct Repeated<'a, S> {
