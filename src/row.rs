@@ -179,6 +179,10 @@ pub struct VariantRow {
     /// The largest dynamic factor over every stable attractor found, either mesh (NaN when
     /// no search applies): what the gearbox can settle in at its worst.
     pub dynamic_factor_worst: f64,
+    /// API 684's torsional separation of the critical modes from the mesh harmonics and the
+    /// shafts' 1x and 2x over the speed range (infinite when no mode counts; NaN before the
+    /// modal analysis); the rule passes at 0.10 ([`crate::campbell::api684`]).
+    pub api684_separation: f64,
     /// Over the speed range, by continuation (NaN without `analysis.response_points`): the
     /// largest dynamic factor of a stable orbit, its speed (rpm), and the width of the
     /// coexistence intervals between folds (rpm, 0 when none).
@@ -369,6 +373,11 @@ pub fn variant_columns(
     c.push("resonance_mode", ColumnValues::U32(modes));
     c.text("resonance_order", |r| r.resonance.order.clone());
     c.f64("critical_margin", |r| r.critical.margin);
+    c.f64("api684_separation", |r| r.api684_separation);
+    c.flag("api684_pass", |r| {
+        (!r.api684_separation.is_nan())
+            .then(|| r.api684_separation >= crate::campbell::api684::REQUIRED_SEPARATION)
+    });
     let modes = rows.iter().map(|r| r.critical.mode as u32).collect();
     c.push("critical_mode", ColumnValues::U32(modes));
     c.text("critical_order", |r| r.critical.order.clone());

@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use crate::campbell::{
-    critical_margin, excitations, resonance_margin, ResonanceMargin, SpeedRange,
+    api684, critical_margin, excitations, resonance_margin, ResonanceMargin, SpeedRange,
 };
 use crate::floquet::{self, FloquetAnalysis, PeriodicSteadyState};
 use crate::modal;
@@ -228,6 +228,7 @@ fn blank_row(index: u64, id: VariantId, params: &GearboxParams, amplitudes: usiz
         coexisting: None,
         attractors: 0,
         dynamic_factor_worst: f64::NAN,
+        api684_separation: f64::NAN,
         dynamic_factor_peak: f64::NAN,
         speed_at_peak_rpm: f64::NAN,
         hysteresis_rpm: f64::NAN,
@@ -350,6 +351,16 @@ fn fill_modes(
     let rays = excitations(gearbox, &study.analysis.orders);
     row.resonance = resonance_margin(&modal.natural_frequencies_hz(), &rays, range);
     row.critical = critical_margin(modal, &rays, range, study.analysis.critical_energy);
+    let orders = api684::orders(study.analysis.orders.mesh_harmonics);
+    let api_rays = excitations(gearbox, &orders);
+    let check = api684::check(
+        modal,
+        &api_rays,
+        orders,
+        range,
+        study.analysis.critical_energy,
+    );
+    row.api684_separation = check.separation;
 }
 
 /// The steady metrics from the periodic orbit (stability from the same monodromy matrix).

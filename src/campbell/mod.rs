@@ -10,6 +10,7 @@
 
 use serde::Serialize;
 
+pub mod api684;
 pub mod excitation;
 
 pub use excitation::{excitations, Excitation, ExcitationOrders, OrdersError, MAX_ORDERS};

@@ -155,6 +155,7 @@ fn print_summary(preset: &Preset, answer: &ModesAnswer) {
             );
         }
     }
+    print_api684(&answer.api684);
     if !s.is_empty() {
         let worst = s
             .iter()
@@ -176,6 +177,45 @@ fn print_summary(preset: &Preset, answer: &ModesAnswer) {
                     unstable.last().expect("non-empty").rpm
                 )
             }
+        );
+    }
+}
+
+fn print_api684(c: &gearsweep::campbell::api684::TorsionalCheck) {
+    println!(
+        "API 684 torsional check ({:.0} % separation over {:.0}-{:.0} rpm from {}; modes with at least {:.0} % mesh strain energy count): {}",
+        100.0 * c.required_separation,
+        c.range.min_rpm,
+        c.range.max_rpm,
+        c.orders.describe(),
+        100.0 * c.critical_energy,
+        if c.pass { "PASS" } else { "FAIL" }
+    );
+    println!(
+        "{:>5} {:>10} {:>8} {:>6} {:>8} {:>11}  {:<10} {:<6} forced response at the resonance",
+        "mode", "f_n [Hz]", "zeta", "AF", "mesh SE", "separation", "nearest", "verdict"
+    );
+    for m in &c.modes {
+        let verdict = match (m.critical, m.pass) {
+            (false, _) => "-",
+            (true, true) => "pass",
+            (true, false) => "FAIL",
+        };
+        let forced = match (m.resonance_rpm, m.forced_dynamic_factor) {
+            (Some(rpm), Some(df)) => format!("{rpm:.1} rpm: DF {:.3} / {:.3}", df[0], df[1]),
+            (Some(rpm), None) => format!("{rpm:.1} rpm (not time-periodic: no forced response)"),
+            _ => String::new(),
+        };
+        println!(
+            "{:>5} {:>10.3} {:>8.4} {:>6.1} {:>7.1}% {:>10.1}%  {:<10} {:<6} {forced}",
+            m.mode,
+            m.natural_frequency_hz,
+            m.damping_ratio,
+            m.amplification_factor,
+            100.0 * m.mesh_energy_share,
+            100.0 * m.separation.margin,
+            m.separation.order,
+            verdict
         );
     }
 }

@@ -196,9 +196,10 @@ pub fn optimize(opt: &OptimizeSpec) -> String {
         ),
     };
     format!(
-        "minimise {} over {}; {search}; margin {} from {} over {}-{} rpm; {} constraint(s)",
+        "minimise {} over {}; {search}; {} criterion: margin {} from {} over {}-{} rpm; {} constraint(s)",
         opt.metric.column(),
         vars.join(", "),
+        opt.resonance.criterion.name(),
         opt.resonance.margin,
         opt.resonance.orders.describe(),
         opt.resonance.range.min_rpm,

@@ -4,6 +4,7 @@
 
 use serde_json::{json, Value};
 
+use crate::campbell::api684::{self, TorsionalCheck};
 use crate::campbell::{
     campbell, critical_margin, excitations, CampbellDiagram, ExcitationOrders, ResonanceMargin,
     SpeedRange,
@@ -13,7 +14,8 @@ use crate::chart::save;
 use crate::dataset::OutputFolder;
 use crate::floquet;
 use crate::modal::{self, ModalAnalysis};
-use crate::model::{FrequencyKind, GearboxParams, ParamKey};
+use crate::model::{Dof, FrequencyKind, GearboxParams, ParamKey};
+use crate::simulation::Signal;
 
 use super::{check_share, CommandError};
 
@@ -47,6 +49,9 @@ pub struct ModesAnswer {
     pub stability: Vec<StabilityPoint>,
     /// Whether the gearbox has backlash (the modes are then the linear model's).
     pub backlash: bool,
+    /// API 684's torsional separation rule, with the forced response of each failing
+    /// critical mode at its resonance speed.
+    pub api684: TorsionalCheck,
 }
 
 /// Said beside the answer of a gearbox with backlash.
@@ -76,6 +81,7 @@ pub fn modes(params: &GearboxParams, req: &ModesRequest) -> Result<ModesAnswer, 
         req.orders,
     );
     let stability = stability_scan(params, req.range, req.stability_points)?;
+    let api684 = api684_check(params, &gearbox, &modal, req)?;
     Ok(ModesAnswer {
         modal,
         diagram,
@@ -83,7 +89,40 @@ pub fn modes(params: &GearboxParams, req: &ModesRequest) -> Result<ModesAnswer, 
         critical_margin,
         stability,
         backlash: gearbox.has_backlash(),
+        api684,
     })
+}
+
+/// Samples per period of a forced response at a resonance (its peak force comes from the
+/// dense output).
+const FORCED_SAMPLES: usize = 256;
+
+/// API 684's rule over the request's range and mesh harmonics; for every critical mode that
+/// fails, the linear steady state at its resonance speed and its dynamic factors (a gearbox
+/// with backlash is taken with its flanks held in contact; one that is not time-periodic
+/// gets none).
+fn api684_check(
+    params: &GearboxParams,
+    gearbox: &crate::model::Gearbox,
+    modal: &ModalAnalysis,
+    req: &ModesRequest,
+) -> Result<TorsionalCheck, CommandError> {
+    let orders = api684::orders(req.orders.mesh_harmonics);
+    let rays = excitations(gearbox, &orders);
+    let mut check = api684::check(modal, &rays, orders, req.range, req.critical_energy);
+    for m in check.modes.iter_mut() {
+        let Some(rpm) = m.resonance_rpm else { continue };
+        let mut p = params.clone();
+        p.set(ParamKey::SpeedRpm, rpm);
+        let g = p.validate()?.linear_mesh();
+        if !g.is_periodic() {
+            continue;
+        }
+        let pss = floquet::periodic_steady_state(&g, FORCED_SAMPLES, Signal::Speed(Dof::Load))
+            .map_err(|source| CommandError::Floquet { rpm, source })?;
+        m.forced_dynamic_factor = Some(pss.dynamic_factor);
+    }
+    Ok(check)
 }
 
 /// Floquet max |mu| at `points` speeds over the range (none for a non-periodic gearbox).
@@ -130,6 +169,7 @@ impl ModesAnswer {
             "critical_energy": self.critical_energy,
             "critical_modes": self.critical_modes(),
             "critical_margin": self.critical_margin,
+            "api684": self.api684,
             "stability_scan": self.stability.iter().map(|p| json!({
                 "speed_rpm": p.rpm,
                 "floquet_max_modulus": p.max_modulus,

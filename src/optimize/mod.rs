@@ -128,6 +128,8 @@ impl Metric {
 /// the speed range.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ResonanceAvoidance {
+    /// The rule the margin and orders come from.
+    pub criterion: ResonanceCriterion,
     pub range: SpeedRange,
     /// The orders avoided (mesh harmonics from `optimize.harmonics`, else
     /// `simulation.harmonics`; the other orders from `[analysis]`).
@@ -197,6 +199,19 @@ pub fn critical_modes(
         }
     }
     Ok(critical)
+}
+
+crate::named_enum! {
+/// The rule that keeps the natural frequencies away from the excitations (`[optimize]
+/// criterion`).
+pub enum ResonanceCriterion ("resonance criterion") {
+    /// `resonance_margin` (default 5 %) from the mesh harmonics and `[analysis]`'s other
+    /// orders.
+    ResonanceMargin = "resonance_margin",
+    /// API 684's torsional rule: 10 % from the mesh harmonics and the shafts' 1x and 2x
+    /// ([`crate::campbell::api684`]).
+    Api684 = "api684",
+}
 }
 
 crate::named_enum! {

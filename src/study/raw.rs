@@ -211,6 +211,8 @@ pub struct RawOptimize {
     pub folds: Option<u64>,
     /// Relative distance every natural frequency keeps from every mesh harmonic (default 0.05).
     pub resonance_margin: Option<f64>,
+    /// `resonance_margin` (default) or `api684`.
+    pub criterion: Option<Spanned<String>>,
     /// Mesh harmonics avoided (default: `simulation.harmonics`).
     pub harmonics: Option<u32>,
     /// Driver speed range [min, max], rpm (default: `analysis.speed_range_rpm`, else the base

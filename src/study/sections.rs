@@ -12,7 +12,7 @@ use crate::campbell::{excitations, SpeedRange, MAX_ORDERS};
 use crate::model::{GearboxParams, ParamKey, Requirement};
 use crate::optimize::{
     critical_modes, Convexity, DesignVariable, KrigingSettings, LinearConstraint, Metric,
-    OptimizeSpec, ResonanceAvoidance, SurrogateKind, Transform,
+    OptimizeSpec, ResonanceAvoidance, ResonanceCriterion, SurrogateKind, Transform,
 };
 use crate::row::amplitude_names;
 use crate::util::named::{Named, UnknownName};
@@ -389,7 +389,24 @@ fn resonance(
             SpeedRange::at(base.speed_rpm).map_err(|e| at.err("speed_range_rpm", e.to_string()))?
         }
     };
-    let margin = r.resonance_margin.unwrap_or(DEFAULT_MARGIN);
+    let criterion = named(
+        at.src,
+        r.criterion.as_ref(),
+        "optimize.criterion",
+        ResonanceCriterion::ResonanceMargin,
+    )?;
+    let api684 = criterion == ResonanceCriterion::Api684;
+    if api684 && r.resonance_margin.is_some() {
+        return Err(at.err(
+            "resonance_margin",
+            "criterion = \"api684\" fixes the separation at 10 %: remove resonance_margin, or choose criterion = \"resonance_margin\"".to_string(),
+        ));
+    }
+    let margin = if api684 {
+        crate::campbell::api684::REQUIRED_SEPARATION
+    } else {
+        r.resonance_margin.unwrap_or(DEFAULT_MARGIN)
+    };
     if !(0.0..1.0).contains(&margin) {
         return Err(at.err(
             "resonance_margin",
@@ -403,7 +420,11 @@ fn resonance(
         Some(h) => return Err(at.err("harmonics", format!("{h}: give 1 to {MAX_ORDERS}"))),
         None => harmonics,
     };
+    if api684 {
+        orders = crate::campbell::api684::orders(orders.mesh_harmonics);
+    }
     Ok(ResonanceAvoidance {
+        criterion,
         range,
         excitations: excitations(&gearbox, &orders),
         orders,

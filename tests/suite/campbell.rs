@@ -178,3 +178,61 @@ fn periodic_sweep_rows_match_integrated_ones() {
     }
     assert_eq!(ok, 3, "three stable variants compared");
 }
+
+#[test]
+fn api684_separations_match_a_hand_computation_from_the_tooth_counts() {
+    use gearsweep::campbell::api684;
+    use gearsweep::campbell::excitations;
+    let p = Preset::Seed.params();
+    let g = p.validate().unwrap();
+    let m = modal::analyse(&g).unwrap();
+    let range = SpeedRange::new(800.0, 840.0).unwrap();
+    let orders = api684::orders(3);
+    let check = api684::check(&m, &excitations(&g, &orders), orders, range, 0.1);
+    // By hand: the excitations per driver rpm are the shaft speeds (1x, 2x) and the mesh
+    // frequencies (1-3 x), from the tooth counts alone.
+    let z = p.teeth;
+    let shaft = [1.0, z[0] / z[1], z[0] / z[1] * z[2] / z[3]].map(|r| r / 60.0);
+    let mut per_rpm: Vec<f64> = Vec::new();
+    for s in shaft {
+        per_rpm.extend([s, 2.0 * s]);
+    }
+    for (pinion_shaft, teeth) in [(shaft[0], z[0]), (shaft[1], z[2])] {
+        per_rpm.extend((1..=3).map(|h| f64::from(h) * pinion_shaft * teeth));
+    }
+    for (mode, c) in m.modes.iter().zip(&check.modes) {
+        let f = mode.natural_frequency_hz;
+        let separation = per_rpm
+            .iter()
+            .map(|k| {
+                let (lo, hi) = (k * 800.0, k * 840.0);
+                if f < lo {
+                    (lo - f) / lo
+                } else if f > hi {
+                    (f - hi) / hi
+                } else {
+                    0.0
+                }
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            (c.separation.margin - separation).abs() < 1e-12,
+            "mode {}: {} against {separation}",
+            c.mode,
+            c.separation.margin
+        );
+        assert!((c.amplification_factor * 2.0 * mode.damping_ratio - 1.0).abs() < 1e-12);
+        let critical = mode.strain_energy.mesh_total() >= 0.1;
+        assert_eq!(c.critical, critical);
+        assert_eq!(c.pass, !critical || separation >= 0.10, "mode {}", c.mode);
+        assert_eq!(c.resonance_rpm.is_some(), !c.pass);
+    }
+    assert_eq!(check.pass, check.modes.iter().all(|c| c.pass));
+    // A range wide enough to cross every mode fails, and says where.
+    let wide = SpeedRange::new(300.0, 1300.0).unwrap();
+    let check = api684::check(&m, &excitations(&g, &orders), orders, wide, 0.1);
+    assert!(!check.pass && check.separation == 0.0);
+    let first = check.modes.iter().find(|c| !c.pass).unwrap();
+    let rpm = first.resonance_rpm.unwrap();
+    assert!((300.0..=1300.0).contains(&rpm), "{rpm}");
+}

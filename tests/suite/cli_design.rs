@@ -306,3 +306,28 @@ samples = 10
     assert_eq!(e.key, "output.spectra");
     assert!(parse_study(&periodic.replace("\"peaks\"", "\"none\"")).is_ok());
 }
+
+#[test]
+fn the_api684_criterion_sets_its_separation_and_orders() {
+    let base = "[study]\nname = \"a\"\n[[axis]]\nkey = \"shaft1.stiffness\"\nfrom = 4e3\nto = 9e3\n[sampling]\nmethod = \"lhs\"\nsamples = 10\n[optimize]\nvariables = [\"shaft1.stiffness\"]\n";
+    let s = parse_study(&format!("{base}criterion = \"api684\"\n")).unwrap();
+    let r = s.optimize.unwrap().resonance;
+    assert_eq!(r.criterion, gearsweep::optimize::ResonanceCriterion::Api684);
+    assert_eq!(r.margin, 0.10);
+    assert_eq!(r.orders.shaft_orders, 2);
+    assert!(
+        r.excitations.iter().any(|e| e.order == "2f_r3"),
+        "{:?}",
+        r.excitations
+    );
+    let s = parse_study(base).unwrap();
+    assert_eq!(s.optimize.unwrap().resonance.margin, 0.05);
+    let e = parse_study(&format!(
+        "{base}criterion = \"api684\"\nresonance_margin = 0.2\n"
+    ))
+    .unwrap_err();
+    assert_eq!(e.key, "optimize.resonance_margin");
+    assert_eq!(e.line, Some(13), "{e}");
+    let e = parse_study(&format!("{base}criterion = \"api617\"\n")).unwrap_err();
+    assert!(e.to_string().contains("api684"), "{e}");
+}

@@ -128,6 +128,8 @@ const COLUMNS: &[(&str, &str)] = &[
     ("resonance_mode", "U32"),
     ("resonance_order", "Text"),
     ("critical_margin", "F64"),
+    ("api684_separation", "F64"),
+    ("api684_pass", "Flag"),
     ("critical_mode", "U32"),
     ("critical_order", "Text"),
     ("steady_method", "Text"),

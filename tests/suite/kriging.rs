@@ -43,6 +43,7 @@ fn spec(surrogate: SurrogateKind) -> OptimizeSpec {
         transform: Transform::None,
         folds: 5,
         resonance: ResonanceAvoidance {
+            criterion: gearsweep::optimize::ResonanceCriterion::ResonanceMargin,
             range: SpeedRange::at(800.0).unwrap(),
             orders: ExcitationOrders::mesh(1),
             excitations: Vec::new(),

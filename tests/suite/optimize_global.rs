@@ -48,6 +48,7 @@ fn spec(ranges: &[(f64, f64)], budget: usize, batch: usize) -> OptimizeSpec {
         transform: Transform::None,
         folds: 5,
         resonance: ResonanceAvoidance {
+            criterion: gearsweep::optimize::ResonanceCriterion::ResonanceMargin,
             range: SpeedRange::at(800.0).unwrap(),
             orders: ExcitationOrders::mesh(1),
             excitations: Vec::new(),
