@@ -376,7 +376,7 @@ pub fn variant_columns(
     c.f64("api684_separation", |r| r.api684_separation);
     c.flag("api684_pass", |r| {
         (!r.api684_separation.is_nan())
-            .then(|| r.api684_separation >= crate::campbell::api684::REQUIRED_SEPARATION)
+            .then_some(r.api684_separation >= crate::campbell::api684::REQUIRED_SEPARATION)
     });
     let modes = rows.iter().map(|r| r.critical.mode as u32).collect();
     c.push("critical_mode", ColumnValues::U32(modes));
