@@ -131,9 +131,21 @@ pub fn attractors(
             scattered(gearbox, &sys, k, opts.scatter_width),
         )
     }));
+    let loose = opts.shooting.for_monodromy();
+    // Poincaré points of the stable orbits found so far, each with its orbit's index: a start
+    // that reaches one has joined that orbit.
+    let mut known: Vec<(State, usize)> = Vec::new();
     for (start, number, x0) in starts {
-        let loose = opts.shooting.for_monodromy();
-        let settled = settle(&sys, &x0, opts.settle_periods, opts.max_period, &loose);
+        refresh_known(&sys, &periodic, &mut known, &loose);
+        let points: Vec<State> = known.iter().map(|(p, _)| *p).collect();
+        let settled = settle(
+            &sys,
+            &x0,
+            opts.settle_periods,
+            opts.max_period,
+            &loose,
+            &points,
+        );
         if let Ok(s) = &settled {
             periodic.rhs_evals += s.stats.rhs_evals;
         }
@@ -141,6 +153,18 @@ pub fn attractors(
             Err(why) => periodic
                 .attempts
                 .push(attempt(start, number, ShootingStatus::Failed, why)),
+            Ok(Settled {
+                joined: Some(k), ..
+            }) => {
+                let o = &periodic.orbits[known[k].1];
+                let note = format!(
+                    "joined the period-{} orbit found from the {} start",
+                    o.period_multiple, o.start
+                );
+                periodic
+                    .attempts
+                    .push(attempt(start, number, ShootingStatus::Converged, note));
+            }
             Ok(Settled {
                 x, period: Some(n), ..
             }) => add_periodic(
@@ -182,6 +206,31 @@ pub fn attractors(
         not_periodic,
         options: *opts,
     })
+}
+
+/// Adds the Poincaré points of every stable orbit not yet in `known` (x0 and its first n - 1
+/// images for a period-n orbit).
+fn refresh_known(
+    sys: &ContactSystem,
+    found: &PeriodicOrbits,
+    known: &mut Vec<(State, usize)>,
+    opts: &ShootingOptions,
+) {
+    let done = known.last().map_or(0, |(_, i)| i + 1);
+    for (i, o) in found.orbits.iter().enumerate().skip(done) {
+        if !o.multipliers.stable {
+            continue;
+        }
+        let mut x = State::from_column_slice(&o.steady.initial_state);
+        known.push((x, i));
+        for _ in 1..o.period_multiple {
+            let Ok((next, _)) = flow(sys, &x, opts) else {
+                break;
+            };
+            x = next;
+            known.push((x, i));
+        }
+    }
 }
 
 fn attempt(start: OrbitStart, number: usize, status: ShootingStatus, note: String) -> StartAttempt {

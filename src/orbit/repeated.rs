@@ -15,23 +15,29 @@ use crate::solver::{OdeSystem, SolverStats, Switched};
 pub const REPEATS: f64 = 1e-3;
 
 /// A start integrated for a number of periods: where it ended, its Poincaré points' repeat
-/// distance for each n = 1..max_period, and the smallest n under [`REPEATS`].
+/// distance for each n = 1..max_period, and the smallest n under [`REPEATS`]; or the known
+/// point it came within [`REPEATS`] of, when it did.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Settled<const N: usize> {
     pub x: SVector<f64, N>,
-    /// Scaled RMS of x(KT) - x((K - n)T), n = 1..max_period.
+    /// Scaled RMS of x(KT) - x((K - n)T), n = 1..max_period (empty when it joined).
     pub repeat: Vec<f64>,
     pub period: Option<usize>,
+    /// Index into `known` of the point the motion reached.
+    pub joined: Option<usize>,
     pub stats: SolverStats,
 }
 
 /// Integrates `x0` over `periods` periods (at `opts`' tolerances) and classifies the motion.
+/// A Poincaré point within [`REPEATS`] of one of `known` (points of stable orbits already
+/// found) ends the integration early: the motion has joined that orbit.
 pub fn settle<S: PeriodicSystem<N>, const N: usize>(
     sys: &S,
     x0: &SVector<f64, N>,
     periods: usize,
     max_period: usize,
     opts: &ShootingOptions,
+    known: &[SVector<f64, N>],
 ) -> Result<Settled<N>, String> {
     let scale = sys.scale();
     let mut points = vec![*x0];
@@ -39,6 +45,18 @@ pub fn settle<S: PeriodicSystem<N>, const N: usize>(
     for _ in 0..periods.max(2 * max_period) {
         let (next, s) = flow(sys, points.last().expect("a start"), opts)?;
         stats += s;
+        if let Some(i) = known
+            .iter()
+            .position(|p| scaled_rms(&(next - p), &scale) < REPEATS)
+        {
+            return Ok(Settled {
+                x: next,
+                repeat: Vec::new(),
+                period: None,
+                joined: Some(i),
+                stats,
+            });
+        }
         points.push(next);
     }
     let last = points.len() - 1;
@@ -50,6 +68,7 @@ pub fn settle<S: PeriodicSystem<N>, const N: usize>(
         x: points[last],
         repeat,
         period,
+        joined: None,
         stats,
     })
 }

@@ -258,7 +258,7 @@ fn the_search_finds_a_clearance_oscillators_subharmonic_that_long_integration_sh
         piece: std::cell::Cell::new(0),
     };
     let opts = gearsweep::orbit::ShootingOptions::default();
-    let settled = settle(&sys, &start, 200, 4, &opts.for_monodromy()).unwrap();
+    let settled = settle(&sys, &start, 200, 4, &opts.for_monodromy(), &[]).unwrap();
     assert_eq!(settled.period, Some(2), "{:?}", settled.repeat);
     let (orbit, n) = shoot_period::<_, 2, 6>(&sys, &settled.x, 2, &opts).unwrap();
     assert_eq!(n, 2);
@@ -274,4 +274,9 @@ fn the_search_finds_a_clearance_oscillators_subharmonic_that_long_integration_sh
     let (again, n) = shoot_period::<_, 2, 6>(&sys, &orbit.x0, 4, &opts).unwrap();
     assert_eq!(n, 2);
     assert!((again.x0 - orbit.x0).norm() < 1e-6);
+    // A start that reaches a known orbit's point stops there, saying which.
+    let far = Y::new(-2.0, 1.0);
+    let joined = settle(&sys, &far, 200, 4, &opts.for_monodromy(), &[a, b]).unwrap();
+    assert!(joined.joined.is_some() && joined.period.is_none());
+    assert!(joined.stats.steps < settled.stats.steps);
 }
