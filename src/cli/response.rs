@@ -63,9 +63,17 @@ fn print_summary(preset: &Preset, r: &SpeedResponse) {
     for b in &r.bifurcations {
         println!("  {} at {:.1} rpm", b.kind, b.parameter);
     }
+    let peak = if r.dynamic_factor_peak.is_nan() {
+        "no stable orbit on the branch (the motion there is not this periodic orbit)".to_string()
+    } else {
+        format!(
+            "largest stable dynamic factor {:.3} at {:.1} rpm",
+            r.dynamic_factor_peak, r.speed_at_peak_rpm
+        )
+    };
     println!(
-        "largest stable dynamic factor {:.3} at {:.1} rpm; coexistence width {:.1} rpm; unstable over {:.1} rpm of the branch",
-        r.dynamic_factor_peak, r.speed_at_peak_rpm, r.hysteresis_rpm, r.unstable_rpm
+        "{peak}; coexistence width {:.1} rpm; unstable over {:.1} rpm of the branch",
+        r.hysteresis_rpm, r.unstable_rpm
     );
     for s in [&r.run_up, &r.run_down].into_iter().flatten() {
         println!(

@@ -673,3 +673,21 @@ fn sensitivity_skips_a_default_metric_that_has_no_value_and_refuses_a_named_one(
     let o = gearsweep(&["sensitivity", ss, "--metric", "critical_margin"]);
     refused(&o, "no finite value");
 }
+
+#[test]
+fn a_response_with_no_stable_orbit_says_so_in_words() {
+    // Above about 1040 rpm the seed is parametrically unstable: the branch has no stable orbit.
+    let o = gearsweep(&[
+        "response",
+        "--speed-range",
+        "1045:1060",
+        "--points",
+        "4",
+        "--sweep-time",
+        "0",
+    ]);
+    ok(&o);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("no stable orbit on the branch"), "{text}");
+    assert!(!text.contains("NaN"), "{text}");
+}
