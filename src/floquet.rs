@@ -11,10 +11,8 @@ use nalgebra::{Complex, SVector};
 use serde::Serialize;
 
 use crate::model::{Gearbox, State, StateMatrix, N_DOF, N_STATE};
-use crate::simulation::{Signal, SignalProbe};
-use crate::solver::{
-    integrate_observing_steps, step_max, DenseOutput, Dop853, OnStep, SampleGrid, StepperOptions,
-};
+use crate::simulation::{ForceExtremes, Signal, SignalProbe};
+use crate::solver::{integrate_observing_steps, Dop853, SampleGrid, StepperOptions};
 use crate::transition::{PeriodMap, TransitionError};
 
 /// Iteration cap of the Schur and singular value decompositions of the monodromy matrix.
@@ -272,38 +270,6 @@ pub fn orbit(
         [forces.max, forces.min],
         rhs_evals,
     ))
-}
-
-/// The tooth forces' extremes over a run, from every step's interpolant (each step on one
-/// contact piece, so the force is smooth on it): the peak between two output samples is
-/// not missed, whatever the sampling.
-pub struct ForceExtremes<'a> {
-    gearbox: &'a Gearbox,
-    /// Largest tooth force of each mesh, N.
-    pub max: [f64; 2],
-    /// Smallest, N.
-    pub min: [f64; 2],
-}
-
-impl<'a> ForceExtremes<'a> {
-    pub fn new(gearbox: &'a Gearbox) -> ForceExtremes<'a> {
-        ForceExtremes {
-            gearbox,
-            max: [f64::NEG_INFINITY; 2],
-            min: [f64::INFINITY; 2],
-        }
-    }
-}
-
-impl OnStep<N_STATE> for ForceExtremes<'_> {
-    fn step<D: DenseOutput<N_STATE>>(&mut self, t0: f64, t1: f64, dense: &D) {
-        for i in 0..2 {
-            let force = |t: f64| self.gearbox.tooth_force(i, t, &dense.eval(t));
-            self.max[i] = self.max[i].max(step_max(force, t0, t1, self.max[i]));
-            let low = -step_max(|t| -force(t), t0, t1, -self.min[i]);
-            self.min[i] = self.min[i].min(low);
-        }
-    }
 }
 
 impl PeriodicSteadyState {

@@ -15,13 +15,13 @@ use super::orbits::{
     contact_orbits, same_motion, sample_orbit, starts as classic_starts, ContactOrbit, OrbitStart,
     PeriodicOrbits, StartAttempt, VARIATIONAL,
 };
-use crate::floquet::{FloquetError, ForceExtremes};
+use crate::floquet::FloquetError;
 use crate::model::{ContactSystem, Gearbox, State, N_DOF, N_STATE};
 use crate::orbit::{
     flow, scaled_rms, settle, shoot_period, PeriodicSystem, Settled, ShootingOptions,
     ShootingStatus,
 };
-use crate::simulation::Signal;
+use crate::simulation::{ForceExtremes, Signal};
 use crate::solver::{integrate_switched_observing_steps, Rk45, SampleGrid, StepperOptions};
 use crate::util::sampling::sobol;
 

@@ -7,10 +7,10 @@ use std::ops::ControlFlow;
 
 use serde::Serialize;
 
-use crate::floquet::{self, FloquetError, ForceExtremes, PeriodicSteadyState};
+use crate::floquet::{self, FloquetError, PeriodicSteadyState};
 use crate::model::{ContactShare, ContactSystem, ContactTally, Dof, Gearbox, State, N_STATE};
 use crate::orbit::{flow, shoot, Multipliers, PeriodicSystem, ShootingOptions, ShootingStatus};
-use crate::simulation::{Signal, SignalProbe};
+use crate::simulation::{ForceExtremes, Signal, SignalProbe};
 use crate::solver::{integrate_switched_observing_steps, Rk45, SampleGrid, StepperOptions};
 
 /// Packed size of the state and its sensitivity matrix, 12 (12 + 1).

@@ -3,12 +3,14 @@
 
 mod error;
 mod exact;
+mod forces;
 mod report;
 mod run;
 mod settings;
 mod signal;
 
 pub use error::SettingsError;
+pub use forces::ForceExtremes;
 pub use report::{
     CharacteristicAmplitude, RunStatus, SimulationReport, SolverReport, SteadyMetrics, TimeSeries,
 };
