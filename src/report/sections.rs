@@ -2,7 +2,7 @@
 //! against each axis, a heat map for two-axis grids), the failed and the best variants, and
 //! the base design's modes and Campbell diagram.
 
-use crate::campbell::{campbell, SpeedRange};
+use crate::campbell::{api684, campbell, excitations, SpeedRange};
 use crate::dataset::Completeness;
 use crate::study::Sampling;
 
@@ -434,16 +434,40 @@ pub fn base_modes(page: &mut Page, d: &Data) -> Result<(), ReportError> {
         page.paragraph("The base gearbox's modal analysis failed.");
         return Ok(());
     };
+    let range = s.analysis.speed_range.unwrap_or_else(|| {
+        SpeedRange::new(0.9 * s.base.speed_rpm, 1.1 * s.base.speed_rpm).expect("positive speeds")
+    });
+    let api_orders = api684::orders(s.simulation.options().harmonics);
+    let check = api684::check(
+        modal,
+        &excitations(&gearbox, &api_orders),
+        api_orders,
+        range,
+        s.analysis.critical_energy,
+    );
     let rows: Vec<Vec<String>> = modal
         .modes
         .iter()
+        .zip(&check.modes)
         .enumerate()
-        .map(|(j, m)| {
+        .map(|(j, (m, c))| {
+            let verdict = match (c.critical, c.pass) {
+                (false, _) => "not critical",
+                (true, true) => "pass",
+                (true, false) => "FAIL",
+            };
             vec![
                 (j + 1).to_string(),
                 format!("{:.2}", m.natural_frequency_hz),
                 format!("{:.4}", m.damping_ratio),
+                format!("{:.1}", c.amplification_factor),
                 format!("{:.1}", 100.0 * m.strain_energy.mesh_total()),
+                format!(
+                    "{:.1} ({})",
+                    100.0 * c.separation.margin,
+                    c.separation.order
+                ),
+                verdict.to_string(),
             ]
         })
         .collect();
@@ -452,13 +476,20 @@ pub fn base_modes(page: &mut Page, d: &Data) -> Result<(), ReportError> {
             "mode".into(),
             "natural frequency, Hz".into(),
             "damping ratio".into(),
+            "amplification factor".into(),
             "mesh strain energy, %".into(),
+            "API 684 separation, % (nearest)".into(),
+            "API 684".into(),
         ],
         &rows,
     );
-    let range = s.analysis.speed_range.unwrap_or_else(|| {
-        SpeedRange::new(0.9 * s.base.speed_rpm, 1.1 * s.base.speed_rpm).expect("positive speeds")
-    });
+    page.paragraph(&format!(
+        "API 684 torsional rule over {:.0}-{:.0} rpm: {}. Every mode with at least {:.0} % of its strain energy in the meshes keeps 10 % from the mesh harmonics and the shafts' 1x and 2x, or fails; `gearsweep modes` gives the forced response at a failing mode's resonance.",
+        range.min_rpm,
+        range.max_rpm,
+        if check.pass { "pass" } else { "FAIL" },
+        100.0 * s.analysis.critical_energy
+    ));
     let mut orders = s.analysis.orders;
     orders.mesh_harmonics = s.simulation.options().harmonics;
     let diagram = campbell(&gearbox, &modal.natural_frequencies_hz(), range, orders);

@@ -69,6 +69,8 @@ fn a_grid_study_gets_a_self_contained_page_with_its_counts_and_a_heat_map() {
         "dynamic_factor_max",
         "critical_margin",
         "The base design&#39;s modes",
+        "API 684 separation, % (nearest)",
+        "API 684 torsional rule over",
         "Best variants by dynamic_factor_max",
         "over the 5 x 4 grid",
     ] {
