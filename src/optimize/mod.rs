@@ -79,6 +79,9 @@ pub enum Metric {
     /// The largest dynamic factor of a stable orbit over the speed range (from the speed
     /// response's continuation; needs `analysis.response_points`).
     DynamicFactorPeak,
+    /// The largest dynamic factor over every stable steady state the attractor search finds
+    /// at the operating point (needs `analysis.steady_state = "periodic"`).
+    DynamicFactorWorst,
     /// RMS of the analysed signal's fluctuation.
     SignalRms,
     /// Amplitude at a characteristic frequency: index into the amplitude columns, and name.
@@ -92,6 +95,7 @@ impl Metric {
             Metric::DynamicFactorMax => "dynamic_factor_max".into(),
             Metric::DynamicFactor(i) => format!("dynamic_factor_{i}"),
             Metric::DynamicFactorPeak => "dynamic_factor_peak".into(),
+            Metric::DynamicFactorWorst => "dynamic_factor_worst".into(),
             Metric::SignalRms => "signal_rms".into(),
             Metric::Amplitude(_, name) => format!("amp_{name}"),
         }
@@ -108,6 +112,9 @@ impl Metric {
                 ),
                 None => "the largest dynamic factor over the speed range".into(),
             },
+            Metric::DynamicFactorWorst => format!(
+                "the largest dynamic factor over every stable steady state found at {speed_rpm:.0} rpm (periodic orbits of 1-4 mesh periods and motions that are not periodic)"
+            ),
             m => format!("{} at the operating point, {speed_rpm:.0} rpm", m.column()),
         }
     }
@@ -118,6 +125,7 @@ impl Metric {
             Metric::DynamicFactorMax => row.dynamic_factor[0].max(row.dynamic_factor[1]),
             Metric::DynamicFactor(i) => row.dynamic_factor[i - 1],
             Metric::DynamicFactorPeak => row.dynamic_factor_peak,
+            Metric::DynamicFactorWorst => row.dynamic_factor_worst,
             Metric::SignalRms => row.signal_rms,
             Metric::Amplitude(i, _) => row.amplitudes[*i],
         }

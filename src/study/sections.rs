@@ -155,6 +155,12 @@ pub(super) fn optimize(
             "dynamic_factor_peak is the worst dynamic factor over the speed range: set analysis.response_points (and analysis.speed_range_rpm)".to_string(),
         ));
     }
+    if metric == Metric::DynamicFactorWorst && analysis.steady_state != SteadyState::Periodic {
+        return Err(at.err(
+            "metric",
+            "dynamic_factor_worst is the worst over the steady states the attractor search finds, which runs only with analysis.steady_state = \"periodic\": set it, or minimise dynamic_factor_max".to_string(),
+        ));
+    }
     let variables = design_variables(&at, r.variables.as_deref(), axes)?;
     let discrete = discrete_variables(axes);
     let resonance = resonance(&at, r, base, harmonics, analysis)?;
@@ -294,6 +300,7 @@ fn metric(
         ("dynamic_factor_1", Metric::DynamicFactor(1)),
         ("dynamic_factor_2", Metric::DynamicFactor(2)),
         ("dynamic_factor_peak", Metric::DynamicFactorPeak),
+        ("dynamic_factor_worst", Metric::DynamicFactorWorst),
         ("signal_rms", Metric::SignalRms),
     ];
     if let Some((_, m)) = fixed.iter().find(|(n, _)| *n == text) {

@@ -331,3 +331,20 @@ fn the_api684_criterion_sets_its_separation_and_orders() {
     let e = parse_study(&format!("{base}criterion = \"api617\"\n")).unwrap_err();
     assert!(e.to_string().contains("api684"), "{e}");
 }
+
+#[test]
+fn dynamic_factor_worst_is_a_metric_of_periodic_studies_only() {
+    let base = "[study]\nname = \"w\"\n[[axis]]\nkey = \"shaft1.stiffness\"\nfrom = 4e3\nto = 9e3\n[sampling]\nmethod = \"lhs\"\nsamples = 10\n[optimize]\nvariables = [\"shaft1.stiffness\"]\nmetric = \"dynamic_factor_worst\"\n";
+    let e = parse_study(base).unwrap_err();
+    assert_eq!(e.key, "optimize.metric");
+    assert!(e.message.contains("steady_state = \"periodic\""), "{e}");
+    let periodic = format!("{base}[analysis]\nsteady_state = \"periodic\"\n");
+    let s = parse_study(&periodic).unwrap();
+    let metric = s.optimize.as_ref().unwrap().metric.clone();
+    assert_eq!(metric.column(), "dynamic_factor_worst");
+    // Its value is the row's worst over the attractors (for this linear gearbox, its orbit's).
+    let row = gearsweep::variant_run::run_variant(&s, 0).row;
+    assert_eq!(row.attractors, 1);
+    assert_eq!(metric.of_row(&row), row.dynamic_factor_worst);
+    assert_eq!(row.dynamic_factor_worst, row.dynamic_factor_max());
+}
