@@ -3,6 +3,8 @@
 
 use std::ops::ControlFlow;
 
+use crate::common::clearance::{piece_of, Clearance, Y};
+
 use gearsweep::floquet::periodic_steady_state;
 use gearsweep::model::{ContactSystem, Dof, Gearbox, ParamKey, Preset, State};
 use gearsweep::nonlinear::{attractors, AttractorOptions};
@@ -130,133 +132,47 @@ fn peak_tooth_forces_come_from_the_dense_output_not_the_samples() {
     );
 }
 
-/// The clearance oscillator of Kahraman and Singh (J. Sound Vib. 142, 1990),
-/// x'' + 2 zeta x' + f(x) = F_m + F_a cos(Omega t), with a large alternating force: at
+/// The clearance oscillator (`common::clearance`) with a large alternating force: at
 /// Omega = 1.9 it settles in a subharmonic orbit that repeats every second forcing period.
-mod oscillator {
-    use std::cell::Cell;
-    use std::f64::consts::TAU;
+const MEAN: f64 = 0.1;
+const ALTERNATING: f64 = 0.3;
+const OMEGA: f64 = 1.9;
 
-    use nalgebra::{SMatrix, SVector};
-
-    use gearsweep::orbit::PeriodicSystem;
-    use gearsweep::solver::{OdeSystem, Switched};
-
-    pub type Y = SVector<f64, 2>;
-    const ZETA: f64 = 0.05;
-    pub const MEAN: f64 = 0.1;
-    pub const ALTERNATING: f64 = 0.3;
-    pub const OMEGA: f64 = 1.9;
-
-    pub fn piece_of(x: f64) -> usize {
-        if x >= 1.0 {
-            0
-        } else if x > -1.0 {
-            1
-        } else {
-            2
+/// The state after each of `periods` forcing periods from `y0`, by classical RK4 with 20 000
+/// fixed steps per period and the piece taken from the state (no event location:
+/// independent of gearsweep's solvers, first order at the switches, hence small steps).
+fn poincare_points(y0: Y, periods: usize) -> Vec<Y> {
+    let sys = Clearance::new(OMEGA, MEAN, ALTERNATING);
+    let n = 20_000;
+    let h = std::f64::consts::TAU / OMEGA / n as f64;
+    let f = |t: f64, y: &Y| sys.field(piece_of(y[0]), t, y);
+    let mut y = y0;
+    let mut out = Vec::with_capacity(periods);
+    for p in 0..periods {
+        for k in 0..n {
+            let t = (p * n + k) as f64 * h;
+            let k1 = f(t, &y);
+            let k2 = f(t + h / 2.0, &(y + k1 * (h / 2.0)));
+            let k3 = f(t + h / 2.0, &(y + k2 * (h / 2.0)));
+            let k4 = f(t + h, &(y + k3 * h));
+            y += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
         }
+        out.push(y);
     }
-
-    pub fn field(piece: usize, t: f64, y: &Y) -> Y {
-        let damper = 2.0 * ZETA * y[1];
-        let restoring = match piece {
-            0 => y[0] - 1.0 + damper,
-            1 => damper,
-            _ => y[0] + 1.0 + damper,
-        };
-        Y::new(y[1], MEAN + ALTERNATING * (OMEGA * t).cos() - restoring)
-    }
-
-    pub struct Clearance {
-        pub piece: Cell<usize>,
-    }
-
-    impl OdeSystem<2> for Clearance {
-        fn rhs(&self, t: f64, y: &Y) -> Y {
-            field(self.piece.get(), t, y)
-        }
-        fn jacobian(&self, _t: f64, _y: &Y) -> SMatrix<f64, 2, 2> {
-            match self.piece.get() {
-                1 => SMatrix::<f64, 2, 2>::new(0.0, 1.0, 0.0, -2.0 * ZETA),
-                _ => SMatrix::<f64, 2, 2>::new(0.0, 1.0, -1.0, -2.0 * ZETA),
-            }
-        }
-    }
-
-    impl Switched<2> for Clearance {
-        fn guard_count(&self) -> usize {
-            2
-        }
-        fn guard(&self, index: usize, _t: f64, y: &Y) -> f64 {
-            if index == 0 {
-                y[0] - 1.0
-            } else {
-                y[0] + 1.0
-            }
-        }
-        fn switch(&self, index: usize, rising: bool, _t: f64, _y: &mut Y) {
-            self.piece.set(match (index, rising) {
-                (0, true) => 0,
-                (0, false) | (1, true) => 1,
-                _ => 2,
-            });
-        }
-    }
-
-    impl PeriodicSystem<2> for Clearance {
-        fn period(&self) -> f64 {
-            TAU / OMEGA
-        }
-        fn enter(&self, _t: f64, y: &Y) {
-            self.piece.set(piece_of(y[0]));
-        }
-        fn guard_gradient(&self, _index: usize, _t: f64, _y: &Y) -> (Y, f64) {
-            (Y::new(1.0, 0.0), 0.0)
-        }
-        fn scale(&self) -> Y {
-            Y::new(1.0, 1.0)
-        }
-    }
-
-    /// The state after each of `periods` forcing periods from `y0`, by classical RK4 with
-    /// 20 000 fixed steps per period and the piece taken from the state (no event location:
-    /// independent of gearsweep's solvers, first order at the switches, hence small steps).
-    pub fn poincare_points(y0: Y, periods: usize) -> Vec<Y> {
-        let n = 20_000;
-        let h = TAU / OMEGA / n as f64;
-        let f = |t: f64, y: &Y| field(piece_of(y[0]), t, y);
-        let mut y = y0;
-        let mut out = Vec::with_capacity(periods);
-        for p in 0..periods {
-            for k in 0..n {
-                let t = (p * n + k) as f64 * h;
-                let k1 = f(t, &y);
-                let k2 = f(t + h / 2.0, &(y + k1 * (h / 2.0)));
-                let k3 = f(t + h / 2.0, &(y + k2 * (h / 2.0)));
-                let k4 = f(t + h, &(y + k3 * h));
-                y += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
-            }
-            out.push(y);
-        }
-        out
-    }
+    out
 }
 
 #[test]
 fn the_search_finds_a_clearance_oscillators_subharmonic_that_long_integration_shows() {
     use gearsweep::orbit::{settle, shoot_period};
-    use oscillator::{poincare_points, Clearance, Y};
-    let start = Y::new(oscillator::MEAN + 1.0, 0.0);
+    let start = Y::new(MEAN + 1.0, 0.0);
     // Long integration: the Poincare points alternate between two states.
     let points = poincare_points(start, 300);
     let (a, b) = (points[298], points[299]);
     assert!((a - b).norm() > 0.1, "not period 2: {a} {b}");
     assert!((points[296] - a).norm() < 1e-6, "not settled");
     // The search, from the same start.
-    let sys = Clearance {
-        piece: std::cell::Cell::new(0),
-    };
+    let sys = Clearance::new(OMEGA, MEAN, ALTERNATING);
     let opts = gearsweep::orbit::ShootingOptions::default();
     let settled = settle(&sys, &start, 200, 4, &opts.for_monodromy(), &[]).unwrap();
     assert_eq!(settled.period, Some(2), "{:?}", settled.repeat);

@@ -7,110 +7,23 @@
 //! damper: the field jumps at every switch) checks the saltation matrices against a
 //! finite-difference monodromy matrix.
 
-use std::cell::Cell;
 use std::f64::consts::TAU;
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::SMatrix;
 
+use crate::common::clearance::{piece_of, Clearance, Y};
 use gearsweep::orbit::{
-    continue_orbit, shoot, BifurcationKind, Branch, ContinuationOptions, PeriodicSystem,
-    ShootingOptions,
+    continue_orbit, shoot, BifurcationKind, Branch, ContinuationOptions, ShootingOptions,
 };
-use gearsweep::solver::{OdeSystem, Switched};
 
-type Y = SVector<f64, 2>;
-const ZETA: f64 = 0.05;
 const MEAN: f64 = 0.1;
 const AMPLITUDE: f64 = 0.02;
 /// Lowest forcing frequency of the continuation.
 const LOW: f64 = 0.5;
 
-/// Piece 0 drive contact (x >= 1), 1 apart, 2 back contact (x <= -1).
-fn piece_of(x: f64) -> usize {
-    if x >= 1.0 {
-        0
-    } else if x > -1.0 {
-        1
-    } else {
-        2
-    }
-}
-
-/// The field on `piece`; the damper acts in the gap too unless `contact_damping`.
-fn field(piece: usize, contact_damping: bool, omega: f64, t: f64, y: &Y) -> Y {
-    let damper = 2.0 * ZETA * y[1];
-    let restoring = match piece {
-        0 => y[0] - 1.0 + damper,
-        1 if contact_damping => 0.0,
-        1 => damper,
-        _ => y[0] + 1.0 + damper,
-    };
-    Y::new(y[1], MEAN + AMPLITUDE * (omega * t).cos() - restoring)
-}
-
-struct Oscillator {
-    omega: f64,
-    piece: Cell<usize>,
-    /// The damper acts only in contact (the field then jumps at a switch).
-    contact_damping: bool,
-}
-
-impl Oscillator {
-    fn at(omega: f64) -> Self {
-        Oscillator {
-            omega,
-            piece: Cell::new(0),
-            contact_damping: false,
-        }
-    }
-}
-
-impl OdeSystem<2> for Oscillator {
-    fn rhs(&self, t: f64, y: &Y) -> Y {
-        field(self.piece.get(), self.contact_damping, self.omega, t, y)
-    }
-    fn jacobian(&self, _t: f64, _y: &Y) -> SMatrix<f64, 2, 2> {
-        match self.piece.get() {
-            1 if self.contact_damping => SMatrix::<f64, 2, 2>::new(0.0, 1.0, 0.0, 0.0),
-            1 => SMatrix::<f64, 2, 2>::new(0.0, 1.0, 0.0, -2.0 * ZETA),
-            _ => SMatrix::<f64, 2, 2>::new(0.0, 1.0, -1.0, -2.0 * ZETA),
-        }
-    }
-}
-
-impl Switched<2> for Oscillator {
-    fn guard_count(&self) -> usize {
-        2
-    }
-    fn guard(&self, index: usize, _t: f64, y: &Y) -> f64 {
-        if index == 0 {
-            y[0] - 1.0
-        } else {
-            y[0] + 1.0
-        }
-    }
-    fn switch(&self, index: usize, rising: bool, _t: f64, _y: &mut Y) {
-        self.piece.set(match (index, rising) {
-            (0, true) => 0,
-            (0, false) | (1, true) => 1,
-            _ => 2,
-        });
-    }
-}
-
-impl PeriodicSystem<2> for Oscillator {
-    fn period(&self) -> f64 {
-        TAU / self.omega
-    }
-    fn enter(&self, _t: f64, y: &Y) {
-        self.piece.set(piece_of(y[0]));
-    }
-    fn guard_gradient(&self, _index: usize, _t: f64, _y: &Y) -> (Y, f64) {
-        (Y::new(1.0, 0.0), 0.0)
-    }
-    fn scale(&self) -> Y {
-        Y::new(1.0, 1.0)
-    }
+/// The oscillator of the module's doc at forcing frequency `omega`.
+fn oscillator(omega: f64) -> Clearance {
+    Clearance::new(omega, MEAN, AMPLITUDE)
 }
 
 /// Largest x over one period from y0 (RK4, 4000 steps per period).
@@ -130,7 +43,7 @@ fn peak_over_period(omega: f64, y0: &Y) -> f64 {
 /// from the state: no event location, so first order at switches; the steps are small).
 fn rk4(_omega: f64, t: f64, y: &Y, h: f64, phase: impl Fn(f64) -> f64) -> Y {
     let f = |t: f64, y: &Y| {
-        let mut d = field(piece_of(y[0]), false, 0.0, 0.0, y);
+        let mut d = oscillator(0.0).field(piece_of(y[0]), 0.0, y);
         d[1] += AMPLITUDE * phase(t).cos() - AMPLITUDE;
         d
     };
@@ -177,7 +90,7 @@ fn jump(points: &[(f64, f64)]) -> (f64, f64, f64) {
 }
 
 fn branch() -> Branch<2> {
-    let start = Oscillator::at(LOW);
+    let start = oscillator(LOW);
     let orbit = shoot::<_, 2, 6>(
         &start,
         &Y::new(1.0 + MEAN, 0.0),
@@ -191,14 +104,14 @@ fn branch() -> Branch<2> {
         max_points: 3000,
         ..ContinuationOptions::default()
     };
-    continue_orbit::<_, _, 2, 6>(&|w| Ok(Oscillator::at(w)), &orbit, LOW, &opts)
+    continue_orbit::<_, _, 2, 6>(&|w| Ok(oscillator(w)), &orbit, LOW, &opts)
 }
 
 #[test]
 fn shooting_converges_quadratically_to_the_long_run_steady_state() {
     // Above the fold interval: one orbit, with the teeth separating every period.
     let omega = 0.95;
-    let sys = Oscillator::at(omega);
+    let sys = oscillator(omega);
     let period = TAU / omega;
     let steps = 4000;
     let h = period / steps as f64;
@@ -313,7 +226,7 @@ fn continuation_folds_where_the_sweeps_jump_with_coexisting_orbits_between() {
     // The amplitude of each branch point agrees with an independent period of RK4 from it.
     for p in b.points.iter().step_by(25) {
         let own = peak_over_period(p.parameter, &p.x0);
-        let sys = Oscillator::at(p.parameter);
+        let sys = oscillator(p.parameter);
         let (xt, _) = gearsweep::orbit::flow(&sys, &p.x0, &ShootingOptions::default()).unwrap();
         assert!((xt - p.x0).amax() < 1e-6, "periodic at {}", p.parameter);
         assert!(own.is_finite());
@@ -322,9 +235,9 @@ fn continuation_folds_where_the_sweeps_jump_with_coexisting_orbits_between() {
 
 #[test]
 fn saltation_makes_the_monodromy_matrix_exact_when_the_field_jumps() {
-    let sys = Oscillator {
+    let sys = Clearance {
         contact_damping: true,
-        ..Oscillator::at(0.85)
+        ..oscillator(0.85)
     };
     let opts = ShootingOptions {
         rtol: 1e-11,
@@ -353,7 +266,7 @@ fn saltation_makes_the_monodromy_matrix_exact_when_the_field_jumps() {
 fn a_family_that_refuses_a_parameter_ends_the_branch_instead_of_failing() {
     // The gearbox's family refuses speeds that do not validate (a corrector once wandered to
     // -13 000 rpm and the run panicked); here the oscillator refuses Omega above 0.7.
-    let start = Oscillator::at(LOW);
+    let start = oscillator(LOW);
     let orbit = shoot::<_, 2, 6>(
         &start,
         &Y::new(1.0 + MEAN, 0.0),
@@ -364,7 +277,7 @@ fn a_family_that_refuses_a_parameter_ends_the_branch_instead_of_failing() {
         if w > 0.7 {
             Err(format!("Omega {w} refused"))
         } else {
-            Ok(Oscillator::at(w))
+            Ok(oscillator(w))
         }
     };
     let opts = ContinuationOptions {

@@ -2,6 +2,7 @@
 //! time-invariant (kv = 0) system.
 #![allow(dead_code)]
 
+pub mod clearance;
 pub mod dataset;
 
 use std::path::PathBuf;
