@@ -351,12 +351,10 @@ fn fill_modes(
     let rays = excitations(gearbox, &study.analysis.orders);
     row.resonance = resonance_margin(&modal.natural_frequencies_hz(), &rays, range);
     row.critical = critical_margin(modal, &rays, range, study.analysis.critical_energy);
-    let orders = api684::orders(study.analysis.orders.mesh_harmonics);
-    let api_rays = excitations(gearbox, &orders);
-    let check = api684::check(
+    let check = api684::check_gearbox(
+        gearbox,
         modal,
-        &api_rays,
-        orders,
+        study.analysis.orders.mesh_harmonics,
         range,
         study.analysis.critical_energy,
     );

@@ -16,8 +16,11 @@
 
 use serde::Serialize;
 
-use super::{margin_of, swept, Excitation, ExcitationOrders, ResonanceMargin, SpeedRange};
+use super::{
+    excitations, margin_of, swept, Excitation, ExcitationOrders, ResonanceMargin, SpeedRange,
+};
 use crate::modal::ModalAnalysis;
+use crate::model::Gearbox;
 
 /// The separation API 684 requires, as a share of the excitation frequency.
 pub const REQUIRED_SEPARATION: f64 = 0.10;
@@ -123,6 +126,25 @@ pub fn check(
         modes,
         separation,
     }
+}
+
+/// The rule for `gearbox` with `mesh_harmonics` mesh harmonics among its excitations: the
+/// one entry the commands, the report and the study rows use.
+pub fn check_gearbox(
+    gearbox: &Gearbox,
+    modal: &ModalAnalysis,
+    mesh_harmonics: u32,
+    range: SpeedRange,
+    critical_energy: f64,
+) -> TorsionalCheck {
+    let orders = orders(mesh_harmonics);
+    check(
+        modal,
+        &excitations(gearbox, &orders),
+        orders,
+        range,
+        critical_energy,
+    )
 }
 
 /// The driver speed in `range` where excitation `e` meets `f_n`, or comes closest, rpm.

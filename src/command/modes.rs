@@ -107,9 +107,13 @@ fn api684_check(
     modal: &ModalAnalysis,
     req: &ModesRequest,
 ) -> Result<TorsionalCheck, CommandError> {
-    let orders = api684::orders(req.orders.mesh_harmonics);
-    let rays = excitations(gearbox, &orders);
-    let mut check = api684::check(modal, &rays, orders, req.range, req.critical_energy);
+    let mut check = api684::check_gearbox(
+        gearbox,
+        modal,
+        req.orders.mesh_harmonics,
+        req.range,
+        req.critical_energy,
+    );
     for m in check.modes.iter_mut() {
         let Some(rpm) = m.resonance_rpm else { continue };
         let mut p = params.clone();

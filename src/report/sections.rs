@@ -2,7 +2,7 @@
 //! against each axis, a heat map for two-axis grids), the failed and the best variants, and
 //! the base design's modes and Campbell diagram.
 
-use crate::campbell::{api684, campbell, excitations, SpeedRange};
+use crate::campbell::{api684, campbell, SpeedRange};
 use crate::dataset::Completeness;
 use crate::study::Sampling;
 
@@ -437,11 +437,10 @@ pub fn base_modes(page: &mut Page, d: &Data) -> Result<(), ReportError> {
     let range = s.analysis.speed_range.unwrap_or_else(|| {
         SpeedRange::new(0.9 * s.base.speed_rpm, 1.1 * s.base.speed_rpm).expect("positive speeds")
     });
-    let api_orders = api684::orders(s.simulation.options().harmonics);
-    let check = api684::check(
+    let check = api684::check_gearbox(
+        &gearbox,
         modal,
-        &excitations(&gearbox, &api_orders),
-        api_orders,
+        s.analysis.orders.mesh_harmonics,
         range,
         s.analysis.critical_energy,
     );

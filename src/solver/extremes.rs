@@ -7,7 +7,7 @@
 use super::DenseOutput;
 
 /// Evenly spaced probes of one step, ends included.
-const PROBES: usize = 9;
+pub const PROBES: usize = 9;
 /// Golden-section iterations refining an interior maximum: each shrinks the bracket by
 /// 0.618, so 40 take it to 1e-8 of the step.
 const REFINE: usize = 40;
@@ -26,31 +26,51 @@ impl<const N: usize> OnStep<N> for () {
     fn step<D: DenseOutput<N>>(&mut self, _: f64, _: f64, _: &D) {}
 }
 
-/// The largest value of `f` on [t0, t1], `f` smooth there: probed at [`PROBES`] points, the
-/// bracket around the largest probe refined by golden-section search unless that probe is
-/// more than [`REFINE_SHARE`] below `running` (the largest value seen so far).
-pub fn step_max(f: impl Fn(f64) -> f64, t0: f64, t1: f64, running: f64) -> f64 {
+/// The probe times of a step [t0, t1], ends included.
+pub fn probe_times(t0: f64, t1: f64) -> [f64; PROBES] {
     let h = (t1 - t0) / (PROBES - 1) as f64;
-    let at = |k: usize| {
+    std::array::from_fn(|k| {
         if k == PROBES - 1 {
             t1
         } else {
             t0 + h * k as f64
         }
-    };
-    let (mut best_k, mut best) = (0, f64::NEG_INFINITY);
-    for k in 0..PROBES {
-        let v = f(at(k));
-        if v > best {
-            (best_k, best) = (k, v);
-        }
-    }
+    })
+}
+
+/// The largest value of `f` on [t0, t1], `f` smooth there: probed at [`PROBES`] points, the
+/// bracket around the largest probe refined by golden-section search unless that probe is
+/// more than [`REFINE_SHARE`] below `running` (the largest value seen so far).
+pub fn step_max(f: impl Fn(f64) -> f64, t0: f64, t1: f64, running: f64) -> f64 {
+    let times = probe_times(t0, t1);
+    let values = times.map(&f);
+    refine_max(f, &times, &values, running)
+}
+
+/// [`step_max`] from values already probed at `times` (several functions of one step's
+/// state then share its interpolant's evaluations).
+pub fn refine_max(
+    f: impl Fn(f64) -> f64,
+    times: &[f64; PROBES],
+    values: &[f64; PROBES],
+    running: f64,
+) -> f64 {
+    let (best_k, best) =
+        values
+            .iter()
+            .copied()
+            .enumerate()
+            .fold(
+                (0, f64::NEG_INFINITY),
+                |m, (k, v)| if v > m.1 { (k, v) } else { m },
+            );
+    let h = times[PROBES - 1] - times[0];
     if h <= 0.0 || h.is_nan() || best < running - REFINE_SHARE * running.abs() {
         return best;
     }
     let (mut a, mut b) = (
-        at(best_k.saturating_sub(1)),
-        at((best_k + 1).min(PROBES - 1)),
+        times[best_k.saturating_sub(1)],
+        times[(best_k + 1).min(PROBES - 1)],
     );
     let ratio = 0.5 * (5f64.sqrt() - 1.0);
     let (mut c, mut d) = (b - ratio * (b - a), a + ratio * (b - a));
