@@ -483,7 +483,7 @@ pub fn base_modes(page: &mut Page, d: &Data) -> Result<(), ReportError> {
         &rows,
     );
     page.paragraph(&format!(
-        "API 684 torsional rule over {:.0}-{:.0} rpm: {}. Every mode with at least {:.0} % of its strain energy in the meshes keeps 10 % from the mesh harmonics and the shafts' 1x and 2x, or fails; `gearsweep modes` gives the forced response at a failing mode's resonance.",
+        "API 684 torsional rule over {:.0}-{:.0} rpm: {}. Every mode with at least {:.0} % of its strain energy in the meshes must keep 10 % from the mesh harmonics and the shafts' 1x and 2x; gearsweep modes gives the forced response at a failing mode's resonance.",
         range.min_rpm,
         range.max_rpm,
         if check.pass { "pass" } else { "FAIL" },
