@@ -184,11 +184,15 @@ pub struct VariantRow {
     /// modal analysis); the rule passes at 0.10 ([`crate::campbell::api684`]).
     pub api684_separation: f64,
     /// Over the speed range, by continuation (NaN without `analysis.response_points`): the
-    /// largest dynamic factor of a stable orbit, its speed (rpm), and the width of the
-    /// coexistence intervals between folds (rpm, 0 when none).
+    /// largest dynamic factor of a stable orbit on any branch traced, its speed (rpm), and the
+    /// width of the primary branch's coexistence intervals between folds (rpm, 0 when none).
     pub dynamic_factor_peak: f64,
     pub speed_at_peak_rpm: f64,
     pub hysteresis_rpm: f64,
+    /// Period of the branch `dynamic_factor_peak` lies on, in mesh periods (0 when none).
+    pub peak_period_multiple: u32,
+    /// Branches the speed response traced (0 without one).
+    pub response_branches: u32,
     pub transient_residual: f64,
     pub steps: u64,
     pub rejected_steps: u64,
@@ -436,6 +440,10 @@ pub fn variant_columns(
     c.f64("dynamic_factor_peak", |r| r.dynamic_factor_peak);
     c.f64("speed_at_peak_rpm", |r| r.speed_at_peak_rpm);
     c.f64("hysteresis_rpm", |r| r.hysteresis_rpm);
+    let periods = rows.iter().map(|r| r.peak_period_multiple).collect();
+    c.push("peak_period_multiple", ColumnValues::U32(periods));
+    let branches = rows.iter().map(|r| r.response_branches).collect();
+    c.push("response_branches", ColumnValues::U32(branches));
     c.f64("transient_residual", |r| r.transient_residual);
     c.u64("steps", |r| r.steps);
     c.u64("rejected_steps", |r| r.rejected_steps);

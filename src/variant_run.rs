@@ -162,6 +162,8 @@ fn response_metrics(row: &mut VariantRow, gearbox: &Gearbox, study: &Study, rang
         sweep_time_s: 0.0,
         samples_per_period: RESPONSE_SAMPLES,
         harmonics: study.simulation.options().harmonics,
+        max_period: crate::nonlinear::DEFAULT_MAX_PERIOD,
+        search_points: study.analysis.response_search_points,
         shooting: ShootingOptions::default(),
     };
     match speed_response(gearbox, &opts) {
@@ -169,11 +171,17 @@ fn response_metrics(row: &mut VariantRow, gearbox: &Gearbox, study: &Study, rang
             row.dynamic_factor_peak = r.dynamic_factor_peak;
             row.speed_at_peak_rpm = r.speed_at_peak_rpm;
             row.hysteresis_rpm = r.hysteresis_rpm;
+            row.peak_period_multiple = r
+                .branch_at_peak
+                .map_or(0, |id| r.branches[id].period_multiple as u32);
+            row.response_branches = r.branches.len() as u32;
             if r.unstable_rpm > 0.0 {
-                append_reason(&mut row.status_reason, &format!("the periodic orbit is unstable over {:.1} rpm of the speed range: the motion there is not periodic and dynamic_factor_peak leaves it out", r.unstable_rpm));
+                append_reason(&mut row.status_reason, &format!("the period-1 orbit is unstable over {:.1} rpm of the speed range: dynamic_factor_peak covers the {} other branches traced there, not motion that is not periodic", r.unstable_rpm, r.branches.len() - 1));
             }
-            if r.branch_end != BranchEnd::Completed {
-                let end = match r.branch_end {
+            let failed =
+                |e: &BranchEnd| matches!(e, BranchEnd::StepTooSmall { .. } | BranchEnd::MaxPoints);
+            for b in r.branches.iter().filter(|b| failed(&b.end)) {
+                let end = match &b.end {
                     crate::orbit::BranchEnd::StepTooSmall { parameter } => {
                         format!(
                             "the corrector failed down to its smallest step at {parameter:.1} rpm"
@@ -181,7 +189,7 @@ fn response_metrics(row: &mut VariantRow, gearbox: &Gearbox, study: &Study, rang
                     }
                     other => other.to_string(),
                 };
-                append_reason(&mut row.status_reason, &format!("speed response ended early ({end}): dynamic_factor_peak covers only the traced part"));
+                append_reason(&mut row.status_reason, &format!("speed response branch {} ended early ({end}): dynamic_factor_peak covers only the traced part", b.id));
             }
         }
         Err(e) => append_reason(&mut row.status_reason, &format!("speed response: {e}")),
@@ -232,6 +240,8 @@ fn blank_row(index: u64, id: VariantId, params: &GearboxParams, amplitudes: usiz
         dynamic_factor_peak: f64::NAN,
         speed_at_peak_rpm: f64::NAN,
         hysteresis_rpm: f64::NAN,
+        peak_period_multiple: 0,
+        response_branches: 0,
         transient_residual: f64::NAN,
         steps: 0,
         rejected_steps: 0,

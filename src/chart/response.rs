@@ -1,5 +1,6 @@
-//! The speed-response picture: per mesh the dynamic factor against speed (the continued
-//! branch, stable solid and unstable dashed, with the run-up and run-down envelopes), the
+//! The speed-response picture: per mesh the dynamic factor against speed (every continued
+//! branch, coloured by its period, stable solid and unstable dashed, with the run-up and
+//! run-down envelopes), the
 //! load-speed RMS and the contact-loss fraction, with folds and Campbell crossings marked.
 
 use std::path::Path;
@@ -8,14 +9,22 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::campbell::CrossingKind;
-use crate::nonlinear::{ResponsePoint, SpeedResponse, SpeedSweep};
+use crate::nonlinear::{ResponseBranch, ResponsePoint, SpeedResponse, SpeedSweep};
 use crate::orbit::BifurcationKind;
 
 use super::canvas::{canvas_with_footnote, PlotResult, FONT};
 
 const WIDTH: u32 = 1800;
 const HEIGHT: u32 = 1250;
-const BRANCH: RGBColor = RGBColor(20, 60, 160);
+/// The branches' colours by period (1, 2, 3, 4, then again).
+const PERIODS: [RGBColor; 6] = [
+    RGBColor(20, 60, 160),
+    RGBColor(230, 120, 0),
+    RGBColor(0, 150, 170),
+    RGBColor(140, 80, 30),
+    RGBColor(200, 0, 120),
+    RGBColor(100, 100, 20),
+];
 const UP: RGBColor = RGBColor(200, 30, 30);
 const DOWN: RGBColor = RGBColor(20, 150, 60);
 const CROSSING: RGBColor = RGBColor(150, 150, 150);
@@ -77,7 +86,12 @@ fn draw_panel(
     let sweeps: Vec<&SpeedSweep> = [&r.run_up, &r.run_down].into_iter().flatten().collect();
     // The axis follows the branch: a sweep that ran into an instability is clipped at the
     // top rather than flattening everything else.
-    let y_max = r.branch.iter().map(panel.branch).fold(0.0, f64::max);
+    let y_max = r
+        .branches
+        .iter()
+        .flat_map(|b| b.points.iter())
+        .map(panel.branch)
+        .fold(0.0, f64::max);
     let y_max = if y_max > 0.0 { y_max * 1.25 } else { 1.0 };
     let mut chart = ChartBuilder::on(area)
         .margin(15)
@@ -132,48 +146,14 @@ fn draw_panel(
                 });
         }
     }
-    // The branch in arclength order, split where stability changes.
-    let mut labelled = [false; 2];
-    for run in r.branch.chunk_by(|a, b| a.stable == b.stable) {
-        let stable = run[0].stable;
-        let pts: Vec<(f64, f64)> = run
-            .iter()
-            .map(|p| (p.speed_rpm, (panel.branch)(p)))
-            .collect();
-        let series = if stable {
-            chart.draw_series(LineSeries::new(pts, BRANCH.stroke_width(3)))?
-        } else {
-            chart.draw_series(DashedLineSeries::new(pts, 7, 5, BRANCH.stroke_width(2)))?
-        };
-        if !labelled[stable as usize] {
-            labelled[stable as usize] = true;
-            let name = if stable {
-                "continuation, stable"
-            } else {
-                "continuation, unstable"
-            };
-            series.label(name).legend(move |(x, y)| {
-                PathElement::new(
-                    [(x, y), (x + 25, y)],
-                    BRANCH.stroke_width(if stable { 3 } else { 1 }),
-                )
-            });
+    let mut labelled = Vec::new();
+    for branch in &r.branches {
+        let label = !labelled.contains(&branch.period_multiple);
+        if label {
+            labelled.push(branch.period_multiple);
         }
-    }
-    for b in &r.bifurcations {
-        let Some(p) = r.branch.get(b.point) else {
-            continue;
-        };
-        let color = if b.kind == BifurcationKind::Fold {
-            FOLD
-        } else {
-            BLACK
-        };
-        chart.draw_series(std::iter::once(Circle::new(
-            (b.parameter, (panel.branch)(p)),
-            6,
-            color.filled(),
-        )))?;
+        let name = label.then(|| period_name(r, branch.period_multiple));
+        draw_branch(&mut chart, branch, panel, name)?;
     }
     chart
         .configure_series_labels()
@@ -182,5 +162,67 @@ fn draw_panel(
         .border_style(GREY)
         .label_font((FONT, 15))
         .draw()?;
+    Ok(())
+}
+
+/// The legend's entry for the branches of one period.
+fn period_name(r: &SpeedResponse, period: usize) -> String {
+    let count = r
+        .branches
+        .iter()
+        .filter(|b| b.period_multiple == period)
+        .count();
+    let branches = if count == 1 { "branch" } else { "branches" };
+    format!("period {period}: {count} {branches} (dashed: unstable)")
+}
+
+/// One branch in arclength order, split where stability changes (stable solid, unstable
+/// dashed), with its bifurcations marked; in the legend as `name` when given.
+fn draw_branch<DB: DrawingBackend>(
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    branch: &ResponseBranch,
+    panel: &Panel<'_>,
+    mut name: Option<String>,
+) -> PlotResult
+where
+    DB::ErrorType: 'static,
+{
+    let color = PERIODS[(branch.period_multiple - 1) % PERIODS.len()];
+    for run in branch.points.chunk_by(|a, b| a.stable == b.stable) {
+        let stable = run[0].stable;
+        let pts: Vec<(f64, f64)> = run
+            .iter()
+            .map(|p| (p.speed_rpm, (panel.branch)(p)))
+            .collect();
+        let series = if stable {
+            chart.draw_series(LineSeries::new(pts, color.stroke_width(3)))?
+        } else {
+            chart.draw_series(DashedLineSeries::new(pts, 7, 5, color.stroke_width(2)))?
+        };
+        if let Some(name) = name.take() {
+            series.label(name).legend(move |(x, y)| {
+                PathElement::new([(x, y), (x + 25, y)], color.stroke_width(3))
+            });
+        }
+    }
+    for b in &branch.bifurcations {
+        let Some(p) = branch.points.get(b.point) else {
+            continue;
+        };
+        let mark = if b.kind == BifurcationKind::Fold {
+            FOLD
+        } else {
+            BLACK
+        };
+        chart.draw_series(std::iter::once(Circle::new(
+            (b.parameter, (panel.branch)(p)),
+            6,
+            mark.filled(),
+        )))?;
+    }
     Ok(())
 }

@@ -101,6 +101,14 @@ pub struct ResponseArgs {
     /// folds.
     #[arg(long, default_value_t = 20.0, value_name = "S")]
     pub sweep_time: f64,
+    /// Longest period of the branches traced, in mesh periods: period doublings are followed
+    /// up to it, and the attractor search looks for orbits up to it.
+    #[arg(long, default_value_t = gearsweep::command::response::DEFAULT_MAX_PERIOD, value_name = "N")]
+    pub max_period: usize,
+    /// Speeds, evenly spaced in the range, where the attractor search looks for orbits on no
+    /// traced branch (isolated branches), each then continued (about a second each; 0: none).
+    #[arg(long, default_value_t = gearsweep::command::response::DEFAULT_SEARCH_POINTS, value_name = "N")]
+    pub search_points: usize,
     /// Print one JSON object instead of the text summary.
     #[arg(long)]
     pub json: bool,

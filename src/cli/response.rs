@@ -17,6 +17,8 @@ pub fn run(args: &ResponseArgs) -> Result<(), CliError> {
         range: speed_range_arg(args.speed_range.as_deref(), params.speed_rpm, DEFAULT_RANGE)?,
         points: args.points,
         sweep_time_s: args.sweep_time,
+        max_period: args.max_period,
+        search_points: args.search_points,
     };
     check(&request)?;
     let out = args
@@ -53,35 +55,53 @@ fn print_summary(preset: &Preset, r: &SpeedResponse) {
         r.backlash_m[0] * 1e6,
         r.backlash_m[1] * 1e6
     );
-    let unstable = r.branch.iter().filter(|p| !p.stable).count();
-    println!(
-        "continuation: {} orbits ({} unstable), ended: {}",
-        r.branch.len(),
-        unstable,
-        r.branch_end
-    );
-    for b in &r.bifurcations {
-        println!("  {} at {:.1} rpm", b.kind, b.parameter);
+    for b in &r.branches {
+        let unstable = b.points.iter().filter(|p| !p.stable).count();
+        let from = match b.origin.parent {
+            Some(parent) => format!(" of branch {parent}"),
+            None => String::new(),
+        };
+        println!(
+            "branch {}: period {} ({}{from} at {:.1} rpm), {} orbits ({} unstable), ended: {}",
+            b.id,
+            b.period_multiple,
+            b.origin.source.name().replace('_', " "),
+            b.origin.speed_rpm,
+            b.points.len(),
+            unstable,
+            b.end
+        );
+        for f in &b.bifurcations {
+            println!("  {} at {:.1} rpm", f.kind, f.parameter);
+        }
     }
-    let peak = if r.dynamic_factor_peak.is_nan() {
-        "no stable orbit on the branch (the motion there is not this periodic orbit)".to_string()
-    } else {
-        format!(
-            "largest stable dynamic factor {:.3} at {:.1} rpm",
+    if !r.search_speeds_rpm.is_empty() {
+        let speeds: Vec<String> = r
+            .search_speeds_rpm
+            .iter()
+            .map(|s| format!("{s:.1}"))
+            .collect();
+        println!("attractor search at {} rpm", speeds.join(", "));
+    }
+    let peak = match r.branch_at_peak {
+        None => "no stable orbit on any branch (the motion there is not periodic)".to_string(),
+        Some(id) => format!(
+            "largest stable dynamic factor {:.3} at {:.1} rpm on branch {id}",
             r.dynamic_factor_peak, r.speed_at_peak_rpm
-        )
+        ),
     };
     println!(
-        "{peak}; coexistence width {:.1} rpm; unstable over {:.1} rpm of the branch",
+        "{peak}; coexistence width {:.1} rpm; the primary branch unstable over {:.1} rpm",
         r.hysteresis_rpm, r.unstable_rpm
     );
     for s in [&r.run_up, &r.run_down].into_iter().flatten() {
         println!(
-            "run-{} over {} s: largest jump {:+.3} in dynamic factor at {:.1} rpm{}",
+            "run-{} over {} s: largest jump {:+.3} in dynamic factor at {:.1} rpm; followed {}{}",
             s.direction,
             s.duration_s,
             s.jump_size,
             s.jump_rpm,
+            followed(s),
             if s.termination.is_empty() {
                 String::new()
             } else {
@@ -92,4 +112,19 @@ fn print_summary(preset: &Preset, r: &SpeedResponse) {
     if let Some(h) = r.sweep_hysteresis_rpm {
         println!("run-up and run-down jumps {h:.1} rpm apart");
     }
+}
+
+/// The branches a sweep's bins were on, in order ("branch 0, then 2"; "no branch").
+fn followed(s: &gearsweep::nonlinear::SpeedSweep) -> String {
+    let mut ids: Vec<usize> = Vec::new();
+    for id in s.points.iter().filter_map(|p| p.branch) {
+        if ids.last() != Some(&id) {
+            ids.push(id);
+        }
+    }
+    if ids.is_empty() {
+        return "no branch".to_string();
+    }
+    let names: Vec<String> = ids.iter().map(|i| format!("branch {i}")).collect();
+    names.join(", then ")
 }

@@ -8,6 +8,7 @@ use crate::chart::save;
 use crate::dataset::OutputFolder;
 use crate::model::Gearbox;
 use crate::nonlinear::{speed_response, ResponseOptions, SpeedResponse};
+pub use crate::nonlinear::{DEFAULT_MAX_PERIOD, MAX_SEARCH_POINTS};
 use crate::orbit::ShootingOptions;
 use crate::util::shown::Shown;
 
@@ -24,6 +25,10 @@ pub const MAX_SWEEP_TIME: f64 = 3600.0;
 const SAMPLES_PER_PERIOD: usize = 256;
 /// Mesh harmonics of the Campbell crossings the chart marks.
 const HARMONICS: u32 = 2;
+/// Default of `search_points` (each search is about a second).
+pub const DEFAULT_SEARCH_POINTS: usize = 5;
+/// Bounds of `max_period` (the search shoots every period up to it at every start).
+pub const MAX_PERIOD: [usize; 2] = [1, 8];
 
 /// What to compute.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,6 +40,12 @@ pub struct ResponseRequest {
     pub points: usize,
     /// Duration of each run-up and run-down, s (0: none; default 20).
     pub sweep_time_s: f64,
+    /// Longest period of the branches traced, in mesh periods (default
+    /// [`DEFAULT_MAX_PERIOD`]).
+    pub max_period: usize,
+    /// Speeds where the attractor search looks for orbits on no traced branch (default
+    /// [`DEFAULT_SEARCH_POINTS`]; 0: none).
+    pub search_points: usize,
 }
 
 impl ResponseRequest {
@@ -54,6 +65,24 @@ impl ResponseRequest {
                 ),
             ));
         }
+        if !(MAX_PERIOD[0]..=MAX_PERIOD[1]).contains(&self.max_period) {
+            return Err(CommandError::option(
+                "max_period",
+                format!(
+                    "{} is outside [{}, {}]",
+                    self.max_period, MAX_PERIOD[0], MAX_PERIOD[1]
+                ),
+            ));
+        }
+        if self.search_points > MAX_SEARCH_POINTS {
+            return Err(CommandError::option(
+                "search_points",
+                format!(
+                    "{} is above {MAX_SEARCH_POINTS} (each search takes about a second)",
+                    self.search_points
+                ),
+            ));
+        }
         if self.range.max_rpm <= self.range.min_rpm {
             return Err(CommandError::option(
                 "speed_range",
@@ -66,6 +95,8 @@ impl ResponseRequest {
             sweep_time_s: self.sweep_time_s,
             samples_per_period: SAMPLES_PER_PERIOD,
             harmonics: HARMONICS,
+            max_period: self.max_period,
+            search_points: self.search_points,
             shooting: ShootingOptions::default(),
         })
     }
@@ -93,7 +124,7 @@ pub fn write(folder: &OutputFolder, design: &str, r: &SpeedResponse) -> Result<(
         b[0] * 1e6,
         b[1] * 1e6
     );
-    let foot = "gearsweep response; blue: continued orbit (solid stable, dashed unstable); dots: folds (purple), period doublings and tori (black); red/green: run-up/run-down; grey: Campbell crossings";
+    let foot = "gearsweep response; orbits by period: blue 1, orange 2, teal 3, brown 4 (solid stable, dashed unstable); dots: folds (purple), period doublings, tori (black); red/green: run-up/down; grey: Campbell crossings";
     save(&folder.path("response.png"), |tmp| {
         plot_response(tmp, r, &title, foot)
     })?;

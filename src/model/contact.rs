@@ -180,6 +180,7 @@ const GUARDS_PER_MESH: usize = 2;
 
 /// The gearbox integrated one contact piece at a time: the piece is held between switches
 /// and changed at the guard roots the solver locates.
+#[derive(Clone)]
 pub struct ContactSystem<'a> {
     gearbox: Cow<'a, Gearbox>,
     contact: Cell<ContactPattern>,

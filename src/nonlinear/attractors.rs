@@ -33,6 +33,9 @@ const NON_PERIODIC_PERIODS: usize = 100;
 /// Two non-periodic motions are one when their dynamic factors agree to this share.
 const SAME_NON_PERIODIC: f64 = 0.02;
 
+/// Longest period searched by default, in periods of the field.
+pub const DEFAULT_MAX_PERIOD: usize = 4;
+
 /// What to search.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct AttractorOptions {
@@ -57,7 +60,7 @@ pub struct AttractorOptions {
 impl Default for AttractorOptions {
     fn default() -> Self {
         AttractorOptions {
-            max_period: 4,
+            max_period: DEFAULT_MAX_PERIOD,
             scattered_starts: 16,
             scatter_width: 2.0,
             settle_periods: 150,

@@ -4,13 +4,20 @@
 //! response, continued in speed through folds and swept up and down in time ([`response`]).
 
 mod attractors;
+mod branches;
 mod orbits;
 mod ramp;
 mod response;
 
-pub use attractors::{attractors, AttractorOptions, Attractors, NonPeriodicMotion};
+pub use attractors::{
+    attractors, AttractorOptions, Attractors, NonPeriodicMotion, DEFAULT_MAX_PERIOD,
+};
+pub use branches::{BranchOrigin, BranchSource, MAX_BRANCHES};
 pub use orbits::{
     contact_orbits, sample_orbit, ContactOrbit, OrbitStart, PeriodicOrbits, StartAttempt,
 };
 pub use ramp::{speed_sweep, SpeedSweep, SweepDirection, SweepPoint};
-pub use response::{speed_response, ResponseError, ResponseOptions, ResponsePoint, SpeedResponse};
+pub use response::{
+    speed_response, ResponseBranch, ResponseError, ResponseOptions, ResponsePoint, SpeedResponse,
+    MAX_SEARCH_POINTS,
+};

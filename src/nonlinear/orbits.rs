@@ -11,7 +11,7 @@ use crate::floquet::{self, FloquetError, PeriodicSteadyState};
 use crate::model::{ContactShare, ContactSystem, ContactTally, Dof, Gearbox, State, N_STATE};
 use crate::orbit::{flow, shoot, Multipliers, PeriodicSystem, ShootingOptions, ShootingStatus};
 use crate::simulation::{ForceExtremes, Signal, SignalProbe};
-use crate::solver::{integrate_switched_observing_steps, Rk45, SampleGrid, StepperOptions};
+use crate::solver::{integrate_switched_observing_steps, Dop853, SampleGrid, StepperOptions};
 
 /// Packed size of the state and its sensitivity matrix, 12 (12 + 1).
 pub(super) const VARIATIONAL: usize = N_STATE * (N_STATE + 1);
@@ -248,7 +248,7 @@ pub fn sample_orbit(
         atol: 1e-12,
         ..StepperOptions::default()
     };
-    let mut st = Rk45::new(&sys, 0.0, *x0, opts);
+    let mut st = Dop853::new(&sys, 0.0, *x0, opts);
     let grid = SampleGrid {
         t0: 0.0,
         rate_hz: samples as f64 / period,

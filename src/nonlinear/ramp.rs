@@ -149,6 +149,9 @@ pub struct SweepPoint {
     pub dynamic_factor: [f64; 2],
     /// Share of the bin's samples with the teeth apart [mesh 1, 2].
     pub contact_loss: [f64; 2],
+    /// The branch of the speed response the bin's motion is on (its id), when the sweep
+    /// ran beside one and the motion matched a stable orbit of it.
+    pub branch: Option<usize>,
 }
 
 /// One sweep.
@@ -240,6 +243,7 @@ pub fn speed_sweep(
                 speed_rpm: from_rpm + (to_rpm - from_rpm) * t / duration,
                 dynamic_factor: peak[b],
                 contact_loss: [apart[b][0] as f64 / n, apart[b][1] as f64 / n],
+                branch: None,
             }
         })
         .collect();

@@ -1,6 +1,7 @@
 //! The speed response of a gearbox with backlash: its periodic orbit continued in the driver
 //! speed by pseudo-arclength ([`crate::orbit::continue_orbit`]), so that folds are passed
-//! and the unstable branch between them is traced, with Floquet stability at every point; and
+//! and the unstable branch between them is traced, with Floquet stability at every point;
+//! every other branch (period-doubled, isolated: [`super::branches`]) traced the same way; and
 //! a run-up and a run-down in time ([`super::speed_sweep`]) whose jumps show the hysteresis
 //! a test rig would. The torque is held at its operating value while the speed varies (the
 //! power scales with the speed), as in a frequency response at constant mean load (Kahraman
@@ -9,20 +10,25 @@
 use crate::util::shown::Shown;
 use serde::Serialize;
 
-use super::orbits::{contact_orbits, sample_orbit};
+use super::branches::{at_speed, other_branches, BranchOrigin, BranchSource, Traced};
+use super::orbits::{contact_orbits, sample_orbit, VARIATIONAL};
 use super::ramp::{speed_sweep, SpeedSweep, SweepDirection};
 use crate::campbell::{campbell, Crossing, SpeedRange};
 use crate::floquet::FloquetError;
 use crate::modal::{self, ModalError};
 use crate::model::{ContactSystem, Dof, Gearbox, GearboxParams, ParamError, State, N_STATE};
 use crate::orbit::{
-    continue_orbit, Bifurcation, BifurcationKind, BranchEnd, BranchPoint, ContinuationOptions,
-    Orbit, PeriodicSystem, ShootingOptions,
+    continue_orbit, Bifurcation, BifurcationKind, BranchEnd, ContinuationOptions, Orbit,
+    PeriodicSystem, ShootingOptions,
 };
 use crate::simulation::Signal;
 use crate::solver::SolverStats;
 
-const VARIATIONAL: usize = N_STATE * (N_STATE + 1);
+/// Most search speeds of a response (each search is about a second).
+pub const MAX_SEARCH_POINTS: usize = 100;
+/// A sweep's bin follows a branch when its dynamic factor is within this share of the
+/// branch's stable orbit at the bin's speed.
+const FOLLOWS: f64 = 0.05;
 
 /// Settings of a speed response.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -38,6 +44,12 @@ pub struct ResponseOptions {
     pub samples_per_period: usize,
     /// Mesh harmonics of the Campbell crossings marked (default 2).
     pub harmonics: u32,
+    /// Longest period of the branches traced, in mesh periods: period doublings are
+    /// followed up to it, and the attractor search looks for orbits up to it (default 4).
+    pub max_period: usize,
+    /// Speeds, evenly spaced inside the range, where the attractor search looks for orbits
+    /// on no traced branch (each about a second; 0: none; default 5 in `gearsweep response`).
+    pub search_points: usize,
     pub shooting: ShootingOptions,
 }
 
@@ -73,27 +85,42 @@ pub struct ResponsePoint {
     pub max_modulus: f64,
 }
 
+/// One branch of the speed response.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ResponseBranch {
+    /// Its index in [`SpeedResponse::branches`] (0: the primary).
+    pub id: usize,
+    pub origin: BranchOrigin,
+    /// Its orbits' period, in mesh periods (the field's period).
+    pub period_multiple: usize,
+    /// The orbits in order of arclength (the speed turns back at folds).
+    pub points: Vec<ResponsePoint>,
+    /// Folds, period doublings and tori on the branch (parameter in rpm).
+    pub bifurcations: Vec<Bifurcation>,
+    pub end: BranchEnd,
+}
+
 /// The speed response.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SpeedResponse {
     pub range: SpeedRange,
     /// Backlash of the meshes, m.
     pub backlash_m: [f64; 2],
-    /// The branch in order of arclength (the speed turns back at folds).
-    pub branch: Vec<ResponsePoint>,
-    /// Folds, period doublings and tori on the branch (parameter in rpm).
-    pub bifurcations: Vec<Bifurcation>,
-    pub branch_end: BranchEnd,
-    /// The largest dynamic factor of a stable orbit over the range, and its speed.
+    /// Every branch traced: the primary (the period-1 orbit from the lowest speed) first.
+    pub branches: Vec<ResponseBranch>,
+    /// The largest dynamic factor of a stable orbit over every branch, its speed and its
+    /// branch (NaN and None when no orbit is stable).
     pub dynamic_factor_peak: f64,
     pub speed_at_peak_rpm: f64,
-    /// Width of the speed intervals where orbits coexist (between paired folds), rpm; 0
-    /// without folds.
+    pub branch_at_peak: Option<usize>,
+    /// Width of the speed intervals where orbits of the primary branch coexist (between
+    /// paired folds), rpm; 0 without folds.
     pub hysteresis_rpm: f64,
-    /// Length of the branch (in rpm, summed over its segments) where the orbit is unstable:
-    /// there the motion is not this periodic orbit, and `dynamic_factor_peak` does not
-    /// cover it.
+    /// Length of the primary branch (in rpm, summed over its segments) where the orbit is
+    /// unstable: there the motion is on another branch or not periodic.
     pub unstable_rpm: f64,
+    /// Speeds where the attractor search looked for orbits on no branch, rpm.
+    pub search_speeds_rpm: Vec<f64>,
     pub run_up: Option<SpeedSweep>,
     pub run_down: Option<SpeedSweep>,
     /// Width between the run-up's and the run-down's jumps, rpm (when both swept).
@@ -105,12 +132,11 @@ pub struct SpeedResponse {
     pub stats: SolverStats,
 }
 
-/// The gearbox at driver speed `rpm` with the torque of `base` (power scaled).
-fn at_speed(base: &GearboxParams, rpm: f64) -> Result<Gearbox, ParamError> {
-    let mut p = base.clone();
-    p.power_w = base.power_w * rpm / base.speed_rpm;
-    p.speed_rpm = rpm;
-    p.validate()
+impl SpeedResponse {
+    /// The primary branch: the period-1 orbit continued from the lowest speed.
+    pub fn primary(&self) -> &ResponseBranch {
+        &self.branches[0]
+    }
 }
 
 /// The speed response of `gearbox` over `opts.range`.
@@ -142,12 +168,42 @@ pub fn speed_response(
         shooting: opts.shooting,
         ..ContinuationOptions::default()
     };
-    let branch = continue_orbit::<_, _, N_STATE, VARIATIONAL>(&family, &start, lo, &copts);
-    let mut stats = branch.stats;
-    let points = sample_branch(&base, &branch.points, opts, &mut stats)?;
-    let (dynamic_factor_peak, speed_at_peak_rpm) = peak(&points);
+    let primary = continue_orbit::<_, _, N_STATE, VARIATIONAL>(&family, &start, lo, &copts);
+    let mut stats = primary.stats;
+    let mut traced = vec![Traced {
+        origin: BranchOrigin {
+            source: BranchSource::Primary,
+            parent: None,
+            speed_rpm: lo,
+        },
+        period_multiple: 1,
+        branch: primary,
+    }];
+    // Without backlash the orbit is unique and a period doubling is a parametric
+    // instability (no doubled orbit): there is nothing else to trace.
+    let search_speeds_rpm = if gearbox.has_backlash() {
+        search_speeds(opts)
+    } else {
+        Vec::new()
+    };
+    if gearbox.has_backlash() {
+        other_branches(
+            &base,
+            &mut traced,
+            &copts,
+            opts.max_period,
+            &search_speeds_rpm,
+            &mut stats,
+        );
+    }
+    let branches = traced
+        .iter()
+        .enumerate()
+        .map(|(id, t)| sample_branch(&base, id, t, opts, &mut stats))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (dynamic_factor_peak, speed_at_peak_rpm, branch_at_peak) = peak(&branches);
     let (run_up, run_down) = if opts.sweep_time_s > 0.0 {
-        let sweep = |d| sweep(&base, opts, d);
+        let sweep = |d| follow(sweep(&base, opts, d), &branches);
         (
             Some(sweep(SweepDirection::Up)),
             Some(sweep(SweepDirection::Down)),
@@ -170,13 +226,13 @@ pub fn speed_response(
     Ok(SpeedResponse {
         range: opts.range,
         backlash_m: [gearbox.meshes()[0].backlash, gearbox.meshes()[1].backlash],
-        hysteresis_rpm: coexistence_width(&branch.bifurcations),
-        unstable_rpm: unstable_length(&points),
-        branch: points,
-        bifurcations: branch.bifurcations,
-        branch_end: branch.end,
+        hysteresis_rpm: coexistence_width(&branches[0].bifurcations),
+        unstable_rpm: unstable_length(&branches[0].points),
+        branches,
         dynamic_factor_peak,
         speed_at_peak_rpm,
+        branch_at_peak,
+        search_speeds_rpm,
         run_up,
         run_down,
         sweep_hysteresis_rpm,
@@ -212,20 +268,32 @@ fn start_orbit(
     })
 }
 
-/// Each branch point's orbit sampled over one period for its metrics.
+/// Speeds of the attractor search: `opts.search_points` bin centres across the range.
+fn search_speeds(opts: &ResponseOptions) -> Vec<f64> {
+    let (lo, hi) = (opts.range.min_rpm, opts.range.max_rpm);
+    let n = opts.search_points;
+    (0..n)
+        .map(|k| lo + (k as f64 + 0.5) * (hi - lo) / n as f64)
+        .collect()
+}
+
+/// Each orbit of a traced branch sampled over its period for its metrics.
 fn sample_branch(
     base: &GearboxParams,
-    branch: &[BranchPoint<N_STATE>],
+    id: usize,
+    t: &Traced,
     opts: &ResponseOptions,
     stats: &mut SolverStats,
-) -> Result<Vec<ResponsePoint>, ResponseError> {
-    let mut points = Vec::with_capacity(branch.len());
-    for p in branch {
+) -> Result<ResponseBranch, ResponseError> {
+    let times = t.period_multiple;
+    let mut points = Vec::with_capacity(t.branch.points.len());
+    for p in &t.branch.points {
         let g = at_speed(base, p.parameter).expect("speeds inside the validated range");
-        let period = ContactSystem::owned(g.clone()).period();
+        let period = times as f64 * ContactSystem::owned(g.clone()).period();
         let signal = Signal::Speed(Dof::Load);
-        let (steady, contact) = sample_orbit(&g, &p.x0, period, opts.samples_per_period, signal)
-            .map_err(ResponseError::Sample)?;
+        let samples = times * opts.samples_per_period;
+        let (steady, contact) =
+            sample_orbit(&g, &p.x0, period, samples, signal).map_err(ResponseError::Sample)?;
         stats.rhs_evals += steady.rhs_evals;
         points.push(ResponsePoint {
             speed_rpm: p.parameter,
@@ -237,22 +305,65 @@ fn sample_branch(
             max_modulus: p.multipliers.max_modulus,
         });
     }
-    Ok(points)
+    Ok(ResponseBranch {
+        id,
+        origin: t.origin,
+        period_multiple: times,
+        points,
+        bifurcations: t.branch.bifurcations.clone(),
+        end: t.branch.end.clone(),
+    })
 }
 
-/// The largest dynamic factor of a stable orbit and its speed (NaN when none is stable).
-fn peak(points: &[ResponsePoint]) -> (f64, f64) {
-    points
+/// The larger of a point's two dynamic factors.
+fn worst(p: &ResponsePoint) -> f64 {
+    p.dynamic_factor[0].max(p.dynamic_factor[1])
+}
+
+/// The largest dynamic factor of a stable orbit, its speed and its branch (NaN and None
+/// when none is stable).
+fn peak(branches: &[ResponseBranch]) -> (f64, f64, Option<usize>) {
+    branches
         .iter()
-        .filter(|p| p.stable)
-        .map(|p| (p.dynamic_factor[0].max(p.dynamic_factor[1]), p.speed_rpm))
-        .fold((f64::NAN, f64::NAN), |best, (df, n)| {
-            if best.0.is_nan() || df > best.0 {
-                (df, n)
+        .flat_map(|b| b.points.iter().map(move |p| (b.id, p)))
+        .filter(|(_, p)| p.stable)
+        .fold((f64::NAN, f64::NAN, None), |best, (id, p)| {
+            if best.0.is_nan() || worst(p) > best.0 {
+                (worst(p), p.speed_rpm, Some(id))
             } else {
                 best
             }
         })
+}
+
+/// The dynamic factor of each branch's stable orbits at `rpm`, interpolated between the two
+/// stable points around it, with the branch's id.
+fn stable_at(branches: &[ResponseBranch], rpm: f64) -> impl Iterator<Item = (usize, f64)> + '_ {
+    branches.iter().flat_map(move |b| {
+        b.points.windows(2).filter_map(move |w| {
+            let (a, c) = (w[0].speed_rpm, w[1].speed_rpm);
+            let inside = a.min(c) <= rpm && rpm <= a.max(c);
+            (inside && w[0].stable && w[1].stable).then(|| {
+                let s = if c != a { (rpm - a) / (c - a) } else { 0.0 };
+                (b.id, worst(&w[0]) + s * (worst(&w[1]) - worst(&w[0])))
+            })
+        })
+    })
+}
+
+/// The sweep with each bin's branch: the one whose stable orbit's dynamic factor at the bin's
+/// speed is nearest the bin's, within [`FOLLOWS`]; none where the motion is on no traced
+/// stable orbit (a transient after a jump, or motion that is not periodic).
+fn follow(mut sweep: SpeedSweep, branches: &[ResponseBranch]) -> SpeedSweep {
+    for p in &mut sweep.points {
+        let df = p.dynamic_factor[0].max(p.dynamic_factor[1]);
+        p.branch = stable_at(branches, p.speed_rpm)
+            .map(|(id, d)| (id, (d - df).abs() / df))
+            .filter(|(_, e)| *e <= FOLLOWS)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(id, _)| id);
+    }
+    sweep
 }
 
 /// Width of the speed intervals between paired folds, rpm.

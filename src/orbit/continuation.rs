@@ -17,9 +17,20 @@ use crate::solver::SolverStats;
 
 /// Relative step of the central difference in p, as a fraction of the parameter range.
 const PARAMETER_DIFFERENCE: f64 = 1e-5;
-/// Step growth after a corrector that converged in at most `EASY_ITERATIONS`.
+/// A branch is closed when, after going at least this many steps away from its start, it
+/// comes back within one step of it.
+const CLOSED_LOOP_AWAY: f64 = 4.0;
+/// Step growth after a corrector that converged in at most `EASY_ITERATIONS` on the Jacobian
+/// it started with.
 const STEP_GROWTH: f64 = 1.5;
-const EASY_ITERATIONS: usize = 3;
+const EASY_ITERATIONS: usize = 4;
+/// The corrector is a chord iteration: it keeps the Jacobian of the last branch point (one
+/// monodromy matrix and two parameter flows per point, not per iteration) while each step
+/// shrinks the residual at least this much, and linearises afresh where it does not (a
+/// contact change between the points makes the old Jacobian a poor one). Newton's
+/// quadratic rate is traded for a linear one at a fifth of the cost per iteration (Seydel,
+/// 2010, section 4.4; Deuflhard, 2004, section 2.1.4).
+const CHORD_CONTRACTION: f64 = 0.25;
 /// Consecutive tangents must agree to this cosine (about 25 degrees), else the step is
 /// retried at half the length: a guard against jumping between nearby branches.
 const MIN_TANGENT_COSINE: f64 = 0.9;
@@ -110,6 +121,22 @@ pub enum BranchEnd {
     StepTooSmall { parameter: f64 },
     /// The point limit was reached.
     MaxPoints,
+    /// The branch came back to its start: a closed curve (an isola) inside the range.
+    Closed,
+    /// The orbit's period shortened here: the branch (of a period-doubled or subharmonic
+    /// orbit) rejoined a branch of shorter period.
+    Collapsed { parameter: f64 },
+}
+
+impl BranchEnd {
+    /// 0 for leaving the range, 1 for a collapse (both natural ends), 2 for a failure.
+    fn severity(&self) -> u8 {
+        match self {
+            BranchEnd::Completed | BranchEnd::Closed => 0,
+            BranchEnd::Collapsed { .. } => 1,
+            BranchEnd::StepTooSmall { .. } | BranchEnd::MaxPoints => 2,
+        }
+    }
 }
 
 impl std::fmt::Display for BranchEnd {
@@ -121,6 +148,11 @@ impl std::fmt::Display for BranchEnd {
                 "the corrector failed down to the smallest step at {parameter:.2}"
             ),
             BranchEnd::MaxPoints => write!(f, "the point limit was reached"),
+            BranchEnd::Closed => write!(f, "the branch closed on itself (an isola)"),
+            BranchEnd::Collapsed { parameter } => write!(
+                f,
+                "the orbit's period shortened at {parameter:.2} (the branch rejoined one of a shorter period)"
+            ),
         }
     }
 }
@@ -148,9 +180,8 @@ struct Problem<'f, F, const N: usize> {
     stats: SolverStats,
 }
 
-/// The residual rows, their Jacobian and the multipliers at one z.
+/// The residual rows' Jacobian and the multipliers at one z.
 struct Linearised {
-    residual: DVector<f64>,
     jacobian: DMatrix<f64>,
     multipliers: Option<Multipliers>,
 }
@@ -177,30 +208,48 @@ where
         )
     }
 
-    fn linearise<const M: usize>(&mut self, z: &DVector<f64>) -> Result<Linearised, String> {
+    /// The residual rows at z, and x(T): one period's flow.
+    fn residual(&mut self, z: &DVector<f64>) -> Result<(DVector<f64>, SVector<f64, N>), String> {
         let (x0, p) = self.split(z);
         let sys = (self.family)(p)?;
-        let (xt, s0) = flow(&sys, &x0, &self.opts)?;
+        let (xt, s) = flow(&sys, &x0, &self.opts)?;
+        self.stats += s;
+        let gauges = sys.gauges();
+        let mut residual = DVector::<f64>::zeros(N + gauges.len());
+        for i in 0..N {
+            residual[i] = (xt[i] - x0[i]) / self.residual_scale[i];
+        }
+        for (g, c) in gauges.iter().enumerate() {
+            residual[N + g] = c.dot(&x0) / c.component_mul(&self.scale).norm();
+        }
+        Ok((residual, xt))
+    }
+
+    /// The Jacobian at z, whose flow reached `xt`: the monodromy matrix for the x0 columns,
+    /// a forward difference for the parameter's (its error, of order
+    /// [`PARAMETER_DIFFERENCE`], only slows the chord a little).
+    fn linearise<const M: usize>(
+        &mut self,
+        z: &DVector<f64>,
+        xt: &SVector<f64, N>,
+    ) -> Result<Linearised, String> {
+        let (x0, p) = self.split(z);
+        let sys = (self.family)(p)?;
         let (_, phi, s) = flow_with_monodromy::<S, N, M>(&sys, &x0, &self.opts.for_monodromy())?;
-        self.stats += s0;
         self.stats += s;
         let dp = PARAMETER_DIFFERENCE * self.p_scale;
         let (up, s1) = flow(&(self.family)(p + dp)?, &x0, &self.opts)?;
-        let (down, s2) = flow(&(self.family)(p - dp)?, &x0, &self.opts)?;
         self.stats += s1;
-        self.stats += s2;
         let gauges = sys.gauges();
         let rows = N + gauges.len();
         let mut jacobian = DMatrix::<f64>::zeros(rows, N + 1);
-        let mut residual = DVector::<f64>::zeros(rows);
         for i in 0..N {
             let r = self.residual_scale[i];
             for j in 0..N {
                 let m = phi[(i, j)] - if i == j { 1.0 } else { 0.0 };
                 jacobian[(i, j)] = m * self.scale[j] / r;
             }
-            jacobian[(i, N)] = (up[i] - down[i]) / (2.0 * dp) * self.p_scale / r;
-            residual[i] = (xt[i] - x0[i]) / r;
+            jacobian[(i, N)] = (up[i] - xt[i]) / dp * self.p_scale / r;
         }
         for (g, c) in gauges.iter().enumerate() {
             let cs = c.component_mul(&self.scale);
@@ -208,13 +257,17 @@ where
             for j in 0..N {
                 jacobian[(N + g, j)] = cs[j] / norm;
             }
-            residual[N + g] = c.dot(&x0) / norm;
         }
         Ok(Linearised {
-            residual,
             jacobian,
             multipliers: floquet_multipliers(&phi, sys.neutral_multipliers()),
         })
+    }
+
+    /// The Jacobian at z, its flow integrated first.
+    fn linearise_at<const M: usize>(&mut self, z: &DVector<f64>) -> Result<Linearised, String> {
+        let (_, xt) = self.residual(z)?;
+        self.linearise::<M>(z, &xt)
     }
 }
 
@@ -252,6 +305,22 @@ where
     F: Fn(f64) -> Result<S, String>,
     S: PeriodicSystem<N>,
 {
+    continue_orbit_until::<F, S, N, M>(family, start, p0, opts, &|_, _| false)
+}
+
+/// [`continue_orbit`], ending with [`BranchEnd::Collapsed`] before the first point (x0, p)
+/// at which `collapsed` holds (the orbit became one of a shorter period).
+pub fn continue_orbit_until<F, S, const N: usize, const M: usize>(
+    family: &F,
+    start: &Orbit<N>,
+    p0: f64,
+    opts: &ContinuationOptions,
+    collapsed: &dyn Fn(&SVector<f64, N>, f64) -> bool,
+) -> Branch<N>
+where
+    F: Fn(f64) -> Result<S, String>,
+    S: PeriodicSystem<N>,
+{
     let (lo, hi) = opts.range;
     let scale = match family(p0) {
         Ok(sys) => sys.scale(),
@@ -282,53 +351,55 @@ where
     let mut bifurcations = Vec::new();
     let mut seed_direction = DVector::<f64>::zeros(N + 1);
     seed_direction[N] = opts.direction.signum();
-    let mut tau = match problem.linearise::<M>(&z) {
-        Ok(l) => {
-            let t = tangent(&l.jacobian, &seed_direction);
-            let (tx, tp) = (t.rows(0, N).norm(), t[N].abs());
-            if tx > tp && tp > 0.0 {
-                // Rescale x0 so that the tangent's parts balance, and start again from there.
-                let widen = tx / tp;
-                problem.scale *= widen;
-                z = problem.z_of(&start.x0, p0);
-                let mut t = t;
-                for i in 0..N {
-                    t[i] /= widen;
-                }
-                t.normalize()
-            } else {
-                t
-            }
+    let first = problem.linearise_at::<M>(&z).and_then(|l| {
+        let t = tangent(&l.jacobian, &seed_direction);
+        let (tx, tp) = (t.rows(0, N).norm(), t[N].abs());
+        if !(tx > tp && tp > 0.0) {
+            return Ok((t, l.jacobian));
         }
-        Err(_) => {
-            return Branch {
-                points,
-                bifurcations,
-                end: BranchEnd::StepTooSmall { parameter: p0 },
-                stats: problem.stats,
-            }
+        // Rescale x0 so that the tangent's parts balance, and linearise again there.
+        let widen = tx / tp;
+        problem.scale *= widen;
+        z = problem.z_of(&start.x0, p0);
+        let mut t = t;
+        for i in 0..N {
+            t[i] /= widen;
         }
+        Ok((t.normalize(), problem.linearise_at::<M>(&z)?.jacobian))
+    });
+    let Ok((mut tau, mut held)) = first else {
+        return Branch {
+            points,
+            bifurcations,
+            end: BranchEnd::StepTooSmall { parameter: p0 },
+            stats: problem.stats,
+        };
     };
     let mut ds = opts.initial_step;
+    let z_start = z.clone();
+    let mut farthest = 0.0f64;
     let end = loop {
         if points.len() >= opts.max_points {
             break BranchEnd::MaxPoints;
         }
         let predicted = &z + &tau * ds;
-        match correct::<F, S, N, M>(&mut problem, &predicted, &tau, opts) {
-            Some((z_new, lin, iterations)) => {
-                let tau_new = tangent(&lin.jacobian, &tau);
+        match correct::<F, S, N, M>(&mut problem, &predicted, &tau, &held, opts) {
+            Some(c) => {
+                let tau_new = tangent(&c.lin.jacobian, &tau);
                 if tau_new.dot(&tau) < MIN_TANGENT_COSINE && ds > opts.min_step {
                     // The branch turned sharply within the step: the corrector may have
                     // landed on another branch. Retry shorter.
                     ds *= 0.5;
                     continue;
                 }
-                let (x0, p) = problem.split(&z_new);
+                let (x0, p) = problem.split(&c.z);
                 if p < lo.min(hi) || p > hi.max(lo) {
                     break BranchEnd::Completed;
                 }
-                let Some(multipliers) = lin.multipliers else {
+                if collapsed(&x0, p) {
+                    break BranchEnd::Collapsed { parameter: p };
+                }
+                let Some(multipliers) = c.lin.multipliers else {
                     break BranchEnd::StepTooSmall { parameter: p };
                 };
                 let previous = points.last().expect("the start");
@@ -345,11 +416,18 @@ where
                     parameter: p,
                     x0,
                     multipliers,
-                    corrector_iterations: iterations,
+                    corrector_iterations: c.iterations,
                 });
-                z = z_new;
+                let from_start = (&c.z - &z_start).norm();
+                farthest = farthest.max(from_start);
+                z = c.z;
+                if farthest > CLOSED_LOOP_AWAY * ds && from_start < ds {
+                    // Back where it began: an isola, traced once round.
+                    break BranchEnd::Closed;
+                }
                 tau = tau_new;
-                if iterations <= EASY_ITERATIONS {
+                held = c.lin.jacobian;
+                if c.iterations <= EASY_ITERATIONS && c.relinearised == 0 {
                     let share = tau[N].abs().max(MIN_PARAMETER_SHARE);
                     ds = (ds * STEP_GROWTH).min(opts.max_step / share);
                 }
@@ -372,32 +450,125 @@ where
     }
 }
 
-/// Newton from `predicted` on the residual rows plus the arclength row.
+/// How a corrector converged.
+struct Corrected {
+    z: DVector<f64>,
+    /// The linearisation at the converged point (the next corrector's chord).
+    lin: Linearised,
+    iterations: usize,
+    /// Fresh linearisations the chord needed on the way (0: the held Jacobian served).
+    relinearised: usize,
+}
+
+/// Traces the branch through `start` (an orbit of `family(p0)` inside the range) both ways:
+/// towards smaller p, reversed, then towards larger p, so that the points run in one
+/// direction of arclength. Its end is the more serious of the two halves' (a failure before a
+/// collapse before leaving the range). Each half ends where `collapsed` holds (see
+/// [`continue_orbit_until`]).
+pub fn continue_both_ways<F, S, const N: usize, const M: usize>(
+    family: &F,
+    start: &Orbit<N>,
+    p0: f64,
+    opts: &ContinuationOptions,
+    collapsed: &dyn Fn(&SVector<f64, N>, f64) -> bool,
+) -> Branch<N>
+where
+    F: Fn(f64) -> Result<S, String>,
+    S: PeriodicSystem<N>,
+{
+    let half = |direction: f64, start: &Orbit<N>| {
+        let o = ContinuationOptions { direction, ..*opts };
+        continue_orbit_until::<F, S, N, M>(family, start, p0, &o, collapsed)
+    };
+    // The start's own cost is counted once.
+    let unpriced = Orbit {
+        stats: SolverStats::default(),
+        ..start.clone()
+    };
+    let down = half(-1.0, start);
+    if down.end == BranchEnd::Closed {
+        // The other way round is the same loop.
+        return down;
+    }
+    let up = half(1.0, &unpriced);
+    let n_down = down.points.len();
+    let mut bifurcations: Vec<Bifurcation> = down
+        .bifurcations
+        .into_iter()
+        .map(|b| Bifurcation {
+            point: n_down - b.point,
+            ..b
+        })
+        .chain(up.bifurcations.into_iter().map(|b| Bifurcation {
+            point: n_down - 1 + b.point,
+            ..b
+        }))
+        .collect();
+    bifurcations.sort_by_key(|b| b.point);
+    let mut points = down.points;
+    points.reverse();
+    points.extend(up.points.into_iter().skip(1));
+    Branch {
+        points,
+        bifurcations,
+        end: if down.end.severity() >= up.end.severity() {
+            down.end
+        } else {
+            up.end
+        },
+        stats: {
+            let mut stats = down.stats;
+            stats += up.stats;
+            stats
+        },
+    }
+}
+
+/// The chord iteration from `predicted` on the residual rows plus the arclength row,
+/// starting with the Jacobian `held` (the last point's), relinearised where the residual
+/// stops shrinking by [`CHORD_CONTRACTION`]; the converged point is linearised once more for
+/// its multipliers and the next tangent.
 fn correct<F, S, const N: usize, const M: usize>(
     problem: &mut Problem<'_, F, N>,
     predicted: &DVector<f64>,
     tau: &DVector<f64>,
+    held: &DMatrix<f64>,
     opts: &ContinuationOptions,
-) -> Option<(DVector<f64>, Linearised, usize)>
+) -> Option<Corrected>
 where
     F: Fn(f64) -> Result<S, String>,
     S: PeriodicSystem<N>,
 {
     let mut z = predicted.clone();
+    let mut jacobian = held.clone();
+    let mut relinearised = 0;
+    let mut last_norm = f64::INFINITY;
     for iteration in 0..=opts.corrector_iterations {
-        let lin = problem.linearise::<M>(&z).ok()?;
-        if rms(&lin.residual) < opts.shooting.tolerance {
-            return Some((z, lin, iteration));
+        let (residual, xt) = problem.residual(&z).ok()?;
+        let norm = rms(&residual);
+        if norm < opts.shooting.tolerance {
+            let lin = problem.linearise::<M>(&z, &xt).ok()?;
+            return Some(Corrected {
+                z,
+                lin,
+                iterations: iteration,
+                relinearised,
+            });
         }
-        if iteration == opts.corrector_iterations {
+        if iteration == opts.corrector_iterations || !norm.is_finite() {
             return None;
         }
-        let rows = lin.jacobian.nrows();
+        if norm > CHORD_CONTRACTION * last_norm {
+            jacobian = problem.linearise::<M>(&z, &xt).ok()?.jacobian;
+            relinearised += 1;
+        }
+        last_norm = norm;
+        let rows = jacobian.nrows();
         let mut a = DMatrix::<f64>::zeros(rows + 1, N + 1);
-        a.view_mut((0, 0), (rows, N + 1)).copy_from(&lin.jacobian);
+        a.view_mut((0, 0), (rows, N + 1)).copy_from(&jacobian);
         a.row_mut(rows).copy_from(&tau.transpose());
         let mut b = DVector::<f64>::zeros(rows + 1);
-        b.rows_mut(0, rows).copy_from(&(-&lin.residual));
+        b.rows_mut(0, rows).copy_from(&(-&residual));
         b[rows] = -tau.dot(&(&z - predicted));
         let dz = least_squares(a, &b)?;
         if !dz.iter().all(|v| v.is_finite()) {

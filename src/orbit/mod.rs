@@ -16,8 +16,8 @@ use nalgebra::{SMatrix, SVector};
 use crate::solver::Switched;
 
 pub use continuation::{
-    continue_orbit, Bifurcation, BifurcationKind, Branch, BranchEnd, BranchPoint,
-    ContinuationOptions,
+    continue_both_ways, continue_orbit, continue_orbit_until, Bifurcation, BifurcationKind, Branch,
+    BranchEnd, BranchPoint, ContinuationOptions,
 };
 pub use multipliers::{floquet_multipliers, Multipliers};
 pub use repeated::{settle, shoot_period, Repeated, Settled, REPEATS};

@@ -76,7 +76,7 @@ pub fn settle<S: PeriodicSystem<N>, const N: usize>(
 /// Shoots the period-`n` orbit near `x`; when it returns sooner (a transient with a negative
 /// multiplier repeats every second period first), the orbit of its shortest period. The
 /// orbit and that period.
-pub fn shoot_period<S: PeriodicSystem<N>, const N: usize, const M: usize>(
+pub fn shoot_period<S: PeriodicSystem<N> + Clone, const N: usize, const M: usize>(
     sys: &S,
     x: &SVector<f64, N>,
     n: usize,
@@ -85,7 +85,7 @@ pub fn shoot_period<S: PeriodicSystem<N>, const N: usize, const M: usize>(
     let shot = |x: &SVector<f64, N>, n: usize| {
         shoot::<_, N, M>(
             &Repeated {
-                inner: sys,
+                inner: sys.clone(),
                 times: n,
             },
             x,
@@ -111,13 +111,14 @@ pub fn shoot_period<S: PeriodicSystem<N>, const N: usize, const M: usize>(
 }
 
 /// `inner` with period `times` x its own.
-pub struct Repeated<'a, S> {
-    pub inner: &'a S,
+#[derive(Clone)]
+pub struct Repeated<S> {
+    pub inner: S,
     /// How many of the inner system's periods make one period here (1 or more).
     pub times: usize,
 }
 
-impl<S: OdeSystem<N>, const N: usize> OdeSystem<N> for Repeated<'_, S> {
+impl<S: OdeSystem<N>, const N: usize> OdeSystem<N> for Repeated<S> {
     fn rhs(&self, t: f64, y: &SVector<f64, N>) -> SVector<f64, N> {
         self.inner.rhs(t, y)
     }
@@ -127,7 +128,7 @@ impl<S: OdeSystem<N>, const N: usize> OdeSystem<N> for Repeated<'_, S> {
     }
 }
 
-impl<S: Switched<N>, const N: usize> Switched<N> for Repeated<'_, S> {
+impl<S: Switched<N>, const N: usize> Switched<N> for Repeated<S> {
     fn guard_count(&self) -> usize {
         self.inner.guard_count()
     }
@@ -141,7 +142,7 @@ impl<S: Switched<N>, const N: usize> Switched<N> for Repeated<'_, S> {
     }
 }
 
-impl<S: PeriodicSystem<N>, const N: usize> PeriodicSystem<N> for Repeated<'_, S> {
+impl<S: PeriodicSystem<N>, const N: usize> PeriodicSystem<N> for Repeated<S> {
     fn period(&self) -> f64 {
         self.times.max(1) as f64 * self.inner.period()
     }

@@ -195,6 +195,15 @@ pub(super) fn least_squares(a: DMatrix<f64>, b: &DVector<f64>) -> Option<DVector
     svd.solve(b, SINGULAR_TOLERANCE * smax).ok()
 }
 
+/// The largest gauge row's value at x0, in the scaled units of the Newton rows.
+fn gauge_violation<S: PeriodicSystem<N>, const N: usize>(sys: &S, x0: &SVector<f64, N>) -> f64 {
+    let scale = sys.scale();
+    sys.gauges()
+        .iter()
+        .map(|c| (c.dot(x0) / c.component_mul(&scale).norm()).abs())
+        .fold(0.0, f64::max)
+}
+
 /// The Newton update dx of x0 for residual r and monodromy phi, with the gauge rows.
 fn newton_update<S: PeriodicSystem<N>, const N: usize>(
     sys: &S,
@@ -296,7 +305,10 @@ pub fn shoot<S: PeriodicSystem<N>, const N: usize, const M: usize>(
             let reason = "the residual is not finite".to_string();
             return Err(fail(ShootingStatus::Failed, residuals, reason, stats));
         }
-        let converged = norm < opts.tolerance;
+        // Converged only on the gauges too: a start already periodic (the linear orbit where
+        // the teeth never part) would otherwise keep its rigid-body offset, and one orbit
+        // would then have two states.
+        let converged = norm < opts.tolerance && gauge_violation(sys, &x0) < opts.tolerance;
         if !converged && residuals.len() > opts.max_iterations {
             let reason = format!(
                 "no periodic orbit within {} iterations",

@@ -242,6 +242,10 @@ pub struct AnalysisSettings {
     /// Points of each variant's speed response over `speed_range` by continuation (default 0:
     /// none); gives `dynamic_factor_peak`, `speed_at_peak_rpm` and `hysteresis_rpm`.
     pub response_points: usize,
+    /// Speeds, evenly spaced in `speed_range`, where each variant's speed response runs the
+    /// attractor search for isolated branches (default 0: none; about a second each).
+    /// Period-doubled branches are always followed.
+    pub response_search_points: usize,
     /// Share of a mode's strain energy in the meshes, 0-1, from which the mode counts for the
     /// critical resonance margin (default [`DEFAULT_CRITICAL_ENERGY`]; 0 counts every mode).
     pub critical_energy: f64,
@@ -261,6 +265,7 @@ impl Default for AnalysisSettings {
             speed_range: None,
             samples_per_period: 512,
             response_points: 0,
+            response_search_points: 0,
             critical_energy: DEFAULT_CRITICAL_ENERGY,
             orders: crate::campbell::ExcitationOrders::default(),
         }

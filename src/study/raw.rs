@@ -184,6 +184,8 @@ pub struct RawAnalysis {
     pub samples_per_period: Option<u64>,
     /// Points of each variant's speed response over `speed_range_rpm` (default 0: none).
     pub response_points: Option<Spanned<u64>>,
+    /// Speeds where each response's attractor search looks for isolated branches (default 0).
+    pub response_search_points: Option<Spanned<u64>>,
     /// Mesh strain-energy share from which a mode is critical, 0-1 (default 0.1).
     pub critical_energy: Option<Spanned<f64>>,
     /// Shaft orders 1..=N of every shaft among the margin's excitations (default 0: none).

@@ -114,6 +114,22 @@ pub(super) fn analysis(
         }
         a.response_points = *n.get_ref() as usize;
     }
+    if let Some(n) = &r.response_search_points {
+        let key = "analysis.response_search_points";
+        let most = crate::nonlinear::MAX_SEARCH_POINTS as u64;
+        if *n.get_ref() > most {
+            let why = format!(
+                "{} is above {most} (each search takes about a second)",
+                n.get_ref()
+            );
+            return Err(src.err(Some(n.span()), key, why));
+        }
+        if a.response_points == 0 {
+            let why = "searches the speed response: set analysis.response_points too";
+            return Err(src.err(Some(n.span()), key, why.to_string()));
+        }
+        a.response_search_points = *n.get_ref() as usize;
+    }
     if let Some(e) = &r.critical_energy {
         a.critical_energy = crate::campbell::check_critical_energy(*e.get_ref())
             .map_err(|why| src.err(Some(e.span()), "analysis.critical_energy", why))?;

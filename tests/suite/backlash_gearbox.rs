@@ -186,15 +186,24 @@ fn the_speed_response_without_backlash_is_the_linear_frequency_response() {
         sweep_time_s: 0.0,
         samples_per_period: 256,
         harmonics: 2,
+        max_period: 4,
+        search_points: 0,
         shooting: ShootingOptions::default(),
     };
     let r = speed_response(&g, &opts).unwrap();
-    assert!(r.bifurcations.is_empty(), "{:?}", r.bifurcations);
-    assert!(r.branch.len() >= 8);
+    // One branch, no bifurcation: the linear orbit is unique and stable here.
+    assert_eq!(r.branches.len(), 1);
+    let branch = &r.primary().points;
+    assert!(
+        r.primary().bifurcations.is_empty(),
+        "{:?}",
+        r.primary().bifurcations
+    );
+    assert!(branch.len() >= 8);
     // Monotonic in speed: no fold.
-    assert!(r.branch.windows(2).all(|w| w[1].speed_rpm > w[0].speed_rpm));
+    assert!(branch.windows(2).all(|w| w[1].speed_rpm > w[0].speed_rpm));
     // Each point against the linear shooting at its speed (torque held: power scaled).
-    for p in r.branch.iter().step_by(3) {
+    for p in branch.iter().step_by(3) {
         let mut params = Preset::Seed.params();
         params.power_w *= p.speed_rpm / params.speed_rpm;
         params.speed_rpm = p.speed_rpm;

@@ -119,6 +119,21 @@ spectra = "none"
         assert!((800.0..=840.0).contains(&at[i]));
     }
     assert!(f64s(&df, "hysteresis_rpm").iter().all(|h| *h >= 0.0));
+    // The peak's branch is named by its period; every variant traced at least one branch.
+    let column = |name: &str| -> Vec<u32> {
+        df.column(name)
+            .unwrap()
+            .u32()
+            .unwrap()
+            .into_no_null_iter()
+            .collect()
+    };
+    assert!(
+        column("peak_period_multiple").iter().all(|n| *n >= 1),
+        "{:?}",
+        column("peak_period_multiple")
+    );
+    assert!(column("response_branches").iter().all(|n| *n >= 1));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

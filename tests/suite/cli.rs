@@ -291,6 +291,14 @@ fn response_and_orbits_refuse_what_they_cannot_do() {
     rejects(&["response", "--speed-range", "900:800"], "speed range");
     rejects(&["response", "--sweep-time=-1"], "--sweep-time");
     rejects(
+        &["response", "--max-period", "0"],
+        "--max-period 0 is outside [1, 8]",
+    );
+    rejects(
+        &["response", "--search-points", "101"],
+        "--search-points 101 is above 100",
+    );
+    rejects(
         &[
             "response",
             "--set",
@@ -315,6 +323,8 @@ fn response_json_holds_the_branch_and_both_sweeps() {
         "4",
         "--sweep-time",
         "0.5",
+        "--search-points",
+        "0",
         "--json",
     ]);
     assert!(
@@ -323,7 +333,11 @@ fn response_json_holds_the_branch_and_both_sweeps() {
         String::from_utf8_lossy(&out.stderr)
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let branch = v["branch"].as_array().unwrap();
+    let primary = &v["branches"][0];
+    assert_eq!(primary["origin"]["source"].as_str(), Some("primary"));
+    assert_eq!(primary["period_multiple"].as_u64(), Some(1));
+    assert_eq!(v["branch_at_peak"].as_u64().map(|_| ()), Some(()));
+    let branch = primary["points"].as_array().unwrap();
     assert!(branch.len() >= 4, "{} points", branch.len());
     let first = branch[0]["speed_rpm"].as_f64().unwrap();
     assert!((first - 810.0).abs() < 1e-9);
@@ -337,5 +351,10 @@ fn response_json_holds_the_branch_and_both_sweeps() {
             "{sweep}"
         );
     }
-    assert!(v["branch_end"]["kind"].as_str() == Some("completed"));
+    assert!(primary["end"]["kind"].as_str() == Some("completed"));
+    // Each sweep bin names the branch it was on, or null.
+    let bins = v["run_up"]["points"].as_array().unwrap();
+    assert!(bins
+        .iter()
+        .all(|p| p["branch"].is_null() || p["branch"].as_u64().is_some()));
 }

@@ -619,6 +619,14 @@ fn check_refuses_settings_run_would_refuse_or_ignore() {
             "[sampling]\nmethod = \"lhs\"\nsamples = 4\n[base]\ndriver = \"induction_motor\"\n[analysis]\nspeed_range_rpm = [700.0, 900.0]\nresponse_points = 8\n",
             "analysis.response_points: a speed response needs the periodic form",
         ),
+        (
+            "[sampling]\nmethod = \"lhs\"\nsamples = 4\n[analysis]\nspeed_range_rpm = [700.0, 900.0]\nresponse_search_points = 3\n[base.set]\n\"mesh.backlash\" = 5e-5\n",
+            "analysis.response_search_points: searches the speed response: set analysis.response_points too",
+        ),
+        (
+            "[sampling]\nmethod = \"lhs\"\nsamples = 4\n[analysis]\nspeed_range_rpm = [700.0, 900.0]\nresponse_points = 8\nresponse_search_points = 101\n[base.set]\n\"mesh.backlash\" = 5e-5\n",
+            "analysis.response_search_points: 101 is above 100",
+        ),
     ];
     for (i, (extra, needle)) in cases.iter().enumerate() {
         let path = dir.join(format!("c{i}.toml"));
@@ -688,6 +696,6 @@ fn a_response_with_no_stable_orbit_says_so_in_words() {
     ]);
     ok(&o);
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(text.contains("no stable orbit on the branch"), "{text}");
+    assert!(text.contains("no stable orbit on any branch"), "{text}");
     assert!(!text.contains("NaN"), "{text}");
 }

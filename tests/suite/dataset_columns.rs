@@ -220,6 +220,8 @@ const COLUMNS: &[(&str, &str)] = &[
     ("dynamic_factor_peak", "F64"),
     ("speed_at_peak_rpm", "F64"),
     ("hysteresis_rpm", "F64"),
+    ("peak_period_multiple", "U32"),
+    ("response_branches", "U32"),
     ("transient_residual", "F64"),
     ("steps", "U64"),
     ("rejected_steps", "U64"),

@@ -31,6 +31,7 @@ mod optimize;
 mod optimize_global;
 mod peers;
 mod report;
+mod response_branches;
 mod seed_case;
 mod sensitivity;
 mod slurm_cluster;

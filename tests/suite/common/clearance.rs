@@ -25,6 +25,7 @@ pub fn piece_of(x: f64) -> usize {
     }
 }
 
+#[derive(Clone)]
 pub struct Clearance {
     /// Forcing frequency Omega.
     pub omega: f64,
