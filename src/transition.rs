@@ -209,9 +209,29 @@ impl PeriodFlow {
     /// x(tau) = Phi(tau) v + xi(tau): the state at phase `tau` (s, in [0, T]) of a period
     /// that started at `v`.
     pub fn state_at(&self, tau: f64, v: &State) -> State {
-        let mut out = [State::zeros()];
-        self.states_at(&[*v], &[(tau, 0)], &mut out);
-        out[0]
+        let tau = tau.clamp(0.0, self.map.period_s);
+        let c = self.basis_inverse * v;
+        let mut x = self.rigid_part(tau, &c);
+        Cursor::at(&self.forced, tau)
+            .step_at(&self.forced, tau)
+            .add_scaled(tau, 1.0, &mut x);
+        for (j, path) in &self.columns {
+            Cursor::at(path, tau)
+                .step_at(path, tau)
+                .add_scaled(tau, c[*j], &mut x);
+        }
+        x
+    }
+
+    /// The rigid pair's part of the state at phase `tau` for basis coefficients `c`, exact:
+    /// c_angle [u; 0] + c_spin [tau u; u].
+    fn rigid_part(&self, tau: f64, c: &State) -> State {
+        let mut x = State::zeros();
+        for d in 0..N_DOF {
+            x[d] = self.rigid[d] * (c[ANGLE] + tau * c[SPIN]);
+            x[N_DOF + d] = self.rigid[d] * c[SPIN];
+        }
+        x
     }
 
     /// [`Self::state_at`] for many queries at once, into `out`: query (tau, p) is phase tau of
@@ -230,12 +250,7 @@ impl PeriodFlow {
         for i in order {
             let tau = queries[i].0.clamp(0.0, period);
             let c = &coefficients[queries[i].1];
-            // The rigid pair, exact: c_angle [u; 0] + c_spin [tau u; u].
-            let mut x = State::zeros();
-            for d in 0..N_DOF {
-                x[d] = self.rigid[d] * (c[ANGLE] + tau * c[SPIN]);
-                x[N_DOF + d] = self.rigid[d] * c[SPIN];
-            }
+            let mut x = self.rigid_part(tau, c);
             forced
                 .step_at(&self.forced, tau)
                 .add_scaled(tau, 1.0, &mut x);
@@ -252,6 +267,13 @@ impl PeriodFlow {
 struct Cursor(usize);
 
 impl Cursor {
+    /// Positioned on the step of `path` that holds `tau`, found by bisection.
+    #[inline]
+    fn at(path: &ColumnPath, tau: f64) -> Cursor {
+        let i = path.steps.partition_point(|s| s.t_end() < tau);
+        Cursor(i.min(path.steps.len().saturating_sub(1)))
+    }
+
     /// The step of `path` that holds `tau` (at or after the cursor's).
     #[inline]
     fn step_at<'p>(&mut self, path: &'p ColumnPath, tau: f64) -> &'p Dop853Interpolant<N_STATE> {

@@ -11,6 +11,9 @@ use crate::solver::{DenseOutput, OnStep};
 /// not missed, whatever the sampling.
 pub struct ForceExtremes<'a> {
     gearbox: &'a Gearbox,
+    /// Only the steps' parts inside [from, to], s, are seen (a run's steady window).
+    from: f64,
+    to: f64,
     /// Largest tooth force of each mesh, N.
     pub max: [f64; 2],
     /// Smallest, N.
@@ -19,8 +22,20 @@ pub struct ForceExtremes<'a> {
 
 impl<'a> ForceExtremes<'a> {
     pub fn new(gearbox: &'a Gearbox) -> ForceExtremes<'a> {
+        Self::after(gearbox, f64::NEG_INFINITY)
+    }
+
+    /// The extremes over the steps' parts after `from`, s.
+    pub fn after(gearbox: &'a Gearbox, from: f64) -> ForceExtremes<'a> {
+        Self::within(gearbox, from, f64::INFINITY)
+    }
+
+    /// The extremes over the steps' parts inside [`from`, `to`], s (a run's steady window).
+    pub fn within(gearbox: &'a Gearbox, from: f64, to: f64) -> ForceExtremes<'a> {
         ForceExtremes {
             gearbox,
+            from,
+            to,
             max: [f64::NEG_INFINITY; 2],
             min: [f64::INFINITY; 2],
         }
@@ -31,6 +46,10 @@ impl OnStep<N_STATE> for ForceExtremes<'_> {
     /// The step's state is evaluated once at the probes, for both meshes and both extremes;
     /// only a bracket that may hold a new extreme is refined.
     fn step<D: DenseOutput<N_STATE>>(&mut self, t0: f64, t1: f64, dense: &D) {
+        let (t0, t1) = (t0.max(self.from), t1.min(self.to));
+        if t1 <= t0 {
+            return;
+        }
         let times = probe_times(t0, t1);
         let states = times.map(|t| dense.eval(t));
         for i in 0..2 {

@@ -4,7 +4,8 @@
 use std::ops::ControlFlow;
 use std::time::Instant;
 
-use super::exact::propagate;
+use super::exact::{propagate, Propagated};
+use super::forces::ForceExtremes;
 use super::report::{
     CharacteristicAmplitude, RunStatus, SimulationReport, SolverReport, SteadyMetrics, TimeSeries,
 };
@@ -15,8 +16,8 @@ use crate::model::{
     CharacteristicFrequencies, ContactSystem, ContactTally, Dof, Gearbox, State, N_DOF, N_STATE,
 };
 use crate::solver::{
-    integrate, integrate_switched, Bdf, Dop853, Method, Rk45, SampleGrid, SolveOutcome, Stepper,
-    Termination,
+    integrate_observing_steps, integrate_switched_observing_steps, Bdf, Dop853, Method, Rk45,
+    SampleGrid, SolveOutcome, Stepper, Termination,
 };
 use crate::spectrum::{find_peaks, label_peaks, leakage, presence, LabelSet, SpectrumAnalyzer};
 use crate::transition::TransitionError;
@@ -108,8 +109,9 @@ fn run_stepper<St: Stepper<N_STATE>>(
     grid: &SampleGrid,
     max_steps: u64,
     mut observe: impl FnMut(usize, f64, &State) -> ControlFlow<String>,
+    forces: &mut ForceExtremes<'_>,
 ) -> SolveOutcome {
-    integrate(&mut stepper, t_end, grid, max_steps, &mut observe)
+    integrate_observing_steps(&mut stepper, t_end, grid, max_steps, &mut observe, forces)
 }
 
 /// Simulates `gearbox` with `settings`: the full pipeline of the seed paper, sections 4-5.
@@ -147,10 +149,21 @@ pub fn simulate(
     let mut notes = Vec::new();
     let method = resolve_method(gearbox, o.method, o.series, &mut notes);
     let mut period_map = None;
+    // The window's peak tooth forces between its samples, from each step's interpolant (or
+    // the propagated solution): a peak between two samples is not missed.
+    let window = (grid.time(window_start), grid.time(grid.count - 1));
+    let mut forces = ForceExtremes::within(gearbox, window.0, window.1);
     let outcome = match method {
         Method::Transition => match propagate(gearbox, &grid, window_start, opts, observe) {
-            Ok((outcome, flow)) => {
+            Ok(Propagated {
+                outcome,
+                flow,
+                force_max,
+                force_min,
+            }) => {
                 period_map = Some(flow.map);
+                forces.max = force_max;
+                forces.min = force_min;
                 outcome
             }
             // The map's one integration failed: report it as the run's termination.
@@ -168,15 +181,22 @@ pub fn simulate(
             // Piecewise mesh forces: every contact change located and stepped to.
             let sys = ContactSystem::new(gearbox, 0.0, &y0);
             let (t_end, max_steps) = (o.t_end, o.max_steps);
+            let f = &mut forces;
             if method == Method::Bdf {
                 let mut st = Bdf::new(&sys, 0.0, y0, opts);
-                integrate_switched(&sys, &mut st, t_end, &grid, max_steps, observe)
+                integrate_switched_observing_steps(
+                    &sys, &mut st, t_end, &grid, max_steps, observe, f,
+                )
             } else if method == Method::Dop853 {
                 let mut st = Dop853::new(&sys, 0.0, y0, opts);
-                integrate_switched(&sys, &mut st, t_end, &grid, max_steps, observe)
+                integrate_switched_observing_steps(
+                    &sys, &mut st, t_end, &grid, max_steps, observe, f,
+                )
             } else {
                 let mut st = Rk45::new(&sys, 0.0, y0, opts);
-                integrate_switched(&sys, &mut st, t_end, &grid, max_steps, observe)
+                integrate_switched_observing_steps(
+                    &sys, &mut st, t_end, &grid, max_steps, observe, f,
+                )
             }
         }
         Method::Bdf => run_stepper(
@@ -185,6 +205,7 @@ pub fn simulate(
             &grid,
             o.max_steps,
             observe,
+            &mut forces,
         ),
         Method::Dop853 => run_stepper(
             Dop853::new(gearbox, 0.0, y0, opts),
@@ -192,6 +213,7 @@ pub fn simulate(
             &grid,
             o.max_steps,
             observe,
+            &mut forces,
         ),
         Method::Rk45 | Method::Auto => run_stepper(
             Rk45::new(gearbox, 0.0, y0, opts),
@@ -199,9 +221,15 @@ pub fn simulate(
             &grid,
             o.max_steps,
             observe,
+            &mut forces,
         ),
     };
     let wall_s = started.elapsed().as_secs_f64();
+    // The samples are points of the same solution: the larger extreme is the solution's.
+    for i in 0..2 {
+        recorder.force_max[i] = recorder.force_max[i].max(forces.max[i]);
+        recorder.force_min[i] = recorder.force_min[i].min(forces.min[i]);
+    }
     let (status, status_reason) = status_of(&outcome.termination);
     let series_t0 = if recorder.keep_all {
         0.0

@@ -13,7 +13,7 @@ pub const PROBES: usize = 9;
 const REFINE: usize = 40;
 /// A step's probed maximum more than this share of the running maximum's size below it is
 /// not refined (a peak between two probes exceeds them by far less).
-const REFINE_SHARE: f64 = 0.01;
+pub const REFINE_SHARE: f64 = 0.01;
 
 /// Sees every accepted step: its interval [t0, t1] (cut at a switch, so one smooth piece) and
 /// its interpolant.

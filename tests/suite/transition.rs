@@ -208,3 +208,41 @@ fn a_runs_own_map_gives_the_floquet_verdict_when_it_is_tight_enough() {
         .period_map
         .is_none());
 }
+
+#[test]
+fn a_run_reads_its_peak_tooth_forces_between_the_samples_by_either_method() {
+    // Sampled at exactly four times the first mesh frequency, every mesh cycle is seen at the
+    // same four phases (the run's motion is periodic), so a peak read from the samples alone
+    // misses the one between them. Integrated or propagated, the window's peaks come from the
+    // solution between the samples and agree with the periodic orbit's, found by shooting.
+    let g = Preset::Seed.params().validate().unwrap();
+    let orbit = gearsweep::floquet::periodic_steady_state(
+        &g,
+        512,
+        gearsweep::simulation::Signal::Speed(gearsweep::model::Dof::Load),
+    )
+    .unwrap();
+    let rate = 4.0 * g.meshes()[0].frequency_hz;
+    for method in [Method::Rk45, Method::Transition] {
+        let o = SimulationOptions {
+            sample_rate_hz: rate,
+            nfft: 2048,
+            ..options(method, 3.0, 1e-8)
+        };
+        let r = run(&g, o);
+        let m = r.metrics.as_ref().expect("metrics");
+        assert!(
+            m.transient_residual < 1e-3,
+            "{method:?}: {}",
+            m.transient_residual
+        );
+        for i in 0..2 {
+            let (a, b) = (m.dynamic_factor[i], orbit.dynamic_factor[i]);
+            assert!(
+                (a - b).abs() < 1e-3 * b,
+                "{method:?} mesh {}: run {a}, orbit {b}",
+                i + 1
+            );
+        }
+    }
+}
