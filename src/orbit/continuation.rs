@@ -394,6 +394,42 @@ where
                 }
                 let (x0, p) = problem.split(&c.z);
                 if p < lo.min(hi) || p > hi.max(lo) {
+                    // The last point on the range's end itself, so that the branch (and a
+                    // peak at the end of the range) does not depend on where the steps fell.
+                    let bound = if p > hi.max(lo) {
+                        hi.max(lo)
+                    } else {
+                        lo.min(hi)
+                    };
+                    let previous = points.last().expect("the start");
+                    if let Some(end) = at_bound::<F, S, N, M>(
+                        &mut problem,
+                        (&z, previous.parameter),
+                        &c.z,
+                        bound,
+                        &held,
+                        opts,
+                    ) {
+                        let (x0, p) = problem.split(&end.z);
+                        if let Some(multipliers) = end.lin.multipliers {
+                            let tau_end = tangent(&end.lin.jacobian, &tau);
+                            detect(
+                                previous,
+                                &multipliers,
+                                p,
+                                &tau,
+                                &tau_end,
+                                points.len(),
+                                &mut bifurcations,
+                            );
+                            points.push(BranchPoint {
+                                parameter: p,
+                                x0,
+                                multipliers,
+                                corrector_iterations: end.iterations,
+                            });
+                        }
+                    }
                     break BranchEnd::Completed;
                 }
                 if collapsed(&x0, p) {
@@ -577,6 +613,34 @@ where
         z += dz;
     }
     None
+}
+
+/// The orbit at p = `bound`, between the last point `(z, p)` inside the range and `outside`,
+/// the first past it: the chord corrector from their linear interpolation, with p held.
+fn at_bound<F, S, const N: usize, const M: usize>(
+    problem: &mut Problem<'_, F, N>,
+    (z, p): (&DVector<f64>, f64),
+    outside: &DVector<f64>,
+    bound: f64,
+    held: &DMatrix<f64>,
+    opts: &ContinuationOptions,
+) -> Option<Corrected>
+where
+    F: Fn(f64) -> Result<S, String>,
+    S: PeriodicSystem<N>,
+{
+    let p_out = outside[N] * problem.p_scale;
+    let share = if p_out != p {
+        (bound - p) / (p_out - p)
+    } else {
+        0.0
+    };
+    let mut start = z + (outside - z) * share;
+    start[N] = bound / problem.p_scale;
+    // The constraint row picks out p: p stays at the bound.
+    let mut hold_p = DVector::<f64>::zeros(N + 1);
+    hold_p[N] = 1.0;
+    correct::<F, S, N, M>(problem, &start, &hold_p, held, opts)
 }
 
 /// Records the bifurcations between the last point and the new one.

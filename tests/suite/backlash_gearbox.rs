@@ -202,6 +202,11 @@ fn the_speed_response_without_backlash_is_the_linear_frequency_response() {
     assert!(branch.len() >= 8);
     // Monotonic in speed: no fold.
     assert!(branch.windows(2).all(|w| w[1].speed_rpm > w[0].speed_rpm));
+    // From the range's start to its end exactly (it stopped short, wherever the last step
+    // fell, and a peak at the end of the range was read low).
+    assert_eq!(branch[0].speed_rpm, 860.0);
+    let last = branch.last().unwrap().speed_rpm;
+    assert!((last - 900.0).abs() < 1e-9, "{last}");
     // Each point against the linear shooting at its speed (torque held: power scaled).
     for p in branch.iter().step_by(3) {
         let mut params = Preset::Seed.params();
