@@ -6,6 +6,7 @@
 //! ([`crate::model::ContactSystem`]), a one-DOF clearance oscillator in the tests another.
 
 mod continuation;
+mod corrector;
 mod multipliers;
 mod repeated;
 mod shooting;
