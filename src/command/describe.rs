@@ -53,6 +53,16 @@ pub fn describe(study: &Study) -> Vec<String> {
                 r.min_rpm, r.max_rpm
             ))
     ));
+    if a.response_points > 0 {
+        let search = match a.response_search_points {
+            0 => "period-doubled branches followed, no attractor search".to_string(),
+            k => format!("period-doubled branches followed, attractor search at {k} speeds"),
+        };
+        lines.push(format!(
+            "speed response: {} points over the range, {search}",
+            a.response_points
+        ));
+    }
     if let Some(opt) = &study.optimize {
         lines.push(format!("optimize: {}", optimize(opt)));
     }

@@ -161,3 +161,17 @@ speed_range_rpm = [800.0, 840.0]
     let s = parse_study(&with).unwrap();
     assert_eq!(s.optimize.unwrap().metric.column(), "dynamic_factor_peak");
 }
+
+#[test]
+fn check_says_what_the_speed_response_traces() {
+    // `check` named the resonance margin's range but not the response run over it.
+    let o = gearsweep(&["check", "studies/backlash.toml"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains(
+            "speed response: 25 points over the range, period-doubled branches followed, no attractor search"
+        ),
+        "{text}"
+    );
+}
