@@ -95,12 +95,19 @@ fn print_summary(preset: &Preset, r: &SpeedResponse) {
         r.hysteresis_rpm, r.unstable_rpm
     );
     for s in [&r.run_up, &r.run_down].into_iter().flatten() {
+        // Fewer than two speed bins (a very short sweep) have no jump to name.
+        let jump = if s.jump_rpm.is_finite() {
+            format!(
+                "largest jump {:+.3} in dynamic factor at {:.1} rpm",
+                s.jump_size, s.jump_rpm
+            )
+        } else {
+            "too few speed bins for a jump".to_string()
+        };
         println!(
-            "run-{} over {} s: largest jump {:+.3} in dynamic factor at {:.1} rpm; followed {}{}",
+            "run-{} over {} s: {jump}; followed {}{}",
             s.direction,
             s.duration_s,
-            s.jump_size,
-            s.jump_rpm,
             followed(s),
             if s.termination.is_empty() {
                 String::new()

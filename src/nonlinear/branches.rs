@@ -31,6 +31,8 @@ const ON_BRANCH: f64 = 0.05;
 /// orbit's amplitude shrinks as the square root of the distance to the period doubling, and
 /// the corrector fails at the doubling itself, where the branches cross.
 const COLLAPSED: f64 = 0.02;
+/// An orbit within this many times [`COLLAPSED`] of repeating sooner is near its doubling.
+const NEARLY_COLLAPSED: f64 = 5.0;
 /// A new branch's first step, as a share of its start's distance from the shorter period.
 const FIRST_STEP_SHARE: f64 = 0.1;
 /// Two shot orbits are one when their states agree to this scaled RMS (at some phase).
@@ -153,10 +155,14 @@ fn add(
     if traced.len() >= MAX_BRANCHES || on_traced(base, traced, &orbit.x0, times, rpm) {
         return;
     }
+    let start = shorter_period_distance(base, &orbit.x0, times, rpm);
+    let (lo, hi) = copts.range;
+    if beside_a_collapsed_end(traced, times, rpm, start, copts.max_step * (hi - lo).abs()) {
+        return;
+    }
     let fam = family(base, times);
     // The start may itself lie close to where it collapses (just past a period doubling):
     // the branch ends where its distance falls to half the start's.
-    let start = shorter_period_distance(base, &orbit.x0, times, rpm);
     let threshold = COLLAPSED.min(0.5 * start);
     let collapsed = |x: &State, rpm: f64| shorter_period_distance(base, x, times, rpm) < threshold;
     // A first step short against that distance, so that the corrector does not cross over
@@ -174,6 +180,28 @@ fn add(
         period_multiple: times,
         branch,
     });
+}
+
+/// Whether an orbit of period `times` at `rpm`, `distance` from repeating sooner, is the
+/// stretch between a traced branch's collapsed end and the doubling it collapses into: the
+/// branch stops where its distance falls below [`COLLAPSED`], a little short of the
+/// doubling, and an orbit there (nearly collapsed too, within `reach` rpm of that end) is the
+/// same branch, not a new one. Without this, the search at a speed in that stretch, or the
+/// doubling at the branch's other end, traced it again.
+fn beside_a_collapsed_end(
+    traced: &[Traced],
+    times: usize,
+    rpm: f64,
+    distance: f64,
+    reach: f64,
+) -> bool {
+    distance < NEARLY_COLLAPSED * COLLAPSED
+        && traced
+            .iter()
+            .filter(|t| t.period_multiple == times && t.origin.source != BranchSource::Primary)
+            .flat_map(|t| [t.branch.points.first(), t.branch.points.last()])
+            .flatten()
+            .any(|end| (end.parameter - rpm).abs() <= reach)
 }
 
 /// How far the period-`times` orbit through `x` at `rpm` is from repeating sooner: the

@@ -699,3 +699,22 @@ fn a_response_with_no_stable_orbit_says_so_in_words() {
     assert!(text.contains("no stable orbit on any branch"), "{text}");
     assert!(!text.contains("NaN"), "{text}");
 }
+
+#[test]
+fn a_sweep_too_short_for_a_jump_says_so_in_words() {
+    // One speed bin has no neighbour: the jump used to print as "at NaN rpm".
+    let o = gearsweep(&[
+        "response",
+        "--speed-range",
+        "985:1000",
+        "--points",
+        "10",
+        "--search-points",
+        "0",
+        "--sweep-time=1e-9",
+    ]);
+    ok(&o);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("too few speed bins for a jump"), "{text}");
+    assert!(!text.contains("NaN"), "{text}");
+}

@@ -198,3 +198,22 @@ fn every_shot_orbit_satisfies_its_gauges_even_from_a_start_already_periodic() {
         }
     }
 }
+
+#[test]
+fn the_search_near_a_doubling_does_not_trace_the_doubled_branch_again() {
+    // The period-2 branch between the doublings near 993 and 995.5 rpm stops a little short
+    // of them (where its orbit is within 0.02 of repeating every period); the search at
+    // 995.5 rpm, in that stretch, found its orbit and traced it again as an isolated branch.
+    let r = response((985.0, 1000.0), 5, 0.0);
+    let doubled: Vec<_> = r
+        .branches
+        .iter()
+        .filter(|b| b.period_multiple == 2)
+        .map(|b| (b.origin, b.points.len()))
+        .collect();
+    assert_eq!(doubled.len(), 1, "{doubled:?}");
+    assert!(r
+        .branches
+        .iter()
+        .all(|b| b.origin.source != BranchSource::Isolated));
+}
