@@ -95,6 +95,8 @@ fn draw_panel(
     let y_max = if y_max > 0.0 { y_max * 1.25 } else { 1.0 };
     let mut chart = ChartBuilder::on(area)
         .margin(15)
+        // Room for the last speed label, which is centred on the axis's end.
+        .margin_right(40)
         .x_label_area_size(45)
         .y_label_area_size(80)
         .build_cartesian_2d(lo..hi, 0.0..y_max)?;
