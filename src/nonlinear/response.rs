@@ -19,7 +19,7 @@ use crate::modal::{self, ModalError};
 use crate::model::{ContactSystem, Dof, Gearbox, GearboxParams, ParamError, State, N_STATE};
 use crate::orbit::{
     continue_orbit, Bifurcation, BifurcationKind, BranchEnd, ContinuationOptions, Orbit,
-    PeriodicSystem, ShootingOptions,
+    ShootingOptions,
 };
 use crate::simulation::Signal;
 use crate::solver::SolverStats;
@@ -181,12 +181,9 @@ pub fn speed_response(
     }];
     // Without backlash the orbit is unique and a period doubling is a parametric
     // instability (no doubled orbit): there is nothing else to trace.
-    let search_speeds_rpm = if gearbox.has_backlash() {
-        search_speeds(opts)
-    } else {
-        Vec::new()
-    };
+    let mut search_speeds_rpm = Vec::new();
     if gearbox.has_backlash() {
+        search_speeds_rpm = search_speeds(opts);
         other_branches(
             &base,
             &mut traced,
@@ -289,7 +286,7 @@ fn sample_branch(
     let mut points = Vec::with_capacity(t.branch.points.len());
     for p in &t.branch.points {
         let g = at_speed(base, p.parameter).expect("speeds inside the validated range");
-        let period = times as f64 * ContactSystem::owned(g.clone()).period();
+        let period = times as f64 * g.mesh_period();
         let signal = Signal::Speed(Dof::Load);
         let samples = times * opts.samples_per_period;
         let (steady, contact) =

@@ -285,21 +285,13 @@ where
                         let (x0, p) = problem.split(&end.z);
                         if let Some(multipliers) = end.lin.multipliers {
                             let tau_end = tangent(&end.lin.jacobian, &tau);
-                            detect(
-                                previous,
-                                &multipliers,
-                                p,
-                                &tau,
-                                &tau_end,
-                                points.len(),
-                                &mut bifurcations,
-                            );
-                            points.push(BranchPoint {
+                            let point = BranchPoint {
                                 parameter: p,
                                 x0,
                                 multipliers,
                                 corrector_iterations: end.iterations,
-                            });
+                            };
+                            record(&mut points, &mut bifurcations, point, (&tau, &tau_end));
                         }
                     }
                     break BranchEnd::Completed;
@@ -310,22 +302,13 @@ where
                 let Some(multipliers) = c.lin.multipliers else {
                     break BranchEnd::StepTooSmall { parameter: p };
                 };
-                let previous = points.last().expect("the start");
-                detect(
-                    previous,
-                    &multipliers,
-                    p,
-                    &tau,
-                    &tau_new,
-                    points.len(),
-                    &mut bifurcations,
-                );
-                points.push(BranchPoint {
+                let point = BranchPoint {
                     parameter: p,
                     x0,
                     multipliers,
                     corrector_iterations: c.iterations,
-                });
+                };
+                record(&mut points, &mut bifurcations, point, (&tau, &tau_new));
                 let from_start = (&c.z - &z_start).norm();
                 farthest = farthest.max(from_start);
                 z = c.z;
@@ -420,6 +403,28 @@ where
             stats
         },
     }
+}
+
+/// Appends `point` to the branch with the bifurcations between the last point and it
+/// (`tangents`: the branch's tangent there and at `point`).
+fn record<const N: usize>(
+    points: &mut Vec<BranchPoint<N>>,
+    bifurcations: &mut Vec<Bifurcation>,
+    point: BranchPoint<N>,
+    (before, after): (&DVector<f64>, &DVector<f64>),
+) {
+    let previous = points.last().expect("the start");
+    let (p, index) = (point.parameter, points.len());
+    detect(
+        previous,
+        &point.multipliers,
+        p,
+        before,
+        after,
+        index,
+        bifurcations,
+    );
+    points.push(point);
 }
 
 /// Records the bifurcations between the last point and the new one.
