@@ -376,12 +376,25 @@ fn coexistence_width(bifurcations: &[Bifurcation]) -> f64 {
         .fold(0.0, |sum, c| sum + (c[1] - c[0]).abs())
 }
 
-/// Length of branch (rpm) between consecutive unstable points.
+/// Length of branch (rpm) on which the orbit is unstable: each segment between two unstable
+/// points, and of a segment whose ends differ the unstable part, up to where the largest
+/// multiplier's modulus reaches 1 (linearly between the ends), so that the width does not
+/// depend on where the continuation's steps fell.
 fn unstable_length(points: &[ResponsePoint]) -> f64 {
     points
         .windows(2)
-        .filter(|w| !w[0].stable && !w[1].stable)
-        .fold(0.0, |sum, w| sum + (w[1].speed_rpm - w[0].speed_rpm).abs())
+        .map(|w| {
+            let span = (w[1].speed_rpm - w[0].speed_rpm).abs();
+            let (a, b) = (w[0].max_modulus, w[1].max_modulus);
+            let crossing = ((a - 1.0) / (a - b)).clamp(0.0, 1.0);
+            match (w[0].stable, w[1].stable) {
+                (false, false) => span,
+                (true, true) => 0.0,
+                (true, false) => span * (1.0 - crossing),
+                (false, true) => span * crossing,
+            }
+        })
+        .sum()
 }
 
 /// A run-up or run-down over the range, after a quarter of its time at the start speed.

@@ -11,7 +11,7 @@ use nalgebra::{DVector, SVector};
 use serde::Serialize;
 
 use super::corrector::{at_bound, correct, tangent, Problem};
-use super::multipliers::Multipliers;
+use super::multipliers::{crossing_share, Crossing, Multipliers};
 use super::shooting::{Orbit, ShootingOptions};
 use super::PeriodicSystem;
 use crate::solver::SolverStats;
@@ -27,8 +27,10 @@ const EASY_ITERATIONS: usize = 4;
 /// retried at half the length: a guard against jumping between nearby branches.
 const MIN_TANGENT_COSINE: f64 = 0.9;
 /// The smallest share of the tangent taken as the parameter's when capping a step (see
-/// [`ContinuationOptions::max_step`]).
-pub const MIN_PARAMETER_SHARE: f64 = 0.5;
+/// [`ContinuationOptions::max_step`]). At 0.5 the seed's resonance at 888 rpm took 1,000
+/// of 2,029 points over 700-950 rpm; at 0.03 the branch takes 412 in all, the peak dynamic
+/// factor within 2e-5, and smaller values gain little.
+pub const MIN_PARAMETER_SHARE: f64 = 0.03;
 
 /// Settings of a continuation.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -42,7 +44,7 @@ pub struct ContinuationOptions {
     /// Largest step in the parameter, as a share of the range (default 0.02). Where the
     /// branch runs steeply in x0 (a resonance peak) the arclength step may be up to
     /// 1 / [`MIN_PARAMETER_SHARE`] times longer, so that a sharp peak costs tens of points,
-    /// not hundreds.
+    /// not a thousand (the corrector's effort and the tangent's turn still shorten it).
     pub max_step: f64,
     /// Points allowed (default 500).
     pub max_points: usize,
@@ -450,18 +452,22 @@ fn detect<const N: usize>(
     }
     let (_, neg_before, complex_before) = previous.multipliers.outside();
     let (_, neg_after, complex_after) = multipliers.outside();
-    let mid = 0.5 * (previous.parameter + p);
+    // Where the crossing multiplier's modulus reaches 1, linearly between the points.
+    let at = |kind| {
+        let w = crossing_share(&previous.multipliers, multipliers, kind);
+        previous.parameter + w * (p - previous.parameter)
+    };
     if neg_before != neg_after {
         out.push(Bifurcation {
             kind: BifurcationKind::PeriodDoubling,
-            parameter: mid,
+            parameter: at(Crossing::MinusOne),
             point,
         });
     }
     if complex_before != complex_after {
         out.push(Bifurcation {
             kind: BifurcationKind::Torus,
-            parameter: mid,
+            parameter: at(Crossing::Complex),
             point,
         });
     }

@@ -45,22 +45,97 @@ pub fn floquet_multipliers<const N: usize>(
     })
 }
 
+/// Which way a multiplier leaves the unit circle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Crossing {
+    /// Real, through +1 (a fold or branch point).
+    PlusOne,
+    /// Real, through -1 (a period doubling).
+    MinusOne,
+    /// A complex pair (a torus bifurcation).
+    Complex,
+}
+
+impl Crossing {
+    fn of(re: f64, im: f64) -> Crossing {
+        if im.abs() > 1e-9 * re.hypot(im) {
+            Crossing::Complex
+        } else if re > 0.0 {
+            Crossing::PlusOne
+        } else {
+            Crossing::MinusOne
+        }
+    }
+}
+
 impl Multipliers {
+    /// The non-neutral multipliers as (modulus, crossing kind).
+    fn classified(&self) -> impl Iterator<Item = (f64, Crossing)> + '_ {
+        self.values
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| !self.neutral.contains(i))
+            .map(|(_, [re, im])| (re.hypot(*im), Crossing::of(*re, *im)))
+    }
+
     /// The multipliers outside the unit circle: (real > 1, real < -1, complex pairs' members).
     pub fn outside(&self) -> (usize, usize, usize) {
         let mut out = (0, 0, 0);
-        for (i, [re, im]) in self.values.iter().enumerate() {
-            if re.hypot(*im) <= 1.0 || self.neutral.contains(&i) {
+        for (modulus, kind) in self.classified() {
+            if modulus <= 1.0 {
                 continue;
             }
-            if im.abs() > 1e-9 * re.hypot(*im) {
-                out.2 += 1;
-            } else if *re > 0.0 {
-                out.0 += 1;
-            } else {
-                out.1 += 1;
+            match kind {
+                Crossing::PlusOne => out.0 += 1,
+                Crossing::MinusOne => out.1 += 1,
+                Crossing::Complex => out.2 += 1,
             }
         }
         out
+    }
+
+    /// The modulus of the multiplier of this kind nearest the unit circle, if any.
+    pub fn nearest_circle(&self, kind: Crossing) -> Option<f64> {
+        self.classified()
+            .filter(|(_, k)| *k == kind)
+            .map(|(m, _)| m)
+            .min_by(|a, b| (a - 1.0).abs().total_cmp(&(b - 1.0).abs()))
+    }
+}
+
+/// Where between two points (0 at `before`, 1 at `after`) a multiplier of `kind` crosses the
+/// unit circle: its modulus interpolated linearly to 1, or the midpoint where a side has no
+/// multiplier of that kind or the moduli do not bracket 1.
+pub fn crossing_share(before: &Multipliers, after: &Multipliers, kind: Crossing) -> f64 {
+    match (before.nearest_circle(kind), after.nearest_circle(kind)) {
+        (Some(a), Some(b)) if (a - 1.0) * (b - 1.0) < 0.0 => (a - 1.0) / (a - b),
+        _ => 0.5,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{crossing_share, Crossing, Multipliers};
+
+    fn real(values: &[f64]) -> Multipliers {
+        Multipliers {
+            values: values.iter().map(|v| [*v, 0.0]).collect(),
+            max_modulus: values.iter().fold(0.0, |m, v| v.abs().max(m)),
+            stable: values.iter().all(|v| v.abs() < 1.0),
+            neutral: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_crossing_sits_where_the_modulus_reaches_one_between_the_points() {
+        // -0.9 to -1.3: the modulus reaches 1 a quarter of the way; the +0.5 is no doubling.
+        let (before, after) = (real(&[0.5, -0.9]), real(&[0.5, -1.3]));
+        let w = crossing_share(&before, &after, Crossing::MinusOne);
+        assert!((w - 0.25).abs() < 1e-12, "{w}");
+        // No multiplier of the kind on one side: the midpoint.
+        assert_eq!(
+            crossing_share(&real(&[0.5]), &after, Crossing::MinusOne),
+            0.5
+        );
     }
 }

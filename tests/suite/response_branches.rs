@@ -217,3 +217,45 @@ fn the_search_near_a_doubling_does_not_trace_the_doubled_branch_again() {
         .iter()
         .all(|b| b.origin.source != BranchSource::Isolated));
 }
+
+/// The primary branch alone over `range` with `points` (no doublings, search or sweeps).
+fn primary_alone(range: (f64, f64), points: usize) -> SpeedResponse {
+    let opts = ResponseOptions {
+        range: SpeedRange::new(range.0, range.1).unwrap(),
+        points,
+        sweep_time_s: 0.0,
+        samples_per_period: 256,
+        harmonics: 2,
+        max_period: 1,
+        search_points: 0,
+        shooting: ShootingOptions::default(),
+    };
+    speed_response(&seed_at(820.0), &opts).unwrap()
+}
+
+#[test]
+fn a_sharp_resonance_costs_tens_of_points_not_a_thousand() {
+    // The seed's resonance near 888 rpm: the dynamic factor climbs from 3 to 13.6 within
+    // 10 rpm. Arclength steps capped at twice the parameter's step took 418 points here (and
+    // 1,000 of the 2,029 over 700-950 rpm); 126 now.
+    let coarse = primary_alone((850.0, 900.0), 20);
+    let n = coarse.primary().points.len();
+    assert!(n < 200, "{n} points on the primary branch");
+    let fine = primary_alone((850.0, 900.0), 40);
+    let (a, b) = (coarse.dynamic_factor_peak, fine.dynamic_factor_peak);
+    assert!((a - b).abs() < 1e-3 * b, "peak {a} against {b}");
+}
+
+#[test]
+fn the_unstable_width_does_not_depend_on_the_steps() {
+    // Two torus windows, about 4.6 and 7.1 rpm wide. Counting only segments between two
+    // unstable points lost up to a step at each window's edges.
+    let (a, b) = (
+        primary_alone((820.0, 855.0), 20).unstable_rpm,
+        primary_alone((820.0, 855.0), 40).unstable_rpm,
+    );
+    assert!(
+        b > 10.0 && (a - b).abs() < 0.05 * b,
+        "unstable {a} against {b} rpm"
+    );
+}
