@@ -4,6 +4,7 @@
 use std::time::Instant;
 
 use gearsweep::model::{ContactSystem, ParamKey, Preset, N_STATE};
+use gearsweep::nonlinear::VARIATIONAL;
 use gearsweep::orbit::{flow, shoot, ShootingOptions};
 use gearsweep::simulation::{simulate, SimulationOptions};
 use gearsweep::solver::Method;
@@ -158,7 +159,7 @@ fn backlash(args: &BenchArgs, linear_shot: f64) -> Result<(), CliError> {
     let mut iterations = 0;
     for _ in 0..args.repeats.max(5) {
         let started = Instant::now();
-        let orbit = shoot::<_, N_STATE, { N_STATE * (N_STATE + 1) }>(&sys, &x, &opts)
+        let orbit = shoot::<_, N_STATE, VARIATIONAL>(&sys, &x, &opts)
             .map_err(|e| CliError::Internal(e.to_string()))?;
         times.push(started.elapsed().as_secs_f64());
         iterations = orbit.residuals.len();

@@ -300,9 +300,9 @@ impl PeriodicSystem<N_STATE> for ContactSystem<'_> {
     }
 
     /// Column by column, J x is the homogeneous linear part of the field on the active piece
-    /// (the periodic form's field is affine on each piece): 12 cheap evaluations instead of a
-    /// dense 12 x 12 product.
-    fn jacobian_product(&self, t: f64, _y: &State, x: &StateMatrix) -> StateMatrix {
+    /// (the periodic form's field is affine on each piece): a cheap evaluation per column
+    /// instead of a dense 12 x 12 product.
+    fn jacobian_product(&self, t: f64, _y: &State, columns: &[f64], out: &mut [f64]) {
         let g = &self.gearbox;
         let contact = self.contact.get();
         let [m1, m2] = g.meshes();
@@ -315,15 +315,33 @@ impl PeriodicSystem<N_STATE> for ContactSystem<'_> {
             }
         };
         let ((k1, c1), (k2, c2)) = (engaged(m1, contact[0]), engaged(m2, contact[1]));
-        let mut out = StateMatrix::zeros();
-        for j in 0..N_STATE {
-            let col = State::from_column_slice(x.column(j).as_slice());
-            let (q, v) = col.as_slice().split_at(N_DOF);
+        for (c, o) in columns
+            .chunks_exact(N_STATE)
+            .zip(out.chunks_exact_mut(N_STATE))
+        {
+            let (q, v) = c.split_at(N_DOF);
             let w1 = k1 * m1.deflection(q) + c1 * m1.deflection(v);
             let w2 = k2 * m2.deflection(q) + c2 * m2.deflection(v);
-            out.set_column(j, &g.derivative_from_forces(&col, [w1, w2], (0.0, 0.0)));
+            let col = State::from_column_slice(c);
+            o.copy_from_slice(
+                g.derivative_from_forces(&col, [w1, w2], (0.0, 0.0))
+                    .as_slice(),
+            );
         }
-        out
+    }
+
+    /// The rigid body: turning every inertia by u (the rigid-body mode) changes no
+    /// deflection, so it stays turned, X d = d; spinning them at u turns them by t u more,
+    /// X [0; u] = [t u; u]. No guard's normal sees either (S d = d).
+    fn known_sensitivities(&self, duration: f64) -> Vec<(State, State)> {
+        let u = self.gearbox.rigid_body_mode();
+        let mut turn = State::zeros();
+        turn.fixed_rows_mut::<N_DOF>(0).copy_from(&u);
+        let mut spin = State::zeros();
+        spin.fixed_rows_mut::<N_DOF>(N_DOF).copy_from(&u);
+        let mut spun = spin;
+        spun.fixed_rows_mut::<N_DOF>(0).copy_from(&(u * duration));
+        vec![(turn, turn), (spin, spun)]
     }
 
     /// The rigid-body rotation and spin: a Jordan pair at 1.

@@ -7,6 +7,7 @@
 //! Each new branch is continued both ways across the range.
 
 use nalgebra::DMatrix;
+use rayon::prelude::*;
 use serde::Serialize;
 
 use super::attractors::{attractors, AttractorOptions};
@@ -105,7 +106,7 @@ pub(super) fn other_branches(
     traced: &mut Vec<Traced>,
     copts: &ContinuationOptions,
     max_period: usize,
-    search_speeds: &[f64],
+    searched_orbits: &[Searched],
     stats: &mut SolverStats,
 ) {
     let mut next = 0;
@@ -123,16 +124,17 @@ pub(super) fn other_branches(
                 add(base, traced, origin, times, &orbit, copts, stats);
             }
             next += 1;
-        } else if searched < search_speeds.len() {
-            let rpm = search_speeds[searched];
+        } else if searched < searched_orbits.len() {
+            let Searched { rpm, orbits, .. } = &searched_orbits[searched];
+            let rpm = *rpm;
             searched += 1;
-            for (orbit, times) in search(base, rpm, copts, max_period, stats) {
+            for (orbit, times) in orbits {
                 let origin = BranchOrigin {
                     source: BranchSource::Isolated,
                     parent: None,
                     speed_rpm: rpm,
                 };
-                add(base, traced, origin, times, &orbit, copts, stats);
+                add(base, traced, origin, *times, orbit, copts, stats);
             }
         } else {
             break;
@@ -242,23 +244,33 @@ fn doubled_starts(
         return Vec::new();
     }
     let points = &parent.branch.points;
-    let doublings = parent
+    let doublings: Vec<_> = parent
         .branch
         .bifurcations
         .iter()
-        .filter(|b| b.kind == BifurcationKind::PeriodDoubling);
+        .filter(|b| b.kind == BifurcationKind::PeriodDoubling)
+        .collect();
+    // Each doubling's shots are independent of the others': in parallel.
+    let shots: Vec<_> = doublings
+        .par_iter()
+        .map(|b| {
+            let mut work = SolverStats::default();
+            // The points on either side: the doubled orbit exists on one of them.
+            let sides = [b.point, b.point.saturating_sub(1)];
+            let shot = sides.iter().filter_map(|&i| points.get(i)).find_map(|p| {
+                let g = at_speed(base, p.parameter).ok()?;
+                let sys = Repeated {
+                    inner: ContactSystem::owned(g),
+                    times,
+                };
+                doubled_orbit(&sys, &p.x0, copts, &mut work).map(|o| (o, p.parameter))
+            });
+            (shot, work)
+        })
+        .collect();
     let mut found = Vec::new();
-    for b in doublings {
-        // The points on either side: the doubled orbit exists on one of them.
-        let sides = [b.point, b.point.saturating_sub(1)];
-        let shot = sides.iter().filter_map(|&i| points.get(i)).find_map(|p| {
-            let g = at_speed(base, p.parameter).ok()?;
-            let sys = Repeated {
-                inner: ContactSystem::owned(g),
-                times,
-            };
-            doubled_orbit(&sys, &p.x0, copts, stats).map(|o| (o, p.parameter))
-        });
+    for (shot, work) in shots {
+        *stats += work;
         found.extend(shot);
     }
     found
@@ -314,41 +326,59 @@ fn flip_vector(phi: &nalgebra::SMatrix<f64, N_STATE, N_STATE>, scale: &State) ->
     Some(State::from_fn(|i, _| row[i]))
 }
 
+/// The stable periodic orbits the attractor search found at one speed.
+pub(super) struct Searched {
+    pub(super) rpm: f64,
+    /// Each orbit with its period, in periods of the field.
+    pub(super) orbits: Vec<(Orbit<N_STATE>, usize)>,
+    pub(super) stats: SolverStats,
+}
+
+/// The attractor search at every one of `speeds`, in parallel on the current rayon pool
+/// (they are independent of each other and of the branches).
+pub(super) fn search_all(
+    base: &GearboxParams,
+    speeds: &[f64],
+    copts: &ContinuationOptions,
+    max_period: usize,
+) -> Vec<Searched> {
+    speeds
+        .par_iter()
+        .map(|&rpm| search(base, rpm, copts, max_period))
+        .collect()
+}
+
 /// The stable periodic orbits the attractor search finds at `rpm`, with their periods.
 fn search(
     base: &GearboxParams,
     rpm: f64,
     copts: &ContinuationOptions,
     max_period: usize,
-    stats: &mut SolverStats,
-) -> Vec<(Orbit<N_STATE>, usize)> {
-    let Ok(g) = at_speed(base, rpm) else {
-        return Vec::new();
-    };
+) -> Searched {
+    let mut stats = SolverStats::default();
+    let mut orbits = Vec::new();
     let opts = AttractorOptions {
         max_period,
         shooting: copts.shooting,
         ..AttractorOptions::default()
     };
-    let Ok(found) = attractors(&g, Signal::Speed(Dof::Load), &opts) else {
-        return Vec::new();
-    };
-    found
-        .stable_orbits()
-        .map(|o| {
-            stats.rhs_evals += o.steady.rhs_evals;
-            let orbit = Orbit {
-                x0: State::from_column_slice(&o.steady.initial_state),
-                period: o.steady.period_s,
-                monodromy: Default::default(),
-                multipliers: o.multipliers.clone(),
-                residuals: o.residuals.clone(),
-                events_per_period: o.events_per_period,
-                stats: SolverStats::default(),
-            };
-            (orbit, o.period_multiple)
-        })
-        .collect()
+    let found = at_speed(base, rpm)
+        .ok()
+        .and_then(|g| attractors(&g, Signal::Speed(Dof::Load), &opts).ok());
+    for o in found.iter().flat_map(|f| f.stable_orbits()) {
+        stats.rhs_evals += o.steady.rhs_evals;
+        let orbit = Orbit {
+            x0: State::from_column_slice(&o.steady.initial_state),
+            period: o.steady.period_s,
+            monodromy: Default::default(),
+            multipliers: o.multipliers.clone(),
+            residuals: o.residuals.clone(),
+            events_per_period: o.events_per_period,
+            stats: SolverStats::default(),
+        };
+        orbits.push((orbit, o.period_multiple));
+    }
+    Searched { rpm, orbits, stats }
 }
 
 /// Whether the period-`times` orbit through `x0` at `rpm` lies on a traced branch of its

@@ -15,6 +15,7 @@ pub use attractors::{
 pub use branches::{BranchOrigin, BranchSource, MAX_BRANCHES};
 pub use orbits::{
     contact_orbits, sample_orbit, ContactOrbit, OrbitStart, PeriodicOrbits, StartAttempt,
+    VARIATIONAL,
 };
 pub use ramp::{speed_sweep, SpeedSweep, SweepDirection, SweepPoint};
 pub use response::{

@@ -13,8 +13,10 @@ use crate::orbit::{flow, shoot, Multipliers, PeriodicSystem, ShootingOptions, Sh
 use crate::simulation::{ForceExtremes, Signal, SignalProbe};
 use crate::solver::{integrate_switched_observing_steps, Dop853, SampleGrid, StepperOptions};
 
-/// Packed size of the state and its sensitivity matrix, 12 (12 + 1).
-pub(super) const VARIATIONAL: usize = N_STATE * (N_STATE + 1);
+/// Packed size of the state and its sensitivity matrix, 12 (10 + 1): the rigid-body
+/// rotation's and spin's columns are known (`ContactSystem::known_sensitivities`), 10 are
+/// integrated.
+pub const VARIATIONAL: usize = N_STATE * (N_STATE - 1);
 /// Two orbits are one when their starts differ by less than this scaled RMS.
 const SAME_ORBIT: f64 = 1e-4;
 

@@ -10,7 +10,7 @@
 use crate::util::shown::Shown;
 use serde::Serialize;
 
-use super::branches::{at_speed, other_branches, BranchOrigin, BranchSource, Traced};
+use super::branches::{at_speed, other_branches, search_all, BranchOrigin, BranchSource, Traced};
 use super::orbits::{contact_orbits, sample_orbit, VARIATIONAL};
 use super::ramp::{speed_sweep, SpeedSweep, SweepDirection};
 use crate::campbell::{campbell, Crossing, SpeedRange};
@@ -168,7 +168,22 @@ pub fn speed_response(
         shooting: opts.shooting,
         ..ContinuationOptions::default()
     };
-    let primary = continue_orbit::<_, _, N_STATE, VARIATIONAL>(&family, &start, lo, &copts);
+    let search_speeds_rpm = if gearbox.has_backlash() {
+        search_speeds(opts)
+    } else {
+        Vec::new()
+    };
+    // The primary branch on one thread; the attractor searches and the sweeps, which need
+    // no branch, beside it.
+    let (primary, (searched, (run_up, run_down))) = rayon::join(
+        || continue_orbit::<_, _, N_STATE, VARIATIONAL>(&family, &start, lo, &copts),
+        || {
+            rayon::join(
+                || search_all(&base, &search_speeds_rpm, &copts, opts.max_period),
+                || sweeps(&base, opts),
+            )
+        },
+    );
     let mut stats = primary.stats;
     let mut traced = vec![Traced {
         origin: BranchOrigin {
@@ -181,15 +196,16 @@ pub fn speed_response(
     }];
     // Without backlash the orbit is unique and a period doubling is a parametric
     // instability (no doubled orbit): there is nothing else to trace.
-    let mut search_speeds_rpm = Vec::new();
     if gearbox.has_backlash() {
-        search_speeds_rpm = search_speeds(opts);
+        for s in &searched {
+            stats += s.stats;
+        }
         other_branches(
             &base,
             &mut traced,
             &copts,
             opts.max_period,
-            &search_speeds_rpm,
+            &searched,
             &mut stats,
         );
     }
@@ -199,15 +215,8 @@ pub fn speed_response(
         .map(|(id, t)| sample_branch(&base, id, t, opts, &mut stats))
         .collect::<Result<Vec<_>, _>>()?;
     let (dynamic_factor_peak, speed_at_peak_rpm, branch_at_peak) = peak(&branches);
-    let (run_up, run_down) = if opts.sweep_time_s > 0.0 {
-        let sweep = |d| follow(sweep(&base, opts, d), &branches);
-        (
-            Some(sweep(SweepDirection::Up)),
-            Some(sweep(SweepDirection::Down)),
-        )
-    } else {
-        (None, None)
-    };
+    let run_up = run_up.map(|s| follow(s, &branches));
+    let run_down = run_down.map(|s| follow(s, &branches));
     let sweep_hysteresis_rpm = match (&run_up, &run_down) {
         (Some(u), Some(d)) if u.jump_size != 0.0 && d.jump_size != 0.0 => {
             Some((u.jump_rpm - d.jump_rpm).abs())
@@ -395,6 +404,21 @@ fn unstable_length(points: &[ResponsePoint]) -> f64 {
             }
         })
         .sum()
+}
+
+/// The run-up and the run-down, side by side (none when the sweep time is 0).
+fn sweeps(
+    base: &GearboxParams,
+    opts: &ResponseOptions,
+) -> (Option<SpeedSweep>, Option<SpeedSweep>) {
+    if opts.sweep_time_s <= 0.0 {
+        return (None, None);
+    }
+    let (up, down) = rayon::join(
+        || sweep(base, opts, SweepDirection::Up),
+        || sweep(base, opts, SweepDirection::Down),
+    );
+    (Some(up), Some(down))
 }
 
 /// A run-up or run-down over the range, after a quarter of its time at the start speed.

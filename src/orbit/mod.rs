@@ -12,7 +12,7 @@ mod repeated;
 mod shooting;
 mod variational;
 
-use nalgebra::{SMatrix, SVector};
+use nalgebra::SVector;
 
 use crate::solver::Switched;
 
@@ -50,14 +50,21 @@ pub trait PeriodicSystem<const N: usize>: Switched<N> {
     }
     /// Typical size of each state component in its unit: the scale of convergence tests.
     fn scale(&self) -> SVector<f64, N>;
-    /// J(t, y) X, the variational equations' right-hand side; a system with a sparse or
-    /// structured Jacobian overrides it (the product is most of a variational step's work).
-    fn jacobian_product(
-        &self,
-        t: f64,
-        y: &SVector<f64, N>,
-        x: &SMatrix<f64, N, N>,
-    ) -> SMatrix<f64, N, N> {
-        self.jacobian(t, y) * x
+    /// J(t, y) X for the columns of X stacked in `columns` (N each), written to `out`: the
+    /// variational equations' right-hand side. A system with a sparse or structured
+    /// Jacobian overrides it (the product is most of a variational step's work).
+    fn jacobian_product(&self, t: f64, y: &SVector<f64, N>, columns: &[f64], out: &mut [f64]) {
+        let j = self.jacobian(t, y);
+        for (c, o) in columns.chunks_exact(N).zip(out.chunks_exact_mut(N)) {
+            o.copy_from_slice((j * SVector::<f64, N>::from_column_slice(c)).as_slice());
+        }
+    }
+    /// Directions d of x0 whose sensitivity X(duration) d is known without integrating, as
+    /// (d, X(duration) d), with d invariant under every switch's saltation (for the gearbox:
+    /// the rigid-body rotation and spin). The variational equations then carry fewer
+    /// columns. None by default.
+    fn known_sensitivities(&self, duration: f64) -> Vec<(SVector<f64, N>, SVector<f64, N>)> {
+        let _ = duration;
+        Vec::new()
     }
 }

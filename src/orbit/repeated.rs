@@ -140,6 +140,10 @@ impl<S: Switched<N>, const N: usize> Switched<N> for Repeated<S> {
     fn switch(&self, index: usize, rising: bool, t: f64, y: &mut SVector<f64, N>) {
         self.inner.switch(index, rising, t, y)
     }
+
+    fn guard_components(&self) -> usize {
+        self.inner.guard_components()
+    }
 }
 
 impl<S: PeriodicSystem<N>, const N: usize> PeriodicSystem<N> for Repeated<S> {
@@ -167,12 +171,11 @@ impl<S: PeriodicSystem<N>, const N: usize> PeriodicSystem<N> for Repeated<S> {
         self.inner.scale()
     }
 
-    fn jacobian_product(
-        &self,
-        t: f64,
-        y: &SVector<f64, N>,
-        x: &SMatrix<f64, N, N>,
-    ) -> SMatrix<f64, N, N> {
-        self.inner.jacobian_product(t, y, x)
+    fn jacobian_product(&self, t: f64, y: &SVector<f64, N>, columns: &[f64], out: &mut [f64]) {
+        self.inner.jacobian_product(t, y, columns, out)
+    }
+
+    fn known_sensitivities(&self, duration: f64) -> Vec<(SVector<f64, N>, SVector<f64, N>)> {
+        self.inner.known_sensitivities(duration)
     }
 }

@@ -154,15 +154,16 @@ pub fn flow<S: PeriodicSystem<N>, const N: usize>(
     Ok((*st.y(), out.stats))
 }
 
-/// x(T) and the monodromy matrix from x0 (M = N (N + 1)).
+/// x(T) and the monodromy matrix from x0 (M = N (C + 1) for C columns carried, the rest
+/// known to the system: see [`Variational`]).
 pub fn flow_with_monodromy<S: PeriodicSystem<N>, const N: usize, const M: usize>(
     sys: &S,
     x0: &SVector<f64, N>,
     opts: &ShootingOptions,
 ) -> Result<(SVector<f64, N>, SMatrix<f64, N, N>, SolverStats), String> {
     sys.enter(0.0, x0);
-    let var = Variational::<S, N, M>::new(sys);
-    let y0 = Variational::<S, N, M>::pack(x0, &SMatrix::identity());
+    let var = Variational::<S, N, M>::new(sys, sys.period());
+    let y0 = var.start(x0);
     let stepper = StepperOptions {
         error_components: N,
         ..opts.stepper()
@@ -179,7 +180,7 @@ pub fn flow_with_monodromy<S: PeriodicSystem<N>, const N: usize, const M: usize>
     if !out.termination.is_completed() {
         return Err(format!("{:?}", out.termination));
     }
-    let (x, phi) = Variational::<S, N, M>::unpack(st.y());
+    let (x, phi) = var.unpack(st.y());
     Ok((x, phi, out.stats))
 }
 

@@ -46,3 +46,26 @@ pub(super) fn combine<const N: usize>(k: &[SVector<f64, N>], w: &[f64], h: f64) 
     }
     SVector::from(acc)
 }
+
+/// [`combine`] for the first `n` components only, the rest 0 (all of them when n >= N).
+#[inline(always)]
+pub(super) fn combine_leading<const N: usize>(
+    k: &[SVector<f64, N>],
+    w: &[f64],
+    h: f64,
+    n: usize,
+) -> SVector<f64, N> {
+    if n >= N {
+        return combine(k, w, h);
+    }
+    let mut acc = SVector::<f64, N>::zeros();
+    for (kj, &wj) in k.iter().zip(w) {
+        if wj != 0.0 {
+            let c = h * wj;
+            for (a, x) in acc.as_mut_slice()[..n].iter_mut().zip(&kj.as_slice()[..n]) {
+                *a += c * x;
+            }
+        }
+    }
+    acc
+}

@@ -36,6 +36,11 @@ pub trait Switched<const N: usize>: OdeSystem<N> {
     /// apply the switch's jump to `y` (none for the state itself; a variational system
     /// applies its saltation matrix here).
     fn switch(&self, index: usize, rising: bool, t: f64, y: &mut SVector<f64, N>);
+    /// How many leading components of y the guards read (all by default); the root finder
+    /// interpolates only those.
+    fn guard_components(&self) -> usize {
+        N
+    }
 }
 
 /// A located switch.
@@ -67,7 +72,7 @@ fn first_crossing<const N: usize, S: Switched<N>, D: DenseOutput<N>>(
             if t == t1 {
                 g1
             } else {
-                sys.guard(guard, t, &dense.eval(t))
+                sys.guard(guard, t, &dense.eval_leading(t, sys.guard_components()))
             }
         };
         // The earliest root lies before any root already found; a guard whose sign at the

@@ -48,6 +48,12 @@ pub trait OdeSystem<const N: usize> {
 pub trait DenseOutput<const N: usize> {
     /// The solution at `t`, which should lie in the step's interval.
     fn eval(&self, t: f64) -> SVector<f64, N>;
+    /// Its first `n` components, the rest unspecified: what a guard reads of a long state
+    /// (the variational equations' x of [x; X]) costs no more than the guard's part.
+    fn eval_leading(&self, t: f64, n: usize) -> SVector<f64, N> {
+        let _ = n;
+        self.eval(t)
+    }
 }
 
 /// One adaptive method: advances by accepted steps and interpolates within the last one.

@@ -2,7 +2,7 @@
 
 use nalgebra::SVector;
 
-use super::control::{accepted_factor, combine, rejected_factor};
+use super::control::{accepted_factor, combine, combine_leading, rejected_factor};
 use super::norm::{scaled_rms, select_initial_step};
 use super::tableau::{RkTableau, DORMAND_PRINCE_54};
 use super::{min_step, DenseOutput, OdeSystem, SolverStats, StepError, Stepper, StepperOptions};
@@ -15,9 +15,6 @@ const DENSE_TERMS: usize = 4;
 /// (the convergence tests do). On entry `k[0]` must hold f(t, y); on return `k` holds every
 /// stage derivative, the last being f(t + h, y_new). Returns (y_new, error estimate), the
 /// estimate being h sum e_i K_i, the difference to the embedded 4th-order solution.
-///
-/// The stages are spelled out with constant indices so that, with the tableau a constant,
-/// every stage sum has a fixed length and fixed weights, unrolled with its zeros dropped.
 #[inline(always)]
 pub fn rk_step<const N: usize, S: OdeSystem<N>>(
     sys: &S,
@@ -27,6 +24,23 @@ pub fn rk_step<const N: usize, S: OdeSystem<N>>(
     h: f64,
     k: &mut [SVector<f64, N>; K_ROWS],
 ) -> (SVector<f64, N>, SVector<f64, N>) {
+    let y_new = rk_solution(sys, tableau, t, y, h, k);
+    (y_new, combine(&k[..], &tableau.e, h))
+}
+
+/// The stages and the 5th-order solution of [`rk_step`], without the error estimate.
+///
+/// The stages are spelled out with constant indices so that, with the tableau a constant,
+/// every stage sum has a fixed length and fixed weights, unrolled with its zeros dropped.
+#[inline(always)]
+pub fn rk_solution<const N: usize, S: OdeSystem<N>>(
+    sys: &S,
+    tableau: &RkTableau<STAGES, K_ROWS, DENSE_TERMS>,
+    t: f64,
+    y: &SVector<f64, N>,
+    h: f64,
+    k: &mut [SVector<f64, N>; K_ROWS],
+) -> SVector<f64, N> {
     stage::<N, S, 1>(sys, tableau, t, y, h, k);
     stage::<N, S, 2>(sys, tableau, t, y, h, k);
     stage::<N, S, 3>(sys, tableau, t, y, h, k);
@@ -34,7 +48,7 @@ pub fn rk_step<const N: usize, S: OdeSystem<N>>(
     stage::<N, S, 5>(sys, tableau, t, y, h, k);
     let y_new = y + combine(&k[..STAGES], &tableau.b, h);
     k[STAGES] = sys.rhs(t + h, &y_new);
-    (y_new, combine(&k[..], &tableau.e, h))
+    y_new
 }
 
 /// Stage `I` of a step: k[I] = f(t + c_I h, y + h sum_{j<I} a_Ij k_j).
@@ -85,6 +99,26 @@ impl<const N: usize> DenseOutput<N> for Rk45Interpolant<N> {
             }
         }
         self.y_old + SVector::from(acc) * self.h
+    }
+
+    #[inline]
+    fn eval_leading(&self, t: f64, n: usize) -> SVector<f64, N> {
+        if n >= N {
+            return self.eval(t);
+        }
+        let x = (t - self.t_old) / self.h;
+        let mut out = SVector::<f64, N>::zeros();
+        let head = &mut out.as_mut_slice()[..n];
+        head.copy_from_slice(&self.y_old.as_slice()[..n]);
+        for (kr, p) in self.k.iter().zip(DORMAND_PRINCE_54.p.iter()) {
+            let w = self.h * x * (p[0] + x * (p[1] + x * (p[2] + x * p[3])));
+            if w != 0.0 {
+                for (a, v) in head.iter_mut().zip(&kr.as_slice()[..n]) {
+                    *a += w * v;
+                }
+            }
+        }
+        out
     }
 }
 
@@ -187,7 +221,10 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Rk45<'_, S, N> {
             h_abs = h.abs();
             let k = &mut self.buffers[spare].k;
             k[0] = self.f;
-            let (y_new, error) = rk_step(self.sys, &Self::TABLEAU, t, &self.y, h, k);
+            let y_new = rk_solution(self.sys, &Self::TABLEAU, t, &self.y, h, k);
+            // Only the components the norm reads (the variational equations' sensitivities
+            // are carried, not controlled: nine tenths of their error sums would be wasted).
+            let error = combine_leading(&k[..], &Self::TABLEAU.e, h, self.opts.error_components);
             self.stats.rhs_evals += STAGES as u64;
             let (rtol, atol) = (self.opts.rtol, self.opts.atol);
             let error_norm = scaled_rms(

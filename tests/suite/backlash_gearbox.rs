@@ -231,3 +231,35 @@ fn the_speed_response_without_backlash_is_the_linear_frequency_response() {
         assert!((p.load_speed_rms - rms).abs() < 1e-4 * rms);
     }
 }
+
+#[test]
+fn the_known_rigid_body_columns_are_the_integrated_ones() {
+    // The monodromy matrix with every column integrated against the one carrying 10 and
+    // taking the rigid-body rotation and spin as known (X d = d, X [0; u] = [T u; u]): a wrong
+    // image, or a complement that is no basis, shows in every column.
+    use gearsweep::model::{ContactSystem, N_STATE};
+    use gearsweep::orbit::{flow, flow_with_monodromy, PeriodicSystem};
+    let g = seed_with(&[(ParamKey::MeshBacklashBoth, 50e-6)])
+        .validate()
+        .unwrap();
+    let sys = ContactSystem::new(&g, 0.0, &g.initial_state());
+    let opts = ShootingOptions::default().for_monodromy();
+    let mut x = shifted(&g, 0.3, 2.0);
+    for _ in 0..5 {
+        x = flow(&sys, &x, &opts).unwrap().0;
+    }
+    let (_, full, s) =
+        flow_with_monodromy::<_, N_STATE, { N_STATE * (N_STATE + 1) }>(&sys, &x, &opts).unwrap();
+    let (_, carried, _) =
+        flow_with_monodromy::<_, N_STATE, { N_STATE * (N_STATE - 1) }>(&sys, &x, &opts).unwrap();
+    assert!(s.events >= 4, "the teeth separate ({} switches)", s.events);
+    let error = (full - carried).norm() / full.norm();
+    assert!(error < 1e-6, "relative difference {error:e}");
+    // Column by column in the rigid-body directions, which are small in the matrix's norm.
+    for (d, image) in sys.known_sensitivities(sys.period()) {
+        for phi in [&full, &carried] {
+            let e = (phi * d - image).norm() / image.norm();
+            assert!(e < 1e-6, "{e:e} on {d:?}");
+        }
+    }
+}

@@ -259,3 +259,22 @@ fn the_unstable_width_does_not_depend_on_the_steps() {
         "unstable {a} against {b} rpm"
     );
 }
+
+#[test]
+fn the_response_is_the_same_on_one_thread_and_on_two() {
+    // The searches, the sweeps and the doublings' shots run beside the primary branch: their
+    // order of completion must not reach the result.
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| response((985.0, 1000.0), 2, 0.5))
+    };
+    let (one, two) = (on(1), on(2));
+    assert!(one.branches.len() >= 2, "{} branches", one.branches.len());
+    assert_eq!(
+        serde_json::to_string(&one).unwrap(),
+        serde_json::to_string(&two).unwrap()
+    );
+}
