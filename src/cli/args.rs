@@ -106,7 +106,8 @@ pub struct ResponseArgs {
     #[arg(long, default_value_t = gearsweep::command::response::DEFAULT_MAX_PERIOD, value_name = "N")]
     pub max_period: usize,
     /// Speeds, evenly spaced in the range, where the attractor search looks for orbits on no
-    /// traced branch (isolated branches), each then continued (about a second each; 0: none).
+    /// traced branch (isolated branches), each then continued (about a second of one core
+    /// each, run beside the primary branch; 0: none).
     #[arg(long, default_value_t = gearsweep::command::response::DEFAULT_SEARCH_POINTS, value_name = "N")]
     pub search_points: usize,
     /// Print one JSON object instead of the text summary.

@@ -18,8 +18,8 @@ use crate::floquet::FloquetError;
 use crate::modal::{self, ModalError};
 use crate::model::{ContactSystem, Dof, Gearbox, GearboxParams, ParamError, State, N_STATE};
 use crate::orbit::{
-    continue_orbit, Bifurcation, BifurcationKind, BranchEnd, ContinuationOptions, Orbit,
-    ShootingOptions,
+    continue_orbit, scaled_rms, shoot, Bifurcation, BifurcationKind, BranchEnd,
+    ContinuationOptions, Multipliers, Orbit, PeriodicSystem, Repeated, ShootingOptions,
 };
 use crate::simulation::Signal;
 use crate::solver::SolverStats;
@@ -295,30 +295,132 @@ fn sample_branch(
     let mut points = Vec::with_capacity(t.branch.points.len());
     for p in &t.branch.points {
         let g = at_speed(base, p.parameter).expect("speeds inside the validated range");
-        let period = times as f64 * g.mesh_period();
-        let signal = Signal::Speed(Dof::Load);
-        let samples = times * opts.samples_per_period;
-        let (steady, contact) =
-            sample_orbit(&g, &p.x0, period, samples, signal).map_err(ResponseError::Sample)?;
-        stats.rhs_evals += steady.rhs_evals;
-        points.push(ResponsePoint {
-            speed_rpm: p.parameter,
-            dynamic_factor: steady.dynamic_factor,
-            load_speed_rms: steady.signal_rms,
-            contact_loss: contact.apart_fraction,
-            back_contact: contact.back_fraction,
-            stable: p.multipliers.stable,
-            max_modulus: p.multipliers.max_modulus,
-        });
+        points.push(response_point(
+            &g,
+            &p.x0,
+            times,
+            &p.multipliers,
+            opts,
+            stats,
+        )?);
     }
-    Ok(ResponseBranch {
+    let mut branch = ResponseBranch {
         id,
         origin: t.origin,
         period_multiple: times,
         points,
         bifurcations: t.branch.bifurcations.clone(),
         end: t.branch.end.clone(),
+    };
+    refine_peak(base, t, &mut branch, opts, stats)?;
+    Ok(branch)
+}
+
+/// The metrics of the period-`times` orbit through `x0` of `g`, sampled over its period.
+fn response_point(
+    g: &Gearbox,
+    x0: &State,
+    times: usize,
+    multipliers: &Multipliers,
+    opts: &ResponseOptions,
+    stats: &mut SolverStats,
+) -> Result<ResponsePoint, ResponseError> {
+    let period = times as f64 * g.mesh_period();
+    let signal = Signal::Speed(Dof::Load);
+    let samples = times * opts.samples_per_period;
+    let (steady, contact) =
+        sample_orbit(g, x0, period, samples, signal).map_err(ResponseError::Sample)?;
+    stats.rhs_evals += steady.rhs_evals;
+    Ok(ResponsePoint {
+        speed_rpm: g.params().speed_rpm,
+        dynamic_factor: steady.dynamic_factor,
+        load_speed_rms: steady.signal_rms,
+        contact_loss: contact.apart_fraction,
+        back_contact: contact.back_fraction,
+        stable: multipliers.stable,
+        max_modulus: multipliers.max_modulus,
     })
+}
+
+/// The speed of the vertex of the parabola through three (speed, value) points, when it is a
+/// maximum strictly between the outer two and the speeds run one way.
+fn parabola_peak([(s0, f0), (s1, f1), (s2, f2)]: [(f64, f64); 3]) -> Option<f64> {
+    if (s1 - s0) * (s2 - s1) <= 0.0 {
+        return None;
+    }
+    let denominator = (s0 - s1) * (s0 - s2) * (s1 - s2);
+    let a = (s2 * (f1 - f0) + s1 * (f0 - f2) + s0 * (f2 - f1)) / denominator;
+    let b = (s2 * s2 * (f0 - f1) + s1 * s1 * (f2 - f0) + s0 * s0 * (f1 - f2)) / denominator;
+    let vertex = -b / (2.0 * a);
+    (a < 0.0 && vertex > s0.min(s2) && vertex < s0.max(s2) && vertex != s1).then_some(vertex)
+}
+
+/// Adds to the branch the orbit at its peak: where the largest stable dynamic factor is at
+/// an inner point between two stable ones, the orbit at the vertex of the parabola through
+/// the three (speed, dynamic factor) is shot with the speed held, from the peak point's
+/// state. It joins the branch when it is stable, near the branch (within the neighbours'
+/// distance in state) and higher: the peak then does not depend on where the continuation's
+/// steps fell (long ones on a sharp resonance read it up to 0.1 % low).
+fn refine_peak(
+    base: &GearboxParams,
+    t: &Traced,
+    branch: &mut ResponseBranch,
+    opts: &ResponseOptions,
+    stats: &mut SolverStats,
+) -> Result<(), ResponseError> {
+    let pts = &branch.points;
+    let Some(i) = (0..pts.len())
+        .filter(|&i| pts[i].stable)
+        .max_by(|&a, &b| worst(&pts[a]).total_cmp(&worst(&pts[b])))
+    else {
+        return Ok(());
+    };
+    if i == 0 || i + 1 >= pts.len() || !pts[i - 1].stable || !pts[i + 1].stable {
+        return Ok(());
+    }
+    let around = [i - 1, i, i + 1].map(|k| (pts[k].speed_rpm, worst(&pts[k])));
+    let Some(rpm) = parabola_peak(around) else {
+        return Ok(());
+    };
+    let Ok(g) = at_speed(base, rpm) else {
+        return Ok(());
+    };
+    let traced = &t.branch.points;
+    let times = t.period_multiple;
+    let sys = Repeated {
+        inner: ContactSystem::owned(g.clone()),
+        times,
+    };
+    let orbit = match shoot::<_, N_STATE, VARIATIONAL>(&sys, &traced[i].x0, &opts.shooting) {
+        Ok(o) => o,
+        Err(e) => {
+            *stats += e.stats;
+            return Ok(());
+        }
+    };
+    *stats += orbit.stats;
+    let scale = sys.scale();
+    let reach = scaled_rms(&(traced[i + 1].x0 - traced[i - 1].x0), &scale);
+    if !orbit.multipliers.stable || scaled_rms(&(orbit.x0 - traced[i].x0), &scale) > reach {
+        return Ok(());
+    }
+    let point = response_point(&g, &orbit.x0, times, &orbit.multipliers, opts, stats)?;
+    if worst(&point) <= worst(&branch.points[i]) {
+        return Ok(());
+    }
+    let (s0, s1) = (around[0].0, around[1].0);
+    let at = if (rpm - s0) * (s1 - rpm) > 0.0 {
+        i
+    } else {
+        i + 1
+    };
+    branch.points.insert(at, point);
+    for b in &mut branch.bifurcations {
+        if b.point >= at {
+            b.point += 1;
+        }
+    }
+    Ok(())
 }
 
 /// The larger of a point's two dynamic factors.
@@ -438,4 +540,26 @@ fn sweep(base: &GearboxParams, opts: &ResponseOptions, direction: SweepDirection
         opts.points,
         direction,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parabola_peak;
+
+    #[test]
+    fn the_parabola_peak_is_its_vertex_between_the_outer_points() {
+        // f = 5 - (s - 2.5)^2 through s = 1, 2, 4: vertex at 2.5.
+        let f = |s: f64| 5.0 - (s - 2.5) * (s - 2.5);
+        let v = parabola_peak([(1.0, f(1.0)), (2.0, f(2.0)), (4.0, f(4.0))]).unwrap();
+        assert!((v - 2.5).abs() < 1e-12, "{v}");
+        // A minimum, and speeds that turn back (a fold), have none.
+        assert_eq!(
+            parabola_peak([(1.0, -f(1.0)), (2.0, -f(2.0)), (4.0, -f(4.0))]),
+            None
+        );
+        assert_eq!(
+            parabola_peak([(1.0, f(1.0)), (4.0, f(4.0)), (2.0, f(2.0))]),
+            None
+        );
+    }
 }

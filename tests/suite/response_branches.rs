@@ -243,7 +243,7 @@ fn a_sharp_resonance_costs_tens_of_points_not_a_thousand() {
     assert!(n < 200, "{n} points on the primary branch");
     let fine = primary_alone((850.0, 900.0), 40);
     let (a, b) = (coarse.dynamic_factor_peak, fine.dynamic_factor_peak);
-    assert!((a - b).abs() < 1e-3 * b, "peak {a} against {b}");
+    assert!((a - b).abs() < 2e-5 * b, "peak {a} against {b}");
 }
 
 #[test]
