@@ -234,7 +234,7 @@ fn primary_alone(range: (f64, f64), points: usize) -> SpeedResponse {
 }
 
 #[test]
-fn a_sharp_resonance_costs_tens_of_points_not_a_thousand() {
+fn a_sharp_resonance_costs_a_third_of_the_points_it_did() {
     // The seed's resonance near 888 rpm: the dynamic factor climbs from 3 to 13.6 within
     // 10 rpm. Arclength steps capped at twice the parameter's step took 418 points here (and
     // 1,000 of the 2,029 over 700-950 rpm); 126 now.
