@@ -299,6 +299,18 @@ impl PeriodicSystem<N_STATE> for ContactSystem<'_> {
         vec![angle, momentum]
     }
 
+    /// x less its rigid-body turn: x - (c . x / c . d) d for the turn d = [u; 0] and the angle
+    /// gauge c = [M u; 0], so that c . x = 0 after.
+    fn canonical(&self, x: &State) -> State {
+        let u = self.gearbox.rigid_body_mode();
+        let mu = self.gearbox.mass_matrix() * u;
+        let q = x.fixed_rows::<N_DOF>(0);
+        let offset = mu.dot(&q) / mu.dot(&u);
+        let mut y = *x;
+        y.fixed_rows_mut::<N_DOF>(0).axpy(-offset, &u, 1.0);
+        y
+    }
+
     /// Column by column, J x is the homogeneous linear part of the field on the active piece
     /// (the periodic form's field is affine on each piece): a cheap evaluation per column
     /// instead of a dense 12 x 12 product.

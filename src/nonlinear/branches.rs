@@ -98,47 +98,57 @@ fn family(
     }
 }
 
-/// Every branch after the primary: the period doublings of each branch in turn (up to
-/// `max_period`), then the search's orbits at `search_speeds` on no branch, each continued
-/// with `copts`. Returns them after `traced` (which holds the primary) and their cost.
-pub(super) fn other_branches(
+/// The period doublings of `traced[*next..]`, each born branch continued with `copts`
+/// and its own doublings followed in turn (up to `max_period` and [`MAX_BRANCHES`]);
+/// `*next` counts the branches whose doublings are done. Their cost goes to `stats`.
+pub(super) fn doubled_branches(
     base: &GearboxParams,
     traced: &mut Vec<Traced>,
+    next: &mut usize,
     copts: &ContinuationOptions,
     max_period: usize,
-    searched_orbits: &[Searched],
     stats: &mut SolverStats,
 ) {
-    let mut next = 0;
-    let mut searched = 0;
-    while traced.len() < MAX_BRANCHES {
-        if next < traced.len() {
-            let starts = doubled_starts(base, &traced[next], copts, max_period, stats);
-            for (orbit, rpm) in starts {
-                let origin = BranchOrigin {
-                    source: BranchSource::PeriodDoubling,
-                    parent: Some(next),
-                    speed_rpm: rpm,
-                };
-                let times = 2 * traced[next].period_multiple;
-                add(base, traced, origin, times, &orbit, copts, stats);
-            }
-            next += 1;
-        } else if searched < searched_orbits.len() {
-            let Searched { rpm, orbits, .. } = &searched_orbits[searched];
-            let rpm = *rpm;
-            searched += 1;
-            for (orbit, times) in orbits {
-                let origin = BranchOrigin {
-                    source: BranchSource::Isolated,
-                    parent: None,
-                    speed_rpm: rpm,
-                };
-                add(base, traced, origin, *times, orbit, copts, stats);
-            }
-        } else {
+    while *next < traced.len() && traced.len() < MAX_BRANCHES {
+        let starts = doubled_starts(base, &traced[*next], copts, max_period, stats);
+        for (orbit, rpm) in starts {
+            let origin = BranchOrigin {
+                source: BranchSource::PeriodDoubling,
+                parent: Some(*next),
+                speed_rpm: rpm,
+            };
+            let times = 2 * traced[*next].period_multiple;
+            add(base, traced, origin, times, &orbit, copts, stats);
+        }
+        *next += 1;
+    }
+}
+
+/// The orbits the attractor search found on no traced branch, each continued both ways as
+/// an isolated branch, in the search's order, and the doublings of each followed before the
+/// next speed's (see [`doubled_branches`]).
+pub(super) fn isolated_branches(
+    base: &GearboxParams,
+    traced: &mut Vec<Traced>,
+    next: &mut usize,
+    copts: &ContinuationOptions,
+    max_period: usize,
+    searched: &[Searched],
+    stats: &mut SolverStats,
+) {
+    for Searched { rpm, orbits, .. } in searched {
+        if traced.len() >= MAX_BRANCHES {
             break;
         }
+        for (orbit, times) in orbits {
+            let origin = BranchOrigin {
+                source: BranchSource::Isolated,
+                parent: None,
+                speed_rpm: *rpm,
+            };
+            add(base, traced, origin, *times, orbit, copts, stats);
+        }
+        doubled_branches(base, traced, next, copts, max_period, stats);
     }
 }
 

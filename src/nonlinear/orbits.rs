@@ -106,10 +106,13 @@ pub(super) fn starts(
             .map(|p| State::from_column_slice(&p.initial_state));
     let rest = gearbox.initial_state();
     let sys = ContactSystem::new(gearbox, 0.0, &rest);
+    // The warm-up only has to reach Newton's basin: at the monodromy's looser tolerances
+    // (the attractor search settles its starts at them too), half the cost of the orbit's.
+    let loose = opts.for_monodromy();
     let mut warm = Ok(rest);
     for _ in 0..WARM_UP_PERIODS {
         warm = warm.and_then(|x| {
-            flow(&sys, &x, opts)
+            flow(&sys, &x, &loose)
                 .map(|(x, _)| x)
                 .map_err(FloquetError::Solve)
         });

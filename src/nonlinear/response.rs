@@ -8,9 +8,12 @@
 //! and Singh, J. Sound Vib. 142, 1990).
 
 use crate::util::shown::Shown;
+use rayon::prelude::*;
 use serde::Serialize;
 
-use super::branches::{at_speed, other_branches, search_all, BranchOrigin, BranchSource, Traced};
+use super::branches::{
+    at_speed, doubled_branches, isolated_branches, search_all, BranchOrigin, BranchSource, Traced,
+};
 use super::orbits::{contact_orbits, sample_orbit, VARIATIONAL};
 use super::ramp::{speed_sweep, SpeedSweep, SweepDirection};
 use crate::campbell::{campbell, Crossing, SpeedRange};
@@ -173,10 +176,38 @@ pub fn speed_response(
     } else {
         Vec::new()
     };
-    // The primary branch on one thread; the attractor searches and the sweeps, which need
-    // no branch, beside it.
-    let (primary, (searched, (run_up, run_down))) = rayon::join(
-        || continue_orbit::<_, _, N_STATE, VARIATIONAL>(&family, &start, lo, &copts),
+    // The primary branch and the branches born at its period doublings on one thread; the
+    // attractor searches and the sweeps, which need no branch, beside it. Then the searched
+    // orbits on no branch yet.
+    let with_backlash = gearbox.has_backlash();
+    let (traced, (searched, (run_up, run_down))) = rayon::join(
+        || {
+            let primary = continue_orbit::<_, _, N_STATE, VARIATIONAL>(&family, &start, lo, &copts);
+            let mut tree = Tree {
+                stats: primary.stats,
+                traced: vec![Traced {
+                    origin: BranchOrigin {
+                        source: BranchSource::Primary,
+                        parent: None,
+                        speed_rpm: lo,
+                    },
+                    period_multiple: 1,
+                    branch: primary,
+                }],
+                next: 0,
+            };
+            // Without backlash the orbit is unique and a period doubling is a parametric
+            // instability (no doubled orbit): there is nothing else to trace.
+            if with_backlash {
+                let Tree {
+                    traced,
+                    next,
+                    stats,
+                } = &mut tree;
+                doubled_branches(&base, traced, next, &copts, opts.max_period, stats);
+            }
+            tree
+        },
         || {
             rayon::join(
                 || search_all(&base, &search_speeds_rpm, &copts, opts.max_period),
@@ -184,36 +215,37 @@ pub fn speed_response(
             )
         },
     );
-    let mut stats = primary.stats;
-    let mut traced = vec![Traced {
-        origin: BranchOrigin {
-            source: BranchSource::Primary,
-            parent: None,
-            speed_rpm: lo,
-        },
-        period_multiple: 1,
-        branch: primary,
-    }];
-    // Without backlash the orbit is unique and a period doubling is a parametric
-    // instability (no doubled orbit): there is nothing else to trace.
-    if gearbox.has_backlash() {
-        for s in &searched {
-            stats += s.stats;
-        }
-        other_branches(
-            &base,
-            &mut traced,
-            &copts,
-            opts.max_period,
-            &searched,
-            &mut stats,
-        );
+    let Tree {
+        mut traced,
+        mut next,
+        mut stats,
+    } = traced;
+    for s in &searched {
+        stats += s.stats;
     }
-    let branches = traced
-        .iter()
+    isolated_branches(
+        &base,
+        &mut traced,
+        &mut next,
+        &copts,
+        opts.max_period,
+        &searched,
+        &mut stats,
+    );
+    // Every point's orbit sampled in parallel (each is independent of the others).
+    let sampled = traced
+        .par_iter()
         .enumerate()
-        .map(|(id, t)| sample_branch(&base, id, t, opts, &mut stats))
+        .map(|(id, t)| {
+            let mut work = SolverStats::default();
+            sample_branch(&base, id, t, opts, &mut work).map(|b| (b, work))
+        })
         .collect::<Result<Vec<_>, _>>()?;
+    let mut branches = Vec::with_capacity(sampled.len());
+    for (branch, work) in sampled {
+        stats += work;
+        branches.push(branch);
+    }
     let (dynamic_factor_peak, speed_at_peak_rpm, branch_at_peak) = peak(&branches);
     let run_up = run_up.map(|s| follow(s, &branches));
     let run_down = run_down.map(|s| follow(s, &branches));
@@ -246,6 +278,14 @@ pub fn speed_response(
         natural_hz,
         stats,
     })
+}
+
+/// The branches traced so far, how many of them have had their period doublings followed,
+/// and the work of it all.
+struct Tree {
+    traced: Vec<Traced>,
+    next: usize,
+    stats: SolverStats,
 }
 
 /// The orbit the continuation starts from: the preferred one at the lowest speed.
@@ -292,17 +332,20 @@ fn sample_branch(
     stats: &mut SolverStats,
 ) -> Result<ResponseBranch, ResponseError> {
     let times = t.period_multiple;
-    let mut points = Vec::with_capacity(t.branch.points.len());
-    for p in &t.branch.points {
-        let g = at_speed(base, p.parameter).expect("speeds inside the validated range");
-        points.push(response_point(
-            &g,
-            &p.x0,
-            times,
-            &p.multipliers,
-            opts,
-            stats,
-        )?);
+    let sampled = t
+        .branch
+        .points
+        .par_iter()
+        .map(|p| {
+            let g = at_speed(base, p.parameter).expect("speeds inside the validated range");
+            let mut work = SolverStats::default();
+            response_point(&g, &p.x0, times, &p.multipliers, opts, &mut work).map(|r| (r, work))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut points = Vec::with_capacity(sampled.len());
+    for (point, work) in sampled {
+        *stats += work;
+        points.push(point);
     }
     let mut branch = ResponseBranch {
         id,

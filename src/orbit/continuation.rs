@@ -170,7 +170,7 @@ pub fn continue_orbit<F, S, const N: usize, const M: usize>(
     opts: &ContinuationOptions,
 ) -> Branch<N>
 where
-    F: Fn(f64) -> Result<S, String>,
+    F: Fn(f64) -> Result<S, String> + Sync,
     S: PeriodicSystem<N>,
 {
     continue_orbit_until::<F, S, N, M>(family, start, p0, opts, &|_, _| false)
@@ -186,7 +186,7 @@ pub fn continue_orbit_until<F, S, const N: usize, const M: usize>(
     collapsed: &dyn Fn(&SVector<f64, N>, f64) -> bool,
 ) -> Branch<N>
 where
-    F: Fn(f64) -> Result<S, String>,
+    F: Fn(f64) -> Result<S, String> + Sync,
     S: PeriodicSystem<N>,
 {
     let (lo, hi) = opts.range;
@@ -353,10 +353,10 @@ pub fn continue_both_ways<F, S, const N: usize, const M: usize>(
     start: &Orbit<N>,
     p0: f64,
     opts: &ContinuationOptions,
-    collapsed: &dyn Fn(&SVector<f64, N>, f64) -> bool,
+    collapsed: &(dyn Fn(&SVector<f64, N>, f64) -> bool + Sync),
 ) -> Branch<N>
 where
-    F: Fn(f64) -> Result<S, String>,
+    F: Fn(f64) -> Result<S, String> + Sync,
     S: PeriodicSystem<N>,
 {
     let half = |direction: f64, start: &Orbit<N>| {
@@ -368,12 +368,12 @@ where
         stats: SolverStats::default(),
         ..start.clone()
     };
-    let down = half(-1.0, start);
+    // The halves are independent: both at once on the rayon pool.
+    let (down, up) = rayon::join(|| half(-1.0, start), || half(1.0, &unpriced));
     if down.end == BranchEnd::Closed {
         // The other way round is the same loop.
         return down;
     }
-    let up = half(1.0, &unpriced);
     let n_down = down.points.len();
     let mut bifurcations: Vec<Bifurcation> = down
         .bifurcations

@@ -44,7 +44,7 @@ pub(super) struct Linearised {
 
 impl<F, S, const N: usize> Problem<'_, F, N>
 where
-    F: Fn(f64) -> Result<S, String>,
+    F: Fn(f64) -> Result<S, String> + Sync,
     S: PeriodicSystem<N>,
 {
     pub(super) fn z_of(&self, x: &SVector<f64, N>, p: f64) -> DVector<f64> {
@@ -91,10 +91,16 @@ where
     ) -> Result<Linearised, String> {
         let (x0, p) = self.split(z);
         let sys = (self.family)(p)?;
-        let (_, phi, s) = flow_with_monodromy::<S, N, M>(&sys, &x0, &self.opts.for_monodromy())?;
-        self.stats += s;
         let dp = PARAMETER_DIFFERENCE * self.p_scale;
-        let (up, s1) = flow(&(self.family)(p + dp)?, &x0, &self.opts)?;
+        // The monodromy matrix and the parameter's flow are independent: both at once on
+        // the rayon pool (the continuation's points are not: this is its one parallel part).
+        let (family, opts) = (self.family, self.opts);
+        let (monodromy, moved) = rayon::join(
+            || flow_with_monodromy::<S, N, M>(&family(p)?, &x0, &opts.for_monodromy()),
+            || flow(&family(p + dp)?, &x0, &opts),
+        );
+        let ((_, phi, s), (up, s1)) = (monodromy?, moved?);
+        self.stats += s;
         self.stats += s1;
         let gauges = sys.gauges();
         let rows = N + gauges.len();
@@ -173,7 +179,7 @@ pub(super) fn correct<F, S, const N: usize, const M: usize>(
     iterations: usize,
 ) -> Option<Corrected>
 where
-    F: Fn(f64) -> Result<S, String>,
+    F: Fn(f64) -> Result<S, String> + Sync,
     S: PeriodicSystem<N>,
 {
     let mut z = predicted.clone();
@@ -227,7 +233,7 @@ pub(super) fn at_bound<F, S, const N: usize, const M: usize>(
     iterations: usize,
 ) -> Option<Corrected>
 where
-    F: Fn(f64) -> Result<S, String>,
+    F: Fn(f64) -> Result<S, String> + Sync,
     S: PeriodicSystem<N>,
 {
     let p_out = outside[N] * problem.p_scale;

@@ -43,6 +43,12 @@ pub trait PeriodicSystem<const N: usize>: Switched<N> {
     fn gauges(&self) -> Vec<SVector<f64, N>> {
         Vec::new()
     }
+    /// The representative of the states equivalent to `x` (for the gearbox: x turned back by
+    /// its rigid-body angle offset, which changes no deflection and so no motion), so that
+    /// two states of one motion compare equal whatever turn they carry. `x` by default.
+    fn canonical(&self, x: &SVector<f64, N>) -> SVector<f64, N> {
+        *x
+    }
     /// How many multipliers are exactly 1 by construction (the neutral directions the gauges
     /// remove); they are left out of the stability verdict.
     fn neutral_multipliers(&self) -> usize {

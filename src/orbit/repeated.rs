@@ -42,12 +42,16 @@ pub fn settle<S: PeriodicSystem<N>, const N: usize>(
     let scale = sys.scale();
     let mut points = vec![*x0];
     let mut stats = SolverStats::default();
+    // A start turned by a rigid-body angle reaches the orbit turned by it: compared turned
+    // back, it joins as soon as it is near (it ran every period and shot again before).
+    let known: Vec<SVector<f64, N>> = known.iter().map(|p| sys.canonical(p)).collect();
     for _ in 0..periods.max(2 * max_period) {
         let (next, s) = flow(sys, points.last().expect("a start"), opts)?;
         stats += s;
+        let turned_back = sys.canonical(&next);
         if let Some(i) = known
             .iter()
-            .position(|p| scaled_rms(&(next - p), &scale) < REPEATS)
+            .position(|p| scaled_rms(&(turned_back - p), &scale) < REPEATS)
         {
             return Ok(Settled {
                 x: next,
@@ -165,6 +169,10 @@ impl<S: PeriodicSystem<N>, const N: usize> PeriodicSystem<N> for Repeated<S> {
 
     fn neutral_multipliers(&self) -> usize {
         self.inner.neutral_multipliers()
+    }
+
+    fn canonical(&self, x: &SVector<f64, N>) -> SVector<f64, N> {
+        self.inner.canonical(x)
     }
 
     fn scale(&self) -> SVector<f64, N> {

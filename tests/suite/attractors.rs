@@ -1,7 +1,7 @@
 //! Every steady state of a gearbox with backlash (`nonlinear::attractors`), and peak tooth
 //! forces read from the dense output rather than from samples.
 
-use std::ops::ControlFlow;
+use std::ops::{AddAssign, ControlFlow};
 
 use crate::common::clearance::{piece_of, Clearance, Y};
 
@@ -195,4 +195,32 @@ fn the_search_finds_a_clearance_oscillators_subharmonic_that_long_integration_sh
     let joined = settle(&sys, &far, 200, 4, &opts.for_monodromy(), &[a, b]).unwrap();
     assert!(joined.joined.is_some() && joined.period.is_none());
     assert!(joined.stats.steps < settled.stats.steps);
+}
+
+#[test]
+fn a_start_turned_by_a_rigid_body_angle_joins_the_orbit_at_once() {
+    use gearsweep::orbit::settle;
+    // Turning every inertia by one angle changes no deflection: the motion is the orbit's,
+    // turned. The search's scattered starts carry such turns; compared as they were, they
+    // never came near the orbit's point and ran every settling period, then shot it again.
+    let g = seed_with(50e-6, 825.0);
+    let found = attractors(&g, LOAD_SPEED, &AttractorOptions::default()).unwrap();
+    let orbit = found.stable_orbits().next().expect("a stable orbit");
+    let x0 = State::from_column_slice(&orbit.steady.initial_state);
+    let sys = ContactSystem::new(&g, 0.0, &x0);
+    let scale = sys.scale();
+    let mut turned = x0;
+    let turn = g.rigid_body_mode() * (10.0 * scale[0] / g.rigid_body_mode()[0]);
+    turned.fixed_rows_mut::<6>(0).add_assign(&turn);
+    assert!(scaled_rms(&(turned - x0), &scale) > 1.0);
+    assert!(scaled_rms(&(sys.canonical(&turned) - x0), &scale) < 1e-9);
+    let loose = ShootingOptions::default().for_monodromy();
+    let settled = settle(&sys, &turned, 150, 4, &loose, &[x0]).unwrap();
+    assert_eq!(settled.joined, Some(0), "{:?}", settled.repeat);
+    let one_period = flow(&sys, &x0, &loose).unwrap().1.steps;
+    assert!(
+        settled.stats.steps <= 2 * one_period,
+        "{} steps",
+        settled.stats.steps
+    );
 }
