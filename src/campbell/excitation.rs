@@ -8,6 +8,8 @@ use crate::model::{harmonic_name, CharacteristicFrequencies, FrequencyKind, Gear
 
 /// Most orders of any one family.
 pub const MAX_ORDERS: u32 = 100;
+/// Default mesh harmonics among the excitations.
+pub const DEFAULT_MESH_HARMONICS: u32 = 5;
 
 /// Which excitation orders count, for the margins, the intervals and the optimizer.
 /// The default (mesh harmonics 1-5 only) is the margin of the seed and of the earlier

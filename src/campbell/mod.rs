@@ -13,7 +13,9 @@ use serde::Serialize;
 pub mod api684;
 pub mod excitation;
 
-pub use excitation::{excitations, Excitation, ExcitationOrders, OrdersError, MAX_ORDERS};
+pub use excitation::{
+    excitations, Excitation, ExcitationOrders, OrdersError, DEFAULT_MESH_HARMONICS, MAX_ORDERS,
+};
 
 use crate::modal::ModalAnalysis;
 use crate::model::{CharacteristicFrequencies, Gearbox};

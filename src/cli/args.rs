@@ -95,11 +95,11 @@ pub struct ResponseArgs {
     pub speed_range: Option<String>,
     /// Points across the range: the continuation steps at most 1/N of it, the sweeps have N
     /// speed bins.
-    #[arg(long, default_value_t = 60, value_name = "N")]
+    #[arg(long, default_value_t = gearsweep::command::response::DEFAULT_POINTS, value_name = "N")]
     pub points: usize,
     /// Duration of each run-up and run-down, s (0: none). Slower sweeps jump closer to the
     /// folds.
-    #[arg(long, default_value_t = 20.0, value_name = "S")]
+    #[arg(long, default_value_t = gearsweep::command::response::DEFAULT_SWEEP_TIME, value_name = "S")]
     pub sweep_time: f64,
     /// Longest period of the branches traced, in mesh periods: period doublings are followed
     /// up to it, and the attractor search looks for orbits up to it.
@@ -122,7 +122,7 @@ pub struct ResponseArgs {
 #[derive(Args)]
 pub struct OrderArgs {
     /// Mesh harmonics 1..H of both meshes among the excitations.
-    #[arg(long, default_value_t = 5, value_name = "H")]
+    #[arg(long, default_value_t = gearsweep::campbell::DEFAULT_MESH_HARMONICS, value_name = "H")]
     pub harmonics: u32,
     /// Shaft orders 1..N of all three shafts among the excitations (0: none).
     #[arg(long, default_value_t = 0, value_name = "N")]
@@ -171,7 +171,7 @@ pub struct ModesArgs {
     #[arg(long, default_value_t = gearsweep::study::DEFAULT_CRITICAL_ENERGY, value_name = "SHARE")]
     pub critical_energy: f64,
     /// Speeds of the Floquet stability scan (0: none).
-    #[arg(long, default_value_t = 121, value_name = "N")]
+    #[arg(long, default_value_t = gearsweep::command::modes::DEFAULT_STABILITY_POINTS, value_name = "N")]
     pub stability_points: usize,
     /// Print one JSON object instead of the text summary.
     #[arg(long)]
@@ -216,7 +216,7 @@ pub struct IntervalsArgs {
     #[arg(long, value_name = "MIN:MAX")]
     pub speed_range: Option<String>,
     /// Required relative margin between a natural frequency and an excitation, 0-1.
-    #[arg(long, default_value_t = 0.05, value_name = "M")]
+    #[arg(long, default_value_t = gearsweep::intervals::DEFAULT_MARGIN, value_name = "M")]
     pub margin: f64,
     #[command(flatten)]
     pub orders: OrderArgs,
@@ -224,7 +224,7 @@ pub struct IntervalsArgs {
     #[arg(long, default_value_t = gearsweep::study::DEFAULT_CRITICAL_ENERGY, value_name = "SHARE")]
     pub critical_energy: f64,
     /// Relative tolerance of every interval end and map boundary point.
-    #[arg(long, default_value_t = 1e-6, value_name = "TOL")]
+    #[arg(long, default_value_t = gearsweep::intervals::DEFAULT_TOLERANCE, value_name = "TOL")]
     pub tolerance: f64,
     /// Grid points per axis of the margin map (drawn when --vary names two keys).
     #[arg(long, default_value_t = gearsweep::intervals::DEFAULT_MAP_POINTS, value_name = "N")]

@@ -1,21 +1,15 @@
 //! `gearsweep check` and `run`: study files to Parquet datasets, across threads, resumable,
 //! in shards.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
-
-use indicatif::{ProgressBar, ProgressStyle};
 
 use gearsweep::command::describe::{self, describe};
 use gearsweep::command::intervals::write_study_intervals;
 use gearsweep::dataset::{DatasetWriter, Resume, StudyFile, VARIANTS};
-use gearsweep::runner::{run_study, thread_pool, Observer};
+use gearsweep::runner::progress::Progress;
+use gearsweep::runner::{run_study, thread_pool};
 
 use super::{CliError, RunArgs};
-
-/// Seconds between log lines when stderr is not a terminal.
-const LOG_INTERVAL: Duration = Duration::from_secs(10);
 
 pub fn check(path: &Path, estimate: bool) -> Result<(), CliError> {
     let file = StudyFile::load(path)?;
@@ -29,65 +23,6 @@ pub fn check(path: &Path, estimate: bool) -> Result<(), CliError> {
         println!("{line}");
     }
     Ok(())
-}
-
-/// Progress on a terminal (a bar) or in a log (a line every LOG_INTERVAL).
-struct Progress {
-    bar: Option<ProgressBar>,
-    quiet: bool,
-    total: u64,
-    done: u64,
-    started: Instant,
-    last_log: Instant,
-}
-
-impl Progress {
-    fn new(total: u64, quiet: bool) -> Progress {
-        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
-            let b = ProgressBar::new(total);
-            b.set_style(
-                ProgressStyle::with_template("{bar:40} {pos}/{len} variants  {per_sec}  ETA {eta}")
-                    .expect("template")
-                    .progress_chars("=> "),
-            );
-            b
-        });
-        Progress {
-            bar,
-            quiet,
-            total,
-            done: 0,
-            started: Instant::now(),
-            last_log: Instant::now(),
-        }
-    }
-
-    fn finish(&self) {
-        if let Some(b) = &self.bar {
-            b.finish_and_clear();
-        }
-    }
-}
-
-impl Observer for Progress {
-    fn advanced(&mut self, n: u64) {
-        self.done += n;
-        if let Some(b) = &self.bar {
-            b.inc(n);
-        } else if !self.quiet
-            && (self.last_log.elapsed() >= LOG_INTERVAL || self.done == self.total)
-        {
-            self.last_log = Instant::now();
-            let rate = self.done as f64 / self.started.elapsed().as_secs_f64().max(1e-9);
-            let eta = (self.total - self.done) as f64 / rate.max(1e-9);
-            eprintln!(
-                "gearsweep run: {}/{} variants ({:.1}%), {rate:.1}/s, ETA {eta:.0} s",
-                self.done,
-                self.total,
-                100.0 * self.done as f64 / self.total.max(1) as f64
-            );
-        }
-    }
 }
 
 pub fn run(args: &RunArgs) -> Result<(), CliError> {

@@ -29,7 +29,7 @@ use crate::dataset::DatasetError;
 use crate::floquet::FloquetError;
 use crate::intervals::IntervalError;
 use crate::modal::ModalError;
-use crate::model::ParamError;
+use crate::model::{BaseError, BaseSpec, GearboxParams, ModelChoice, ParamError, ParamKey, Preset};
 use crate::nonlinear::ResponseError;
 use crate::simulation::SettingsError;
 
@@ -49,6 +49,14 @@ impl OptionStyle {
             OptionStyle::Keyword => format!("{option}="),
         }
     }
+
+    /// The override of parameter `key` in this style: `--set KEY` or `set["KEY"]`.
+    pub fn assignment(self, key: &str) -> String {
+        match self {
+            OptionStyle::Flag => format!("--set {key}"),
+            OptionStyle::Keyword => format!("set[\"{key}\"]"),
+        }
+    }
 }
 
 /// Why a command's request was refused or its computation failed.
@@ -63,6 +71,9 @@ pub enum CommandError {
     },
     #[error(transparent)]
     Param(#[from] ParamError),
+    /// A key override or model choice the gearbox cannot be built with.
+    #[error(transparent)]
+    Base(#[from] BaseError),
     #[error(transparent)]
     Settings(#[from] SettingsError),
     #[error(transparent)]
@@ -105,6 +116,7 @@ impl CommandError {
         match self {
             CommandError::Option { .. }
             | CommandError::Param(_)
+            | CommandError::Base(_)
             | CommandError::Settings(_)
             | CommandError::SpeedRange(_)
             | CommandError::Interval(_)
@@ -132,9 +144,35 @@ impl CommandError {
             CommandError::Option { option, message } => {
                 format!("{} {message}", style.name(option))
             }
+            CommandError::Base(BaseError::Unused { key, why, .. }) => format!(
+                "{}: it has no effect here: {why}; remove it or choose the model that uses it",
+                style.assignment(&key.name())
+            ),
+            CommandError::Base(BaseError::Conflict { first, second, .. }) => format!(
+                "{} and {} both set the same value; give it once",
+                style.assignment(&first.name()),
+                style.assignment(&second.name())
+            ),
             other => other.to_string(),
         }
     }
+}
+
+/// The gearbox a one-gearbox command is asked about: `preset` with `sets` (key overrides, in
+/// the order given) and `models` applied, built and validated by the same [`BaseSpec`] as a
+/// study's `[base]`. A key that the chosen models do not use is refused, since it would
+/// change nothing.
+pub fn gearbox_params(
+    preset: Preset,
+    sets: Vec<(ParamKey, f64)>,
+    models: Vec<ModelChoice>,
+) -> Result<GearboxParams, CommandError> {
+    Ok(BaseSpec {
+        preset,
+        sets,
+        models,
+    }
+    .build(&[])?)
 }
 
 /// `default` (multiples of the nominal speed) as a speed range.

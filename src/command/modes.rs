@@ -21,6 +21,8 @@ use super::{check_share, CommandError};
 
 /// Most speeds of a Floquet scan (each is a Floquet analysis of a few ms).
 pub const MAX_STABILITY_POINTS: usize = 100_000;
+/// Default speeds of the Floquet stability scan.
+pub const DEFAULT_STABILITY_POINTS: usize = 121;
 /// Default operating range: the nominal speed -30 % to +30 %.
 pub const DEFAULT_RANGE: [f64; 2] = [0.7, 1.3];
 

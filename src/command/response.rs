@@ -17,6 +17,10 @@ use super::CommandError;
 /// Default range: the nominal speed -30 % to +25 % (the seed is parametrically unstable
 /// above about 1040 rpm, where mesh 1 meets twice mode 1).
 pub const DEFAULT_RANGE: [f64; 2] = [0.7, 1.25];
+/// Default of `points`.
+pub const DEFAULT_POINTS: usize = 60;
+/// Default duration of each run-up and run-down, s.
+pub const DEFAULT_SWEEP_TIME: f64 = 20.0;
 /// Bounds of `points` (each point is a few shooting solves).
 pub const POINTS: [usize; 2] = [4, 2000];
 /// Longest run-up or run-down, s (a sweep costs about 1/30 of its duration here).

@@ -342,6 +342,10 @@ fn complement(pieces: &[ForbiddenInterval], [lo, hi]: [f64; 2]) -> Vec<[f64; 2]>
 
 /// The default search range of a key: this factor below and above its base value.
 pub const DEFAULT_SPAN: f64 = 4.0;
+/// Default required relative margin between a natural frequency and an excitation.
+pub const DEFAULT_MARGIN: f64 = 0.05;
+/// Default relative tolerance of every interval end and map boundary point.
+pub const DEFAULT_TOLERANCE: f64 = 1e-6;
 
 /// The default search range of `key` around `base`: base / [`DEFAULT_SPAN`] to base x it.
 pub fn default_range(base: &GearboxParams, key: ParamKey) -> [f64; 2] {

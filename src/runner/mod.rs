@@ -3,6 +3,7 @@
 //! [`Observer`]. The command line installs its thread pool and supplies a progress bar.
 
 use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -11,6 +12,8 @@ use crate::dataset::{DatasetError, DatasetWriter};
 use crate::row::VariantResult;
 use crate::study::Study;
 use crate::variant_run::run_variant;
+
+pub mod progress;
 
 /// Where the results of a run go.
 pub trait Sink {
@@ -69,6 +72,9 @@ pub struct RunSummary {
     pub statuses: BTreeMap<&'static str, u64>,
     /// Wall time, s.
     pub seconds: f64,
+    /// Whether the run was stopped before its last variant (by [`run_study_until`]'s flag);
+    /// every variant that ran is in the sink, and a resumed run does the rest.
+    pub stopped: bool,
 }
 
 /// Runs the variants of `range` that `sink` does not have yet, `study.output.chunk_size` at a
@@ -79,11 +85,24 @@ pub fn run_study(
     sink: &mut dyn Sink,
     observer: &mut dyn Observer,
 ) -> Result<RunSummary, DatasetError> {
+    run_study_until(study, range, sink, observer, &AtomicBool::new(false))
+}
+
+/// [`run_study`], stopping soon after `stop` is set (by another thread: a frontend's
+/// interrupt): variants not yet started are skipped, those running finish, and every
+/// finished one goes to the sink before the run returns, so that nothing computed is lost.
+pub fn run_study_until(
+    study: &Study,
+    range: (u64, u64),
+    sink: &mut dyn Sink,
+    observer: &mut dyn Observer,
+    stop: &AtomicBool,
+) -> Result<RunSummary, DatasetError> {
     let started = Instant::now();
     let mut summary = RunSummary::default();
     let chunk_size = study.output.chunk_size as usize;
     let mut next = range.0;
-    loop {
+    while !summary.stopped {
         let mut chunk = Vec::with_capacity(chunk_size);
         while next < range.1 && chunk.len() < chunk_size {
             if !sink.is_done(next) {
@@ -95,14 +114,18 @@ pub fn run_study(
             break;
         }
         // Results come back in index order whatever the threads did.
-        let results: Vec<VariantResult> =
-            chunk.par_iter().map(|&i| run_variant(study, i)).collect();
+        let results: Vec<VariantResult> = chunk
+            .par_iter()
+            .filter_map(|&i| (!stop.load(Ordering::Relaxed)).then(|| run_variant(study, i)))
+            .collect();
+        summary.stopped = results.len() < chunk.len();
         for r in &results {
             *summary.statuses.entry(r.row.status.name()).or_default() += 1;
         }
+        let ran = results.len() as u64;
         sink.accept(results)?;
-        summary.ran += chunk.len() as u64;
-        observer.advanced(chunk.len() as u64);
+        summary.ran += ran;
+        observer.advanced(ran);
     }
     summary.seconds = started.elapsed().as_secs_f64();
     Ok(summary)

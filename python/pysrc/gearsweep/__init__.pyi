@@ -1,0 +1,154 @@
+"""Type stubs of gearsweep's Python package (the compiled module gearsweep._gearsweep)."""
+
+from os import PathLike
+from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class GearsweepError(Exception):
+    """A gearsweep computation failed; the message is the command line's."""
+
+class BadInput(GearsweepError):
+    """The request was at fault and nothing was computed or written; the message names the
+    key or argument."""
+
+def keys() -> List[Dict[str, Any]]:
+    """Every parameter key: ``name``, ``unit``, ``seed`` (the seed preset's value, None when
+    it has none), ``range`` (the valid (min, max), in the unit) and ``description``."""
+
+def simulate(
+    preset: str = "seed",
+    set: Optional[Mapping[str, float]] = None,
+    t_end: Optional[float] = None,
+    method: str = "auto",
+    signal: Optional[str] = None,
+    orbits: bool = False,
+    **models: str,
+) -> "Simulation":
+    """One run, as ``gearsweep simulate --json``.
+
+    preset: the starting gearbox ("seed"). set: parameter key -> value, in the key's unit
+    (see keys()). t_end: simulated time, s (default 100). method: "auto" (exact propagation
+    where the gearbox is linear time-periodic, else RK45), "rk45", "dop853", "bdf",
+    "transition". signal: the analysed and kept signal (default "speed.load", rad/s).
+    orbits: search every periodic orbit of a gearbox with backlash. models: the model
+    choices named as the command line's flags, e.g. mesh_shape="contact_length",
+    driver="induction_motor", load="fan", mesh_phase="rotation", mesh_stiffness="iso6336".
+    """
+
+class Simulation:
+    """One simulation's answer."""
+
+    @property
+    def metrics(self) -> Optional[Dict[str, Any]]:
+        """The steady window's metrics (dynamic factors, signal RMS, extreme mesh forces in N),
+        as in ``simulate --json``; None when the run ended early."""
+    @property
+    def natural_hz(self) -> npt.NDArray[np.float64]:
+        """Natural frequencies of the engaged gearbox, Hz, lowest first."""
+    @property
+    def spectrum(self) -> Optional[Dict[str, npt.NDArray[np.float64]]]:
+        """The steady window's amplitude spectrum: ``freq_hz`` (Hz) and ``amplitude`` (the
+        signal's unit); None when the run ended before the window."""
+    @property
+    def peaks(self) -> List[Dict[str, Any]]:
+        """The spectrum's peaks, largest first: freq_hz (Hz), amplitude, rel_amplitude, label."""
+    @property
+    def status(self) -> str:
+        """"ok", or why the run ended early."""
+    @property
+    def stable(self) -> bool:
+        """True when the run completed without diverging (status "ok")."""
+    def time_series(
+        self, signal: Optional[str] = None
+    ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """The kept series: times t (s) and values x (the signal's unit). A run keeps one
+        signal: pass ``signal=`` to simulate() for another."""
+    def to_dict(self) -> Dict[str, Any]:
+        """The whole answer as ``simulate --json`` prints it."""
+
+def modes(
+    preset: str = "seed",
+    set: Optional[Mapping[str, float]] = None,
+    speed_range: Optional[Tuple[float, float]] = None,
+    critical_energy: Optional[float] = None,
+    harmonics: Optional[int] = None,
+    stability_points: Optional[int] = None,
+    **models: str,
+) -> Dict[str, Any]:
+    """Modes, Campbell crossings, the critical margin and a Floquet scan, as
+    ``gearsweep modes --json``. speed_range: driver rpm (default the nominal speed -30 % to
+    +30 %); critical_energy: mesh strain-energy share from which a mode counts (default 0.1);
+    harmonics: mesh harmonics among the excitations (default 5); stability_points: speeds
+    of the Floquet scan (default 121, 0: none)."""
+
+def intervals(
+    vary: Union[str, List[str]],
+    preset: str = "seed",
+    set: Optional[Mapping[str, float]] = None,
+    speed_range: Optional[Tuple[float, float]] = None,
+    harmonics: Optional[int] = None,
+    margin: Optional[float] = None,
+    critical_energy: Optional[float] = None,
+    tolerance: Optional[float] = None,
+    ranges: Optional[Mapping[str, Tuple[float, float]]] = None,
+    map_points: Optional[int] = None,
+    **models: str,
+) -> Dict[str, Any]:
+    """The exact safe intervals of each key in ``vary`` (a list, or "a,b" as ``--vary``), as
+    ``gearsweep intervals --json``.
+    margin: required relative margin between a natural frequency and an excitation (default
+    0.05); ranges: key -> (min, max) searched (default base / 4 to base x 4); tolerance:
+    relative tolerance of every interval end (default 1e-6); map_points: grid points per axis
+    of the margin map when two keys vary (default 41)."""
+
+def response(
+    preset: str = "seed",
+    set: Optional[Mapping[str, float]] = None,
+    speed_range: Optional[Tuple[float, float]] = None,
+    points: Optional[int] = None,
+    sweep_time: Optional[float] = None,
+    max_period: Optional[int] = None,
+    search_points: Optional[int] = None,
+    **models: str,
+) -> Dict[str, Any]:
+    """The speed response (every branch, bifurcations, run-up and run-down), as
+    ``gearsweep response --json``. points: across the range (default 60); sweep_time: each
+    sweep's duration, s (default 20, 0: none); max_period: longest branch period in mesh
+    periods (default 4); search_points: attractor-search speeds (default 5)."""
+
+class Study:
+    """A study file, loaded and validated."""
+
+    @staticmethod
+    def load(path: Union[str, PathLike]) -> "Study":
+        """Loads and validates the study file (BadInput naming the line when it is wrong)."""
+    @property
+    def variants(self) -> int:
+        """The number of variants."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def default_out(self) -> str:
+        """The dataset folder a run writes by default ([output] dir)."""
+    def check(self) -> List[str]:
+        """The study described in words, as ``gearsweep check`` prints it."""
+    def run(
+        self,
+        out: Optional[Union[str, PathLike]] = None,
+        threads: Optional[int] = None,
+        resume: bool = False,
+        progress: Union[bool, Callable[[int, int], Any], None] = None,
+    ) -> str:
+        """Runs the study into ``out`` (default [output] dir) and returns the dataset folder.
+        progress: True/None on stderr, False none, or ``callable(done, total)``. Ctrl-C
+        raises KeyboardInterrupt between variants with every finished one kept;
+        ``resume=True`` runs the rest."""
+    def dataset(
+        self, dir: Optional[Union[str, PathLike]] = None, complete: bool = True
+    ) -> Any:
+        """The variants as a ``pyarrow.Table``, read through the library's verified
+        ``Dataset::open``; ``complete=False`` reads an interrupted or running one."""

@@ -1,0 +1,178 @@
+//! The one-gearbox commands besides `simulate`: `keys`, `modes`, `intervals`, `response`.
+//! Defaults are the library's (those of the command line's flags); `None` means the default.
+
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use gearsweep::campbell::{ExcitationOrders, SpeedRange, DEFAULT_MESH_HARMONICS};
+use gearsweep::command::modes::{self as modes_cmd, ModesRequest};
+use gearsweep::command::response::{self as response_cmd, ResponseRequest};
+use gearsweep::command::{default_speed_range, intervals as intervals_cmd};
+use gearsweep::intervals::{self as safe, IntervalSpec};
+use gearsweep::model::{GearboxParams, ParamKey, Preset};
+use gearsweep::study::DEFAULT_CRITICAL_ENERGY;
+
+use crate::convert::to_python;
+use crate::error::{bad, command};
+use crate::gearbox::params;
+
+/// Every parameter key: name, unit, the seed's value, its valid range and what it means.
+#[pyfunction]
+pub fn keys(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+    let seed = Preset::Seed.params();
+    let rows = ParamKey::all().iter().map(|k| {
+        let d = PyDict::new(py);
+        let (lo, hi) = k.range();
+        d.set_item("name", k.name())?;
+        d.set_item("unit", k.unit())?;
+        d.set_item("seed", k.get(&seed))?;
+        d.set_item("range", (lo, hi))?;
+        d.set_item("description", k.description())?;
+        Ok(d)
+    });
+    PyList::new(py, rows.collect::<PyResult<Vec<_>>>()?)
+}
+
+/// `speed_range=(min, max)`, or the default multiples of the nominal speed.
+fn speed_range(
+    given: Option<(f64, f64)>,
+    p: &GearboxParams,
+    default: [f64; 2],
+) -> PyResult<SpeedRange> {
+    match given {
+        Some((lo, hi)) => SpeedRange::new(lo, hi).map_err(|e| bad(format!("speed_range=: {e}"))),
+        None => default_speed_range(p.speed_rpm, default).map_err(command),
+    }
+}
+
+/// Mesh harmonics 1..`harmonics` of both meshes as the excitations.
+fn orders(harmonics: Option<u32>) -> PyResult<ExcitationOrders> {
+    ExcitationOrders::mesh(harmonics.unwrap_or(DEFAULT_MESH_HARMONICS))
+        .checked()
+        .map_err(|e| bad(format!("harmonics=: {e}")))
+}
+
+/// Modes, Campbell crossings, the critical margin and a Floquet scan: `modes --json`.
+#[pyfunction]
+#[pyo3(signature = (preset="seed", set=None, speed_range=None, critical_energy=None, harmonics=None, stability_points=None, **models))]
+#[allow(clippy::too_many_arguments)]
+pub fn modes<'py>(
+    py: Python<'py>,
+    preset: &str,
+    set: Option<&Bound<'py, PyDict>>,
+    speed_range: Option<(f64, f64)>,
+    critical_energy: Option<f64>,
+    harmonics: Option<u32>,
+    stability_points: Option<usize>,
+    models: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (_, p) = params(preset, set, models)?;
+    let request = ModesRequest {
+        range: self::speed_range(speed_range, &p, modes_cmd::DEFAULT_RANGE)?,
+        orders: orders(harmonics)?,
+        critical_energy: critical_energy.unwrap_or(DEFAULT_CRITICAL_ENERGY),
+        stability_points: stability_points.unwrap_or(modes_cmd::DEFAULT_STABILITY_POINTS),
+    };
+    let answer = py
+        .detach(|| modes_cmd::modes(&p, &request))
+        .map_err(command)?;
+    to_python(py, &answer.to_json())
+}
+
+/// The safe intervals of the keys in `vary`: `intervals --json`.
+#[pyfunction]
+#[pyo3(signature = (vary, preset="seed", set=None, speed_range=None, harmonics=None, margin=None, critical_energy=None, tolerance=None, ranges=None, map_points=None, **models))]
+#[allow(clippy::too_many_arguments)]
+pub fn intervals<'py>(
+    py: Python<'py>,
+    vary: &Bound<'py, PyAny>,
+    preset: &str,
+    set: Option<&Bound<'py, PyDict>>,
+    speed_range: Option<(f64, f64)>,
+    harmonics: Option<u32>,
+    margin: Option<f64>,
+    critical_energy: Option<f64>,
+    tolerance: Option<f64>,
+    ranges: Option<std::collections::HashMap<String, (f64, f64)>>,
+    map_points: Option<usize>,
+    models: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (preset, p) = params(preset, set, models)?;
+    // "a,b" as the command line's --vary, or a list of keys.
+    let vary: Vec<String> = match vary.extract::<String>() {
+        Ok(text) => text.split(',').map(|k| k.trim().to_string()).collect(),
+        Err(_) => vary.extract().map_err(|_| {
+            bad("vary=: give the keys as a list of names, e.g. [\"shaft1.stiffness\"]")
+        })?,
+    };
+    let keys = vary
+        .iter()
+        .map(|k| ParamKey::parse(k).map_err(|e| bad(format!("vary=: {e}"))))
+        .collect::<PyResult<Vec<_>>>()?;
+    let ranges = ranges.unwrap_or_default();
+    for name in ranges.keys() {
+        let key = ParamKey::parse(name).map_err(|e| bad(format!("ranges[\"{name}\"]: {e}")))?;
+        if !keys.contains(&key) {
+            return Err(bad(format!(
+                "ranges[\"{name}\"]: {name} is not among vary=; give ranges for the varied keys"
+            )));
+        }
+    }
+    let given = |key: ParamKey| {
+        ranges
+            .iter()
+            .find(|(n, _)| ParamKey::parse(n).ok() == Some(key))
+            .map(|(_, &(lo, hi))| [lo, hi])
+    };
+    let spec = IntervalSpec {
+        keys: keys
+            .iter()
+            .map(|&k| (k, given(k).unwrap_or_else(|| safe::default_range(&p, k))))
+            .collect(),
+        speed_range: self::speed_range(speed_range, &p, modes_cmd::DEFAULT_RANGE)?,
+        margin: margin.unwrap_or(safe::DEFAULT_MARGIN),
+        orders: orders(harmonics)?,
+        critical_energy: critical_energy.unwrap_or(DEFAULT_CRITICAL_ENERGY),
+        tolerance: tolerance.unwrap_or(safe::DEFAULT_TOLERANCE),
+        map_points: map_points.unwrap_or(safe::DEFAULT_MAP_POINTS),
+    };
+    intervals_cmd::check(&spec).map_err(command)?;
+    let found = py
+        .detach(|| safe::answer(&p, &spec))
+        .map_err(|e| bad(e.to_string()))?;
+    to_python(
+        py,
+        &intervals_cmd::to_json(&format!("preset {preset}"), &found),
+    )
+}
+
+/// The speed response: every branch, its bifurcations and the sweeps (`response --json`).
+#[pyfunction]
+#[pyo3(signature = (preset="seed", set=None, speed_range=None, points=None, sweep_time=None, max_period=None, search_points=None, **models))]
+#[allow(clippy::too_many_arguments)]
+pub fn response<'py>(
+    py: Python<'py>,
+    preset: &str,
+    set: Option<&Bound<'py, PyDict>>,
+    speed_range: Option<(f64, f64)>,
+    points: Option<usize>,
+    sweep_time: Option<f64>,
+    max_period: Option<usize>,
+    search_points: Option<usize>,
+    models: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (_, p) = params(preset, set, models)?;
+    let gearbox = p.validate().map_err(|e| bad(e.to_string()))?;
+    let request = ResponseRequest {
+        range: self::speed_range(speed_range, &p, response_cmd::DEFAULT_RANGE)?,
+        points: points.unwrap_or(response_cmd::DEFAULT_POINTS),
+        sweep_time_s: sweep_time.unwrap_or(response_cmd::DEFAULT_SWEEP_TIME),
+        max_period: max_period.unwrap_or(response_cmd::DEFAULT_MAX_PERIOD),
+        search_points: search_points.unwrap_or(response_cmd::DEFAULT_SEARCH_POINTS),
+    };
+    response_cmd::check(&request).map_err(command)?;
+    let found = py
+        .detach(|| response_cmd::response(&gearbox, &request))
+        .map_err(command)?;
+    to_python(py, &found)
+}

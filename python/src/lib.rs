@@ -1,0 +1,28 @@
+//! The compiled half of gearsweep's Python package (`gearsweep._gearsweep`; python/pysrc/
+//! gearsweep re-exports it). Each function builds the library's own request from keyword
+//! arguments, runs it with the GIL released, and returns its answer: the same JSON the
+//! command line prints, as Python values, or arrays where the data are arrays. No
+//! computation lives here.
+
+mod commands;
+mod convert;
+mod error;
+mod gearbox;
+mod simulation;
+mod study;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _gearsweep(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    error::register(m)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(commands::keys, m)?)?;
+    m.add_function(wrap_pyfunction!(commands::modes, m)?)?;
+    m.add_function(wrap_pyfunction!(commands::intervals, m)?)?;
+    m.add_function(wrap_pyfunction!(commands::response, m)?)?;
+    m.add_function(wrap_pyfunction!(simulation::simulate, m)?)?;
+    m.add_class::<simulation::Simulation>()?;
+    m.add_class::<study::Study>()?;
+    Ok(())
+}

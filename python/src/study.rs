@@ -1,0 +1,314 @@
+//! `Study`: a study file loaded and checked by the library, run into its dataset folder by
+//! the library's runner (the GIL released, Ctrl-C honoured between variants), and its
+//! dataset read back through the library's verified `Dataset::open`.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+use polars::prelude::{Column, DataType};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict};
+
+use gearsweep::command::describe::describe;
+use gearsweep::command::figures::optimize_charts;
+use gearsweep::command::intervals::write_study_intervals;
+use gearsweep::dataset::{Dataset, DatasetWriter, ReadPolicy, Resume, StudyFile};
+use gearsweep::driver::{Drive, DriverError, Finished, Optimization, Request};
+use gearsweep::optimize::SurrogateKind;
+use gearsweep::runner::progress::Progress;
+use gearsweep::runner::{run_study_until, thread_pool, Observer, Silent, ThreadsError};
+use gearsweep::util::named::Named;
+
+use crate::convert::array;
+use crate::error::{bad, command, dataset, other};
+
+/// How often a running study looks for Ctrl-C.
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
+
+/// A study file, loaded and validated.
+#[pyclass(module = "gearsweep")]
+pub struct Study {
+    file: StudyFile,
+}
+
+/// Progress told to a Python callable as `callback(done, total)`; an exception it raises
+/// stops the run and is raised by `Study.run`.
+struct Callback {
+    callback: Py<PyAny>,
+    done: u64,
+    total: u64,
+    stop: Arc<AtomicBool>,
+    raised: Option<PyErr>,
+}
+
+impl Observer for Callback {
+    fn advanced(&mut self, n: u64) {
+        self.done += n;
+        let (done, total) = (self.done, self.total);
+        if let Err(e) = Python::attach(|py| self.callback.call1(py, (done, total))) {
+            self.stop.store(true, Ordering::Relaxed);
+            self.raised.get_or_insert(e);
+        }
+    }
+}
+
+#[pymethods]
+impl Study {
+    /// Loads and validates the study file at `path` (BadInput naming the line when it is
+    /// wrong).
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Study> {
+        StudyFile::load(&path)
+            .map(|file| Study { file })
+            .map_err(dataset)
+    }
+
+    /// The number of variants the study describes.
+    #[getter]
+    fn variants(&self) -> u64 {
+        self.file.study.variant_count()
+    }
+
+    /// The study's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.file.study.name.clone()
+    }
+
+    /// The dataset folder a run writes by default (`[output] dir`).
+    #[getter]
+    fn default_out(&self) -> PathBuf {
+        PathBuf::from(&self.file.study.output.dir)
+    }
+
+    /// The study described in words, a line each, as `gearsweep check` prints it.
+    fn check(&self) -> Vec<String> {
+        describe(&self.file.study)
+    }
+
+    /// Runs the study into `out` (default `[output] dir`) on `threads` workers (default every
+    /// logical CPU); `resume=True` keeps the variants already there and runs the rest.
+    /// `progress`: True shows it on stderr, False shows nothing, a callable is called as
+    /// `progress(done, total)`. Ctrl-C stops it between variants (KeyboardInterrupt; every
+    /// finished variant is kept, and `resume=True` does the rest). Returns the dataset folder.
+    #[pyo3(signature = (out=None, threads=None, resume=false, progress=None))]
+    fn run(
+        &self,
+        py: Python<'_>,
+        out: Option<PathBuf>,
+        threads: Option<usize>,
+        resume: bool,
+        progress: Option<Bound<'_, PyAny>>,
+    ) -> PyResult<PathBuf> {
+        let study = &self.file.study;
+        let root = out.unwrap_or_else(|| PathBuf::from(&study.output.dir));
+        let pool = pool(threads)?;
+        let resume = if resume {
+            Resume::Continue
+        } else {
+            Resume::Refuse
+        };
+        let mut writer = DatasetWriter::open(&self.file, &root, None, resume).map_err(dataset)?;
+        write_study_intervals(study, &root, None).map_err(command)?;
+        let (lo, hi) = writer.range();
+        let total = hi - lo - writer.done_count();
+        let stop = Arc::new(AtomicBool::new(false));
+        let mut shown: Option<Progress> = None;
+        let mut callback: Option<Callback> = None;
+        match progress {
+            Some(p) if p.is_callable() => {
+                callback = Some(Callback {
+                    callback: p.unbind(),
+                    done: 0,
+                    total,
+                    stop: stop.clone(),
+                    raised: None,
+                })
+            }
+            Some(p) if p.is_instance_of::<PyBool>() && !p.is_truthy()? => {}
+            None | Some(_) => shown = Some(Progress::new(total, false)),
+        }
+        let mut silent = Silent;
+        let observer: &mut (dyn Observer + Send) = match (&mut shown, &mut callback) {
+            (Some(p), _) => p,
+            (_, Some(c)) => c,
+            _ => &mut silent,
+        };
+        let stop_flag = stop.clone();
+        let (outcome, interrupted) = py.detach(|| {
+            std::thread::scope(|s| {
+                let worker = s.spawn(|| {
+                    pool.install(|| {
+                        run_study_until(study, (lo, hi), &mut writer, observer, &stop_flag)
+                    })
+                });
+                let mut interrupted = None;
+                while !worker.is_finished() {
+                    std::thread::sleep(SIGNAL_POLL);
+                    if interrupted.is_none() {
+                        if let Err(e) = Python::attach(|py| py.check_signals()) {
+                            stop_flag.store(true, Ordering::Relaxed);
+                            interrupted = Some(e);
+                        }
+                    }
+                }
+                (worker.join(), interrupted)
+            })
+        });
+        if let Some(p) = &shown {
+            p.finish();
+        }
+        let outcome = outcome.map_err(|_| other("the study's worker thread panicked"))?;
+        outcome.map_err(dataset)?;
+        if let Some(e) = interrupted.or_else(|| callback.and_then(|c| c.raised)) {
+            return Err(e);
+        }
+        Ok(writer.dir().to_path_buf())
+    }
+
+    /// The dataset's variants as a `pyarrow.Table`, read through the library's verified
+    /// `Dataset::open` (the folder must hold this study's results): `dir` defaults to
+    /// `[output] dir`; `complete=False` reads a run in progress or interrupted.
+    #[pyo3(signature = (dir=None, complete=true))]
+    fn dataset<'py>(
+        &self,
+        py: Python<'py>,
+        dir: Option<PathBuf>,
+        complete: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let dir = dir.unwrap_or_else(|| PathBuf::from(&self.file.study.output.dir));
+        let policy = if complete {
+            ReadPolicy::Complete
+        } else {
+            ReadPolicy::AllowIncomplete
+        };
+        let pa = py
+            .import("pyarrow")
+            .map_err(|_| bad("Study.dataset() returns a pyarrow.Table: pip install pyarrow"))?;
+        let found = py
+            .detach(|| Dataset::open(&dir, &self.file, policy))
+            .map_err(dataset)?;
+        let columns = PyDict::new(py);
+        for c in found.variants().columns() {
+            let values = column(py, c).map_err(other)?;
+            columns.set_item(c.name().as_str(), pa.call_method1("array", (values,))?)?;
+        }
+        pa.call_method1("table", (columns,))
+    }
+
+    /// The study's `[optimize]` run to its answer, as `gearsweep optimize STUDY`: from its
+    /// dataset `data` (default `[output] dir`, complete), with `surrogate` ("kriging" or
+    /// "quadratic") in place of the study's, into `out` (default `DATA/optimize`: optimum.json,
+    /// candidates.parquet and the charts). Returns optimum.json's content.
+    #[pyo3(signature = (data=None, surrogate=None, out=None, threads=None))]
+    fn optimize<'py>(
+        &self,
+        py: Python<'py>,
+        data: Option<PathBuf>,
+        surrogate: Option<&str>,
+        out: Option<PathBuf>,
+        threads: Option<usize>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let surrogate = surrogate
+            .map(SurrogateKind::parse_name)
+            .transpose()
+            .map_err(|e| bad(format!("surrogate=: {e}")))?;
+        let request = Request {
+            surrogate,
+            drive: Drive::Local { resume: false },
+            data,
+            out,
+            compare: None,
+        };
+        let pool = pool(threads)?;
+        let opt = Optimization::prepare(&self.file, &request).map_err(driver)?;
+        let finished = py
+            .detach(|| pool.install(|| opt.run(&mut |_| {})))
+            .map_err(driver)?;
+        let Finished::Answered(answer) = finished else {
+            return Err(other("the loop asked for proposals without --ask"));
+        };
+        opt.write(&answer).map_err(driver)?;
+        optimize_charts(opt.out(), &opt.spec, &answer.outcome, None).map_err(command)?;
+        crate::convert::to_python(py, &answer.optimum)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<Study '{}': {} variants, {}>",
+            self.file.study.name,
+            self.file.study.variant_count(),
+            self.file.path.display()
+        )
+    }
+}
+
+/// A pool of `threads` workers (default every logical CPU).
+fn pool(threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
+    thread_pool(threads).map_err(|e| match e {
+        ThreadsError::OutOfRange(_) => bad(format!("threads= {e}")),
+        e => other(e),
+    })
+}
+
+/// The driver's error: a dataset's as [`dataset`], every other one the request's.
+fn driver(e: DriverError) -> PyErr {
+    match e {
+        DriverError::Dataset(d) => dataset(d),
+        e => bad(e.to_string()),
+    }
+}
+
+/// A dataset column as a numpy array (numbers without nulls) or a list (None for nulls).
+fn column<'py>(py: Python<'py>, c: &Column) -> polars::prelude::PolarsResult<Bound<'py, PyAny>> {
+    let s = c.as_materialized_series();
+    let dtype = s.dtype();
+    let no_nulls = s.null_count() == 0;
+    let any = |r: PyResult<Bound<'py, PyAny>>| r.expect("a list of Python values");
+    Ok(if dtype.is_float() {
+        let v = s.cast(&DataType::Float64)?;
+        let ca = v.f64()?;
+        if no_nulls {
+            array(py, ca.iter().flatten().collect()).into_any()
+        } else {
+            any(ca
+                .iter()
+                .collect::<Vec<_>>()
+                .into_pyobject(py)
+                .map(|o| o.into_any()))
+        }
+    } else if dtype.is_unsigned_integer() {
+        let v = s.cast(&DataType::UInt64)?;
+        let ca = v.u64()?;
+        any(ca
+            .iter()
+            .collect::<Vec<_>>()
+            .into_pyobject(py)
+            .map(|o| o.into_any()))
+    } else if dtype.is_integer() {
+        let v = s.cast(&DataType::Int64)?;
+        let ca = v.i64()?;
+        any(ca
+            .iter()
+            .collect::<Vec<_>>()
+            .into_pyobject(py)
+            .map(|o| o.into_any()))
+    } else if dtype.is_bool() {
+        let ca = s.bool()?;
+        any(ca
+            .iter()
+            .collect::<Vec<_>>()
+            .into_pyobject(py)
+            .map(|o| o.into_any()))
+    } else {
+        let v = s.cast(&DataType::String)?;
+        let ca = v.str()?;
+        any(ca
+            .iter()
+            .collect::<Vec<_>>()
+            .into_pyobject(py)
+            .map(|o| o.into_any()))
+    })
+}
