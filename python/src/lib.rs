@@ -8,6 +8,7 @@ mod commands;
 mod convert;
 mod error;
 mod gearbox;
+mod optimizer;
 mod simulation;
 mod study;
 
@@ -24,5 +25,6 @@ fn _gearsweep(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulation::simulate, m)?)?;
     m.add_class::<simulation::Simulation>()?;
     m.add_class::<study::Study>()?;
+    m.add_class::<optimizer::Optimizer>()?;
     Ok(())
 }

@@ -54,6 +54,13 @@ impl Observer for Callback {
     }
 }
 
+impl Study {
+    /// The study file.
+    pub fn file(&self) -> &StudyFile {
+        &self.file
+    }
+}
+
 #[pymethods]
 impl Study {
     /// Loads and validates the study file at `path` (BadInput naming the line when it is
@@ -254,7 +261,7 @@ fn pool(threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
 }
 
 /// The driver's error: a dataset's as [`dataset`], every other one the request's.
-fn driver(e: DriverError) -> PyErr {
+pub fn driver(e: DriverError) -> PyErr {
     match e {
         DriverError::Dataset(d) => dataset(d),
         e => bad(e.to_string()),

@@ -137,3 +137,41 @@ def test_vary_takes_a_list_or_the_command_lines_comma_list():
     assert len(a["intervals"]) == 2
     with pytest.raises(gs.BadInput, match="vary="):
         gs.intervals(["shaft1.stifness"])
+
+
+def test_ask_and_tell_reach_the_command_lines_kriging_answer(tmp_path):
+    import json
+    import os
+    import pathlib
+    import subprocess
+
+    root = pathlib.Path(__file__).resolve().parents[2]
+    binary = os.environ.get("GEARSWEEP_BIN", str(root / "target" / "release" / "gearsweep"))
+    path = root / "studies" / "optimize-stiffness.toml"
+    study = gs.Study.load(path)
+    data = study.run(out=tmp_path / "data", progress=False)
+    opt = gs.Optimizer(study, data=data)
+    rounds = 0
+    while designs := opt.ask():
+        assert set(designs[0]) == set(opt.keys)
+        if rounds == 1:
+            # A state saved between ask and tell asks the same round again.
+            opt = gs.Optimizer.from_state(study, opt.state())
+            assert opt.ask() == designs
+        with pytest.raises(gs.BadInput, match="designs were asked"):
+            opt.tell(designs[:-1], [1.0] * (len(designs) - 1))
+        opt.tell(designs, opt.evaluate(designs))
+        rounds += 1
+    mine = opt.outcome()
+    assert mine["stop"] is not None and rounds >= 2
+    cli = subprocess.run(
+        [binary, "optimize", str(path), "--data", str(data), "--out", str(tmp_path / "cli"),
+         "--surrogate", "kriging", "--quiet"],
+        capture_output=True,
+        text=True,
+    )
+    assert cli.returncode == 0, cli.stderr
+    theirs = json.loads((tmp_path / "cli" / "optimum.json").read_text())
+    assert mine["evaluations"] == theirs["evaluations"]
+    for key, value in theirs["recommended"]["design"].items():
+        assert mine["best"]["design"][key] == pytest.approx(value, rel=1e-12), key

@@ -8,10 +8,13 @@
 //! - [`data`]: the study's runs as design rows, a brute force's best feasible row;
 //! - [`evaluator`]: the true model, the study's runs of each proposed design;
 //! - [`state`]: the saved state, `--resume`, `--ask`/`--tell` rounds as studies;
+//! - [`ask_tell`]: the Kriging loop in memory, a round at a time, for a frontend that
+//!   evaluates the designs itself;
 //! - [`answer`]: optimum.json, the candidates and front tables;
 //! - [`sensitivity`]: a Saltelli or Morris study's indices from its dataset.
 
 pub mod answer;
+pub mod ask_tell;
 pub mod data;
 mod error;
 pub mod evaluator;
@@ -30,6 +33,7 @@ use crate::row::VariantRow;
 use crate::study::VariantId;
 use crate::variant_run::run_params;
 
+pub use ask_tell::AskTell;
 pub use data::BruteForce;
 pub use error::DriverError;
 pub use evaluator::{StudyEvaluator, LOOP_INDEX_BASE};

@@ -240,28 +240,9 @@ impl Loop<'_> {
         })
     }
 
-    /// The keys a round's study lists, each once, in order (a tolerance is often on a design
-    /// variable). Overlapping keys are all kept: an alias then a key it sets gives each mesh
-    /// its own value.
+    /// The keys a round's study lists ([`design_keys`]).
     fn round_keys(&self) -> Vec<ParamKey> {
-        let spec = self.spec;
-        let every = spec
-            .variables
-            .iter()
-            .map(|v| v.key)
-            .chain(spec.discrete.iter().flat_map(|d| d.keys.iter().copied()))
-            .chain(
-                spec.tolerances
-                    .iter()
-                    .flat_map(|t| t.entries.iter().map(|e| e.key)),
-            );
-        let mut keys: Vec<ParamKey> = Vec::new();
-        for key in every {
-            if !keys.contains(&key) {
-                keys.push(key);
-            }
-        }
-        keys
+        design_keys(self.spec)
     }
 
     /// The study of round `round`'s designs: the user's study with its axes replaced by one
@@ -393,4 +374,28 @@ impl Loop<'_> {
         }
         Ok(values)
     }
+}
+
+/// The keys a design of `spec` is told by, each once, in order: the design variables, the
+/// discrete variables' keys, the tolerances' keys (a tolerance is often on a design
+/// variable). Overlapping keys are all kept: an alias then a key it sets gives each mesh its
+/// own value.
+pub fn design_keys(spec: &OptimizeSpec) -> Vec<ParamKey> {
+    let every = spec
+        .variables
+        .iter()
+        .map(|v| v.key)
+        .chain(spec.discrete.iter().flat_map(|d| d.keys.iter().copied()))
+        .chain(
+            spec.tolerances
+                .iter()
+                .flat_map(|t| t.entries.iter().map(|e| e.key)),
+        );
+    let mut keys: Vec<ParamKey> = Vec::new();
+    for key in every {
+        if !keys.contains(&key) {
+            keys.push(key);
+        }
+    }
+    keys
 }

@@ -402,6 +402,20 @@ impl ParamKey {
         Some((access.get)(p, self.locate().1))
     }
 
+    /// The value this key would be set to in `params`: its own, or for an alias the value its
+    /// targets share (`None` when they differ).
+    pub fn value_in(self, p: &GearboxParams) -> Option<f64> {
+        self.get(p).or_else(|| {
+            let values: Vec<Option<f64>> = self.targets().iter().map(|k| k.get(p)).collect();
+            let first = *values.first()?;
+            values
+                .iter()
+                .all(|v| *v == first)
+                .then_some(first)
+                .flatten()
+        })
+    }
+
     /// Stores `value` under this key (every mesh for an alias). Values are checked later,
     /// when the gearbox is validated.
     pub fn set(self, p: &mut GearboxParams, value: f64) {

@@ -10,6 +10,7 @@ subclass :class:`BadInput`, naming the key or argument. See docs/python.md.
 from ._gearsweep import (
     BadInput,
     GearsweepError,
+    Optimizer,
     Simulation,
     Study,
     __version__,
@@ -23,6 +24,7 @@ from ._gearsweep import (
 __all__ = [
     "BadInput",
     "GearsweepError",
+    "Optimizer",
     "Simulation",
     "Study",
     "__version__",

@@ -152,3 +152,47 @@ class Study:
     ) -> Any:
         """The variants as a ``pyarrow.Table``, read through the library's verified
         ``Dataset::open``; ``complete=False`` reads an interrupted or running one."""
+    def optimize(
+        self,
+        data: Optional[Union[str, PathLike]] = None,
+        surrogate: Optional[str] = None,
+        out: Optional[Union[str, PathLike]] = None,
+        threads: Optional[int] = None,
+    ) -> Dict[str, Any]:
+        """The study's [optimize] run to its answer, as ``gearsweep optimize STUDY``: from
+        its complete dataset ``data`` (default [output] dir), ``surrogate`` ("kriging" or
+        "quadratic") in place of the study's, into ``out`` (default DATA/optimize).
+        Returns optimum.json's content."""
+
+class Optimizer:
+    """A study's Kriging loop on the library's state machine, asked a round of designs at a
+    time and told the values the caller computed."""
+
+    def __init__(
+        self,
+        study: Study,
+        data: Optional[Union[str, PathLike]] = None,
+        batch: Optional[int] = None,
+    ) -> None:
+        """Starts the loop from the study's complete dataset ``data`` (default [output]
+        dir), ``batch`` designs a round (default the study's [optimize] batch)."""
+    @staticmethod
+    def from_state(study: Study, state: str) -> "Optimizer":
+        """The loop saved by state(), for the same study (BadInput for another's)."""
+    def state(self) -> str:
+        """The loop's state as JSON (a round asked and not told is asked again)."""
+    @property
+    def batch(self) -> int: ...
+    @property
+    def keys(self) -> List[str]:
+        """The keys of every design, in order."""
+    def ask(self, n: Optional[int] = None) -> List[Dict[str, float]]:
+        """The next round's designs (key -> value, the key's unit), the same until told; an
+        empty list once the loop has stopped. ``n``, when given, must be the batch."""
+    def tell(self, designs: List[Dict[str, float]], values: List[Optional[float]]) -> None:
+        """The values of the designs asked, in their order (None for a failed run)."""
+    def evaluate(self, designs: List[Dict[str, float]]) -> List[Optional[float]]:
+        """The study's own true model of the designs asked (what gearsweep optimize uses)."""
+    def outcome(self) -> Dict[str, Any]:
+        """The loop's result so far: rounds, ``best`` (with its ``design``), ``stop``
+        (None while it goes on), ``evaluations``."""
