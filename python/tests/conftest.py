@@ -12,12 +12,18 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="session")
-def cli():
-    """Runs the release binary (GEARSWEEP_BIN, else target/release/gearsweep) and returns
-    its parsed --json output."""
-    binary = os.environ.get("GEARSWEEP_BIN", str(ROOT / "target" / "release" / "gearsweep"))
-    if not pathlib.Path(binary).exists():
-        pytest.fail(f"no gearsweep binary at {binary}: cargo build --release first, or set GEARSWEEP_BIN")
+def binary():
+    """The release binary the answers are checked against (GEARSWEEP_BIN, else
+    target/release/gearsweep)."""
+    path = os.environ.get("GEARSWEEP_BIN", str(ROOT / "target" / "release" / "gearsweep"))
+    if not pathlib.Path(path).exists():
+        pytest.fail(f"no gearsweep binary at {path}: cargo build --release first, or set GEARSWEEP_BIN")
+    return path
+
+
+@pytest.fixture(scope="session")
+def cli(binary):
+    """Runs the release binary and returns its parsed --json output."""
 
     def run(*args):
         out = subprocess.run([binary, *args, "--json"], capture_output=True, text=True)
@@ -66,3 +72,25 @@ def small_study(tmp_path):
         return path, out
 
     return write
+
+
+@pytest.fixture
+def optimize_study(tmp_path):
+    """studies/optimize-stiffness.toml loaded and run into a temporary folder: (its path,
+    the Study, the dataset folder)."""
+    import gearsweep as gs
+
+    path = ROOT / "studies" / "optimize-stiffness.toml"
+    study = gs.Study.load(path)
+    return path, study, study.run(out=tmp_path / "data", progress=False)
+
+
+def optimum_of(binary, path, data, out, *flags):
+    """optimum.json of `gearsweep optimize` on the study at `path` from `data` into `out`."""
+    done = subprocess.run(
+        [binary, "optimize", str(path), "--data", str(data), "--out", str(out), "--quiet", *flags],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 0, done.stderr
+    return json.loads((out / "optimum.json").read_text())

@@ -4,6 +4,8 @@ an interrupted run resumed without loss."""
 
 import _thread
 
+from conftest import optimum_of
+
 import numpy as np
 import pytest
 
@@ -105,25 +107,10 @@ def test_keys_describe_every_parameter():
     assert lo < 8200.0 < hi
 
 
-def test_optimize_gives_the_command_lines_answer(tmp_path):
-    import json
-    import os
-    import pathlib
-    import subprocess
-
-    root = pathlib.Path(__file__).resolve().parents[2]
-    binary = os.environ.get("GEARSWEEP_BIN", str(root / "target" / "release" / "gearsweep"))
-    path = root / "studies" / "optimize-stiffness.toml"
-    study = gs.Study.load(path)
-    data = study.run(out=tmp_path / "data", progress=False)
+def test_optimize_gives_the_command_lines_answer(binary, optimize_study, tmp_path):
+    path, study, data = optimize_study
     mine = study.optimize(data=data, out=tmp_path / "python")
-    cli = subprocess.run(
-        [binary, "optimize", str(path), "--data", str(data), "--out", str(tmp_path / "cli"), "--quiet"],
-        capture_output=True,
-        text=True,
-    )
-    assert cli.returncode == 0, cli.stderr
-    theirs = json.loads((tmp_path / "cli" / "optimum.json").read_text())
+    theirs = optimum_of(binary, path, data, tmp_path / "cli")
     mine.pop("wall_s"), theirs.pop("wall_s")
     assert mine == theirs
     assert mine["recommended"]["design"]["shaft1.stiffness"] > 0
@@ -139,17 +126,8 @@ def test_vary_takes_a_list_or_the_command_lines_comma_list():
         gs.intervals(["shaft1.stifness"])
 
 
-def test_ask_and_tell_reach_the_command_lines_kriging_answer(tmp_path):
-    import json
-    import os
-    import pathlib
-    import subprocess
-
-    root = pathlib.Path(__file__).resolve().parents[2]
-    binary = os.environ.get("GEARSWEEP_BIN", str(root / "target" / "release" / "gearsweep"))
-    path = root / "studies" / "optimize-stiffness.toml"
-    study = gs.Study.load(path)
-    data = study.run(out=tmp_path / "data", progress=False)
+def test_ask_and_tell_reach_the_command_lines_kriging_answer(binary, optimize_study, tmp_path):
+    path, study, data = optimize_study
     opt = gs.Optimizer(study, data=data)
     rounds = 0
     while designs := opt.ask():
@@ -164,14 +142,7 @@ def test_ask_and_tell_reach_the_command_lines_kriging_answer(tmp_path):
         rounds += 1
     mine = opt.outcome()
     assert mine["stop"] is not None and rounds >= 2
-    cli = subprocess.run(
-        [binary, "optimize", str(path), "--data", str(data), "--out", str(tmp_path / "cli"),
-         "--surrogate", "kriging", "--quiet"],
-        capture_output=True,
-        text=True,
-    )
-    assert cli.returncode == 0, cli.stderr
-    theirs = json.loads((tmp_path / "cli" / "optimum.json").read_text())
+    theirs = optimum_of(binary, path, data, tmp_path / "cli", "--surrogate", "kriging")
     assert mine["evaluations"] == theirs["evaluations"]
     for key, value in theirs["recommended"]["design"].items():
         assert mine["best"]["design"][key] == pytest.approx(value, rel=1e-12), key
