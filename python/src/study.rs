@@ -199,7 +199,7 @@ impl Study {
             .map_err(dataset)?;
         let columns = PyDict::new(py);
         for c in found.variants().columns() {
-            let values = column(py, c).map_err(other)?;
+            let values = column(py, c)?;
             columns.set_item(c.name().as_str(), pa.call_method1("array", (values,))?)?;
         }
         pa.call_method1("table", (columns,))
@@ -268,54 +268,34 @@ pub fn driver(e: DriverError) -> PyErr {
     }
 }
 
-/// A dataset column as a numpy array (numbers without nulls) or a list (None for nulls).
-fn column<'py>(py: Python<'py>, c: &Column) -> polars::prelude::PolarsResult<Bound<'py, PyAny>> {
+/// A dataset column as a numpy array (floats without nulls) or a list (None for nulls).
+fn column<'py>(py: Python<'py>, c: &Column) -> PyResult<Bound<'py, PyAny>> {
     let s = c.as_materialized_series();
+    let cast = |to: DataType| s.cast(&to).map_err(other);
     let dtype = s.dtype();
-    let no_nulls = s.null_count() == 0;
-    let any = |r: PyResult<Bound<'py, PyAny>>| r.expect("a list of Python values");
-    Ok(if dtype.is_float() {
-        let v = s.cast(&DataType::Float64)?;
-        let ca = v.f64()?;
-        if no_nulls {
-            array(py, ca.iter().flatten().collect()).into_any()
-        } else {
-            any(ca
-                .iter()
-                .collect::<Vec<_>>()
-                .into_pyobject(py)
-                .map(|o| o.into_any()))
+    if dtype.is_float() {
+        let v = cast(DataType::Float64)?;
+        let ca = v.f64().map_err(other)?;
+        if s.null_count() == 0 {
+            return Ok(array(py, ca.iter().flatten().collect()).into_any());
         }
+        list(py, ca.iter())
     } else if dtype.is_unsigned_integer() {
-        let v = s.cast(&DataType::UInt64)?;
-        let ca = v.u64()?;
-        any(ca
-            .iter()
-            .collect::<Vec<_>>()
-            .into_pyobject(py)
-            .map(|o| o.into_any()))
+        list(py, cast(DataType::UInt64)?.u64().map_err(other)?.iter())
     } else if dtype.is_integer() {
-        let v = s.cast(&DataType::Int64)?;
-        let ca = v.i64()?;
-        any(ca
-            .iter()
-            .collect::<Vec<_>>()
-            .into_pyobject(py)
-            .map(|o| o.into_any()))
+        list(py, cast(DataType::Int64)?.i64().map_err(other)?.iter())
     } else if dtype.is_bool() {
-        let ca = s.bool()?;
-        any(ca
-            .iter()
-            .collect::<Vec<_>>()
-            .into_pyobject(py)
-            .map(|o| o.into_any()))
+        list(py, s.bool().map_err(other)?.iter())
     } else {
-        let v = s.cast(&DataType::String)?;
-        let ca = v.str()?;
-        any(ca
-            .iter()
-            .collect::<Vec<_>>()
-            .into_pyobject(py)
-            .map(|o| o.into_any()))
-    })
+        list(py, cast(DataType::String)?.str().map_err(other)?.iter())
+    }
+}
+
+/// `values` as a Python list.
+fn list<'py, T: IntoPyObject<'py>>(
+    py: Python<'py>,
+    values: impl Iterator<Item = T>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let list = values.collect::<Vec<T>>().into_pyobject(py)?;
+    Ok(list.into_any())
 }
