@@ -15,6 +15,7 @@
 use crate::model::{DofVector, Gearbox, State, StateMatrix, N_DOF, N_STATE};
 use crate::solver::{Dop853, Dop853Interpolant, OdeSystem, SolverStats, Stepper};
 use crate::solver::{StepperOptions, Termination};
+use crate::util::interrupt;
 
 /// A run by exact propagation integrates its one-period map this much tighter than its own
 /// rtol and atol: the error of Phi(T) is carried into every later period, amplified up to
@@ -316,6 +317,10 @@ fn solve_column(
     let mut stepper = Dop853::new(sys, 0.0, y0, options);
     let mut path = ColumnPath::default();
     while stepper.t() < period {
+        if interrupt::requested() {
+            let t = stepper.t();
+            return Err(TransitionError::Integration(Termination::Interrupted { t }));
+        }
         if stepper.stats().steps >= MAX_STEPS {
             let t = stepper.t();
             let limit = MAX_STEPS;

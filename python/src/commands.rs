@@ -15,6 +15,7 @@ use gearsweep::study::DEFAULT_CRITICAL_ENERGY;
 use crate::convert::to_python;
 use crate::error::{bad, command};
 use crate::gearbox::params;
+use crate::interrupt::interruptible;
 
 /// Every parameter key: name, unit, the seed's value, its valid range and what it means.
 #[pyfunction]
@@ -73,9 +74,7 @@ pub fn modes<'py>(
         critical_energy: critical_energy.unwrap_or(DEFAULT_CRITICAL_ENERGY),
         stability_points: stability_points.unwrap_or(modes_cmd::DEFAULT_STABILITY_POINTS),
     };
-    let answer = py
-        .detach(|| modes_cmd::modes(&p, &request))
-        .map_err(command)?;
+    let answer = interruptible(py, || modes_cmd::modes(&p, &request))?.map_err(command)?;
     to_python(py, &answer.to_json())
 }
 
@@ -137,9 +136,7 @@ pub fn intervals<'py>(
         map_points: map_points.unwrap_or(safe::DEFAULT_MAP_POINTS),
     };
     intervals_cmd::check(&spec).map_err(command)?;
-    let found = py
-        .detach(|| safe::answer(&p, &spec))
-        .map_err(|e| bad(e.to_string()))?;
+    let found = interruptible(py, || safe::answer(&p, &spec))?.map_err(|e| bad(e.to_string()))?;
     to_python(
         py,
         &intervals_cmd::to_json(&format!("preset {preset}"), &found),
@@ -171,8 +168,7 @@ pub fn response<'py>(
         search_points: search_points.unwrap_or(response_cmd::DEFAULT_SEARCH_POINTS),
     };
     response_cmd::check(&request).map_err(command)?;
-    let found = py
-        .detach(|| response_cmd::response(&gearbox, &request))
-        .map_err(command)?;
+    let found =
+        interruptible(py, || response_cmd::response(&gearbox, &request))?.map_err(command)?;
     to_python(py, &found)
 }

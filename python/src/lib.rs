@@ -1,6 +1,6 @@
 //! The compiled half of gearsweep's Python package (`gearsweep._gearsweep`; python/pysrc/
 //! gearsweep re-exports it). Each function builds the library's own request from keyword
-//! arguments, runs it with the GIL released, and returns its answer: the same JSON the
+//! arguments, runs it with the GIL released (Ctrl-C stopping the long ones), and returns its answer: the same JSON the
 //! command line prints, as Python values, or arrays where the data are arrays. No
 //! computation lives here.
 
@@ -8,6 +8,7 @@ mod commands;
 mod convert;
 mod error;
 mod gearbox;
+mod interrupt;
 mod optimizer;
 mod simulation;
 mod study;

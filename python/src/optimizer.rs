@@ -14,6 +14,7 @@ use gearsweep::model::{GearboxParams, ParamKey};
 
 use crate::convert::to_python;
 use crate::error::bad;
+use crate::interrupt::interruptible;
 use crate::study::{driver, Study};
 
 /// A Kriging loop over a study's design variables.
@@ -134,7 +135,7 @@ impl Optimizer {
         self.check_asked(&designs)?;
         let asked = self.pending.as_deref().unwrap_or_default();
         let (inner, file) = (&self.inner, &self.file);
-        Ok(py.detach(|| inner.evaluate(file, asked)))
+        interruptible(py, || inner.evaluate(file, asked))
     }
 
     /// The loop's result so far: its rounds, the best design (`best`), why it stopped

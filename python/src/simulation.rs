@@ -14,6 +14,7 @@ use gearsweep::util::named::Named;
 use crate::convert::{array, to_python};
 use crate::error::{bad, command};
 use crate::gearbox::params;
+use crate::interrupt::interruptible;
 
 /// Runs one simulation: `simulate --json` with these arguments.
 #[pyfunction]
@@ -39,7 +40,7 @@ pub fn simulate<'py>(
             .map_err(|e| bad(format!("signal=: {e}")))?;
     }
     let job = SimulateJob::new(preset, p, o, AmplitudeScale::Log, orbits).map_err(command)?;
-    let answer = py.detach(|| job.run()).map_err(command)?;
+    let answer = interruptible(py, || job.run())?.map_err(command)?;
     Ok(Simulation { answer })
 }
 

@@ -1,11 +1,11 @@
 //! `Study`: a study file loaded and checked by the library, run into its dataset folder by
-//! the library's runner (the GIL released, Ctrl-C honoured between variants), and its
+//! the library's runner (the GIL released, Ctrl-C stopping it with every finished variant
+//! kept), and its
 //! dataset read back through the library's verified `Dataset::open`.
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use std::time::Duration;
 
 use polars::prelude::{Column, DataType};
 use pyo3::prelude::*;
@@ -23,9 +23,7 @@ use gearsweep::util::named::Named;
 
 use crate::convert::array;
 use crate::error::{bad, command, dataset, other};
-
-/// How often a running study looks for Ctrl-C.
-const SIGNAL_POLL: Duration = Duration::from_millis(50);
+use crate::interrupt::interruptible;
 
 /// A study file, loaded and validated.
 #[pyclass(module = "gearsweep")]
@@ -98,8 +96,9 @@ impl Study {
     /// Runs the study into `out` (default `[output] dir`) on `threads` workers (default every
     /// logical CPU); `resume=True` keeps the variants already there and runs the rest.
     /// `progress`: True shows it on stderr, False shows nothing, a callable is called as
-    /// `progress(done, total)`. Ctrl-C stops it between variants (KeyboardInterrupt; every
-    /// finished variant is kept, and `resume=True` does the rest). Returns the dataset folder.
+    /// `progress(done, total)`. Ctrl-C stops it within a step of each running variant
+    /// (KeyboardInterrupt): every finished variant is kept, the ones cut short are not
+    /// written, and `resume=True` does the rest. Returns the dataset folder.
     #[pyo3(signature = (out=None, threads=None, resume=false, progress=None))]
     fn run(
         &self,
@@ -143,33 +142,14 @@ impl Study {
             (_, Some(c)) => c,
             _ => &mut silent,
         };
-        let stop_flag = stop.clone();
-        let (outcome, interrupted) = py.detach(|| {
-            std::thread::scope(|s| {
-                let worker = s.spawn(|| {
-                    pool.install(|| {
-                        run_study_until(study, (lo, hi), &mut writer, observer, &stop_flag)
-                    })
-                });
-                let mut interrupted = None;
-                while !worker.is_finished() {
-                    std::thread::sleep(SIGNAL_POLL);
-                    if interrupted.is_none() {
-                        if let Err(e) = Python::attach(|py| py.check_signals()) {
-                            stop_flag.store(true, Ordering::Relaxed);
-                            interrupted = Some(e);
-                        }
-                    }
-                }
-                (worker.join(), interrupted)
-            })
+        let outcome = interruptible(py, || {
+            pool.install(|| run_study_until(study, (lo, hi), &mut writer, observer, &stop))
         });
         if let Some(p) = &shown {
             p.finish();
         }
-        let outcome = outcome.map_err(|_| other("the study's worker thread panicked"))?;
-        outcome.map_err(dataset)?;
-        if let Some(e) = interrupted.or_else(|| callback.and_then(|c| c.raised)) {
+        outcome?.map_err(dataset)?;
+        if let Some(e) = callback.and_then(|c| c.raised) {
             return Err(e);
         }
         Ok(writer.dir().to_path_buf())
@@ -231,9 +211,8 @@ impl Study {
         };
         let pool = pool(threads)?;
         let opt = Optimization::prepare(&self.file, &request).map_err(driver)?;
-        let finished = py
-            .detach(|| pool.install(|| opt.run(&mut |_| {})))
-            .map_err(driver)?;
+        let finished =
+            interruptible(py, || pool.install(|| opt.run(&mut |_| {})))?.map_err(driver)?;
         let Finished::Answered(answer) = finished else {
             return Err(other("the loop asked for proposals without --ask"));
         };

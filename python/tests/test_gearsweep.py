@@ -3,6 +3,8 @@ input, studies run and read back through the library's dataset, errors as except
 an interrupted run resumed without loss."""
 
 import _thread
+import threading
+import time
 
 from conftest import optimum_of
 
@@ -72,7 +74,36 @@ def test_a_small_study_runs_and_reads_back_as_a_table(small_study, tmp_path):
     assert study.dataset(folder).num_rows == 6
 
 
-def test_ctrl_c_stops_a_run_between_variants_and_a_resume_loses_nothing(small_study):
+def interrupted_after(seconds, call):
+    """Runs call() with a Ctrl-C `seconds` in; returns how long it took to raise."""
+    timer = threading.Timer(seconds, _thread.interrupt_main)  # what Ctrl-C does
+    started = time.monotonic()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            call()
+    finally:
+        timer.cancel()
+    return time.monotonic() - started
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        # Each takes 3-10 s uninterrupted on a 2-CPU machine.
+        lambda: gs.simulate(set={"mesh.backlash": 50e-6}, t_end=300),
+        lambda: gs.response(set={"mesh.backlash": 50e-6}, speed_range=(700, 950)),
+    ],
+    ids=["simulate", "response"],
+)
+def test_ctrl_c_stops_a_single_long_call_within_moments(call):
+    took = interrupted_after(0.3, call)
+    assert took < 1.5, f"{took:.2f} s to stop"
+    # The request ended with its call: the next one runs to its end.
+    assert gs.simulate(t_end=1.0).status == "ok"
+
+
+def test_ctrl_c_stops_a_study_run_and_a_resume_loses_nothing(small_study):
     path, out = small_study(chunk=1)
     study = gs.Study.load(path)
     seen = []
@@ -81,6 +112,7 @@ def test_ctrl_c_stops_a_run_between_variants_and_a_resume_loses_nothing(small_st
         seen.append(done)
         if done == 2:
             _thread.interrupt_main()  # what Ctrl-C does
+            time.sleep(0.2)  # the run goes on meanwhile, as after a real Ctrl-C
 
     with pytest.raises(KeyboardInterrupt):
         study.run(threads=1, progress=interrupt_after_two)

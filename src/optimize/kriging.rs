@@ -59,6 +59,8 @@ pub enum KrigingError {
     NothingAsked,
     #[error("{got} true values were told for {expected} designs asked; tell one per design, in the order asked")]
     WrongCount { expected: usize, got: usize },
+    #[error("interrupted; the state of the last full round is kept (gearsweep optimize --resume goes on from it)")]
+    Interrupted,
 }
 
 fn matrix(u: &[Vec<f64>]) -> Array2<f64> {

@@ -11,6 +11,7 @@ use rayon::prelude::*;
 use crate::dataset::{DatasetError, DatasetWriter};
 use crate::row::VariantResult;
 use crate::study::Study;
+use crate::util::interrupt;
 use crate::variant_run::run_variant;
 
 pub mod progress;
@@ -88,9 +89,11 @@ pub fn run_study(
     run_study_until(study, range, sink, observer, &AtomicBool::new(false))
 }
 
-/// [`run_study`], stopping soon after `stop` is set (by another thread: a frontend's
-/// interrupt): variants not yet started are skipped, those running finish, and every
-/// finished one goes to the sink before the run returns, so that nothing computed is lost.
+/// [`run_study`], stopping soon after `stop` is set (by another thread): variants not yet
+/// started are skipped, those running finish, and every finished one goes to the sink before
+/// the run returns, so that nothing computed is lost. The user's request to stop
+/// (`util::interrupt`) stops it as `stop` does, and also cuts the running variants short:
+/// those are dropped, not written.
 pub fn run_study_until(
     study: &Study,
     range: (u64, u64),
@@ -116,7 +119,16 @@ pub fn run_study_until(
         // Results come back in index order whatever the threads did.
         let results: Vec<VariantResult> = chunk
             .par_iter()
-            .filter_map(|&i| (!stop.load(Ordering::Relaxed)).then(|| run_variant(study, i)))
+            .filter_map(|&i| {
+                let stopping = || stop.load(Ordering::Relaxed) || interrupt::requested();
+                if stopping() {
+                    return None;
+                }
+                let result = run_variant(study, i);
+                // A run that overlapped the user's request may have been cut short by it:
+                // never kept, so that a resumed run computes it afresh.
+                (!interrupt::requested()).then_some(result)
+            })
             .collect();
         summary.stopped = results.len() < chunk.len();
         for r in &results {
@@ -125,7 +137,9 @@ pub fn run_study_until(
         let ran = results.len() as u64;
         sink.accept(results)?;
         summary.ran += ran;
-        observer.advanced(ran);
+        if ran > 0 {
+            observer.advanced(ran);
+        }
     }
     summary.seconds = started.elapsed().as_secs_f64();
     Ok(summary)

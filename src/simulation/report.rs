@@ -24,6 +24,8 @@ pub enum RunStatus ("run status") {
     MaxSteps = "max_steps",
     /// BDF's iteration matrix was singular.
     SingularMatrix = "singular_matrix",
+    /// Stopped on the user's request (`util::interrupt`); never written to a dataset.
+    Interrupted = "interrupted",
 }
 }
 

@@ -329,6 +329,10 @@ fn status_of(t: &Termination) -> (RunStatus, String) {
             RunStatus::MaxSteps,
             format!("stopped after {limit} steps at t = {t:.6} s; raise max_steps or loosen rtol"),
         ),
+        Termination::Interrupted { t } => (
+            RunStatus::Interrupted,
+            format!("stopped on the user's request at t = {t:.6} s"),
+        ),
     }
 }
 

@@ -7,6 +7,8 @@ use std::ops::ControlFlow;
 use nalgebra::SVector;
 use serde::Serialize;
 
+use crate::util::interrupt;
+
 use super::{DenseOutput, OnStep, SolverStats, StepError, Stepper};
 
 /// Output times t0 + k / rate, k = 0..count.
@@ -49,6 +51,8 @@ pub enum Termination {
     MaxSteps { t: f64, limit: u64 },
     /// The observer stopped the run at time t (s), for the reason given.
     Stopped { t: f64, reason: String },
+    /// The user asked the computations to stop (`util::interrupt`), at time t (s).
+    Interrupted { t: f64 },
 }
 
 impl Termination {
@@ -182,7 +186,7 @@ impl GridCursor {
     }
 
     /// Why the run ends before another step: the observer stopped it, the end time was
-    /// reached, or the step limit.
+    /// reached, the step limit, or the user's request to stop.
     pub(super) fn termination<const N: usize, St: Stepper<N>>(
         &mut self,
         stepper: &St,
@@ -197,6 +201,9 @@ impl GridCursor {
         }
         if stepper.t() >= t_end {
             return Some(Termination::Completed);
+        }
+        if interrupt::requested() {
+            return Some(Termination::Interrupted { t: stepper.t() });
         }
         (stepper.stats().steps >= max_steps).then(|| Termination::MaxSteps {
             t: stepper.t(),

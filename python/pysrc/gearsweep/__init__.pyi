@@ -8,6 +8,10 @@ import numpy.typing as npt
 
 __version__: str
 
+# Every long call (simulate, modes, intervals, response, Study.run, Study.optimize,
+# Optimizer.evaluate) releases the GIL and raises KeyboardInterrupt within moments of a Ctrl-C,
+# discarding what it had computed.
+
 class GearsweepError(Exception):
     """A gearsweep computation failed; the message is the command line's."""
 
@@ -145,8 +149,8 @@ class Study:
     ) -> str:
         """Runs the study into ``out`` (default [output] dir) and returns the dataset folder.
         progress: True/None on stderr, False none, or ``callable(done, total)``. Ctrl-C
-        raises KeyboardInterrupt between variants with every finished one kept;
-        ``resume=True`` runs the rest."""
+        raises KeyboardInterrupt within moments: every finished variant is kept, the ones
+        cut short are not written, and ``resume=True`` runs the rest."""
     def dataset(
         self, dir: Optional[Union[str, PathLike]] = None, complete: bool = True
     ) -> Any:

@@ -25,6 +25,7 @@ use super::search::FrequencyModel;
 use super::OptimizeSpec;
 use crate::campbell::resonance_free_bands;
 use crate::model::GearboxParams;
+use crate::util::interrupt;
 use believer::Believer;
 use pool::{candidate_pool, far_from, FeasibleSet};
 pub use record::{Known, Proposal, RoundRecord};
@@ -218,7 +219,8 @@ impl KrigingState {
     }
 
     /// Runs the loop to its end: ask, evaluate, tell, and `after_round` (e.g. to save the
-    /// state) after every round.
+    /// state) after every round. On the user's request to stop (`util::interrupt`) it ends
+    /// with [`KrigingError::Interrupted`] before telling the round that was running.
     pub fn run(
         &mut self,
         spec: &OptimizeSpec,
@@ -234,6 +236,10 @@ impl KrigingState {
                 }
                 Ask::Evaluate(points) => {
                     let values = evaluate(&Self::designs(spec, &points));
+                    // Values from runs the user's request cut short are not the designs'.
+                    if interrupt::requested() {
+                        return Err(KrigingError::Interrupted);
+                    }
                     self.tell(spec, &values)?;
                     after_round(self);
                 }
