@@ -188,8 +188,10 @@ impl Study {
     /// The study's `[optimize]` run to its answer, as `gearsweep optimize STUDY`: from its
     /// dataset `data` (default `[output] dir`, complete), with `surrogate` ("kriging" or
     /// "quadratic") in place of the study's, into `out` (default `DATA/optimize`: optimum.json,
-    /// candidates.parquet and the charts). Returns optimum.json's content.
-    #[pyo3(signature = (data=None, surrogate=None, out=None, threads=None))]
+    /// candidates.parquet and the charts). `resume=True` goes on from the state a Kriging loop
+    /// saved after its last full round (after a Ctrl-C, or a killed run), as `--resume`.
+    /// Returns optimum.json's content.
+    #[pyo3(signature = (data=None, surrogate=None, out=None, threads=None, resume=false))]
     fn optimize<'py>(
         &self,
         py: Python<'py>,
@@ -197,6 +199,7 @@ impl Study {
         surrogate: Option<&str>,
         out: Option<PathBuf>,
         threads: Option<usize>,
+        resume: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let surrogate = surrogate
             .map(SurrogateKind::parse_name)
@@ -204,7 +207,7 @@ impl Study {
             .map_err(|e| bad(format!("surrogate=: {e}")))?;
         let request = Request {
             surrogate,
-            drive: Drive::Local { resume: false },
+            drive: Drive::Local { resume },
             data,
             out,
             compare: None,

@@ -178,3 +178,18 @@ def test_ask_and_tell_reach_the_command_lines_kriging_answer(binary, optimize_st
     assert mine["evaluations"] == theirs["evaluations"]
     for key, value in theirs["recommended"]["design"].items():
         assert mine["best"]["design"][key] == pytest.approx(value, rel=1e-12), key
+
+
+def test_an_optimization_stopped_by_ctrl_c_resumes_to_the_uninterrupted_answer(binary, optimize_study, tmp_path):
+    path, study, data = optimize_study
+    out = tmp_path / "python"
+    # The Kriging loop takes about 20 s here; stopped a few rounds in.
+    interrupted_after(3.0, lambda: study.optimize(data=data, surrogate="kriging", out=out))
+    assert (out / "state.json").exists() and not (out / "optimum.json").exists()
+    with pytest.raises(gs.BadInput, match="did not finish"):
+        study.optimize(data=data, surrogate="kriging", out=out)  # would discard the state
+    mine = study.optimize(data=data, surrogate="kriging", out=out, resume=True)
+    theirs = optimum_of(binary, path, data, tmp_path / "cli", "--surrogate", "kriging")
+    assert mine["evaluations"] == theirs["evaluations"]
+    for key, value in theirs["recommended"]["design"].items():
+        assert mine["recommended"]["design"][key] == pytest.approx(value, rel=1e-12), key

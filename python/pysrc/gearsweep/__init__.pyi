@@ -162,11 +162,14 @@ class Study:
         surrogate: Optional[str] = None,
         out: Optional[Union[str, PathLike]] = None,
         threads: Optional[int] = None,
+        resume: bool = False,
     ) -> Dict[str, Any]:
         """The study's [optimize] run to its answer, as ``gearsweep optimize STUDY``: from
         its complete dataset ``data`` (default [output] dir), ``surrogate`` ("kriging" or
         "quadratic") in place of the study's, into ``out`` (default DATA/optimize).
-        Returns optimum.json's content."""
+        ``resume=True`` goes on from the state a Kriging loop saved after its last full
+        round (after a Ctrl-C or a killed run), as ``--resume``. Returns optimum.json's
+        content."""
 
 class Optimizer:
     """A study's Kriging loop on the library's state machine, asked a round of designs at a
