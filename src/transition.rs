@@ -14,7 +14,7 @@
 
 use crate::model::{DofVector, Gearbox, State, StateMatrix, N_DOF, N_STATE};
 use crate::solver::{Dop853, Dop853Interpolant, OdeSystem, SolverStats, Stepper};
-use crate::solver::{StepperOptions, Termination};
+use crate::solver::{cpu, StepperOptions, Termination};
 use crate::util::interrupt;
 
 /// A run by exact propagation integrates its one-period map this much tighter than its own
@@ -308,6 +308,18 @@ fn rigid_image(u: &DofVector, t: f64) -> StateMatrix {
 
 /// One column from `y0` over [0, `period`]: its end, its interpolants when kept, the work.
 fn solve_column(
+    sys: &ColumnSystem,
+    y0: State,
+    period: f64,
+    options: StepperOptions,
+    paths: Paths,
+) -> Result<(State, ColumnPath, SolverStats), TransitionError> {
+    cpu::run_loop(#[inline(always)] || column_loop(sys, y0, period, options, paths))
+}
+
+/// [`solve_column`]'s loop, inlined into each CPU path's copy.
+#[inline(always)]
+fn column_loop(
     sys: &ColumnSystem,
     y0: State,
     period: f64,

@@ -26,7 +26,7 @@ const SIN_TAYLOR: [f64; 10] = [
 /// sin(x) for |x| <= pi/2. The series in z = x^2 is summed by Estrin's scheme (pairs, then
 /// pairs of pairs) rather than Horner's: the same arithmetic in a dependency chain of depth
 /// five instead of ten, and this chain sits on every stage's critical path.
-#[inline]
+#[inline(always)]
 fn sin_half_period(x: f64) -> f64 {
     let c = &SIN_TAYLOR;
     let z = x * x;
@@ -45,19 +45,42 @@ fn sin_half_period(x: f64) -> f64 {
 }
 
 /// cos(2 pi x), x in cycles.
-#[inline]
+#[inline(always)]
 pub fn cos_cycles(x: f64) -> f64 {
-    // Fractional part by truncating cast (f64::round is a library call on baseline x86-64);
-    // exact for |x| < 2^52. cos is even and 1-periodic, so fold it into [0, 1/2].
-    let frac = (x - (x as i64) as f64).abs();
-    let rest = 1.0 - frac;
-    let a = if frac < rest { frac } else { rest };
+    // cos is even and 1-periodic: a = |x - round(x)| in [0, 1/2]. Rounding by adding and
+    // subtracting 1.5 * 2^52 (exact for |x| < 2^51; f64::round is a library call on
+    // baseline x86-64, and a cast to an integer does not vectorise), so that a loop over
+    // SIMD lanes of phases becomes vector code.
+    let a = (x - ((x + ROUNDING) - ROUNDING)).abs();
     sin_half_period(TAU * (0.25 - a))
 }
+
+/// 1.5 * 2^52: x + this rounds x to an integer (ties to even) for |x| < 2^51.
+const ROUNDING: f64 = 6_755_399_441_055_744.0;
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The truncating form this replaced: the fraction folded into [0, 1/2].
+    fn cos_cycles_by_truncation(x: f64) -> f64 {
+        let frac = (x - (x as i64) as f64).abs();
+        let rest = 1.0 - frac;
+        let a = if frac < rest { frac } else { rest };
+        sin_half_period(TAU * (0.25 - a))
+    }
+
+    #[test]
+    fn rounding_gives_the_bits_truncation_gave() {
+        // Both reductions are exact, so they agree bit for bit: runs keep their results.
+        for i in 0..400_000 {
+            let x = -5_000.0 + i as f64 * 0.025_000_7;
+            assert_eq!(cos_cycles(x).to_bits(), cos_cycles_by_truncation(x).to_bits(), "{x}");
+        }
+        for x in [0.5, -0.5, 2.5, -3.5, 1e6 + 0.25, 437.333 * 100.0] {
+            assert_eq!(cos_cycles(x).to_bits(), cos_cycles_by_truncation(x).to_bits(), "{x}");
+        }
+    }
 
     #[test]
     fn matches_the_platform_cosine_within_an_ulp_or_two() {

@@ -276,6 +276,11 @@ impl Gearbox {
         }
     }
 
+    /// 1 / inertia in DOF order, kg^-1 m^-2 (the right-hand side's factors).
+    pub(super) fn inv_inertia(&self) -> &[f64; N_DOF] {
+        &self.inv_inertia
+    }
+
     /// True when the system is time-periodic with the meshes' shared period: time-phased meshes,
     /// constant torques, no gear errors, torque driver and load (the seed's form), so Floquet
     /// analysis and shooting apply.

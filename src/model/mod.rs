@@ -9,6 +9,7 @@ mod base;
 mod choices;
 mod contact;
 mod cycles;
+pub mod lanes;
 mod dof;
 mod errors;
 mod flank;

@@ -4,6 +4,7 @@
 mod error;
 mod exact;
 mod forces;
+mod lanes;
 mod report;
 mod run;
 mod settings;
@@ -11,6 +12,7 @@ mod signal;
 
 pub use error::SettingsError;
 pub use forces::ForceExtremes;
+pub use lanes::simulate_lanes;
 pub use report::{
     CharacteristicAmplitude, RunStatus, SimulationReport, SolverReport, SteadyMetrics, TimeSeries,
 };

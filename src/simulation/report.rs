@@ -5,6 +5,7 @@ use serde::Serialize;
 use super::signal::Signal;
 use crate::modal::ModalAnalysis;
 use crate::model::{CharacteristicFrequencies, ContactShare, FrequencyKind, StaticLoads};
+use crate::solver::cpu::CpuPath;
 use crate::solver::{Method, SolverStats, Termination};
 use crate::spectrum::{AmplitudeSpectrum, Peak};
 use crate::transition::PeriodMap;
@@ -109,6 +110,8 @@ pub struct SolverReport {
     pub termination: Termination,
     /// Wall time of the integration, s.
     pub wall_s: f64,
+    /// The instructions the explicit loops ran on (results do not depend on it).
+    pub cpu: CpuPath,
 }
 
 /// Everything a run produced. When `status` is not ok, `spectrum`, `peaks`,

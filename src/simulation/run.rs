@@ -11,16 +11,18 @@ use super::report::{
 };
 use super::settings::{SeriesPolicy, SimulationSettings};
 use super::signal::SignalProbe;
-use crate::modal::{self, ModalError};
+use crate::modal::{self, ModalAnalysis, ModalError};
 use crate::model::{
-    CharacteristicFrequencies, ContactSystem, ContactTally, Dof, Gearbox, State, N_DOF, N_STATE,
+    CharacteristicFrequencies, ContactSystem, ContactTally, Dof, Gearbox, State, StaticLoads, N_DOF,
+    N_STATE,
 };
 use crate::solver::{
+    cpu,
     integrate_observing_steps, integrate_switched_observing_steps, Bdf, Dop853, Method, Rk45,
     SampleGrid, SolveOutcome, Stepper, Termination,
 };
 use crate::spectrum::{find_peaks, label_peaks, leakage, presence, LabelSet, SpectrumAnalyzer};
-use crate::transition::TransitionError;
+use crate::transition::{PeriodMap, TransitionError};
 
 /// Transient residual above which the report warns that the window is not yet steady.
 const TRANSIENT_WARNING: f64 = 1e-3;
@@ -119,162 +121,246 @@ pub fn simulate(
     gearbox: &Gearbox,
     settings: &SimulationSettings,
 ) -> Result<SimulationReport, ModalError> {
-    let o = settings.options();
-    let modal = modal::analyse(gearbox)?;
-    let frequencies = CharacteristicFrequencies::of(gearbox);
-    let static_loads = gearbox.static_loads();
-    let grid = SampleGrid::covering(0.0, o.t_end, o.sample_rate_hz);
-    let window_start = grid.count - o.nfft;
-    let probe = SignalProbe::new(o.signal, gearbox);
-    let nominal = gearbox.nominal_speeds();
-    let mut recorder = Recorder {
-        window_start,
-        keep_all: o.series == SeriesPolicy::Full,
-        values: Vec::with_capacity(match o.series {
-            SeriesPolicy::Full => grid.count,
-            SeriesPolicy::Window => o.nfft,
-        }),
-        force_max: [f64::NEG_INFINITY; 2],
-        force_min: [f64::INFINITY; 2],
-        static_deflection: static_loads.mesh_deflection,
-        nominal_speeds: std::array::from_fn(|i| nominal[i]),
-        divergence_factor: o.divergence_factor,
-        contact: ContactTally::default(),
-        backlash: gearbox.has_backlash(),
-    };
-    let observe = |k, t, x: &State| recorder.observe(gearbox, &probe, k, t, x);
-    let y0 = gearbox.initial_state();
-    let opts = settings.stepper_options();
+    let mut run = Run::prepare(gearbox, settings)?;
     let started = Instant::now();
-    let mut notes = Vec::new();
-    let method = resolve_method(gearbox, o.method, o.series, &mut notes);
-    let mut period_map = None;
-    // The window's peak tooth forces between its samples, from each step's interpolant (or
-    // the propagated solution): a peak between two samples is not missed.
-    let window = (grid.time(window_start), grid.time(grid.count - 1));
-    let mut forces = ForceExtremes::within(gearbox, window.0, window.1);
-    let outcome = match method {
-        Method::Transition => match propagate(gearbox, &grid, window_start, opts, observe) {
-            Ok(Propagated {
-                outcome,
-                flow,
-                force_max,
-                force_min,
-            }) => {
-                period_map = Some(flow.map);
-                forces.max = force_max;
-                forces.min = force_min;
-                outcome
-            }
-            // The map's one integration failed: report it as the run's termination.
-            Err(TransitionError::Integration(termination)) => SolveOutcome {
-                termination,
-                stats: Default::default(),
-                t_reached: 0.0,
-                samples: 0,
-            },
-            Err(TransitionError::NotLinearPeriodic) => {
-                unreachable!("resolve_method chose transition for a linear periodic gearbox")
-            }
-        },
-        _ if gearbox.has_backlash() => {
-            // Piecewise mesh forces: every contact change located and stepped to.
-            let sys = ContactSystem::new(gearbox, 0.0, &y0);
-            let (t_end, max_steps) = (o.t_end, o.max_steps);
-            let f = &mut forces;
-            if method == Method::Bdf {
-                let mut st = Bdf::new(&sys, 0.0, y0, opts);
-                integrate_switched_observing_steps(
-                    &sys, &mut st, t_end, &grid, max_steps, observe, f,
-                )
-            } else if method == Method::Dop853 {
-                let mut st = Dop853::new(&sys, 0.0, y0, opts);
-                integrate_switched_observing_steps(
-                    &sys, &mut st, t_end, &grid, max_steps, observe, f,
-                )
-            } else {
-                let mut st = Rk45::new(&sys, 0.0, y0, opts);
-                integrate_switched_observing_steps(
-                    &sys, &mut st, t_end, &grid, max_steps, observe, f,
-                )
-            }
-        }
-        Method::Bdf => run_stepper(
-            Bdf::new(gearbox, 0.0, y0, opts),
-            o.t_end,
-            &grid,
-            o.max_steps,
-            observe,
-            &mut forces,
-        ),
-        Method::Dop853 => run_stepper(
-            Dop853::new(gearbox, 0.0, y0, opts),
-            o.t_end,
-            &grid,
-            o.max_steps,
-            observe,
-            &mut forces,
-        ),
-        Method::Rk45 | Method::Auto => run_stepper(
-            Rk45::new(gearbox, 0.0, y0, opts),
-            o.t_end,
-            &grid,
-            o.max_steps,
-            observe,
-            &mut forces,
-        ),
-    };
+    let outcome = run.integrate();
     let wall_s = started.elapsed().as_secs_f64();
-    // The samples are points of the same solution: the larger extreme is the solution's.
-    for i in 0..2 {
-        recorder.force_max[i] = recorder.force_max[i].max(forces.max[i]);
-        recorder.force_min[i] = recorder.force_min[i].min(forces.min[i]);
+    Ok(run.finish(outcome, wall_s))
+}
+
+/// One run between its parts: set up ([`Run::prepare`]), integrated (alone by
+/// [`Run::integrate`], or in a lane beside others), then analysed ([`Run::finish`]).
+pub(super) struct Run<'g> {
+    pub gearbox: &'g Gearbox,
+    settings: &'g SimulationSettings,
+    modal: ModalAnalysis,
+    frequencies: CharacteristicFrequencies,
+    static_loads: StaticLoads,
+    pub grid: SampleGrid,
+    window_start: usize,
+    probe: SignalProbe,
+    recorder: Recorder,
+    /// The window's peak tooth forces between its samples, from each step's interpolant (or
+    /// the propagated solution): a peak between two samples is not missed.
+    forces: ForceExtremes<'g>,
+    pub method: Method,
+    notes: Vec<String>,
+    period_map: Option<PeriodMap>,
+}
+
+impl<'g> Run<'g> {
+    /// Everything before the integration: modes, frequencies, the grid, the recorder.
+    pub fn prepare(
+        gearbox: &'g Gearbox,
+        settings: &'g SimulationSettings,
+    ) -> Result<Run<'g>, ModalError> {
+        let o = settings.options();
+        let modal = modal::analyse(gearbox)?;
+        let static_loads = gearbox.static_loads();
+        let grid = SampleGrid::covering(0.0, o.t_end, o.sample_rate_hz);
+        let window_start = grid.count - o.nfft;
+        let nominal = gearbox.nominal_speeds();
+        let recorder = Recorder {
+            window_start,
+            keep_all: o.series == SeriesPolicy::Full,
+            values: Vec::with_capacity(match o.series {
+                SeriesPolicy::Full => grid.count,
+                SeriesPolicy::Window => o.nfft,
+            }),
+            force_max: [f64::NEG_INFINITY; 2],
+            force_min: [f64::INFINITY; 2],
+            static_deflection: static_loads.mesh_deflection,
+            nominal_speeds: std::array::from_fn(|i| nominal[i]),
+            divergence_factor: o.divergence_factor,
+            contact: ContactTally::default(),
+            backlash: gearbox.has_backlash(),
+        };
+        let mut notes = Vec::new();
+        let method = resolve_method(gearbox, o.method, o.series, &mut notes);
+        let window = (grid.time(window_start), grid.time(grid.count - 1));
+        Ok(Run {
+            gearbox,
+            settings,
+            modal,
+            frequencies: CharacteristicFrequencies::of(gearbox),
+            static_loads,
+            grid,
+            window_start,
+            probe: SignalProbe::new(o.signal, gearbox),
+            recorder,
+            forces: ForceExtremes::within(gearbox, window.0, window.1),
+            method,
+            notes,
+            period_map: None,
+        })
     }
-    let (status, status_reason) = status_of(&outcome.termination);
-    let series_t0 = if recorder.keep_all {
-        0.0
-    } else {
-        grid.time(window_start)
-    };
-    if gearbox.meshes().iter().any(|m| m.shape.uses_kv()) {
-        notes.push(KV_ASSUMPTION.to_string());
+
+    /// The observer of the grid's samples and the observer of the steps, as a lane takes them.
+    pub fn observers(
+        &mut self,
+    ) -> (
+        impl FnMut(usize, f64, &State) -> ControlFlow<String> + '_,
+        &mut ForceExtremes<'g>,
+    ) {
+        let Run {
+            gearbox,
+            probe,
+            recorder,
+            forces,
+            ..
+        } = self;
+        let gearbox: &Gearbox = gearbox;
+        (
+            move |k, t, x: &State| recorder.observe(gearbox, probe, k, t, x),
+            forces,
+        )
     }
-    notes.extend(gearbox.mesh_model_notes());
-    let solver = SolverReport {
-        method,
-        rtol: o.rtol,
-        atol: o.atol,
-        stats: outcome.stats,
-        termination: outcome.termination.clone(),
-        wall_s,
-    };
-    let series = TimeSeries {
-        signal: o.signal,
-        t0: series_t0,
-        sample_rate_hz: o.sample_rate_hz,
-        values: std::mem::take(&mut recorder.values),
-    };
-    let mut report = SimulationReport {
-        status,
-        status_reason,
-        modal,
-        frequencies,
-        static_loads,
-        characteristic: Vec::new(),
-        peaks: Vec::new(),
-        spectrum: None,
-        metrics: None,
-        series,
-        solver,
-        notes: Vec::new(),
-        period_map,
-    };
-    if report.status.is_ok() {
-        let start = grid.time(window_start);
-        analyse_window(&mut report, settings, &recorder, start, &mut notes);
+
+    /// The run's integration alone, by its method.
+    fn integrate(&mut self) -> SolveOutcome {
+        let o = self.settings.options();
+        let opts = self.settings.stepper_options();
+        let gearbox = self.gearbox;
+        let y0 = gearbox.initial_state();
+        let (grid, window_start, method) = (self.grid, self.window_start, self.method);
+        let (t_end, max_steps) = (o.t_end, o.max_steps);
+        let Run {
+            probe,
+            recorder,
+            forces,
+            period_map,
+            ..
+        } = self;
+        let observe = |k, t, x: &State| recorder.observe(gearbox, probe, k, t, x);
+        match method {
+            Method::Transition => match propagate(gearbox, &grid, window_start, opts, observe) {
+                Ok(Propagated {
+                    outcome,
+                    flow,
+                    force_max,
+                    force_min,
+                }) => {
+                    *period_map = Some(flow.map);
+                    forces.max = force_max;
+                    forces.min = force_min;
+                    outcome
+                }
+                // The map's one integration failed: report it as the run's termination.
+                Err(TransitionError::Integration(termination)) => SolveOutcome {
+                    termination,
+                    stats: Default::default(),
+                    t_reached: 0.0,
+                    samples: 0,
+                },
+                Err(TransitionError::NotLinearPeriodic) => {
+                    unreachable!("resolve_method chose transition for a linear periodic gearbox")
+                }
+            },
+            _ if gearbox.has_backlash() => {
+                // Piecewise mesh forces: every contact change located and stepped to.
+                let sys = ContactSystem::new(gearbox, 0.0, &y0);
+                if method == Method::Bdf {
+                    let mut st = Bdf::new(&sys, 0.0, y0, opts);
+                    integrate_switched_observing_steps(
+                        &sys, &mut st, t_end, &grid, max_steps, observe, forces,
+                    )
+                } else if method == Method::Dop853 {
+                    let mut st = Dop853::new(&sys, 0.0, y0, opts);
+                    integrate_switched_observing_steps(
+                        &sys, &mut st, t_end, &grid, max_steps, observe, forces,
+                    )
+                } else {
+                    let mut st = Rk45::new(&sys, 0.0, y0, opts);
+                    integrate_switched_observing_steps(
+                        &sys, &mut st, t_end, &grid, max_steps, observe, forces,
+                    )
+                }
+            }
+            Method::Bdf => run_stepper(
+                Bdf::new(gearbox, 0.0, y0, opts),
+                t_end,
+                &grid,
+                max_steps,
+                observe,
+                forces,
+            ),
+            Method::Dop853 => run_stepper(
+                Dop853::new(gearbox, 0.0, y0, opts),
+                t_end,
+                &grid,
+                max_steps,
+                observe,
+                forces,
+            ),
+            Method::Rk45 | Method::Auto => run_stepper(
+                Rk45::new(gearbox, 0.0, y0, opts),
+                t_end,
+                &grid,
+                max_steps,
+                observe,
+                forces,
+            ),
+        }
     }
-    report.notes = notes;
-    Ok(report)
+
+    /// Everything after the integration: status, solver report, the window's analysis.
+    pub fn finish(mut self, outcome: SolveOutcome, wall_s: f64) -> SimulationReport {
+        let (gearbox, settings, grid) = (self.gearbox, self.settings, self.grid);
+        let o = settings.options();
+        let recorder = &mut self.recorder;
+        // The samples are points of the same solution: the larger extreme is the solution's.
+        for i in 0..2 {
+            recorder.force_max[i] = recorder.force_max[i].max(self.forces.max[i]);
+            recorder.force_min[i] = recorder.force_min[i].min(self.forces.min[i]);
+        }
+        let (status, status_reason) = status_of(&outcome.termination);
+        let series_t0 = if recorder.keep_all {
+            0.0
+        } else {
+            grid.time(self.window_start)
+        };
+        let mut notes = std::mem::take(&mut self.notes);
+        if gearbox.meshes().iter().any(|m| m.shape.uses_kv()) {
+            notes.push(KV_ASSUMPTION.to_string());
+        }
+        notes.extend(gearbox.mesh_model_notes());
+        let solver = SolverReport {
+            method: self.method,
+            rtol: o.rtol,
+            atol: o.atol,
+            stats: outcome.stats,
+            termination: outcome.termination.clone(),
+            wall_s,
+            cpu: cpu::in_use(),
+        };
+        let series = TimeSeries {
+            signal: o.signal,
+            t0: series_t0,
+            sample_rate_hz: o.sample_rate_hz,
+            values: std::mem::take(&mut recorder.values),
+        };
+        let mut report = SimulationReport {
+            status,
+            status_reason,
+            modal: self.modal,
+            frequencies: self.frequencies,
+            static_loads: self.static_loads,
+            characteristic: Vec::new(),
+            peaks: Vec::new(),
+            spectrum: None,
+            metrics: None,
+            series,
+            solver,
+            notes: Vec::new(),
+            period_map: self.period_map,
+        };
+        if report.status.is_ok() {
+            let start = grid.time(self.window_start);
+            analyse_window(&mut report, settings, &self.recorder, start, &mut notes);
+        }
+        report.notes = notes;
+        report
+    }
 }
 
 /// The method a run uses: `transition` (asked for, or `auto`) where the gearbox is linear

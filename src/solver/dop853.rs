@@ -47,7 +47,7 @@ impl<const N: usize> Dop853Interpolant<N> {
 }
 
 impl<const N: usize> DenseOutput<N> for Dop853Interpolant<N> {
-    #[inline]
+    #[inline(always)]
     fn eval(&self, t: f64) -> SVector<f64, N> {
         let x = (t - self.t_old) / self.h;
         let mut y = [0.0; N];
@@ -246,6 +246,7 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Dop853<'_, S, N> {
         self.stats
     }
 
+    #[inline(always)]
     fn step(&mut self, t_bound: f64) -> Result<(), StepError> {
         let t = self.t;
         let floor = min_step(t);

@@ -9,6 +9,8 @@ use serde::Serialize;
 
 use crate::util::interrupt;
 
+use super::cpu;
+
 use super::{DenseOutput, OnStep, SolverStats, StepError, Stepper};
 
 /// Output times t0 + k / rate, k = 0..count.
@@ -90,6 +92,24 @@ where
 
 /// [`integrate`], with every accepted step also handed to `on_step` with its interpolant.
 pub fn integrate_observing_steps<const N: usize, St, F, O>(
+    stepper: &mut St,
+    t_end: f64,
+    grid: &SampleGrid,
+    max_steps: u64,
+    observe: F,
+    on_step: &mut O,
+) -> SolveOutcome
+where
+    St: Stepper<N>,
+    F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
+    O: OnStep<N>,
+{
+    cpu::run_loop(#[inline(always)] || loop_body(stepper, t_end, grid, max_steps, observe, on_step))
+}
+
+/// The loop itself, inlined into each [`cpu`] path's copy.
+#[inline(always)]
+fn loop_body<const N: usize, St, F, O>(
     stepper: &mut St,
     t_end: f64,
     grid: &SampleGrid,
@@ -193,20 +213,29 @@ impl GridCursor {
         t_end: f64,
         max_steps: u64,
     ) -> Option<Termination> {
+        self.termination_at(stepper.t(), stepper.stats().steps, t_end, max_steps)
+    }
+
+    /// [`Self::termination`] of a run at `t` after `steps` accepted steps.
+    #[inline]
+    pub(super) fn termination_at(
+        &mut self,
+        t: f64,
+        steps: u64,
+        t_end: f64,
+        max_steps: u64,
+    ) -> Option<Termination> {
         if let Some(reason) = self.stopped.take() {
-            return Some(Termination::Stopped {
-                t: stepper.t(),
-                reason,
-            });
+            return Some(Termination::Stopped { t, reason });
         }
-        if stepper.t() >= t_end {
+        if t >= t_end {
             return Some(Termination::Completed);
         }
         if interrupt::requested() {
-            return Some(Termination::Interrupted { t: stepper.t() });
+            return Some(Termination::Interrupted { t });
         }
-        (stepper.stats().steps >= max_steps).then(|| Termination::MaxSteps {
-            t: stepper.t(),
+        (steps >= max_steps).then_some(Termination::MaxSteps {
+            t,
             limit: max_steps,
         })
     }

@@ -13,6 +13,7 @@ use std::ops::ControlFlow;
 
 use nalgebra::SVector;
 
+use super::cpu;
 use super::driver::{termination_of, GridCursor, SampleGrid, SolveOutcome};
 use super::{DenseOutput, OdeSystem, OnStep, Stepper};
 
@@ -168,6 +169,26 @@ where
 /// [`integrate_switched`], with every accepted step (cut at its switch, so on one piece)
 /// also handed to `on_step` with its interpolant.
 pub fn integrate_switched_observing_steps<const N: usize, Sys, St, F, O>(
+    sys: &Sys,
+    stepper: &mut St,
+    t_end: f64,
+    grid: &SampleGrid,
+    max_steps: u64,
+    observe: F,
+    on_step: &mut O,
+) -> SolveOutcome
+where
+    Sys: Switched<N>,
+    St: Restart<N>,
+    F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
+    O: OnStep<N>,
+{
+    cpu::run_loop(#[inline(always)] || switched_loop(sys, stepper, t_end, grid, max_steps, observe, on_step))
+}
+
+/// The switched loop itself, inlined into each [`cpu`] path's copy.
+#[inline(always)]
+fn switched_loop<const N: usize, Sys, St, F, O>(
     sys: &Sys,
     stepper: &mut St,
     t_end: f64,

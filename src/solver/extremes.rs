@@ -26,6 +26,13 @@ impl<const N: usize> OnStep<N> for () {
     fn step<D: DenseOutput<N>>(&mut self, _: f64, _: f64, _: &D) {}
 }
 
+impl<const N: usize, T: OnStep<N>> OnStep<N> for &mut T {
+    #[inline]
+    fn step<D: DenseOutput<N>>(&mut self, t0: f64, t1: f64, dense: &D) {
+        (**self).step(t0, t1, dense);
+    }
+}
+
 /// The probe times of a step [t0, t1], ends included.
 pub fn probe_times(t0: f64, t1: f64) -> [f64; PROBES] {
     let h = (t1 - t0) / (PROBES - 1) as f64;

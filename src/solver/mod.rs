@@ -7,15 +7,21 @@
 //! - [`integrate_switched`]: the same loop for piecewise fields, cutting steps at every switch.
 //! - [`Dop853`]: explicit Dormand-Prince 8(5,3) with SciPy's step control and seventh-order
 //!   dense output.
+//! - [`lanes`]: RK45 for several systems at once in SIMD lanes, each lane bit for bit its
+//!   own single run.
+//! - [`cpu`]: the explicit loops compiled for baseline x86-64 and for AVX2, chosen at run
+//!   time, with bit-identical results.
 //! - [`Bdf`]: variable-order (1-5) quasi-constant-step BDF with the NDF modification, as in
 //!   SciPy's `BDF` (Shampine and Reichelt, SIAM J. Sci. Comput. 18, 1997).
 
 mod bdf;
 mod control;
+pub mod cpu;
 mod dop853;
 pub mod dop853_tableau;
 mod driver;
 mod events;
+pub mod lanes;
 pub mod extremes;
 mod linalg;
 mod norm;
@@ -33,7 +39,7 @@ pub use events::{
 };
 pub use extremes::{step_max, OnStep};
 pub use linalg::DenseLu;
-pub use norm::{rms_norm, select_initial_step};
+pub use norm::{rms_norm, scaled_rms, select_initial_step};
 pub use rk45::{rk_step, Rk45, Rk45Interpolant};
 
 /// A first-order system y' = f(t, y) of fixed size N.

@@ -7,8 +7,8 @@ use super::norm::{scaled_rms, select_initial_step};
 use super::tableau::{RkTableau, DORMAND_PRINCE_54};
 use super::{min_step, DenseOutput, OdeSystem, SolverStats, StepError, Stepper, StepperOptions};
 
-const STAGES: usize = 6;
-const K_ROWS: usize = 7;
+pub(super) const STAGES: usize = 6;
+pub(super) const K_ROWS: usize = 7;
 const DENSE_TERMS: usize = 4;
 
 /// One step of size `h` from (t, y), the core of the method; usable alone with a fixed step
@@ -68,7 +68,7 @@ fn stage<const N: usize, S: OdeSystem<N>, const I: usize>(
 /// error_norm^exponent for the step-size factor. The factor needs about three digits, and
 /// single-precision `powf` is several times cheaper than double (it was a tenth of a run).
 #[inline]
-fn step_factor_power(error_norm: f64, exponent: f64) -> f64 {
+pub(super) fn step_factor_power(error_norm: f64, exponent: f64) -> f64 {
     f64::from((error_norm as f32).powf(exponent as f32))
 }
 
@@ -85,8 +85,25 @@ pub struct Rk45Interpolant<const N: usize> {
     k: [SVector<f64, N>; K_ROWS],
 }
 
+impl<const N: usize> Rk45Interpolant<N> {
+    /// The interpolant of the step of size `h` from (`t_old`, `y_old`) with stages `k`.
+    pub(super) fn from_parts(
+        t_old: f64,
+        h: f64,
+        y_old: SVector<f64, N>,
+        k: [SVector<f64, N>; K_ROWS],
+    ) -> Self {
+        Rk45Interpolant { t_old, h, y_old, k }
+    }
+
+    /// The step's start time, s.
+    pub(super) fn t_old(&self) -> f64 {
+        self.t_old
+    }
+}
+
 impl<const N: usize> DenseOutput<N> for Rk45Interpolant<N> {
-    #[inline]
+    #[inline(always)]
     fn eval(&self, t: f64) -> SVector<f64, N> {
         let x = (t - self.t_old) / self.h;
         let mut acc = [0.0; N];
@@ -176,6 +193,14 @@ impl<'a, S: OdeSystem<N>, const N: usize> Rk45<'a, S, N> {
     }
 }
 
+impl<S: OdeSystem<N>, const N: usize> Rk45<'_, S, N> {
+    /// f(t0, y0), the first step's size and the evaluations they took: what a lane of
+    /// `lanes::integrate_lanes` starts from, so that it starts as this stepper does.
+    pub(super) fn start_state(&self) -> (SVector<f64, N>, f64, SolverStats) {
+        (self.f, self.h_abs, self.stats)
+    }
+}
+
 impl<S: OdeSystem<N>, const N: usize> super::Restart<N> for Rk45<'_, S, N> {
     /// The step size carries over: a switch changes the field, not its time scale.
     fn restart(&mut self, t: f64, y: SVector<f64, N>) {
@@ -205,6 +230,7 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Rk45<'_, S, N> {
         self.stats
     }
 
+    #[inline(always)]
     fn step(&mut self, t_bound: f64) -> Result<(), StepError> {
         let t = self.t;
         let floor = min_step(t);

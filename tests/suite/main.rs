@@ -23,6 +23,7 @@ mod floquet;
 mod gear_errors;
 mod intervals;
 mod kriging;
+mod lanes;
 mod mesh_shape;
 mod modal;
 mod mode_tracking;

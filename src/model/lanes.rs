@@ -1,0 +1,126 @@
+//! The gearbox's right-hand side for [`LANES`] gearboxes at once, component by component
+//! across SIMD lanes ([`crate::solver::lanes`]): every lane is the arithmetic of
+//! [`Gearbox::derivative`] for its own gearbox, in the same order, so that lanes give the
+//! single runs' bits.
+//!
+//! It takes the gearboxes whose meshes are sinusoidal and time-phased, without backlash or
+//! gear errors, under any torque history, driver and load model (those are evaluated lane
+//! by lane, then the chain's equations (5)-(10) for all lanes at once).
+
+use super::{Gearbox, MeshPhase, MeshShape, N_DOF, N_STATE};
+use crate::model::cycles::cos_cycles;
+use crate::model::DriverModel;
+use crate::solver::lanes::{LaneSystem, Lanes, LANES};
+
+const L: usize = LANES;
+
+/// A parameter per lane.
+type PerLane = [f64; L];
+
+/// [`LANES`] gearboxes' parameters, lane by lane.
+pub struct GearboxLanes<'a> {
+    gearboxes: [&'a Gearbox; L],
+    mean: [PerLane; 2],
+    variation: [PerLane; 2],
+    frequency_hz: [PerLane; 2],
+    radius_pinion: [PerLane; 2],
+    radius_gear: [PerLane; 2],
+    mesh_damping: [PerLane; 2],
+    shaft_stiffness: [PerLane; 3],
+    shaft_damping: [PerLane; 3],
+    inv_inertia: [PerLane; N_DOF],
+    /// The seed's form in every lane: constant torques, nothing to evaluate per lane.
+    constant_torques: bool,
+}
+
+impl<'a> GearboxLanes<'a> {
+    /// Whether `g` runs in a lane: sinusoidal time-phased meshes, no backlash, no errors.
+    pub fn takes(g: &Gearbox) -> bool {
+        !g.has_backlash()
+            && !g.has_errors()
+            && g.meshes
+                .iter()
+                .all(|m| m.phase == MeshPhase::Time && m.shape == MeshShape::Sinusoid)
+    }
+
+    /// The lanes of `gearboxes`, each of which [`Self::takes`].
+    pub fn new(gearboxes: [&'a Gearbox; L]) -> GearboxLanes<'a> {
+        assert!(gearboxes.iter().all(|g| Self::takes(g)));
+        let lanes = |f: &dyn Fn(&Gearbox) -> f64| -> PerLane {
+            std::array::from_fn(|l| f(gearboxes[l]))
+        };
+        let mesh = |f: &dyn Fn(&super::Mesh) -> f64| [0, 1].map(|i| lanes(&|g| f(&g.meshes[i])));
+        let shaft = |f: &dyn Fn(&super::Shaft) -> f64| [0, 1, 2].map(|i| lanes(&|g| f(&g.shafts[i])));
+        GearboxLanes {
+            gearboxes,
+            mean: mesh(&|m| m.mean_stiffness),
+            variation: mesh(&|m| m.variation),
+            frequency_hz: mesh(&|m| m.frequency_hz),
+            radius_pinion: mesh(&|m| m.radius_pinion),
+            radius_gear: mesh(&|m| m.radius_gear),
+            mesh_damping: mesh(&|m| m.damping),
+            shaft_stiffness: shaft(&|s| s.stiffness),
+            shaft_damping: shaft(&|s| s.damping),
+            inv_inertia: std::array::from_fn(|i| lanes(&|g| g.inv_inertia()[i])),
+            constant_torques: gearboxes.iter().all(|g| g.is_periodic()),
+        }
+    }
+
+    /// Driver and load torque of every lane, as `Gearbox::derivative` takes them.
+    #[inline(always)]
+    fn torques(&self, t: &PerLane, x: &Lanes<N_STATE, L>) -> (PerLane, PerLane) {
+        if self.constant_torques {
+            let td = std::array::from_fn(|l| self.gearboxes[l].driver_torque);
+            let tl = std::array::from_fn(|l| self.gearboxes[l].load_torque);
+            return (td, tl);
+        }
+        let mut td = [0.0; L];
+        let mut tl = [0.0; L];
+        for l in 0..L {
+            (td[l], tl[l]) = self.gearboxes[l].torques(t[l], x[N_DOF][l], x[2 * N_DOF - 1][l]);
+        }
+        (td, tl)
+    }
+}
+
+impl LaneSystem<N_STATE, L> for GearboxLanes<'_> {
+    #[inline(always)]
+    fn rhs_lanes(&self, t: &PerLane, x: &Lanes<N_STATE, L>) -> Lanes<N_STATE, L> {
+        let (td, tl) = self.torques(t, x);
+        let mut d = [[0.0; L]; N_STATE];
+        for l in 0..L {
+            // Gearbox::mesh_stiffness: km + kv s(f_m t), s = -cos for the sinusoid.
+            let k = [0, 1].map(|i| {
+                self.mean[i][l] + self.variation[i][l] * -cos_cycles(self.frequency_hz[i][l] * t[l])
+            });
+            let (rp, rg, cm) = (&self.radius_pinion, &self.radius_gear, &self.mesh_damping);
+            // derivative_with, e = 0: the same subtraction of the (zero) error.
+            let w1 = k[0] * (rp[0][l] * x[1][l] - rg[0][l] * x[2][l] - 0.0)
+                + cm[0][l] * (rp[0][l] * x[7][l] - rg[0][l] * x[8][l]);
+            let w2 = k[1] * (rp[1][l] * x[3][l] - rg[1][l] * x[4][l] - 0.0)
+                + cm[1][l] * (rp[1][l] * x[9][l] - rg[1][l] * x[10][l]);
+            let (sk, sc) = (&self.shaft_stiffness, &self.shaft_damping);
+            let tau1 = sk[0][l] * (x[0][l] - x[1][l]) + sc[0][l] * (x[6][l] - x[7][l]);
+            let tau2 = sk[1][l] * (x[2][l] - x[3][l]) + sc[1][l] * (x[8][l] - x[9][l]);
+            let tau3 = sk[2][l] * (x[4][l] - x[5][l]) + sc[2][l] * (x[10][l] - x[11][l]);
+            let inv = &self.inv_inertia;
+            for i in 0..N_DOF {
+                d[i][l] = x[N_DOF + i][l];
+            }
+            d[6][l] = (td[l] - tau1) * inv[0][l];
+            d[7][l] = (tau1 - w1 * rp[0][l]) * inv[1][l];
+            d[8][l] = (w1 * rg[0][l] - tau2) * inv[2][l];
+            d[9][l] = (tau2 - w2 * rp[1][l]) * inv[3][l];
+            d[10][l] = (w2 * rg[1][l] - tau3) * inv[4][l];
+            d[11][l] = (tau3 - tl[l]) * inv[5][l];
+        }
+        for l in 0..L {
+            // Gearbox::hold_prescribed_driver.
+            if self.gearboxes[l].driver_model == DriverModel::PrescribedSpeed {
+                d[0][l] = 0.0;
+                d[N_DOF][l] = 0.0;
+            }
+        }
+        d
+    }
+}

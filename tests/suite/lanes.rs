@@ -1,0 +1,132 @@
+//! Variants integrated together in SIMD lanes (`simulate_lanes`) give, bit for bit, the
+//! reports each gives alone, whatever its lane-mates and whichever CPU path runs: grouping
+//! must never change a dataset's rows.
+
+use gearsweep::model::{
+    DriverModel, GearboxParams, LoadModel, ParamKey, Preset, TorqueProfile,
+};
+use gearsweep::simulation::{simulate, simulate_lanes, SimulationOptions, SimulationSettings};
+use gearsweep::solver::cpu::{self, CpuPath};
+use gearsweep::solver::Method;
+
+fn seed_with(shaft1: f64, kv: f64) -> GearboxParams {
+    let mut p = Preset::Seed.params();
+    p.set(ParamKey::ShaftStiffness(1), shaft1);
+    p.set(ParamKey::MeshKvRatio(1), kv);
+    p.set(ParamKey::MeshKvRatio(2), kv);
+    p
+}
+
+fn settings(t_end: f64) -> SimulationSettings {
+    SimulationOptions {
+        t_end,
+        method: Method::Rk45,
+        ..Default::default()
+    }
+    .validate()
+    .unwrap()
+}
+
+/// The report as JSON without its wall time (the one thing lanes share out) and its CPU
+/// path (which another test here switches, process-wide).
+fn comparable(r: &gearsweep::simulation::SimulationReport) -> serde_json::Value {
+    let mut v = serde_json::to_value(r).unwrap();
+    let solver = v["solver"].as_object_mut().unwrap();
+    solver.remove("wall_s");
+    solver.remove("cpu");
+    v
+}
+
+/// Four variants in lanes against each alone: equal reports, and the group really ran in
+/// lanes (a wall time shared out equally).
+fn assert_lanes_match(params: [GearboxParams; 4], t_end: f64) {
+    let s = settings(t_end);
+    let boxes = params.map(|p| p.validate().unwrap());
+    let together = simulate_lanes([&boxes[0], &boxes[1], &boxes[2], &boxes[3]], &s);
+    let walls: Vec<f64> = together
+        .iter()
+        .map(|r| r.as_ref().unwrap().solver.wall_s)
+        .collect();
+    assert!(walls.iter().all(|w| *w == walls[0]), "not run in lanes: {walls:?}");
+    for (l, (g, r)) in boxes.iter().zip(&together).enumerate() {
+        let alone = simulate(g, &s).unwrap();
+        let r = r.as_ref().unwrap();
+        assert_eq!(r.solver.stats, alone.solver.stats, "lane {l}");
+        assert_eq!(r.series.values, alone.series.values, "lane {l}");
+        assert_eq!(comparable(r), comparable(&alone), "lane {l}");
+    }
+}
+
+#[test]
+fn seed_variants_in_lanes_are_bit_for_bit_their_single_runs_on_every_cpu_path() {
+    let params = [
+        seed_with(7000.0, 0.1),
+        seed_with(8200.0, 0.2),
+        seed_with(9100.0, 0.15),
+        seed_with(9900.0, 0.12),
+    ];
+    for path in [CpuPath::Baseline, cpu::detected()] {
+        // Process-wide, but results do not depend on it (that is what is tested).
+        cpu::choose(path);
+        assert_lanes_match(params.clone(), 1.0);
+    }
+    cpu::choose(cpu::detected());
+}
+
+#[test]
+fn torque_histories_motors_and_fans_in_lanes_are_their_single_runs() {
+    let mut sine = seed_with(8200.0, 0.2);
+    sine.loading.load = TorqueProfile::Sinusoid {
+        amplitude: 0.3,
+        frequency_hz: 7.3,
+        phase_rad: 0.4,
+    };
+    let mut motor = seed_with(7600.0, 0.2);
+    motor.models.driver = DriverModel::InductionMotor;
+    motor.models.load = LoadModel::Fan;
+    motor.set(ParamKey::RatedSlip, 0.02);
+    let mut prescribed = seed_with(9000.0, 0.18);
+    prescribed.models.driver = DriverModel::PrescribedSpeed;
+    let mut step = seed_with(8800.0, 0.1);
+    step.loading.driver = TorqueProfile::Step {
+        at_s: 0.3,
+        factor: 1.4,
+    };
+    assert_lanes_match([sine, motor, prescribed, step], 1.0);
+}
+
+#[test]
+fn a_lane_that_fails_ends_alone_and_its_neighbours_run_on() {
+    // kv = 0.3 km at 1074 rpm: parametrically unstable (tests/suite/floquet.rs), stopped by
+    // the divergence check; a lane at another speed beside it.
+    let mut unstable = seed_with(8200.0, 0.3);
+    unstable.set(ParamKey::SpeedRpm, 1074.0);
+    let params = [
+        seed_with(7000.0, 0.1),
+        unstable,
+        seed_with(9100.0, 0.15),
+        seed_with(9900.0, 0.12),
+    ];
+    let boxes = params.clone().map(|p| p.validate().unwrap());
+    let alone = simulate(&boxes[1], &settings(2.0)).unwrap();
+    assert_eq!(alone.status.name(), "unstable", "the case must fail alone");
+    assert_lanes_match(params, 2.0);
+}
+
+#[test]
+fn a_group_lanes_cannot_take_is_run_one_by_one_with_the_same_reports() {
+    let mut backlash = seed_with(8200.0, 0.2);
+    backlash.set(ParamKey::MeshBacklash(1), 50e-6);
+    let boxes = [
+        seed_with(7000.0, 0.1),
+        backlash,
+        seed_with(9100.0, 0.15),
+        seed_with(9900.0, 0.12),
+    ]
+    .map(|p| p.validate().unwrap());
+    let s = settings(0.5);
+    let together = simulate_lanes([&boxes[0], &boxes[1], &boxes[2], &boxes[3]], &s);
+    for (g, r) in boxes.iter().zip(&together) {
+        assert_eq!(comparable(r.as_ref().unwrap()), comparable(&simulate(g, &s).unwrap()));
+    }
+}
