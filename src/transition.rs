@@ -13,8 +13,8 @@
 //! rounding of the products; tests/suite/transition.rs checks it against RK45 runs.
 
 use crate::model::{DofVector, Gearbox, State, StateMatrix, N_DOF, N_STATE};
-use crate::solver::{Dop853, Dop853Interpolant, OdeSystem, SolverStats, Stepper};
 use crate::solver::{cpu, StepperOptions, Termination};
+use crate::solver::{Dop853, Dop853Interpolant, OdeSystem, SolverStats, Stepper};
 use crate::util::interrupt;
 
 /// A run by exact propagation integrates its one-period map this much tighter than its own
@@ -314,7 +314,10 @@ fn solve_column(
     options: StepperOptions,
     paths: Paths,
 ) -> Result<(State, ColumnPath, SolverStats), TransitionError> {
-    cpu::run_loop(#[inline(always)] || column_loop(sys, y0, period, options, paths))
+    cpu::run_loop(
+        #[inline(always)]
+        || column_loop(sys, y0, period, options, paths),
+    )
 }
 
 /// [`solve_column`]'s loop, inlined into each CPU path's copy.

@@ -8,15 +8,18 @@ use crate::campbell::{
 };
 use crate::floquet::{self, FloquetAnalysis, PeriodicSteadyState};
 use crate::modal;
-use crate::modal::StrainEnergy;
-use crate::model::{CharacteristicFrequencies, ContactShare, Gearbox, GearboxParams, ParamKey};
+use crate::modal::{ModalError, StrainEnergy};
+use crate::model::{
+    CharacteristicFrequencies, ContactShare, Gearbox, GearboxParams, ParamError, ParamKey,
+};
 use crate::nonlinear::{attractors, speed_response, AttractorOptions, ResponseOptions};
 use crate::orbit::{BranchEnd, ShootingOptions};
 use crate::row::{
     amplitude_names, RowStatus, SpectrumRows, SteadyState, TrackedColumns, VariantId,
     VariantResult, VariantRow, MODES,
 };
-use crate::simulation::{simulate, SimulationReport};
+use crate::simulation::{simulate, simulate_lanes, SimulationReport};
+use crate::solver::lanes::LANES;
 use crate::study::{SpectraPolicy, Stability, Study};
 
 /// Samples per period of each speed-response orbit (its dynamic factor needs the peak, not
@@ -39,6 +42,39 @@ pub fn run_variant(study: &Study, index: u64) -> VariantResult {
     run_params(study, index, variant.id, &variant.params)
 }
 
+/// Runs variants `indices` of `study`, in their order: those integrated by RK45 four at a
+/// time in SIMD lanes (`simulation::simulate_lanes`), with the rows each gives alone.
+pub fn run_variants(study: &Study, indices: &[u64]) -> Vec<VariantResult> {
+    let variants: Vec<_> = indices.iter().map(|&i| (i, study.variant(i))).collect();
+    let validated: Vec<_> = variants.iter().map(|(_, v)| v.params.validate()).collect();
+    let mut reports: Vec<Option<Integrated>> = variants.iter().map(|_| None).collect();
+    let integrated: Vec<usize> = (0..variants.len())
+        .filter(|&j| validated[j].as_ref().is_ok_and(|g| integrates(study, g)))
+        .collect();
+    for group in integrated.chunks_exact(LANES) {
+        let boxes: [&Gearbox; LANES] =
+            std::array::from_fn(|l| validated[group[l]].as_ref().expect("validated"));
+        let found = simulate_lanes(boxes, &study.simulation);
+        for (&j, report) in group.iter().zip(found) {
+            reports[j] = Some(report);
+        }
+    }
+    variants
+        .into_iter()
+        .zip(validated)
+        .zip(reports)
+        .map(|(((index, v), g), report)| run_validated(study, index, v.id, &v.params, g, report))
+        .collect()
+}
+
+/// A simulation already run for a variant (or its failure).
+type Integrated = Result<SimulationReport, ModalError>;
+
+/// Whether `gearbox` is run by [`integrated_variant`] under `study`.
+fn integrates(study: &Study, gearbox: &Gearbox) -> bool {
+    !(study.analysis.steady_state == SteadyState::Periodic && gearbox.is_periodic())
+}
+
 /// Runs one gearbox `params` under `study`'s settings, tagged as variant `index`.
 pub fn run_params(
     study: &Study,
@@ -46,7 +82,18 @@ pub fn run_params(
     id: VariantId,
     params: &GearboxParams,
 ) -> VariantResult {
-    let validated = params.validate();
+    run_validated(study, index, id, params, params.validate(), None)
+}
+
+/// [`run_params`] with `params` validated, and its simulation when it was already run.
+fn run_validated(
+    study: &Study,
+    index: u64,
+    id: VariantId,
+    params: &GearboxParams,
+    validated: Result<Gearbox, ParamError>,
+    report: Option<Integrated>,
+) -> VariantResult {
     // The resolved values where validation derived some (km from ISO 6336).
     let resolved = validated.as_ref().map_or(params, |g| g.params());
     let row = blank_row(index, id, resolved, characteristic_names(study).len());
@@ -73,7 +120,8 @@ pub fn run_params(
                 result
             }
         } else {
-            integrated_variant(row, &gearbox, study, range)
+            let report = report.unwrap_or_else(|| simulate(&gearbox, &study.simulation));
+            integrated_variant(row, &gearbox, study, range, report)
         };
     if study.analysis.response_points > 0 && result.row.status == RowStatus::OK {
         response_metrics(&mut result.row, &gearbox, study, range);
@@ -119,7 +167,13 @@ fn contact_variant(
                 3 + search.scattered_starts
             )
         });
-        let mut result = integrated_variant(row, gearbox, study, range);
+        let mut result = integrated_variant(
+            row,
+            gearbox,
+            study,
+            range,
+            simulate(gearbox, &study.simulation),
+        );
         result.row.periodic_orbits = count;
         result.row.coexisting = coexisting;
         result.row.attractors = attractor_count;
@@ -287,8 +341,9 @@ fn integrated_variant(
     gearbox: &Gearbox,
     study: &Study,
     range: SpeedRange,
+    report: Integrated,
 ) -> VariantResult {
-    let report = match simulate(gearbox, &study.simulation) {
+    let report = match report {
         Ok(r) => r,
         Err(e) => return failed(row, RowStatus::MODAL_FAILURE, e.to_string()),
     };

@@ -20,7 +20,11 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
         ));
     }
     let gearbox = Preset::Seed.params().validate().map_err(CliError::input)?;
-    println!("machine: {}; one thread per run", machine());
+    println!(
+        "machine: {}; one thread per run; CPU path {} (GEARSWEEP_CPU=baseline for the other)",
+        machine(),
+        gearsweep::solver::cpu::in_use().name()
+    );
     println!(
         "case: seed preset, t_end {} s, 20 kHz output, rtol 1e-6, atol 1e-9, {} repeats",
         args.t_end, args.repeats

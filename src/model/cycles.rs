@@ -75,10 +75,18 @@ mod tests {
         // Both reductions are exact, so they agree bit for bit: runs keep their results.
         for i in 0..400_000 {
             let x = -5_000.0 + i as f64 * 0.025_000_7;
-            assert_eq!(cos_cycles(x).to_bits(), cos_cycles_by_truncation(x).to_bits(), "{x}");
+            assert_eq!(
+                cos_cycles(x).to_bits(),
+                cos_cycles_by_truncation(x).to_bits(),
+                "{x}"
+            );
         }
         for x in [0.5, -0.5, 2.5, -3.5, 1e6 + 0.25, 437.333 * 100.0] {
-            assert_eq!(cos_cycles(x).to_bits(), cos_cycles_by_truncation(x).to_bits(), "{x}");
+            assert_eq!(
+                cos_cycles(x).to_bits(),
+                cos_cycles_by_truncation(x).to_bits(),
+                "{x}"
+            );
         }
     }
 

@@ -46,11 +46,11 @@ impl<'a> GearboxLanes<'a> {
     /// The lanes of `gearboxes`, each of which [`Self::takes`].
     pub fn new(gearboxes: [&'a Gearbox; L]) -> GearboxLanes<'a> {
         assert!(gearboxes.iter().all(|g| Self::takes(g)));
-        let lanes = |f: &dyn Fn(&Gearbox) -> f64| -> PerLane {
-            std::array::from_fn(|l| f(gearboxes[l]))
-        };
+        let lanes =
+            |f: &dyn Fn(&Gearbox) -> f64| -> PerLane { std::array::from_fn(|l| f(gearboxes[l])) };
         let mesh = |f: &dyn Fn(&super::Mesh) -> f64| [0, 1].map(|i| lanes(&|g| f(&g.meshes[i])));
-        let shaft = |f: &dyn Fn(&super::Shaft) -> f64| [0, 1, 2].map(|i| lanes(&|g| f(&g.shafts[i])));
+        let shaft =
+            |f: &dyn Fn(&super::Shaft) -> f64| [0, 1, 2].map(|i| lanes(&|g| f(&g.shafts[i])));
         GearboxLanes {
             gearboxes,
             mean: mesh(&|m| m.mean_stiffness),
@@ -114,9 +114,9 @@ impl LaneSystem<N_STATE, L> for GearboxLanes<'_> {
             d[10][l] = (w2 * rg[1][l] - tau3) * inv[4][l];
             d[11][l] = (tau3 - tl[l]) * inv[5][l];
         }
-        for l in 0..L {
+        for (l, g) in self.gearboxes.iter().enumerate() {
             // Gearbox::hold_prescribed_driver.
-            if self.gearboxes[l].driver_model == DriverModel::PrescribedSpeed {
+            if g.driver_model == DriverModel::PrescribedSpeed {
                 d[0][l] = 0.0;
                 d[N_DOF][l] = 0.0;
             }

@@ -10,9 +10,10 @@ use rayon::prelude::*;
 
 use crate::dataset::{DatasetError, DatasetWriter};
 use crate::row::VariantResult;
+use crate::solver::lanes::LANES;
 use crate::study::Study;
 use crate::util::interrupt;
-use crate::variant_run::run_variant;
+use crate::variant_run::run_variants;
 
 pub mod progress;
 
@@ -117,17 +118,22 @@ pub fn run_study_until(
             break;
         }
         // Results come back in index order whatever the threads did.
+        // Variants a lane group at a time (four integrated together where they can be);
+        // results come back in index order whatever the threads did.
         let results: Vec<VariantResult> = chunk
-            .par_iter()
-            .filter_map(|&i| {
+            .par_chunks(LANES)
+            .flat_map_iter(|group| {
                 let stopping = || stop.load(Ordering::Relaxed) || interrupt::requested();
                 if stopping() {
-                    return None;
+                    return Vec::new();
                 }
-                let result = run_variant(study, i);
-                // A run that overlapped the user's request may have been cut short by it:
-                // never kept, so that a resumed run computes it afresh.
-                (!interrupt::requested()).then_some(result)
+                let results = run_variants(study, group);
+                // Runs that overlapped the user's request may have been cut short by it:
+                // never kept, so that a resumed run computes them afresh.
+                match interrupt::requested() {
+                    true => Vec::new(),
+                    false => results,
+                }
             })
             .collect();
         summary.stopped = results.len() < chunk.len();

@@ -13,12 +13,11 @@ use super::settings::{SeriesPolicy, SimulationSettings};
 use super::signal::SignalProbe;
 use crate::modal::{self, ModalAnalysis, ModalError};
 use crate::model::{
-    CharacteristicFrequencies, ContactSystem, ContactTally, Dof, Gearbox, State, StaticLoads, N_DOF,
-    N_STATE,
+    CharacteristicFrequencies, ContactSystem, ContactTally, Dof, Gearbox, State, StaticLoads,
+    N_DOF, N_STATE,
 };
 use crate::solver::{
-    cpu,
-    integrate_observing_steps, integrate_switched_observing_steps, Bdf, Dop853, Method, Rk45,
+    cpu, integrate_observing_steps, integrate_switched_observing_steps, Bdf, Dop853, Method, Rk45,
     SampleGrid, SolveOutcome, Stepper, Termination,
 };
 use crate::spectrum::{find_peaks, label_peaks, leakage, presence, LabelSet, SpectrumAnalyzer};

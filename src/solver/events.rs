@@ -183,7 +183,10 @@ where
     F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
     O: OnStep<N>,
 {
-    cpu::run_loop(#[inline(always)] || switched_loop(sys, stepper, t_end, grid, max_steps, observe, on_step))
+    cpu::run_loop(
+        #[inline(always)]
+        || switched_loop(sys, stepper, t_end, grid, max_steps, observe, on_step),
+    )
 }
 
 /// The switched loop itself, inlined into each [`cpu`] path's copy.

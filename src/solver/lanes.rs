@@ -86,7 +86,11 @@ where
     );
     cpu::run_loop(
         #[inline(always)]
-        || lanes_loop(lanes, systems, y0, opts, t_end, grid, max_steps, observe, on_step),
+        || {
+            lanes_loop(
+                lanes, systems, y0, opts, t_end, grid, max_steps, observe, on_step,
+            )
+        },
     )
 }
 
@@ -192,7 +196,10 @@ fn begin_attempt<const N: usize>(
     let (h_abs, rejected) = match ln.attempt {
         Some(a) => a,
         None => {
-            if let Some(end) = ln.cursor.termination_at(ln.t, ln.stats.steps, t_end, max_steps) {
+            if let Some(end) = ln
+                .cursor
+                .termination_at(ln.t, ln.stats.steps, t_end, max_steps)
+            {
                 ln.end = Some(end);
                 return;
             }
@@ -200,7 +207,10 @@ fn begin_attempt<const N: usize>(
         }
     };
     if h_abs < floor {
-        ln.end = Some(termination_of(StepError::StepSizeUnderflow { t: ln.t, h: h_abs }));
+        ln.end = Some(termination_of(StepError::StepSizeUnderflow {
+            t: ln.t,
+            h: h_abs,
+        }));
         return;
     }
     ln.attempt = Some((h_abs, rejected));
@@ -237,8 +247,12 @@ fn judge<const N: usize>(ln: &mut Lane<N>, norm: f64, exponent: f64) -> Judged {
 
 /// An accepted step handed on as the driving loop does: to `on_step`, then its grid points.
 #[inline(always)]
-fn deliver<const N: usize, F, O>(ln: &mut Lane<N>, grid: &SampleGrid, observe: &mut F, on_step: &mut O)
-where
+fn deliver<const N: usize, F, O>(
+    ln: &mut Lane<N>,
+    grid: &SampleGrid,
+    observe: &mut F,
+    on_step: &mut O,
+) where
     F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
     O: OnStep<N>,
 {

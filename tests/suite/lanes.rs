@@ -2,9 +2,7 @@
 //! reports each gives alone, whatever its lane-mates and whichever CPU path runs: grouping
 //! must never change a dataset's rows.
 
-use gearsweep::model::{
-    DriverModel, GearboxParams, LoadModel, ParamKey, Preset, TorqueProfile,
-};
+use gearsweep::model::{DriverModel, GearboxParams, LoadModel, ParamKey, Preset, TorqueProfile};
 use gearsweep::simulation::{simulate, simulate_lanes, SimulationOptions, SimulationSettings};
 use gearsweep::solver::cpu::{self, CpuPath};
 use gearsweep::solver::Method;
@@ -47,7 +45,10 @@ fn assert_lanes_match(params: [GearboxParams; 4], t_end: f64) {
         .iter()
         .map(|r| r.as_ref().unwrap().solver.wall_s)
         .collect();
-    assert!(walls.iter().all(|w| *w == walls[0]), "not run in lanes: {walls:?}");
+    assert!(
+        walls.iter().all(|w| *w == walls[0]),
+        "not run in lanes: {walls:?}"
+    );
     for (l, (g, r)) in boxes.iter().zip(&together).enumerate() {
         let alone = simulate(g, &s).unwrap();
         let r = r.as_ref().unwrap();
@@ -127,6 +128,59 @@ fn a_group_lanes_cannot_take_is_run_one_by_one_with_the_same_reports() {
     let s = settings(0.5);
     let together = simulate_lanes([&boxes[0], &boxes[1], &boxes[2], &boxes[3]], &s);
     for (g, r) in boxes.iter().zip(&together) {
-        assert_eq!(comparable(r.as_ref().unwrap()), comparable(&simulate(g, &s).unwrap()));
+        assert_eq!(
+            comparable(r.as_ref().unwrap()),
+            comparable(&simulate(g, &s).unwrap())
+        );
+    }
+}
+
+/// A study's rows, run `chunk` variants at a time (so grouped into lanes differently).
+fn rows_in_chunks_of(chunk: usize) -> Vec<String> {
+    let text = format!(
+        r#"
+[study]
+name = "lanes"
+[[axis]]
+key = "shaft1.stiffness"
+values = [7000.0, 7400.0, 7800.0, 8200.0, 8600.0, 9000.0, 9400.0]
+[[axis]]
+key = "mesh.kv_ratio"
+values = [0.1, 0.2]
+[base]
+preset = "seed"
+[simulation]
+t_end = 0.5
+method = "rk45"
+nfft = 1024
+[output]
+chunk_size = {chunk}
+"#
+    );
+    let study = gearsweep::study::parse_study(&text).unwrap();
+    let mut sink = gearsweep::runner::MemorySink::default();
+    let n = study.variant_count();
+    let summary =
+        gearsweep::runner::run_study(&study, (0, n), &mut sink, &mut gearsweep::runner::Silent)
+            .unwrap();
+    assert_eq!(summary.ran, 14);
+    sink.results
+        .into_iter()
+        .map(|r| {
+            let mut row = r.row;
+            row.wall_s = 0.0;
+            format!("{row:?}")
+        })
+        .collect()
+}
+
+#[test]
+fn a_studys_rows_do_not_depend_on_how_its_variants_were_grouped_into_lanes() {
+    // Chunks of 14: three lane groups and two variants alone; chunks of 1: every one alone.
+    let grouped = rows_in_chunks_of(14);
+    let alone = rows_in_chunks_of(1);
+    assert_eq!(grouped.len(), 14);
+    for (i, (a, b)) in grouped.iter().zip(&alone).enumerate() {
+        assert_eq!(a, b, "variant {i}");
     }
 }
