@@ -3,9 +3,11 @@
 //! [`Gearbox::derivative`] for its own gearbox, in the same order, so that lanes give the
 //! single runs' bits.
 //!
-//! It takes the gearboxes whose meshes are sinusoidal and time-phased, without backlash or
-//! gear errors, under any torque history, driver and load model (those are evaluated lane
-//! by lane, then the chain's equations (5)-(10) for all lanes at once).
+//! It takes the gearboxes whose meshes are sinusoidal, time- or rotation-phased, without
+//! backlash or gear errors, under any torque history, driver and load model (those are
+//! evaluated lane by lane, then the chain's equations (5)-(10) for all lanes at once).
+
+use std::f64::consts::TAU;
 
 use super::{Gearbox, MeshPhase, MeshShape, N_DOF, N_STATE};
 use crate::model::cycles::cos_cycles;
@@ -13,6 +15,9 @@ use crate::model::DriverModel;
 use crate::solver::lanes::{LaneSystem, Lanes, LANES};
 
 const L: usize = LANES;
+
+/// The pinions' angles in the state: mesh 1's pinion P1, mesh 2's P2 (the chain is fixed).
+const PINIONS: [usize; 2] = [1, 3];
 
 /// A parameter per lane.
 type PerLane = [f64; L];
@@ -23,6 +28,9 @@ pub struct GearboxLanes<'a> {
     mean: [PerLane; 2],
     variation: [PerLane; 2],
     frequency_hz: [PerLane; 2],
+    /// Pinion teeth, for a phase that follows the rotation (`rotating`).
+    teeth_pinion: [PerLane; 2],
+    rotating: [[bool; L]; 2],
     radius_pinion: [PerLane; 2],
     radius_gear: [PerLane; 2],
     mesh_damping: [PerLane; 2],
@@ -31,21 +39,28 @@ pub struct GearboxLanes<'a> {
     inv_inertia: [PerLane; N_DOF],
     /// The seed's form in every lane: constant torques, nothing to evaluate per lane.
     constant_torques: bool,
+    /// Those constant driver and load torques, N m.
+    constant: (PerLane, PerLane),
 }
 
 impl<'a> GearboxLanes<'a> {
-    /// Whether `g` runs in a lane: sinusoidal time-phased meshes, no backlash, no errors.
+    /// Whether `g` runs in a lane: sinusoidal meshes, no backlash, no errors.
     pub fn takes(g: &Gearbox) -> bool {
         !g.has_backlash()
             && !g.has_errors()
-            && g.meshes
-                .iter()
-                .all(|m| m.phase == MeshPhase::Time && m.shape == MeshShape::Sinusoid)
+            && g.meshes.iter().all(|m| m.shape == MeshShape::Sinusoid)
     }
 
     /// The lanes of `gearboxes`, each of which [`Self::takes`].
     pub fn new(gearboxes: [&'a Gearbox; L]) -> GearboxLanes<'a> {
         assert!(gearboxes.iter().all(|g| Self::takes(g)));
+        for g in gearboxes {
+            assert_eq!(
+                g.meshes.map(|m| m.pinion.index()),
+                PINIONS,
+                "the chain's pinions"
+            );
+        }
         let lanes =
             |f: &dyn Fn(&Gearbox) -> f64| -> PerLane { std::array::from_fn(|l| f(gearboxes[l])) };
         let mesh = |f: &dyn Fn(&super::Mesh) -> f64| [0, 1].map(|i| lanes(&|g| f(&g.meshes[i])));
@@ -56,6 +71,10 @@ impl<'a> GearboxLanes<'a> {
             mean: mesh(&|m| m.mean_stiffness),
             variation: mesh(&|m| m.variation),
             frequency_hz: mesh(&|m| m.frequency_hz),
+            teeth_pinion: mesh(&|m| f64::from(m.teeth_pinion)),
+            rotating: [0, 1].map(|i| {
+                std::array::from_fn(|l| gearboxes[l].meshes[i].phase == MeshPhase::Rotation)
+            }),
             radius_pinion: mesh(&|m| m.radius_pinion),
             radius_gear: mesh(&|m| m.radius_gear),
             mesh_damping: mesh(&|m| m.damping),
@@ -63,6 +82,7 @@ impl<'a> GearboxLanes<'a> {
             shaft_damping: shaft(&|s| s.damping),
             inv_inertia: std::array::from_fn(|i| lanes(&|g| g.inv_inertia()[i])),
             constant_torques: gearboxes.iter().all(|g| g.is_periodic()),
+            constant: (lanes(&|g| g.driver_torque), lanes(&|g| g.load_torque)),
         }
     }
 
@@ -70,9 +90,7 @@ impl<'a> GearboxLanes<'a> {
     #[inline(always)]
     fn torques(&self, t: &PerLane, x: &Lanes<N_STATE, L>) -> (PerLane, PerLane) {
         if self.constant_torques {
-            let td = std::array::from_fn(|l| self.gearboxes[l].driver_torque);
-            let tl = std::array::from_fn(|l| self.gearboxes[l].load_torque);
-            return (td, tl);
+            return self.constant;
         }
         let mut td = [0.0; L];
         let mut tl = [0.0; L];
@@ -89,9 +107,16 @@ impl LaneSystem<N_STATE, L> for GearboxLanes<'_> {
         let (td, tl) = self.torques(t, x);
         let mut d = [[0.0; L]; N_STATE];
         for l in 0..L {
-            // Gearbox::mesh_stiffness: km + kv s(f_m t), s = -cos for the sinusoid.
+            // Gearbox::mesh_stiffness: km + kv s(phase), s = -cos for the sinusoid; the phase
+            // f_m t, plus z_p q_p / 2 pi when it follows the rotation (Mesh::phase_cycles).
             let k = [0, 1].map(|i| {
-                self.mean[i][l] + self.variation[i][l] * -cos_cycles(self.frequency_hz[i][l] * t[l])
+                let timed = self.frequency_hz[i][l] * t[l];
+                let pinion = x[PINIONS[i]][l];
+                let phase = match self.rotating[i][l] {
+                    true => timed + self.teeth_pinion[i][l] * pinion / TAU,
+                    false => timed,
+                };
+                self.mean[i][l] + self.variation[i][l] * -cos_cycles(phase)
             });
             let (rp, rg, cm) = (&self.radius_pinion, &self.radius_gear, &self.mesh_damping);
             // derivative_with, e = 0: the same subtraction of the (zero) error.

@@ -149,9 +149,17 @@ where
         if !live {
             break;
         }
-        let t: [f64; L] = std::array::from_fn(|l| lane[l].t);
-        let y: Lanes<N, L> = std::array::from_fn(|i| std::array::from_fn(|l| lane[l].y[i]));
-        k[0] = std::array::from_fn(|i| std::array::from_fn(|l| lane[l].f[i]));
+        // Plain loops here and below: std::array::from_fn's closures were left out of line,
+        // so compiled for the baseline and called per element.
+        let mut t = [0.0; L];
+        let mut y: Lanes<N, L> = [[0.0; L]; N];
+        for (l, ln) in lane.iter().enumerate() {
+            t[l] = ln.t;
+            for i in 0..N {
+                y[i][l] = ln.y[i];
+                k[0][i][l] = ln.f[i];
+            }
+        }
         let y_new = stages(lanes, &t, &y, &h, &mut k);
         let error = combine(&k, &TABLEAU.e, &h);
         let norms = error_norms(&error, &y, &y_new, opts.rtol, opts.atol);
@@ -165,11 +173,14 @@ where
                 Judged::Rejected => {}
                 Judged::Failed(e) => ln.end = Some(termination_of(e)),
                 Judged::Accepted { t_new } => {
-                    let lane_k = std::array::from_fn(|r| SVector::from(column(&k[r], l)));
+                    let mut lane_k = [SVector::zeros(); K_ROWS];
+                    for (kr, lanes_r) in lane_k.iter_mut().zip(&k) {
+                        *kr = column(lanes_r, l);
+                    }
                     ln.dense = Rk45Interpolant::from_parts(ln.t, h[l], ln.y, lane_k);
                     ln.f = lane_k[STAGES];
                     ln.t = t_new;
-                    ln.y = SVector::from(column(&y_new, l));
+                    ln.y = column(&y_new, l);
                     deliver(ln, grid, &mut observe[l], &mut on_step[l]);
                 }
             }
@@ -277,11 +288,17 @@ fn stages<const N: usize, const L: usize, S: LaneSystem<N, L>>(
 ) -> Lanes<N, L> {
     for i in 1..STAGES {
         let stage_y = add(y, &combine(&k[..i], &TABLEAU.a[i][..i], h));
-        let ts = std::array::from_fn(|l| t[l] + TABLEAU.c[i] * h[l]);
+        let mut ts = [0.0; L];
+        for l in 0..L {
+            ts[l] = t[l] + TABLEAU.c[i] * h[l];
+        }
         k[i] = sys.rhs_lanes(&ts, &stage_y);
     }
     let y_new = add(y, &combine(&k[..STAGES], &TABLEAU.b, h));
-    let ts = std::array::from_fn(|l| t[l] + h[l]);
+    let mut ts = [0.0; L];
+    for l in 0..L {
+        ts[l] = t[l] + h[l];
+    }
     k[STAGES] = sys.rhs_lanes(&ts, &y_new);
     y_new
 }
@@ -296,7 +313,10 @@ fn combine<const N: usize, const L: usize>(
     let mut acc = [[0.0; L]; N];
     for (kj, &wj) in k.iter().zip(w) {
         if wj != 0.0 {
-            let c: [f64; L] = std::array::from_fn(|l| h[l] * wj);
+            let mut c = [0.0; L];
+            for l in 0..L {
+                c[l] = h[l] * wj;
+            }
             for (a, x) in acc.iter_mut().zip(kj) {
                 for l in 0..L {
                     a[l] += c[l] * x[l];
@@ -309,13 +329,23 @@ fn combine<const N: usize, const L: usize>(
 
 #[inline(always)]
 fn add<const N: usize, const L: usize>(a: &Lanes<N, L>, b: &Lanes<N, L>) -> Lanes<N, L> {
-    std::array::from_fn(|i| std::array::from_fn(|l| a[i][l] + b[i][l]))
+    let mut sum = [[0.0; L]; N];
+    for i in 0..N {
+        for l in 0..L {
+            sum[i][l] = a[i][l] + b[i][l];
+        }
+    }
+    sum
 }
 
 /// Lane `l` of a component-major state.
 #[inline(always)]
-fn column<const N: usize, const L: usize>(x: &Lanes<N, L>, l: usize) -> [f64; N] {
-    std::array::from_fn(|i| x[i][l])
+fn column<const N: usize, const L: usize>(x: &Lanes<N, L>, l: usize) -> SVector<f64, N> {
+    let mut v = SVector::zeros();
+    for i in 0..N {
+        v[i] = x[i][l];
+    }
+    v
 }
 
 /// Every lane's `norm::scaled_rms` over all components.
@@ -336,5 +366,9 @@ fn error_norms<const N: usize, const L: usize>(
             sum[l] += r * r;
         }
     }
-    sum.map(|s| (s / N as f64).sqrt())
+    let mut norms = [0.0; L];
+    for l in 0..L {
+        norms[l] = (sum[l] / N as f64).sqrt();
+    }
+    norms
 }

@@ -77,6 +77,7 @@ fn seed_variants_in_lanes_are_bit_for_bit_their_single_runs_on_every_cpu_path() 
 #[test]
 fn torque_histories_motors_and_fans_in_lanes_are_their_single_runs() {
     let mut sine = seed_with(8200.0, 0.2);
+    sine.models.mesh_phase = gearsweep::model::MeshPhase::Rotation;
     sine.loading.load = TorqueProfile::Sinusoid {
         amplitude: 0.3,
         frequency_hz: 7.3,
