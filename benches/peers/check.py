@@ -36,6 +36,39 @@ def gearsweep_lines(binary, t_end, method):
     return {n: by_name[n] for n in ("f_m1", "f_m2", "2f_m2")}, r
 
 
+# The torque-history case: the load torque 1 + 5 % sin(2 pi 7 Hz t + 0.3), as a study axis.
+LOAD_SINE = (0.05, 7.0, 0.3)
+
+
+def torque_history_check(gearsweep, p, x0, nominal, t_end, dp, dop):
+    """The peers with a sinusoidal load torque against a one-variant gearsweep study of the
+    same history (integrated by RK45: the gearbox is then not periodic); returns the worst
+    relative difference."""
+    study = (
+        f"[study]\nname = \"peer-check\"\n{peers.load_sine_axis(*LOAD_SINE)}"
+        f"[simulation]\nt_end = {t_end}\nmethod = \"rk45\"\n[output]\nspectra = \"none\"\n"
+    )
+    ref = peers.gearsweep_study_lines(gearsweep, study)
+    q = peers.with_load_sine(p, *LOAD_SINE)
+    t_out = peers.window_times(t_end, FS, NFFT)
+    rows = {}
+    out, _ = dp(q, x0, t_end, t_out, 1e-6, 1e-9)
+    rows["numba Dormand-Prince"] = peers.line_amplitudes(nominal + out[:, 11], q, FS)
+    if dop is not None:
+        address, dop853, _ = dop
+        usol, ok = dop853(address, x0, np.concatenate([[0.0], t_out]), q, 1e-6, 1e-9, 1_000_000_000)
+        assert ok, "DOP853 failed"
+        rows["numbalsoda DOP853"] = peers.line_amplitudes(nominal + usol[1:, 11], q, FS)
+    print(f"with the load torque 1 + {LOAD_SINE[0]} sin(2 pi {LOAD_SINE[1]} Hz t + {LOAD_SINE[2]}):")
+    print(f"{'gearsweep rk45 (study)':24} " + " ".join(f"{ref[n]:14.9f}" for n in ref))
+    worst = 0.0
+    for name, lines in rows.items():
+        rel = max(abs(lines[n] / ref[n] - 1.0) for n in ref)
+        worst = max(worst, rel)
+        print(f"{name:24} " + " ".join(f"{lines[n]:14.9f}" for n in ref) + f"   max rel diff {rel:.1e}")
+    return worst
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--gearsweep", required=True)
@@ -79,6 +112,7 @@ def main():
     delta = [p[12] * x0[1] - p[13] * x0[2], p[14] * x0[3] - p[15] * x0[4]]
     gap = max(abs(delta[i] / static[i] - 1) for i in range(2))
     print(f"static mesh deflections {delta} vs gearsweep {static}: rel diff {gap:.1e}")
+    worst = max(worst, torque_history_check(a.gearsweep, p, x0, nominal, a.t_end, dp, dop))
     if worst > TOLERANCE or gap > 1e-9 or imbalance > 1e-9:
         print(f"FAIL: a peer differs from gearsweep by more than {TOLERANCE:g}", file=sys.stderr)
         return 1

@@ -10,6 +10,7 @@ arithmetic is this file's. `check.py` compares one run of each against gearsweep
 
 import json
 import math
+import os
 import subprocess
 
 import numpy as np
@@ -26,7 +27,8 @@ P_KM = 16  # mean mesh stiffnesses, N/m
 P_KV = 18  # stiffness variation amplitudes, N/m
 P_FM = 20  # mesh frequencies, Hz
 P_TORQUE = 22  # driver and load torque, N m
-P_LEN = 24
+P_LOAD_SINE = 24  # load torque history T_L (1 + a sin(2 pi f t + phi)): a, f (Hz), phi (rad)
+P_LEN = 27
 
 
 def seed_parameters(gearsweep, overrides=()):
@@ -166,7 +168,7 @@ def numba_kernels():
 
 def _rhs_into(t, x, p, d):
     """Seed eqs. (1)-(10) into d: x = [angles, speed deviations] of driver, P1, G1, P2, G2,
-    load; p laid out as P_* above."""
+    load; p laid out as P_* above (with an optional sinusoidal load torque history)."""
     k1 = p[16] - p[18] * math.cos(2.0 * math.pi * p[20] * t)  # seed eq. 3
     k2 = p[17] - p[19] * math.cos(2.0 * math.pi * p[21] * t)
     w1 = k1 * (p[12] * x[1] - p[13] * x[2])  # seed eqs. 1-2
@@ -181,7 +183,9 @@ def _rhs_into(t, x, p, d):
     d[8] = (w1 * p[13] - tau2) / p[2]
     d[9] = (tau2 - w2 * p[14]) / p[3]
     d[10] = (w2 * p[15] - tau3) / p[4]
-    d[11] = (tau3 - p[23]) / p[5]
+    # gearsweep's `sinusoid` torque profile; a = 0 (the seed) leaves T_L exactly constant.
+    t_load = p[23] * (1.0 + p[24] * math.sin(2.0 * math.pi * p[25] * t + p[26]))
+    d[11] = (tau3 - t_load) / p[5]
 
 
 # Dormand-Prince 5(4) (SciPy _ivp/rk.py RK45): tableau, error weights, dense-output matrix.
@@ -374,3 +378,38 @@ try:
     _amplitudes = _njit(cache=True)(_amplitudes_impl)
 except ImportError:  # SciPy-only use
     _amplitudes = _amplitudes_impl
+
+
+def with_load_sine(p, amplitude, frequency_hz, phase_rad=0.0):
+    """p (or each row of p) with the load torque history 1 + a sin(2 pi f t + phi)."""
+    q = np.array(p, dtype=float, copy=True)
+    q[..., P_LOAD_SINE] = amplitude
+    q[..., P_LOAD_SINE + 1] = frequency_hz
+    q[..., P_LOAD_SINE + 2] = phase_rad
+    return q
+
+
+def load_sine_axis(amplitude, frequency_hz, phase_rad=0.0):
+    """The same history as a gearsweep study axis."""
+    return (
+        "[[axis]]\ntorque = \"load\"\n"
+        f'profiles = [{{ kind = "sinusoid", amplitude = {amplitude}, frequency_hz = {frequency_hz}, phase_rad = {phase_rad} }}]\n'
+    )
+
+
+def gearsweep_study_lines(gearsweep, study_text, names=("f_m1", "f_m2", "2f_m2")):
+    """Runs a one-variant gearsweep study and returns its amp_ columns (needs pyarrow)."""
+    import glob
+    import tempfile
+
+    import pyarrow.parquet as pq
+
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "one.toml")
+        with open(path, "w") as f:
+            f.write(study_text)
+        out = os.path.join(d, "out")
+        subprocess.run([gearsweep, "run", path, "--out", out, "--quiet"], check=True, capture_output=True)
+        row = pq.read_table(sorted(glob.glob(os.path.join(out, "variants", "*.parquet")))).to_pylist()[0]
+    assert row["status"] == "ok", row["status_reason"]
+    return {n: row[f"amp_{n}"] for n in names}

@@ -4,7 +4,7 @@
     cargo build --release
     python3 benches/peers/run.py --gearsweep target/release/gearsweep [--rounds 3] [--variants 1000]
 
-Two works, every tool at rtol 1e-6, atol 1e-9, 20 kHz output, the analysed window the last
+Three works, every tool at rtol 1e-6, atol 1e-9, 20 kHz output, the analysed window the last
 8192 samples:
   1. the seed, 100 s simulated, one core: integration time (gearsweep's own `solver.wall_s`,
      the peers' call; numba's JIT compile excluded by a warm-up). SciPy runs 2 s and is
@@ -80,11 +80,15 @@ t_end = 2.0
 """
 
 
-def gearsweep_sweep(binary, n, threads, method):
+# The torque-history sweep's load torque: 1 + 5 % sin(2 pi 7 Hz t + 0.3) (check.py's case).
+LOAD_SINE = (0.05, 7.0, 0.3)
+
+
+def gearsweep_sweep(binary, n, threads, method, extra=""):
     with tempfile.TemporaryDirectory() as d:
         study = os.path.join(d, "study.toml")
         with open(study, "w") as f:
-            f.write(study_text(n).replace("t_end = 2.0", f't_end = 2.0\nmethod = "{method}"'))
+            f.write(study_text(n).replace("t_end = 2.0", f't_end = 2.0\nmethod = "{method}"') + extra)
         out = os.path.join(d, "out")
         started = time.perf_counter()
         subprocess.run([binary, "run", study, "--out", out, "--threads", str(threads)], check=True, capture_output=True)
@@ -188,6 +192,38 @@ def main():
         r2 = statistics.median(rates[(k, 2)])
         b1 = max(statistics.median(rates[(q, 1)]) for q in ("numba Dormand-Prince prange", "numbalsoda DOP853 prange"))
         b2 = max(statistics.median(rates[(q, 2)]) for q in ("numba Dormand-Prince prange", "numbalsoda DOP853 prange"))
+        print(f"{k:32} {r1:10.1f} {r2:10.1f} {r2 / r1:8.2f} {r1 / b1:13.2f}x {r2 / b2:12.2f}x")
+    torque_sweep(a, params, y0s, t2, t2_eval, freqs, sweep_dp, sweep_dop)
+
+
+def torque_sweep(a, params, y0s, t2, t2_eval, freqs, sweep_dp, sweep_dop):
+    """3. The sweep with a sinusoidal load torque: not time-periodic, so every tool integrates
+    (gearsweep's auto is RK45 here)."""
+    import numba
+
+    q = peers.with_load_sine(params, *LOAD_SINE)
+    axis = peers.load_sine_axis(*LOAD_SINE)
+    names = ("gearsweep auto (rk45)", "numba Dormand-Prince prange", "numbalsoda DOP853 prange")
+    rates = {(k, t): [] for k in names for t in (1, 2)}
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        for r in range(a.rounds):
+            rates[(names[0], threads)].append(gearsweep_sweep(a.gearsweep, a.variants, threads, "auto", axis))
+            started = time.perf_counter()
+            sweep_dp(q, y0s, 2.0, t2, RTOL, ATOL, FS, freqs)
+            rates[(names[1], threads)].append(a.variants / (time.perf_counter() - started))
+            started = time.perf_counter()
+            sweep_dop(q, y0s, t2_eval, RTOL, ATOL, FS, freqs)
+            rates[(names[2], threads)].append(a.variants / (time.perf_counter() - started))
+            print(f"round {r + 1}/{a.rounds} of the torque-history sweeps at {threads} thread(s) done", file=sys.stderr)
+    print(f"\n3. {a.variants} variants of 2 s with the load torque 1 + {LOAD_SINE[0]} sin(2 pi {LOAD_SINE[1]} Hz t + {LOAD_SINE[2]})")
+    print("   (variants per second, medians; gearsweep: every metric and the Parquet dataset; peers: three lines)")
+    print(f"{'tool':32} {'1 thread':>10} {'2 threads':>10} {'speedup':>8} {'tool / fastest peer (1, 2)':>28}")
+    for k in names:
+        r1 = statistics.median(rates[(k, 1)])
+        r2 = statistics.median(rates[(k, 2)])
+        b1 = max(statistics.median(rates[(n, 1)]) for n in names[1:])
+        b2 = max(statistics.median(rates[(n, 2)]) for n in names[1:])
         print(f"{k:32} {r1:10.1f} {r2:10.1f} {r2 / r1:8.2f} {r1 / b1:13.2f}x {r2 / b2:12.2f}x")
 
 

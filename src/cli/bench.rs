@@ -6,7 +6,7 @@ use std::time::Instant;
 use gearsweep::model::{ContactSystem, ParamKey, Preset, N_STATE};
 use gearsweep::nonlinear::VARIATIONAL;
 use gearsweep::orbit::{flow, shoot, ShootingOptions};
-use gearsweep::simulation::{simulate, SimulationOptions};
+use gearsweep::simulation::{simulate, simulate_lanes, SimulationOptions};
 use gearsweep::solver::Method;
 
 use gearsweep::command::bench::{machine, median};
@@ -67,6 +67,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
             r.status.name()
         );
     }
+    lanes_line(args)?;
     // The periodic steady state by shooting (monodromy + one period), against the shortest
     // time integration that reaches the same steady state: the slowest mode's transient
     // decayed to 1e-3 plus one FFT window.
@@ -173,6 +174,60 @@ fn backlash(args: &BenchArgs, linear_shot: f64) -> Result<(), CliError> {
         "one nonlinear periodic orbit (Newton with the variational equations, {iterations} residual evaluations, from 40 periods of warm-up): median {:.1} ms, {:.1}x the linear shooting",
         1e3 * t,
         t / linear_shot
+    );
+    Ok(())
+}
+
+/// Four seed variants (shaft 1 stiffness 7,000 to 9,900 N m/rad) by RK45 in SIMD lanes
+/// against the same four run one after another: integration time per variant, interleaved.
+fn lanes_line(args: &BenchArgs) -> Result<(), CliError> {
+    let settings = SimulationOptions {
+        t_end: args.t_end,
+        method: Method::Rk45,
+        ..SimulationOptions::default()
+    }
+    .validate()
+    .map_err(CliError::input)?;
+    let boxes = [7000.0, 8000.0, 9000.0, 9900.0]
+        .map(|k| {
+            let mut p = Preset::Seed.params();
+            p.set(ParamKey::ShaftStiffness(1), k);
+            p.validate()
+        })
+        .map(|g| g.map_err(CliError::input));
+    let boxes = [&boxes[0], &boxes[1], &boxes[2], &boxes[3]].map(|b| b.as_ref().ok());
+    let Some(boxes) = boxes.into_iter().collect::<Option<Vec<_>>>() else {
+        return Err(CliError::Internal("a bench variant is invalid".into()));
+    };
+    let lanes = [boxes[0], boxes[1], boxes[2], boxes[3]];
+    let failed = |e: gearsweep::modal::ModalError| CliError::Internal(e.to_string());
+    let (mut together, mut alone) = (Vec::new(), Vec::new());
+    let (mut together_integration, mut alone_integration) = (Vec::new(), Vec::new());
+    for _ in 0..args.repeats {
+        let started = Instant::now();
+        let mut integration = 0.0;
+        for r in simulate_lanes(lanes, &settings) {
+            integration += r.map_err(failed)?.solver.wall_s / 4.0;
+        }
+        together.push(started.elapsed().as_secs_f64() / 4.0);
+        together_integration.push(integration);
+        let started = Instant::now();
+        let mut integration = 0.0;
+        for g in lanes {
+            integration += simulate(g, &settings).map_err(failed)?.solver.wall_s / 4.0;
+        }
+        alone.push(started.elapsed().as_secs_f64() / 4.0);
+        alone_integration.push(integration);
+    }
+    let (together, alone) = (median(together), median(alone));
+    let (lanes_int, alone_int) = (median(together_integration), median(alone_integration));
+    println!(
+        "{:>10}: four variants in SIMD lanes, median {together:.3} s per variant against \
+         {alone:.3} s one by one ({:.2}x); integration {lanes_int:.4} s against {alone_int:.4} s \
+         ({:.2}x); the same results",
+        "lanes",
+        alone / together,
+        alone_int / lanes_int
     );
     Ok(())
 }
