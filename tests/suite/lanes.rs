@@ -136,8 +136,9 @@ fn a_group_lanes_cannot_take_is_run_one_by_one_with_the_same_reports() {
     }
 }
 
-/// A study's rows, run `chunk` variants at a time (so grouped into lanes differently).
-fn rows_in_chunks_of(chunk: usize) -> Vec<String> {
+/// A study's rows, run `chunk` variants at a time (so grouped into lanes differently), with
+/// their wall times.
+fn rows_in_chunks_of(chunk: usize) -> (Vec<String>, Vec<f64>) {
     let text = format!(
         r#"
 [study]
@@ -165,22 +166,30 @@ chunk_size = {chunk}
         gearsweep::runner::run_study(&study, (0, n), &mut sink, &mut gearsweep::runner::Silent)
             .unwrap();
     assert_eq!(summary.ran, 14);
-    sink.results
+    let walls = sink.results.iter().map(|r| r.row.wall_s).collect();
+    let rows = sink
+        .results
         .into_iter()
         .map(|r| {
             let mut row = r.row;
             row.wall_s = 0.0;
             format!("{row:?}")
         })
-        .collect()
+        .collect();
+    (rows, walls)
 }
 
 #[test]
 fn a_studys_rows_do_not_depend_on_how_its_variants_were_grouped_into_lanes() {
     // Chunks of 14: three lane groups and two variants alone; chunks of 1: every one alone.
-    let grouped = rows_in_chunks_of(14);
-    let alone = rows_in_chunks_of(1);
+    let (grouped, walls) = rows_in_chunks_of(14);
+    let (alone, _) = rows_in_chunks_of(1);
     assert_eq!(grouped.len(), 14);
+    // The runner really grouped them: a lane group shares its wall time out equally.
+    assert!(
+        walls[0] > 0.0 && walls[..4].iter().all(|w| *w == walls[0]),
+        "{walls:?}"
+    );
     for (i, (a, b)) in grouped.iter().zip(&alone).enumerate() {
         assert_eq!(a, b, "variant {i}");
     }
