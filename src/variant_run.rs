@@ -106,23 +106,22 @@ fn run_validated(
         .speed_range
         .or_else(|| SpeedRange::at(params.speed_rpm).ok())
         .expect("validated speeds are positive");
-    let mut result =
-        if study.analysis.steady_state == SteadyState::Periodic && gearbox.is_periodic() {
-            if gearbox.has_backlash() {
-                contact_variant(row, &gearbox, study, range)
-            } else {
-                let mut result = periodic_variant(row, &gearbox, study, range);
-                // A linear gearbox has one steady state: its orbit, when stable.
-                if result.row.stable == Some(true) {
-                    result.row.attractors = 1;
-                    result.row.dynamic_factor_worst = result.row.dynamic_factor_max();
-                }
-                result
-            }
+    let mut result = if !integrates(study, &gearbox) {
+        if gearbox.has_backlash() {
+            contact_variant(row, &gearbox, study, range)
         } else {
-            let report = report.unwrap_or_else(|| simulate(&gearbox, &study.simulation));
-            integrated_variant(row, &gearbox, study, range, report)
-        };
+            let mut result = periodic_variant(row, &gearbox, study, range);
+            // A linear gearbox has one steady state: its orbit, when stable.
+            if result.row.stable == Some(true) {
+                result.row.attractors = 1;
+                result.row.dynamic_factor_worst = result.row.dynamic_factor_max();
+            }
+            result
+        }
+    } else {
+        let report = report.unwrap_or_else(|| simulate(&gearbox, &study.simulation));
+        integrated_variant(row, &gearbox, study, range, report)
+    };
     if study.analysis.response_points > 0 && result.row.status == RowStatus::OK {
         response_metrics(&mut result.row, &gearbox, study, range);
     }

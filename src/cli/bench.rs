@@ -6,7 +6,7 @@ use std::time::Instant;
 use gearsweep::model::{ContactSystem, ParamKey, Preset, N_STATE};
 use gearsweep::nonlinear::VARIATIONAL;
 use gearsweep::orbit::{flow, shoot, ShootingOptions};
-use gearsweep::simulation::{simulate, simulate_lanes, SimulationOptions};
+use gearsweep::simulation::{simulate, simulate_lanes, SimulationOptions, SimulationSettings};
 use gearsweep::solver::Method;
 
 use gearsweep::command::bench::{machine, median};
@@ -129,14 +129,8 @@ fn backlash(args: &BenchArgs, linear_shot: f64) -> Result<(), CliError> {
     p.set(ParamKey::MeshBacklashBoth, args.backlash);
     let nonlinear = p.validate().map_err(CliError::input)?;
     let linear = Preset::Seed.params().validate().map_err(CliError::input)?;
-    let settings = SimulationOptions {
-        t_end: args.t_end,
-        // Both integrated with RK45: the linear seed would otherwise be propagated exactly.
-        method: Method::Rk45,
-        ..SimulationOptions::default()
-    }
-    .validate()
-    .map_err(CliError::input)?;
+    // Both integrated with RK45: the linear seed would otherwise be propagated exactly.
+    let settings = rk45_settings(args.t_end)?;
     let (mut lin, mut non, mut events) = (Vec::new(), Vec::new(), 0);
     for _ in 0..args.repeats {
         for (g, out) in [(&linear, &mut lin), (&nonlinear, &mut non)] {
@@ -178,56 +172,63 @@ fn backlash(args: &BenchArgs, linear_shot: f64) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Four seed variants (shaft 1 stiffness 7,000 to 9,900 N m/rad) by RK45 in SIMD lanes
-/// against the same four run one after another: integration time per variant, interleaved.
-fn lanes_line(args: &BenchArgs) -> Result<(), CliError> {
-    let settings = SimulationOptions {
-        t_end: args.t_end,
+/// The settings of the bench's RK45 runs.
+fn rk45_settings(t_end: f64) -> Result<SimulationSettings, CliError> {
+    SimulationOptions {
+        t_end,
         method: Method::Rk45,
         ..SimulationOptions::default()
     }
     .validate()
-    .map_err(CliError::input)?;
+    .map_err(CliError::input)
+}
+
+/// Four seed variants (shaft 1 stiffness 7,000 to 9,900 N m/rad) by RK45 in SIMD lanes
+/// against the same four run one after another, interleaved: whole runs and their
+/// integration (its observers included), per variant.
+fn lanes_line(args: &BenchArgs) -> Result<(), CliError> {
+    let settings = rk45_settings(args.t_end)?;
     let boxes = [7000.0, 8000.0, 9000.0, 9900.0]
-        .map(|k| {
+        .iter()
+        .map(|&k| {
             let mut p = Preset::Seed.params();
             p.set(ParamKey::ShaftStiffness(1), k);
-            p.validate()
+            p.validate().map_err(CliError::input)
         })
-        .map(|g| g.map_err(CliError::input));
-    let boxes = [&boxes[0], &boxes[1], &boxes[2], &boxes[3]].map(|b| b.as_ref().ok());
-    let Some(boxes) = boxes.into_iter().collect::<Option<Vec<_>>>() else {
-        return Err(CliError::Internal("a bench variant is invalid".into()));
-    };
-    let lanes = [boxes[0], boxes[1], boxes[2], boxes[3]];
+        .collect::<Result<Vec<_>, _>>()?;
+    let lanes = [&boxes[0], &boxes[1], &boxes[2], &boxes[3]];
     let failed = |e: gearsweep::modal::ModalError| CliError::Internal(e.to_string());
-    let (mut together, mut alone) = (Vec::new(), Vec::new());
-    let (mut together_integration, mut alone_integration) = (Vec::new(), Vec::new());
+    // [whole runs, their integration] x [in lanes, one by one].
+    let mut times: [[Vec<f64>; 2]; 2] = Default::default();
     for _ in 0..args.repeats {
         let started = Instant::now();
         let mut integration = 0.0;
         for r in simulate_lanes(lanes, &settings) {
             integration += r.map_err(failed)?.solver.wall_s / 4.0;
         }
-        together.push(started.elapsed().as_secs_f64() / 4.0);
-        together_integration.push(integration);
+        times[0][0].push(started.elapsed().as_secs_f64() / 4.0);
+        times[1][0].push(integration);
         let started = Instant::now();
         let mut integration = 0.0;
         for g in lanes {
             integration += simulate(g, &settings).map_err(failed)?.solver.wall_s / 4.0;
         }
-        alone.push(started.elapsed().as_secs_f64() / 4.0);
-        alone_integration.push(integration);
+        times[0][1].push(started.elapsed().as_secs_f64() / 4.0);
+        times[1][1].push(integration);
     }
-    let (together, alone) = (median(together), median(alone));
-    let (lanes_int, alone_int) = (median(together_integration), median(alone_integration));
+    let [whole, integration] = times.map(|[l, a]| (median(l), median(a)));
+    let ratio = |(l, a): (f64, f64)| a / l;
     println!(
-        "{:>10}: four variants in SIMD lanes, median {together:.3} s per variant against \
-         {alone:.3} s one by one ({:.2}x); integration {lanes_int:.4} s against {alone_int:.4} s \
-         ({:.2}x); the same results",
+        "{:>10}: four variants in SIMD lanes against one by one, medians per variant: whole runs \
+         {:.4} s against {:.4} s ({:.2}x); their integration {:.4} s against {:.4} s ({:.2}x); \
+         the same results",
         "lanes",
-        alone / together,
-        alone_int / lanes_int
+        whole.0,
+        whole.1,
+        ratio(whole),
+        integration.0,
+        integration.1,
+        ratio(integration)
     );
     Ok(())
 }

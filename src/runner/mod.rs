@@ -117,7 +117,6 @@ pub fn run_study_until(
         if chunk.is_empty() {
             break;
         }
-        // Results come back in index order whatever the threads did.
         // Variants a lane group at a time (four integrated together where they can be);
         // results come back in index order whatever the threads did.
         let results: Vec<VariantResult> = chunk

@@ -5,7 +5,7 @@
 use std::time::Instant;
 
 use super::report::SimulationReport;
-use super::run::{simulate, Run};
+use super::run::{resolve_method, simulate, Run};
 use super::settings::SimulationSettings;
 use crate::modal::ModalError;
 use crate::model::{lanes::GearboxLanes, Gearbox};
@@ -18,16 +18,22 @@ pub fn simulate_lanes(
     gearboxes: [&Gearbox; LANES],
     settings: &SimulationSettings,
 ) -> [Result<SimulationReport, ModalError>; LANES] {
-    let together = |r: &Result<Run, ModalError>| {
-        r.as_ref()
-            .is_ok_and(|r| r.method == Method::Rk45 && GearboxLanes::takes(r.gearbox))
+    // Decided before any run is prepared, so that a group run one by one analyses its modes
+    // once.
+    let o = settings.options();
+    let together = |g: &&Gearbox| {
+        let method = resolve_method(g, o.method, o.series, &mut Vec::new());
+        method == Method::Rk45 && GearboxLanes::takes(g)
     };
+    if !gearboxes.iter().all(together) {
+        return gearboxes.map(|g| simulate(g, settings));
+    }
     let prepared = gearboxes.map(|g| Run::prepare(g, settings));
-    if !prepared.iter().all(together) {
+    if prepared.iter().any(Result::is_err) {
+        // A modal failure (rare) is reported as simulate reports it: every one run alone.
         return gearboxes.map(|g| simulate(g, settings));
     }
     let mut runs = prepared.map(|r| r.expect("every run was prepared"));
-    let o = settings.options();
     let grid = runs[0].grid;
     let started = Instant::now();
     let outcomes = {

@@ -368,7 +368,7 @@ impl<'g> Run<'g> {
 /// fewer evaluations and is closer on the strong lines, but its noise floor under faint
 /// lines is higher (the 2.7 Hz tooth-repeat line of 2 um pitch errors comes out 5.6x too
 /// large, RK45's 1.2x; docs/performance.md).
-fn resolve_method(
+pub(super) fn resolve_method(
     gearbox: &Gearbox,
     wanted: Method,
     series: SeriesPolicy,

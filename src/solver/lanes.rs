@@ -25,8 +25,7 @@ use super::tableau::DORMAND_PRINCE_54 as TABLEAU;
 use super::{cpu, min_step, OdeSystem, OnStep, SolverStats, StepError, StepperOptions};
 use crate::solver::Termination;
 
-/// Lanes per group: one AVX2 register of f64. Eight lanes were 5 % faster per variant on
-/// the seed, but a sweep's last group idles more of them.
+/// Lanes per group: one AVX2 register of f64.
 pub const LANES: usize = 4;
 
 /// A state per lane, component-major: `x[i][l]` is component i of lane l.
@@ -172,14 +171,14 @@ where
             match outcome {
                 Judged::Rejected => {}
                 Judged::Failed(e) => ln.end = Some(termination_of(e)),
-                Judged::Accepted { t_new } => {
+                Judged::Accepted => {
                     let mut lane_k = [SVector::zeros(); K_ROWS];
                     for (kr, lanes_r) in lane_k.iter_mut().zip(&k) {
                         *kr = column(lanes_r, l);
                     }
                     ln.dense = Rk45Interpolant::from_parts(ln.t, h[l], ln.y, lane_k);
                     ln.f = lane_k[STAGES];
-                    ln.t = t_new;
+                    ln.t = ln.t_new;
                     ln.y = column(&y_new, l);
                     deliver(ln, grid, &mut observe[l], &mut on_step[l]);
                 }
@@ -230,7 +229,8 @@ fn begin_attempt<const N: usize>(
 }
 
 enum Judged {
-    Accepted { t_new: f64 },
+    /// The step to the attempt's end, `Lane::t_new`, is taken.
+    Accepted,
     Rejected,
     Failed(StepError),
 }
@@ -249,7 +249,7 @@ fn judge<const N: usize>(ln: &mut Lane<N>, norm: f64, exponent: f64) -> Judged {
         ln.h_abs = h_abs * factor;
         ln.stats.steps += 1;
         ln.attempt = None;
-        return Judged::Accepted { t_new: ln.t_new };
+        return Judged::Accepted;
     }
     ln.attempt = Some((h_abs * rejected_factor(norm, power), true));
     ln.stats.rejected_steps += 1;
