@@ -119,10 +119,15 @@ pub fn write_part(
         ),
         (IDENTITY_KEY.to_string(), identity.to_string()),
     ]);
-    ParquetWriter::new(staged.file())
+    // Buffered: the encoder writes a few bytes at a time (30,000 system calls for a
+    // 400 kB part unbuffered, 5 % of a periodic study's time).
+    let mut out = std::io::BufWriter::new(staged.file());
+    ParquetWriter::new(&mut out)
         .with_key_value_metadata(Some(metadata))
         .finish(df)
         .map_err(polars_err(format!("writing {tmp}")))?;
+    std::io::Write::flush(&mut out).map_err(io(format!("cannot write {tmp}")))?;
+    drop(out);
     staged.commit()
 }
 

@@ -628,6 +628,19 @@ impl Gearbox {
         }
     }
 
+    /// The seed form's two mesh stiffnesses at `t` (time-phased meshes), N/m: shared by every
+    /// column of a one-period solve, so computed once per stage.
+    #[inline(always)]
+    pub(crate) fn time_phased_stiffnesses(&self, t: f64) -> [f64; 2] {
+        debug_assert!(self.seed_form, "time-phased meshes only");
+        [self.meshes[0].stiffness(t), self.meshes[1].stiffness(t)]
+    }
+
+    /// The constant torques (driver, load) of the seed form, N m.
+    pub(crate) fn constant_torques(&self) -> (f64, f64) {
+        (self.driver_torque, self.load_torque)
+    }
+
     /// A prescribed-speed driver keeps its nominal speed: no deviation ever builds up.
     #[inline(always)]
     pub(super) fn hold_prescribed_driver(&self, mut d: State) -> State {
@@ -642,42 +655,14 @@ impl Gearbox {
     /// errors, both meshes in contact (the linear mesh).
     #[inline(always)]
     fn derivative_with(&self, x: &State, k: [f64; 2], torques: (f64, f64), e: [f64; 2]) -> State {
-        let [m1, m2] = &self.meshes;
-        let w1 = k[0] * (m1.radius_pinion * x[1] - m1.radius_gear * x[2] - e[0])
-            + m1.damping * (m1.radius_pinion * x[7] - m1.radius_gear * x[8]);
-        let w2 = k[1] * (m2.radius_pinion * x[3] - m2.radius_gear * x[4] - e[1])
-            + m2.damping * (m2.radius_pinion * x[9] - m2.radius_gear * x[10]);
-        self.derivative_from_forces(x, [w1, w2], torques)
+        let w = self.chain_mesh_forces(&x.data.0[0], k, e);
+        self.derivative_from_forces(x, w, torques)
     }
 
     /// Equations (5)-(10) for given tooth forces W_1, W_2 (N) and external torques (N m).
     #[inline(always)]
-    pub fn derivative_from_forces(
-        &self,
-        x: &State,
-        [w1, w2]: [f64; 2],
-        (t_driver, t_load): (f64, f64),
-    ) -> State {
-        let [s1, s2, s3] = &self.shafts;
-        let [m1, m2] = &self.meshes;
-        let inv = &self.inv_inertia;
-        let tau1 = s1.stiffness * (x[0] - x[1]) + s1.damping * (x[6] - x[7]);
-        let tau2 = s2.stiffness * (x[2] - x[3]) + s2.damping * (x[8] - x[9]);
-        let tau3 = s3.stiffness * (x[4] - x[5]) + s3.damping * (x[10] - x[11]);
-        State::from([
-            x[6],
-            x[7],
-            x[8],
-            x[9],
-            x[10],
-            x[11],
-            (t_driver - tau1) * inv[0],              // (5)
-            (tau1 - w1 * m1.radius_pinion) * inv[1], // (6)
-            (w1 * m1.radius_gear - tau2) * inv[2],   // (7)
-            (tau2 - w2 * m2.radius_pinion) * inv[3], // (8)
-            (w2 * m2.radius_gear - tau3) * inv[4],   // (9)
-            (tau3 - t_load) * inv[5],                // (10)
-        ])
+    pub fn derivative_from_forces(&self, x: &State, w: [f64; 2], torques: (f64, f64)) -> State {
+        State::from(self.chain_derivative(&x.data.0[0], w, torques))
     }
 }
 

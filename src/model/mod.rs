@@ -6,6 +6,7 @@
 //! [`Gearbox`]; the physics files below know nothing of keys.
 
 mod base;
+mod chain;
 mod choices;
 mod contact;
 mod cycles;
@@ -30,6 +31,7 @@ mod tooth_geometry;
 mod validate;
 
 pub use base::{unused_by_all, BaseError, BaseSpec};
+pub use chain::ChainValue;
 pub use choices::{model_combinations, ModelChoice, Models, Policy};
 pub use contact::{ContactShare, ContactSystem, ContactTally, Impact};
 pub use cycles::cos_cycles;

@@ -8,7 +8,7 @@ use super::linalg::DenseLu;
 
 use super::norm::{error_scale, rms_norm, select_initial_step};
 use super::{
-    min_step, DenseOutput, JacobianPolicy, OdeSystem, SolverStats, StepError, Stepper,
+    min_step, DenseOutput, ErrorNorm, JacobianPolicy, OdeSystem, SolverStats, StepError, Stepper,
     StepperOptions,
 };
 
@@ -136,6 +136,11 @@ struct NewtonResult<const N: usize> {
 
 impl<'a, S: OdeSystem<N>, const N: usize> Bdf<'a, S, N> {
     pub fn new(sys: &'a S, t0: f64, y0: SVector<f64, N>, opts: StepperOptions) -> Self {
+        assert_eq!(
+            opts.error_norm,
+            ErrorNorm::Rms,
+            "the block error norm is DOP853's only"
+        );
         let f0 = sys.rhs(t0, &y0);
         let mut stats = SolverStats {
             rhs_evals: 1,

@@ -10,7 +10,9 @@ use nalgebra::SVector;
 use super::control::{accepted_factor, combine, rejected_factor};
 use super::dop853_tableau::{A, B, C, D, E3, E5, INTERPOLATOR_POWER, STAGES, STAGES_EXTENDED};
 use super::norm::select_initial_step;
-use super::{min_step, DenseOutput, OdeSystem, SolverStats, StepError, Stepper, StepperOptions};
+use super::{
+    min_step, DenseOutput, ErrorNorm, OdeSystem, SolverStats, StepError, Stepper, StepperOptions,
+};
 
 /// Order of the error estimator (SciPy's `error_estimator_order`).
 const ERROR_ESTIMATOR_ORDER: u32 = 7;
@@ -128,7 +130,9 @@ impl<'a, S: OdeSystem<N>, const N: usize> Dop853<'a, S, N> {
 
     /// One attempt of size h from (t, y) into `trial`: the new state and the error norm.
     /// The stages are spelled out one by one so that each stage sum has a constant length
-    /// and constant weights: the compiler unrolls it and drops the tableau's zeros.
+    /// and constant weights: the compiler unrolls it and drops the tableau's zeros. Inlined
+    /// into the caller's loop, so that the loop's CPU path ([`super::cpu`]) compiles it.
+    #[inline(always)]
     fn attempt(&mut self, h: f64) -> (SVector<f64, N>, f64) {
         let (t, y) = (self.t, self.y);
         let k = &mut *self.trial;
@@ -151,24 +155,53 @@ impl<'a, S: OdeSystem<N>, const N: usize> Dop853<'a, S, N> {
         (y_new, self.error_norm(h, &y_new))
     }
 
-    /// SciPy's DOP853 error norm: the fifth-order estimate, damped by the third-order one.
+    /// SciPy's DOP853 error norm: the fifth-order estimate, damped by the third-order one;
+    /// under [`ErrorNorm::Interleaved`] the largest of the solutions' norms (NaN if any is).
+    #[inline(always)]
     fn error_norm(&self, h: f64, y_new: &SVector<f64, N>) -> f64 {
         let k = &self.trial[..=STAGES];
-        let (rtol, atol) = (self.opts.rtol, self.opts.atol);
-        let n = N.min(self.opts.error_components);
         let err5 = combine(k, &E5, 1.0);
         let err3 = combine(k, &E3, 1.0);
-        let (mut e5, mut e3) = (0.0, 0.0);
-        for i in 0..n {
+        // The scaled squares first, elementwise (vector divisions), then each solution's sums
+        // in component order.
+        let (rtol, atol) = (self.opts.rtol, self.opts.atol);
+        let controlled = match self.opts.error_norm {
+            ErrorNorm::Rms => N.min(self.opts.error_components),
+            ErrorNorm::Interleaved { .. } => N,
+        };
+        let (mut q5, mut q3) = ([0.0; N], [0.0; N]);
+        for i in 0..controlled {
             let (a, b) = (self.y[i].abs(), y_new[i].abs());
             let scale = atol + rtol * if a > b { a } else { b };
-            e5 += (err5[i] / scale).powi(2);
-            e3 += (err3[i] / scale).powi(2);
+            q5[i] = (err5[i] / scale).powi(2);
+            q3[i] = (err3[i] / scale).powi(2);
         }
-        if e5 == 0.0 && e3 == 0.0 {
-            return 0.0;
+        let norm = |first: usize, stride: usize, end: usize| {
+            let (mut e5, mut e3) = (0.0, 0.0);
+            for i in (first..end).step_by(stride) {
+                e5 += q5[i];
+                e3 += q3[i];
+            }
+            if e5 == 0.0 && e3 == 0.0 {
+                return 0.0;
+            }
+            let n = (end - first).div_ceil(stride);
+            h.abs() * e5 / ((e5 + E3_WEIGHT * e3) * n as f64).sqrt()
+        };
+        match self.opts.error_norm {
+            ErrorNorm::Rms => norm(0, 1, controlled),
+            ErrorNorm::Interleaved { solutions } => {
+                let mut worst = 0.0;
+                for s in 0..solutions {
+                    let e = norm(s, solutions, N);
+                    if e.is_nan() {
+                        return e;
+                    }
+                    worst = if e > worst { e } else { worst };
+                }
+                worst
+            }
         }
-        h.abs() * e5 / ((e5 + E3_WEIGHT * e3) * n as f64).sqrt()
     }
 
     /// The three extra stages and the interpolant rows of the last step.

@@ -80,8 +80,8 @@ where
     O: OnStep<N>,
 {
     assert!(
-        opts.error_components >= N,
-        "lanes control the error of every component"
+        opts.error_components >= N && opts.error_norm == super::ErrorNorm::Rms,
+        "lanes control the error of every component, by its RMS"
     );
     cpu::run_loop(
         #[inline(always)]

@@ -135,6 +135,21 @@ pub struct StepperOptions {
     /// variational system leaves its sensitivities out, as CVODES does with
     /// `errconS = false`: the steps the state needs also integrate its sensitivities well.
     pub error_components: usize,
+    /// How the error estimate is measured (default [`ErrorNorm::Rms`]).
+    pub error_norm: ErrorNorm,
+}
+
+/// How a step's error estimate becomes one number to hold below 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ErrorNorm {
+    /// The root mean square over the controlled components (SciPy's norm).
+    Rms,
+    /// The state interleaves `solutions` independent solutions (entry i `solutions` + s is
+    /// component i of solution s), integrated at one step size: the largest of their own
+    /// norms, so each is held to the tolerance it would be held to alone (the columns of a
+    /// transition matrix). DOP853 only; the other steppers refuse it.
+    Interleaved { solutions: usize },
 }
 
 impl Default for StepperOptions {
@@ -146,6 +161,7 @@ impl Default for StepperOptions {
             first_step: None,
             jacobian: JacobianPolicy::EveryStep,
             error_components: usize::MAX,
+            error_norm: ErrorNorm::Rms,
         }
     }
 }

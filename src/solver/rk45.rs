@@ -5,7 +5,9 @@ use nalgebra::SVector;
 use super::control::{accepted_factor, combine, combine_leading, rejected_factor};
 use super::norm::{scaled_rms, select_initial_step};
 use super::tableau::{RkTableau, DORMAND_PRINCE_54};
-use super::{min_step, DenseOutput, OdeSystem, SolverStats, StepError, Stepper, StepperOptions};
+use super::{
+    min_step, DenseOutput, ErrorNorm, OdeSystem, SolverStats, StepError, Stepper, StepperOptions,
+};
 
 pub(super) const STAGES: usize = 6;
 pub(super) const K_ROWS: usize = 7;
@@ -162,6 +164,11 @@ impl<'a, S: OdeSystem<N>, const N: usize> Rk45<'a, S, N> {
     pub const TABLEAU: RkTableau<STAGES, K_ROWS, DENSE_TERMS> = DORMAND_PRINCE_54;
 
     pub fn new(sys: &'a S, t0: f64, y0: SVector<f64, N>, opts: StepperOptions) -> Self {
+        assert_eq!(
+            opts.error_norm,
+            ErrorNorm::Rms,
+            "the block error norm is DOP853's only"
+        );
         let f = sys.rhs(t0, &y0);
         let mut stats = SolverStats {
             rhs_evals: 1,

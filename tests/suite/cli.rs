@@ -56,10 +56,17 @@ fn simulate_json_on_the_seed_preset() {
             && peaks[0]["freq_hz"].as_f64().unwrap() < 525.6
     );
     let solver = &v["solver"];
-    // `auto` propagates the seed exactly: one period's columns and the window's RK45 steps.
+    // `auto` propagates the seed exactly: one period's eleven columns integrated together by
+    // DOP853 (twelve stages an attempt, three more for an accepted step's interpolant, two
+    // to start), each joint evaluation counted once per column.
     assert_eq!(solver["method"], "transition");
-    assert!(solver["steps"].as_u64().unwrap() > 1_000);
-    assert!(solver["rhs_evals"].as_u64().unwrap() > solver["steps"].as_u64().unwrap());
+    let count = |k: &str| solver[k].as_u64().unwrap();
+    assert!(count("steps") > 100);
+    let attempts = count("steps") + count("rejected_steps");
+    assert_eq!(
+        count("rhs_evals"),
+        11 * (12 * attempts + 3 * count("steps") + 2)
+    );
     assert!(solver["wall_s"].as_f64().unwrap() > 0.0);
     assert_eq!(v["parameters"]["mesh1.kv_ratio"], 0.2);
     assert!(v["notes"]

@@ -193,3 +193,72 @@ fn dop853_matches_the_exact_solution_to_its_tolerance_and_needs_fewer_steps() {
     eprintln!("rtol 1e-9 over 50 ms: dop853 {dop} evaluations, rk45 {rk}");
     assert!(2 * dop < rk, "dop853 {dop} vs rk45 {rk}");
 }
+
+/// Two copies of the gearbox's state interleaved (entry 2 i + s is component i of copy s), the
+/// second copy at rest.
+struct TwoCopies<'a>(&'a gearsweep::model::Gearbox);
+
+impl gearsweep::solver::OdeSystem<24> for TwoCopies<'_> {
+    fn rhs(&self, t: f64, y: &nalgebra::SVector<f64, 24>) -> nalgebra::SVector<f64, 24> {
+        let mut out = nalgebra::SVector::<f64, 24>::zeros();
+        for s in 0..2 {
+            let x = State::from_fn(|i, _| y[2 * i + s]);
+            // The copy at rest stays at rest: the gearbox's derivative less its forcing.
+            let d = if s == 0 {
+                self.0.rhs(t, &x)
+            } else {
+                self.0.state_matrix(t) * x
+            };
+            for i in 0..12 {
+                out[2 * i + s] = d[i];
+            }
+        }
+        out
+    }
+    fn jacobian(&self, _t: f64, _y: &nalgebra::SVector<f64, 24>) -> nalgebra::SMatrix<f64, 24, 24> {
+        unreachable!("DOP853 is explicit")
+    }
+}
+
+#[test]
+fn the_interleaved_norm_holds_each_solution_to_its_own_tolerance() {
+    // Beside a copy at rest, a solution must take exactly the steps it takes alone, to the
+    // bit: its own norm decides and the zeros' norm is 0. The RMS over both would be the
+    // solo norm over sqrt 2, a longer step and other values.
+    use gearsweep::solver::ErrorNorm;
+    let g = seed_with_kv(0.2);
+    let x0 = disturbed_state(&g);
+    let (t_end, o) = (0.02, opts(1e-8, 1e-11));
+    let mut solo = Dop853::new(&g, 0.0, x0, o);
+    while solo.t() < t_end {
+        solo.step(t_end).unwrap();
+    }
+    let joint0 =
+        nalgebra::SVector::<f64, 24>::from_fn(|k, _| if k % 2 == 0 { x0[k / 2] } else { 0.0 });
+    let run = |norm: ErrorNorm| {
+        let sys = TwoCopies(&g);
+        let opts = StepperOptions {
+            error_norm: norm,
+            ..o
+        };
+        let mut joint = Dop853::new(&sys, 0.0, joint0, opts);
+        while joint.t() < t_end {
+            joint.step(t_end).unwrap();
+        }
+        (*joint.y(), joint.stats())
+    };
+    let (y, stats) = run(ErrorNorm::Interleaved { solutions: 2 });
+    assert_eq!(stats.steps, solo.stats().steps);
+    assert_eq!(stats.rejected_steps, solo.stats().rejected_steps);
+    for i in 0..12 {
+        assert_eq!(y[2 * i].to_bits(), solo.y()[i].to_bits(), "component {i}");
+        assert_eq!(y[2 * i + 1], 0.0);
+    }
+    let (_, rms) = run(ErrorNorm::Rms);
+    assert!(
+        rms.steps < stats.steps,
+        "{} against {}",
+        rms.steps,
+        stats.steps
+    );
+}
