@@ -40,32 +40,54 @@ def gearsweep_lines(binary, t_end, method):
 LOAD_SINE = (0.05, 7.0, 0.3)
 
 
-def torque_history_check(gearsweep, p, x0, nominal, t_end, dp, dop):
-    """The peers with a sinusoidal load torque against a one-variant gearsweep study of the
-    same history (integrated by RK45: the gearbox is then not periodic); returns the worst
-    relative difference."""
+def torque_history_check(gearsweep, label, axis, q, x0, nominal, t_end, dp, dop):
+    """The peers under the load torque history of parameters `q` against a one-variant
+    gearsweep study with the same history as `axis` (integrated by RK45: the gearbox is then
+    not periodic); returns the worst relative difference."""
     study = (
-        f"[study]\nname = \"peer-check\"\n{peers.load_sine_axis(*LOAD_SINE)}"
+        f"[study]\nname = \"peer-check\"\n{axis}"
         f"[simulation]\nt_end = {t_end}\nmethod = \"rk45\"\n[output]\nspectra = \"none\"\n"
     )
     ref = peers.gearsweep_study_lines(gearsweep, study)
-    q = peers.with_load_sine(p, *LOAD_SINE)
     t_out = peers.window_times(t_end, FS, NFFT)
     rows = {}
     out, _ = dp(q, x0, t_end, t_out, 1e-6, 1e-9)
     rows["numba Dormand-Prince"] = peers.line_amplitudes(nominal + out[:, 11], q, FS)
     if dop is not None:
         address, dop853, _ = dop
-        usol, ok = dop853(address, x0, np.concatenate([[0.0], t_out]), q, 1e-6, 1e-9, 1_000_000_000)
+        with peers.c_stdout_silenced():
+            usol, ok = dop853(address, x0, np.concatenate([[0.0], t_out]), q, 1e-6, 1e-9, 1_000_000_000)
         assert ok, "DOP853 failed"
         rows["numbalsoda DOP853"] = peers.line_amplitudes(nominal + usol[1:, 11], q, FS)
-    print(f"with the load torque 1 + {LOAD_SINE[0]} sin(2 pi {LOAD_SINE[1]} Hz t + {LOAD_SINE[2]}):")
+    print(f"with the load torque {label}:")
     print(f"{'gearsweep rk45 (study)':24} " + " ".join(f"{ref[n]:14.9f}" for n in ref))
     worst = 0.0
     for name, lines in rows.items():
         rel = max(abs(lines[n] / ref[n] - 1.0) for n in ref)
         worst = max(worst, rel)
         print(f"{name:24} " + " ".join(f"{lines[n]:14.9f}" for n in ref) + f"   max rel diff {rel:.1e}")
+    return worst
+
+
+def torque_history_checks(gearsweep, p, x0, nominal, t_end, dp, dop):
+    """The sinusoid and the CSV table (written to a file all tools read), each checked."""
+    import tempfile
+
+    a, f, phi = LOAD_SINE
+    sine = f"1 + {a} sin(2 pi {f} Hz t + {phi})"
+    worst = torque_history_check(
+        gearsweep, sine, peers.load_sine_axis(*LOAD_SINE), peers.with_load_sine(p, *LOAD_SINE),
+        x0, nominal, t_end, dp, dop,
+    )
+    times, factors = peers.gust_table(t_end)
+    with tempfile.TemporaryDirectory() as d:
+        csv = os.path.join(d, "gusts.csv")
+        peers.write_table_csv(csv, times, factors)
+        q = peers.with_load_table(p, *peers.read_table_csv(csv))
+        worst = max(worst, torque_history_check(
+            gearsweep, f"table of {len(times)} points (csv)", peers.load_table_axis(csv), q,
+            x0, nominal, t_end, dp, dop,
+        ))
     return worst
 
 
@@ -112,7 +134,7 @@ def main():
     delta = [p[12] * x0[1] - p[13] * x0[2], p[14] * x0[3] - p[15] * x0[4]]
     gap = max(abs(delta[i] / static[i] - 1) for i in range(2))
     print(f"static mesh deflections {delta} vs gearsweep {static}: rel diff {gap:.1e}")
-    worst = max(worst, torque_history_check(a.gearsweep, p, x0, nominal, a.t_end, dp, dop))
+    worst = max(worst, torque_history_checks(a.gearsweep, p, x0, nominal, a.t_end, dp, dop))
     if worst > TOLERANCE or gap > 1e-9 or imbalance > 1e-9:
         print(f"FAIL: a peer differs from gearsweep by more than {TOLERANCE:g}", file=sys.stderr)
         return 1

@@ -8,10 +8,12 @@ come from `gearsweep simulate --json` (the seed's Table 1 and the operating poin
 arithmetic is this file's. `check.py` compares one run of each against gearsweep.
 """
 
+import contextlib
 import json
 import math
 import os
 import subprocess
+import sys
 
 import numpy as np
 
@@ -28,7 +30,11 @@ P_KV = 18  # stiffness variation amplitudes, N/m
 P_FM = 20  # mesh frequencies, Hz
 P_TORQUE = 22  # driver and load torque, N m
 P_LOAD_SINE = 24  # load torque history T_L (1 + a sin(2 pi f t + phi)): a, f (Hz), phi (rad)
-P_LEN = 27
+# Or a load torque table T_L f(t) (gearsweep's `csv` profile), when its point count is not 0:
+# the count, then the times (s) and the factors, MAX_TABLE slots each.
+P_TABLE = 27
+MAX_TABLE = 256
+P_LEN = P_TABLE + 1 + 2 * MAX_TABLE
 
 
 def seed_parameters(gearsweep, overrides=()):
@@ -183,8 +189,29 @@ def _rhs_into(t, x, p, d):
     d[8] = (w1 * p[13] - tau2) / p[2]
     d[9] = (tau2 - w2 * p[14]) / p[3]
     d[10] = (w2 * p[15] - tau3) / p[4]
-    # gearsweep's `sinusoid` torque profile; a = 0 (the seed) leaves T_L exactly constant.
-    t_load = p[23] * (1.0 + p[24] * math.sin(2.0 * math.pi * p[25] * t + p[26]))
+    n = int(p[P_TABLE])
+    if n == 0:
+        # gearsweep's `sinusoid` torque profile; a = 0 (the seed) leaves T_L exactly constant.
+        t_load = p[23] * (1.0 + p[24] * math.sin(2.0 * math.pi * p[25] * t + p[26]))
+    else:
+        # gearsweep's `csv` profile: linear between the points, held beyond them. i is the
+        # number of points at or before t (Rust's partition_point), by bisection.
+        times, factors = P_TABLE + 1, P_TABLE + 1 + MAX_TABLE
+        lo, hi = 0, n
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if p[times + mid] <= t:
+                lo = mid + 1
+            else:
+                hi = mid
+        if lo == 0:
+            f = p[factors]
+        elif lo == n:
+            f = p[factors + n - 1]
+        else:
+            w = (t - p[times + lo - 1]) / (p[times + lo] - p[times + lo - 1])
+            f = p[factors + lo - 1] + w * (p[factors + lo] - p[factors + lo - 1])
+        t_load = p[23] * f
     d[11] = (tau3 - t_load) / p[5]
 
 
@@ -395,6 +422,65 @@ def load_sine_axis(amplitude, frequency_hz, phase_rad=0.0):
         "[[axis]]\ntorque = \"load\"\n"
         f'profiles = [{{ kind = "sinusoid", amplitude = {amplitude}, frequency_hz = {frequency_hz}, phase_rad = {phase_rad} }}]\n'
     )
+
+
+@contextlib.contextmanager
+def c_stdout_silenced():
+    """Hairer's DOP853 (C, in numbalsoda) prints "the problem seems to become stiff" to the
+    process's stdout under the CSV history (a warning: it integrates on). Kept out of the
+    printed tables."""
+    sys.stdout.flush()
+    saved, null = os.dup(1), os.open(os.devnull, os.O_WRONLY)
+    os.dup2(null, 1)
+    try:
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(null)
+        os.close(saved)
+
+
+def gust_table(t_end):
+    """A load torque history as a table, every 20 ms to past `t_end`: gust-like, the sum of
+    slow and faster swings (factor about 1 +- 8 %). Deterministic, so every tool reads the
+    same points."""
+    times = np.arange(0.0, t_end + 0.5, 0.02)
+    assert len(times) <= MAX_TABLE
+    factors = 1.0 + 0.05 * np.sin(2 * np.pi * 3.1 * times) + 0.03 * np.sin(2 * np.pi * 11.3 * times + 1.0)
+    return times, factors
+
+
+def write_table_csv(path, times, factors):
+    """The table as gearsweep's `csv` profile reads it (`time_s,factor` rows), to the digits
+    that round-trip."""
+    with open(path, "w") as f:
+        f.write("time_s,factor\n")
+        for t, v in zip(times, factors):
+            f.write(f"{float(t)!r},{float(v)!r}\n")
+
+
+def read_table_csv(path):
+    """The (times, factors) of a `time_s,factor` file: what the peers integrate is what the
+    file holds, as gearsweep reads it."""
+    rows = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    return rows[:, 0], rows[:, 1]
+
+
+def with_load_table(p, times, factors):
+    """p (or each row of p) with the load torque table; the table must hold at most MAX_TABLE
+    points."""
+    q = np.array(p, dtype=float, copy=True)
+    n = len(times)
+    assert n <= MAX_TABLE
+    q[..., P_TABLE] = n
+    q[..., P_TABLE + 1 : P_TABLE + 1 + n] = times
+    q[..., P_TABLE + 1 + MAX_TABLE : P_TABLE + 1 + MAX_TABLE + n] = factors
+    return q
+
+
+def load_table_axis(csv_path):
+    """The table as a gearsweep study axis (`csv_path` absolute)."""
+    return f'[[axis]]\ntorque = "load"\nprofiles = [{{ kind = "csv", path = "{csv_path}" }}]\n'
 
 
 def gearsweep_study_lines(gearsweep, study_text, names=("f_m1", "f_m2", "2f_m2")):

@@ -4,7 +4,7 @@
     cargo build --release
     python3 benches/peers/run.py --gearsweep target/release/gearsweep [--rounds 3] [--variants 1000]
 
-Three works, every tool at rtol 1e-6, atol 1e-9, 20 kHz output, the analysed window the last
+Four works, every tool at rtol 1e-6, atol 1e-9, 20 kHz output, the analysed window the last
 8192 samples:
   1. the seed, 100 s simulated, one core: integration time (gearsweep's own `solver.wall_s`,
      the peers' call; numba's JIT compile excluded by a warm-up). SciPy runs 2 s and is
@@ -12,6 +12,9 @@ Three works, every tool at rtol 1e-6, atol 1e-9, 20 kHz output, the analysed win
   2. a sweep of N seed-sized variants of 2 s (bench-10k's axes: shaft 1 and 3 stiffness
      +-20 %, kv_ratio 0.1-0.2) at 1 and 2 threads: gearsweep `run` (every metric, Parquet
      written) against numba `prange` sweeps returning the three spectrum lines only.
+  3. the same sweep under a sinusoidal load torque history, and
+  4. under a CSV table of load torque (a gust-like history every 20 ms, written to a file
+     that gearsweep's study names and the peers read): every tool integrates.
 Rounds interleave the tools, so a noisy machine's slow spells fall on all of them.
 """
 
@@ -197,12 +200,29 @@ def main():
 
 
 def torque_sweep(a, params, y0s, t2, t2_eval, freqs, sweep_dp, sweep_dop):
-    """3. The sweep with a sinusoidal load torque: not time-periodic, so every tool integrates
-    (gearsweep's auto is RK45 here)."""
+    """3 and 4. The sweep with a load torque history, a sinusoid and a CSV table: not
+    time-periodic, so every tool integrates (gearsweep's auto is RK45 here)."""
+    amp, f, phi = LOAD_SINE
+    history_sweep(
+        a, f"3. {a.variants} variants of 2 s with the load torque 1 + {amp} sin(2 pi {f} Hz t + {phi})",
+        peers.load_sine_axis(*LOAD_SINE), peers.with_load_sine(params, *LOAD_SINE),
+        y0s, t2, t2_eval, freqs, sweep_dp, sweep_dop,
+    )
+    times, factors = peers.gust_table(2.0)
+    with tempfile.TemporaryDirectory() as d:
+        csv = os.path.join(d, "gusts.csv")
+        peers.write_table_csv(csv, times, factors)
+        q = peers.with_load_table(params, *peers.read_table_csv(csv))
+        history_sweep(
+            a, f"4. {a.variants} variants of 2 s with the load torque a table of {len(times)} points, a CSV file every tool reads",
+            peers.load_table_axis(csv), q, y0s, t2, t2_eval, freqs, sweep_dp, sweep_dop,
+        )
+
+
+def history_sweep(a, title, axis, q, y0s, t2, t2_eval, freqs, sweep_dp, sweep_dop):
+    """One torque-history sweep, timed round by round, and its table."""
     import numba
 
-    q = peers.with_load_sine(params, *LOAD_SINE)
-    axis = peers.load_sine_axis(*LOAD_SINE)
     names = ("gearsweep auto (rk45)", "numba Dormand-Prince prange", "numbalsoda DOP853 prange")
     rates = {(k, t): [] for k in names for t in (1, 2)}
     for threads in (1, 2):
@@ -213,10 +233,11 @@ def torque_sweep(a, params, y0s, t2, t2_eval, freqs, sweep_dp, sweep_dop):
             sweep_dp(q, y0s, 2.0, t2, RTOL, ATOL, FS, freqs)
             rates[(names[1], threads)].append(a.variants / (time.perf_counter() - started))
             started = time.perf_counter()
-            sweep_dop(q, y0s, t2_eval, RTOL, ATOL, FS, freqs)
+            with peers.c_stdout_silenced():
+                sweep_dop(q, y0s, t2_eval, RTOL, ATOL, FS, freqs)
             rates[(names[2], threads)].append(a.variants / (time.perf_counter() - started))
             print(f"round {r + 1}/{a.rounds} of the torque-history sweeps at {threads} thread(s) done", file=sys.stderr)
-    print(f"\n3. {a.variants} variants of 2 s with the load torque 1 + {LOAD_SINE[0]} sin(2 pi {LOAD_SINE[1]} Hz t + {LOAD_SINE[2]})")
+    print(f"\n{title}")
     print("   (variants per second, medians; gearsweep: every metric and the Parquet dataset; peers: three lines)")
     print(f"{'tool':32} {'1 thread':>10} {'2 threads':>10} {'speedup':>8} {'tool / fastest peer (1, 2)':>28}")
     for k in names:
