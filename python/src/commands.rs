@@ -108,26 +108,16 @@ pub fn intervals<'py>(
         .iter()
         .map(|k| ParamKey::parse(k).map_err(|e| bad(format!("vary=: {e}"))))
         .collect::<PyResult<Vec<_>>>()?;
-    let ranges = ranges.unwrap_or_default();
-    for name in ranges.keys() {
-        let key = ParamKey::parse(name).map_err(|e| bad(format!("ranges[\"{name}\"]: {e}")))?;
-        if !keys.contains(&key) {
-            return Err(bad(format!(
-                "ranges[\"{name}\"]: {name} is not among vary=; give ranges for the varied keys"
-            )));
-        }
-    }
-    let given = |key: ParamKey| {
-        ranges
-            .iter()
-            .find(|(n, _)| ParamKey::parse(n).ok() == Some(key))
-            .map(|(_, &(lo, hi))| [lo, hi])
-    };
+    let ranges = ranges
+        .unwrap_or_default()
+        .iter()
+        .map(|(name, &(lo, hi))| {
+            let key = ParamKey::parse(name).map_err(|e| bad(format!("ranges[\"{name}\"]: {e}")))?;
+            Ok((key, [lo, hi]))
+        })
+        .collect::<PyResult<Vec<_>>>()?;
     let spec = IntervalSpec {
-        keys: keys
-            .iter()
-            .map(|&k| (k, given(k).unwrap_or_else(|| safe::default_range(&p, k))))
-            .collect(),
+        keys: intervals_cmd::varied_keys(&p, &keys, &ranges).map_err(command)?,
         speed_range: self::speed_range(speed_range, &p, modes_cmd::DEFAULT_RANGE)?,
         margin: margin.unwrap_or(safe::DEFAULT_MARGIN),
         orders: orders(harmonics)?,

@@ -43,6 +43,8 @@ def test_intervals_and_modes_are_the_command_lines_json(cli):
 
 
 def test_bad_input_raises_bad_input_naming_the_key():
+    with pytest.raises(gs.BadInput, match=r'ranges\["shaft3.stiffness"\]: the key is not among the varied keys'):
+        gs.intervals(["shaft1.stiffness"], ranges={"shaft3.stiffness": (1e3, 9e4)})
     with pytest.raises(gs.BadInput, match=r'set\["shaft1.stifness"\].*did you mean .shaft1.stiffness.'):
         gs.simulate(set={"shaft1.stifness": 9000})
     with pytest.raises(gs.BadInput, match=r'set\["mesh.kv_ratio"\]: it has no effect here'):

@@ -1,9 +1,9 @@
 //! `gearsweep intervals`: the safe intervals of stiffnesses and inertias, one key at a time.
 
-use gearsweep::command::intervals::{check, to_json, write};
+use gearsweep::command::intervals::{check, to_json, varied_keys, write};
 use gearsweep::command::modes::DEFAULT_RANGE;
 use gearsweep::dataset::{OutputFolder, OutputKind};
-use gearsweep::intervals::{answer, default_range, IntervalAnswer, IntervalSpec};
+use gearsweep::intervals::{answer, IntervalAnswer, IntervalSpec};
 use gearsweep::model::ParamKey;
 
 use super::modes::speed_range_arg;
@@ -15,25 +15,9 @@ pub fn run(args: &IntervalsArgs) -> Result<(), CliError> {
     let speed_range =
         speed_range_arg(args.speed_range.as_deref(), params.speed_rpm, DEFAULT_RANGE)?;
     let keys = parse_keys(&args.vary)?;
-    let ranges = parse_ranges(&args.range, &keys)?;
-    if let Some((i, _)) = ranges
-        .iter()
-        .enumerate()
-        .find(|(i, (k, _))| ranges[..*i].iter().any(|(o, _)| o == k))
-    {
-        return Err(CliError::Input(format!(
-            "--range {} is given twice; give each key one range",
-            ranges[i].0.name()
-        )));
-    }
+    let ranges = parse_ranges(&args.range)?;
     let spec = IntervalSpec {
-        keys: keys
-            .iter()
-            .map(|&key| {
-                let given = ranges.iter().find(|(k, _)| *k == key).map(|(_, r)| *r);
-                (key, given.unwrap_or_else(|| default_range(&params, key)))
-            })
-            .collect(),
+        keys: varied_keys(&params, &keys, &ranges)?,
         speed_range,
         margin: args.margin,
         orders: args.orders.orders()?,
@@ -77,11 +61,8 @@ fn parse_keys(text: &str) -> Result<Vec<ParamKey>, CliError> {
         .collect()
 }
 
-/// `--range KEY=MIN:MAX`, each for one of the varied keys.
-fn parse_ranges(
-    texts: &[String],
-    keys: &[ParamKey],
-) -> Result<Vec<(ParamKey, [f64; 2])>, CliError> {
+/// `--range KEY=MIN:MAX` (each for one of the varied keys: [`varied_keys`] checks).
+fn parse_ranges(texts: &[String]) -> Result<Vec<(ParamKey, [f64; 2])>, CliError> {
     texts
         .iter()
         .map(|text| {
@@ -93,12 +74,6 @@ fn parse_ranges(
             let (key, span) = text.split_once('=').ok_or_else(bad)?;
             let key = ParamKey::parse(key.trim())
                 .map_err(|e| CliError::Input(format!("--range: {e}")))?;
-            if !keys.contains(&key) {
-                return Err(CliError::Input(format!(
-                    "--range {}: the key is not among --vary",
-                    key.name()
-                )));
-            }
             let (lo, hi) = span.split_once(':').ok_or_else(bad)?;
             let lo: f64 = lo.trim().parse().map_err(|_| bad())?;
             let hi: f64 = hi.trim().parse().map_err(|_| bad())?;

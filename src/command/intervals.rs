@@ -10,13 +10,41 @@ use crate::chart::margin_map::plot_margin_map;
 use crate::chart::save;
 use crate::dataset::shard::Shard;
 use crate::dataset::{OutputFolder, OutputKind};
-use crate::intervals::{answer, IntervalAnswer, IntervalSpec, MAX_MAP_POINTS};
+use crate::intervals::{answer, default_range, IntervalAnswer, IntervalSpec, MAX_MAP_POINTS};
+use crate::model::{GearboxParams, ParamKey};
 use crate::study::Study;
 
-use super::{check_share, CommandError};
+use super::{check_share, CommandError, RangeFault};
 
 /// The subfolder of a study's dataset that holds the base design's intervals.
 pub const STUDY_FOLDER: &str = "intervals";
+
+/// The keys to vary, each with its range: the one in `given`, else the key's default about
+/// the design `params` ([`default_range`]). A range for a key that is not varied, or a second
+/// range for one key, is refused.
+pub fn varied_keys(
+    params: &GearboxParams,
+    keys: &[ParamKey],
+    given: &[(ParamKey, [f64; 2])],
+) -> Result<Vec<(ParamKey, [f64; 2])>, CommandError> {
+    for (i, (key, _)) in given.iter().enumerate() {
+        let why = if !keys.contains(key) {
+            RangeFault::NotVaried
+        } else if given[..i].iter().any(|(k, _)| k == key) {
+            RangeFault::Twice
+        } else {
+            continue;
+        };
+        return Err(CommandError::Range { key: *key, why });
+    }
+    Ok(keys
+        .iter()
+        .map(|&key| {
+            let range = given.iter().find(|(k, _)| *k == key).map(|(_, r)| *r);
+            (key, range.unwrap_or_else(|| default_range(params, key)))
+        })
+        .collect())
+}
 
 /// Checks the settings of `spec` that [`answer`] takes as given.
 pub fn check(spec: &IntervalSpec) -> Result<(), CommandError> {

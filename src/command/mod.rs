@@ -50,6 +50,14 @@ impl OptionStyle {
         }
     }
 
+    /// The range given for varied key `key` in this style: `--range KEY` or `ranges["KEY"]`.
+    pub fn range_for(self, key: &str) -> String {
+        match self {
+            OptionStyle::Flag => format!("--range {key}"),
+            OptionStyle::Keyword => format!("ranges[\"{key}\"]"),
+        }
+    }
+
     /// The override of parameter `key` in this style: `--set KEY` or `set["KEY"]`.
     pub fn assignment(self, key: &str) -> String {
         match self {
@@ -80,6 +88,9 @@ pub enum CommandError {
     SpeedRange(#[from] SpeedRangeError),
     #[error(transparent)]
     Interval(#[from] IntervalError),
+    /// A range given for a key that is not varied, or a second range for one key.
+    #[error("the range of {key}: {why}")]
+    Range { key: ParamKey, why: RangeFault },
     /// A study's `[intervals]` section that cannot be answered.
     #[error("[intervals]: {0}")]
     StudyIntervals(IntervalError),
@@ -120,6 +131,7 @@ impl CommandError {
             | CommandError::Settings(_)
             | CommandError::SpeedRange(_)
             | CommandError::Interval(_)
+            | CommandError::Range { .. }
             | CommandError::StudyIntervals(_) => true,
             CommandError::Response(e) => matches!(
                 e,
@@ -153,9 +165,21 @@ impl CommandError {
                 style.assignment(&first.name()),
                 style.assignment(&second.name())
             ),
+            CommandError::Range { key, why } => {
+                format!("{}: {why}", style.range_for(&key.name()))
+            }
             other => other.to_string(),
         }
     }
+}
+
+/// What is wrong with a range given for a varied key.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
+pub enum RangeFault {
+    #[error("the key is not among the varied keys; give ranges for the keys varied")]
+    NotVaried,
+    #[error("given twice; give each key one range")]
+    Twice,
 }
 
 /// The gearbox a one-gearbox command is asked about: `preset` with `sets` (key overrides, in

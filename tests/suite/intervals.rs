@@ -379,3 +379,40 @@ fn a_study_intervals_section_is_answered_next_to_its_dataset() {
     );
     assert!(!fresh.exists());
 }
+
+#[test]
+fn varied_keys_take_the_given_range_else_the_default_and_refuse_stray_ranges() {
+    use gearsweep::command::intervals::varied_keys;
+    use gearsweep::command::{CommandError, OptionStyle, RangeFault};
+    let p = Preset::Seed.params();
+    let (k1, k3) = (
+        ParamKey::parse("shaft1.stiffness").unwrap(),
+        ParamKey::parse("shaft3.stiffness").unwrap(),
+    );
+    let got = varied_keys(&p, &[k1, k3], &[(k3, [1e3, 9e4])]).unwrap();
+    assert_eq!(got[0], (k1, gearsweep::intervals::default_range(&p, k1)));
+    assert_eq!(got[1], (k3, [1e3, 9e4]));
+    let stray = varied_keys(&p, &[k1], &[(k3, [1e3, 9e4])]).unwrap_err();
+    assert!(matches!(
+        stray,
+        CommandError::Range {
+            why: RangeFault::NotVaried,
+            ..
+        }
+    ));
+    assert!(stray.is_bad_input());
+    assert!(stray
+        .describe(OptionStyle::Keyword)
+        .starts_with("ranges[\"shaft3.stiffness\"]: the key is not among the varied keys"));
+    let twice = varied_keys(&p, &[k1], &[(k1, [1e3, 9e4]), (k1, [2e3, 8e4])]).unwrap_err();
+    assert!(matches!(
+        twice,
+        CommandError::Range {
+            why: RangeFault::Twice,
+            ..
+        }
+    ));
+    assert!(twice
+        .describe(OptionStyle::Flag)
+        .starts_with("--range shaft1.stiffness: given twice"));
+}
