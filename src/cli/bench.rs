@@ -6,7 +6,9 @@ use std::time::Instant;
 use gearsweep::model::{ContactSystem, ParamKey, Preset, N_STATE};
 use gearsweep::nonlinear::VARIATIONAL;
 use gearsweep::orbit::{flow, shoot, ShootingOptions};
-use gearsweep::simulation::{simulate, simulate_lanes, SimulationOptions, SimulationSettings};
+use gearsweep::simulation::{
+    simulate, simulate_lanes, SimulationOptions, SimulationReport, SimulationSettings,
+};
 use gearsweep::solver::Method;
 
 use gearsweep::command::bench::{machine, median};
@@ -200,35 +202,50 @@ fn lanes_line(args: &BenchArgs) -> Result<(), CliError> {
     let failed = |e: gearsweep::modal::ModalError| CliError::Internal(e.to_string());
     // [whole runs, their integration] x [in lanes, one by one].
     let mut times: [[Vec<f64>; 2]; 2] = Default::default();
+    // The reports less their wall times, lanes against alone: equal in every repeat.
+    let untimed = |mut r: SimulationReport| {
+        r.solver.wall_s = 0.0;
+        r
+    };
+    let mut same = true;
     for _ in 0..args.repeats {
         let started = Instant::now();
-        let mut integration = 0.0;
-        for r in simulate_lanes(lanes, &settings) {
-            integration += r.map_err(failed)?.solver.wall_s / 4.0;
-        }
+        let together = simulate_lanes(lanes, &settings)
+            .into_iter()
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(failed)?;
         times[0][0].push(started.elapsed().as_secs_f64() / 4.0);
-        times[1][0].push(integration);
+        times[1][0].push(together.iter().map(|r| r.solver.wall_s / 4.0).sum());
         let started = Instant::now();
-        let mut integration = 0.0;
-        for g in lanes {
-            integration += simulate(g, &settings).map_err(failed)?.solver.wall_s / 4.0;
-        }
+        let alone = lanes
+            .iter()
+            .map(|g| simulate(g, &settings))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(failed)?;
         times[0][1].push(started.elapsed().as_secs_f64() / 4.0);
-        times[1][1].push(integration);
+        times[1][1].push(alone.iter().map(|r| r.solver.wall_s / 4.0).sum());
+        same &= together
+            .into_iter()
+            .map(untimed)
+            .eq(alone.into_iter().map(untimed));
     }
     let [whole, integration] = times.map(|[l, a]| (median(l), median(a)));
     let ratio = |(l, a): (f64, f64)| a / l;
     println!(
         "{:>10}: four variants in SIMD lanes against one by one, medians per variant: whole runs \
          {:.4} s against {:.4} s ({:.2}x); their integration {:.4} s against {:.4} s ({:.2}x); \
-         the same results",
+         {}",
         "lanes",
         whole.0,
         whole.1,
         ratio(whole),
         integration.0,
         integration.1,
-        ratio(integration)
+        ratio(integration),
+        match same {
+            true => "the same reports",
+            false => "THE REPORTS DIFFER (a defect: lanes must give each run's own bits)",
+        }
     );
     Ok(())
 }

@@ -139,7 +139,7 @@ impl<'a, S: OdeSystem<N>, const N: usize> Bdf<'a, S, N> {
         assert_eq!(
             opts.error_norm,
             ErrorNorm::Rms,
-            "the block error norm is DOP853's only"
+            "the interleaved error norm is DOP853's only"
         );
         let f0 = sys.rhs(t0, &y0);
         let mut stats = SolverStats {

@@ -165,9 +165,10 @@ impl<'a, S: OdeSystem<N>, const N: usize> Dop853<'a, S, N> {
         // The scaled squares first, elementwise (vector divisions), then each solution's sums
         // in component order.
         let (rtol, atol) = (self.opts.rtol, self.opts.atol);
-        let controlled = match self.opts.error_norm {
-            ErrorNorm::Rms => N.min(self.opts.error_components),
-            ErrorNorm::Interleaved { .. } => N,
+        // The plain norm is one solution over the controlled components.
+        let (solutions, controlled) = match self.opts.error_norm {
+            ErrorNorm::Rms => (1, N.min(self.opts.error_components)),
+            ErrorNorm::Interleaved { solutions } => (solutions, N),
         };
         let (mut q5, mut q3) = ([0.0; N], [0.0; N]);
         for i in 0..controlled {
@@ -176,32 +177,24 @@ impl<'a, S: OdeSystem<N>, const N: usize> Dop853<'a, S, N> {
             q5[i] = (err5[i] / scale).powi(2);
             q3[i] = (err3[i] / scale).powi(2);
         }
-        let norm = |first: usize, stride: usize, end: usize| {
+        let mut worst = 0.0;
+        for s in 0..solutions {
             let (mut e5, mut e3) = (0.0, 0.0);
-            for i in (first..end).step_by(stride) {
+            for i in (s..controlled).step_by(solutions) {
                 e5 += q5[i];
                 e3 += q3[i];
             }
             if e5 == 0.0 && e3 == 0.0 {
-                return 0.0;
+                continue;
             }
-            let n = (end - first).div_ceil(stride);
-            h.abs() * e5 / ((e5 + E3_WEIGHT * e3) * n as f64).sqrt()
-        };
-        match self.opts.error_norm {
-            ErrorNorm::Rms => norm(0, 1, controlled),
-            ErrorNorm::Interleaved { solutions } => {
-                let mut worst = 0.0;
-                for s in 0..solutions {
-                    let e = norm(s, solutions, N);
-                    if e.is_nan() {
-                        return e;
-                    }
-                    worst = if e > worst { e } else { worst };
-                }
-                worst
+            let n = (controlled - s).div_ceil(solutions);
+            let e = h.abs() * e5 / ((e5 + E3_WEIGHT * e3) * n as f64).sqrt();
+            if e.is_nan() {
+                return e;
             }
+            worst = if e > worst { e } else { worst };
         }
+        worst
     }
 
     /// The three extra stages and the interpolant rows of the last step.

@@ -9,9 +9,7 @@ use serde::Serialize;
 
 use crate::util::interrupt;
 
-use super::cpu;
-
-use super::{DenseOutput, OnStep, SolverStats, StepError, Stepper};
+use super::{cpu, DenseOutput, OnStep, SolverStats, StepError, Stepper};
 
 /// Output times t0 + k / rate, k = 0..count.
 #[derive(Debug, Clone, Copy, PartialEq)]

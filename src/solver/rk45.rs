@@ -167,7 +167,7 @@ impl<'a, S: OdeSystem<N>, const N: usize> Rk45<'a, S, N> {
         assert_eq!(
             opts.error_norm,
             ErrorNorm::Rms,
-            "the block error norm is DOP853's only"
+            "the interleaved error norm is DOP853's only"
         );
         let f = sys.rhs(t0, &y0);
         let mut stats = SolverStats {

@@ -70,6 +70,29 @@ pub struct PeriodFlow {
     basis_inverse: StateMatrix,
 }
 
+/// A period's start state in the columns' terms: its basis coefficients c = B^-1 v (the
+/// rigid pair's read exactly) and the weights of the integrated columns (c_j for the column of
+/// basis vector j, 1 for the forced one, 0 for the padding).
+struct Start {
+    coefficients: State,
+    weights: [f64; COLUMNS],
+}
+
+impl Start {
+    fn of(flow: &PeriodFlow, v: &State) -> Start {
+        let coefficients = flow.basis_inverse * v;
+        let mut weights = [0.0; COLUMNS];
+        for (k, &j) in COLUMN_STATES.iter().enumerate() {
+            weights[k] = coefficients[j];
+        }
+        weights[FORCED] = 1.0;
+        Start {
+            coefficients,
+            weights,
+        }
+    }
+}
+
 /// The basis the columns start from: unit vectors, with the rigid rotation u and spin [0; u]
 /// in place of the driver's angle and speed.
 const ANGLE: usize = 0;
@@ -164,18 +187,14 @@ impl PeriodFlow {
         let tau = tau.clamp(0.0, self.map.period_s);
         let i = self.steps.partition_point(|s| s.t_end() < tau);
         let step = &self.steps[i.min(self.steps.len() - 1)];
-        self.state_in(step, tau, self.basis_inverse * v)
+        self.state_in(step, tau, &Start::of(self, v))
     }
 
-    /// The state at phase `tau` in `step` for basis coefficients `c`.
+    /// The state at phase `tau` in `step` of the period that began at `start`.
     #[inline(always)]
-    fn state_in(&self, step: &Dop853Interpolant<FLAT>, tau: f64, c: State) -> State {
-        let mut w = [0.0; COLUMNS];
-        for (k, &j) in COLUMN_STATES.iter().enumerate() {
-            w[k] = c[j];
-        }
-        w[FORCED] = 1.0;
-        self.rigid_part(tau, &c) + columns::weighted(&step.eval(tau), &w)
+    fn state_in(&self, step: &Dop853Interpolant<FLAT>, tau: f64, start: &Start) -> State {
+        self.rigid_part(tau, &start.coefficients)
+            + columns::weighted(&step.eval(tau), &start.weights)
     }
 
     /// The rigid pair's part of the state at phase `tau` for basis coefficients `c`, exact:
@@ -198,14 +217,14 @@ impl PeriodFlow {
         let mut order: Vec<usize> = (0..queries.len()).collect();
         // Stable merge sort: a window's phases are a few dozen ascending runs (one per period).
         order.sort_by(|&a, &b| queries[a].0.total_cmp(&queries[b].0));
-        let coefficients: Vec<State> = starts.iter().map(|v| self.basis_inverse * v).collect();
+        let starts: Vec<Start> = starts.iter().map(|v| Start::of(self, v)).collect();
         let mut at = 0;
         for i in order {
             let tau = queries[i].0.clamp(0.0, period);
             while at + 1 < self.steps.len() && self.steps[at].t_end() < tau {
                 at += 1;
             }
-            out[i] = self.state_in(&self.steps[at], tau, coefficients[queries[i].1]);
+            out[i] = self.state_in(&self.steps[at], tau, &starts[queries[i].1]);
         }
     }
 }
