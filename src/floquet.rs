@@ -238,11 +238,7 @@ pub fn orbit(
 
     // One period from the orbit, sampled evenly.
     let mut s = Dop853::new(gearbox, 0.0, x0, opts());
-    let grid = SampleGrid {
-        t0: 0.0,
-        rate_hz: samples_per_period as f64 / period,
-        count: samples_per_period,
-    };
+    let grid = SampleGrid::new(0.0, samples_per_period as f64 / period, samples_per_period);
     let probe = SignalProbe::new(signal, gearbox);
     let mut values = Vec::with_capacity(samples_per_period);
     let mut forces = ForceExtremes::new(gearbox);

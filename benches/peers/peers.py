@@ -428,13 +428,20 @@ def load_sine_axis(amplitude, frequency_hz, phase_rad=0.0):
 def c_stdout_silenced():
     """Hairer's DOP853 (C, in numbalsoda) prints "the problem seems to become stiff" to the
     process's stdout under the CSV history (a warning: it integrates on). Kept out of the
-    printed tables."""
+    printed tables. C's own stdout buffer is flushed before the descriptor is restored:
+    when stdout is a file it is fully buffered, and the warnings would reach the file at
+    exit."""
+    import ctypes
+
+    libc = ctypes.CDLL(None)
     sys.stdout.flush()
+    libc.fflush(None)
     saved, null = os.dup(1), os.open(os.devnull, os.O_WRONLY)
     os.dup2(null, 1)
     try:
         yield
     finally:
+        libc.fflush(None)
         os.dup2(saved, 1)
         os.close(null)
         os.close(saved)

@@ -8,7 +8,8 @@ Four works, every tool at rtol 1e-6, atol 1e-9, 20 kHz output, the analysed wind
 8192 samples:
   1. the seed, 100 s simulated, one core: integration time (gearsweep's own `solver.wall_s`,
      the peers' call; numba's JIT compile excluded by a warm-up). SciPy runs 2 s and is
-     scaled to 100 s (it would take minutes).
+     scaled to 100 s (it would take minutes). 1b: the same under the sinusoidal load torque
+     of work 3, gearsweep timed as a whole one-variant study process.
   2. a sweep of N seed-sized variants of 2 s (bench-10k's axes: shaft 1 and 3 stiffness
      +-20 %, kv_ratio 0.1-0.2) at 1 and 2 threads: gearsweep `run` (every metric, Parquet
      written) against numba `prange` sweeps returning the three spectrum lines only.
@@ -158,12 +159,8 @@ def main():
             evals["SciPy RK45 (2 s x 50)"] = 50 * e
         print(f"round {r + 1}/{a.rounds} of the 100 s run done", file=sys.stderr)
     print("\n1. seed, 100 s simulated, one core (integration; medians of", a.rounds, "interleaved rounds)")
-    best_peer = min(statistics.median(v) for k, v in single.items() if not k.startswith("gearsweep"))
-    print(f"{'tool':32} {'median s':>10} {'rhs evals':>12} {'fastest peer / tool':>20}")
-    for k, v in single.items():
-        m = statistics.median(v)
-        e = f"{evals[k]:12d}" if k in evals else f"{'n/a':>12}"
-        print(f"{k:32} {m:10.4f} {e} {best_peer / m:19.2f}x")
+    single_table(single, evals)
+    sine_single(a, p, x0, t_out, t_eval, dp, address, dop853)
     if a.skip_sweep:
         return
     params, y0s = peer_variants(p, a.variants)
@@ -197,6 +194,55 @@ def main():
         b2 = max(statistics.median(rates[(q, 2)]) for q in ("numba Dormand-Prince prange", "numbalsoda DOP853 prange"))
         print(f"{k:32} {r1:10.1f} {r2:10.1f} {r2 / r1:8.2f} {r1 / b1:13.2f}x {r2 / b2:12.2f}x")
     torque_sweep(a, params, y0s, t2, t2_eval, freqs, sweep_dp, sweep_dop)
+
+
+def single_table(single, evals):
+    """A table of one-run timings: each tool's median and the fastest peer's over it."""
+    best_peer = min(statistics.median(v) for k, v in single.items() if not k.startswith("gearsweep"))
+    print(f"{'tool':32} {'median s':>10} {'rhs evals':>12} {'fastest peer / tool':>20}")
+    for k, v in single.items():
+        m = statistics.median(v)
+        e = f"{evals[k]:12d}" if k in evals else f"{'n/a':>12}"
+        print(f"{k:32} {m:10.4f} {e} {best_peer / m:19.2f}x")
+
+
+def gearsweep_one_variant(binary, axis, method, t_end=100.0):
+    """A one-variant study of `t_end` s with `axis` (a torque history): the process's time,
+    which includes the run's modes, spectrum and Parquet row (a few ms)."""
+    study = (
+        f"[study]\nname = \"peer-single\"\n{axis}"
+        f"[simulation]\nt_end = {t_end}\nmethod = \"{method}\"\n[output]\nspectra = \"none\"\n"
+    )
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "one.toml")
+        with open(path, "w") as f:
+            f.write(study)
+        started = time.perf_counter()
+        subprocess.run([binary, "run", path, "--out", os.path.join(d, "out"), "--quiet"], check=True, capture_output=True)
+        return time.perf_counter() - started
+
+
+def sine_single(a, p, x0, t_out, t_eval, dp, address, dop853):
+    """1b. The seed under the sinusoidal load torque, 100 s, one core: not time-periodic, so
+    every tool integrates; gearsweep timed as a whole one-variant study process."""
+    q = peers.with_load_sine(p, *LOAD_SINE)
+    axis = peers.load_sine_axis(*LOAD_SINE)
+    names = ("gearsweep rk45 (whole process)", "gearsweep dop853 (whole process)", "numba Dormand-Prince", "numbalsoda DOP853")
+    single = {k: [] for k in names}
+    for r in range(a.rounds):
+        single[names[0]].append(gearsweep_one_variant(a.gearsweep, axis, "rk45"))
+        started = time.perf_counter()
+        dp(q, x0, 100.0, t_out, RTOL, ATOL)
+        single[names[2]].append(time.perf_counter() - started)
+        single[names[1]].append(gearsweep_one_variant(a.gearsweep, axis, "dop853"))
+        started = time.perf_counter()
+        _, ok = dop853(address, x0, t_eval, q, RTOL, ATOL, 1_000_000_000)
+        single[names[3]].append(time.perf_counter() - started)
+        assert ok
+        print(f"round {r + 1}/{a.rounds} of the 100 s sinusoidal torque run done", file=sys.stderr)
+    amp, f, phi = LOAD_SINE
+    print(f"\n1b. seed under the load torque 1 + {amp} sin(2 pi {f} Hz t + {phi}), 100 s, one core (medians)")
+    single_table(single, {})
 
 
 def torque_sweep(a, params, y0s, t2, t2_eval, freqs, sweep_dp, sweep_dop):

@@ -365,11 +365,7 @@ fn non_periodic(
     let mut st = Rk45::new(sys, 0.0, *x, stepper);
     let mut forces = ForceExtremes::new(gearbox);
     let t_end = NON_PERIODIC_PERIODS as f64 * sys.period();
-    let none = SampleGrid {
-        t0: 0.0,
-        rate_hz: 1.0,
-        count: 0,
-    };
+    let none = SampleGrid::new(0.0, 1.0, 0);
     let out = integrate_switched_observing_steps(
         sys,
         &mut st,

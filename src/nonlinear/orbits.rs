@@ -254,11 +254,7 @@ pub fn sample_orbit(
         ..StepperOptions::default()
     };
     let mut st = Dop853::new(&sys, 0.0, *x0, opts);
-    let grid = SampleGrid {
-        t0: 0.0,
-        rate_hz: samples as f64 / period,
-        count: samples,
-    };
+    let grid = SampleGrid::new(0.0, samples as f64 / period, samples);
     let probe = SignalProbe::new(signal, gearbox);
     let mut values = Vec::with_capacity(samples);
     let mut forces = ForceExtremes::new(gearbox);

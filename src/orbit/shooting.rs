@@ -125,11 +125,7 @@ pub struct ShootingError {
 }
 
 fn one_point() -> SampleGrid {
-    SampleGrid {
-        t0: 0.0,
-        rate_hz: 1.0,
-        count: 1,
-    }
+    SampleGrid::new(0.0, 1.0, 1)
 }
 
 /// x(T) from x0 with every switch located, starting on the piece x0 lies in.

@@ -166,14 +166,15 @@ fn window_extremes(
                 .map(|b| probed(b).map(|f| sign * f))
                 .collect();
             let top = |b: usize| values[b].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let scale = values.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
             let mut order: Vec<usize> = (0..brackets.len()).collect();
             order.sort_by(|&a, &b| top(b).total_cmp(&top(a)));
             let mut best = f64::NEG_INFINITY;
             for b in order {
-                if top(b) < best - REFINE_SHARE * best.abs() {
+                if top(b) < best - REFINE_SHARE * best.abs().max(scale) {
                     break;
                 }
-                let refined = refine_max(force(b, sign), &brackets[b].1, &values[b], best);
+                let refined = refine_max(force(b, sign), &brackets[b].1, &values[b], best, scale);
                 best = best.max(refined);
             }
             sign * best

@@ -4,6 +4,7 @@
 mod error;
 mod exact;
 mod forces;
+mod guard;
 mod lanes;
 mod report;
 mod run;

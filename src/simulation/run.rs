@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use super::exact::{propagate, Propagated};
 use super::forces::ForceExtremes;
+use super::guard::{DivergenceGuard, StepWatch};
 use super::report::{
     CharacteristicAmplitude, RunStatus, SimulationReport, SolverReport, SteadyMetrics, TimeSeries,
 };
@@ -13,8 +14,7 @@ use super::settings::{SeriesPolicy, SimulationSettings};
 use super::signal::SignalProbe;
 use crate::modal::{self, ModalAnalysis, ModalError};
 use crate::model::{
-    CharacteristicFrequencies, ContactSystem, ContactTally, Dof, Gearbox, State, StaticLoads,
-    N_DOF, N_STATE,
+    CharacteristicFrequencies, ContactSystem, ContactTally, Gearbox, State, StaticLoads, N_STATE,
 };
 use crate::solver::{
     cpu, integrate_observing_steps, integrate_switched_observing_steps, Bdf, Dop853, Method, Rk45,
@@ -37,9 +37,8 @@ struct Recorder {
     values: Vec<f64>,
     force_max: [f64; 2],
     force_min: [f64; 2],
-    static_deflection: [f64; 2],
-    nominal_speeds: [f64; N_DOF],
-    divergence_factor: f64,
+    /// Checks the delivered samples (exact propagation has no steps to check).
+    guard: DivergenceGuard,
     /// Contact of the window's samples.
     contact: ContactTally,
     /// The meshes have backlash (their force never goes negative).
@@ -47,37 +46,6 @@ struct Recorder {
 }
 
 impl Recorder {
-    /// Why the state at `t` counts as diverged, if it does.
-    fn diverged(&self, gearbox: &Gearbox, t: f64, x: &State) -> Option<String> {
-        let q = &x.as_slice()[..N_DOF];
-        for (i, mesh) in gearbox.meshes().iter().enumerate() {
-            let delta = mesh.deflection(q);
-            let limit = self.divergence_factor * self.static_deflection[i].abs();
-            if !delta.is_finite() || (delta - self.static_deflection[i]).abs() > limit {
-                return Some(format!(
-                    "mesh {} deflection {delta:.3e} m departs from its static value {:.3e} m \
-                     by more than {}x at t = {t:.6} s",
-                    i + 1,
-                    self.static_deflection[i],
-                    self.divergence_factor
-                ));
-            }
-        }
-        for d in Dof::ALL {
-            let dv = x[N_DOF + d.index()];
-            let nominal = self.nominal_speeds[d.index()].abs();
-            if !dv.is_finite() || dv.abs() > self.divergence_factor * nominal {
-                return Some(format!(
-                    "{} speed deviates from its nominal {nominal:.3} rad/s by {dv:.3e} rad/s \
-                     (more than {}x) at t = {t:.6} s",
-                    d.name(),
-                    self.divergence_factor
-                ));
-            }
-        }
-        None
-    }
-
     fn observe(
         &mut self,
         gearbox: &Gearbox,
@@ -86,7 +54,7 @@ impl Recorder {
         t: f64,
         x: &State,
     ) -> ControlFlow<String> {
-        if let Some(reason) = self.diverged(gearbox, t, x) {
+        if let Some(reason) = self.guard.diverged(gearbox, t, x) {
             return ControlFlow::Break(reason);
         }
         if k >= self.window_start {
@@ -110,9 +78,9 @@ fn run_stepper<St: Stepper<N_STATE>>(
     grid: &SampleGrid,
     max_steps: u64,
     mut observe: impl FnMut(usize, f64, &State) -> ControlFlow<String>,
-    forces: &mut ForceExtremes<'_>,
+    steps: &mut StepWatch<'_>,
 ) -> SolveOutcome {
-    integrate_observing_steps(&mut stepper, t_end, grid, max_steps, &mut observe, forces)
+    integrate_observing_steps(&mut stepper, t_end, grid, max_steps, &mut observe, steps)
 }
 
 /// Simulates `gearbox` with `settings`: the full pipeline of the seed paper, sections 4-5.
@@ -139,9 +107,10 @@ pub(super) struct Run<'g> {
     window_start: usize,
     probe: SignalProbe,
     recorder: Recorder,
-    /// The window's peak tooth forces between its samples, from each step's interpolant (or
-    /// the propagated solution): a peak between two samples is not missed.
-    forces: ForceExtremes<'g>,
+    /// The divergence guard on every step's end state, and the window's peak tooth forces
+    /// between its samples from each step's interpolant (or the propagated solution): a peak
+    /// between two samples is not missed.
+    steps: StepWatch<'g>,
     pub method: Method,
     notes: Vec<String>,
     period_map: Option<PeriodMap>,
@@ -158,19 +127,18 @@ impl<'g> Run<'g> {
         let static_loads = gearbox.static_loads();
         let grid = SampleGrid::covering(0.0, o.t_end, o.sample_rate_hz);
         let window_start = grid.count - o.nfft;
-        let nominal = gearbox.nominal_speeds();
+        let keep_all = o.series == SeriesPolicy::Full;
+        // The transient's samples are made only when they are kept: divergence is checked
+        // on every step's end state instead.
+        let grid = grid.delivering_from(if keep_all { 0 } else { window_start });
+        let guard = DivergenceGuard::new(gearbox, &static_loads, o.divergence_factor);
         let recorder = Recorder {
             window_start,
-            keep_all: o.series == SeriesPolicy::Full,
-            values: Vec::with_capacity(match o.series {
-                SeriesPolicy::Full => grid.count,
-                SeriesPolicy::Window => o.nfft,
-            }),
+            keep_all,
+            values: Vec::with_capacity(grid.count - grid.first),
             force_max: [f64::NEG_INFINITY; 2],
             force_min: [f64::INFINITY; 2],
-            static_deflection: static_loads.mesh_deflection,
-            nominal_speeds: std::array::from_fn(|i| nominal[i]),
-            divergence_factor: o.divergence_factor,
+            guard,
             contact: ContactTally::default(),
             backlash: gearbox.has_backlash(),
         };
@@ -187,7 +155,11 @@ impl<'g> Run<'g> {
             window_start,
             probe: SignalProbe::new(o.signal, gearbox),
             recorder,
-            forces: ForceExtremes::within(gearbox, window.0, window.1),
+            steps: StepWatch::new(
+                gearbox,
+                guard,
+                ForceExtremes::within(gearbox, window.0, window.1),
+            ),
             method,
             notes,
             period_map: None,
@@ -199,19 +171,19 @@ impl<'g> Run<'g> {
         &mut self,
     ) -> (
         impl FnMut(usize, f64, &State) -> ControlFlow<String> + '_,
-        &mut ForceExtremes<'g>,
+        &mut StepWatch<'g>,
     ) {
         let Run {
             gearbox,
             probe,
             recorder,
-            forces,
+            steps,
             ..
         } = self;
         let gearbox: &Gearbox = gearbox;
         (
             move |k, t, x: &State| recorder.observe(gearbox, probe, k, t, x),
-            forces,
+            steps,
         )
     }
 
@@ -226,7 +198,7 @@ impl<'g> Run<'g> {
         let Run {
             probe,
             recorder,
-            forces,
+            steps,
             period_map,
             ..
         } = self;
@@ -240,8 +212,8 @@ impl<'g> Run<'g> {
                     force_min,
                 }) => {
                     *period_map = Some(flow.map);
-                    forces.max = force_max;
-                    forces.min = force_min;
+                    steps.forces.max = force_max;
+                    steps.forces.min = force_min;
                     outcome
                 }
                 // The map's one integration failed: report it as the run's termination.
@@ -261,17 +233,17 @@ impl<'g> Run<'g> {
                 if method == Method::Bdf {
                     let mut st = Bdf::new(&sys, 0.0, y0, opts);
                     integrate_switched_observing_steps(
-                        &sys, &mut st, t_end, &grid, max_steps, observe, forces,
+                        &sys, &mut st, t_end, &grid, max_steps, observe, steps,
                     )
                 } else if method == Method::Dop853 {
                     let mut st = Dop853::new(&sys, 0.0, y0, opts);
                     integrate_switched_observing_steps(
-                        &sys, &mut st, t_end, &grid, max_steps, observe, forces,
+                        &sys, &mut st, t_end, &grid, max_steps, observe, steps,
                     )
                 } else {
                     let mut st = Rk45::new(&sys, 0.0, y0, opts);
                     integrate_switched_observing_steps(
-                        &sys, &mut st, t_end, &grid, max_steps, observe, forces,
+                        &sys, &mut st, t_end, &grid, max_steps, observe, steps,
                     )
                 }
             }
@@ -281,7 +253,7 @@ impl<'g> Run<'g> {
                 &grid,
                 max_steps,
                 observe,
-                forces,
+                steps,
             ),
             Method::Dop853 => run_stepper(
                 Dop853::new(gearbox, 0.0, y0, opts),
@@ -289,7 +261,7 @@ impl<'g> Run<'g> {
                 &grid,
                 max_steps,
                 observe,
-                forces,
+                steps,
             ),
             Method::Rk45 | Method::Auto => run_stepper(
                 Rk45::new(gearbox, 0.0, y0, opts),
@@ -297,7 +269,7 @@ impl<'g> Run<'g> {
                 &grid,
                 max_steps,
                 observe,
-                forces,
+                steps,
             ),
         }
     }
@@ -309,8 +281,8 @@ impl<'g> Run<'g> {
         let recorder = &mut self.recorder;
         // The samples are points of the same solution: the larger extreme is the solution's.
         for i in 0..2 {
-            recorder.force_max[i] = recorder.force_max[i].max(self.forces.max[i]);
-            recorder.force_min[i] = recorder.force_min[i].min(self.forces.min[i]);
+            recorder.force_max[i] = recorder.force_max[i].max(self.steps.forces.max[i]);
+            recorder.force_min[i] = recorder.force_min[i].min(self.steps.forces.min[i]);
         }
         let (status, status_reason) = status_of(&outcome.termination);
         let series_t0 = if recorder.keep_all {

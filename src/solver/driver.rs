@@ -11,21 +11,39 @@ use crate::util::interrupt;
 
 use super::{cpu, DenseOutput, OnStep, SolverStats, StepError, Stepper};
 
-/// Output times t0 + k / rate, k = 0..count.
+/// Output times t0 + k / rate, k = 0..count, of which those from `first` on are delivered.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SampleGrid {
     pub t0: f64,
     /// Samples per second, Hz.
     pub rate_hz: f64,
     pub count: usize,
+    /// The first sample handed to the observer (0: all). The samples before it are never
+    /// interpolated, so a run that keeps only its window pays nothing for the transient's.
+    pub first: usize,
 }
 
 impl SampleGrid {
+    /// `count` samples at `rate_hz` per second from `t0`, all delivered.
+    pub fn new(t0: f64, rate_hz: f64, count: usize) -> SampleGrid {
+        SampleGrid {
+            t0,
+            rate_hz,
+            count,
+            first: 0,
+        }
+    }
+
     /// Samples at `rate` per second covering [t0, t_end] (both ends when they fall on the grid).
     pub fn covering(t0: f64, t_end: f64, rate_hz: f64) -> SampleGrid {
         // The small allowance keeps t_end itself when (t_end - t0) * rate is whole.
         let count = ((t_end - t0) * rate_hz * (1.0 + 1e-12)).floor() as usize + 1;
-        SampleGrid { t0, rate_hz, count }
+        SampleGrid::new(t0, rate_hz, count)
+    }
+
+    /// The same grid, delivering only the samples from index `first` on.
+    pub fn delivering_from(self, first: usize) -> SampleGrid {
+        SampleGrid { first, ..self }
     }
 
     #[inline]
@@ -68,7 +86,7 @@ pub struct SolveOutcome {
     pub stats: SolverStats,
     /// Time of the last accepted step, s.
     pub t_reached: f64,
-    /// Samples delivered to the observer.
+    /// The grid index reached: every sample before it was delivered, from the grid's `first`.
     pub samples: usize,
 }
 
@@ -132,8 +150,13 @@ where
             break termination_of(e);
         }
         let (t_prev, t_new) = (stepper.t_prev(), stepper.t());
-        on_step.step(t_prev, t_new, stepper.dense_output());
-        if cursor.k >= grid.count || grid.time(cursor.k) > t_new {
+        if cursor.stop_at_end(on_step, t_new, stepper.y()) {
+            continue;
+        }
+        if on_step.wants(t_prev, t_new) {
+            on_step.step(t_prev, t_new, stepper.dense_output());
+        }
+        if !cursor.due(grid, t_new) {
             continue;
         }
         let y_end = *stepper.y();
@@ -155,7 +178,8 @@ pub(super) struct GridCursor {
 }
 
 impl GridCursor {
-    /// Hands the grid points at the start time to the observer, from the initial state.
+    /// Hands the delivered grid points at the start time to the observer, from the initial
+    /// state.
     pub(super) fn start<const N: usize, F>(
         grid: &SampleGrid,
         t0: f64,
@@ -166,7 +190,7 @@ impl GridCursor {
         F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
     {
         let mut c = GridCursor {
-            k: 0,
+            k: grid.first,
             stopped: None,
         };
         while c.k < grid.count && grid.time(c.k) <= t0 {
@@ -176,6 +200,28 @@ impl GridCursor {
             c.k += 1;
         }
         c
+    }
+
+    /// Whether a grid point falls at or before `t_last` (the step to it has samples).
+    #[inline]
+    pub(super) fn due(&self, grid: &SampleGrid, t_last: f64) -> bool {
+        self.k < grid.count && grid.time(self.k) <= t_last
+    }
+
+    /// Hands `on_step` the state that ends a step; true when it stops the run there (the
+    /// step's samples are then not delivered).
+    #[inline]
+    pub(super) fn stop_at_end<const N: usize, O: OnStep<N>>(
+        &mut self,
+        on_step: &mut O,
+        t: f64,
+        y: &SVector<f64, N>,
+    ) -> bool {
+        if let ControlFlow::Break(reason) = on_step.end(t, y) {
+            self.stopped = Some(reason);
+            return true;
+        }
+        false
     }
 
     /// Hands the grid points up to `t_last` to the observer, from `dense` (and `y_last`

@@ -236,7 +236,12 @@ where
             Some(c) if c.t < t_new => (c.t, dense.eval(c.t)),
             _ => (t_new, y_new),
         };
-        on_step.step(t_prev, t_last, dense);
+        if cursor.stop_at_end(on_step, t_last, &y_last) {
+            continue;
+        }
+        if on_step.wants(t_prev, t_last) {
+            on_step.step(t_prev, t_last, dense);
+        }
         cursor.emit(grid, dense, t_last, &y_last, &mut observe);
         match crossing {
             Some(c) => {

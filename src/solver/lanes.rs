@@ -172,15 +172,18 @@ where
                 Judged::Rejected => {}
                 Judged::Failed(e) => ln.end = Some(termination_of(e)),
                 Judged::Accepted => {
-                    let mut lane_k = [SVector::zeros(); K_ROWS];
-                    for (kr, lanes_r) in lane_k.iter_mut().zip(&k) {
-                        *kr = column(lanes_r, l);
-                    }
-                    ln.dense = Rk45Interpolant::from_parts(ln.t, h[l], ln.y, lane_k);
-                    ln.f = lane_k[STAGES];
+                    let (t_prev, y_prev) = (ln.t, ln.y);
+                    ln.f = column(&k[STAGES], l);
                     ln.t = ln.t_new;
                     ln.y = column(&y_new, l);
-                    deliver(ln, grid, &mut observe[l], &mut on_step[l]);
+                    let step = AcceptedStep {
+                        t_prev,
+                        y_prev,
+                        h: h[l],
+                        k: &k,
+                        lane: l,
+                    };
+                    deliver(ln, step, grid, &mut observe[l], &mut on_step[l]);
                 }
             }
         }
@@ -256,10 +259,22 @@ fn judge<const N: usize>(ln: &mut Lane<N>, norm: f64, exponent: f64) -> Judged {
     Judged::Rejected
 }
 
-/// An accepted step handed on as the driving loop does: to `on_step`, then its grid points.
+/// A lane's accepted step, its stages still in the lanes' layout.
+struct AcceptedStep<'k, const N: usize, const L: usize> {
+    t_prev: f64,
+    y_prev: SVector<f64, N>,
+    h: f64,
+    k: &'k [Lanes<N, L>; K_ROWS],
+    lane: usize,
+}
+
+/// An accepted step handed on as the driving loop does: its end state to `on_step`, then
+/// the step to `on_step` if it wants it, then its grid points. The lane's interpolant is
+/// gathered out of the lanes' layout only for a step that is wanted or has grid points.
 #[inline(always)]
-fn deliver<const N: usize, F, O>(
+fn deliver<const N: usize, const L: usize, F, O>(
     ln: &mut Lane<N>,
+    step: AcceptedStep<'_, N, L>,
     grid: &SampleGrid,
     observe: &mut F,
     on_step: &mut O,
@@ -267,10 +282,21 @@ fn deliver<const N: usize, F, O>(
     F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
     O: OnStep<N>,
 {
-    let (t_prev, t_new) = (ln.dense.t_old(), ln.t);
-    on_step.step(t_prev, t_new, &ln.dense);
-    if ln.cursor.k >= grid.count || grid.time(ln.cursor.k) > t_new {
+    let t_new = ln.t;
+    if ln.cursor.stop_at_end(on_step, t_new, &ln.y) {
         return;
+    }
+    let wanted = on_step.wants(step.t_prev, t_new);
+    if !wanted && !ln.cursor.due(grid, t_new) {
+        return;
+    }
+    let mut lane_k = [SVector::zeros(); K_ROWS];
+    for (kr, lanes_r) in lane_k.iter_mut().zip(step.k) {
+        *kr = column(lanes_r, step.lane);
+    }
+    ln.dense = Rk45Interpolant::from_parts(step.t_prev, step.h, step.y_prev, lane_k);
+    if wanted {
+        on_step.step(step.t_prev, t_new, &ln.dense);
     }
     let y_end = ln.y;
     ln.cursor.emit(grid, &ln.dense, t_new, &y_end, observe);

@@ -97,11 +97,6 @@ impl<const N: usize> Rk45Interpolant<N> {
     ) -> Self {
         Rk45Interpolant { t_old, h, y_old, k }
     }
-
-    /// The step's start time, s.
-    pub(super) fn t_old(&self) -> f64 {
-        self.t_old
-    }
 }
 
 impl<const N: usize> DenseOutput<N> for Rk45Interpolant<N> {

@@ -105,11 +105,7 @@ fn peak_tooth_forces_come_from_the_dense_output_not_the_samples() {
     };
     let mut st = Dop853::new(&g, 0.0, x0, opts);
     let n = 64 * 71;
-    let grid = SampleGrid {
-        t0: 0.0,
-        rate_hz: n as f64 / orbit.period_s,
-        count: n,
-    };
+    let grid = SampleGrid::new(0.0, n as f64 / orbit.period_s, n);
     let mut force = Vec::with_capacity(n);
     integrate(&mut st, orbit.period_s, &grid, u64::MAX, |_, t, x| {
         force.push(g.tooth_force(0, t, x));

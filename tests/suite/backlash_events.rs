@@ -128,11 +128,7 @@ fn exact_switches(t_end: f64) -> Vec<f64> {
 }
 
 fn one_sample() -> SampleGrid {
-    SampleGrid {
-        t0: 0.0,
-        rate_hz: 1.0,
-        count: 1,
-    }
+    SampleGrid::new(0.0, 1.0, 1)
 }
 
 /// RK45 with every step of size h (a tolerance nothing fails), events located.
@@ -286,11 +282,7 @@ fn energy_is_conserved_across_contact_changes() {
     // The energy that moves: the reversed static state's height above the static one.
     let scale = e0 - energy(&g, &g.initial_state());
     let mut worst = 0.0f64;
-    let grid = SampleGrid {
-        t0: 0.0,
-        rate_hz: 2000.0,
-        count: 2001,
-    };
+    let grid = SampleGrid::new(0.0, 2000.0, 2001);
     let out = integrate_switched(&sys, &mut st, 1.0, &grid, u64::MAX, |_, _, x| {
         worst = worst.max((energy(&g, x) - e0).abs());
         std::ops::ControlFlow::Continue(())

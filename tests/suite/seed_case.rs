@@ -7,8 +7,10 @@ use std::ops::ControlFlow;
 
 use common::{disturbed_state, seed_with_kv};
 use gearsweep::model::{Gearbox, ParamKey, Preset, State, N_DOF};
-use gearsweep::simulation::{simulate, RunStatus, SimulationOptions, SimulationReport};
-use gearsweep::solver::{integrate, Method, Rk45, SampleGrid, StepperOptions};
+use gearsweep::simulation::{
+    simulate, RunStatus, SeriesPolicy, SimulationOptions, SimulationReport,
+};
+use gearsweep::solver::{integrate, Method, Rk45, SampleGrid, SolverStats, StepperOptions};
 
 /// Stored energy: kinetic (absolute speeds), shaft strain and mesh strain at k(t).
 fn energy(g: &Gearbox, t: f64, x: &State) -> f64 {
@@ -206,4 +208,50 @@ fn a_parametrically_unstable_variant_is_reported_not_analysed() {
             r.status_reason
         );
     }
+}
+
+#[test]
+fn a_run_keeping_only_its_window_interpolates_nothing_before_it() {
+    // DOP853 builds a step's interpolant (three more stages) only when the step has samples
+    // to deliver or reaches into the window. Keeping every sample builds it at every step
+    // (20 kHz is denser than the steps but for a few small first ones); keeping the window, only at the window's steps.
+    let settings = |series| {
+        SimulationOptions {
+            t_end: 2.0,
+            method: Method::Dop853,
+            series,
+            ..SimulationOptions::default()
+        }
+        .validate()
+        .unwrap()
+    };
+    let g = seed_with_kv(0.2);
+    let window = simulate(&g, &settings(SeriesPolicy::Window)).unwrap();
+    let full = simulate(&g, &settings(SeriesPolicy::Full)).unwrap();
+    let (sw, sf) = (window.solver.stats, full.solver.stats);
+    assert_eq!((sw.steps, sw.rejected_steps), (sf.steps, sf.rejected_steps));
+    // 12 stages an attempt, 2 evaluations to start; the rest is the interpolants'.
+    let dense_steps = |s: SolverStats| (s.rhs_evals - 12 * (s.steps + s.rejected_steps) - 2) / 3;
+    assert!(
+        dense_steps(sf) as f64 > 0.99 * sf.steps as f64,
+        "nearly every step holds a sample: {} of {}",
+        dense_steps(sf),
+        sf.steps
+    );
+    let share = window.metrics.as_ref().unwrap().window_start_s / 2.0;
+    assert!(
+        (dense_steps(sw) as f64) < 1.05 * (1.0 - share) * sw.steps as f64,
+        "{} of {} steps interpolated, the window is {:.0} % of the run",
+        dense_steps(sw),
+        sw.steps,
+        100.0 * (1.0 - share)
+    );
+    // The window's samples and everything read from them are the same, bit for bit.
+    let n = window.series.values.len();
+    assert_eq!(
+        window.series.values[..],
+        full.series.values[full.series.values.len() - n..]
+    );
+    assert_eq!(window.metrics, full.metrics);
+    assert_eq!(window.characteristic, full.characteristic);
 }

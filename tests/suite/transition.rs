@@ -59,11 +59,7 @@ fn the_period_map_carries_any_state_as_a_tight_integration_does() {
             ..StepperOptions::default()
         };
         let mut st = Rk45::new(&g, 0.0, x0, opts);
-        let none = SampleGrid {
-            t0: 0.0,
-            rate_hz: 1.0,
-            count: 0,
-        };
+        let none = SampleGrid::new(0.0, 1.0, 0);
         let out = integrate(&mut st, t_end, &none, 10_000_000, |_, _, _| {
             std::ops::ControlFlow::Continue(())
         });
@@ -241,6 +237,14 @@ fn a_run_reads_its_peak_tooth_forces_between_the_samples_by_either_method() {
             assert!(
                 (a - b).abs() < 1e-3 * b,
                 "{method:?} mesh {}: run {a}, orbit {b}",
+                i + 1
+            );
+            // The least force too, to the same share of the swing (integrated runs probe a
+            // short step at three points, propagation at nine).
+            let (a, b) = (m.mesh_force_min[i], orbit.mesh_force_min[i]);
+            assert!(
+                (a - b).abs() < 1e-3 * orbit.mesh_force_max[i],
+                "{method:?} mesh {} least force: run {a}, orbit {b}",
                 i + 1
             );
         }
