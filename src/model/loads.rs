@@ -79,15 +79,68 @@ pub enum TorqueProfile {
         #[serde(skip)]
         components: Vec<(f64, f64, f64)>,
     },
-    /// Linear interpolation of (time s, factor) pairs, held constant beyond the ends.
+    /// Linear interpolation of (time s, factor) pairs, held constant beyond the ends (build
+    /// it with [`TorqueProfile::table`]).
     Table {
         name: String,
         times: Vec<f64>,
         factors: Vec<f64>,
+        /// (first time s, 1 / spacing 1/s) when the times are evenly spaced: the interval
+        /// is then found in constant time (the same one bisection finds).
+        #[serde(skip)]
+        even: Option<(f64, f64)>,
     },
 }
 
+/// Intervals of an evenly spaced table differ from their mean by at most this share of it.
+const EVEN_SPACING: f64 = 1e-6;
+
+/// The index of the first time after `t` (`times.partition_point(|x| *x <= t)`, `times`
+/// increasing): for an evenly spaced table from (t0, 1 / spacing), a guess off by at most one
+/// corrected by stepping (the table interpolated at every stage, bisection was 39 % of a CSV
+/// sweep's time), else by bisection.
+#[inline]
+fn table_index(times: &[f64], even: Option<(f64, f64)>, t: f64) -> usize {
+    let n = times.len();
+    match even {
+        Some((t0, inv)) => {
+            // Truncation, not floor (a library call on the baseline CPU): the steps below
+            // correct the guess either way. `as` saturates, and NaN gives 0, where bisection
+            // also ends for a NaN time.
+            let mut i = (((t - t0) * inv + 1.0) as isize).clamp(0, n as isize) as usize;
+            while i > 0 && times[i - 1] > t {
+                i -= 1;
+            }
+            while i < n && times[i] <= t {
+                i += 1;
+            }
+            i
+        }
+        None => times.partition_point(|x| *x <= t),
+    }
+}
+
 impl TorqueProfile {
+    /// The table profile of (time s, factor) pairs, times increasing, named `name`.
+    pub fn table(name: String, times: Vec<f64>, factors: Vec<f64>) -> TorqueProfile {
+        let n = times.len();
+        let even = (n >= 2)
+            .then(|| (times[n - 1] - times[0]) / (n - 1) as f64)
+            .and_then(|h| {
+                let even = h > 0.0
+                    && times
+                        .windows(2)
+                        .all(|w| ((w[1] - w[0]) - h).abs() <= EVEN_SPACING * h);
+                even.then_some((times[0], 1.0 / h))
+            });
+        TorqueProfile::Table {
+            name,
+            times,
+            factors,
+            even,
+        }
+    }
+
     /// Gusts of RMS `intensity` up to `cutoff_hz`, drawn from `seed`.
     pub fn gusts(intensity: f64, cutoff_hz: f64, seed: u64) -> TorqueProfile {
         let amplitude = intensity * (2.0 / GUST_COMPONENTS as f64).sqrt();
@@ -140,8 +193,13 @@ impl TorqueProfile {
                     .map(|(a, f, p)| a * cos_cycles(f * t + p / TAU))
                     .sum::<f64>()
             }
-            TorqueProfile::Table { times, factors, .. } => {
-                let i = times.partition_point(|x| *x <= t);
+            TorqueProfile::Table {
+                times,
+                factors,
+                even,
+                ..
+            } => {
+                let i = table_index(times, *even, t);
                 if i == 0 {
                     factors[0]
                 } else if i == times.len() {
@@ -187,6 +245,7 @@ impl fmt::Display for TorqueProfile {
                 name,
                 times,
                 factors,
+                ..
             } => {
                 // The content's hash, so a variant id follows the file's values, not its name.
                 let words: Vec<u64> = times.iter().chain(factors).map(|v| v.to_bits()).collect();
@@ -202,4 +261,38 @@ impl fmt::Display for TorqueProfile {
 pub struct Loading {
     pub driver: TorqueProfile,
     pub load: TorqueProfile,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{table_index, TorqueProfile};
+
+    #[test]
+    fn the_even_table_lookup_finds_the_interval_bisection_finds() {
+        // Times every 20 ms (inexact in binary), probed at the points themselves, next to
+        // them by an ulp, between them, beyond both ends, and at non-finite times.
+        let times: Vec<f64> = (0..126).map(|k| k as f64 * 0.02).collect();
+        let factors = times.iter().map(|t| 1.0 + t).collect();
+        let TorqueProfile::Table { even, .. } =
+            TorqueProfile::table("t".into(), times.clone(), factors)
+        else {
+            unreachable!()
+        };
+        assert!(even.is_some(), "evenly spaced");
+        let mut probes = vec![-1.0, 3.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+        for &t in &times {
+            probes.extend([t, t.next_up(), t.next_down(), t + 0.007]);
+        }
+        for t in probes {
+            let bisected = times.partition_point(|x| *x <= t);
+            assert_eq!(table_index(&times, even, t), bisected, "t = {t}");
+        }
+        // An uneven table is not taken for even.
+        let TorqueProfile::Table { even, .. } =
+            TorqueProfile::table("u".into(), vec![0.0, 1.0, 3.0], vec![1.0; 3])
+        else {
+            unreachable!()
+        };
+        assert_eq!(even, None);
+    }
 }

@@ -190,11 +190,7 @@ fn profile(
             let text = read(path).map_err(|e| src.err(span.clone(), format!("{at}.path"), e))?;
             let (times, factors) = parse_table(&text)
                 .map_err(|e| src.err(span.clone(), format!("{at}.path"), format!("{path}: {e}")))?;
-            TorqueProfile::Table {
-                name: path.clone(),
-                times,
-                factors,
-            }
+            TorqueProfile::table(path.clone(), times, factors)
         }
         other => {
             return Err(src.err(

@@ -192,11 +192,7 @@ fn torque_profiles_follow_their_definitions() {
         let expected = 1.0 + 0.1 * (std::f64::consts::TAU * 2.0 * t + 0.3).sin();
         assert!((sine.factor(t) - expected).abs() < 1e-14);
     }
-    let table = TorqueProfile::Table {
-        name: "t".into(),
-        times: vec![0.0, 1.0, 3.0],
-        factors: vec![1.0, 2.0, 0.0],
-    };
+    let table = TorqueProfile::table("t".into(), vec![0.0, 1.0, 3.0], vec![1.0, 2.0, 0.0]);
     assert_eq!(
         (
             table.factor(-1.0),
