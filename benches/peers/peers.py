@@ -447,6 +447,18 @@ def c_stdout_silenced():
         os.close(saved)
 
 
+def python_stdout_only():
+    """Sends the process's standard output (file descriptor 1) to /dev/null for good, and
+    Python's prints to a copy of it: Hairer's DOP853 warnings come from C++ streams whose
+    buffers are flushed at exit, past any redirection around the calls."""
+    sys.stdout.flush()
+    keep = os.dup(1)
+    null = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(null, 1)
+    os.close(null)
+    sys.stdout = os.fdopen(keep, "w", buffering=1)
+
+
 def gust_table(t_end):
     """A load torque history as a table, every 20 ms to past `t_end`: gust-like, the sum of
     slow and faster swings (factor about 1 +- 8 %). Deterministic, so every tool reads the

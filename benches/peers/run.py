@@ -118,6 +118,7 @@ def main():
     ap.add_argument("--variants", type=int, default=1000)
     ap.add_argument("--skip-sweep", action="store_true")
     a = ap.parse_args()
+    peers.python_stdout_only()
     import numba
 
     p, x0, _ = peers.seed_parameters(a.gearsweep)
