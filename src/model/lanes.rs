@@ -41,6 +41,78 @@ pub struct GearboxLanes<'a> {
     constant_torques: bool,
     /// Those constant driver and load torques, N m.
     constant: (PerLane, PerLane),
+    /// Sinusoidal (or constant) torque histories with a torque driver and load in every
+    /// lane: evaluated for all lanes at once.
+    sines: Option<SineTorques>,
+}
+
+/// Driver and load torques T_0 (1 + a sin(2 pi f t + phi)) of every lane (a = 0 for a
+/// constant history, which gives exactly 1), computed as `TorqueProfile::factor` and
+/// `Gearbox::torques` compute them, in the same order, for all lanes at once (the
+/// sinusoid's cosine was a quarter of a torque-history sweep, lane by lane).
+struct SineTorques {
+    /// T_0 of the driver and the load, N m.
+    torque: [PerLane; 2],
+    /// a, 1.
+    amplitude: [PerLane; 2],
+    /// f, Hz.
+    frequency_hz: [PerLane; 2],
+    /// phi / 2 pi, cycles.
+    phase_cycles: [PerLane; 2],
+}
+
+impl SineTorques {
+    /// The lanes' torques as sinusoids, where every lane's driver and load are torques
+    /// whose histories are sinusoids or constant.
+    fn of(gearboxes: &[&Gearbox; L]) -> Option<SineTorques> {
+        use super::{LoadModel, TorqueProfile};
+        let sine = |p: &TorqueProfile| match *p {
+            TorqueProfile::Constant => Some((0.0, 0.0, 0.0)),
+            TorqueProfile::Sinusoid {
+                amplitude,
+                frequency_hz,
+                phase_rad,
+            } => Some((amplitude, frequency_hz, phase_rad / TAU)),
+            _ => None,
+        };
+        let mut s = SineTorques {
+            torque: [[0.0; L]; 2],
+            amplitude: [[0.0; L]; 2],
+            frequency_hz: [[0.0; L]; 2],
+            phase_cycles: [[0.0; L]; 2],
+        };
+        for (l, g) in gearboxes.iter().enumerate() {
+            if g.driver_model != DriverModel::Torque || g.load_model != LoadModel::Torque {
+                return None;
+            }
+            let sides = [
+                (&g.loading.driver, g.driver_torque),
+                (&g.loading.load, g.load_torque),
+            ];
+            for (side, (profile, torque)) in sides.into_iter().enumerate() {
+                let (a, f, phase) = sine(profile)?;
+                s.torque[side][l] = torque;
+                s.amplitude[side][l] = a;
+                s.frequency_hz[side][l] = f;
+                s.phase_cycles[side][l] = phase;
+            }
+        }
+        Some(s)
+    }
+
+    /// Driver and load torque of every lane at times `t`, N m.
+    #[inline(always)]
+    fn at(&self, t: &PerLane) -> [PerLane; 2] {
+        let mut out = [[0.0; L]; 2];
+        for (side, o) in out.iter_mut().enumerate() {
+            for l in 0..L {
+                let phase = self.frequency_hz[side][l] * t[l] + self.phase_cycles[side][l] - 0.25;
+                let factor = 1.0 + self.amplitude[side][l] * cos_cycles(phase);
+                o[l] = self.torque[side][l] * factor;
+            }
+        }
+        out
+    }
 }
 
 impl<'a> GearboxLanes<'a> {
@@ -83,6 +155,7 @@ impl<'a> GearboxLanes<'a> {
             inv_inertia: std::array::from_fn(|i| lanes(&|g| g.inv_inertia()[i])),
             constant_torques: gearboxes.iter().all(|g| g.is_periodic()),
             constant: (lanes(&|g| g.driver_torque), lanes(&|g| g.load_torque)),
+            sines: SineTorques::of(&gearboxes),
         }
     }
 
@@ -91,6 +164,10 @@ impl<'a> GearboxLanes<'a> {
     fn torques(&self, t: &PerLane, x: &Lanes<N_STATE, L>) -> (PerLane, PerLane) {
         if self.constant_torques {
             return self.constant;
+        }
+        if let Some(sines) = &self.sines {
+            let [td, tl] = sines.at(t);
+            return (td, tl);
         }
         let mut td = [0.0; L];
         let mut tl = [0.0; L];

@@ -75,6 +75,33 @@ fn seed_variants_in_lanes_are_bit_for_bit_their_single_runs_on_every_cpu_path() 
 }
 
 #[test]
+fn sinusoidal_torques_in_every_lane_are_their_single_runs() {
+    // Every lane's torques sinusoids or constant: the lanes evaluate them all at once (not
+    // lane by lane), which must still give each single run's bits.
+    let sine = |p: &mut GearboxParams, driver: bool, amplitude, frequency_hz, phase_rad| {
+        let profile = TorqueProfile::Sinusoid {
+            amplitude,
+            frequency_hz,
+            phase_rad,
+        };
+        if driver {
+            p.loading.driver = profile;
+        } else {
+            p.loading.load = profile;
+        }
+    };
+    let mut a = seed_with(7000.0, 0.1);
+    sine(&mut a, false, 0.05, 7.0, 0.3);
+    let mut b = seed_with(8200.0, 0.2);
+    sine(&mut b, true, 0.2, 3.1, -1.0);
+    sine(&mut b, false, 0.1, 11.3, 2.0);
+    let c = seed_with(9100.0, 0.15);
+    let mut d = seed_with(9900.0, 0.12);
+    sine(&mut d, false, 0.3, 41.0, 0.0);
+    assert_lanes_match([a, b, c, d], 1.0);
+}
+
+#[test]
 fn torque_histories_motors_and_fans_in_lanes_are_their_single_runs() {
     let mut sine = seed_with(8200.0, 0.2);
     sine.models.mesh_phase = gearsweep::model::MeshPhase::Rotation;
