@@ -163,10 +163,10 @@ pub struct Gearbox {
     pub(super) driver_speed: f64,
     #[serde(skip)]
     inv_inertia: [f64; N_DOF],
-    /// True for the seed's form (time-phased meshes, constant torques, no gear errors, torque
-    /// driver and load): the system is then periodic.
+    /// Which right-hand side the gearbox's model choices allow (decided once, so the hot
+    /// path checks no policy term by term).
     #[serde(skip)]
-    seed_form: bool,
+    form: RhsForm,
     /// True when a mesh has backlash: the mesh force is piecewise ([`super::contact`]).
     #[serde(skip)]
     pub(super) has_backlash: bool,
@@ -257,12 +257,7 @@ impl Gearbox {
             meshes,
             driver_torque,
             load_torque: driver_torque * ratio,
-            seed_form: p.models.mesh_phase == MeshPhase::Time
-                && p.loading.driver.is_constant()
-                && p.loading.load.is_constant()
-                && errors.is_none()
-                && p.models.driver == DriverModel::Torque
-                && p.models.load == LoadModel::Torque,
+            form: RhsForm::of(&p, errors.is_none()),
             has_backlash: p.meshes.iter().any(|m| m.backlash > 0.0),
             errors,
             driver_model: p.models.driver,
@@ -285,7 +280,7 @@ impl Gearbox {
     /// constant torques, no gear errors, torque driver and load (the seed's form), so Floquet
     /// analysis and shooting apply.
     pub fn is_periodic(&self) -> bool {
-        self.seed_form
+        self.form == RhsForm::Seed
     }
 
     /// The parameters this gearbox was built from (km resolved where validation derived it).
@@ -612,10 +607,15 @@ impl Gearbox {
     pub fn derivative(&self, t: f64, x: &State) -> State {
         if self.has_backlash {
             self.derivative_in(t, x, self.contact_at(t, x))
-        } else if self.seed_form {
+        } else if self.form == RhsForm::Seed {
             // Time-phased meshes and constant torques: no policy checks on the hot path.
             let k = [self.meshes[0].stiffness(t), self.meshes[1].stiffness(t)];
             self.derivative_with(x, k, (self.driver_torque, self.load_torque), [0.0; 2])
+        } else if self.form == RhsForm::Timed {
+            // The same with torque histories: the general path's arithmetic less its no-ops
+            // (a fault factor of 1, zero errors, a torque driver and load), so its bits.
+            let k = [self.meshes[0].stiffness(t), self.meshes[1].stiffness(t)];
+            self.derivative_with(x, k, self.torques_at(t), [0.0; 2])
         } else {
             let q = &x.as_slice()[..N_DOF];
             let k = [self.mesh_stiffness(0, t, q), self.mesh_stiffness(1, t, q)];
@@ -632,7 +632,7 @@ impl Gearbox {
     /// column of a one-period solve, so computed once per stage.
     #[inline(always)]
     pub(crate) fn time_phased_stiffnesses(&self, t: f64) -> [f64; 2] {
-        debug_assert!(self.seed_form, "time-phased meshes only");
+        debug_assert!(self.form != RhsForm::General, "time-phased meshes only");
         [self.meshes[0].stiffness(t), self.meshes[1].stiffness(t)]
     }
 
@@ -663,6 +663,35 @@ impl Gearbox {
     #[inline(always)]
     pub fn derivative_from_forces(&self, x: &State, w: [f64; 2], torques: (f64, f64)) -> State {
         State::from(self.chain_derivative(&x.data.0[0], w, torques))
+    }
+}
+
+/// The right-hand side a gearbox's model choices allow (backlash aside, which has its own).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+enum RhsForm {
+    /// The seed's: time-phased meshes, constant torques, no gear errors, a torque driver and
+    /// load. The system is then time-periodic.
+    Seed,
+    /// The seed's with torque histories: time-phased meshes, no gear errors, a torque driver
+    /// and load.
+    Timed,
+    /// Anything else: every policy evaluated (`Gearbox::mesh_stiffness`,
+    /// `transmission_error`, `torques`, `hold_prescribed_driver`).
+    #[default]
+    General,
+}
+
+impl RhsForm {
+    fn of(p: &GearboxParams, no_errors: bool) -> RhsForm {
+        let timed = p.models.mesh_phase == MeshPhase::Time
+            && no_errors
+            && p.models.driver == DriverModel::Torque
+            && p.models.load == LoadModel::Torque;
+        match timed {
+            true if p.loading.driver.is_constant() && p.loading.load.is_constant() => RhsForm::Seed,
+            true => RhsForm::Timed,
+            false => RhsForm::General,
+        }
     }
 }
 
