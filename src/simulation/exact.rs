@@ -16,8 +16,8 @@ use crate::transition::{PeriodFlow, TransitionError, RUN_TOLERANCE_FACTOR};
 
 /// Probe intervals per cycle of the faster mesh when the window's peak forces are read
 /// between its samples: the force is smooth (no switches in the linear model), so on each
-/// interval [`PROBES`] probes (18 per cycle) and a golden-section refinement of the best one
-/// find the peak.
+/// interval [`PROBES`] probes (18 per cycle) and a refinement of the best one by Brent's
+/// method find the peak.
 const FORCE_INTERVALS_PER_MESH_CYCLE: f64 = 2.0;
 
 /// What a propagated run gives: its outcome, the one-period solution it used, and the

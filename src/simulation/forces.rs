@@ -78,14 +78,14 @@ impl ForceExtremes<'_> {
 }
 
 impl OnStep<N_STATE> for ForceExtremes<'_> {
-    /// The step's state is evaluated once at the probes, for both meshes and both extremes;
-    /// only a bracket that may hold a new extreme is refined.
     /// Only the steps that reach into [from, to].
     #[inline]
     fn wants(&self, t0: f64, t1: f64) -> bool {
         t1.min(self.to) > t0.max(self.from)
     }
 
+    /// The step's state is evaluated once at the probes, for both meshes and both extremes;
+    /// only a bracket that may hold a new extreme is refined.
     fn step<D: DenseOutput<N_STATE>>(&mut self, t0: f64, t1: f64, dense: &D) {
         let (t0, t1) = (t0.max(self.from), t1.min(self.to));
         if t1 <= t0 {

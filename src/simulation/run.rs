@@ -37,8 +37,11 @@ struct Recorder {
     values: Vec<f64>,
     force_max: [f64; 2],
     force_min: [f64; 2],
-    /// Checks the delivered samples (exact propagation has no steps to check).
-    guard: DivergenceGuard,
+    /// Checks the delivered samples where they are the only states a run sees (exact
+    /// propagation: its period starts and window). An integrated run checks its steps' end
+    /// states instead, and only those, so that its status does not depend on which samples
+    /// it keeps (`series`).
+    guard: Option<DivergenceGuard>,
     /// Contact of the window's samples.
     contact: ContactTally,
     /// The meshes have backlash (their force never goes negative).
@@ -54,7 +57,7 @@ impl Recorder {
         t: f64,
         x: &State,
     ) -> ControlFlow<String> {
-        if let Some(reason) = self.guard.diverged(gearbox, t, x) {
+        if let Some(reason) = self.guard.and_then(|g| g.diverged(gearbox, t, x)) {
             return ControlFlow::Break(reason);
         }
         if k >= self.window_start {
@@ -132,18 +135,18 @@ impl<'g> Run<'g> {
         // on every step's end state instead.
         let grid = grid.delivering_from(if keep_all { 0 } else { window_start });
         let guard = DivergenceGuard::new(gearbox, &static_loads, o.divergence_factor);
+        let mut notes = Vec::new();
+        let method = resolve_method(gearbox, o.method, o.series, &mut notes);
         let recorder = Recorder {
             window_start,
             keep_all,
             values: Vec::with_capacity(grid.count - grid.first),
             force_max: [f64::NEG_INFINITY; 2],
             force_min: [f64::INFINITY; 2],
-            guard,
+            guard: (method == Method::Transition).then_some(guard),
             contact: ContactTally::default(),
             backlash: gearbox.has_backlash(),
         };
-        let mut notes = Vec::new();
-        let method = resolve_method(gearbox, o.method, o.series, &mut notes);
         let window = (grid.time(window_start), grid.time(grid.count - 1));
         Ok(Run {
             gearbox,

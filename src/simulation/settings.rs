@@ -59,8 +59,8 @@ pub struct SimulationOptions {
     pub max_steps: u64,
     /// A run is unstable once a mesh deflection departs from its static value by more than
     /// this multiple of it, or a DOF speed from its nominal speed by more than this multiple
-    /// of the nominal speed (default 100), checked on every accepted step's end state and
-    /// every delivered sample. Bounded responses, however large, stay far below;
+    /// of the nominal speed (default 100), checked on every accepted step's end state (exact
+    /// propagation: every period start and window sample). Bounded responses, however large, stay far below;
     /// a parametric instability grows exponentially and crosses it within a few periods.
     pub divergence_factor: f64,
 }

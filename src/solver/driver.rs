@@ -86,7 +86,8 @@ pub struct SolveOutcome {
     pub stats: SolverStats,
     /// Time of the last accepted step, s.
     pub t_reached: f64,
-    /// The grid index reached: every sample before it was delivered, from the grid's `first`.
+    /// The grid index reached: every sample from the grid's `first` up to it was delivered
+    /// (exact propagation stopped before its window gives 0).
     pub samples: usize,
 }
 

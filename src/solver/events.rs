@@ -237,6 +237,10 @@ where
             _ => (t_new, y_new),
         };
         if cursor.stop_at_end(on_step, t_last, &y_last) {
+            if t_last < t_new {
+                // The run ends where the state that stopped it is: at the switch.
+                stepper.restart(t_last, y_last);
+            }
             continue;
         }
         if on_step.wants(t_prev, t_last) {

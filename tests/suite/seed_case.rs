@@ -255,3 +255,34 @@ fn a_run_keeping_only_its_window_interpolates_nothing_before_it() {
     assert_eq!(window.metrics, full.metrics);
     assert_eq!(window.characteristic, full.characteristic);
 }
+
+#[test]
+fn a_runs_status_does_not_depend_on_the_samples_it_keeps() {
+    // 35.5 rpm: the start-up transient's load speed peaks 0.1 % over the divergence limit
+    // (100x the nominal 1.1 rad/s), between DOP853's step ends. Divergence was checked on the
+    // delivered samples as well, so keeping every sample found it and keeping the window did
+    // not. Checked on the steps' end states alone, both policies see the same states.
+    let mut p = Preset::Seed.params();
+    p.set(ParamKey::SpeedRpm, 35.5);
+    let g = p.validate().unwrap();
+    for method in [Method::Dop853, Method::Rk45] {
+        let run = |series| {
+            let settings = SimulationOptions {
+                t_end: 0.3,
+                nfft: 1024,
+                method,
+                series,
+                ..SimulationOptions::default()
+            }
+            .validate()
+            .unwrap();
+            simulate(&g, &settings).unwrap()
+        };
+        let (window, full) = (run(SeriesPolicy::Window), run(SeriesPolicy::Full));
+        assert_eq!(window.status, full.status, "{method:?}");
+        assert_eq!(
+            window.solver.termination, full.solver.termination,
+            "{method:?}"
+        );
+    }
+}
