@@ -500,6 +500,14 @@ impl Gearbox {
         self.errors.is_some()
     }
 
+    /// True when the mesh forces are smooth: sinusoidal stiffness, no backlash, no gear
+    /// errors (what SIMD lanes take, and where the forces' content is set by the meshes).
+    pub fn has_smooth_meshes(&self) -> bool {
+        !self.has_backlash()
+            && !self.has_errors()
+            && self.meshes.iter().all(|m| m.shape == MeshShape::Sinusoid)
+    }
+
     /// Driver and load torque at time t, N m.
     #[inline]
     pub fn torques_at(&self, t: f64) -> (f64, f64) {

@@ -9,7 +9,7 @@
 
 use std::f64::consts::TAU;
 
-use super::{Gearbox, MeshPhase, MeshShape, N_DOF, N_STATE};
+use super::{Gearbox, MeshPhase, N_DOF, N_STATE};
 use crate::model::cycles::cos_cycles;
 use crate::model::DriverModel;
 use crate::solver::lanes::{LaneSystem, Lanes, LANES};
@@ -118,9 +118,7 @@ impl SineTorques {
 impl<'a> GearboxLanes<'a> {
     /// Whether `g` runs in a lane: sinusoidal meshes, no backlash, no errors.
     pub fn takes(g: &Gearbox) -> bool {
-        !g.has_backlash()
-            && !g.has_errors()
-            && g.meshes.iter().all(|m| m.shape == MeshShape::Sinusoid)
+        g.has_smooth_meshes()
     }
 
     /// The lanes of `gearboxes`, each of which [`Self::takes`].

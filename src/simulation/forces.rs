@@ -2,8 +2,8 @@
 //! every contact change, so on one piece) probed and its peak refined
 //! ([`crate::solver::extremes`]), so a peak between output samples is not missed.
 
+use crate::model::State;
 use crate::model::{Gearbox, N_STATE};
-use crate::model::{MeshShape, State};
 use crate::solver::extremes::{probe_times_in, refine_max, PROBES};
 use crate::solver::{DenseOutput, OnStep};
 
@@ -38,19 +38,13 @@ impl<'a> ForceExtremes<'a> {
 
     /// The extremes over the steps' parts inside [`from`, `to`], s (a run's steady window).
     pub fn within(gearbox: &'a Gearbox, from: f64, to: f64) -> ForceExtremes<'a> {
-        let smooth = gearbox
-            .meshes()
-            .iter()
-            .all(|m| m.shape == MeshShape::Sinusoid)
-            && !gearbox.has_errors()
-            && !gearbox.has_backlash();
         let highest = gearbox
             .meshes()
             .iter()
             .fold(0.0f64, |f, m| f.max(m.frequency_hz));
         ForceExtremes {
             gearbox,
-            fastest_hz: smooth.then_some(2.0 * highest),
+            fastest_hz: gearbox.has_smooth_meshes().then_some(2.0 * highest),
             from,
             to,
             max: [f64::NEG_INFINITY; 2],

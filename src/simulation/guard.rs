@@ -45,9 +45,10 @@ impl DivergenceGuard {
         let q = &x.as_slice()[..N_DOF];
         let mut bounded = true;
         for (i, mesh) in gearbox.meshes().iter().enumerate() {
-            // The negated test also catches NaN.
-            bounded &=
-                (mesh.deflection(q) - self.static_deflection[i]).abs() <= self.deflection_limit[i];
+            bounded &= within(
+                (mesh.deflection(q) - self.static_deflection[i]).abs(),
+                self.deflection_limit[i],
+            );
         }
         for d in 0..N_DOF {
             bounded &= within(x[N_DOF + d].abs(), self.speed_limit[d]);

@@ -9,8 +9,8 @@ use nalgebra::{SMatrix, SVector};
 
 use gearsweep::model::{ContactSystem, ParamKey, Preset, State, N_DOF};
 use gearsweep::solver::{
-    integrate, integrate_switched, Bdf, OdeSystem, Rk45, SampleGrid, Stepper, StepperOptions,
-    Switched,
+    integrate, integrate_switched, integrate_switched_observing_steps, Bdf, DenseOutput, OdeSystem,
+    OnStep, Rk45, SampleGrid, Stepper, StepperOptions, Switched,
 };
 
 type Y = SVector<f64, 2>;
@@ -300,4 +300,52 @@ fn energy_is_conserved_across_contact_changes() {
         worst < 1e-6 * scale,
         "energy drift {worst:e} J of {scale:e}"
     );
+}
+
+/// Stops a run at the first step end that lies on the contact flank (x = 0): a contact change.
+struct StopAtContact;
+
+impl OnStep<2> for StopAtContact {
+    fn end(&mut self, _t: f64, y: &Y) -> std::ops::ControlFlow<String> {
+        if y[0].abs() < 1e-12 {
+            return std::ops::ControlFlow::Break("at the flank".into());
+        }
+        std::ops::ControlFlow::Continue(())
+    }
+
+    fn wants(&self, _: f64, _: f64) -> bool {
+        false
+    }
+
+    fn step<D: DenseOutput<2>>(&mut self, _: f64, _: f64, _: &D) {}
+}
+
+#[test]
+fn a_run_stopped_at_a_contact_change_ends_there() {
+    // The observer stops the run on the state at the first switch (the teeth leave the drive
+    // flank at t = pi / 2); the run must end at that time, not at the end of the step that
+    // crossed it.
+    let sys = Clearance::new(true);
+    let opts = StepperOptions {
+        rtol: 1e-10,
+        atol: 1e-12,
+        ..StepperOptions::default()
+    };
+    let mut st = Rk45::new(&sys, 0.0, Y::new(1.0, 0.0), opts);
+    let keep = |_: usize, _: f64, _: &Y| std::ops::ControlFlow::Continue(());
+    let out = integrate_switched_observing_steps(
+        &sys,
+        &mut st,
+        10.0,
+        &one_sample(),
+        u64::MAX,
+        keep,
+        &mut StopAtContact,
+    );
+    let t = match out.termination {
+        gearsweep::solver::Termination::Stopped { t, .. } => t,
+        other => panic!("stopped by the observer, not {other:?}"),
+    };
+    assert!((t - FRAC_PI_2).abs() < 1e-9, "stopped at {t}");
+    assert_eq!(out.t_reached, t);
 }
