@@ -3,6 +3,9 @@
 
 use nalgebra::SVector;
 
+/// Components summed together in registers by [`combine`]: four AVX2 vectors.
+const BLOCK: usize = 16;
+
 /// Safety factor on the optimal step-size prediction.
 const SAFETY: f64 = 0.9;
 /// Smallest factor a step may shrink by after a rejection.
@@ -33,18 +36,63 @@ pub(super) fn rejected_factor(error_norm: f64, power: impl Fn(f64) -> f64) -> f6
 }
 
 /// h * sum_j w_j k_j, skipping zero weights, as plain element loops the compiler vectorises.
+///
+/// A long state (the one-period solve's 144 components) is summed a block of components at a
+/// time with the stages inside, so that the block's sums stay in registers: stage by stage
+/// over the whole state, each term was a load and a store of the sum besides the stage's
+/// load. Each component's terms are added in the same order either way, from 0, so the bits
+/// are the same.
 #[inline(always)]
 pub(super) fn combine<const N: usize>(k: &[SVector<f64, N>], w: &[f64], h: f64) -> SVector<f64, N> {
     let mut acc = [0.0; N];
+    let blocked = N / BLOCK * BLOCK;
+    for start in (0..blocked).step_by(BLOCK) {
+        let mut sum = [0.0; BLOCK];
+        add_terms(&mut sum, k, w, h, start);
+        acc[start..start + BLOCK].copy_from_slice(&sum);
+    }
+    add_terms(&mut acc[blocked..], k, w, h, blocked);
+    SVector::from(acc)
+}
+
+/// y + h * sum_j w_j k_j, the sums made as in [`combine`] and added to y block by block
+/// (the bits of `y + combine(k, w, h)`, without a second pass over the state).
+#[inline(always)]
+pub(super) fn offset_combine<const N: usize>(
+    y: &SVector<f64, N>,
+    k: &[SVector<f64, N>],
+    w: &[f64],
+    h: f64,
+) -> SVector<f64, N> {
+    let mut out = *y;
+    for start in (0..N).step_by(BLOCK) {
+        let mut sum = [0.0; BLOCK];
+        let len = BLOCK.min(N - start);
+        add_terms(&mut sum[..len], k, w, h, start);
+        for (o, s) in out.as_mut_slice()[start..start + len].iter_mut().zip(&sum) {
+            *o += s;
+        }
+    }
+    out
+}
+
+/// sum[i] += h w_j k_j[from + i], term by term.
+#[inline(always)]
+fn add_terms<const N: usize>(
+    sum: &mut [f64],
+    k: &[SVector<f64, N>],
+    w: &[f64],
+    h: f64,
+    from: usize,
+) {
     for (kj, &wj) in k.iter().zip(w) {
         if wj != 0.0 {
             let c = h * wj;
-            for (a, x) in acc.iter_mut().zip(kj.as_slice()) {
+            for (a, x) in sum.iter_mut().zip(&kj.as_slice()[from..]) {
                 *a += c * x;
             }
         }
     }
-    SVector::from(acc)
 }
 
 /// [`combine`] for the first `n` components only, the rest 0 (all of them when n >= N).
@@ -68,4 +116,62 @@ pub(super) fn combine_leading<const N: usize>(
         }
     }
     acc
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Deterministic values spread over several magnitudes and both signs, so that a change
+    /// in the order of additions changes some sum's last bit.
+    fn values<const N: usize>(seed: u64) -> SVector<f64, N> {
+        let mut x = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        SVector::from_fn(|_, _| {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let unit = (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            unit * 10f64.powi((x % 7) as i32 - 3)
+        })
+    }
+
+    /// The reference order: stage by stage over the whole state, from 0.
+    fn stage_by_stage<const N: usize>(k: &[SVector<f64, N>], w: &[f64], h: f64) -> [f64; N] {
+        let mut acc = [0.0; N];
+        for (kj, &wj) in k.iter().zip(w) {
+            if wj != 0.0 {
+                for (a, x) in acc.iter_mut().zip(kj.iter()) {
+                    *a += h * wj * x;
+                }
+            }
+        }
+        acc
+    }
+
+    fn check<const N: usize>() {
+        let k: Vec<SVector<f64, N>> = (0..12).map(values::<N>).collect();
+        let w = [0.3, 0.0, -1.7, 2.25e-3, 0.0, 5.5, -0.125, 1.0, 0.0, 3.0e2, -7.0, 0.01];
+        let y = values::<N>(99);
+        let h = 3.7e-5;
+        let reference = stage_by_stage(&k, &w, h);
+        let sum = combine(&k, &w, h);
+        let offset = offset_combine(&y, &k, &w, h);
+        let mut differing = 0;
+        for i in 0..N {
+            assert_eq!(sum[i].to_bits(), reference[i].to_bits(), "combine, component {i}");
+            assert_eq!((y[i] + reference[i]).to_bits(), offset[i].to_bits(), "offset, {i}");
+            // The sums are not trivially exact: summed in another order, some bits differ.
+            let reversed = (0..w.len())
+                .rev()
+                .filter(|&j| w[j] != 0.0)
+                .fold(0.0, |a, j| a + h * w[j] * k[j][i]);
+            differing += usize::from(reversed.to_bits() != reference[i].to_bits());
+        }
+        assert!(differing > 0, "the test data cannot tell summation orders apart");
+    }
+
+    #[test]
+    fn blocked_sums_have_the_stage_by_stage_bits() {
+        check::<12>(); // shorter than a block: the plain loop
+        check::<144>(); // the one-period solve's state: nine blocks
+        check::<150>(); // blocks and a remainder
+    }
 }

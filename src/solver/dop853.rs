@@ -7,7 +7,7 @@
 
 use nalgebra::SVector;
 
-use super::control::{accepted_factor, combine, rejected_factor};
+use super::control::{accepted_factor, combine, offset_combine, rejected_factor};
 use super::dop853_tableau::{A, B, C, D, E3, E5, INTERPOLATOR_POWER, STAGES, STAGES_EXTENDED};
 use super::norm::select_initial_step;
 use super::{
@@ -149,7 +149,7 @@ impl<'a, S: OdeSystem<N>, const N: usize> Dop853<'a, S, N> {
         stage::<N, S, 9>(sys, k, t, &y, h);
         stage::<N, S, 10>(sys, k, t, &y, h);
         stage::<N, S, 11>(sys, k, t, &y, h);
-        let y_new = y + combine(&k[..STAGES], &B, h);
+        let y_new = offset_combine(&y, &k[..STAGES], &B, h);
         k[STAGES] = sys.rhs(t + h, &y_new);
         self.stats.rhs_evals += STAGES as u64;
         (y_new, self.error_norm(h, &y_new))
@@ -177,22 +177,32 @@ impl<'a, S: OdeSystem<N>, const N: usize> Dop853<'a, S, N> {
             q5[i] = (err5[i] / scale).powi(2);
             q3[i] = (err3[i] / scale).powi(2);
         }
-        let mut worst = 0.0;
-        for s in 0..solutions {
-            let (mut e5, mut e3) = (0.0, 0.0);
-            for i in (s..controlled).step_by(solutions) {
-                e5 += q5[i];
-                e3 += q3[i];
-            }
+        // One solution's norm from its sums over n components (0 when there is no error).
+        let norm = |e5: f64, e3: f64, n: usize| {
             if e5 == 0.0 && e3 == 0.0 {
-                continue;
+                0.0
+            } else {
+                h.abs() * e5 / ((e5 + E3_WEIGHT * e3) * n as f64).sqrt()
             }
-            let n = (controlled - s).div_ceil(solutions);
-            let e = h.abs() * e5 / ((e5 + E3_WEIGHT * e3) * n as f64).sqrt();
-            if e.is_nan() {
-                return e;
+        };
+        if solutions == 1 {
+            let (e5, e3) = q5[..controlled]
+                .iter()
+                .zip(&q3[..controlled])
+                .fold((0.0, 0.0), |(e5, e3), (a, b)| (e5 + a, e3 + b));
+            return norm(e5, e3, controlled);
+        }
+        let mut worst = 0.0;
+        for group in (0..solutions).step_by(SOLUTION_GROUP) {
+            let (e5, e3) = solution_sums(&q5, &q3, solutions, controlled, group);
+            let width = SOLUTION_GROUP.min(solutions - group);
+            for (g, (&e5, &e3)) in e5.iter().zip(&e3).take(width).enumerate() {
+                let e = norm(e5, e3, (controlled - group - g).div_ceil(solutions));
+                if e.is_nan() {
+                    return e;
+                }
+                worst = if e > worst { e } else { worst };
             }
-            worst = if e > worst { e } else { worst };
         }
         worst
     }
@@ -227,6 +237,32 @@ impl<'a, S: OdeSystem<N>, const N: usize> Dop853<'a, S, N> {
     }
 }
 
+/// Solutions whose error sums [`solution_sums`] forms together.
+const SOLUTION_GROUP: usize = 16;
+
+/// The sums of q5 and q3 over components s, s + solutions, s + 2 solutions, ... below
+/// `controlled`, for the solutions s = group.. group + SOLUTION_GROUP (0 past the last),
+/// each in component order. Row by row, so that interleaved solutions sum as vectors.
+#[inline(always)]
+fn solution_sums<const N: usize>(
+    q5: &[f64; N],
+    q3: &[f64; N],
+    solutions: usize,
+    controlled: usize,
+    group: usize,
+) -> ([f64; SOLUTION_GROUP], [f64; SOLUTION_GROUP]) {
+    let (mut e5, mut e3) = ([0.0; SOLUTION_GROUP], [0.0; SOLUTION_GROUP]);
+    let width = SOLUTION_GROUP.min(solutions - group);
+    for row in (group..controlled).step_by(solutions) {
+        let n = width.min(controlled - row);
+        for s in 0..n {
+            e5[s] += q5[row + s];
+            e3[s] += q3[row + s];
+        }
+    }
+    (e5, e3)
+}
+
 /// Stage `S` of a step from (t, y): k[S] = f(t + c_S h, y + h sum_{j<S} a_Sj k_j).
 #[inline(always)]
 fn stage<const N: usize, F: OdeSystem<N>, const S: usize>(
@@ -236,7 +272,7 @@ fn stage<const N: usize, F: OdeSystem<N>, const S: usize>(
     y: &SVector<f64, N>,
     h: f64,
 ) {
-    let stage_y = y + combine(&k[..S], &A[S][..S], h);
+    let stage_y = offset_combine(y, &k[..S], &A[S][..S], h);
     k[S] = sys.rhs(t + C[S] * h, &stage_y);
 }
 

@@ -2,7 +2,7 @@
 
 use nalgebra::SVector;
 
-use super::control::{accepted_factor, combine, combine_leading, rejected_factor};
+use super::control::{accepted_factor, combine, combine_leading, offset_combine, rejected_factor};
 use super::norm::{scaled_rms, select_initial_step};
 use super::tableau::{RkTableau, DORMAND_PRINCE_54};
 use super::{
@@ -48,7 +48,7 @@ pub fn rk_solution<const N: usize, S: OdeSystem<N>>(
     stage::<N, S, 3>(sys, tableau, t, y, h, k);
     stage::<N, S, 4>(sys, tableau, t, y, h, k);
     stage::<N, S, 5>(sys, tableau, t, y, h, k);
-    let y_new = y + combine(&k[..STAGES], &tableau.b, h);
+    let y_new = offset_combine(y, &k[..STAGES], &tableau.b, h);
     k[STAGES] = sys.rhs(t + h, &y_new);
     y_new
 }
@@ -63,7 +63,7 @@ fn stage<const N: usize, S: OdeSystem<N>, const I: usize>(
     h: f64,
     k: &mut [SVector<f64, N>; K_ROWS],
 ) {
-    let stage_y = y + combine(&k[..I], &tableau.a[I][..I], h);
+    let stage_y = offset_combine(y, &k[..I], &tableau.a[I][..I], h);
     k[I] = sys.rhs(t + tableau.c[I] * h, &stage_y);
 }
 

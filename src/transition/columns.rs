@@ -55,7 +55,7 @@ impl std::ops::Mul<f64> for Row {
     type Output = Row;
     #[inline(always)]
     fn mul(self, s: f64) -> Row {
-        Row(self.0.map(|v| v * s))
+        Row(std::array::from_fn(|c| self.0[c] * s))
     }
 }
 
