@@ -4,6 +4,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
+use super::control::Rejection;
 use super::linalg::DenseLu;
 
 use super::norm::{error_scale, rms_norm, select_initial_step};
@@ -337,9 +338,10 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Bdf<'_, S, N> {
             self.n_equal_steps = 0;
         }
         let order = self.order;
+        let mut rejection = Rejection::None;
         let (t_new, y_new, d, error_norm, safety, scale) = loop {
             if h_abs < floor {
-                return Err(StepError::StepSizeUnderflow { t, h: h_abs });
+                return Err(rejection.below_floor(t, h_abs));
             }
             let mut t_new = t + h_abs;
             if t_new > t_bound {
@@ -378,10 +380,15 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Bdf<'_, S, N> {
                 self.lu = None;
                 current_jac = true;
             };
-            if !result.y.iter().all(|v| v.is_finite()) {
-                return Err(StepError::NonFinite { t });
-            }
-            if !result.converged {
+            // A Newton iterate that overflowed is a failed iteration, as in SciPy: the step
+            // is halved and tried again (the run fails only at the floor).
+            let finite = result.y.iter().all(|v| v.is_finite());
+            if !result.converged || !finite {
+                rejection = if finite {
+                    Rejection::Error
+                } else {
+                    Rejection::NonFinite
+                };
                 h_abs *= 0.5;
                 change_differences(&mut self.d, order, 0.5);
                 self.n_equal_steps = 0;
@@ -394,10 +401,9 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Bdf<'_, S, N> {
             let safety = 0.9 * (2.0 * maxit + 1.0) / (2.0 * maxit + iters);
             let scale = error_scale(&result.y, &result.y, rtol, atol);
             let error_norm = rms_norm(&(result.d * error_const(order)), &scale);
-            if !error_norm.is_finite() {
-                return Err(StepError::NonFinite { t });
-            }
-            if error_norm > 1.0 {
+            // A non-finite norm is rejected with the least factor (its power is NaN or 0).
+            if error_norm > 1.0 || error_norm.is_nan() {
+                rejection = Rejection::of(error_norm);
                 let factor = MIN_FACTOR.max(safety * error_norm.powf(-1.0 / (order as f64 + 1.0)));
                 h_abs *= factor;
                 change_differences(&mut self.d, order, factor);

@@ -3,6 +3,8 @@
 
 use nalgebra::SVector;
 
+use super::StepError;
+
 /// Components summed together in registers by [`combine`]: four AVX2 vectors.
 const BLOCK: usize = 16;
 
@@ -12,6 +14,46 @@ const SAFETY: f64 = 0.9;
 const MIN_FACTOR: f64 = 0.2;
 /// Largest factor a step may grow by after an acceptance.
 const MAX_FACTOR: f64 = 10.0;
+
+/// Why the last attempt of a step was rejected, if one was.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Rejection {
+    /// None was: the step's first attempt.
+    None,
+    /// The error estimate was above the tolerance.
+    Error,
+    /// The trial solution or its error estimate was NaN or infinite: a trial stage
+    /// overflowed, as a huge first step from an equilibrium does through a quadratic fan.
+    NonFinite,
+}
+
+impl Rejection {
+    /// The rejection of an attempt whose error norm is `error_norm` (not below 1).
+    #[inline]
+    pub(super) fn of(error_norm: f64) -> Rejection {
+        if error_norm.is_finite() {
+            Rejection::Error
+        } else {
+            Rejection::NonFinite
+        }
+    }
+
+    /// Whether an attempt of this step was rejected already.
+    #[inline]
+    pub(super) fn any(self) -> bool {
+        self != Rejection::None
+    }
+
+    /// How a step fails whose size fell below the floor (`h`, at `t`) after this rejection:
+    /// with a non-finite solution when every size down to the floor overflowed, else with
+    /// the step size underflow the tolerance asked for.
+    pub(super) fn below_floor(self, t: f64, h: f64) -> StepError {
+        match self {
+            Rejection::NonFinite => StepError::NonFinite { t },
+            Rejection::None | Rejection::Error => StepError::StepSizeUnderflow { t, h },
+        }
+    }
+}
 
 /// The factor the next step grows by after an accepted attempt with `error_norm` (< 1);
 /// `power(e)` is e^(-1 / (error order + 1)). Never above 1 right after a rejection.
@@ -29,7 +71,9 @@ pub(super) fn accepted_factor(error_norm: f64, rejected: bool, power: impl Fn(f6
     }
 }
 
-/// The factor a rejected attempt's step shrinks by.
+/// The factor a rejected attempt's step shrinks by: MIN_FACTOR for a non-finite norm (its
+/// power is NaN or 0, and `max` keeps MIN_FACTOR), as SciPy's `max(MIN_FACTOR, SAFETY *
+/// error_norm ** exponent)` gives, so an overflowing trial step is retried smaller.
 #[inline]
 pub(super) fn rejected_factor(error_norm: f64, power: impl Fn(f64) -> f64) -> f64 {
     MIN_FACTOR.max(SAFETY * power(error_norm))
@@ -125,9 +169,13 @@ mod tests {
     /// Deterministic values spread over several magnitudes and both signs, so that a change
     /// in the order of additions changes some sum's last bit.
     fn values<const N: usize>(seed: u64) -> SVector<f64, N> {
-        let mut x = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        let mut x = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         SVector::from_fn(|_, _| {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             let unit = (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
             unit * 10f64.powi((x % 7) as i32 - 3)
         })
@@ -148,7 +196,9 @@ mod tests {
 
     fn check<const N: usize>() {
         let k: Vec<SVector<f64, N>> = (0..12).map(values::<N>).collect();
-        let w = [0.3, 0.0, -1.7, 2.25e-3, 0.0, 5.5, -0.125, 1.0, 0.0, 3.0e2, -7.0, 0.01];
+        let w = [
+            0.3, 0.0, -1.7, 2.25e-3, 0.0, 5.5, -0.125, 1.0, 0.0, 3.0e2, -7.0, 0.01,
+        ];
         let y = values::<N>(99);
         let h = 3.7e-5;
         let reference = stage_by_stage(&k, &w, h);
@@ -156,8 +206,16 @@ mod tests {
         let offset = offset_combine(&y, &k, &w, h);
         let mut differing = 0;
         for i in 0..N {
-            assert_eq!(sum[i].to_bits(), reference[i].to_bits(), "combine, component {i}");
-            assert_eq!((y[i] + reference[i]).to_bits(), offset[i].to_bits(), "offset, {i}");
+            assert_eq!(
+                sum[i].to_bits(),
+                reference[i].to_bits(),
+                "combine, component {i}"
+            );
+            assert_eq!(
+                (y[i] + reference[i]).to_bits(),
+                offset[i].to_bits(),
+                "offset, {i}"
+            );
             // The sums are not trivially exact: summed in another order, some bits differ.
             let reversed = (0..w.len())
                 .rev()
@@ -165,7 +223,10 @@ mod tests {
                 .fold(0.0, |a, j| a + h * w[j] * k[j][i]);
             differing += usize::from(reversed.to_bits() != reference[i].to_bits());
         }
-        assert!(differing > 0, "the test data cannot tell summation orders apart");
+        assert!(
+            differing > 0,
+            "the test data cannot tell summation orders apart"
+        );
     }
 
     #[test]

@@ -7,7 +7,7 @@
 
 use nalgebra::SVector;
 
-use super::control::{accepted_factor, combine, offset_combine, rejected_factor};
+use super::control::{accepted_factor, combine, offset_combine, rejected_factor, Rejection};
 use super::dop853_tableau::{A, B, C, D, E3, E5, INTERPOLATOR_POWER, STAGES, STAGES_EXTENDED};
 use super::norm::select_initial_step;
 use super::{
@@ -314,20 +314,18 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Dop853<'_, S, N> {
         let floor = min_step(t);
         let exponent = -1.0 / f64::from(ERROR_ESTIMATOR_ORDER + 1);
         let mut h_abs = self.h_abs.clamp(floor, self.opts.max_step.max(floor));
-        let mut rejected = false;
+        let mut rejection = Rejection::None;
         loop {
             if h_abs < floor {
-                return Err(StepError::StepSizeUnderflow { t, h: h_abs });
+                return Err(rejection.below_floor(t, h_abs));
             }
             let t_new = (t + h_abs).min(t_bound);
             let h = t_new - t;
             h_abs = h.abs();
             let (y_new, error_norm) = self.attempt(h);
-            if !error_norm.is_finite() {
-                return Err(StepError::NonFinite { t });
-            }
             if error_norm < 1.0 {
-                let factor = accepted_factor(error_norm, rejected, |e: f64| e.powf(exponent));
+                let factor =
+                    accepted_factor(error_norm, rejection.any(), |e: f64| e.powf(exponent));
                 std::mem::swap(&mut self.k, &mut self.trial);
                 self.f = self.k[STAGES];
                 self.t_old = t;
@@ -341,7 +339,8 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Dop853<'_, S, N> {
                 return Ok(());
             }
             h_abs *= rejected_factor(error_norm, |e: f64| e.powf(exponent));
-            rejected = true;
+            // A non-finite norm is rejected too (it is not below 1), with the least factor.
+            rejection = Rejection::of(error_norm);
             self.stats.rejected_steps += 1;
         }
     }

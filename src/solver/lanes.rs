@@ -18,11 +18,11 @@ use std::ops::ControlFlow;
 
 use nalgebra::SVector;
 
-use super::control::{accepted_factor, rejected_factor};
+use super::control::{accepted_factor, rejected_factor, Rejection};
 use super::driver::{termination_of, GridCursor, SampleGrid, SolveOutcome};
 use super::rk45::{step_factor_power, Rk45, Rk45Interpolant, K_ROWS, STAGES};
 use super::tableau::DORMAND_PRINCE_54 as TABLEAU;
-use super::{cpu, min_step, OdeSystem, OnStep, SolverStats, StepError, StepperOptions};
+use super::{cpu, min_step, OdeSystem, OnStep, SolverStats, StepperOptions};
 use crate::solver::Termination;
 
 /// Lanes per group: one AVX2 register of f64.
@@ -47,8 +47,8 @@ struct Lane<const N: usize> {
     h_abs: f64,
     stats: SolverStats,
     cursor: GridCursor,
-    /// Within a step: the size to try next and whether an attempt was rejected.
-    attempt: Option<(f64, bool)>,
+    /// Within a step: the size to try next and why the last attempt was rejected.
+    attempt: Option<(f64, Rejection)>,
     /// The running attempt: its end time and |h|.
     t_new: f64,
     h_abs_now: f64,
@@ -170,7 +170,6 @@ where
             let outcome = judge(ln, norms[l], exponent);
             match outcome {
                 Judged::Rejected => {}
-                Judged::Failed(e) => ln.end = Some(termination_of(e)),
                 Judged::Accepted => {
                     let (t_prev, y_prev) = (ln.t, ln.y);
                     ln.f = column(&k[STAGES], l);
@@ -206,7 +205,7 @@ fn begin_attempt<const N: usize>(
     opts: StepperOptions,
 ) {
     let floor = min_step(ln.t);
-    let (h_abs, rejected) = match ln.attempt {
+    let (h_abs, rejection) = match ln.attempt {
         Some(a) => a,
         None => {
             if let Some(end) = ln
@@ -216,17 +215,17 @@ fn begin_attempt<const N: usize>(
                 ln.end = Some(end);
                 return;
             }
-            (ln.h_abs.clamp(floor, opts.max_step.max(floor)), false)
+            (
+                ln.h_abs.clamp(floor, opts.max_step.max(floor)),
+                Rejection::None,
+            )
         }
     };
     if h_abs < floor {
-        ln.end = Some(termination_of(StepError::StepSizeUnderflow {
-            t: ln.t,
-            h: h_abs,
-        }));
+        ln.end = Some(termination_of(rejection.below_floor(ln.t, h_abs)));
         return;
     }
-    ln.attempt = Some((h_abs, rejected));
+    ln.attempt = Some((h_abs, rejection));
     ln.t_new = (ln.t + h_abs).min(t_end);
     ln.h_abs_now = (ln.t_new - ln.t).abs();
 }
@@ -235,26 +234,22 @@ enum Judged {
     /// The step to the attempt's end, `Lane::t_new`, is taken.
     Accepted,
     Rejected,
-    Failed(StepError),
 }
 
 /// Rk45::step's verdict on the running attempt, whose error norm is `norm`.
 #[inline(always)]
 fn judge<const N: usize>(ln: &mut Lane<N>, norm: f64, exponent: f64) -> Judged {
-    let (_, rejected) = ln.attempt.expect("an attempt is running");
-    if !norm.is_finite() {
-        return Judged::Failed(StepError::NonFinite { t: ln.t });
-    }
+    let (_, rejection) = ln.attempt.expect("an attempt is running");
     let power = |e| step_factor_power(e, exponent);
     let h_abs = ln.h_abs_now;
     if norm < 1.0 {
-        let factor = accepted_factor(norm, rejected, power);
+        let factor = accepted_factor(norm, rejection.any(), power);
         ln.h_abs = h_abs * factor;
         ln.stats.steps += 1;
         ln.attempt = None;
         return Judged::Accepted;
     }
-    ln.attempt = Some((h_abs * rejected_factor(norm, power), true));
+    ln.attempt = Some((h_abs * rejected_factor(norm, power), Rejection::of(norm)));
     ln.stats.rejected_steps += 1;
     Judged::Rejected
 }

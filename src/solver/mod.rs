@@ -84,7 +84,8 @@ pub trait Stepper<const N: usize> {
 pub enum StepError {
     /// The step size fell below the floating-point resolution of t.
     StepSizeUnderflow { t: f64, h: f64 },
-    /// The solution or its error estimate became NaN or infinite.
+    /// The solution or its error estimate was NaN or infinite at every step size tried, down
+    /// to the floor (a non-finite trial is otherwise rejected and retried smaller).
     NonFinite { t: f64 },
     /// The implicit method's iteration matrix I - c J was singular.
     SingularMatrix { t: f64 },

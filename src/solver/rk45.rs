@@ -2,7 +2,9 @@
 
 use nalgebra::SVector;
 
-use super::control::{accepted_factor, combine, combine_leading, offset_combine, rejected_factor};
+use super::control::{
+    accepted_factor, combine, combine_leading, offset_combine, rejected_factor, Rejection,
+};
 use super::norm::{scaled_rms, select_initial_step};
 use super::tableau::{RkTableau, DORMAND_PRINCE_54};
 use super::{
@@ -238,11 +240,11 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Rk45<'_, S, N> {
         let floor = min_step(t);
         let exponent = -1.0 / f64::from(Self::TABLEAU.error_estimator_order + 1);
         let mut h_abs = self.h_abs.clamp(floor, self.opts.max_step.max(floor));
-        let mut rejected = false;
+        let mut rejection = Rejection::None;
         let spare = 1 - self.current;
         loop {
             if h_abs < floor {
-                return Err(StepError::StepSizeUnderflow { t, h: h_abs });
+                return Err(rejection.below_floor(t, h_abs));
             }
             let t_new = (t + h_abs).min(t_bound);
             let h = t_new - t;
@@ -263,12 +265,10 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Rk45<'_, S, N> {
                 atol,
                 self.opts.error_components,
             );
-            if !error_norm.is_finite() {
-                return Err(StepError::NonFinite { t });
-            }
             if error_norm < 1.0 {
-                let factor =
-                    accepted_factor(error_norm, rejected, |e| step_factor_power(e, exponent));
+                let factor = accepted_factor(error_norm, rejection.any(), |e| {
+                    step_factor_power(e, exponent)
+                });
                 let dense = &mut self.buffers[spare];
                 dense.t_old = t;
                 dense.h = h;
@@ -282,7 +282,8 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Rk45<'_, S, N> {
                 return Ok(());
             }
             h_abs *= rejected_factor(error_norm, |e| step_factor_power(e, exponent));
-            rejected = true;
+            // A non-finite norm is rejected too (it is not below 1), with the least factor.
+            rejection = Rejection::of(error_norm);
             self.stats.rejected_steps += 1;
         }
     }

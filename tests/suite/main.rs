@@ -30,6 +30,7 @@ mod mode_tracking;
 mod model;
 mod optimize;
 mod optimize_global;
+mod overflowing_steps;
 mod peers;
 mod report;
 mod response_branches;
