@@ -158,8 +158,13 @@ pub struct VariantRow {
     pub floquet_max_modulus: f64,
     /// floquet_max_modulus < 1 (None when not computed).
     pub stable: Option<bool>,
-    /// Amplitudes at the characteristic frequencies, in [`amplitude_names`] order.
+    /// Amplitudes at the characteristic frequencies, in [`amplitude_names`] order: each
+    /// line's own (fitted with its neighbours over the window, or the periodic orbit's exact
+    /// harmonic), signal units.
     pub amplitudes: Vec<f64>,
+    /// The windowed transform's amplitude at each, neighbours' leakage included (the
+    /// periodic orbit's exact harmonic again: it has no window).
+    pub windowed_amplitudes: Vec<f64>,
     /// Whether each stands above the local noise floor by the presence factor (None when the
     /// run did not complete). For a periodic orbit, whether it is nonzero.
     pub present: Vec<Option<bool>>,
@@ -392,6 +397,9 @@ pub fn variant_columns(
     c.flag("stable", |r| r.stable);
     for (a, name) in amplitude_names.iter().enumerate() {
         c.f64(format!("amp_{name}"), |r| r.amplitudes[a]);
+    }
+    for (a, name) in amplitude_names.iter().enumerate() {
+        c.f64(format!("windowed_amp_{name}"), |r| r.windowed_amplitudes[a]);
     }
     for (a, name) in amplitude_names.iter().enumerate() {
         c.flag(format!("present_{name}"), |r| r.present[a]);

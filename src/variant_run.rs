@@ -280,6 +280,7 @@ fn blank_row(index: u64, id: VariantId, params: &GearboxParams, amplitudes: usiz
         floquet_max_modulus: f64::NAN,
         stable: None,
         amplitudes: vec![f64::NAN; amplitudes],
+        windowed_amplitudes: vec![f64::NAN; amplitudes],
         present: vec![None; amplitudes],
         signal_rms: f64::NAN,
         dynamic_factor: [f64::NAN; 2],
@@ -471,6 +472,7 @@ fn fill_orbit(row: &mut VariantRow, gearbox: &Gearbox, study: &Study, pss: &Peri
         .iter()
         .map(|c| pss.amplitude_at(c.freq_hz))
         .collect();
+    row.windowed_amplitudes.clone_from(&row.amplitudes);
     let top = pss.signal_harmonics[1..]
         .iter()
         .copied()
@@ -496,6 +498,11 @@ fn fill_row(row: &mut VariantRow, r: &SimulationReport) {
     row.wall_s = r.solver.wall_s;
     if let Some(m) = &r.metrics {
         row.amplitudes = r.characteristic.iter().map(|c| c.amplitude).collect();
+        row.windowed_amplitudes = r
+            .characteristic
+            .iter()
+            .map(|c| c.windowed_amplitude)
+            .collect();
         row.present = r.characteristic.iter().map(|c| Some(c.present)).collect();
         row.signal_rms = m.signal_rms;
         row.dynamic_factor = m.dynamic_factor;

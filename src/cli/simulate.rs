@@ -113,16 +113,17 @@ fn print_summary(job: &SimulateJob, r: &SimulationReport) {
         );
     }
     println!(
-        "characteristic frequencies (amplitude in the steady window; present = at least {}x the local noise floor):",
+        "characteristic frequencies (line: fitted with the other lines over the steady window; window: the windowed transform there, neighbours' leakage included; present = the window's at least {}x the local noise floor):",
         o.presence_factor
     );
     for c in &r.characteristic {
         println!(
-            "  {:<11} {:9.3} Hz   {:.3e} {}   rel {:.2e}   floor x{:<9.3}  {}",
+            "  {:<11} {:9.3} Hz   line {:.3e} {}   window {:.3e}   rel {:.2e}   floor x{:<9.3}  {}",
             c.name,
             c.freq_hz,
             c.amplitude,
             o.signal.unit(),
+            c.windowed_amplitude,
             c.rel_amplitude,
             c.floor_ratio,
             if c.present { "present" } else { "absent" }

@@ -42,9 +42,17 @@ pub struct CharacteristicAmplitude {
     pub name: String,
     pub kind: FrequencyKind,
     pub freq_hz: f64,
-    /// Amplitude of the windowed signal at exactly this frequency, signal units.
+    /// The line's own amplitude, signal units: fitted by least squares over the window
+    /// jointly with every other characteristic line, so the leakage of its neighbours (a
+    /// sideband's of the mesh tone beside it) is not counted in it. NaN where the window
+    /// cannot give the line an amplitude of its own (within half a bin of 0 Hz or Nyquist,
+    /// or beyond). Lines within half a bin of each other share one fitted amplitude.
     pub amplitude: f64,
-    /// Relative to the largest spectral bin.
+    /// The windowed transform's amplitude at exactly this frequency, signal units: the line
+    /// plus what the other tones leak into it through the window (what `presence` weighs
+    /// against the floor and `leakage`).
+    pub windowed_amplitude: f64,
+    /// `amplitude` relative to the largest spectral bin.
     pub rel_amplitude: f64,
     /// Median amplitude of the spectrum around it (its own main lobe left out).
     pub floor: f64,

@@ -375,7 +375,7 @@ fn status_of(t: &Termination) -> (RunStatus, String) {
         Termination::Stopped { reason, .. } => (RunStatus::Unstable, reason.clone()),
         Termination::NonFinite { t } => (
             RunStatus::NonFinite,
-            format!("the solution became NaN or infinite at t = {t:.6} s"),
+            format!("the solution became NaN or infinite at t = {t:.6} s at every step size down to the smallest; the response is likely growing without bound"),
         ),
         Termination::StepSizeUnderflow { t, h } => (
             RunStatus::StepSizeUnderflow,
@@ -426,15 +426,23 @@ fn analyse_window(
         .collect();
     let named = report.frequencies.named(o.harmonics);
     let line_freqs: Vec<f64> = named.iter().map(|f| f.freq_hz).collect();
-    let amplitudes = analyzer.amplitudes_at(window, fs, &line_freqs);
+    let lines = analyzer.line_amplitudes(window, fs, &line_freqs);
     report.characteristic = named
         .into_iter()
-        .zip(amplitudes)
-        .map(|(f, amplitude)| {
+        .zip(lines.fitted.into_iter().zip(lines.windowed))
+        .map(|(f, (amplitude, windowed_amplitude))| {
             let leak = leakage(o.window, &tones, f.freq_hz, spectrum.resolution_hz());
-            let p = presence(&spectrum, f.freq_hz, amplitude, o.presence_factor, leak);
+            // The window's view against the window's floor and leakage: the verdict.
+            let p = presence(
+                &spectrum,
+                f.freq_hz,
+                windowed_amplitude,
+                o.presence_factor,
+                leak,
+            );
             CharacteristicAmplitude {
                 rel_amplitude: rel(amplitude),
+                windowed_amplitude,
                 floor: p.floor,
                 floor_ratio: p.ratio,
                 leakage: p.leakage,

@@ -6,6 +6,7 @@ use rustfft::num_complex::Complex;
 use rustfft::{Fft, FftPlanner};
 use serde::Serialize;
 
+use super::lines::fit_line_amplitudes;
 use super::window::{Window, WindowKind};
 
 /// Single-sided amplitude spectrum: `amplitude[k]` is the amplitude (signal units, peak, not
@@ -127,11 +128,43 @@ impl SpectrumAnalyzer {
         self.amplitudes_at(signal, sample_rate_hz, &[freq_hz])[0]
     }
 
-    /// [`Self::amplitude_at`] for several frequencies: the windowed signal is formed once, and
-    /// [`LINES_AT_ONCE`] lines share each pass so that their phasor recurrences (a chain of
-    /// complex products, latency-bound alone) run side by side. Each line's arithmetic is the
-    /// one-line arithmetic, so the values do not depend on how lines are grouped.
+    /// [`Self::amplitude_at`] for several frequencies.
     pub fn amplitudes_at(&self, signal: &[f64], sample_rate_hz: f64, freqs: &[f64]) -> Vec<f64> {
+        let transforms = self.transforms_at(signal, sample_rate_hz, freqs);
+        self.windowed_amplitudes(sample_rate_hz, freqs, &transforms)
+    }
+
+    /// Each line's amplitude two ways: fitted with its neighbours by least squares over the
+    /// window ([`fit_line_amplitudes`]: the line's own), and the windowed transform's
+    /// ([`Self::amplitudes_at`]: the line plus what its neighbours leak into it).
+    pub fn line_amplitudes(
+        &self,
+        signal: &[f64],
+        sample_rate_hz: f64,
+        freqs: &[f64],
+    ) -> LineAmplitudes {
+        let transforms = self.transforms_at(signal, sample_rate_hz, freqs);
+        let omega: Vec<f64> = freqs
+            .iter()
+            .map(|f| std::f64::consts::TAU * f / sample_rate_hz)
+            .collect();
+        LineAmplitudes {
+            fitted: fit_line_amplitudes(&self.window, &omega, &transforms),
+            windowed: self.windowed_amplitudes(sample_rate_hz, freqs, &transforms),
+        }
+    }
+
+    /// The windowed transform sum_n w_n (x_n - mean) exp(-i 2 pi f n / fs) at each frequency:
+    /// the windowed signal is formed once, and [`LINES_AT_ONCE`] lines share each pass so
+    /// that their phasor recurrences (a chain of complex products, latency-bound alone) run
+    /// side by side. Each line's arithmetic is the one-line arithmetic, so the values do not
+    /// depend on how lines are grouped.
+    fn transforms_at(
+        &self,
+        signal: &[f64],
+        sample_rate_hz: f64,
+        freqs: &[f64],
+    ) -> Vec<Complex<f64>> {
         let n = signal.len().min(self.nfft());
         let mean = self.weighted_mean(&signal[..n]);
         let weighted: Vec<f64> = signal[..n]
@@ -139,7 +172,6 @@ impl SpectrumAnalyzer {
             .zip(&self.window.coeffs)
             .map(|(x, w)| (x - mean) * w)
             .collect();
-        let nyquist = sample_rate_hz / 2.0;
         let mut out = Vec::with_capacity(freqs.len());
         for group in freqs.chunks(LINES_AT_ONCE) {
             let mut omega = [0.0; LINES_AT_ONCE];
@@ -147,13 +179,39 @@ impl SpectrumAnalyzer {
                 *o = -std::f64::consts::TAU * f / sample_rate_hz;
             }
             let sums = windowed_dtft(&weighted, &omega);
-            for (f, acc) in group.iter().zip(sums) {
-                let edge = f.abs() < 1e-12 || (f - nyquist).abs() < 1e-12;
-                out.push(acc.norm() * 2.0 / self.window.sum * if edge { 0.5 } else { 1.0 });
-            }
+            out.extend(sums.into_iter().take(group.len()));
         }
         out
     }
+
+    /// A real tone's amplitude from its windowed transform: 2 |X| / sum(w) (|X| / sum(w) at
+    /// 0 Hz and at Nyquist).
+    fn windowed_amplitudes(
+        &self,
+        sample_rate_hz: f64,
+        freqs: &[f64],
+        transforms: &[Complex<f64>],
+    ) -> Vec<f64> {
+        let nyquist = sample_rate_hz / 2.0;
+        freqs
+            .iter()
+            .zip(transforms)
+            .map(|(f, acc)| {
+                let edge = f.abs() < 1e-12 || (f - nyquist).abs() < 1e-12;
+                acc.norm() * 2.0 / self.window.sum * if edge { 0.5 } else { 1.0 }
+            })
+            .collect()
+    }
+}
+
+/// The amplitudes of [`SpectrumAnalyzer::line_amplitudes`], signal units, in the order of the
+/// frequencies asked for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LineAmplitudes {
+    /// The line's own, fitted jointly with the others (NaN at 0 Hz or Nyquist and beyond).
+    pub fitted: Vec<f64>,
+    /// The windowed transform's, neighbours' leakage included.
+    pub windowed: Vec<f64>,
 }
 
 /// Lines of [`SpectrumAnalyzer::amplitudes_at`] evaluated in one pass over the signal.

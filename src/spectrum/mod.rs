@@ -4,14 +4,16 @@
 mod amplitude;
 mod floor;
 mod labels;
+mod lines;
 mod peaks;
 mod window;
 
-pub use amplitude::{AmplitudeSpectrum, SpectrumAnalyzer};
+pub use amplitude::{AmplitudeSpectrum, LineAmplitudes, SpectrumAnalyzer};
 pub use floor::{
     leakage, local_floor, presence, Presence, FLOOR_EXCLUDED_BINS, FLOOR_HALF_WIDTH_BINS,
     LEAKAGE_MARGIN,
 };
 pub use labels::{label_peaks, FrequencyCandidate, LabelSet};
+pub use lines::{fit_line_amplitudes, window_transform, MERGE_BINS};
 pub use peaks::{find_peaks, Peak};
 pub use window::{Window, WindowKind};

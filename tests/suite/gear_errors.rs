@@ -134,3 +134,30 @@ fn a_local_tooth_fault_softens_one_tooth_and_puts_sidebands_on_the_mesh() {
         assert!(get(&faulty, name).present, "{name} with the fault");
     }
 }
+
+#[test]
+fn a_runout_sidebands_fitted_amplitude_in_a_short_window_is_the_long_windows_line() {
+    // 5 um runout of pinion 1 puts the sidebands f_m1 +- f_r1 into the response. In the
+    // default 0.41 s window they lie 5.6 bins from f_m1, whose leakage there is many times
+    // theirs: the windowed transform is mostly f_m1. In a 6.6 s window (0.15 Hz bins, 90
+    // bins apart) the leakage is negligible and the windowed value is the line's: the short
+    // window's fitted amplitude must be that, a second method's answer.
+    let ecc = [(ParamKey::Eccentricity(ToothedGear::Pinion1), 5e-6)];
+    let short = run(&ecc, 2.0, 8_192);
+    let long = run(&ecc, 8.0, 131_072);
+    for name in ["f_m1-f_r1", "f_m1+f_r1"] {
+        let (s, l) = (get(&short, name), get(&long, name));
+        assert!(
+            (s.amplitude - l.windowed_amplitude).abs() < 0.03 * l.windowed_amplitude,
+            "{name}: fitted {} in the short window, {} in the long one",
+            s.amplitude,
+            l.windowed_amplitude
+        );
+        assert!(
+            s.windowed_amplitude > 10.0 * s.amplitude,
+            "{name}: the short window's leakage {} is the point",
+            s.windowed_amplitude
+        );
+        assert!((l.amplitude - l.windowed_amplitude).abs() < 0.03 * l.amplitude);
+    }
+}

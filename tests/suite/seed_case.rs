@@ -136,11 +136,23 @@ fn rk45_and_bdf_agree_on_the_seed_spectrum() {
     let bdf = run(Method::Bdf, 3.0, 1e-8);
     assert_eq!(rk.status, RunStatus::Ok);
     assert_eq!(bdf.status, RunStatus::Ok);
-    for name in ["2f_m2", "f_m2", "f_m1", "3f_m2", "f_tr2"] {
+    for name in ["2f_m2", "f_m2", "f_m1", "3f_m2", "f_tr1"] {
         let (a, b) = (amplitude(&rk, name), amplitude(&bdf, name));
         eprintln!("{name}: rk45 {a:.9e}, bdf {b:.9e}");
         assert!((a - b).abs() < 1e-4 * a.max(b) + 1e-9, "{name}: {a} vs {b}");
     }
+    // f_tr2 (1.37 Hz) lies within a bin of 0 Hz in this 0.41 s window: it has no fitted
+    // amplitude of its own, and the windowed transform's agrees.
+    let tr2 = |r: &SimulationReport| {
+        let c = r.characteristic.iter().find(|c| c.name == "f_tr2").unwrap();
+        (c.amplitude, c.windowed_amplitude)
+    };
+    let ((fa, wa), (fb, wb)) = (tr2(&rk), tr2(&bdf));
+    assert!(fa.is_nan() && fb.is_nan(), "{fa} {fb}");
+    assert!(
+        (wa - wb).abs() < 1e-4 * wa.max(wb) + 1e-9,
+        "f_tr2 windowed: {wa} vs {wb}"
+    );
     assert!(bdf.solver.stats.lu_decompositions > 0 && rk.solver.stats.lu_decompositions == 0);
     let m = (rk.metrics.as_ref().unwrap(), bdf.metrics.as_ref().unwrap());
     assert!((m.0.dynamic_factor[0] - m.1.dynamic_factor[0]).abs() < 1e-4);
@@ -253,7 +265,11 @@ fn a_run_keeping_only_its_window_interpolates_nothing_before_it() {
         full.series.values[full.series.values.len() - n..]
     );
     assert_eq!(window.metrics, full.metrics);
-    assert_eq!(window.characteristic, full.characteristic);
+    // As JSON: a line without a fitted amplitude of its own is NaN (null there) in both.
+    assert_eq!(
+        serde_json::to_value(&window.characteristic).unwrap(),
+        serde_json::to_value(&full.characteristic).unwrap()
+    );
 }
 
 #[test]

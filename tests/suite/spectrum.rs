@@ -141,3 +141,53 @@ fn presence_tells_a_weak_tone_from_a_strong_neighbours_leakage() {
     let (amp, p) = judge(strong + 200.0 * df);
     assert!(!p.present && p.floor < 1e-5, "{amp} {p:?}");
 }
+
+#[test]
+fn a_weak_line_beside_a_strong_one_gets_its_own_amplitude() {
+    // A mesh tone of amplitude 1 at an off-bin frequency, a runout sideband 1e-4 of it
+    // 13.667 Hz (5.6 bins) above, an absent sideband below, and an offset: the windowed
+    // transform at the sidebands is mostly the tone's leakage, the fit is each line's own.
+    let (fm, fr) = (437.333, 13.667);
+    let freqs = [fm, fm + fr, fm - fr];
+    let signal: Vec<f64> = (0..NFFT)
+        .map(|i| {
+            let t = i as f64 / FS;
+            0.3 + (std::f64::consts::TAU * fm * t + 0.4).cos()
+                + 1e-4 * (std::f64::consts::TAU * (fm + fr) * t - 1.1).cos()
+        })
+        .collect();
+    for kind in [WindowKind::Hann, WindowKind::Rectangular] {
+        let analyzer = SpectrumAnalyzer::new(NFFT, kind);
+        let lines = analyzer.line_amplitudes(&signal, FS, &freqs);
+        let [tone, upper, lower] = [lines.fitted[0], lines.fitted[1], lines.fitted[2]];
+        assert!((tone - 1.0).abs() < 1e-9, "{kind:?}: tone {tone}");
+        assert!((upper - 1e-4).abs() < 1e-10, "{kind:?}: sideband {upper}");
+        assert!(lower < 1e-10, "{kind:?}: absent sideband {lower}");
+        // The windowed values are not the lines': the tone's leakage dominates them.
+        let (w_upper, w_lower) = (lines.windowed[1], lines.windowed[2]);
+        assert!(
+            (w_upper - 1e-4).abs() > 1e-5,
+            "{kind:?}: windowed {w_upper}"
+        );
+        assert!(w_lower > 1e-5, "{kind:?}: windowed absent line {w_lower}");
+        // A lone line's windowed amplitude is its own, as before.
+        let alone = analyzer.amplitudes_at(&signal, FS, &[fm]);
+        assert!((alone[0] - lines.windowed[0]).abs() < 1e-15);
+    }
+}
+
+#[test]
+fn lines_the_window_cannot_separate_share_one_amplitude_and_dc_has_none() {
+    // Two lines 0.4 bins apart are one to the window: the fit gives their sum's amplitude to
+    // both; a line within a bin of 0 Hz has no amplitude of its own (NaN).
+    let bin = FS / NFFT as f64;
+    let f = 1000.0;
+    let signal: Vec<f64> = (0..NFFT)
+        .map(|i| (std::f64::consts::TAU * f * i as f64 / FS).cos())
+        .collect();
+    let analyzer = SpectrumAnalyzer::new(NFFT, WindowKind::Hann);
+    let lines = analyzer.line_amplitudes(&signal, FS, &[f, f + 0.4 * bin, 0.5 * bin]);
+    assert_eq!(lines.fitted[0], lines.fitted[1]);
+    assert!((lines.fitted[0] - 1.0).abs() < 1e-9, "{}", lines.fitted[0]);
+    assert!(lines.fitted[2].is_nan());
+}
