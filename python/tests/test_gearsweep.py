@@ -143,8 +143,9 @@ def test_keys_describe_every_parameter():
 
 def test_optimize_gives_the_command_lines_answer(binary, optimize_study, tmp_path):
     path, study, data = optimize_study
-    mine = study.optimize(data=data, out=tmp_path / "python")
-    theirs = optimum_of(binary, path, data, tmp_path / "cli")
+    # The quadratic path, fast; the Kriging default is the ask-and-tell test's below.
+    mine = study.optimize(data=data, surrogate="quadratic", out=tmp_path / "python")
+    theirs = optimum_of(binary, path, data, tmp_path / "cli", "--surrogate", "quadratic")
     mine.pop("wall_s"), theirs.pop("wall_s")
     assert mine == theirs
     assert mine["recommended"]["design"]["shaft1.stiffness"] > 0

@@ -250,7 +250,8 @@ pub struct OptimizeArgs {
     /// Worker threads for the true-model evaluations [default: all logical CPUs].
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
-    /// The surrogate, overriding the study's `optimize.surrogate`: quadratic or kriging.
+    /// The surrogate, overriding the study's `optimize.surrogate` (default kriging): kriging
+    /// (global search) or quadratic (fast local refinement).
     #[arg(long, value_name = "KIND")]
     pub surrogate: Option<String>,
     /// A brute-force dataset over the same variables: report how far the answer is from

@@ -226,10 +226,10 @@ crate::named_enum! {
 /// The surrogate and the search on it.
 pub enum SurrogateKind ("surrogate") {
     /// A convex quadratic minimised with Clarabel over the resonance-free pieces, refined in
-    /// a shrinking box (default): fast, local.
+    /// a shrinking box: fast, local (a smooth refinement near a known good design).
     Quadratic = "quadratic",
     /// Kriging with constrained expected improvement, batches of `batch` proposals per
-    /// round: global.
+    /// round: global over the box (the default).
     Kriging = "kriging",
 }
 }
@@ -323,7 +323,7 @@ pub struct OptimizeSpec {
     /// `[optimize.tolerances]`: the metric becomes a quantile and the resonance constraint
     /// a probability over the scattered designs (Kriging only).
     pub tolerances: Option<Tolerances>,
-    /// `quadratic` (default) or `kriging`.
+    /// `kriging` (default, global) or `quadratic` (local).
     pub surrogate: SurrogateKind,
     /// The Kriging loop's settings (used with `surrogate = "kriging"`).
     pub kriging: KrigingSettings,

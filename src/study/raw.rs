@@ -228,7 +228,7 @@ pub struct RawOptimize {
     pub max_rounds: Option<u64>,
     /// Variants sampled around the best candidate per round (default 40).
     pub refine_samples: Option<u64>,
-    /// `quadratic` (default) or `kriging`.
+    /// `kriging` (default, global) or `quadratic` (local).
     pub surrogate: Option<Spanned<String>>,
     /// Kriging: proposals evaluated per round (default 4).
     pub batch: Option<u64>,

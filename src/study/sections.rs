@@ -239,7 +239,7 @@ pub(super) fn optimize(
             src,
             r.surrogate.as_ref(),
             "optimize.surrogate",
-            SurrogateKind::Quadratic,
+            SurrogateKind::Kriging,
         )?,
         kriging,
         convexity: named(

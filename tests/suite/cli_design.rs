@@ -98,6 +98,7 @@ dir = "{}"
             r#"
 [optimize]
 metric = "dynamic_factor_max"
+surrogate = "quadratic"
 resonance_margin = 0.04
 harmonics = 3
 refine_samples = 20
@@ -281,8 +282,10 @@ samples = 10
     assert_eq!(e.line, Some(18), "the metric's own line, not [optimize]'s");
     let e = parse_study(&format!("{base}variables = [\"shaft2.damping\"]\n")).unwrap_err();
     assert!(e.message.contains("not a sampled range axis"), "{e}");
-    // A listed-values axis is a discrete design variable, which only Kriging takes.
-    let e = parse_study(&format!("{base}variables = [\"shaft1.stiffness\"]\n")).unwrap_err();
+    // A listed-values axis is a discrete design variable, which only Kriging takes: the
+    // default takes it, the quadratic path refuses it.
+    let quadratic = "surrogate = \"quadratic\"\nvariables = [\"shaft1.stiffness\"]\n";
+    let e = parse_study(&format!("{base}{quadratic}")).unwrap_err();
     assert_eq!(e.key, "optimize.surrogate");
     assert!(e.message.contains("need surrogate = \"kriging\""), "{e}");
     let spec = parse_study(&format!("{base}surrogate = \"kriging\"\n"))
@@ -291,6 +294,14 @@ samples = 10
         .unwrap();
     assert_eq!(spec.discrete.len(), 1);
     assert_eq!(spec.discrete[0].levels.len(), 2);
+    let default = parse_study(&format!("{base}variables = [\"shaft1.stiffness\"]\n"))
+        .unwrap()
+        .optimize
+        .unwrap();
+    assert_eq!(
+        default.surrogate,
+        gearsweep::optimize::SurrogateKind::Kriging
+    );
     let one_axis = base.replace(
         "[[axis]]\nkey = \"shaft2.damping\"\nvalues = [10.0, 20.0]\n\n",
         "",

@@ -264,6 +264,7 @@ speed_range_rpm = [780.0, 860.0]
 
 [optimize]
 metric = "dynamic_factor_max"
+surrogate = "quadratic"
 resonance_margin = 0.05
 harmonics = 3
 tolerance = 0.05
