@@ -144,7 +144,12 @@ fn report_json(job: &SimulateJob, r: &SimulationReport) -> Value {
         "meshes": job.gearbox.meshes().iter().map(|m| json!({
             "shape": m.shape,
             "mean_stiffness_n_per_m": m.mean_stiffness,
+            // k = km + variation * s(phase): kv for the sinusoid and the rectangle, km for the
+            // contact length (its variation comes from the geometry).
             "variation_n_per_m": m.variation,
+            "variation_is": if m.shape.uses_kv() { "kv" } else { "km" },
+            "stiffness_min_n_per_m": m.stiffness_extremes().0,
+            "stiffness_max_n_per_m": m.stiffness_extremes().1,
             "contact": m.geometry,
             "fourier_terms": m.contact.fourier_terms,
             "mesh_stiffness_source": job.gearbox.models().mesh_stiffness,

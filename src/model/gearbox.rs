@@ -63,7 +63,9 @@ pub struct Mesh {
     pub radius_gear: f64,
     /// Mean mesh stiffness km, N/m.
     pub mean_stiffness: f64,
-    /// Stiffness variation amplitude kv, N/m.
+    /// The shape's scale, N/m: k = km + variation * s(phase). kv for the sinusoid and the
+    /// rectangle; km itself for the contact length, whose variation comes from the geometry
+    /// (s = L / L_mean - 1). [`Mesh::stiffness_extremes`] gives the range either way.
     pub variation: f64,
     /// Mesh frequency f_m = z_p n_p / 60 (seed eq. 4), Hz.
     pub frequency_hz: f64,
@@ -84,6 +86,16 @@ pub struct Mesh {
 }
 
 impl Mesh {
+    /// The least and the largest stiffness over a mesh cycle, N/m, for every shape
+    /// ([`MeshShape::extremes`]).
+    pub fn stiffness_extremes(&self) -> (f64, f64) {
+        let (lo, hi) = self.shape.extremes(&self.contact);
+        (
+            self.mean_stiffness + self.variation * lo,
+            self.mean_stiffness + self.variation * hi,
+        )
+    }
+
     /// Mesh stiffness k(t) = km - kv cos(2 pi f_m t) (seed eq. 3) at the nominal phase, N/m.
     #[inline]
     pub fn stiffness(&self, t: f64) -> f64 {

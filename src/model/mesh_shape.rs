@@ -86,6 +86,86 @@ impl MeshShape {
     }
 }
 
+/// Scan points per harmonic of a truncated contact-length series in [`MeshShape::extremes`].
+const SCAN_PER_HARMONIC: u32 = 64;
+/// Golden-section steps refining a scanned extreme: the bracket, two scan spacings, shrinks
+/// by 0.618 a step, to below 1e-12 of a cycle after 60.
+const REFINE_STEPS: u32 = 60;
+
+impl MeshShape {
+    /// The least and the largest of the shape s over a mesh cycle, so that the stiffness
+    /// km + variation * s spans km + variation * [s_min, s_max] (variation kv for the sinusoid
+    /// and the rectangle, km for the contact length). Exact for the sinusoid (-1, 1), the
+    /// rectangle (-2d, 2(1 - d)) and the exact contact length (taken at and between its
+    /// breakpoints, where the sum of the lines' lengths is piecewise linear); a truncated
+    /// series is scanned and its extremes refined by golden sections.
+    pub fn extremes(self, c: &ShapeContact) -> (f64, f64) {
+        match self {
+            MeshShape::Sinusoid => (-1.0, 1.0),
+            MeshShape::Rectangular => {
+                let duty = c.profile_ratio - 1.0;
+                (-2.0 * duty, 2.0 * (1.0 - duty))
+            }
+            MeshShape::ContactLength if c.fourier_terms == 0 => {
+                let (a, b) = (c.profile_ratio, c.overlap_ratio);
+                // The sum turns where a line's end meets the zone's: leading end u at 0, eps_b,
+                // eps_a or eps_a + eps_b (mod 1), u = phase + (eps_a + eps_b) / 2.
+                let mut turns: Vec<f64> = [0.0, b, a, a + b]
+                    .iter()
+                    .map(|x| (x - 0.5 * (a + b)).rem_euclid(1.0))
+                    .collect();
+                turns.sort_by(f64::total_cmp);
+                let mids: Vec<f64> = turns
+                    .iter()
+                    .zip(turns.iter().cycle().skip(1))
+                    .map(|(p, q)| p + 0.5 * (q - p).rem_euclid(1.0))
+                    .collect();
+                let at = turns.iter().chain(&mids).map(|&p| self.value(p, c));
+                at.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                    (lo.min(v), hi.max(v))
+                })
+            }
+            MeshShape::ContactLength => {
+                let n = SCAN_PER_HARMONIC * c.fourier_terms.max(1);
+                let spacing = 1.0 / f64::from(n);
+                let phases = (0..n).map(|i| f64::from(i) * spacing);
+                let first = (0.0, self.value(0.0, c));
+                let ((lo, _), (hi, _)) = phases.fold((first, first), |(lo, hi), p| {
+                    let v = self.value(p, c);
+                    (
+                        if v < lo.1 { (p, v) } else { lo },
+                        if v > hi.1 { (p, v) } else { hi },
+                    )
+                });
+                let refine = |centre: f64, sign: f64| {
+                    let f = |p: f64| sign * self.value(p, c);
+                    golden_max(f, centre - spacing, centre + spacing)
+                };
+                (-refine(lo, -1.0), refine(hi, 1.0))
+            }
+        }
+    }
+}
+
+/// The largest value of `f` on [a, b] near its one peak there, by golden sections.
+fn golden_max(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
+    let r = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut x1, mut x2) = (b - r * (b - a), a + r * (b - a));
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..REFINE_STEPS {
+        if f1 > f2 {
+            (b, x2, f2) = (x2, x1, f1);
+            x1 = b - r * (b - a);
+            f1 = f(x1);
+        } else {
+            (a, x1, f1) = (x1, x2, f2);
+            x2 = a + r * (b - a);
+            f2 = f(x2);
+        }
+    }
+    f1.max(f2)
+}
+
 /// Fourier coefficient a_n of L / L_mean - 1 = sum a_n cos(2 pi n phase):
 /// a_n = 2 sin(pi n eps_a) sin(pi n eps_b) / ((pi n)^2 eps_a eps_b), the product of the
 /// transforms of the two boxes whose convolution is one contact line's length (the

@@ -157,7 +157,7 @@ mod tests {
         for kind in [WindowKind::Hann, WindowKind::Rectangular] {
             let n = 512;
             let w = Window::new(kind, n);
-            for nu in [0.0, 1e-7, 0.003, 0.0123, 1.0, 2.9, -0.7, 3.14159, 6.2] {
+            for nu in [0.0, 1e-7, 0.003, 0.0123, 1.0, 2.9, -0.7, 3.1, 6.2] {
                 let direct: Complex<f64> = w
                     .coeffs
                     .iter()

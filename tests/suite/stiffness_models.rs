@@ -414,3 +414,49 @@ fn a_model_axis_compares_stiffness_models_in_one_study() {
     let ok = study("[[axis]]\nmodel = \"mesh_stiffness\"\nvalues = [\"given\", \"iso6336\"]\n[[axis]]\nmodel = \"driver\"\nvalues = [\"torque\", \"induction_motor\"]\n[[axis]]\nkey = \"driver.rated_slip\"\nvalues = [0.01, 0.03]");
     assert_eq!(parse_study(&ok).unwrap().variant_count(), 8);
 }
+
+#[test]
+fn every_shapes_stiffness_extremes_are_its_scanned_ones() {
+    // The extremes against a dense scan of the shape itself, and the spur contact length
+    // against its closed form: floor(eps) or ceil(eps) pairs in contact, L / L_mean = n / eps.
+    let scan = |shape: MeshShape, c: &ShapeContact| {
+        (0..400_000).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), j| {
+            let v = shape.value(j as f64 / 400_000.0, c);
+            (lo.min(v), hi.max(v))
+        })
+    };
+    let cases = [
+        (MeshShape::Sinusoid, contact(1.6, 0.0, 0), 1e-9),
+        (MeshShape::Rectangular, contact(1.6, 0.0, 0), 1e-12),
+        (MeshShape::ContactLength, contact(1.6, 0.7, 0), 1e-5),
+        (MeshShape::ContactLength, contact(1.75, 0.0, 0), 1e-12),
+        (MeshShape::ContactLength, contact(1.6, 0.7, 12), 1e-6),
+        (MeshShape::ContactLength, contact(1.75, 0.0, 25), 1e-5),
+    ];
+    for (shape, c, tol) in cases {
+        let (lo, hi) = shape.extremes(&c);
+        let (slo, shi) = scan(shape, &c);
+        // The scan cannot beat the extremes; it comes within its spacing's reach of them.
+        assert!(
+            lo <= slo + 1e-12 && hi >= shi - 1e-12,
+            "{shape:?} {c:?}: {lo} {hi} vs {slo} {shi}"
+        );
+        assert!(
+            (lo - slo).abs() < tol && (hi - shi).abs() < tol,
+            "{shape:?} {c:?}: {lo} {hi} vs {slo} {shi}"
+        );
+    }
+    let (lo, hi) = MeshShape::ContactLength.extremes(&contact(1.75, 0.0, 0));
+    assert!((lo - (1.0 / 1.75 - 1.0)).abs() < 1e-12 && (hi - (2.0 / 1.75 - 1.0)).abs() < 1e-12);
+    // Through a gearbox: the mesh's range in N/m, km scaled for the contact length.
+    let mut p = Preset::Seed.params();
+    p.models.mesh_shape = MeshShape::ContactLength;
+    p.set(ParamKey::MeshKvRatioBoth, 0.0);
+    let g = p.validate().unwrap();
+    let m = &g.meshes()[0];
+    let (kmin, kmax) = m.stiffness_extremes();
+    let (slo, shi) = scan(m.shape, &m.contact);
+    assert_eq!(m.variation, m.mean_stiffness);
+    assert!((kmin - m.mean_stiffness * (1.0 + slo)).abs() < 1e-9 * m.mean_stiffness);
+    assert!((kmax - m.mean_stiffness * (1.0 + shi)).abs() < 1e-9 * m.mean_stiffness);
+}
