@@ -202,10 +202,11 @@ fn lanes_line(args: &BenchArgs) -> Result<(), CliError> {
     let failed = |e: gearsweep::modal::ModalError| CliError::Internal(e.to_string());
     // [whole runs, their integration] x [in lanes, one by one].
     let mut times: [[Vec<f64>; 2]; 2] = Default::default();
-    // The reports less their wall times, lanes against alone: equal in every repeat.
+    // The reports less their wall times, lanes against alone: equal in every repeat. As
+    // JSON, so that a NaN (a line the window cannot resolve) equals itself.
     let untimed = |mut r: SimulationReport| {
         r.solver.wall_s = 0.0;
-        r
+        serde_json::to_value(&r).expect("a report serialises")
     };
     let mut same = true;
     for _ in 0..args.repeats {

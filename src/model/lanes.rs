@@ -184,15 +184,18 @@ impl LaneSystem<N_STATE, L> for GearboxLanes<'_> {
         for l in 0..L {
             // Gearbox::mesh_stiffness: km + kv s(phase), s = -cos for the sinusoid; the phase
             // f_m t, plus z_p q_p / 2 pi when it follows the rotation (Mesh::phase_cycles).
-            let k = [0, 1].map(|i| {
+            // A plain loop, not array::map: its closure, left out of line, ran per element
+            // compiled for the baseline (13 % of a sweep once other code moved the inlining).
+            let mut k = [0.0; 2];
+            for (i, k) in k.iter_mut().enumerate() {
                 let timed = self.frequency_hz[i][l] * t[l];
                 let pinion = x[PINIONS[i]][l];
                 let phase = match self.rotating[i][l] {
                     true => timed + self.teeth_pinion[i][l] * pinion / TAU,
                     false => timed,
                 };
-                self.mean[i][l] + self.variation[i][l] * -cos_cycles(phase)
-            });
+                *k = self.mean[i][l] + self.variation[i][l] * -cos_cycles(phase);
+            }
             let (rp, rg, cm) = (&self.radius_pinion, &self.radius_gear, &self.mesh_damping);
             // derivative_with, e = 0: the same subtraction of the (zero) error.
             let w1 = k[0] * (rp[0][l] * x[1][l] - rg[0][l] * x[2][l] - 0.0)

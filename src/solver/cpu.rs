@@ -76,3 +76,30 @@ pub fn run_loop<R>(body: impl FnOnce() -> R) -> R {
 unsafe fn on_avx2<R>(body: impl FnOnce() -> R) -> R {
     body()
 }
+
+/// Runs `body`, an `#[inline(always)]` vector kernel, as a function of its own compiled for
+/// the path in use. Inlined into a long loop, the kernel's vectorisation hung on the loop's
+/// other inlining decisions, which unrelated changes flipped (the lanes fell from 1.6x to
+/// 1.0x of single runs on a change to the spectrum analysis); out of line it is vectorised
+/// on its own terms.
+#[inline(always)]
+pub fn run_kernel<R>(body: impl FnOnce() -> R) -> R {
+    #[cfg(target_arch = "x86_64")]
+    if in_use() == CpuPath::Avx2 {
+        // SAFETY: AVX2 was detected on this CPU (`in_use` never gives it otherwise).
+        return unsafe { kernel_on_avx2(body) };
+    }
+    kernel_on_baseline(body)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+unsafe fn kernel_on_avx2<R>(body: impl FnOnce() -> R) -> R {
+    body()
+}
+
+#[inline(never)]
+fn kernel_on_baseline<R>(body: impl FnOnce() -> R) -> R {
+    body()
+}

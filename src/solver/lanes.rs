@@ -159,9 +159,15 @@ where
                 k[0][i][l] = ln.f[i];
             }
         }
-        let y_new = stages(lanes, &t, &y, &h, &mut k);
-        let error = combine(&k, &TABLEAU.e, &h);
-        let norms = error_norms(&error, &y, &y_new, opts.rtol, opts.atol);
+        // The stages and norms, the vector work, as a kernel of their own (see run_kernel).
+        let (y_new, norms) = cpu::run_kernel(
+            #[inline(always)]
+            || {
+                let y_new = stages(lanes, &t, &y, &h, &mut k);
+                let error = combine(&k, &TABLEAU.e, &h);
+                (y_new, error_norms(&error, &y, &y_new, opts.rtol, opts.atol))
+            },
+        );
         for (l, ln) in lane.iter_mut().enumerate() {
             if ln.end.is_some() {
                 continue;

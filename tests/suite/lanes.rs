@@ -221,3 +221,18 @@ fn a_studys_rows_do_not_depend_on_how_its_variants_were_grouped_into_lanes() {
         assert_eq!(a, b, "variant {i}");
     }
 }
+
+#[test]
+fn the_benchmark_finds_the_lanes_reports_equal_to_the_single_runs() {
+    // `gearsweep bench` compares the lanes' reports with the single runs' and says so; a
+    // line the window cannot resolve reports NaN, which must still compare equal (a plain
+    // PartialEq comparison called every report different once NaN amplitudes appeared).
+    let out = crate::common::gearsweep(&["bench", "--repeats", "1", "--t-end", "0.5"]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    let lanes = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("lanes:"))
+        .unwrap();
+    assert!(lanes.ends_with("the same reports"), "{lanes}");
+}
