@@ -116,17 +116,32 @@ fn print_summary(job: &SimulateJob, r: &SimulationReport) {
         "characteristic frequencies (line: fitted with the other lines over the steady window; window: the windowed transform there, neighbours' leakage included; present = the window's at least {}x the local noise floor):",
         o.presence_factor
     );
+    let fitted = |a: f64| match a.is_nan() {
+        true => "unresolved".to_string(),
+        false => format!("{a:.3e}"),
+    };
     for c in &r.characteristic {
         println!(
-            "  {:<11} {:9.3} Hz   line {:.3e} {}   window {:.3e}   rel {:.2e}   floor x{:<9.3}  {}",
+            "  {:<11} {:9.3} Hz   line {:>10} {}   window {:.3e}   rel {:>8}   floor x{:<9.3}  {}",
             c.name,
             c.freq_hz,
-            c.amplitude,
+            fitted(c.amplitude),
             o.signal.unit(),
             c.windowed_amplitude,
-            c.rel_amplitude,
+            if c.rel_amplitude.is_nan() {
+                "-".to_string()
+            } else {
+                format!("{:.2e}", c.rel_amplitude)
+            },
             c.floor_ratio,
             if c.present { "present" } else { "absent" }
+        );
+    }
+    if r.characteristic.iter().any(|c| c.amplitude.is_nan()) {
+        let bins = gearsweep::spectrum::resolution_bins(o.window);
+        let hz = bins * o.sample_rate_hz / o.nfft as f64;
+        println!(
+            "  unresolved: within {bins} bins ({hz:.2} Hz) of another line, of 0 Hz or of Nyquist in this window; raise --nfft (with --t-end) to resolve them, or read the window column"
         );
     }
     if !r.peaks.is_empty() {

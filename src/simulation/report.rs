@@ -45,8 +45,9 @@ pub struct CharacteristicAmplitude {
     /// The line's own amplitude, signal units: fitted by least squares over the window
     /// jointly with every other characteristic line, so the leakage of its neighbours (a
     /// sideband's of the mesh tone beside it) is not counted in it. NaN where the window
-    /// cannot give the line an amplitude of its own (within half a bin of 0 Hz or Nyquist,
-    /// or beyond). Lines within half a bin of each other share one fitted amplitude.
+    /// cannot resolve the line: within its main lobe's half-width (2 bins Hann, 1 rectangle)
+    /// of another line at a different frequency, of 0 Hz or of Nyquist, or beyond Nyquist.
+    /// One frequency named twice (3f_m1 = 5f_m2) carries the one line's amplitude.
     pub amplitude: f64,
     /// The windowed transform's amplitude at exactly this frequency, signal units: the line
     /// plus what the other tones leak into it through the window (what `presence` weighs

@@ -387,7 +387,7 @@ fn status_of(t: &Termination) -> (RunStatus, String) {
         ),
         Termination::MaxSteps { t, limit } => (
             RunStatus::MaxSteps,
-            format!("stopped after {limit} steps at t = {t:.6} s; raise max_steps or loosen rtol"),
+            format!("stopped after {limit} steps at t = {t:.6} s; raise max_steps or loosen rtol, or for a stiff system (many steps at a tiny size) use method = bdf"),
         ),
         Termination::Interrupted { t } => (
             RunStatus::Interrupted,

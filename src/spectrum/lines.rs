@@ -16,51 +16,90 @@ use rustfft::num_complex::Complex;
 
 use super::window::{Window, WindowKind};
 
-/// Lines closer than this many bins (1 / N cycles per sample) are one line to the fit: the
-/// window cannot tell them apart, and both report the pair's one fitted amplitude.
-pub const MERGE_BINS: f64 = 1.0;
+/// Frequencies closer than this many bins are one frequency (the same line named twice, as
+/// the seed's 3 f_m1 and 5 f_m2), sharing one fitted amplitude.
+const COINCIDENT_BINS: f64 = 1e-6;
 
 /// Singular values below this fraction of the largest are dropped when the Gram matrix is
-/// too ill-conditioned for Cholesky (lines near half a bin apart, or near 0 Hz).
+/// too ill-conditioned for Cholesky.
 const RANK_TOLERANCE: f64 = 1e-12;
 
-/// The fitted amplitude of each line at `omega[l]` (radians per sample, in (0, pi)), from
-/// `dtft[l]` = sum_n w_n y_n exp(-i omega_l n) of the mean-removed signal y, the window
-/// `window` and the window's length. A line outside (0, pi) (at 0 Hz, at or past Nyquist)
-/// gets NaN: the window cannot give it an amplitude of its own.
+/// How far apart (bins) two lines must be for the window to give each an amplitude of its
+/// own: half its main lobe's half-width, 1 bin for Hann and 1/2 for the rectangle. Closer
+/// lines' equations are near-singular (a review found a line 0.56 bins from another read
+/// 44 % low, and an absent one given its neighbour's value): they are fitted as one
+/// regressor, and only the strongest is reported. Wider, it would leave unresolved the
+/// runout sidebands of the seed's default window, which lie 1.1 bins from other sidebands
+/// and are resolved there (tested against a 16x longer window).
+pub fn resolution_bins(kind: WindowKind) -> f64 {
+    match kind {
+        WindowKind::Hann => 1.0,
+        WindowKind::Rectangular => 0.5,
+    }
+}
+
+/// The fitted amplitude of each line at `omega[l]` (radians per sample), from `dtft[l]` =
+/// sum_n w_n y_n exp(-i omega_l n) of the mean-removed signal y and the window `window`.
+///
+/// Lines closer than [`resolution_bins`] to each other form a cluster, fitted as one
+/// regressor at its member with the largest windowed transform (so that its content does not
+/// leak into the other lines' fits); that member carries the fitted amplitude, the others get
+/// NaN: the window cannot tell them from it. A cluster within [`resolution_bins`] of 0 Hz or
+/// Nyquist (or beyond) is all NaN.
 pub fn fit_line_amplitudes(window: &Window, omega: &[f64], dtft: &[Complex<f64>]) -> Vec<f64> {
     let n = window.len();
     let bin = std::f64::consts::TAU / n as f64;
-    // Distinct regressor frequencies; line l is fitted by regressor group[l].
-    let mut centres: Vec<f64> = Vec::new();
-    let mut rhs: Vec<Complex<f64>> = Vec::new();
-    let group: Vec<Option<usize>> = omega
-        .iter()
-        .zip(dtft)
-        .map(|(&w, &y)| {
-            if !(w > MERGE_BINS * bin && w < std::f64::consts::PI - MERGE_BINS * bin) {
-                return None;
-            }
-            if let Some(g) = centres
-                .iter()
-                .position(|c| (c - w).abs() < MERGE_BINS * bin)
-            {
-                return Some(g);
-            }
-            centres.push(w);
-            rhs.push(y);
-            Some(centres.len() - 1)
-        })
-        .collect();
+    let reach = resolution_bins(window.kind) * bin;
+    let clusters = clusters(omega, reach, COINCIDENT_BINS * bin);
+    // One regressor per cluster, at its strongest member.
+    let (mut centres, mut rhs) = (Vec::new(), Vec::new());
+    let mut regressor = vec![None; omega.len()];
+    let mut resolved = vec![false; omega.len()];
+    for members in &clusters {
+        let w = omega[members[0]];
+        if !(w > reach && w < std::f64::consts::PI - reach) {
+            continue;
+        }
+        let strongest = *members
+            .iter()
+            .max_by(|a, b| dtft[**a].norm().total_cmp(&dtft[**b].norm()))
+            .expect("a cluster has a member");
+        // The cluster's fit is its strongest member's (the mesh tone beside its sidebands),
+        // and that of the same frequency under other names; the rest are unresolved.
+        for m in members {
+            regressor[*m] = Some(centres.len());
+            resolved[*m] = (omega[*m] - omega[strongest]).abs() < COINCIDENT_BINS * bin;
+        }
+        centres.push(omega[strongest]);
+        rhs.push(dtft[strongest]);
+    }
     let coefficients = solve(&gram(window.kind, n, &centres), &right_hand_side(&rhs));
-    group
+    regressor
         .iter()
-        .map(|g| {
-            g.map_or(f64::NAN, |g| {
-                coefficients[1 + 2 * g].hypot(coefficients[2 + 2 * g])
-            })
+        .zip(&resolved)
+        .map(|(g, &ok)| match (g, ok) {
+            (Some(g), true) => coefficients[1 + 2 * g].hypot(coefficients[2 + 2 * g]),
+            _ => f64::NAN,
         })
         .collect()
+}
+
+/// The lines grouped into clusters whose neighbours lie closer than `reach` (radians per
+/// sample), each cluster in increasing frequency; members within `same` of the cluster's
+/// first are the same frequency.
+fn clusters(omega: &[f64], reach: f64, same: f64) -> Vec<Vec<usize>> {
+    let mut order: Vec<usize> = (0..omega.len()).collect();
+    order.sort_by(|a, b| omega[*a].total_cmp(&omega[*b]));
+    let mut out: Vec<Vec<usize>> = Vec::new();
+    for i in order {
+        match out.last_mut() {
+            Some(c) if omega[i] - omega[*c.last().expect("nonempty")] < reach.max(same) => {
+                c.push(i)
+            }
+            _ => out.push(vec![i]),
+        }
+    }
+    out
 }
 
 /// The weighted Gram matrix of [1, cos(w_1 n), sin(w_1 n), cos(w_2 n), ...] over the window.

@@ -14,6 +14,6 @@ pub use floor::{
     LEAKAGE_MARGIN,
 };
 pub use labels::{label_peaks, FrequencyCandidate, LabelSet};
-pub use lines::{fit_line_amplitudes, window_transform, MERGE_BINS};
+pub use lines::{fit_line_amplitudes, resolution_bins, window_transform};
 pub use peaks::{find_peaks, Peak};
 pub use window::{Window, WindowKind};

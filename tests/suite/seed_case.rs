@@ -136,12 +136,12 @@ fn rk45_and_bdf_agree_on_the_seed_spectrum() {
     let bdf = run(Method::Bdf, 3.0, 1e-8);
     assert_eq!(rk.status, RunStatus::Ok);
     assert_eq!(bdf.status, RunStatus::Ok);
-    for name in ["2f_m2", "f_m2", "f_m1", "3f_m2", "f_tr1"] {
+    for name in ["2f_m2", "f_m2", "f_m1", "3f_m2", "4f_m2"] {
         let (a, b) = (amplitude(&rk, name), amplitude(&bdf, name));
         eprintln!("{name}: rk45 {a:.9e}, bdf {b:.9e}");
         assert!((a - b).abs() < 1e-4 * a.max(b) + 1e-9, "{name}: {a} vs {b}");
     }
-    // f_tr2 (1.37 Hz) lies within a bin of 0 Hz in this 0.41 s window: it has no fitted
+    // f_tr2 (1.37 Hz) lies within two bins of 0 Hz in this 0.41 s window: it has no fitted
     // amplitude of its own, and the windowed transform's agrees.
     let tr2 = |r: &SimulationReport| {
         let c = r.characteristic.iter().find(|c| c.name == "f_tr2").unwrap();

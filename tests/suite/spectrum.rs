@@ -177,17 +177,39 @@ fn a_weak_line_beside_a_strong_one_gets_its_own_amplitude() {
 }
 
 #[test]
-fn lines_the_window_cannot_separate_share_one_amplitude_and_dc_has_none() {
-    // Two lines 0.4 bins apart are one to the window: the fit gives their sum's amplitude to
-    // both; a line within a bin of 0 Hz has no amplitude of its own (NaN).
+fn lines_the_window_cannot_separate_are_unresolved_and_one_line_named_twice_is_shared() {
+    // A tone at f, and lines asked for at f (twice: one frequency under two names), at
+    // f + 7 bins and f + 7.9 bins with a weaker tone at the first (inside Hann's main lobe of
+    // each other: the stronger carries the pair's fit, the other is unresolved, NaN), at
+    // f + 13 bins (resolved: nothing there) and within a bin of 0 Hz (NaN).
     let bin = FS / NFFT as f64;
     let f = 1000.0;
+    let tone = |freq: f64, i: usize| (std::f64::consts::TAU * freq * i as f64 / FS).cos();
     let signal: Vec<f64> = (0..NFFT)
-        .map(|i| (std::f64::consts::TAU * f * i as f64 / FS).cos())
+        .map(|i| tone(f, i) + 0.1 * tone(f + 7.0 * bin, i))
         .collect();
     let analyzer = SpectrumAnalyzer::new(NFFT, WindowKind::Hann);
-    let lines = analyzer.line_amplitudes(&signal, FS, &[f, f + 0.4 * bin, 0.5 * bin]);
-    assert_eq!(lines.fitted[0], lines.fitted[1]);
+    let asked = [
+        f,
+        f,
+        f + 7.0 * bin,
+        f + 7.9 * bin,
+        f + 13.0 * bin,
+        0.9 * bin,
+    ];
+    let lines = analyzer.line_amplitudes(&signal, FS, &asked);
     assert!((lines.fitted[0] - 1.0).abs() < 1e-9, "{}", lines.fitted[0]);
-    assert!(lines.fitted[2].is_nan());
+    assert_eq!(lines.fitted[0], lines.fitted[1]);
+    assert!((lines.fitted[2] - 0.1).abs() < 1e-9, "{:?}", lines.fitted);
+    assert!(lines.fitted[3].is_nan(), "{:?}", lines.fitted);
+    assert!(lines.fitted[4] < 1e-9, "{}", lines.fitted[4]);
+    assert!(lines.fitted[5].is_nan());
+    // The rectangle's reach is half a bin: 0.9 bins apart is resolved there.
+    let rect = SpectrumAnalyzer::new(NFFT, WindowKind::Rectangular);
+    let lines = rect.line_amplitudes(&signal, FS, &asked);
+    assert!(
+        (lines.fitted[2] - 0.1).abs() < 1e-9 && lines.fitted[3] < 1e-9,
+        "{:?}",
+        lines.fitted
+    );
 }
