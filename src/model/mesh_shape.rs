@@ -4,6 +4,7 @@
 use serde::Serialize;
 
 use super::cycles::cos_cycles;
+use crate::solver::extremes::refine_max;
 
 /// Most Fourier terms a truncated contact-length series may have (`mesh.fourier_terms`);
 /// beyond this the exact form (0 terms) is both cheaper and exact.
@@ -88,9 +89,6 @@ impl MeshShape {
 
 /// Scan points per harmonic of a truncated contact-length series in [`MeshShape::extremes`].
 const SCAN_PER_HARMONIC: u32 = 64;
-/// Golden-section steps refining a scanned extreme: the bracket, two scan spacings, shrinks
-/// by 0.618 a step, to below 1e-12 of a cycle after 60.
-const REFINE_STEPS: u32 = 60;
 
 impl MeshShape {
     /// The least and the largest of the shape s over a mesh cycle, so that the stiffness
@@ -98,7 +96,7 @@ impl MeshShape {
     /// and the rectangle, km for the contact length). Exact for the sinusoid (-1, 1), the
     /// rectangle (-2d, 2(1 - d)) and the exact contact length (taken at and between its
     /// breakpoints, where the sum of the lines' lengths is piecewise linear); a truncated
-    /// series is scanned and its extremes refined by golden sections.
+    /// series is scanned and its extremes refined by Brent's method.
     pub fn extremes(self, c: &ShapeContact) -> (f64, f64) {
         match self {
             MeshShape::Sinusoid => (-1.0, 1.0),
@@ -137,33 +135,16 @@ impl MeshShape {
                         if v > hi.1 { (p, v) } else { hi },
                     )
                 });
+                // Brent's method on the two scan intervals around it, as the force extremes.
                 let refine = |centre: f64, sign: f64| {
                     let f = |p: f64| sign * self.value(p, c);
-                    golden_max(f, centre - spacing, centre + spacing)
+                    let times = [centre - spacing, centre, centre + spacing];
+                    refine_max(f, &times, &times.map(f), f64::NEG_INFINITY, 0.0)
                 };
                 (-refine(lo, -1.0), refine(hi, 1.0))
             }
         }
     }
-}
-
-/// The largest value of `f` on [a, b] near its one peak there, by golden sections.
-fn golden_max(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
-    let r = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut x1, mut x2) = (b - r * (b - a), a + r * (b - a));
-    let (mut f1, mut f2) = (f(x1), f(x2));
-    for _ in 0..REFINE_STEPS {
-        if f1 > f2 {
-            (b, x2, f2) = (x2, x1, f1);
-            x1 = b - r * (b - a);
-            f1 = f(x1);
-        } else {
-            (a, x1, f1) = (x1, x2, f2);
-            x2 = a + r * (b - a);
-            f2 = f(x2);
-        }
-    }
-    f1.max(f2)
 }
 
 /// Fourier coefficient a_n of L / L_mean - 1 = sum a_n cos(2 pi n phase):

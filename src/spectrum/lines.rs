@@ -50,7 +50,7 @@ pub fn fit_line_amplitudes(window: &Window, omega: &[f64], dtft: &[Complex<f64>]
     let n = window.len();
     let bin = std::f64::consts::TAU / n as f64;
     let reach = resolution_bins(window.kind) * bin;
-    let clusters = clusters(omega, reach, COINCIDENT_BINS * bin);
+    let clusters = clusters(omega, reach);
     // One regressor per cluster, at its strongest member.
     let (mut centres, mut rhs) = (Vec::new(), Vec::new());
     let mut regressor = vec![None; omega.len()];
@@ -85,17 +85,14 @@ pub fn fit_line_amplitudes(window: &Window, omega: &[f64], dtft: &[Complex<f64>]
 }
 
 /// The lines grouped into clusters whose neighbours lie closer than `reach` (radians per
-/// sample), each cluster in increasing frequency; members within `same` of the cluster's
-/// first are the same frequency.
-fn clusters(omega: &[f64], reach: f64, same: f64) -> Vec<Vec<usize>> {
+/// sample), each cluster in increasing frequency.
+fn clusters(omega: &[f64], reach: f64) -> Vec<Vec<usize>> {
     let mut order: Vec<usize> = (0..omega.len()).collect();
     order.sort_by(|a, b| omega[*a].total_cmp(&omega[*b]));
     let mut out: Vec<Vec<usize>> = Vec::new();
     for i in order {
         match out.last_mut() {
-            Some(c) if omega[i] - omega[*c.last().expect("nonempty")] < reach.max(same) => {
-                c.push(i)
-            }
+            Some(c) if omega[i] - omega[*c.last().expect("nonempty")] < reach => c.push(i),
             _ => out.push(vec![i]),
         }
     }
@@ -105,24 +102,25 @@ fn clusters(omega: &[f64], reach: f64, same: f64) -> Vec<Vec<usize>> {
 /// The weighted Gram matrix of [1, cos(w_1 n), sin(w_1 n), cos(w_2 n), ...] over the window.
 fn gram(kind: WindowKind, n: usize, omega: &[f64]) -> DMatrix<f64> {
     let size = 1 + 2 * omega.len();
+    // sum w cos(nu n) = Re W(nu), sum w sin(nu n) = -Im W(nu); W(-nu) = conj W(nu) for a
+    // real window, so each pair needs W at its difference and its sum only.
     let w = |nu: f64| window_transform(kind, n, nu);
-    // sum w cos(nu n) = Re W(nu), sum w sin(nu n) = -Im W(nu).
-    let c = |nu: f64| w(nu).re;
-    let s = |nu: f64| -w(nu).im;
     let mut g = DMatrix::zeros(size, size);
-    g[(0, 0)] = c(0.0);
+    g[(0, 0)] = w(0.0).re;
     for (a, &wa) in omega.iter().enumerate() {
         let (ca, sa) = (1 + 2 * a, 2 + 2 * a);
-        g[(0, ca)] = c(wa);
-        g[(0, sa)] = s(wa);
+        let at = w(wa);
+        g[(0, ca)] = at.re;
+        g[(0, sa)] = -at.im;
         for (b, &wb) in omega.iter().enumerate().skip(a) {
             let (cb, sb) = (1 + 2 * b, 2 + 2 * b);
-            let (diff, sum) = (c(wa - wb), c(wa + wb));
-            g[(ca, cb)] = 0.5 * (diff + sum);
-            g[(sa, sb)] = 0.5 * (diff - sum);
-            // cos(a) sin(b) = (sin(b + a) + sin(b - a)) / 2, and its mirror.
-            g[(ca, sb)] = 0.5 * (s(wa + wb) + s(wb - wa));
-            g[(sa, cb)] = 0.5 * (s(wa + wb) + s(wa - wb));
+            let (diff, sum) = (w(wa - wb), w(wa + wb));
+            g[(ca, cb)] = 0.5 * (diff.re + sum.re);
+            g[(sa, sb)] = 0.5 * (diff.re - sum.re);
+            // cos(a) sin(b) = (sin(b + a) + sin(b - a)) / 2, and its mirror; S(-nu) = -S(nu).
+            let (s_sum, s_diff) = (-sum.im, -diff.im);
+            g[(ca, sb)] = 0.5 * (s_sum - s_diff);
+            g[(sa, cb)] = 0.5 * (s_sum + s_diff);
         }
     }
     // The upper triangle is filled; mirror it.
