@@ -3,6 +3,9 @@
 
 use thiserror::Error;
 
+pub use crate::command::OptionStyle;
+pub use crate::util::error_kind::ErrorKind;
+
 pub use crate::campbell::{OrdersError, SpeedRangeError};
 pub use crate::chart::ChartError;
 pub use crate::command::CommandError;
@@ -87,23 +90,42 @@ impl Error {
     /// Whether the error is the input's (a bad key, study, folder or request), not the
     /// machine's or the numerics'.
     pub fn is_bad_input(&self) -> bool {
+        self.kind() == ErrorKind::BadInput
+    }
+
+    /// The one classification every frontend maps: the command line to exit 2/3/1, Python
+    /// to `BadInput` / `GearsweepError`.
+    pub fn kind(&self) -> ErrorKind {
         match self {
-            Error::Dataset(e) => e.is_bad_input(),
-            Error::Driver(e) => e.is_bad_input(),
-            Error::Command(e) => e.is_bad_input(),
-            Error::Report(e) => e.is_bad_input(),
-            Error::Chart(_) => false,
+            Error::Dataset(e) => e.kind(),
+            Error::Driver(e) => e.kind(),
+            Error::Command(e) => e.kind(),
+            Error::Report(e) => e.kind(),
+            Error::Chart(e) => e.kind(),
+            Error::Threads(e) => e.kind(),
+            Error::Kriging(e) => e.kind(),
+            Error::Optimize(e) => e.kind(),
+            Error::Response(e) => e.kind(),
             Error::Modal(_)
             | Error::Transition(_)
             | Error::Floquet(_)
             | Error::Shooting(_)
             | Error::Fit(_)
             | Error::Qp(_)
-            | Error::Search(_)
-            | Error::Optimize(_)
-            | Error::Kriging(_)
-            | Error::Response(_) => false,
-            _ => true,
+            | Error::Search(_) => ErrorKind::Internal,
+            _ => ErrorKind::BadInput,
+        }
+    }
+
+    /// The message, with an option named the way the frontend spells it (`--speed-range` on
+    /// the command line, `speed_range=` in Python).
+    pub fn describe(&self, style: OptionStyle) -> String {
+        match self {
+            Error::Command(e) => e.describe(style),
+            Error::Threads(e @ ThreadsError::OutOfRange(_)) => {
+                format!("{} {e}", style.name("threads"))
+            }
+            e => e.to_string(),
         }
     }
 }

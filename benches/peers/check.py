@@ -32,7 +32,9 @@ TOLERANCE = 1e-5
 def gearsweep_lines(binary, t_end, method):
     cmd = [binary, "simulate", "--preset", "seed", "--t-end", str(t_end), "--method", method, "--json"]
     r = json.loads(subprocess.run(cmd, check=True, capture_output=True).stdout)
-    by_name = {c["name"]: c["amplitude"] for c in r["characteristic_frequencies"]}
+    # The windowed transform at the line, as the peers' line_amplitudes computes it (the
+    # `amplitude` beside it is the lines' least-squares fit, another quantity).
+    by_name = {c["name"]: c["windowed_amplitude"] for c in r["characteristic_frequencies"]}
     return {n: by_name[n] for n in ("f_m1", "f_m2", "2f_m2")}, r
 
 

@@ -503,7 +503,9 @@ def load_table_axis(csv_path):
 
 
 def gearsweep_study_lines(gearsweep, study_text, names=("f_m1", "f_m2", "2f_m2")):
-    """Runs a one-variant gearsweep study and returns its amp_ columns (needs pyarrow)."""
+    """Runs a one-variant gearsweep study and returns its windowed_amp_ columns (needs
+    pyarrow): the windowed transform at each line, what `line_amplitudes` computes for the
+    peers. The study's amp_ columns are least-squares fits, another quantity (issue 40)."""
     import glob
     import tempfile
 
@@ -517,4 +519,4 @@ def gearsweep_study_lines(gearsweep, study_text, names=("f_m1", "f_m2", "2f_m2")
         subprocess.run([gearsweep, "run", path, "--out", out, "--quiet"], check=True, capture_output=True)
         row = pq.read_table(sorted(glob.glob(os.path.join(out, "variants", "*.parquet")))).to_pylist()[0]
     assert row["status"] == "ok", row["status_reason"]
-    return {n: row[f"amp_{n}"] for n in names}
+    return {n: row[f"windowed_amp_{n}"] for n in names}

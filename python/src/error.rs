@@ -6,8 +6,10 @@ use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 
-use gearsweep::command::{CommandError, OptionStyle};
+use gearsweep::command::CommandError;
 use gearsweep::dataset::DatasetError;
+use gearsweep::driver::DriverError;
+use gearsweep::error::{ErrorKind, OptionStyle};
 
 create_exception!(
     gearsweep,
@@ -34,22 +36,30 @@ pub fn bad(message: impl Into<String>) -> PyErr {
     BadInput::new_err(message.into())
 }
 
-/// A command's error: `BadInput` when the request was at fault.
-pub fn command(e: CommandError) -> PyErr {
-    match e {
-        CommandError::Dataset(d) => dataset(d),
-        e if e.is_bad_input() => BadInput::new_err(e.describe(OptionStyle::Keyword)),
-        e => GearsweepError::new_err(e.to_string()),
+/// A library error as Python raises it: its one classification
+/// ([`gearsweep::Error::kind`]) as the exception type, options named as keyword arguments.
+pub fn library(e: impl Into<gearsweep::Error>) -> PyErr {
+    let e = e.into();
+    let message = e.describe(OptionStyle::Keyword);
+    match e.kind() {
+        ErrorKind::BadInput => BadInput::new_err(message),
+        _ => GearsweepError::new_err(message),
     }
 }
 
-/// A dataset's or study file's error: `BadInput` when the input was at fault.
+/// A command's error ([`library`]).
+pub fn command(e: CommandError) -> PyErr {
+    library(e)
+}
+
+/// A dataset's or study file's error ([`library`]).
 pub fn dataset(e: DatasetError) -> PyErr {
-    if e.is_bad_input() {
-        BadInput::new_err(e.to_string())
-    } else {
-        GearsweepError::new_err(e.to_string())
-    }
+    library(e)
+}
+
+/// The optimization driver's error ([`library`]).
+pub fn driver(e: DriverError) -> PyErr {
+    library(e)
 }
 
 /// Any other error of the library, as a `GearsweepError`.

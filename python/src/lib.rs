@@ -17,6 +17,10 @@ use pyo3::prelude::*;
 
 #[pymodule]
 fn _gearsweep(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // Every library message that names an option or a step now spells Python's.
+    gearsweep::util::option_style::set_frontend(
+        gearsweep::util::option_style::OptionStyle::Keyword,
+    );
     error::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(commands::keys, m)?)?;

@@ -14,8 +14,9 @@ use gearsweep::model::{GearboxParams, ParamKey};
 
 use crate::convert::to_python;
 use crate::error::bad;
+use crate::error::driver;
 use crate::interrupt::interruptible;
-use crate::study::{driver, Study};
+use crate::study::Study;
 
 /// A Kriging loop over a study's design variables.
 #[pyclass(module = "gearsweep")]
@@ -29,7 +30,10 @@ pub struct Optimizer {
 #[pymethods]
 impl Optimizer {
     /// Starts the loop of `study`'s `[optimize]` (Kriging) from its complete dataset `data`
-    /// (default `[output] dir`), `batch` designs a round (default the study's).
+    /// (default `[output] dir`), `batch` designs a round (default the study's). With no
+    /// `data` and no dataset in `[output] dir` it starts from nothing: the first `ask()`
+    /// returns the study's own variants (its sampling), all of them, and the loop goes on
+    /// from their values as it would from their dataset.
     #[new]
     #[pyo3(signature = (study, data=None, batch=None))]
     fn new(
@@ -79,19 +83,14 @@ impl Optimizer {
     }
 
     /// The next round's designs, each a dict of key to value (the same until told); an
-    /// empty list once the loop has stopped (why: `outcome()["stop"]`). `n`, when given,
-    /// must be the loop's batch.
+    /// empty list once the loop has stopped (why: `outcome()["stop"]`). `n` proposals
+    /// (default the loop's batch, which `n` then becomes); the study's own variants, all of
+    /// them, in round 0 of a loop started from nothing.
     #[pyo3(signature = (n=None))]
     fn ask<'py>(&mut self, py: Python<'py>, n: Option<usize>) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        if let Some(n) = n.filter(|&n| n != self.inner.batch()) {
-            return Err(bad(format!(
-                "ask(n={n}): this loop asks {} designs a round; start one with Optimizer(study, batch={n}) for {n}",
-                self.inner.batch()
-            )));
-        }
         let (inner, file) = (&mut self.inner, &self.file);
         let designs = py
-            .detach(|| inner.ask(file))
+            .detach(|| inner.ask(file, n))
             .map_err(driver)?
             .unwrap_or_default();
         let keys = self.inner.keys();
@@ -119,8 +118,8 @@ impl Optimizer {
                 values.len()
             )));
         }
-        let inner = &mut self.inner;
-        py.detach(|| inner.tell(&values)).map_err(driver)?;
+        let (inner, file) = (&mut self.inner, &self.file);
+        py.detach(|| inner.tell(file, &values)).map_err(driver)?;
         self.pending = None;
         Ok(())
     }
@@ -141,7 +140,7 @@ impl Optimizer {
     /// The loop's result so far: its rounds, the best design (`best`), why it stopped
     /// (`stop`, None while it goes on), the evaluations made.
     fn outcome<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let outcome = self.inner.outcome(&self.file);
+        let outcome = self.inner.outcome(&self.file).map_err(driver)?;
         let d = to_python(py, &outcome)?;
         if let Some(best) = &outcome.best {
             let design = self.inner.design_at(&self.file, &best.u);

@@ -12,17 +12,17 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict};
 
 use gearsweep::command::describe::describe;
-use gearsweep::command::figures::optimize_charts;
 use gearsweep::command::intervals::write_study_intervals;
+use gearsweep::command::optimize::run_and_write;
 use gearsweep::dataset::{Dataset, DatasetWriter, ReadPolicy, Resume, StudyFile};
-use gearsweep::driver::{Drive, DriverError, Finished, Optimization, Request};
+use gearsweep::driver::{Drive, Finished, Optimization, Request};
 use gearsweep::optimize::SurrogateKind;
 use gearsweep::runner::progress::Progress;
-use gearsweep::runner::{run_study_until, thread_pool, Observer, Silent, ThreadsError};
+use gearsweep::runner::{run_study_until, thread_pool, Observer, Silent};
 use gearsweep::util::named::Named;
 
 use crate::convert::array;
-use crate::error::{bad, command, dataset, other};
+use crate::error::{bad, command, dataset, driver, library, other};
 use crate::interrupt::interruptible;
 
 /// A study file, loaded and validated.
@@ -214,13 +214,14 @@ impl Study {
         };
         let pool = pool(threads)?;
         let opt = Optimization::prepare(&self.file, &request).map_err(driver)?;
-        let finished =
-            interruptible(py, || pool.install(|| opt.run(&mut |_| {})))?.map_err(driver)?;
+        let finished = interruptible(py, || pool.install(|| run_and_write(&opt, &mut |_| {})))?
+            .map_err(command)?;
         let Finished::Answered(answer) = finished else {
-            return Err(other("the loop asked for proposals without --ask"));
+            return Err(other("the loop asked for proposals without being asked to"));
         };
-        opt.write(&answer).map_err(driver)?;
-        optimize_charts(opt.out(), &opt.spec, &answer.outcome, None).map_err(command)?;
+        // Written either way; no feasible design is the same GearsweepError as the command
+        // line's exit 3.
+        opt.verdict(&answer).map_err(driver)?;
         crate::convert::to_python(py, &answer.optimum)
     }
 
@@ -236,18 +237,7 @@ impl Study {
 
 /// A pool of `threads` workers (default every logical CPU).
 fn pool(threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
-    thread_pool(threads).map_err(|e| match e {
-        ThreadsError::OutOfRange(_) => bad(format!("threads= {e}")),
-        e => other(e),
-    })
-}
-
-/// The driver's error: a dataset's as [`dataset`], every other one the request's.
-pub fn driver(e: DriverError) -> PyErr {
-    match e {
-        DriverError::Dataset(d) => dataset(d),
-        e => bad(e.to_string()),
-    }
+    thread_pool(threads).map_err(library)
 }
 
 /// A dataset column as a numpy array (floats without nulls) or a list (None for nulls).

@@ -12,6 +12,7 @@ pub mod response;
 pub mod sensitivity;
 pub mod spectrum;
 
+use crate::util::error_kind::ErrorKind;
 use std::path::{Path, PathBuf};
 
 use thiserror::Error;
@@ -32,6 +33,17 @@ pub enum ChartError {
     /// The drawn file could not be written into place.
     #[error(transparent)]
     Write(#[from] DatasetError),
+}
+
+impl ChartError {
+    /// A file that could not be written is the dataset layer's kind; a drawing that failed
+    /// is gearsweep's own.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            ChartError::Write(e) => e.kind(),
+            ChartError::Draw { .. } => ErrorKind::Internal,
+        }
+    }
 }
 
 /// Draws a chart into `path` atomically: `draw` gets a temporary path beside it.

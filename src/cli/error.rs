@@ -27,67 +27,40 @@ pub enum CliError {
     Internal(String),
 }
 
-impl From<gearsweep::dataset::DatasetError> for CliError {
-    fn from(e: gearsweep::dataset::DatasetError) -> CliError {
-        use gearsweep::dataset::DatasetError;
-        match e {
-            e if e.is_bad_input() => CliError::Input(e.to_string()),
-            DatasetError::Io { context, source } => CliError::Io { context, source },
-            e => CliError::Internal(e.to_string()),
+impl CliError {
+    /// A library error as the command line reports it: its one classification
+    /// ([`gearsweep::Error::kind`]) as the exit code, options named as flags.
+    pub fn library(e: gearsweep::Error) -> CliError {
+        use gearsweep::error::{ErrorKind, OptionStyle};
+        let message = e.describe(OptionStyle::Flag);
+        match e.kind() {
+            ErrorKind::BadInput => CliError::Input(message),
+            ErrorKind::NoAnswer => CliError::NoAnswer(message),
+            ErrorKind::Io | ErrorKind::Internal => CliError::Internal(message),
         }
     }
 }
 
-impl From<gearsweep::driver::DriverError> for CliError {
-    fn from(e: gearsweep::driver::DriverError) -> CliError {
-        match e {
-            gearsweep::driver::DriverError::Dataset(d) => d.into(),
-            e => CliError::Input(e.to_string()),
-        }
-    }
-}
-
-impl From<gearsweep::command::CommandError> for CliError {
-    fn from(e: gearsweep::command::CommandError) -> CliError {
-        use gearsweep::command::{CommandError, OptionStyle};
-        match e {
-            CommandError::Dataset(d) => d.into(),
-            e if e.is_bad_input() => CliError::Input(e.describe(OptionStyle::Flag)),
-            e if e.found_nothing() => CliError::NoAnswer(e.to_string()),
-            e => CliError::Internal(e.to_string()),
-        }
-    }
-}
-
-impl From<gearsweep::chart::ChartError> for CliError {
-    fn from(e: gearsweep::chart::ChartError) -> CliError {
-        match e {
-            gearsweep::chart::ChartError::Write(d) => d.into(),
-            e => CliError::Internal(e.to_string()),
-        }
-    }
-}
-
-impl From<gearsweep::report::ReportError> for CliError {
-    fn from(e: gearsweep::report::ReportError) -> CliError {
-        match e {
-            gearsweep::report::ReportError::Dataset(d) => d.into(),
-            e if e.is_bad_input() => CliError::Input(e.to_string()),
-            e => CliError::Internal(e.to_string()),
-        }
-    }
-}
-
-impl From<gearsweep::runner::ThreadsError> for CliError {
-    fn from(e: gearsweep::runner::ThreadsError) -> CliError {
-        match e {
-            gearsweep::runner::ThreadsError::OutOfRange(_) => {
-                CliError::Input(format!("--threads {e}"))
+/// Each library error converts through [`CliError::library`], so `?` keeps the one rule.
+macro_rules! through_library {
+    ($($error:ty),* $(,)?) => {$(
+        impl From<$error> for CliError {
+            fn from(e: $error) -> CliError {
+                CliError::library(e.into())
             }
-            e => CliError::Internal(e.to_string()),
         }
-    }
+    )*};
 }
+
+through_library!(
+    gearsweep::Error,
+    gearsweep::dataset::DatasetError,
+    gearsweep::driver::DriverError,
+    gearsweep::command::CommandError,
+    gearsweep::chart::ChartError,
+    gearsweep::report::ReportError,
+    gearsweep::runner::ThreadsError,
+);
 
 impl CliError {
     pub fn input(e: impl std::fmt::Display) -> CliError {

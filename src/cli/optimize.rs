@@ -11,7 +11,7 @@ use gearsweep::util::named::Named;
 use gearsweep::driver::answer::{base_margin, metric_meaning};
 
 use super::{CliError, OptimizeArgs};
-use gearsweep::command::figures::optimize_charts;
+use gearsweep::command::optimize::run_and_write;
 use gearsweep::runner::thread_pool;
 
 /// The drive the flags ask for.
@@ -67,7 +67,7 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
         }
         _ => {}
     };
-    let answer = match pool.install(|| opt.run(&mut on))? {
+    let answer = match pool.install(|| run_and_write(&opt, &mut on))? {
         Finished::Asked {
             round,
             proposals,
@@ -90,8 +90,6 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
         }
         print_rounds(spec, outcome);
     }
-    opt.write(&answer)?;
-    optimize_charts(opt.out(), spec, outcome, opt.brute.as_ref())?;
     if let Some(b) = &opt.brute {
         print_comparison(b, outcome, opt.study_rows);
     }
@@ -105,14 +103,7 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
             opt.out().join("optimum.json").display()
         );
     }
-    match (&outcome.best, &answer.best_row) {
-        (Some(_), Some(_)) => Ok(()),
-        // Written, but there is no design to recommend: the optimization's own failure.
-        _ => Err(CliError::NoAnswer(format!(
-            "no feasible design completed a true run ({}); widen the box, lower resonance_margin or raise the budget",
-            outcome.stop.map_or("the loop ended", StopReason::describe)
-        ))),
-    }
+    Ok(opt.verdict(&answer)?)
 }
 
 /// "margin M over A-B rpm from ORDERS; modes held to it (...): 1, 2"

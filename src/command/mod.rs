@@ -17,10 +17,12 @@ pub mod describe;
 pub mod figures;
 pub mod intervals;
 pub mod modes;
+pub mod optimize;
 pub mod response;
 pub mod simulate;
 pub mod slurm;
 
+use crate::util::error_kind::ErrorKind;
 use thiserror::Error;
 
 use crate::campbell::{SpeedRange, SpeedRangeError};
@@ -33,39 +35,7 @@ use crate::model::{BaseError, BaseSpec, GearboxParams, ModelChoice, ParamError, 
 use crate::nonlinear::ResponseError;
 use crate::simulation::SettingsError;
 
-/// How an option is named in a message: a command-line flag (`--speed-range`) or a keyword
-/// argument (`speed_range=`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum OptionStyle {
-    Flag,
-    Keyword,
-}
-
-impl OptionStyle {
-    /// `option` (a snake_case name) in this style.
-    pub fn name(self, option: &str) -> String {
-        match self {
-            OptionStyle::Flag => format!("--{}", option.replace('_', "-")),
-            OptionStyle::Keyword => format!("{option}="),
-        }
-    }
-
-    /// The range given for varied key `key` in this style: `--range KEY` or `ranges["KEY"]`.
-    pub fn range_for(self, key: &str) -> String {
-        match self {
-            OptionStyle::Flag => format!("--range {key}"),
-            OptionStyle::Keyword => format!("ranges[\"{key}\"]"),
-        }
-    }
-
-    /// The override of parameter `key` in this style: `--set KEY` or `set["KEY"]`.
-    pub fn assignment(self, key: &str) -> String {
-        match self {
-            OptionStyle::Flag => format!("--set {key}"),
-            OptionStyle::Keyword => format!("set[\"{key}\"]"),
-        }
-    }
-}
+pub use crate::util::option_style::OptionStyle;
 
 /// Why a command's request was refused or its computation failed.
 #[derive(Debug, Error)]
@@ -112,6 +82,8 @@ pub enum CommandError {
     Sbatch(#[from] slurm::SbatchError),
     #[error(transparent)]
     Dataset(#[from] DatasetError),
+    #[error(transparent)]
+    Driver(#[from] crate::driver::DriverError),
 }
 
 impl CommandError {
@@ -133,21 +105,29 @@ impl CommandError {
             | CommandError::Interval(_)
             | CommandError::Range { .. }
             | CommandError::StudyIntervals(_) => true,
-            CommandError::Response(e) => matches!(
-                e,
-                ResponseError::Invalid { .. } | ResponseError::NotPeriodic(_)
-            ),
+            CommandError::Response(e) => e.kind() == ErrorKind::BadInput,
             CommandError::Dataset(e) => e.is_bad_input(),
+            CommandError::Driver(e) => e.is_bad_input(),
+            CommandError::Chart(e) => e.kind() == ErrorKind::BadInput,
             _ => false,
         }
     }
 
     /// Whether the computation ran and found no answer (no periodic orbit to start from).
     pub fn found_nothing(&self) -> bool {
-        matches!(
-            self,
-            CommandError::Response(ResponseError::NoStartOrbit { .. })
-        )
+        self.kind() == ErrorKind::NoAnswer
+    }
+
+    /// The kind of failure ([`ErrorKind`]).
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            CommandError::Dataset(e) => e.kind(),
+            CommandError::Driver(e) => e.kind(),
+            CommandError::Chart(e) => e.kind(),
+            CommandError::Response(e) => e.kind(),
+            e if e.is_bad_input() => ErrorKind::BadInput,
+            _ => ErrorKind::Internal,
+        }
     }
 
     /// The message, with an option named in `style`.

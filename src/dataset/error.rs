@@ -6,6 +6,9 @@ use std::path::PathBuf;
 
 use thiserror::Error;
 
+use crate::util::error_kind::ErrorKind;
+use crate::util::option_style::{frontend, spelled};
+
 /// Who is writing a dataset, or that nobody is.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Writer {
@@ -39,13 +42,16 @@ pub enum DatasetError {
     #[error("{path}: {message}")]
     StudyFile { path: PathBuf, message: String },
     /// A path that must be a folder is a file.
-    #[error("{flag} {path} is a file, not a folder; choose a new or empty folder")]
+    #[error(
+        "{} {path} is a file, not a folder; choose a new or empty folder",
+        spelled(flag)
+    )]
     NotAFolder { flag: &'static str, path: PathBuf },
     /// A folder, or an entry of one, is a symbolic link.
-    #[error("{path} is a symbolic link; gearsweep writes only into folders it made itself. Remove the link or choose another {flag}")]
+    #[error("{path} is a symbolic link; gearsweep writes only into folders it made itself. Remove the link or choose another {}", spelled(flag))]
     Link { flag: &'static str, path: PathBuf },
     /// A folder holding a file gearsweep did not write there.
-    #[error("{dir} is not a gearsweep {kind} folder (it holds '{name}', which gearsweep did not write); choose a new or empty {flag}")]
+    #[error("{dir} is not a gearsweep {kind} folder (it holds '{name}', which gearsweep did not write); choose a new or empty {}", spelled(flag))]
     Foreign {
         flag: &'static str,
         kind: &'static str,
@@ -65,18 +71,21 @@ pub enum DatasetError {
     /// Not a dataset (no manifest, unreadable manifest, no results).
     #[error("{dir} is not a gearsweep dataset: {why}")]
     NotADataset { dir: PathBuf, why: String },
-    /// A dataset made by another study, or by this one before an edit of it or its inputs.
-    #[error("{dir} was made by another study, or by a different version of this study file or of a file it reads (dataset {found}, study {expected}); mixing them would give wrong answers. Run the study into another folder, or give the study it was run from")]
+    /// A dataset made by another study, or by this one before an edit that changes rows (of
+    /// it or of a file it reads). `difference` names the first such setting where the
+    /// dataset's study copy tells it ("" where it cannot).
+    #[error("{dir} was made by another study, or by this one before an edit that changes its rows{difference} (dataset {found}, study {expected}); its rows are not this study's. Comments, the name, the description, [optimize] and the output folder do not count. Run the study into another folder, or give the study it was run from")]
     DifferentStudy {
         dir: PathBuf,
         expected: String,
         found: String,
+        difference: String,
     },
     /// Shard folders that were never merged.
     #[error("{dir} holds {shards} shard=I folders but no merged dataset; join them first with `gearsweep merge {dir}`")]
     Unmerged { dir: PathBuf, shards: usize },
     /// Fewer rows than the dataset's variant range.
-    #[error("{dir} holds {done} of its {expected} variants ({writer}); finish it with `gearsweep run STUDY --resume --out {dir}`")]
+    #[error("{dir} holds {done} of its {expected} variants ({writer}); finish it with `{}`", frontend().run_study(true, Some(&dir.display().to_string())))]
     Incomplete {
         dir: PathBuf,
         done: u64,
@@ -84,10 +93,10 @@ pub enum DatasetError {
         writer: Writer,
     },
     /// `run` into a folder with results, without `--resume`.
-    #[error("{dir} already holds results; pass --resume to complete it, or choose another --out")]
+    #[error("{dir} already holds results; pass {} to complete it, or choose another {}", frontend().switch("resume"), frontend().name("out"))]
     HasResults { dir: PathBuf },
     /// A part file that is not a whole Parquet table of this dataset.
-    #[error("{path} is not a readable part of this dataset ({why}); it may be truncated or copied from elsewhere: remove it and complete the dataset with `gearsweep run STUDY --resume`")]
+    #[error("{path} is not a readable part of this dataset ({why}); it may be truncated or copied from elsewhere: remove it and complete the dataset with `{}`", frontend().run_study(true, None))]
     BadPart { path: PathBuf, why: String },
     /// A variant index present twice, or outside the dataset's range.
     #[error("{dir}: {why}; the dataset is mixed. Run the study into a new folder")]
@@ -96,7 +105,7 @@ pub enum DatasetError {
     #[error("{dir}: {why}")]
     Column { dir: PathBuf, why: String },
     /// An earlier run's state that this run would silently discard.
-    #[error("{dir} holds the state of an optimization that did not finish; pass --resume to continue it, or choose another --out (or remove {dir})")]
+    #[error("{dir} holds the state of an optimization that did not finish; pass {} to continue it, or choose another {} (or remove {dir})", frontend().switch("resume"), frontend().name("out"))]
     Unfinished { dir: PathBuf },
     /// A shard that is not I/N, shard variables that disagree, shards that cannot be merged.
     #[error("{0}")]
@@ -109,7 +118,17 @@ pub enum DatasetError {
 impl DatasetError {
     /// Whether the error is the input's (exit 2), not the machine's.
     pub fn is_bad_input(&self) -> bool {
-        !matches!(self, DatasetError::Io { .. } | DatasetError::Internal(_))
+        self.kind() == ErrorKind::BadInput
+    }
+
+    /// The kind of failure: a file that cannot be read or written is the machine's, a
+    /// broken invariant gearsweep's own, everything else the request's.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            DatasetError::Io { .. } => ErrorKind::Io,
+            DatasetError::Internal(_) => ErrorKind::Internal,
+            _ => ErrorKind::BadInput,
+        }
     }
 
     /// An I/O error with the operation and path it concerned.

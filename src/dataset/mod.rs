@@ -15,6 +15,7 @@
 pub mod atomic;
 mod error;
 pub mod folder;
+pub mod identity;
 pub mod manifest;
 pub mod merge;
 pub mod open;

@@ -12,6 +12,7 @@ use super::folder::writer;
 use super::manifest::Manifest;
 use super::parts::{self, concat_parts, part_identity};
 use super::{DatasetError, StudyFile, Writer, STUDY_COPY, VARIANTS};
+use crate::util::option_style::frontend;
 
 /// Which datasets a reader takes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -55,13 +56,17 @@ pub struct Usable {
 }
 
 impl Dataset {
-    /// Opens the dataset in `dir` made by `study`, or says why it cannot be read.
+    /// Opens the dataset in `dir` made by `study`, or says why it cannot be read. A study
+    /// made it when its identity is the study's (or the one an earlier gearsweep gave the
+    /// same text); otherwise the error names the first setting that differs from the
+    /// dataset's study copy.
     pub fn open(
         dir: &Path,
         study: &StudyFile,
         policy: ReadPolicy,
     ) -> Result<Dataset, DatasetError> {
-        Dataset::open_identity(dir, &study.identity, policy)
+        Dataset::open_made_by(dir, &|id| study.made(id), &study.identity, policy)
+            .map_err(|e| with_difference(e, study))
     }
 
     /// Opens the dataset in `dir` made by the study of identity `identity`.
@@ -70,26 +75,34 @@ impl Dataset {
         identity: &str,
         policy: ReadPolicy,
     ) -> Result<Dataset, DatasetError> {
+        Dataset::open_made_by(dir, &|id| id == identity, identity, policy)
+    }
+
+    /// Opens the dataset in `dir` whose manifest and every part carry an identity `made`
+    /// accepts (`expected` is the one named in the error).
+    fn open_made_by(
+        dir: &Path,
+        made: &dyn Fn(&str) -> bool,
+        expected: &str,
+        policy: ReadPolicy,
+    ) -> Result<Dataset, DatasetError> {
         let manifest = manifest_of(dir)?;
-        if manifest.study_hash != identity {
-            return Err(DatasetError::DifferentStudy {
-                dir: dir.to_path_buf(),
-                expected: identity.to_string(),
-                found: manifest.study_hash.clone(),
-            });
+        let different = |at: &Path, found: &str| DatasetError::DifferentStudy {
+            dir: at.to_path_buf(),
+            expected: expected.to_string(),
+            found: found.to_string(),
+            difference: String::new(),
+        };
+        if !made(&manifest.study_hash) {
+            return Err(different(dir, &manifest.study_hash));
         }
         let vdir = dir.join(VARIANTS);
         let paths = parts::parts(&vdir)?;
         for p in &paths {
             match part_identity(p)? {
-                Some(id) if id == identity => {}
-                Some(found) => {
-                    return Err(DatasetError::DifferentStudy {
-                        dir: p.clone(),
-                        expected: identity.to_string(),
-                        found,
-                    })
-                }
+                // Every part carries the manifest's identity: one study's rows, never two.
+                Some(id) if id == manifest.study_hash => {}
+                Some(found) => return Err(different(p, &found)),
                 None => {
                     return Err(DatasetError::NotADataset {
                         dir: dir.to_path_buf(),
@@ -237,7 +250,11 @@ fn manifest_of(dir: &Path) -> Result<Manifest, DatasetError> {
     if !dir.is_dir() {
         return Err(DatasetError::NotADataset {
             dir: dir.to_path_buf(),
-            why: "no such folder; run the study first with `gearsweep run STUDY` (it writes [output] dir, or --out)".into(),
+            why: format!(
+                "no such folder; run the study first with `{}` (it writes [output] dir, or {})",
+                frontend().run_study(false, None),
+                frontend().name("out")
+            ),
         });
     }
     if let Some(m) = Manifest::read(dir)? {
@@ -256,7 +273,10 @@ fn manifest_of(dir: &Path) -> Result<Manifest, DatasetError> {
     }
     Err(DatasetError::NotADataset {
         dir: dir.to_path_buf(),
-        why: "it has no manifest.json or study.toml of a run; run the study first with `gearsweep run STUDY --out DIR` (a sharded run's shards are joined with `gearsweep merge DIR`)".into(),
+        why: format!(
+            "it has no manifest.json or study.toml of a run; run the study first with `{}` (a sharded run's shards are joined with `gearsweep merge DIR`)",
+            frontend().run_study(false, Some("DIR"))
+        ),
     })
 }
 
@@ -296,4 +316,36 @@ fn check_indices(
         }
     }
     Ok(seen.len() as u64)
+}
+
+/// Adds to a `DifferentStudy` error the first row setting in which `study` differs from the
+/// study copy the dataset keeps, where there is one to read.
+pub(crate) fn with_difference(e: DatasetError, study: &StudyFile) -> DatasetError {
+    match e {
+        DatasetError::DifferentStudy {
+            dir,
+            expected,
+            found,
+            ..
+        } => {
+            let root = if dir.is_file() {
+                dir.parent().and_then(Path::parent).unwrap_or(&dir)
+            } else {
+                &dir
+            };
+            let copy = std::fs::read_to_string(root.join(STUDY_COPY)).ok();
+            let difference = match copy.as_deref().map(|c| study.difference_from(c, &[])) {
+                Some(Some(d)) => format!(": first difference {d}"),
+                Some(None) => ": a file the study reads differs".to_string(),
+                None => String::new(),
+            };
+            DatasetError::DifferentStudy {
+                dir,
+                expected,
+                found,
+                difference,
+            }
+        }
+        e => e,
+    }
 }

@@ -1,13 +1,13 @@
 //! A study file and every file it names, read and validated once, and the study's identity:
-//! a hash of all of their contents, which a dataset's manifest and every part carry.
+//! a hash of what determines its rows ([`super::identity`]), which a dataset's manifest and
+//! every part carry.
 
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 
-use crate::study::{parse_study_with, Study};
-use crate::util::hash::hash_words;
-
+use super::identity::{first_difference, identity, legacy_identity, loop_identity, row_content};
 use super::DatasetError;
+use crate::study::{parse_study_with, Study};
 
 /// A study as read: the validated study, its text and its identity.
 #[derive(Debug, Clone)]
@@ -16,8 +16,17 @@ pub struct StudyFile {
     /// The file it was read from.
     pub path: PathBuf,
     pub text: String,
-    /// 16 hex digits over the study text and every file it read (name and content).
+    /// 16 hex digits over what determines the rows: the row sections of the study and the
+    /// content of every file it read ([`super::identity`]).
     pub identity: String,
+    /// The identity of an optimization loop's saved state: the rows' and `[optimize]` but for
+    /// its budget, batch and stopping tolerance, so a loop goes on when those change.
+    pub loop_identity: String,
+    /// The identity an earlier gearsweep gave the same file (its raw text), still recognised
+    /// so that datasets written then stay readable.
+    pub legacy_identity: String,
+    /// The row sections of the study's TOML, which the identity hashes.
+    pub row_content: toml::Table,
 }
 
 impl StudyFile {
@@ -60,26 +69,36 @@ impl StudyFile {
             path: path.to_path_buf(),
             message: e.to_string(),
         })?;
-        let identity = identity(&text, &inputs.into_inner());
+        let inputs = inputs.into_inner();
+        let content = row_content(&text).expect("a study that parsed is TOML");
+        let rows = identity(&content, &inputs);
         Ok(StudyFile {
             study,
             path: path.to_path_buf(),
+            loop_identity: loop_identity(&text, &rows).expect("a study that parsed is TOML"),
+            identity: rows,
+            legacy_identity: legacy_identity(&text, &inputs),
+            row_content: content,
             text,
-            identity,
         })
     }
-}
 
-/// The hash of the study text and its inputs. A study that reads no file hashes its text
-/// alone, as before inputs were part of the identity.
-fn identity(text: &str, inputs: &[(String, String)]) -> String {
-    let mut bytes: Vec<u64> = text.bytes().map(u64::from).collect();
-    for (name, content) in inputs {
-        // A separator no text byte can be, then the input's name and content.
-        bytes.push(u64::MAX);
-        bytes.extend(name.bytes().map(u64::from));
-        bytes.push(u64::MAX - 1);
-        bytes.extend(content.bytes().map(u64::from));
+    /// Whether a dataset or state of identity `stored` was made by this study as it stands:
+    /// its identity, or the one an earlier gearsweep gave the same text.
+    pub fn made(&self, stored: &str) -> bool {
+        stored == self.identity || stored == self.legacy_identity
     }
-    format!("{:016x}", hash_words(&bytes))
+
+    /// Whether an optimization state of identity `stored` belongs to this study's loop: its
+    /// loop identity, or the one an earlier gearsweep gave the same text.
+    pub fn made_loop(&self, stored: &str) -> bool {
+        stored == self.loop_identity || stored == self.legacy_identity
+    }
+
+    /// The first row-determining setting in which this study differs from the study text
+    /// `other` (a dataset's copy), as `simulation.t_end: 2.0 in this study, 3.0 in the dataset's`; `skip` leaves
+    /// dotted paths out. `None` when they agree or `other` is not TOML.
+    pub fn difference_from(&self, other: &str, skip: &[&str]) -> Option<String> {
+        first_difference(&self.row_content, &row_content(other)?, skip)
+    }
 }

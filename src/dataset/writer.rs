@@ -58,21 +58,23 @@ impl DatasetWriter {
         }
         let folder = OutputFolder::claim(&dir, OutputKind::Dataset, "--out")?;
         let manifest = Manifest::read(&dir)?;
-        if let Some(m) = &manifest {
-            if m.study_hash != file.identity {
-                return Err(different(&dir, file, m.study_hash.clone()));
-            }
-        }
+        // The identity the folder carries: the manifest's, if this study made it (it may be
+        // the one an earlier gearsweep gave the same text), so that every part shares it.
+        let identity = match &manifest {
+            Some(m) if file.made(&m.study_hash) => m.study_hash.clone(),
+            Some(m) => return Err(different(&dir, file, m.study_hash.clone())),
+            None => file.identity.clone(),
+        };
         // Every part carries the study's identity, so a resume is checked even without the
         // manifest.
         for part in &existing {
             match part_identity(part)? {
-                Some(id) if id == file.identity => {}
+                Some(id) if id == identity => {}
                 Some(found) => return Err(different(&dir, file, found)),
                 None => {
                     return Err(DatasetError::NotADataset {
                         dir: dir.clone(),
-                        why: "it was written by an earlier gearsweep whose parts carry no study identity and whose columns differ (whole-number keys are integer columns now); run the study into a new --out".into(),
+                        why: format!("it was written by an earlier gearsweep whose parts carry no study identity and whose columns differ (whole-number keys are integer columns now); run the study into a new {}", crate::util::option_style::frontend().name("out")),
                     })
                 }
             }
@@ -82,7 +84,7 @@ impl DatasetWriter {
         if manifest.is_none() {
             Manifest {
                 study: study.name.clone(),
-                study_hash: file.identity.clone(),
+                study_hash: identity.clone(),
                 variant_count: study.variant_count(),
                 shard: shard.map(|s| ShardRecord {
                     index: s.index,
@@ -105,7 +107,7 @@ impl DatasetWriter {
             .collect();
         Ok(DatasetWriter {
             dir,
-            identity: file.identity.clone(),
+            identity,
             amplitude_names: characteristic_names(study),
             aliases: study.alias_axes(),
             range,
@@ -154,9 +156,11 @@ impl DatasetWriter {
 }
 
 fn different(dir: &Path, file: &StudyFile, found: String) -> DatasetError {
-    DatasetError::DifferentStudy {
+    let e = DatasetError::DifferentStudy {
         dir: dir.to_path_buf(),
         expected: file.identity.clone(),
         found,
-    }
+        difference: String::new(),
+    };
+    super::open::with_difference(e, file)
 }

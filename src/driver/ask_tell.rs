@@ -2,16 +2,18 @@
 //! evaluates the designs itself (the Python package's `Optimizer`, an Optuna-style loop of
 //! the user's): the same state machine as `optimize --ask`/`--tell` and the whole loop,
 //! started from the study's dataset read by [`Dataset::open`] (identity and completeness
-//! checked), its state saved and restored as JSON bound to the study's identity.
+//! checked), or from nothing with the study's own variants as its round 0; its state saved
+//! and restored as JSON bound to the study's loop identity.
 
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::dataset::{Dataset, ReadPolicy, StudyFile};
+use crate::dataset::{Dataset, ReadPolicy, StudyFile, MANIFEST};
 use crate::model::{GearboxParams, ParamKey};
 use crate::optimize::ego::{Ask, KrigingState};
 use crate::optimize::{OptimizeSpec, Outcome, Sample, SurrogateKind};
+use crate::study::Study;
 
 use super::evaluator::StudyEvaluator;
 use super::state::design_keys;
@@ -20,10 +22,16 @@ use super::{data, DriverError, MAX_ASK};
 /// The loop and the settings it runs under.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct Saved {
-    /// The study's identity: a state is told only by the study it was started from.
+    /// The study's loop identity: a state is told only by the study it was started from.
     identity: String,
+    /// Proposals a Kriging round (the study's `batch`, or the last `ask(n)`'s).
     batch: usize,
-    state: KrigingState,
+    /// A loop started with no dataset: the study's own design points (scaled), asked as
+    /// round 0 before any fit; empty once told.
+    #[serde(default)]
+    initial: Vec<Vec<f64>>,
+    /// The Kriging state (`None` until the study's own points are told).
+    state: Option<KrigingState>,
 }
 
 /// A Kriging loop in memory.
@@ -33,9 +41,11 @@ pub struct AskTell {
 }
 
 impl AskTell {
-    /// Starts the loop of `file`'s `[optimize]` (Kriging, whatever its `surrogate`) from its
-    /// dataset in `data` (default `[output] dir`), `batch` proposals a round (default the
-    /// study's `batch`).
+    /// Starts the loop of `file`'s `[optimize]` (Kriging, whatever its `surrogate`),
+    /// `batch` proposals a round (default the study's `batch`). It starts from the study's
+    /// complete dataset in `data` (default `[output] dir`); with no `data` and no dataset
+    /// in `[output] dir`, from nothing: round 0 then asks the study's own variants (its
+    /// sampling), and the loop goes on from their values exactly as from their dataset.
     pub fn start(
         file: &StudyFile,
         data: Option<&Path>,
@@ -44,38 +54,53 @@ impl AskTell {
         let study = &file.study;
         let spec = spec_of(file, batch)?;
         let dir = data.map_or_else(|| PathBuf::from(&study.output.dir), Path::to_path_buf);
-        let dataset = Dataset::open(&dir, file, ReadPolicy::Complete)?;
-        let (rows, _) = data::design_rows(&spec, &dataset, "the study's dataset")?;
-        let samples = rows
-            .into_iter()
-            .map(|r| Sample { u: r.u, y: r.y })
-            .collect();
-        let truth = StudyEvaluator::new(study, &spec);
-        let freq = |u: &[f64]| truth.natural_frequencies(u);
-        let state = KrigingState::start(&spec, samples, &freq, study.seed)?;
-        let saved = Saved {
-            identity: file.identity.clone(),
+        let from_nothing = data.is_none() && !dir.join(MANIFEST).exists();
+        let mut saved = Saved {
+            identity: file.loop_identity.clone(),
             batch: spec.kriging.batch,
-            state,
+            initial: Vec::new(),
+            state: None,
         };
+        if from_nothing {
+            saved.initial = study_points(&spec, study);
+            if saved.initial.is_empty() {
+                return Err(DriverError::Setting(
+                    "none of the study's variants is a design of its [optimize] variables; give the study's dataset instead".into(),
+                ));
+            }
+        } else {
+            let dataset = Dataset::open(&dir, file, ReadPolicy::Complete)?;
+            let (rows, _) = data::design_rows(&spec, &dataset, "the study's dataset")?;
+            let samples = rows
+                .into_iter()
+                .map(|r| Sample { u: r.u, y: r.y })
+                .collect();
+            saved.state = Some(start_state(file, &spec, samples)?);
+        }
         Ok(AskTell { spec, saved })
     }
 
-    /// The loop saved by [`Self::to_json`], for the same study.
+    /// The loop saved by [`Self::to_json`], for the same study, checked: its designs in the
+    /// box, its values finite, their feasibility decided again.
     pub fn from_json(file: &StudyFile, text: &str) -> Result<AskTell, DriverError> {
         let refuse = |why: String| DriverError::State {
             path: file.path.clone(),
             why,
         };
-        let saved: Saved = serde_json::from_str(text)
+        let mut saved: Saved = serde_json::from_str(text)
             .map_err(|e| refuse(format!("not a saved optimizer state: {e}")))?;
-        if saved.identity != file.identity {
+        if !file.made_loop(&saved.identity) {
             return Err(refuse(format!(
-                "the state was saved by another study (identity {}, this one {}); restore it with the study it was started from",
-                saved.identity, file.identity
+                "the state was saved by another study, or by this one before an edit of its rows or of [optimize] beyond its budget (identity {}, this one {}); restore it with the study it was started from",
+                saved.identity, file.loop_identity
             )));
         }
         let spec = spec_of(file, Some(saved.batch))?;
+        let truth = StudyEvaluator::new(&file.study, &spec);
+        let freq = |u: &[f64]| truth.natural_frequencies(u);
+        if let Some(state) = &mut saved.state {
+            state.check_restored(&spec, &freq).map_err(refuse)?;
+        }
         Ok(AskTell { spec, saved })
     }
 
@@ -95,19 +120,71 @@ impl AskTell {
     }
 
     /// The designs of the next round, the same until they are told; None when the loop has
-    /// stopped (its reason in [`Self::outcome`]).
-    pub fn ask(&mut self, file: &StudyFile) -> Result<Option<Vec<GearboxParams>>, DriverError> {
+    /// stopped (its reason in [`Self::outcome`]). Round 0 of a loop started from nothing is
+    /// the study's own variants, all of them; after it each round asks `n` proposals (default
+    /// the loop's batch, which `n` then becomes), fewer where the budget ends first.
+    pub fn ask(
+        &mut self,
+        file: &StudyFile,
+        n: Option<usize>,
+    ) -> Result<Option<Vec<GearboxParams>>, DriverError> {
+        let Some(state) = &mut self.saved.state else {
+            return Ok(Some(KrigingState::designs(&self.spec, &self.saved.initial)));
+        };
+        if let Some(n) = n {
+            check_batch(n)?;
+            if state.pending.is_some() && n != self.saved.batch {
+                return Err(DriverError::Setting(format!(
+                    "a round of {} proposals is asked and not yet told; tell its values first, then ask {n}",
+                    self.saved.batch
+                )));
+            }
+            self.saved.batch = n;
+            self.spec.kriging.batch = n;
+        }
         let truth = StudyEvaluator::new(&file.study, &self.spec);
         let freq = |u: &[f64]| truth.natural_frequencies(u);
-        Ok(match self.saved.state.ask(&self.spec, &freq)? {
+        Ok(match state.ask(&self.spec, &freq)? {
             Ask::Stopped(_) => None,
             Ask::Evaluate(points) => Some(KrigingState::designs(&self.spec, &points)),
         })
     }
 
-    /// The true values of the designs asked (in their order; None for a failed run).
-    pub fn tell(&mut self, values: &[Option<f64>]) -> Result<(), DriverError> {
-        Ok(self.saved.state.tell(&self.spec, values)?)
+    /// The true values of the designs asked (in their order; None for a failed run). A value
+    /// the metric cannot take (NaN, infinite, or not positive under the log transform) is
+    /// refused: None is how a failed run is told.
+    pub fn tell(&mut self, file: &StudyFile, values: &[Option<f64>]) -> Result<(), DriverError> {
+        for (index, v) in values.iter().enumerate() {
+            if let Some(value) = v.filter(|y| !self.spec.transform.forward(*y).is_finite()) {
+                return Err(DriverError::ToldValue { index, value });
+            }
+        }
+        match &mut self.saved.state {
+            Some(state) => Ok(state.tell(&self.spec, values)?),
+            None => {
+                let initial = &self.saved.initial;
+                if values.len() != initial.len() {
+                    return Err(crate::optimize::kriging::KrigingError::WrongCount {
+                        expected: initial.len(),
+                        got: values.len(),
+                    }
+                    .into());
+                }
+                let samples = initial
+                    .iter()
+                    .zip(values)
+                    .filter_map(|(u, v)| {
+                        Some(Sample {
+                            u: u.clone(),
+                            y: (*v)?,
+                        })
+                    })
+                    .collect();
+                self.saved.state = Some(start_state(file, &self.spec, samples)?);
+                self.saved.initial.clear();
+                Ok(())
+            }
+        }
     }
 
     /// The study's own true model of `designs` (its analysis settings, its metric): what
@@ -121,12 +198,45 @@ impl AskTell {
         self.spec.params_at(&file.study.base, u)
     }
 
-    /// The loop's result so far: its rounds, the best design, why it stopped.
-    pub fn outcome(&self, file: &StudyFile) -> Outcome {
+    /// The loop's result so far: its rounds, the best design, why it stopped (nothing yet
+    /// before the study's own points are told).
+    pub fn outcome(&self, file: &StudyFile) -> Result<Outcome, DriverError> {
         let truth = StudyEvaluator::new(&file.study, &self.spec);
         let freq = |u: &[f64]| truth.natural_frequencies(u);
-        self.saved.state.outcome(&self.spec, &freq)
+        let state = match &self.saved.state {
+            Some(state) => state.clone(),
+            None => start_state(file, &self.spec, Vec::new())?,
+        };
+        Ok(state.outcome(&self.spec, &freq))
     }
+}
+
+/// The Kriging state before round 1 from `samples`, the study's true values.
+fn start_state(
+    file: &StudyFile,
+    spec: &OptimizeSpec,
+    samples: Vec<Sample>,
+) -> Result<KrigingState, DriverError> {
+    let truth = StudyEvaluator::new(&file.study, spec);
+    let freq = |u: &[f64]| truth.natural_frequencies(u);
+    Ok(KrigingState::start(spec, samples, &freq, file.study.seed)?)
+}
+
+/// The scaled design point of each of the study's variants that is a design of `spec` (its
+/// variables inside their ranges, its discrete values among the levels), in variant order.
+fn study_points(spec: &OptimizeSpec, study: &Study) -> Vec<Vec<f64>> {
+    (0..study.variant_count())
+        .filter_map(|i| spec.scaled_of(&study.variant(i).params))
+        .collect()
+}
+
+fn check_batch(n: usize) -> Result<(), DriverError> {
+    if !(1..=MAX_ASK).contains(&n) {
+        return Err(DriverError::Setting(format!(
+            "batch {n}: give 1 to {MAX_ASK} proposals a round"
+        )));
+    }
+    Ok(())
 }
 
 /// The study's optimization settings for a Kriging loop of `batch` proposals a round.
@@ -140,11 +250,7 @@ fn spec_of(file: &StudyFile, batch: Option<usize>) -> Result<OptimizeSpec, Drive
         })?;
     spec.surrogate = SurrogateKind::Kriging;
     if let Some(n) = batch {
-        if !(1..=MAX_ASK).contains(&n) {
-            return Err(DriverError::Setting(format!(
-                "batch {n}: give 1 to {MAX_ASK} proposals a round"
-            )));
-        }
+        check_batch(n)?;
         spec.kriging.batch = n;
     }
     Ok(spec)

@@ -8,11 +8,15 @@ use std::path::Path;
 use serde::Serialize;
 
 use crate::dataset::parts::f64_column;
+use crate::dataset::StudyFile;
 use crate::dataset::{Dataset, ReadPolicy};
 use crate::optimize::feasible::Constraints;
 use crate::optimize::{DiscreteVariable, Level, OptimizeSpec};
-use crate::study::Study;
+use crate::study::AxisDomain;
 
+use super::state::design_keys;
+
+use super::error::NoRowCause;
 use super::DriverError;
 
 /// The brute force's best feasible design.
@@ -30,35 +34,25 @@ pub struct BruteForce {
 
 /// Reads `dir`'s variants and finds the feasible row with the lowest metric. The dataset is
 /// read with its own study (a brute force is a study of its own), which must describe the
-/// same gearbox, simulation and analysis as `study`.
+/// same gearbox, simulation and analysis as `file`'s and vary nothing but the optimization's
+/// design variables: otherwise its rows are other gearboxes' and the comparison is refused,
+/// naming the first difference.
 pub fn brute_force_best(
     spec: &OptimizeSpec,
-    study: &Study,
+    file: &StudyFile,
     dir: &Path,
 ) -> Result<BruteForce, DriverError> {
     let what = format!("--compare {}", dir.display());
-    let (dataset, file) =
+    let (dataset, other) =
         Dataset::open_own(dir, ReadPolicy::Complete).map_err(|source| DriverError::Compare {
             what: what.clone(),
             source,
         })?;
-    let other = &file.study;
-    let differs = [
-        (other.base != study.base, "base gearbox ([base])"),
-        (
-            other.simulation != study.simulation,
-            "simulation settings ([simulation])",
-        ),
-        (
-            other.analysis != study.analysis,
-            "analysis settings ([analysis])",
-        ),
-    ];
-    if let Some((_, differs)) = differs.iter().find(|d| d.0) {
+    if let Some(differs) = other_settings(spec, file, &other) {
         return Err(DriverError::OtherGearbox {
             what,
-            other: other.name.clone(),
-            study: study.name.clone(),
+            other: other.study.name.clone(),
+            study: file.study.name.clone(),
             differs,
         });
     }
@@ -80,6 +74,50 @@ pub fn brute_force_best(
         feasible: feasible.len(),
         best: best.y,
         design: best.values.clone(),
+    })
+}
+
+/// The first way the brute force `other` is not a study of `file`'s gearbox and settings: a
+/// section that differs (the setting named where the files tell it), or an axis over
+/// anything but the design variables.
+fn other_settings(spec: &OptimizeSpec, file: &StudyFile, other: &StudyFile) -> Option<String> {
+    let (ours, theirs) = (&file.study, &other.study);
+    let sections = [
+        (
+            theirs.base != ours.base || theirs.preset != ours.preset,
+            "base",
+        ),
+        (theirs.simulation != ours.simulation, "simulation"),
+        (theirs.analysis != ours.analysis, "analysis"),
+    ];
+    if let Some((_, section)) = sections.iter().find(|d| d.0) {
+        let rest: Vec<String> = ["study", "axis", "sampling", "intervals", "output"]
+            .iter()
+            .chain(sections.iter().map(|s| &s.1).filter(|s| *s != section))
+            .map(|s| s.to_string())
+            .collect();
+        let skip: Vec<&str> = rest.iter().map(String::as_str).collect();
+        let named = file.difference_from(&other.text, &skip);
+        return Some(named.unwrap_or_else(|| format!("[{section}] (with its defaults)")));
+    }
+    let design = design_keys(spec);
+    theirs.axes.iter().find_map(|axis| {
+        let held = match &axis.domain {
+            AxisDomain::Profiles { .. } => true,
+            AxisDomain::Models(_) => !spec.discrete.iter().any(|d| d.name == axis.name()),
+            _ => axis.keys.iter().any(|k| !design.contains(k)),
+        };
+        held.then(|| {
+            format!(
+                "axis {}, which this optimization holds at the base design (its variables: {})",
+                axis.name(),
+                design
+                    .iter()
+                    .map(|k| k.name())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        })
     })
 }
 
@@ -128,8 +166,9 @@ pub fn design_rows(
     let f_n: Vec<Vec<Option<f64>>> = (1..=crate::modal::MODE_COUNT)
         .map(|j| col(&format!("f_n{j}_hz")))
         .collect::<Result<_, _>>()?;
-    let usable = dataset.usable()?.rows;
-    let rows = (0..df.height())
+    let counts = dataset.usable()?;
+    let usable = &counts.rows;
+    let rows: Vec<DesignRow> = (0..df.height())
         .filter(|&r| usable[r])
         .filter_map(|r| {
             let y = y[r].filter(|v| v.is_finite())?;
@@ -152,9 +191,28 @@ pub fn design_rows(
             })
         })
         .collect();
+    if rows.is_empty() && df.height() > 0 {
+        let completed = usable.iter().filter(|u| **u).count();
+        let why = match completed {
+            0 => NoRowCause::NoneCompleted {
+                failed: counts.failed,
+                unstable: counts.unstable,
+            },
+            _ if (0..df.height()).all(|r| !usable[r] || y[r].is_none_or(f64::is_nan)) => {
+                NoRowCause::MetricNaN {
+                    metric: spec.metric.column(),
+                }
+            }
+            _ => NoRowCause::MissingValues,
+        };
+        return Err(DriverError::NoUsableRow {
+            what: what.to_string(),
+            rows: df.height(),
+            why,
+        });
+    }
     Ok((rows, df.height()))
 }
-
 /// The level of a discrete variable in each row (None: a value not among its levels).
 fn discrete_levels(
     df: &polars::prelude::DataFrame,

@@ -28,14 +28,15 @@ use crate::dataset::parts::write_part;
 use crate::dataset::{Dataset, OutputFolder, OutputKind, ReadPolicy, StudyFile};
 use crate::floquet::{self, FloquetAnalysis};
 use crate::model::GearboxParams;
-use crate::optimize::{optimize, OptimizeSpec, Outcome, Sample, SurrogateKind};
+use crate::optimize::{optimize, OptimizeSpec, Outcome, ResonanceCriterion, Sample, SurrogateKind};
 use crate::row::VariantRow;
 use crate::study::VariantId;
+use crate::util::option_style::{frontend, OptionStyle};
 use crate::variant_run::run_params;
 
 pub use ask_tell::AskTell;
 pub use data::BruteForce;
-pub use error::DriverError;
+pub use error::{DriverError, NoRowCause};
 pub use evaluator::{StudyEvaluator, LOOP_INDEX_BASE};
 pub use state::{Drive, Driven};
 
@@ -121,7 +122,7 @@ impl<'a> Optimization<'a> {
         let brute = req
             .compare
             .as_deref()
-            .map(|dir| data::brute_force_best(&spec, study, dir))
+            .map(|dir| data::brute_force_best(&spec, file, dir))
             .transpose()?;
         let data = req
             .data
@@ -140,8 +141,7 @@ impl<'a> Optimization<'a> {
             _ => Some(Dataset::open(&data, file, ReadPolicy::Complete)?),
         };
         let folder = OutputFolder::claim(&out, OutputKind::Optimize, flag)?;
-        spec.kriging.batch =
-            state::prepare_folder(&folder, &req.drive, &file.identity, spec.kriging.batch)?;
+        spec.kriging.batch = state::prepare_folder(&folder, &req.drive, file, spec.kriging.batch)?;
         let (rows, study_rows) = match &study_data {
             None => (Vec::new(), 0),
             Some(d) => data::design_rows(&spec, d, "the study's dataset")?,
@@ -183,8 +183,7 @@ impl<'a> Optimization<'a> {
                 let driver = state::Loop {
                     spec,
                     freq: &freq,
-                    identity: &self.file.identity,
-                    study_text: &self.file.text,
+                    file: self.file,
                     folder: &self.folder,
                 };
                 match driver.drive(&self.drive, samples, study.seed, &mut evaluate)? {
@@ -239,6 +238,28 @@ impl<'a> Optimization<'a> {
         })))
     }
 
+    /// The one verdict of every frontend on a written answer: `Ok` when it recommends a
+    /// design with a true run, else [`DriverError::NoFeasibleDesign`] (exit 3,
+    /// `GearsweepError`) with advice that fits the study's resonance criterion.
+    pub fn verdict(&self, answer: &Answer) -> Result<(), DriverError> {
+        if answer.outcome.best.is_some() && answer.best_row.is_some() {
+            return Ok(());
+        }
+        let advice = match self.spec.resonance.criterion {
+            ResonanceCriterion::Api684 => "widen the variable ranges or narrow the speed range (API 684's separation margins are fixed, so there is no resonance_margin to lower), or raise max_evaluations",
+            ResonanceCriterion::ResonanceMargin => "widen the variable ranges, lower resonance_margin, narrow the speed range or raise max_evaluations",
+        };
+        Err(DriverError::NoFeasibleDesign {
+            out: self.out().to_path_buf(),
+            stop: answer
+                .outcome
+                .stop
+                .map_or("the loop ended", |s| s.describe())
+                .to_string(),
+            advice: advice.to_string(),
+        })
+    }
+
     /// The output folder.
     pub fn out(&self) -> &Path {
         self.folder.dir()
@@ -258,6 +279,14 @@ impl<'a> Optimization<'a> {
     }
 }
 
+/// The choice of the Kriging surrogate as the frontend spells it.
+fn kriging_choice() -> String {
+    match frontend() {
+        OptionStyle::Flag => "--surrogate kriging".into(),
+        OptionStyle::Keyword => "surrogate=\"kriging\"".into(),
+    }
+}
+
 /// Refuses a drive the settings cannot take.
 fn check_drive(spec: &OptimizeSpec, drive: Drive) -> Result<(), DriverError> {
     if let Drive::Ask(n) = drive {
@@ -270,13 +299,19 @@ fn check_drive(spec: &OptimizeSpec, drive: Drive) -> Result<(), DriverError> {
     if spec.surrogate == SurrogateKind::Quadratic {
         if let Some(what) = spec.needs_kriging() {
             return Err(DriverError::Setting(format!(
-                "{what} need --surrogate kriging"
+                "{what} need {}",
+                kriging_choice()
             )));
         }
         if drive.is_stepwise() {
-            return Err(DriverError::Setting(
-                "--ask, --tell and --resume drive the Kriging loop; add --surrogate kriging (or set optimize.surrogate)".into(),
-            ));
+            let stepwise = match frontend() {
+                OptionStyle::Flag => "--ask, --tell and --resume drive",
+                OptionStyle::Keyword => "resume=True drives",
+            };
+            return Err(DriverError::Setting(format!(
+                "{stepwise} the Kriging loop; add {} (or set optimize.surrogate)",
+                kriging_choice()
+            )));
         }
     }
     Ok(())

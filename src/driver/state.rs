@@ -16,6 +16,7 @@ use crate::optimize::search::FrequencyModel;
 use crate::optimize::{OptimizeSpec, Outcome, Sample};
 
 use super::DriverError;
+use crate::util::option_style::{frontend, OptionStyle};
 
 /// The answer's file; its presence says an optimization finished.
 pub const OPTIMUM: &str = "optimum.json";
@@ -23,7 +24,8 @@ pub const OPTIMUM: &str = "optimum.json";
 /// What is saved: the loop's state and what it must be resumed with.
 #[derive(Serialize, Deserialize)]
 struct Saved {
-    /// The study file's identity (text and inputs): a state is resumed only by its study.
+    /// The study's loop identity ([`StudyFile::loop_identity`]): a state is resumed only by
+    /// its study, whose rows and `[optimize]` (but for the budget) it was started with.
     identity: String,
     /// Proposals per round (`optimize.batch` or `--ask N`): every round of a loop asks as
     /// many, so `--tell` and `--resume` take it from here.
@@ -35,7 +37,7 @@ struct Saved {
 }
 
 /// Reads the saved state of `folder`, if it holds one, checked to be `file`'s.
-fn read_saved(folder: &OutputFolder, identity: &str) -> Result<Option<Saved>, DriverError> {
+fn read_saved(folder: &OutputFolder, file: &StudyFile) -> Result<Option<Saved>, DriverError> {
     let path = folder.path(STATE_FILE);
     let state = |why: String| DriverError::State {
         path: path.clone(),
@@ -46,29 +48,34 @@ fn read_saved(folder: &OutputFolder, identity: &str) -> Result<Option<Saved>, Dr
     };
     let saved: Saved = serde_json::from_slice(&bytes)
         .map_err(|e| state(format!("is not an optimizer state ({e})")))?;
-    if saved.identity != identity {
-        return Err(state(
-            "belongs to another study, or to this one before it was edited; start afresh with another --out".into(),
-        ));
+    if !file.made_loop(&saved.identity) {
+        return Err(state(format!(
+            "belongs to another study, or to this one before an edit of its rows or of [optimize] beyond its budget (batch, max_evaluations and ei_tolerance may change); start afresh with another {}",
+            frontend().name("out")
+        )));
     }
     Ok(Some(saved))
 }
 
 /// Applies the output-folder rule of each drive and returns the batch size the loop runs
 /// with. A fresh loop replaces a finished one's outputs whole and refuses to discard an
-/// unfinished one; `--resume` and `--tell` go on with the saved state and its batch; `--ask`
-/// starts a loop or asks its next round.
+/// unfinished one; `--resume` goes on with the saved state under the study's budget and
+/// batch `batch`; `--tell` with the batch of the round it tells; `--ask N` starts a loop or
+/// asks its next round of N.
 pub fn prepare_folder(
     folder: &OutputFolder,
     drive: &Drive,
-    identity: &str,
+    file: &StudyFile,
     batch: usize,
 ) -> Result<usize, DriverError> {
-    let saved = read_saved(folder, identity)?;
+    let saved = read_saved(folder, file)?;
     let nothing = |what: &str| {
         DriverError::State {
         path: folder.path(STATE_FILE),
-        why: format!("there is none, so nothing to {what}: start without --resume or --tell (--ask N --out DIR starts an ask/tell loop)"),
+        why: match frontend() {
+            OptionStyle::Flag => format!("there is none, so nothing to {what}: start without --resume or --tell (--ask N --out DIR starts an ask/tell loop)"),
+            OptionStyle::Keyword => format!("there is none, so nothing to {what}: start without resume=True"),
+        },
     }
     };
     match (drive, saved) {
@@ -82,19 +89,21 @@ pub fn prepare_folder(
             folder.replace_previous()?;
             Ok(batch)
         }
-        (Drive::Local { resume: true }, s) => Ok(s.ok_or_else(|| nothing("resume"))?.batch),
+        (Drive::Local { resume: true }, s) => s.map(|_| batch).ok_or_else(|| nothing("resume")),
         (Drive::Tell, s) => Ok(s.ok_or_else(|| nothing("tell"))?.batch),
         (Drive::Ask(n), None) => {
             folder.replace_previous()?;
             Ok(*n)
         }
-        (Drive::Ask(n), Some(s)) if *n != s.batch => Err(DriverError::Setting(format!(
-            "{} holds an ask/tell loop of {} proposals per round; ask its next round with --ask {} (or start another loop in another --out)",
-            folder.dir().display(),
-            s.batch,
-            s.batch
-        ))),
-        (Drive::Ask(_), Some(s)) => Ok(s.batch),
+        (Drive::Ask(n), Some(s)) if s.state.pending.is_some() && *n != s.batch => {
+            Err(DriverError::Setting(format!(
+                "{} has a round of {} proposals asked and not yet told; run it and tell its results (--tell {}), then ask {n}",
+                folder.dir().display(),
+                s.batch,
+                folder.dir().display()
+            )))
+        }
+        (Drive::Ask(n), Some(_)) => Ok(*n),
     }
 }
 
@@ -133,8 +142,7 @@ pub enum Driven {
 pub struct Loop<'a> {
     pub spec: &'a OptimizeSpec,
     pub freq: &'a FrequencyModel<'a>,
-    pub identity: &'a str,
-    pub study_text: &'a str,
+    pub file: &'a StudyFile,
     pub folder: &'a OutputFolder,
 }
 
@@ -224,7 +232,7 @@ impl Loop<'_> {
         round_identity: Option<String>,
     ) -> Result<(), DriverError> {
         let saved = Saved {
-            identity: self.identity.to_string(),
+            identity: self.file.loop_identity.clone(),
             batch: self.spec.kriging.batch,
             round_identity,
             state: state.clone(),
@@ -234,9 +242,12 @@ impl Loop<'_> {
     }
 
     fn load(&self) -> Result<Saved, DriverError> {
-        read_saved(self.folder, self.identity)?.ok_or_else(|| DriverError::State {
+        read_saved(self.folder, self.file)?.ok_or_else(|| DriverError::State {
             path: self.folder.path(STATE_FILE),
-            why: "there is none, so nothing to resume (start without --resume/--tell)".into(),
+            why: format!(
+                "there is none, so nothing to resume (start without {})",
+                frontend().switch("resume")
+            ),
         })
     }
 
@@ -260,7 +271,7 @@ impl Loop<'_> {
         }
         let designs = KrigingState::designs(self.spec, points);
         let keys = self.round_keys();
-        let mut table: toml::Table = toml::from_str(self.study_text)
+        let mut table: toml::Table = toml::from_str(&self.file.text)
             .map_err(|e| DriverError::Setting(format!("the study no longer parses: {e}")))?;
         for section in ["axis", "sampling", "optimize", "intervals"] {
             table.remove(section);
@@ -317,7 +328,7 @@ impl Loop<'_> {
     ) -> Result<Vec<Option<f64>>, DriverError> {
         let toml = self.folder.path(&format!("round-{round}.toml"));
         let file = StudyFile::load(&toml)?;
-        if asked.is_some_and(|id| id != file.identity) {
+        if asked.is_some_and(|id| !file.made(id)) {
             return Err(DriverError::RoundEdited { path: toml, round });
         }
         let data = self.round_dir(round);

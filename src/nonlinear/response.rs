@@ -71,6 +71,19 @@ pub enum ResponseError {
     Sample(FloquetError),
 }
 
+impl ResponseError {
+    /// An invalid gearbox or a system that is not periodic is the request's; no orbit to
+    /// start from found no answer; a failed modal analysis or sampling is the numerics'.
+    pub fn kind(&self) -> crate::util::error_kind::ErrorKind {
+        use crate::util::error_kind::ErrorKind;
+        match self {
+            ResponseError::Invalid { .. } | ResponseError::NotPeriodic(_) => ErrorKind::BadInput,
+            ResponseError::NoStartOrbit { .. } => ErrorKind::NoAnswer,
+            ResponseError::Modal(_) | ResponseError::Sample(_) => ErrorKind::Internal,
+        }
+    }
+}
+
 /// One orbit of the branch.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ResponsePoint {

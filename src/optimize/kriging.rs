@@ -2,6 +2,7 @@
 //! by maximum likelihood) through egobox-gp, its k-fold cross-validation, and the expected
 //! improvement of a minimisation (Jones, Schonlau and Welch, J. Global Optim. 13, 1998).
 
+use crate::util::error_kind::ErrorKind;
 use egobox_gp::correlation_models::SquaredExponentialCorr;
 use egobox_gp::mean_models::ConstantMean;
 use egobox_gp::{GaussianProcess, ThetaTuning};
@@ -61,6 +62,17 @@ pub enum KrigingError {
     WrongCount { expected: usize, got: usize },
     #[error("interrupted; the state of the last full round is kept (gearsweep optimize --resume goes on from it)")]
     Interrupted,
+}
+
+impl KrigingError {
+    /// A fit that failed found no answer; the rest are the request's (too small a study, a
+    /// metric with no logarithm, values told out of turn) or its interruption.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            KrigingError::Fit(_) | KrigingError::Interrupted => ErrorKind::NoAnswer,
+            _ => ErrorKind::BadInput,
+        }
+    }
 }
 
 fn matrix(u: &[Vec<f64>]) -> Array2<f64> {

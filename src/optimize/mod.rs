@@ -365,6 +365,28 @@ impl OptimizeSpec {
         self.params_at(&self.base, u)
     }
 
+    /// The scaled point of design `params`: its variables inside their ranges, its discrete
+    /// variables at one of their levels (`None` otherwise). The inverse of [`Self::design`]
+    /// on the design keys.
+    pub fn scaled_of(&self, params: &GearboxParams) -> Option<Vec<f64>> {
+        let mut u = Vec::with_capacity(self.dimension());
+        for v in &self.variables {
+            let x = v.key.value_key().get(params)?;
+            let s = v.to_scaled(x);
+            (s.abs() <= 1.0 + 1e-12).then_some(())?;
+            u.push(s.clamp(-1.0, 1.0));
+        }
+        for d in &self.discrete {
+            let level = (0..d.levels.len()).find(|&i| {
+                let mut q = params.clone();
+                d.apply(i, &mut q);
+                q == *params
+            })?;
+            u.push(d.coordinate(level));
+        }
+        Some(u)
+    }
+
     /// What of the section only the Kriging loop does (discrete variables, objectives,
     /// tolerances), if any.
     pub fn needs_kriging(&self) -> Option<&'static str> {

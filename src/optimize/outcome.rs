@@ -121,7 +121,9 @@ pub struct Outcome {
     pub rounds: Vec<RoundReport>,
     /// The Kriging loop's rounds (empty for the quadratic one).
     pub kriging_rounds: Vec<KrigingRound>,
-    /// Why the Kriging loop stopped (`None` for the quadratic one).
+    /// Why the loop stopped early: the Kriging loop's reason, or the quadratic loop's
+    /// `NoFeasibleDesign` when a round found no feasible candidate (`None` when it ran its
+    /// rounds or converged).
     pub stop: Option<StopReason>,
     /// The recommended design: the simulated candidate of the last round with the lowest true
     /// metric.

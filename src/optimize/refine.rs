@@ -2,11 +2,12 @@
 //! resonance-free pieces, evaluate the best candidates with the true model, and, until
 //! prediction and truth agree, shrink the box around the best one and sample it afresh.
 
-use super::outcome::{CandidateReport, Outcome, RoundReport, Sample, TrueModel};
+use super::outcome::{CandidateReport, Outcome, RoundReport, Sample, StopReason, TrueModel};
 use super::search::{search, Candidate, FrequencyModel, ResonanceFree, SearchError};
 use super::surrogate::{coefficient_count, fit_quadratic, fit_quality, FitError, FitQuality};
 use super::{Convexity, OptimizeSpec, Quadratic};
 use crate::campbell::resonance_free_bands;
+use crate::util::error_kind::ErrorKind;
 use crate::util::sampling::latin_hypercube;
 
 /// Fits use at least this many times the coefficient count of points (the nearest samples
@@ -28,8 +29,18 @@ pub enum OptimizeError {
     Kriging(crate::optimize::kriging::KrigingError),
     #[error("{0} need surrogate = \"kriging\": the quadratic path is continuous, single-objective and nominal")]
     NeedsKriging(&'static str),
-    #[error("round {round}: no design in the box meets the bounds, the constraints and the resonance margin; lower `resonance_margin`, narrow the speed range or widen the variable ranges")]
-    NoFeasibleDesign { round: usize },
+}
+
+impl OptimizeError {
+    /// A fit or search that failed, or no feasible design, found no answer; a setting the
+    /// quadratic path cannot take is the request's.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            OptimizeError::Kriging(e) => e.kind(),
+            OptimizeError::Transform { .. } | OptimizeError::NeedsKriging(_) => ErrorKind::BadInput,
+            _ => ErrorKind::NoAnswer,
+        }
+    }
 }
 
 /// Runs the loop. `evaluate` maps scaled points to their true metric (None for a run that did
@@ -48,6 +59,7 @@ pub fn optimize_quadratic(
     let linear = spec.scaled_constraints();
     let mut trust = TrustBox::unit(d);
     let (mut rounds, mut evaluations, mut best, mut converged) = (Vec::new(), 0, None, false);
+    let mut stop = None;
     for round in 1..=spec.max_rounds {
         let fit = fit_round(spec, &samples, &trust, round, seed)?;
         let inside: Vec<Vec<f64>> = fit
@@ -70,7 +82,10 @@ pub fn optimize_quadratic(
         )
         .map_err(|source| OptimizeError::Search { round, source })?;
         if found.candidates.is_empty() {
-            return Err(OptimizeError::NoFeasibleDesign { round });
+            // Nothing feasible left to propose: the loop ends with what it has (nothing in
+            // round 1), and the answer says so, as the Kriging loop's does.
+            stop = Some(StopReason::NoFeasibleDesign);
+            break;
         }
         let chosen: Vec<_> = found.candidates.iter().take(spec.candidates).collect();
         let truth = evaluate(&chosen.iter().map(|c| spec.design(&c.u)).collect::<Vec<_>>());
@@ -133,7 +148,7 @@ pub fn optimize_quadratic(
     Ok(Outcome {
         rounds,
         kriging_rounds: Vec::new(),
-        stop: None,
+        stop,
         best,
         converged,
         bands,

@@ -1,5 +1,6 @@
 //! Why a report could not be made.
 
+use crate::util::error_kind::ErrorKind;
 use std::path::PathBuf;
 
 use thiserror::Error;
@@ -41,10 +42,15 @@ pub enum ReportError {
 impl ReportError {
     /// Whether the request was at fault (nothing was written).
     pub fn is_bad_input(&self) -> bool {
+        self.kind() == ErrorKind::BadInput
+    }
+
+    /// The kind of failure: a dataset's or chart's their own, every other the request's.
+    pub fn kind(&self) -> ErrorKind {
         match self {
-            ReportError::Dataset(e) => e.is_bad_input(),
-            ReportError::Chart(_) => false,
-            _ => true,
+            ReportError::Dataset(e) => e.kind(),
+            ReportError::Chart(e) => e.kind(),
+            _ => ErrorKind::BadInput,
         }
     }
 }

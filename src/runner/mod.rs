@@ -2,6 +2,7 @@
 //! chunk handed in index order to a [`Sink`] (a dataset folder, memory), progress told to an
 //! [`Observer`]. The command line installs its thread pool and supplies a progress bar.
 
+use crate::util::error_kind::ErrorKind;
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -161,6 +162,16 @@ pub enum ThreadsError {
     OutOfRange(usize),
     #[error("cannot start the worker threads: {0}")]
     Pool(#[from] rayon::ThreadPoolBuildError),
+}
+
+impl ThreadsError {
+    /// A thread count out of range is the request's; a pool that cannot start, the machine's.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            ThreadsError::OutOfRange(_) => ErrorKind::BadInput,
+            ThreadsError::Pool(_) => ErrorKind::Internal,
+        }
+    }
 }
 
 /// A pool of `threads` workers (default: all logical CPUs), for [`run_study`] to run in.

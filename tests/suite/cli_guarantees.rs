@@ -145,6 +145,31 @@ fn no_feasible_candidate_ends_without_a_hang_or_a_panic() {
     assert!(out.join("optimum.json").exists(), "{}", stderr(&o));
     assert!(std::fs::metadata(out.join("parity.png")).unwrap().len() > 1000);
     assert!(partials(&out).is_empty(), "{:?}", partials(&out));
+    // The quadratic surrogate ends the same way (it exited 2 and wrote nothing): one outcome
+    // for both surrogates (issue 40).
+    let quadratic = dir.join("quadratic");
+    let o = within(
+        &[
+            "optimize",
+            s.to_str().unwrap(),
+            "--surrogate",
+            "quadratic",
+            "--out",
+            quadratic.to_str().unwrap(),
+            "--quiet",
+        ],
+        Duration::from_secs(300),
+    );
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no feasible design"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("lower resonance_margin"),
+        "{}",
+        stderr(&o)
+    );
+    let optimum: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(quadratic.join("optimum.json")).unwrap()).unwrap();
+    assert!(optimum["recommended"].is_null(), "{optimum}");
 }
 
 #[test]
@@ -190,7 +215,9 @@ fn tell_takes_only_the_round_s_own_results_and_the_loop_s_batch() {
     ]));
     let round = steps.join("round-1.toml");
     let text = std::fs::read_to_string(&round).unwrap();
-    std::fs::write(&round, format!("{text}\n# edited\n")).unwrap();
+    // An edit that changes the round's rows (its seed) makes its results another study's.
+    assert!(text.contains("seed = 3"), "{text}");
+    std::fs::write(&round, text.replace("seed = 3", "seed = 4")).unwrap();
     ok(&gearsweep(&["run", round.to_str().unwrap(), "--quiet"]));
     refused(
         &gearsweep(&["optimize", ss, "--tell", st, "--quiet"]),
@@ -214,6 +241,8 @@ fn tell_takes_only_the_round_s_own_results_and_the_loop_s_batch() {
         "another study",
     );
     let _ = std::fs::remove_dir_all(steps.join("round-1"));
+    // A comment changes no row: the round is still the one asked (issue 40).
+    std::fs::write(&round, format!("{text}\n# run on the cluster\n")).unwrap();
     ok(&gearsweep(&["run", round.to_str().unwrap(), "--quiet"]));
     ok(&gearsweep(&["optimize", ss, "--tell", st, "--quiet"]));
     // The round used up the budget: the loop has its answer.
@@ -237,10 +266,10 @@ fn a_fresh_optimization_never_discards_an_unfinished_one() {
         "--resume",
     );
     assert_eq!(std::fs::read(steps.join("state.json")).unwrap(), state);
-    // Another --ask N than the loop's is refused, the loop's own goes on.
+    // Another --ask N while a round is asked and not told is refused; once told, any N.
     refused(
         &gearsweep(&["optimize", ss, "--ask", "5", "--out", st, "--quiet"]),
-        "--ask 3",
+        "not yet told",
     );
 }
 

@@ -147,7 +147,11 @@ fn a_changed_csv_profile_is_a_changed_study() {
     std::fs::write(dir.join("gust.csv"), "time_s,factor\n0,1\n0.1,3.0\n0.3,1\n").unwrap();
     let o = run(&s, &out, &["--resume"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("different version"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("a file the study reads differs"),
+        "{}",
+        stderr(&o)
+    );
     // And the ids of the variants that use the profile follow its content.
     let fresh = dir.join("fresh");
     assert!(run(&s, &fresh, &[]).status.success());
@@ -264,7 +268,11 @@ fn parts_carry_the_study_identity() {
     std::fs::write(&s, edited).unwrap();
     let o = run(&s, &out, &["--resume"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("different version"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("simulation.t_end: 0.4 in this study, 0.3 in the dataset's"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]

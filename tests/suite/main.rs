@@ -17,6 +17,7 @@ mod cli_design;
 mod cli_guarantees;
 mod dataset_columns;
 mod dataset_guarantees;
+mod dataset_identity;
 mod dataset_library;
 mod drives;
 mod floquet;

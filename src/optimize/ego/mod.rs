@@ -42,6 +42,8 @@ const MAX_FIT_POINTS: usize = 300;
 /// Under tolerances, the loop starts from at most this many study designs per design
 /// coordinate, each evaluated under the tolerances (the study's own runs are nominal).
 const ROBUST_START_PER_DIMENSION: usize = 10;
+/// A restored design may sit this far outside the scaled box [-1, 1] (rounding in JSON).
+const BOX_SLACK: f64 = 1e-9;
 
 /// The loop's whole state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -135,6 +137,53 @@ impl KrigingState {
             }
         }
         Ok(state)
+    }
+
+    /// Checks a state restored from a file against `spec`: every point of the right
+    /// dimension inside the box ([-1, 1] scaled), every value finite and one the transform
+    /// takes; the feasibility of each known design is decided again, so a state edited by
+    /// hand cannot recommend a design outside the box or the margin.
+    pub fn check_restored(
+        &mut self,
+        spec: &OptimizeSpec,
+        freq: &FrequencyModel,
+    ) -> Result<(), String> {
+        let d = spec.dimension();
+        let inside = |u: &[f64]| u.len() == d && u.iter().all(|x| x.abs() <= 1.0 + BOX_SLACK);
+        let pending = self
+            .pending
+            .iter()
+            .flat_map(|p| p.proposals.iter().map(|x| &x.u));
+        let points = self
+            .known
+            .iter()
+            .map(|k| &k.sample.u)
+            .chain(&self.failed)
+            .chain(pending);
+        for u in points {
+            if !inside(u) {
+                return Err(format!(
+                    "it holds the design {u:?}, outside the study's box (or of another dimension than its {d} variables)"
+                ));
+            }
+        }
+        if let Some(k) = self
+            .known
+            .iter()
+            .find(|k| !spec.transform.forward(k.sample.y).is_finite())
+        {
+            return Err(format!(
+                "it holds the value {} for a design, which the metric cannot take",
+                k.sample.y
+            ));
+        }
+        if spec.tolerances.is_none() {
+            let set = FeasibleSet::new(spec, freq);
+            for k in &mut self.known {
+                k.feasible = set.assess(&k.sample.u).is_some_and(|a| a.feasible);
+            }
+        }
+        Ok(())
     }
 
     /// The next points to evaluate, or why the loop has stopped. Asking again before

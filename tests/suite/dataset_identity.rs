@@ -1,0 +1,207 @@
+//! A dataset's identity covers exactly what determines its rows (issue 40): a comment, the
+//! description, `[optimize]`'s budget and batch, or the part size leave a dataset and an
+//! optimization loop usable; a change of a row-determining setting is refused with that
+//! setting named; a brute force of another gearbox is no comparison.
+
+use std::path::{Path, PathBuf};
+
+use gearsweep::dataset::StudyFile;
+
+use crate::common::{self, gearsweep, stderr};
+
+fn scratch(name: &str) -> PathBuf {
+    common::scratch("identity", name)
+}
+
+/// A 24-variant periodic study over two stiffnesses, optimized by Kriging; `extra` is added
+/// to its `[optimize]` section and `head` before everything.
+fn study_text(dir: &Path, head: &str, optimize: &str) -> String {
+    format!(
+        r#"{head}
+[study]
+name = "identity"
+seed = 3
+
+[[axis]]
+key = "shaft2.stiffness"
+from = 19.95e3
+to = 79.8e3
+
+[[axis]]
+key = "mesh.stiffness"
+from = 2.31e6
+to = 9.24e6
+
+[sampling]
+method = "lhs"
+samples = 24
+
+[analysis]
+steady_state = "periodic"
+speed_range_rpm = [790.0, 850.0]
+
+[optimize]
+metric = "dynamic_factor_max"
+resonance_margin = 0.04
+harmonics = 3
+{optimize}
+
+[output]
+dir = "{}"
+"#,
+        dir.join("data").display()
+    )
+}
+
+fn write(dir: &Path, text: &str) -> PathBuf {
+    let path = dir.join("study.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn ok(o: &std::process::Output) {
+    assert!(o.status.success(), "{}", stderr(o));
+}
+
+fn refused(o: &std::process::Output, needle: &str) {
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(o));
+    assert!(stderr(o).contains(needle), "{}", stderr(o));
+}
+
+#[test]
+fn edits_that_change_no_row_keep_the_dataset_and_the_loop() {
+    let dir = scratch("edits");
+    let budget = "batch = 2\nmax_evaluations = 2";
+    let s = write(&dir, &study_text(&dir, "", budget));
+    let path = s.to_str().unwrap();
+    ok(&gearsweep(&["run", path, "--quiet"]));
+    let out = dir.join("loop");
+    let out_s = out.to_str().unwrap();
+    ok(&gearsweep(&[
+        "optimize", path, "--ask", "2", "--out", out_s, "--quiet",
+    ]));
+    // A comment, a new description, a larger budget and batch, another part size: no row
+    // changes, so the dataset and the loop's state both stay this study's.
+    let edited = study_text(
+        &dir,
+        "# a note on why this study exists",
+        "batch = 4\nmax_evaluations = 9\nei_tolerance = 1e-5",
+    )
+    .replace("seed = 3", "seed = 3\ndescription = \"now described\"")
+    .replace("[output]", "[output]\nchunk_size = 7");
+    write(&dir, &edited);
+    let o = gearsweep(&["run", path, "--resume", "--quiet"]);
+    ok(&o);
+    let round = out.join("round-1.toml");
+    ok(&gearsweep(&["run", round.to_str().unwrap(), "--quiet"]));
+    ok(&gearsweep(&["optimize", path, "--tell", out_s, "--quiet"]));
+    ok(&gearsweep(&[
+        "optimize",
+        path,
+        "--out",
+        dir.join("whole").to_str().unwrap(),
+        "--surrogate",
+        "quadratic",
+        "--quiet",
+    ]));
+
+    // Another metric is another loop: the state refuses it, the dataset does not.
+    write(
+        &dir,
+        &edited.replace("metric = \"dynamic_factor_max\"", "metric = \"signal_rms\""),
+    );
+    let o = gearsweep(&["optimize", path, "--tell", out_s, "--quiet"]);
+    refused(&o, "beyond its budget");
+
+    // A row-determining edit is refused, naming the setting and both values.
+    write(&dir, &edited.replace("[790.0, 850.0]", "[790.0, 860.0]"));
+    let o = gearsweep(&["optimize", path, "--quiet", "--surrogate", "quadratic"]);
+    refused(
+        &o,
+        "analysis.speed_range_rpm: [790.0, 860.0] in this study, [790.0, 850.0] in the dataset's",
+    );
+    let o = gearsweep(&["run", path, "--resume", "--quiet"]);
+    refused(&o, "analysis.speed_range_rpm");
+}
+
+#[test]
+fn a_dataset_written_under_the_raw_text_identity_is_still_this_studys() {
+    let dir = scratch("legacy");
+    let s = write(&dir, &study_text(&dir, "", ""));
+    let file = StudyFile::load(&s).unwrap();
+    let legacy = gearsweep::dataset::identity::legacy_identity(&file.text, &[]);
+    assert_eq!(file.legacy_identity, legacy);
+    assert_ne!(file.identity, legacy);
+    assert!(file.made(&legacy) && file.made(&file.identity));
+    assert!(!file.made("0123456789abcdef"));
+    // The variant ids do not depend on the identity: the same study, the same ids.
+    assert_eq!(
+        file.study.variant(5).id,
+        StudyFile::load(&s).unwrap().study.variant(5).id
+    );
+}
+
+#[test]
+fn a_brute_force_of_another_gearbox_is_no_comparison() {
+    let dir = scratch("compare");
+    let s = write(&dir, &study_text(&dir, "", "surrogate = \"quadratic\""));
+    let path = s.to_str().unwrap();
+    ok(&gearsweep(&["run", path, "--quiet"]));
+    // A "brute force" that also varies kv, which the study holds at 0.2.
+    let brute = dir.join("brute");
+    std::fs::create_dir_all(&brute).unwrap();
+    let other = study_text(&brute, "", "")
+        .replace("name = \"identity\"", "name = \"brute\"")
+        .replace(
+            "[sampling]",
+            "[[axis]]\nkey = \"mesh.kv_ratio\"\nfrom = 0.1\nto = 0.3\n\n[sampling]",
+        );
+    let b = write(&brute, &other);
+    ok(&gearsweep(&["run", b.to_str().unwrap(), "--quiet"]));
+    let compare = brute.join("data");
+    let o = gearsweep(&[
+        "optimize",
+        path,
+        "--compare",
+        compare.to_str().unwrap(),
+        "--quiet",
+    ]);
+    refused(&o, "axis mesh.kv_ratio, which this optimization holds");
+    assert!(!dir.join("data/optimize/optimum.json").exists());
+
+    // Another speed range is another question: named as the setting.
+    let slower = dir.join("slower");
+    std::fs::create_dir_all(&slower).unwrap();
+    let other = study_text(&slower, "", "").replace("[790.0, 850.0]", "[700.0, 850.0]");
+    let b = write(&slower, &other);
+    ok(&gearsweep(&["run", b.to_str().unwrap(), "--quiet"]));
+    let o = gearsweep(&[
+        "optimize",
+        path,
+        "--compare",
+        slower.join("data").to_str().unwrap(),
+        "--quiet",
+    ]);
+    refused(&o, "analysis.speed_range_rpm: [790.0, 850.0] in this study");
+
+    // The same gearbox over the same variables is compared.
+    let same = dir.join("same");
+    std::fs::create_dir_all(&same).unwrap();
+    let other = study_text(&same, "# the brute force", "")
+        .replace("samples = 24", "samples = 60")
+        .replace("seed = 3", "seed = 9");
+    let b = write(&same, &other);
+    ok(&gearsweep(&["run", b.to_str().unwrap(), "--quiet"]));
+    let o = gearsweep(&[
+        "optimize",
+        path,
+        "--compare",
+        same.join("data").to_str().unwrap(),
+    ]);
+    ok(&o);
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("brute force"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+}
