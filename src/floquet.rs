@@ -7,7 +7,7 @@
 //! the periodic orbit solves (1 - Phi) x0 = x_p(T), x_p the response from rest over one period
 //! (shooting). Its harmonics at multiples of 1/T are then exact, with no transient to wait out.
 
-use nalgebra::{Complex, SVector};
+use nalgebra::SVector;
 use serde::Serialize;
 
 use crate::model::{Gearbox, State, StateMatrix, N_DOF, N_STATE};
@@ -15,8 +15,10 @@ use crate::simulation::{ForceExtremes, Signal, SignalProbe};
 use crate::solver::{integrate_observing_steps, Dop853, SampleGrid, StepperOptions};
 use crate::transition::{PeriodMap, TransitionError};
 
-/// Iteration cap of the Schur and singular value decompositions of the monodromy matrix.
-pub const SCHUR_MAX_ITERATIONS: usize = 10_000;
+pub use crate::orbit::SCHUR_MAX_ITERATIONS;
+/// The rigid-body Jordan pair of the gearbox's free rotation: the two multipliers closest
+/// to 1, left out of the stability verdict.
+const RIGID_PAIR: usize = 2;
 /// Tolerances of the one-period solves: with kv = 0 the largest multiplier matches the modal
 /// decay exp(-sigma T) to 1e-8 (tests/suite/floquet.rs); each halving of rtol costs ~15 % more steps.
 pub const PERIOD_RTOL: f64 = 1e-7;
@@ -78,7 +80,7 @@ pub fn monodromy(gearbox: &Gearbox) -> Result<PeriodMap, FloquetError> {
     };
     PeriodMap::compute(gearbox, (PERIOD_RTOL, PERIOD_ATOL)).map_err(|e| match e {
         TransitionError::NotLinearPeriodic => FloquetError::NotPeriodic,
-        TransitionError::Integration(t) => FloquetError::Solve(format!("{t:?}")),
+        TransitionError::Integration(t) => FloquetError::Solve(t.to_string()),
     })
 }
 
@@ -110,24 +112,14 @@ pub fn multipliers(
     period: f64,
     rhs_evals: u64,
 ) -> Result<FloquetAnalysis, FloquetError> {
-    let schur = nalgebra::Schur::try_new(*phi, f64::EPSILON, SCHUR_MAX_ITERATIONS)
+    let m = crate::orbit::floquet_multipliers(phi, RIGID_PAIR)
         .ok_or(FloquetError::NoConvergence(SCHUR_MAX_ITERATIONS))?;
-    let mut mu: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
-    mu.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
-    // The rigid-body Jordan pair: the two multipliers closest to 1.
-    let mut by_distance: Vec<usize> = (0..mu.len()).collect();
-    by_distance.sort_by(|&a, &b| (mu[a] - 1.0).norm().total_cmp(&(mu[b] - 1.0).norm()));
-    let rigid = [by_distance[0], by_distance[1]];
-    let max_modulus = (0..mu.len())
-        .filter(|i| !rigid.contains(i))
-        .map(|i| mu[i].norm())
-        .fold(0.0, f64::max);
     Ok(FloquetAnalysis {
         period_s: period,
-        multipliers: mu.iter().map(|m| [m.re, m.im]).collect(),
-        max_modulus,
-        stable: max_modulus < 1.0,
-        growth_rate: max_modulus.ln() / period,
+        multipliers: m.values,
+        max_modulus: m.max_modulus,
+        stable: m.stable,
+        growth_rate: m.max_modulus.ln() / period,
         rhs_evals,
     })
 }
@@ -255,7 +247,7 @@ pub fn orbit(
     );
     rhs_evals += out.stats.rhs_evals;
     if !out.termination.is_completed() || values.len() != samples_per_period {
-        return Err(FloquetError::Solve(format!("{:?}", out.termination)));
+        return Err(FloquetError::Solve(out.termination.to_string()));
     }
     Ok(PeriodicSteadyState::from_samples(
         gearbox,

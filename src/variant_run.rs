@@ -15,7 +15,7 @@ use crate::model::{
 use crate::nonlinear::{attractors, speed_response, AttractorOptions, ResponseOptions};
 use crate::orbit::{BranchEnd, ShootingOptions};
 use crate::row::{
-    amplitude_names, RowStatus, SpectrumRows, SteadyState, TrackedColumns, VariantId,
+    RowStatus, SpectrumRows, SteadyState, TrackedColumns, VariantId,
     VariantResult, VariantRow, MODES,
 };
 use crate::simulation::{simulate, simulate_lanes, SimulationReport};
@@ -29,12 +29,6 @@ const RESPONSE_SAMPLES: usize = 128;
 /// A periodic orbit's harmonic is present when above this fraction of its largest (the
 /// orbit has no noise floor: what is not a harmonic is exactly zero).
 const PERIODIC_PRESENCE: f64 = 1e-9;
-
-/// Names of the characteristic-frequency amplitude columns (without prefix), fixed by the
-/// study's harmonics setting.
-pub fn characteristic_names(study: &Study) -> Vec<String> {
-    amplitude_names(study.simulation.options().harmonics)
-}
 
 /// Runs variant `index` of `study`.
 pub fn run_variant(study: &Study, index: u64) -> VariantResult {
@@ -96,15 +90,14 @@ fn run_validated(
 ) -> VariantResult {
     // The resolved values where validation derived some (km from ISO 6336).
     let resolved = validated.as_ref().map_or(params, |g| g.params());
-    let row = blank_row(index, id, resolved, characteristic_names(study).len());
+    let row = blank_row(index, id, resolved, study.characteristic_names().len());
     let gearbox = match validated {
         Ok(g) => g,
         Err(e) => return failed(row, RowStatus::INVALID, e.to_string()),
     };
     let range = study
         .analysis
-        .speed_range
-        .or_else(|| SpeedRange::at(params.speed_rpm).ok())
+        .margin_range(params.speed_rpm)
         .expect("validated speeds are positive");
     let mut result = if !integrates(study, &gearbox) {
         if gearbox.has_backlash() {

@@ -14,8 +14,40 @@ use gearsweep::study::DEFAULT_CRITICAL_ENERGY;
 
 use crate::convert::to_python;
 use crate::error::{bad, command};
-use crate::gearbox::params;
+use crate::gearbox::{params, Count, Pair, Real};
 use crate::interrupt::interruptible;
+
+/// Each function's own keyword arguments, suggested beside the model keywords for a
+/// misspelt one.
+const MODES_KEYWORDS: &[&str] = &[
+    "preset",
+    "set",
+    "speed_range",
+    "critical_energy",
+    "harmonics",
+    "stability_points",
+];
+const INTERVALS_KEYWORDS: &[&str] = &[
+    "vary",
+    "preset",
+    "set",
+    "speed_range",
+    "harmonics",
+    "margin",
+    "critical_energy",
+    "tolerance",
+    "ranges",
+    "map_points",
+];
+const RESPONSE_KEYWORDS: &[&str] = &[
+    "preset",
+    "set",
+    "speed_range",
+    "points",
+    "sweep_time",
+    "max_period",
+    "search_points",
+];
 
 /// Every parameter key: name, unit, the seed's value, its valid range and what it means.
 #[pyfunction]
@@ -35,20 +67,18 @@ pub fn keys(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
 }
 
 /// `speed_range=(min, max)`, or the default multiples of the nominal speed.
-fn speed_range(
-    given: Option<(f64, f64)>,
-    p: &GearboxParams,
-    default: [f64; 2],
-) -> PyResult<SpeedRange> {
+fn speed_range(given: Option<Pair>, p: &GearboxParams, default: [f64; 2]) -> PyResult<SpeedRange> {
     match given {
-        Some((lo, hi)) => SpeedRange::new(lo, hi).map_err(|e| bad(format!("speed_range=: {e}"))),
+        Some(Pair(lo, hi)) => {
+            SpeedRange::new(lo, hi).map_err(|e| bad(format!("speed_range=: {e}")))
+        }
         None => default_speed_range(p.speed_rpm, default).map_err(command),
     }
 }
 
 /// Mesh harmonics 1..`harmonics` of both meshes as the excitations.
-fn orders(harmonics: Option<u32>) -> PyResult<ExcitationOrders> {
-    ExcitationOrders::mesh(harmonics.unwrap_or(DEFAULT_MESH_HARMONICS))
+fn orders(harmonics: Option<Count>) -> PyResult<ExcitationOrders> {
+    ExcitationOrders::mesh(harmonics.map_or(DEFAULT_MESH_HARMONICS, Count::get))
         .checked()
         .map_err(|e| bad(format!("harmonics=: {e}")))
 }
@@ -61,18 +91,18 @@ pub fn modes<'py>(
     py: Python<'py>,
     preset: &str,
     set: Option<&Bound<'py, PyDict>>,
-    speed_range: Option<(f64, f64)>,
-    critical_energy: Option<f64>,
-    harmonics: Option<u32>,
-    stability_points: Option<usize>,
+    speed_range: Option<Pair>,
+    critical_energy: Option<Real>,
+    harmonics: Option<Count>,
+    stability_points: Option<Count>,
     models: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (_, p) = params(preset, set, models)?;
+    let (_, p) = params(preset, set, models, MODES_KEYWORDS)?;
     let request = ModesRequest {
         range: self::speed_range(speed_range, &p, modes_cmd::DEFAULT_RANGE)?,
         orders: orders(harmonics)?,
-        critical_energy: critical_energy.unwrap_or(DEFAULT_CRITICAL_ENERGY),
-        stability_points: stability_points.unwrap_or(modes_cmd::DEFAULT_STABILITY_POINTS),
+        critical_energy: critical_energy.map_or(DEFAULT_CRITICAL_ENERGY, |r| r.0),
+        stability_points: stability_points.map_or(modes_cmd::DEFAULT_STABILITY_POINTS, Count::get),
     };
     let answer = interruptible(py, || modes_cmd::modes(&p, &request))?.map_err(command)?;
     to_python(py, &answer.to_json())
@@ -87,16 +117,16 @@ pub fn intervals<'py>(
     vary: &Bound<'py, PyAny>,
     preset: &str,
     set: Option<&Bound<'py, PyDict>>,
-    speed_range: Option<(f64, f64)>,
-    harmonics: Option<u32>,
-    margin: Option<f64>,
-    critical_energy: Option<f64>,
-    tolerance: Option<f64>,
-    ranges: Option<std::collections::HashMap<String, (f64, f64)>>,
-    map_points: Option<usize>,
+    speed_range: Option<Pair>,
+    harmonics: Option<Count>,
+    margin: Option<Real>,
+    critical_energy: Option<Real>,
+    tolerance: Option<Real>,
+    ranges: Option<std::collections::HashMap<String, Pair>>,
+    map_points: Option<Count>,
     models: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (preset, p) = params(preset, set, models)?;
+    let (preset, p) = params(preset, set, models, INTERVALS_KEYWORDS)?;
     // "a,b" as the command line's --vary, or a list of keys.
     let vary: Vec<String> = match vary.extract::<String>() {
         Ok(text) => text.split(',').map(|k| k.trim().to_string()).collect(),
@@ -108,10 +138,15 @@ pub fn intervals<'py>(
         .iter()
         .map(|k| ParamKey::parse(k).map_err(|e| bad(format!("vary=: {e}"))))
         .collect::<PyResult<Vec<_>>>()?;
+    if keys.is_empty() {
+        return Err(bad(
+            "vary=: give at least one key, e.g. [\"shaft1.stiffness\"] (gearsweep.keys() lists them)",
+        ));
+    }
     let ranges = ranges
         .unwrap_or_default()
         .iter()
-        .map(|(name, &(lo, hi))| {
+        .map(|(name, &Pair(lo, hi))| {
             let key = ParamKey::parse(name).map_err(|e| bad(format!("ranges[\"{name}\"]: {e}")))?;
             Ok((key, [lo, hi]))
         })
@@ -119,11 +154,11 @@ pub fn intervals<'py>(
     let spec = IntervalSpec {
         keys: intervals_cmd::varied_keys(&p, &keys, &ranges).map_err(command)?,
         speed_range: self::speed_range(speed_range, &p, modes_cmd::DEFAULT_RANGE)?,
-        margin: margin.unwrap_or(safe::DEFAULT_MARGIN),
+        margin: margin.map_or(safe::DEFAULT_MARGIN, |r| r.0),
         orders: orders(harmonics)?,
-        critical_energy: critical_energy.unwrap_or(DEFAULT_CRITICAL_ENERGY),
-        tolerance: tolerance.unwrap_or(safe::DEFAULT_TOLERANCE),
-        map_points: map_points.unwrap_or(safe::DEFAULT_MAP_POINTS),
+        critical_energy: critical_energy.map_or(DEFAULT_CRITICAL_ENERGY, |r| r.0),
+        tolerance: tolerance.map_or(safe::DEFAULT_TOLERANCE, |r| r.0),
+        map_points: map_points.map_or(safe::DEFAULT_MAP_POINTS, Count::get),
     };
     intervals_cmd::check(&spec).map_err(command)?;
     let found = interruptible(py, || safe::answer(&p, &spec))?.map_err(|e| bad(e.to_string()))?;
@@ -141,21 +176,21 @@ pub fn response<'py>(
     py: Python<'py>,
     preset: &str,
     set: Option<&Bound<'py, PyDict>>,
-    speed_range: Option<(f64, f64)>,
-    points: Option<usize>,
-    sweep_time: Option<f64>,
-    max_period: Option<usize>,
-    search_points: Option<usize>,
+    speed_range: Option<Pair>,
+    points: Option<Count>,
+    sweep_time: Option<Real>,
+    max_period: Option<Count>,
+    search_points: Option<Count>,
     models: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (_, p) = params(preset, set, models)?;
+    let (_, p) = params(preset, set, models, RESPONSE_KEYWORDS)?;
     let gearbox = p.validate().map_err(|e| bad(e.to_string()))?;
     let request = ResponseRequest {
         range: self::speed_range(speed_range, &p, response_cmd::DEFAULT_RANGE)?,
-        points: points.unwrap_or(response_cmd::DEFAULT_POINTS),
-        sweep_time_s: sweep_time.unwrap_or(response_cmd::DEFAULT_SWEEP_TIME),
-        max_period: max_period.unwrap_or(response_cmd::DEFAULT_MAX_PERIOD),
-        search_points: search_points.unwrap_or(response_cmd::DEFAULT_SEARCH_POINTS),
+        points: points.map_or(response_cmd::DEFAULT_POINTS, Count::get),
+        sweep_time_s: sweep_time.map_or(response_cmd::DEFAULT_SWEEP_TIME, |r| r.0),
+        max_period: max_period.map_or(response_cmd::DEFAULT_MAX_PERIOD, Count::get),
+        search_points: search_points.map_or(response_cmd::DEFAULT_SEARCH_POINTS, Count::get),
     };
     response_cmd::check(&request).map_err(command)?;
     let found =

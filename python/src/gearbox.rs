@@ -10,13 +10,127 @@ use gearsweep::command::gearbox_params;
 use gearsweep::model::{GearboxParams, ParamError, ParamKey, Policy, Preset};
 use gearsweep::util::named::Named;
 
+use gearsweep::util::spelling::{did_you_mean, nearest};
+
 use crate::error::{bad, command};
 
-/// `preset`, `set` and the model keywords `models` as validated parameters.
+/// What a value given for a number is instead, if it is not one: a bool (an int to Python,
+/// and so a number to a plain extraction) or a string.
+pub fn not_a_number(v: &Bound<'_, PyAny>) -> Option<&'static str> {
+    use pyo3::types::{PyBool, PyString};
+    if v.is_instance_of::<PyBool>() {
+        Some("a bool")
+    } else if v.is_instance_of::<PyString>() {
+        Some("a string")
+    } else {
+        None
+    }
+}
+
+/// A number argument (`t_end=`, `margin=`): a float or an int, not a bool or a string, which
+/// a plain `f64` would take (`True` as 1.0).
+#[derive(Debug, Clone, Copy)]
+pub struct Real(pub f64);
+
+impl<'py> FromPyObject<'_, 'py> for Real {
+    type Error = PyErr;
+
+    fn extract(v: pyo3::Borrowed<'_, 'py, PyAny>) -> PyResult<Real> {
+        if let Some(kind) = not_a_number(&v) {
+            return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                "{} is {kind}, not a number",
+                v.repr().map(|s| s.to_string()).unwrap_or_default()
+            )));
+        }
+        Ok(Real(v.extract::<f64>()?))
+    }
+}
+
+/// A whole-number argument (`harmonics=`, `points=`): an int of 0 or more, not a bool.
+#[derive(Debug, Clone, Copy)]
+pub struct Count(pub u64);
+
+impl<'py> FromPyObject<'_, 'py> for Count {
+    type Error = PyErr;
+
+    fn extract(v: pyo3::Borrowed<'_, 'py, PyAny>) -> PyResult<Count> {
+        let refuse = |why: String| pyo3::exceptions::PyTypeError::new_err(why);
+        let shown = v.repr().map(|s| s.to_string()).unwrap_or_default();
+        if let Some(kind) = not_a_number(&v) {
+            return Err(refuse(format!("{shown} is {kind}, not a whole number")));
+        }
+        let n: i128 = v
+            .extract()
+            .map_err(|_| refuse(format!("{shown} is not a whole number")))?;
+        u64::try_from(n).map(Count).map_err(|_| {
+            refuse(format!(
+                "{shown} is negative; give a whole number of 0 or more"
+            ))
+        })
+    }
+}
+
+impl Count {
+    /// The count as a `usize` or `u32` (a value past the type is out of every command's
+    /// range, which the command then refuses by name).
+    pub fn get<T: TryFrom<u64> + num_max::Max>(self) -> T {
+        T::try_from(self.0).unwrap_or(T::MAX)
+    }
+}
+
+/// Types a [`Count`] is taken as.
+pub mod num_max {
+    /// The type's largest value.
+    pub trait Max {
+        const MAX: Self;
+    }
+    impl Max for usize {
+        const MAX: usize = usize::MAX;
+    }
+    impl Max for u32 {
+        const MAX: u32 = u32::MAX;
+    }
+}
+
+/// A pair of numbers (`speed_range=(600, 1000)`): any sequence of two, a tuple, a list or a
+/// numpy array.
+#[derive(Debug, Clone, Copy)]
+pub struct Pair(pub f64, pub f64);
+
+impl<'py> FromPyObject<'_, 'py> for Pair {
+    type Error = PyErr;
+
+    fn extract(v: pyo3::Borrowed<'_, 'py, PyAny>) -> PyResult<Pair> {
+        let shown = v.repr().map(|s| s.to_string()).unwrap_or_default();
+        let refuse = || {
+            pyo3::exceptions::PyTypeError::new_err(format!(
+                "{shown} is not a pair of numbers; give (min, max)"
+            ))
+        };
+        if not_a_number(&v).is_some() {
+            return Err(refuse());
+        }
+        let items: Vec<Real> = v
+            .try_iter()
+            .map_err(|_| refuse())?
+            .map(|item| item.and_then(|i| i.extract::<Real>()))
+            .collect::<PyResult<_>>()
+            .map_err(|_| refuse())?;
+        match items[..] {
+            [a, b] => Ok(Pair(a.0, b.0)),
+            _ => Err(refuse()),
+        }
+    }
+}
+
+/// `preset`, `set` and the model keywords `models` as validated parameters; `keywords` are
+/// the calling function's own keyword arguments, suggested beside the model keywords when a
+/// keyword is neither.
 pub fn params(
     preset: &str,
     set: Option<&Bound<'_, PyDict>>,
     models: Option<&Bound<'_, PyDict>>,
+    keywords: &[&str],
 ) -> PyResult<(Preset, GearboxParams)> {
     let preset = Preset::parse_name(preset).map_err(|e| bad(format!("preset=: {e}")))?;
     let mut sets = Vec::new();
@@ -25,6 +139,13 @@ pub fn params(
             bad("set: its keys are parameter names, e.g. {\"shaft1.stiffness\": 9000}; see gearsweep.keys()")
         })?;
         let key = ParamKey::parse(&name).map_err(|e| bad(format!("set[\"{name}\"]: {e}")))?;
+        if let Some(kind) = not_a_number(&v) {
+            return Err(bad(format!(
+                "set[\"{name}\"]: {} is {kind}, not a number; give the value in {} as a number",
+                v.repr().map(|s| s.to_string()).unwrap_or_default(),
+                key.unit()
+            )));
+        }
         let value = v
             .extract::<f64>()
             .ok()
@@ -43,8 +164,15 @@ pub fn params(
     for (k, v) in models.into_iter().flat_map(|d| d.iter()) {
         let name: String = k.extract()?;
         let policy = Policy::parse_name(&name).map_err(|_| {
+            let every: Vec<String> = keywords
+                .iter()
+                .map(|k| k.to_string())
+                .chain(Policy::names().iter().map(|p| p.to_string()))
+                .collect();
+            let suggestion = nearest(&name, &every).map(|k| format!("{k}="));
             bad(format!(
-                "unexpected keyword argument {name}=; the model keywords are {}",
+                "unexpected keyword argument {name}={}; the model keywords are {}",
+                did_you_mean(suggestion.as_deref()),
                 Policy::names().join(", ")
             ))
         })?;

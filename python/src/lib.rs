@@ -4,6 +4,7 @@
 //! command line prints, as Python values, or arrays where the data are arrays. No
 //! computation lives here.
 
+mod arrow;
 mod commands;
 mod convert;
 mod error;
@@ -31,5 +32,6 @@ fn _gearsweep(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulation::Simulation>()?;
     m.add_class::<study::Study>()?;
     m.add_class::<optimizer::Optimizer>()?;
+    m.add_class::<arrow::Variants>()?;
     Ok(())
 }

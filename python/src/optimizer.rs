@@ -166,15 +166,25 @@ impl Optimizer {
             )));
         }
         let keys = self.inner.keys();
+        let shown = |v: Option<f64>| v.map_or("nothing".to_string(), |x| x.to_string());
         for (i, (d, a)) in designs.iter().zip(asked).enumerate() {
+            if d.len() != keys.len() {
+                let names: Vec<String> = keys.iter().map(|k| k.name()).collect();
+                return Err(bad(format!(
+                    "design {i} has {} keys, but a design of this loop has exactly {}: {}; give the designs ask() returned, in order",
+                    d.len(),
+                    keys.len(),
+                    names.join(", ")
+                )));
+            }
             for k in &keys {
                 let given: Option<f64> = d.get_item(k.name())?.and_then(|v| v.extract().ok());
                 if given != k.value_in(a) {
                     return Err(bad(format!(
-                        "design {i} is not the one asked ({} = {:?}, asked {:?}); give the designs ask() returned, in order",
+                        "design {i} is not the one asked ({} = {}, asked {}); give the designs ask() returned, in order",
                         k.name(),
-                        given,
-                        k.value_in(a)
+                        shown(given),
+                        shown(k.value_in(a))
                     )));
                 }
             }

@@ -13,7 +13,7 @@ use gearsweep::util::named::Named;
 
 use crate::convert::{array, to_python};
 use crate::error::{bad, command};
-use crate::gearbox::params;
+use crate::gearbox::{params, Real};
 use crate::interrupt::interruptible;
 
 /// Runs one simulation: `simulate --json` with these arguments.
@@ -24,15 +24,20 @@ pub fn simulate<'py>(
     py: Python<'py>,
     preset: &str,
     set: Option<&Bound<'py, PyDict>>,
-    t_end: Option<f64>,
+    t_end: Option<Real>,
     method: &str,
     signal: Option<&str>,
     orbits: bool,
     models: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Simulation> {
-    let (preset, p) = params(preset, set, models)?;
+    let (preset, p) = params(
+        preset,
+        set,
+        models,
+        &["preset", "set", "t_end", "method", "signal", "orbits"],
+    )?;
     let mut o = SimulationOptions::default();
-    o.t_end = t_end.unwrap_or(o.t_end);
+    o.t_end = t_end.map_or(o.t_end, |r| r.0);
     o.method = Method::parse_name(method).map_err(|e| bad(format!("method=: {e}")))?;
     if let Some(s) = signal {
         o.signal = s

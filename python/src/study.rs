@@ -7,21 +7,20 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-use polars::prelude::{Column, DataType};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict};
+use pyo3::types::PyBool;
 
 use gearsweep::command::describe::describe;
-use gearsweep::command::intervals::write_study_intervals;
 use gearsweep::command::optimize::run_and_write;
-use gearsweep::dataset::{Dataset, DatasetWriter, ReadPolicy, Resume, StudyFile};
+use gearsweep::command::run::StudyRun;
+use gearsweep::dataset::{Dataset, ReadPolicy, Resume, StudyFile};
 use gearsweep::driver::{Drive, Finished, Optimization, Request};
 use gearsweep::optimize::SurrogateKind;
 use gearsweep::runner::progress::Progress;
-use gearsweep::runner::{run_study_until, thread_pool, Observer, Silent};
+use gearsweep::runner::{thread_pool, Observer, Silent};
 use gearsweep::util::named::Named;
 
-use crate::convert::array;
+use crate::arrow::Variants;
 use crate::error::{bad, command, dataset, driver, library, other};
 use crate::interrupt::interruptible;
 
@@ -116,10 +115,8 @@ impl Study {
         } else {
             Resume::Refuse
         };
-        let mut writer = DatasetWriter::open(&self.file, &root, None, resume).map_err(dataset)?;
-        write_study_intervals(study, &root, None).map_err(command)?;
-        let (lo, hi) = writer.range();
-        let total = hi - lo - writer.done_count();
+        let mut run = StudyRun::open(&self.file, &root, None, resume).map_err(command)?;
+        let total = run.remaining();
         let stop = Arc::new(AtomicBool::new(false));
         let mut shown: Option<Progress> = None;
         let mut callback: Option<Callback> = None;
@@ -134,6 +131,12 @@ impl Study {
                 })
             }
             Some(p) if p.is_instance_of::<PyBool>() && !p.is_truthy()? => {}
+            Some(p) if !p.is_instance_of::<PyBool>() => {
+                return Err(bad(format!(
+                    "progress=: {} is neither True, False nor a callable progress(done, total)",
+                    p.repr().map(|s| s.to_string()).unwrap_or_default()
+                )))
+            }
             None | Some(_) => shown = Some(Progress::new(total, false)),
         }
         let mut silent = Silent;
@@ -142,22 +145,21 @@ impl Study {
             (_, Some(c)) => c,
             _ => &mut silent,
         };
-        let outcome = interruptible(py, || {
-            pool.install(|| run_study_until(study, (lo, hi), &mut writer, observer, &stop))
-        });
+        let outcome = interruptible(py, || pool.install(|| run.run(observer, &stop)));
         if let Some(p) = &shown {
             p.finish();
         }
-        outcome?.map_err(dataset)?;
+        outcome?.map_err(command)?;
         if let Some(e) = callback.and_then(|c| c.raised) {
             return Err(e);
         }
-        Ok(writer.dir().to_path_buf())
+        Ok(run.dir().to_path_buf())
     }
 
     /// The dataset's variants as a `pyarrow.Table`, read through the library's verified
     /// `Dataset::open` (the folder must hold this study's results): `dir` defaults to
-    /// `[output] dir`; `complete=False` reads a run in progress or interrupted.
+    /// `[output] dir`; `complete=False` reads a run in progress or interrupted. The table
+    /// is handed over through the Arrow C stream, without a copy, with the files' schema.
     #[pyo3(signature = (dir=None, complete=true))]
     fn dataset<'py>(
         &self,
@@ -165,24 +167,28 @@ impl Study {
         dir: Option<PathBuf>,
         complete: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
+        let pa = py
+            .import("pyarrow")
+            .map_err(|_| bad("Study.dataset() returns a pyarrow.Table: pip install pyarrow (or take Study.arrow(), which any Arrow library reads)"))?;
+        let variants = self.arrow(py, dir, complete)?;
+        pa.call_method1("table", (variants,))
+    }
+
+    /// The dataset's variants as an Arrow table of any library's (`polars.DataFrame(v)`,
+    /// `pyarrow.table(v)`, `duckdb.arrow(v)`: the Arrow PyCapsule protocol), read and checked
+    /// as `dataset()` is, its buffers shared, not copied.
+    #[pyo3(signature = (dir=None, complete=true))]
+    fn arrow(&self, py: Python<'_>, dir: Option<PathBuf>, complete: bool) -> PyResult<Variants> {
         let dir = dir.unwrap_or_else(|| PathBuf::from(&self.file.study.output.dir));
         let policy = if complete {
             ReadPolicy::Complete
         } else {
             ReadPolicy::AllowIncomplete
         };
-        let pa = py
-            .import("pyarrow")
-            .map_err(|_| bad("Study.dataset() returns a pyarrow.Table: pip install pyarrow"))?;
         let found = py
             .detach(|| Dataset::open(&dir, &self.file, policy))
             .map_err(dataset)?;
-        let columns = PyDict::new(py);
-        for c in found.variants().columns() {
-            let values = column(py, c)?;
-            columns.set_item(c.name().as_str(), pa.call_method1("array", (values,))?)?;
-        }
-        pa.call_method1("table", (columns,))
+        Ok(Variants::new(found))
     }
 
     /// The study's `[optimize]` run to its answer, as `gearsweep optimize STUDY`: from its
@@ -238,36 +244,4 @@ impl Study {
 /// A pool of `threads` workers (default every logical CPU).
 fn pool(threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
     thread_pool(threads).map_err(library)
-}
-
-/// A dataset column as a numpy array (floats without nulls) or a list (None for nulls).
-fn column<'py>(py: Python<'py>, c: &Column) -> PyResult<Bound<'py, PyAny>> {
-    let s = c.as_materialized_series();
-    let cast = |to: DataType| s.cast(&to).map_err(other);
-    let dtype = s.dtype();
-    if dtype.is_float() {
-        let v = cast(DataType::Float64)?;
-        let ca = v.f64().map_err(other)?;
-        if s.null_count() == 0 {
-            return Ok(array(py, ca.iter().flatten().collect()).into_any());
-        }
-        list(py, ca.iter())
-    } else if dtype.is_unsigned_integer() {
-        list(py, cast(DataType::UInt64)?.u64().map_err(other)?.iter())
-    } else if dtype.is_integer() {
-        list(py, cast(DataType::Int64)?.i64().map_err(other)?.iter())
-    } else if dtype.is_bool() {
-        list(py, s.bool().map_err(other)?.iter())
-    } else {
-        list(py, cast(DataType::String)?.str().map_err(other)?.iter())
-    }
-}
-
-/// `values` as a Python list.
-fn list<'py, T: IntoPyObject<'py>>(
-    py: Python<'py>,
-    values: impl Iterator<Item = T>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let list = values.collect::<Vec<T>>().into_pyobject(py)?;
-    Ok(list.into_any())
 }

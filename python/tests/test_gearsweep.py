@@ -196,3 +196,162 @@ def test_an_optimization_stopped_by_ctrl_c_resumes_to_the_uninterrupted_answer(b
     assert mine["evaluations"] == theirs["evaluations"]
     for key, value in theirs["recommended"]["design"].items():
         assert mine["recommended"]["design"][key] == pytest.approx(value, rel=1e-12), key
+
+
+def _study_copy(tmp_path, name, replace=(), output=None):
+    """studies/optimize-stiffness.toml copied into tmp_path with `replace` pairs applied and
+    its [output] dir set to `output` (default tmp_path / "never-run")."""
+    from conftest import ROOT
+
+    text = (ROOT / "studies" / "optimize-stiffness.toml").read_text()
+    for old, new in replace:
+        assert old in text, old
+        text = text.replace(old, new)
+    text += f'\n[output]\ndir = "{output or tmp_path / "never-run"}"\n'
+    path = tmp_path / name
+    path.write_text(text)
+    return gs.Study.load(path)
+
+
+def test_an_optimizer_starts_from_nothing_with_the_studys_own_variants(optimize_study, tmp_path):
+    _, _, data = optimize_study
+    study = _study_copy(tmp_path, "fresh.toml")
+    fresh = gs.Optimizer(study)
+    first = fresh.ask()
+    # Round 0 is the study's own sampling, every variant of it, asked again until told.
+    assert len(first) == study.variants == 300
+    assert fresh.ask() == first
+    # Told the values the study's run wrote (None where a run is unstable), the loop is the
+    # one started from that dataset: the same proposals, to the bit.
+    table = study.dataset(dir=data)
+    keys = fresh.keys
+    assert [{k: table.column(k)[i].as_py() for k in keys} for i in range(300)] == first
+    usable = [s == "ok" and st is not False for s, st in zip(table.column("status").to_pylist(), table.column("stable").to_pylist())]
+    values = [v if u else None for v, u in zip(table.column("dynamic_factor_max").to_pylist(), usable)]
+    assert values.count(None) > 0
+    fresh.tell(first, values)
+    from_data = gs.Optimizer(study, data=data)
+    assert fresh.ask() == from_data.ask()
+    # Any n a round once the last one is told; not while one is asked and untold.
+    designs = fresh.ask()
+    with pytest.raises(gs.BadInput, match="not yet told"):
+        fresh.ask(2)
+    fresh.tell(designs, fresh.evaluate(designs))
+    assert len(fresh.ask(2)) == 2 and fresh.batch == 2
+
+
+def test_told_values_the_metric_cannot_take_are_refused_not_filed_as_failures(optimize_study):
+    _, study, data = optimize_study
+    opt = gs.Optimizer(study, data=data)
+    designs = opt.ask()
+    for bad in [float("nan"), float("inf"), 0.0, -1.0]:
+        values = [1.2] * len(designs)
+        values[1] = bad
+        with pytest.raises(gs.BadInput, match="design 1 .* tell None for a run that failed"):
+            opt.tell(designs, values)
+    # None is a failed run, and the round is then told.
+    opt.tell(designs, [None] + [1.2] * (len(designs) - 1))
+
+
+def test_a_restored_state_with_a_design_outside_the_box_is_refused(optimize_study):
+    import json
+
+    _, study, data = optimize_study
+    opt = gs.Optimizer(study, data=data)
+    state = json.loads(opt.state())
+    state["state"]["known"][0]["sample"]["u"][0] = -7.5
+    with pytest.raises(gs.BadInput, match="outside the study's box"):
+        gs.Optimizer.from_state(study, json.dumps(state))
+
+
+def test_no_feasible_design_is_a_gearsweep_error_with_the_answer_written(tmp_path):
+    data = tmp_path / "data"
+    study = _study_copy(
+        tmp_path,
+        "infeasible.toml",
+        replace=[("samples = 300", "samples = 30"), ("resonance_margin = 0.05", "resonance_margin = 0.6")],
+        output=data,
+    )
+    study.run(progress=False)
+    for surrogate in ["quadratic", "kriging"]:
+        out = tmp_path / surrogate
+        with pytest.raises(gs.GearsweepError, match="no feasible design") as raised:
+            study.optimize(surrogate=surrogate, out=out)
+        # Not the request's fault: the computation found no answer (the CLI's exit 3).
+        assert not isinstance(raised.value, gs.BadInput)
+        assert (out / "optimum.json").exists()
+
+
+def test_messages_name_pythons_options_not_the_command_lines(small_study):
+    path, _ = small_study()
+    study = gs.Study.load(path)
+    study.run(progress=False)
+    with pytest.raises(gs.BadInput) as raised:
+        study.run(progress=False)
+    message = str(raised.value)
+    assert "resume=True" in message and "--" not in message, message
+
+
+def test_the_dataset_is_handed_over_with_the_files_schema(small_study):
+    import glob
+
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    path, out = small_study(chunk=2)
+    study = gs.Study.load(path)
+    study.run(progress=False)
+    mine = study.dataset()
+    files = pq.read_table(sorted(glob.glob(str(out / "variants" / "*.parquet")))).sort_by("variant_index")
+    assert mine.schema.remove_metadata() == files.schema.remove_metadata()
+    def same(a, b):  # NaN is NaN here
+        return a == b or (isinstance(a, float) and isinstance(b, float) and a != a and b != b)
+
+    for name in files.column_names:
+        a, b = mine.column(name).to_pylist(), files.column(name).to_pylist()
+        assert all(same(x, y) for x, y in zip(a, b)) and len(a) == len(b), name
+    assert str(mine.schema.field("variant_index").type) == "uint64"
+    # Any Arrow library takes the same table through the PyCapsule protocol.
+    v = study.arrow()
+    assert len(v) == 6 and pa.table(v).num_rows == 6
+
+
+def test_arguments_of_the_wrong_kind_are_refused_by_name():
+    with pytest.raises(gs.BadInput, match=r'set\["shaft1.stiffness"\]: True is a bool, not a number'):
+        gs.simulate(set={"shaft1.stiffness": True})
+    with pytest.raises(gs.BadInput, match=r"set\[\"shaft1.stiffness\"\]: '9000' is a string, not a number"):
+        gs.simulate(set={"shaft1.stiffness": "9000"})
+    with pytest.raises(TypeError, match="argument 't_end': True is a bool, not a number"):
+        gs.simulate(t_end=True)
+    with pytest.raises(TypeError, match="argument 'harmonics': -1 is negative"):
+        gs.modes(harmonics=-1)
+    with pytest.raises(gs.BadInput, match="t_ned=.*did you mean 't_end='"):
+        gs.simulate(t_ned=2)
+    with pytest.raises(gs.BadInput, match="vary=: give at least one key"):
+        gs.intervals([])
+    # A range is any pair of numbers: a tuple, a list or a numpy array.
+    expected = gs.modes(speed_range=(780, 860), stability_points=0)
+    assert gs.modes(speed_range=[780, 860], stability_points=0) == expected
+    assert gs.modes(speed_range=np.array([780.0, 860.0]), stability_points=0) == expected
+    with pytest.raises(TypeError, match="argument 'speed_range'.*not a pair of numbers"):
+        gs.modes(speed_range=(780, 860, 900))
+
+
+def test_a_progress_that_is_no_callable_is_refused(small_study):
+    path, _ = small_study()
+    with pytest.raises(gs.BadInput, match="progress=: 5 is neither True, False nor a callable"):
+        gs.Study.load(path).run(progress=5)
+
+
+def test_tell_refuses_a_design_with_a_key_it_was_not_asked(optimize_study):
+    _, study, data = optimize_study
+    opt = gs.Optimizer(study, data=data)
+    designs = opt.ask()
+    extra = [dict(d) for d in designs]
+    extra[0]["shaft2.damping"] = 1.0
+    with pytest.raises(gs.BadInput, match="design 0 has 5 keys, but a design of this loop has exactly 4"):
+        opt.tell(extra, [1.2] * len(designs))
+    moved = [dict(d) for d in designs]
+    moved[1]["shaft1.stiffness"] += 1.0
+    with pytest.raises(gs.BadInput, match=r"design 1 is not the one asked \(shaft1.stiffness = [0-9.]+, asked [0-9.]+\)"):
+        opt.tell(moved, [1.2] * len(designs))

@@ -99,7 +99,7 @@ pub struct ResponseArgs {
     pub points: usize,
     /// Duration of each run-up and run-down, s (0: none). Slower sweeps jump closer to the
     /// folds.
-    #[arg(long, default_value_t = gearsweep::command::response::DEFAULT_SWEEP_TIME, value_name = "S")]
+    #[arg(long, default_value_t = gearsweep::command::response::DEFAULT_SWEEP_TIME, value_name = "S", allow_negative_numbers = true)]
     pub sweep_time: f64,
     /// Longest period of the branches traced, in mesh periods: period doublings are followed
     /// up to it, and the attractor search looks for orbits up to it.
@@ -351,10 +351,10 @@ pub struct SimulateArgs {
     #[command(flatten)]
     pub model: ModelArgs,
     /// Simulated time, s [default: 100].
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub t_end: Option<f64>,
     /// Time discarded before the steady window, s [default: t_end - nfft/sample_rate].
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub t_settle: Option<f64>,
     /// Integration method.
     #[arg(long, value_parser = named::<Method>(), default_value_t = Method::Auto)]

@@ -2,7 +2,6 @@
 //! crossing speeds, and Floquet stability across the range ([`gearsweep::command::modes`]).
 
 use gearsweep::campbell::SpeedRange;
-use gearsweep::chart::campbell::StabilityPoint;
 use gearsweep::command::default_speed_range;
 use gearsweep::command::modes::{modes, ModesAnswer, ModesRequest, BACKLASH_NOTE, DEFAULT_RANGE};
 use gearsweep::dataset::{OutputFolder, OutputKind};
@@ -75,7 +74,7 @@ fn parse_range(text: &str) -> Result<SpeedRange, CliError> {
 }
 
 fn print_summary(preset: &Preset, answer: &ModesAnswer) {
-    let (modal, d, s) = (&answer.modal, &answer.diagram, &answer.stability);
+    let (modal, d) = (&answer.modal, &answer.diagram);
     println!(
         "gearsweep modes: preset {preset}, speed range {:.1}-{:.1} rpm (nominal {:.1}), excitations: {}",
         d.range.min_rpm,
@@ -156,27 +155,21 @@ fn print_summary(preset: &Preset, answer: &ModesAnswer) {
         }
     }
     print_api684(&answer.api684);
-    if !s.is_empty() {
-        let worst = s
-            .iter()
-            .max_by(|a, b| a.max_modulus.total_cmp(&b.max_modulus))
-            .expect("non-empty");
-        let unstable: Vec<&StabilityPoint> = s.iter().filter(|p| p.max_modulus >= 1.0).collect();
+    if let Some(w) = answer.stability_summary() {
         println!(
             "Floquet scan ({} speeds): largest max |mu| {:.4} at {:.1} rpm; {} unstable speed(s){}",
-            s.len(),
-            worst.max_modulus,
-            worst.rpm,
-            unstable.len(),
-            if unstable.is_empty() {
-                String::new()
-            } else {
-                format!(
-                    ", {:.1}-{:.1} rpm",
-                    unstable.first().expect("non-empty").rpm,
-                    unstable.last().expect("non-empty").rpm
-                )
-            }
+            w.speeds,
+            w.worst_max_modulus,
+            w.worst_rpm,
+            w.unstable,
+            w.unstable_rpm
+                .map_or(String::new(), |[a, b]| format!(", {a:.1}-{b:.1} rpm"))
+        );
+    }
+    if let Some((rpm, why)) = answer.stability_skipped.first() {
+        println!(
+            "Floquet scan: {} speed(s) not analysed, the first at {rpm} rpm: {why}",
+            answer.stability_skipped.len()
         );
     }
 }

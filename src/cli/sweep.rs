@@ -4,10 +4,12 @@
 use std::path::{Path, PathBuf};
 
 use gearsweep::command::describe::{self, describe};
-use gearsweep::command::intervals::write_study_intervals;
-use gearsweep::dataset::{DatasetWriter, Resume, StudyFile, VARIANTS};
+use std::sync::atomic::AtomicBool;
+
+use gearsweep::command::run::StudyRun;
+use gearsweep::dataset::{Resume, StudyFile, VARIANTS};
 use gearsweep::runner::progress::Progress;
-use gearsweep::runner::{run_study, thread_pool};
+use gearsweep::runner::thread_pool;
 
 use super::{CliError, RunArgs};
 
@@ -45,22 +47,21 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     } else {
         Resume::Refuse
     };
-    let mut writer = DatasetWriter::open(&file, &root, shard, resume)?;
-    // The base design's intervals are one answer per study: the first shard writes them.
-    write_study_intervals(study, &root, shard)?;
-    let (lo, hi) = writer.range();
-    let already = writer.done_count();
+    let mut run = StudyRun::open(&file, &root, shard, resume)?;
+    let (lo, hi) = run.range();
+    let already = run.done();
     if !args.quiet {
         let which = shard.map_or(String::new(), |s| format!(" ({s}: variants {lo}..{hi})"));
         eprintln!(
             "gearsweep run: study '{}', {} variants{which}, {already} already done, {threads} threads, output {}",
             study.name,
             hi - lo,
-            writer.dir().display()
+            run.dir().display()
         );
     }
-    let mut progress = Progress::new(hi - lo - already, args.quiet);
-    let summary = pool.install(|| run_study(study, (lo, hi), &mut writer, &mut progress))?;
+    let mut progress = Progress::new(run.remaining(), args.quiet);
+    let never = AtomicBool::new(false);
+    let summary = pool.install(|| run.run(&mut progress, &never))?;
     progress.finish();
     if !args.quiet {
         let secs = summary.seconds;
@@ -75,7 +76,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             summary.ran as f64 / secs.max(1e-9),
             if counts.is_empty() { "" } else { ": " },
             counts.join(", "),
-            writer.dir().join(VARIANTS).display()
+            run.dir().join(VARIANTS).display()
         );
     }
     Ok(())

@@ -19,6 +19,7 @@ pub mod intervals;
 pub mod modes;
 pub mod optimize;
 pub mod response;
+pub mod run;
 pub mod simulate;
 pub mod slurm;
 

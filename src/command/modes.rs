@@ -2,6 +2,7 @@
 //! diagram over a speed range with its crossings, the critical resonance margin and a
 //! Floquet stability scan; modes.json and campbell.png.
 
+use serde::Serialize;
 use serde_json::{json, Value};
 
 use crate::campbell::api684::{self, TorsionalCheck};
@@ -49,6 +50,9 @@ pub struct ModesAnswer {
     pub critical_margin: ResonanceMargin,
     /// Floquet max |mu| across the range (empty for a gearbox that is not time-periodic).
     pub stability: Vec<StabilityPoint>,
+    /// Scan speeds whose Floquet analysis could not be made, and why (a speed so low that
+    /// one period outlasts the integration's step budget): left out of the scan, said so.
+    pub stability_skipped: Vec<(f64, String)>,
     /// Whether the gearbox has backlash (the modes are then the linear model's).
     pub backlash: bool,
     /// API 684's torsional separation rule, with the forced response of each failing
@@ -82,7 +86,7 @@ pub fn modes(params: &GearboxParams, req: &ModesRequest) -> Result<ModesAnswer, 
         req.range,
         req.orders,
     );
-    let stability = stability_scan(params, req.range, req.stability_points)?;
+    let (stability, stability_skipped) = stability_scan(params, req.range, req.stability_points)?;
     let api684 = api684_check(params, &gearbox, &modal, req)?;
     Ok(ModesAnswer {
         modal,
@@ -90,6 +94,7 @@ pub fn modes(params: &GearboxParams, req: &ModesRequest) -> Result<ModesAnswer, 
         critical_energy: req.critical_energy,
         critical_margin,
         stability,
+        stability_skipped,
         backlash: gearbox.has_backlash(),
         api684,
     })
@@ -131,13 +136,15 @@ fn api684_check(
     Ok(check)
 }
 
-/// Floquet max |mu| at `points` speeds over the range (none for a non-periodic gearbox).
+/// Floquet max |mu| at `points` speeds over the range (none for a non-periodic gearbox),
+/// and the speeds whose analysis failed with why: one speed's failure loses neither the
+/// others nor the modes and API 684's table.
 fn stability_scan(
     params: &GearboxParams,
     range: SpeedRange,
     points: usize,
-) -> Result<Vec<StabilityPoint>, CommandError> {
-    let mut out = Vec::new();
+) -> Result<(Vec<StabilityPoint>, Vec<(f64, String)>), CommandError> {
+    let (mut out, mut skipped) = (Vec::new(), Vec::new());
     for k in 0..points {
         let rpm = if points == 1 {
             range.min_rpm
@@ -148,18 +155,56 @@ fn stability_scan(
         p.set(ParamKey::SpeedRpm, rpm);
         let g = p.validate()?;
         if !g.is_periodic() {
-            return Ok(Vec::new());
+            return Ok((Vec::new(), Vec::new()));
         }
-        let f = floquet::analyse(&g).map_err(|source| CommandError::Floquet { rpm, source })?;
-        out.push(StabilityPoint {
-            rpm,
-            max_modulus: f.max_modulus,
-        });
+        match floquet::analyse(&g) {
+            Ok(f) => out.push(StabilityPoint {
+                rpm,
+                max_modulus: f.max_modulus,
+            }),
+            Err(e) => skipped.push((rpm, e.to_string())),
+        }
     }
-    Ok(out)
+    Ok((out, skipped))
+}
+
+/// The Floquet scan in a few figures: its worst speed and the unstable ones.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StabilitySummary {
+    /// Speeds analysed.
+    pub speeds: usize,
+    /// The largest max |mu| and its speed, rpm.
+    pub worst_max_modulus: f64,
+    pub worst_rpm: f64,
+    /// Speeds with max |mu| >= 1, and the first and last of them, rpm.
+    pub unstable: usize,
+    pub unstable_rpm: Option<[f64; 2]>,
+    /// Speeds whose analysis could not be made.
+    pub skipped: usize,
 }
 
 impl ModesAnswer {
+    /// The scan's worst speed and unstable speeds (`None` without a scan).
+    pub fn stability_summary(&self) -> Option<StabilitySummary> {
+        let s = &self.stability;
+        let worst = s
+            .iter()
+            .max_by(|a, b| a.max_modulus.total_cmp(&b.max_modulus))?;
+        let unstable: Vec<f64> = s
+            .iter()
+            .filter(|p| p.max_modulus >= 1.0)
+            .map(|p| p.rpm)
+            .collect();
+        Some(StabilitySummary {
+            speeds: s.len(),
+            worst_max_modulus: worst.max_modulus,
+            worst_rpm: worst.rpm,
+            unstable: unstable.len(),
+            unstable_rpm: unstable.first().zip(unstable.last()).map(|(a, b)| [*a, *b]),
+            skipped: self.stability_skipped.len(),
+        })
+    }
+
     /// 1-based numbers of the modes that count for the critical margin.
     pub fn critical_modes(&self) -> Vec<usize> {
         (1..=self.modal.modes.len())
@@ -180,6 +225,11 @@ impl ModesAnswer {
                 "speed_rpm": p.rpm,
                 "floquet_max_modulus": p.max_modulus,
                 "stable": p.max_modulus < 1.0,
+            })).collect::<Vec<_>>(),
+            "stability_summary": self.stability_summary(),
+            "stability_skipped": self.stability_skipped.iter().map(|(rpm, why)| json!({
+                "speed_rpm": rpm,
+                "why": why,
             })).collect::<Vec<_>>(),
         })
     }

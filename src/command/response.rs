@@ -22,7 +22,7 @@ pub const DEFAULT_POINTS: usize = 60;
 /// Default duration of each run-up and run-down, s.
 pub const DEFAULT_SWEEP_TIME: f64 = 20.0;
 /// Bounds of `points` (each point is a few shooting solves).
-pub const POINTS: [usize; 2] = [4, 2000];
+pub const POINTS: [usize; 2] = crate::nonlinear::RESPONSE_POINTS;
 /// Longest run-up or run-down, s (a sweep costs about 1/30 of its duration here).
 pub const MAX_SWEEP_TIME: f64 = 3600.0;
 /// Samples per period of each orbit's metrics.

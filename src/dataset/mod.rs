@@ -12,6 +12,7 @@
 //! - [`writer`]: the one writer of a dataset folder, resumable;
 //! - [`shard`], [`merge`]: slices of a study for clusters, and their join.
 
+pub mod arrow;
 pub mod atomic;
 mod error;
 pub mod folder;
@@ -24,6 +25,7 @@ pub mod shard;
 pub mod study_file;
 pub mod writer;
 
+pub use arrow::ArrowStream;
 pub use atomic::{read_files, through_scratch_file, write_atomic, write_with};
 pub use error::{DatasetError, Writer};
 pub use folder::{OutputFolder, OutputKind};

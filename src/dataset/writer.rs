@@ -8,7 +8,6 @@ use std::path::{Path, PathBuf};
 
 use crate::model::ParamKey;
 use crate::row::VariantResult;
-use crate::variant_run::characteristic_names;
 
 use super::atomic::remove_partials;
 use super::folder::{check_folder, OutputFolder, OutputKind};
@@ -108,7 +107,7 @@ impl DatasetWriter {
         Ok(DatasetWriter {
             dir,
             identity,
-            amplitude_names: characteristic_names(study),
+            amplitude_names: study.characteristic_names(),
             aliases: study.alias_axes(),
             range,
             done,

@@ -104,10 +104,18 @@ pub fn optimum_json(
         "evaluations": o.evaluations,
         "wall_s": wall_s,
         "notes": [
-            "Design variables are scaled linearly to [-1, 1] over their study ranges; the surrogate is a quadratic in them.",
+            surrogate_note(spec),
             "True values come from the study's own analysis settings (steady_state, stability).",
         ],
     })
+}
+
+/// What the surrogate was, for optimum.json's notes.
+fn surrogate_note(spec: &OptimizeSpec) -> &'static str {
+    match spec.surrogate {
+        crate::optimize::SurrogateKind::Quadratic => "Design variables are scaled linearly to [-1, 1] over their study ranges; the surrogate is a quadratic in them (a local refinement).",
+        crate::optimize::SurrogateKind::Kriging => "Design variables are scaled linearly to [-1, 1] over their study ranges; the surrogate is Kriging (a Gaussian process) in them, searched globally by constrained expected improvement.",
+    }
 }
 
 /// One row per candidate of every round, as candidates.parquet holds them.

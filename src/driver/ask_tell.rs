@@ -19,6 +19,9 @@ use super::evaluator::StudyEvaluator;
 use super::state::design_keys;
 use super::{data, DriverError, MAX_ASK};
 
+/// Most variants a loop started from nothing asks as its round 0 (the study's sampling).
+const MAX_ROUND_ZERO: u64 = 100_000;
+
 /// The loop and the settings it runs under.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct Saved {
@@ -26,10 +29,10 @@ struct Saved {
     identity: String,
     /// Proposals a Kriging round (the study's `batch`, or the last `ask(n)`'s).
     batch: usize,
-    /// A loop started with no dataset: the study's own design points (scaled), asked as
-    /// round 0 before any fit; empty once told.
+    /// A loop started with no dataset: the indices of the study's own variants that are
+    /// designs of its variables, asked as round 0 before any fit; empty once told.
     #[serde(default)]
-    initial: Vec<Vec<f64>>,
+    initial: Vec<u64>,
     /// The Kriging state (`None` until the study's own points are told).
     state: Option<KrigingState>,
 }
@@ -62,7 +65,13 @@ impl AskTell {
             state: None,
         };
         if from_nothing {
-            saved.initial = study_points(&spec, study);
+            let count = study.variant_count();
+            if count > MAX_ROUND_ZERO {
+                return Err(DriverError::Setting(format!(
+                    "a loop started with no dataset asks the study's {count} variants as its first round, more than {MAX_ROUND_ZERO}; sample fewer, or run the study and start from its dataset"
+                )));
+            }
+            saved.initial = study_designs(&spec, study);
             if saved.initial.is_empty() {
                 return Err(DriverError::Setting(
                     "none of the study's variants is a design of its [optimize] variables; give the study's dataset instead".into(),
@@ -129,7 +138,11 @@ impl AskTell {
         n: Option<usize>,
     ) -> Result<Option<Vec<GearboxParams>>, DriverError> {
         let Some(state) = &mut self.saved.state else {
-            return Ok(Some(KrigingState::designs(&self.spec, &self.saved.initial)));
+            // The variants' own parameters, as `run` would simulate them (not rebuilt from
+            // their scaled points, which may round a value by an ulp).
+            let study = &file.study;
+            let designs = self.saved.initial.iter().map(|&i| study.variant(i).params);
+            return Ok(Some(designs.collect()));
         };
         if let Some(n) = n {
             check_batch(n)?;
@@ -170,14 +183,13 @@ impl AskTell {
                     }
                     .into());
                 }
+                let study = &file.study;
                 let samples = initial
                     .iter()
                     .zip(values)
-                    .filter_map(|(u, v)| {
-                        Some(Sample {
-                            u: u.clone(),
-                            y: (*v)?,
-                        })
+                    .filter_map(|(&i, v)| {
+                        let u = self.spec.scaled_of(&study.variant(i).params)?;
+                        Some(Sample { u, y: (*v)? })
                     })
                     .collect();
                 self.saved.state = Some(start_state(file, &self.spec, samples)?);
@@ -222,11 +234,11 @@ fn start_state(
     Ok(KrigingState::start(spec, samples, &freq, file.study.seed)?)
 }
 
-/// The scaled design point of each of the study's variants that is a design of `spec` (its
-/// variables inside their ranges, its discrete values among the levels), in variant order.
-fn study_points(spec: &OptimizeSpec, study: &Study) -> Vec<Vec<f64>> {
+/// The indices of the study's variants that are designs of `spec` (its variables inside
+/// their ranges, its discrete values among the levels), in variant order.
+fn study_designs(spec: &OptimizeSpec, study: &Study) -> Vec<u64> {
     (0..study.variant_count())
-        .filter_map(|i| spec.scaled_of(&study.variant(i).params))
+        .filter(|&i| spec.scaled_of(&study.variant(i).params).is_some())
         .collect()
 }
 

@@ -377,7 +377,7 @@ fn non_periodic(
     );
     *rhs_evals += out.stats.rhs_evals;
     if !out.termination.is_completed() {
-        return Err(FloquetError::Solve(format!("{:?}", out.termination)));
+        return Err(FloquetError::Solve(out.termination.to_string()));
     }
     let stat = gearbox.static_loads().mesh_force;
     Ok(NonPeriodicMotion {

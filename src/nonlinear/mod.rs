@@ -20,5 +20,5 @@ pub use orbits::{
 pub use ramp::{speed_sweep, SpeedSweep, SweepDirection, SweepPoint};
 pub use response::{
     speed_response, ResponseBranch, ResponseError, ResponseOptions, ResponsePoint, SpeedResponse,
-    MAX_SEARCH_POINTS,
+    MAX_SEARCH_POINTS, RESPONSE_POINTS,
 };

@@ -273,7 +273,7 @@ pub fn sample_orbit(
         &mut forces,
     );
     if !out.termination.is_completed() || values.len() != samples {
-        return Err(FloquetError::Solve(format!("{:?}", out.termination)));
+        return Err(FloquetError::Solve(out.termination.to_string()));
     }
     let forces = [forces.max, forces.min];
     let steady = PeriodicSteadyState::from_samples(

@@ -268,7 +268,7 @@ pub fn speed_sweep(
         termination: if out.termination.is_completed() {
             String::new()
         } else {
-            format!("{:?}", out.termination)
+            out.termination.to_string()
         },
     }
 }

@@ -29,6 +29,9 @@ use crate::solver::SolverStats;
 
 /// Most search speeds of a response (each search is about a second).
 pub const MAX_SEARCH_POINTS: usize = 100;
+/// Fewest and most points of a speed response (each point is a few shooting solves): the one
+/// bound of `response --points`, Python's `points=` and a study's `response_points`.
+pub const RESPONSE_POINTS: [usize; 2] = [4, 2000];
 /// A sweep's bin follows a branch when its dynamic factor is within this share of the
 /// branch's stable orbit at the bin's speed.
 const FOLLOWS: f64 = 0.05;

@@ -20,7 +20,7 @@ pub use continuation::{
     continue_both_ways, continue_orbit, continue_orbit_until, Bifurcation, BifurcationKind, Branch,
     BranchEnd, BranchPoint, ContinuationOptions,
 };
-pub use multipliers::{floquet_multipliers, Multipliers};
+pub use multipliers::{floquet_multipliers, Multipliers, SCHUR_MAX_ITERATIONS};
 pub use repeated::{settle, shoot_period, Repeated, Settled, REPEATS};
 pub use shooting::scaled_rms;
 pub use shooting::{

@@ -3,8 +3,8 @@
 use nalgebra::{Complex, DMatrix, SMatrix};
 use serde::Serialize;
 
-/// Iteration cap of the Schur decomposition.
-const SCHUR_MAX_ITERATIONS: usize = 10_000;
+/// Iteration cap of the Schur (and singular value) decomposition of a monodromy matrix.
+pub const SCHUR_MAX_ITERATIONS: usize = 10_000;
 
 /// The multipliers and the stability verdict.
 #[derive(Debug, Clone, PartialEq, Serialize)]

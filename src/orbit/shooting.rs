@@ -145,7 +145,7 @@ pub fn flow<S: PeriodicSystem<N>, const N: usize>(
         |_, _, _| std::ops::ControlFlow::Continue(()),
     );
     if !out.termination.is_completed() {
-        return Err(format!("{:?}", out.termination));
+        return Err(out.termination.to_string());
     }
     Ok((*st.y(), out.stats))
 }
@@ -174,7 +174,7 @@ pub fn flow_with_monodromy<S: PeriodicSystem<N>, const N: usize, const M: usize>
         |_, _, _| std::ops::ControlFlow::Continue(()),
     );
     if !out.termination.is_completed() {
-        return Err(format!("{:?}", out.termination));
+        return Err(out.termination.to_string());
     }
     let (x, phi) = var.unpack(st.y());
     Ok((x, phi, out.stats))

@@ -2,7 +2,7 @@
 //! against each axis, a heat map for two-axis grids), the failed and the best variants, and
 //! the base design's modes and Campbell diagram.
 
-use crate::campbell::{api684, campbell, SpeedRange};
+use crate::campbell::{api684, campbell};
 use crate::dataset::Completeness;
 use crate::study::Sampling;
 
@@ -434,9 +434,11 @@ pub fn base_modes(page: &mut Page, d: &Data) -> Result<(), ReportError> {
         page.paragraph("The base gearbox's modal analysis failed.");
         return Ok(());
     };
-    let range = s.analysis.speed_range.unwrap_or_else(|| {
-        SpeedRange::new(0.9 * s.base.speed_rpm, 1.1 * s.base.speed_rpm).expect("positive speeds")
-    });
+    // The dataset's own rule, so the table and the api684_separation column agree.
+    let range = s
+        .analysis
+        .margin_range(s.base.speed_rpm)
+        .expect("a validated base speed is positive");
     let check = api684::check_gearbox(
         &gearbox,
         modal,

@@ -79,6 +79,31 @@ impl Termination {
     }
 }
 
+/// Why an integration ended, in words (a message shows this, never the enum's Debug text).
+impl std::fmt::Display for Termination {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Termination::Completed => write!(f, "the integration completed"),
+            Termination::StepSizeUnderflow { t, h } => write!(
+                f,
+                "the step size fell to {h:.3e} s at t = {t} s (the problem is too stiff or singular there; try method bdf)"
+            ),
+            Termination::NonFinite { t } => {
+                write!(f, "the solution became NaN or infinite at t = {t} s")
+            }
+            Termination::SingularMatrix { t } => {
+                write!(f, "the implicit iteration matrix was singular at t = {t} s")
+            }
+            Termination::MaxSteps { t, limit } => write!(
+                f,
+                "the integration took its {limit} steps by t = {t} s without reaching its end (a speed this low makes the mesh period long; raise the speed or shorten the span)"
+            ),
+            Termination::Stopped { t, reason } => write!(f, "stopped at t = {t} s: {reason}"),
+            Termination::Interrupted { t } => write!(f, "interrupted at t = {t} s"),
+        }
+    }
+}
+
 /// The outcome of [`integrate`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SolveOutcome {

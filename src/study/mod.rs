@@ -257,6 +257,15 @@ pub struct AnalysisSettings {
 /// Default `analysis.critical_energy`.
 pub const DEFAULT_CRITICAL_ENERGY: f64 = 0.1;
 
+impl AnalysisSettings {
+    /// The speed range of a design's resonance margins and API 684 check: `speed_range`,
+    /// else the design's own speed `speed_rpm` alone (the one rule of the dataset's columns
+    /// and the report's tables).
+    pub fn margin_range(&self, speed_rpm: f64) -> Option<SpeedRange> {
+        self.speed_range.or_else(|| SpeedRange::at(speed_rpm).ok())
+    }
+}
+
 impl Default for AnalysisSettings {
     fn default() -> Self {
         AnalysisSettings {
@@ -306,6 +315,12 @@ impl Study {
             .flat_map(|a| a.keys.iter().copied())
             .filter(|k| k.is_alias())
             .collect()
+    }
+
+    /// Names of the characteristic-frequency amplitude columns (without prefix), fixed by
+    /// the study's harmonics setting: the `amp_`, `windowed_amp_` and `present_` columns.
+    pub fn characteristic_names(&self) -> Vec<String> {
+        crate::row::amplitude_names(self.simulation.options().harmonics)
     }
 
     /// Number of variants.

@@ -19,8 +19,7 @@ use crate::util::named::{Named, UnknownName};
 
 /// Fewest and most samples per period of the periodic orbit.
 const SAMPLES_PER_PERIOD: [u64; 2] = [16, 1 << 16];
-/// Range of `analysis.response_points` (0: no speed response).
-const RESPONSE_POINTS: [u64; 2] = [0, 2000];
+
 /// Defaults of the closed loop: candidates per round, rounds, refinement samples, folds.
 const DEFAULT_CANDIDATES: u64 = 3;
 const DEFAULT_MAX_ROUNDS: u64 = 4;
@@ -88,14 +87,17 @@ pub(super) fn analysis(
         a.samples_per_period = n as usize;
     }
     if let Some(n) = &r.response_points {
-        let [lo, hi] = RESPONSE_POINTS;
+        let [lo, hi] = crate::nonlinear::RESPONSE_POINTS.map(|b| b as u64);
         let span = Some(n.span());
         let key = "analysis.response_points";
-        if !(lo..=hi).contains(n.get_ref()) {
+        if *n.get_ref() != 0 && !(lo..=hi).contains(n.get_ref()) {
             return Err(src.err(
                 span,
                 key,
-                format!("{} is outside [{lo}, {hi}]", n.get_ref()),
+                format!(
+                    "{} is outside [{lo}, {hi}] (0, the default, runs no speed response)",
+                    n.get_ref()
+                ),
             ));
         }
         match a.speed_range {

@@ -7,6 +7,6 @@ use crate::solver::Termination;
 pub enum TransitionError {
     #[error("exact propagation needs a linear time-periodic gearbox (time-phased meshes, constant torques, no gear errors, no backlash)")]
     NotLinearPeriodic,
-    #[error("the one-period integration of the transition matrix failed: {0:?}")]
+    #[error("the one-period integration of the transition matrix failed: {0}")]
     Integration(Termination),
 }

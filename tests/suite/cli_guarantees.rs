@@ -747,3 +747,48 @@ fn a_sweep_too_short_for_a_jump_says_so_in_words() {
     assert!(text.contains("too few speed bins for a jump"), "{text}");
     assert!(!text.contains("NaN"), "{text}");
 }
+
+#[test]
+fn a_floquet_scan_speed_that_cannot_be_analysed_loses_nothing_else() {
+    // At 0.01 rpm one mesh period outlasts the step budget: it exited 1 with the enum's
+    // Debug text and lost the modes and API 684's table (issue 40).
+    let o = gearsweep(&[
+        "modes",
+        "--speed-range",
+        "0.01:100",
+        "--stability-points",
+        "2",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let answer: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(answer["modes"].as_array().unwrap().len(), 5);
+    assert_eq!(answer["stability_scan"].as_array().unwrap().len(), 1);
+    let skipped = &answer["stability_skipped"][0];
+    assert_eq!(skipped["speed_rpm"], 0.01);
+    let why = skipped["why"].as_str().unwrap();
+    assert!(why.contains("took its 1000000 steps"), "{why}");
+    assert!(!why.contains("MaxSteps {"), "{why}");
+    assert_eq!(answer["stability_summary"]["skipped"], 1);
+}
+
+#[test]
+fn a_negative_time_gets_the_range_message_and_check_keeps_the_commands_bounds() {
+    let o = gearsweep(&["simulate", "--t-end", "-1"]);
+    refused(&o, "t_end = -1 is not allowed");
+    // A study's response_points has the bounds of `response --points` (4-2000), 0 for none.
+    let dir = scratch("bounds");
+    let s = study(&dir, 0.2, 0.04, "");
+    let text = std::fs::read_to_string(&s).unwrap().replace(
+        "steady_state = \"periodic\"",
+        "steady_state = \"periodic\"\nresponse_points = 1",
+    );
+    std::fs::write(&s, text).unwrap();
+    let o = gearsweep(&["check", s.to_str().unwrap()]);
+    refused(&o, "analysis.response_points");
+    assert!(
+        stderr(&o).contains("1 is outside [4, 2000]"),
+        "{}",
+        stderr(&o)
+    );
+}

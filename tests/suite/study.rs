@@ -4,7 +4,6 @@
 use gearsweep::model::ParamKey;
 use gearsweep::study::{parse_study, Sampling};
 use gearsweep::util::sampling::{latin_hypercube, permute, sobol};
-use gearsweep::variant_run::characteristic_names;
 
 const GRID: &str = r#"
 [study]
@@ -229,7 +228,7 @@ fn amplitude_columns_follow_the_characteristic_frequencies() {
         .into_iter()
         .map(|f| f.name)
         .collect();
-    assert_eq!(characteristic_names(&s), named);
+    assert_eq!(s.characteristic_names(), named);
     assert_eq!(
         ParamKey::columns().count(),
         s.variant(0).params.columns().len()

@@ -155,7 +155,13 @@ class Study:
         self, dir: Optional[Union[str, PathLike]] = None, complete: bool = True
     ) -> Any:
         """The variants as a ``pyarrow.Table``, read through the library's verified
-        ``Dataset::open``; ``complete=False`` reads an interrupted or running one."""
+        ``Dataset::open``; ``complete=False`` reads an interrupted or running one. Handed
+        over through the Arrow C stream without a copy, with the files' own schema."""
+    def arrow(
+        self, dir: Optional[Union[str, PathLike]] = None, complete: bool = True
+    ) -> "Variants":
+        """The variants as an Arrow table any Arrow library takes without a copy
+        (``polars.DataFrame(v)``, ``pyarrow.table(v)``): the PyCapsule protocol."""
     def optimize(
         self,
         data: Optional[Union[str, PathLike]] = None,
@@ -169,7 +175,13 @@ class Study:
         "quadratic") in place of the study's, into ``out`` (default DATA/optimize).
         ``resume=True`` goes on from the state a Kriging loop saved after its last full
         round (after a Ctrl-C or a killed run), as ``--resume``. Returns optimum.json's
-        content."""
+        content; no feasible design raises GearsweepError (the answer still written)."""
+
+class Variants:
+    """A study's dataset, read and checked, as an Arrow table (``__arrow_c_stream__``)."""
+
+    def __arrow_c_stream__(self, requested_schema: Any = None) -> Any: ...
+    def __len__(self) -> int: ...
 
 class Optimizer:
     """A study's Kriging loop on the library's state machine, asked a round of designs at a
@@ -182,7 +194,9 @@ class Optimizer:
         batch: Optional[int] = None,
     ) -> None:
         """Starts the loop from the study's complete dataset ``data`` (default [output]
-        dir), ``batch`` designs a round (default the study's [optimize] batch)."""
+        dir), ``batch`` designs a round (default the study's [optimize] batch). With no
+        ``data`` and no dataset in [output] dir, from nothing: the first ask() returns the
+        study's own variants, all of them."""
     @staticmethod
     def from_state(study: Study, state: str) -> "Optimizer":
         """The loop saved by state(), for the same study (BadInput for another's)."""
@@ -195,9 +209,11 @@ class Optimizer:
         """The keys of every design, in order."""
     def ask(self, n: Optional[int] = None) -> List[Dict[str, float]]:
         """The next round's designs (key -> value, the key's unit), the same until told; an
-        empty list once the loop has stopped. ``n``, when given, must be the batch."""
+        empty list once the loop has stopped. ``n`` proposals (default the batch, which n
+        then becomes); refused while a round of another size is asked and not told."""
     def tell(self, designs: List[Dict[str, float]], values: List[Optional[float]]) -> None:
-        """The values of the designs asked, in their order (None for a failed run)."""
+        """The values of the designs asked, in their order (None for a failed run; NaN,
+        infinities and, under the log transform, values <= 0 are refused)."""
     def evaluate(self, designs: List[Dict[str, float]]) -> List[Optional[float]]:
         """The study's own true model of the designs asked (what gearsweep optimize uses)."""
     def outcome(self) -> Dict[str, Any]:
