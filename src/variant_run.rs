@@ -15,8 +15,8 @@ use crate::model::{
 use crate::nonlinear::{attractors, speed_response, AttractorOptions, ResponseOptions};
 use crate::orbit::{BranchEnd, ShootingOptions};
 use crate::row::{
-    RowStatus, SpectrumRows, SteadyState, TrackedColumns, VariantId,
-    VariantResult, VariantRow, MODES,
+    RowStatus, SpectrumRows, SteadyState, TrackedColumns, VariantId, VariantResult, VariantRow,
+    MODES,
 };
 use crate::simulation::{simulate, simulate_lanes, SimulationReport};
 use crate::solver::lanes::LANES;

@@ -15,6 +15,7 @@ use gearsweep::model::{GearboxParams, ParamKey};
 use crate::convert::to_python;
 use crate::error::bad;
 use crate::error::driver;
+use crate::gearbox::{Count, Real};
 use crate::interrupt::interruptible;
 use crate::study::Study;
 
@@ -40,9 +41,10 @@ impl Optimizer {
         py: Python<'_>,
         study: PyRef<'_, Study>,
         data: Option<PathBuf>,
-        batch: Option<usize>,
+        batch: Option<Count>,
     ) -> PyResult<Optimizer> {
         let file = study.file().clone();
+        let batch = batch.map(Count::get::<usize>);
         let inner = py
             .detach(|| AskTell::start(&file, data.as_deref(), batch))
             .map_err(driver)?;
@@ -87,7 +89,8 @@ impl Optimizer {
     /// (default the loop's batch, which `n` then becomes); the study's own variants, all of
     /// them, in round 0 of a loop started from nothing.
     #[pyo3(signature = (n=None))]
-    fn ask<'py>(&mut self, py: Python<'py>, n: Option<usize>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    fn ask<'py>(&mut self, py: Python<'py>, n: Option<Count>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        let n = n.map(Count::get::<usize>);
         let (inner, file) = (&mut self.inner, &self.file);
         let designs = py
             .detach(|| inner.ask(file, n))
@@ -108,8 +111,9 @@ impl Optimizer {
         &mut self,
         py: Python<'_>,
         designs: Vec<Bound<'_, PyDict>>,
-        values: Vec<Option<f64>>,
+        values: Vec<Option<Real>>,
     ) -> PyResult<()> {
+        let values: Vec<Option<f64>> = values.into_iter().map(|v| v.map(|r| r.0)).collect();
         self.check_asked(&designs)?;
         if values.len() != designs.len() {
             return Err(bad(format!(

@@ -22,6 +22,7 @@ use gearsweep::util::named::Named;
 
 use crate::arrow::Variants;
 use crate::error::{bad, command, dataset, driver, library, other};
+use crate::gearbox::Count;
 use crate::interrupt::interruptible;
 
 /// A study file, loaded and validated.
@@ -103,7 +104,7 @@ impl Study {
         &self,
         py: Python<'_>,
         out: Option<PathBuf>,
-        threads: Option<usize>,
+        threads: Option<Count>,
         resume: bool,
         progress: Option<Bound<'_, PyAny>>,
     ) -> PyResult<PathBuf> {
@@ -204,7 +205,7 @@ impl Study {
         data: Option<PathBuf>,
         surrogate: Option<&str>,
         out: Option<PathBuf>,
-        threads: Option<usize>,
+        threads: Option<Count>,
         resume: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let surrogate = surrogate
@@ -242,6 +243,6 @@ impl Study {
 }
 
 /// A pool of `threads` workers (default every logical CPU).
-fn pool(threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
-    thread_pool(threads).map_err(library)
+fn pool(threads: Option<Count>) -> PyResult<rayon::ThreadPool> {
+    thread_pool(threads.map(Count::get::<usize>)).map_err(library)
 }

@@ -355,3 +355,37 @@ def test_tell_refuses_a_design_with_a_key_it_was_not_asked(optimize_study):
     moved[1]["shaft1.stiffness"] += 1.0
     with pytest.raises(gs.BadInput, match=r"design 1 is not the one asked \(shaft1.stiffness = [0-9.]+, asked [0-9.]+\)"):
         opt.tell(moved, [1.2] * len(designs))
+
+
+def test_a_restored_round_zero_is_checked_and_a_stopped_loop_reopens_under_a_larger_budget(tmp_path):
+    import json
+
+    study = _study_copy(tmp_path, "small.toml", replace=[("samples = 300", "samples = 30"), ("max_evaluations = 200", "max_evaluations = 6")])
+    opt = gs.Optimizer(study)
+    opt.ask()
+    state = json.loads(opt.state())
+    for initial, why in [([0, 1, 999], "variant 999"), ([0, 0, 1], "twice"), ([], "no variant")]:
+        state["initial"] = initial
+        with pytest.raises(gs.BadInput, match=why):
+            gs.Optimizer.from_state(study, json.dumps(state))
+    while designs := opt.ask():
+        opt.tell(designs, opt.evaluate(designs))
+    assert opt.outcome()["stop"] == "budget" and opt.outcome()["evaluations"] == 6
+    larger = _study_copy(tmp_path, "larger.toml", replace=[("samples = 300", "samples = 30"), ("max_evaluations = 200", "max_evaluations = 10")])
+    again = gs.Optimizer.from_state(larger, opt.state())
+    designs = again.ask()
+    assert len(designs) == 4
+
+
+def test_study_and_optimizer_counts_refuse_bools_and_negatives_by_name(optimize_study):
+    _, study, data = optimize_study
+    with pytest.raises(TypeError, match="argument 'threads': True is a bool"):
+        study.optimize(data=data, threads=True)
+    with pytest.raises(TypeError, match="argument 'batch': -1 is negative"):
+        gs.Optimizer(study, data=data, batch=-1)
+    opt = gs.Optimizer(study, data=data)
+    with pytest.raises(TypeError, match="argument 'n': True is a bool"):
+        opt.ask(True)
+    designs = opt.ask()
+    with pytest.raises(TypeError, match="True is a bool"):
+        opt.tell(designs, [True] + [1.2] * (len(designs) - 1))

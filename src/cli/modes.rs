@@ -155,7 +155,7 @@ fn print_summary(preset: &Preset, answer: &ModesAnswer) {
         }
     }
     print_api684(&answer.api684);
-    if let Some(w) = answer.stability_summary() {
+    if let Some(w) = answer.stability_summary().filter(|w| w.speeds > 0) {
         println!(
             "Floquet scan ({} speeds): largest max |mu| {:.4} at {:.1} rpm; {} unstable speed(s){}",
             w.speeds,
@@ -166,10 +166,12 @@ fn print_summary(preset: &Preset, answer: &ModesAnswer) {
                 .map_or(String::new(), |[a, b]| format!(", {a:.1}-{b:.1} rpm"))
         );
     }
-    if let Some((rpm, why)) = answer.stability_skipped.first() {
+    if let Some(first) = answer.stability_skipped.first() {
         println!(
-            "Floquet scan: {} speed(s) not analysed, the first at {rpm} rpm: {why}",
-            answer.stability_skipped.len()
+            "Floquet scan: {} speed(s) not analysed, the first at {} rpm: {}",
+            answer.stability_skipped.len(),
+            first.speed_rpm,
+            first.why
         );
     }
 }

@@ -52,12 +52,21 @@ pub struct ModesAnswer {
     pub stability: Vec<StabilityPoint>,
     /// Scan speeds whose Floquet analysis could not be made, and why (a speed so low that
     /// one period outlasts the integration's step budget): left out of the scan, said so.
-    pub stability_skipped: Vec<(f64, String)>,
+    pub stability_skipped: Vec<SkippedSpeed>,
     /// Whether the gearbox has backlash (the modes are then the linear model's).
     pub backlash: bool,
     /// API 684's torsional separation rule, with the forced response of each failing
     /// critical mode at its resonance speed.
     pub api684: TorsionalCheck,
+}
+
+/// A scan speed whose Floquet analysis could not be made.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SkippedSpeed {
+    /// Driver speed, rpm.
+    pub speed_rpm: f64,
+    /// Why, in words.
+    pub why: String,
 }
 
 /// Said beside the answer of a gearbox with backlash.
@@ -143,7 +152,7 @@ fn stability_scan(
     params: &GearboxParams,
     range: SpeedRange,
     points: usize,
-) -> Result<(Vec<StabilityPoint>, Vec<(f64, String)>), CommandError> {
+) -> Result<(Vec<StabilityPoint>, Vec<SkippedSpeed>), CommandError> {
     let (mut out, mut skipped) = (Vec::new(), Vec::new());
     for k in 0..points {
         let rpm = if points == 1 {
@@ -162,7 +171,10 @@ fn stability_scan(
                 rpm,
                 max_modulus: f.max_modulus,
             }),
-            Err(e) => skipped.push((rpm, e.to_string())),
+            Err(e) => skipped.push(SkippedSpeed {
+                speed_rpm: rpm,
+                why: e.to_string(),
+            }),
         }
     }
     Ok((out, skipped))
@@ -173,7 +185,7 @@ fn stability_scan(
 pub struct StabilitySummary {
     /// Speeds analysed.
     pub speeds: usize,
-    /// The largest max |mu| and its speed, rpm.
+    /// The largest max |mu| and its speed, rpm (NaN when no speed could be analysed).
     pub worst_max_modulus: f64,
     pub worst_rpm: f64,
     /// Speeds with max |mu| >= 1, and the first and last of them, rpm.
@@ -187,9 +199,12 @@ impl ModesAnswer {
     /// The scan's worst speed and unstable speeds (`None` without a scan).
     pub fn stability_summary(&self) -> Option<StabilitySummary> {
         let s = &self.stability;
+        if s.is_empty() && self.stability_skipped.is_empty() {
+            return None;
+        }
         let worst = s
             .iter()
-            .max_by(|a, b| a.max_modulus.total_cmp(&b.max_modulus))?;
+            .max_by(|a, b| a.max_modulus.total_cmp(&b.max_modulus));
         let unstable: Vec<f64> = s
             .iter()
             .filter(|p| p.max_modulus >= 1.0)
@@ -197,8 +212,8 @@ impl ModesAnswer {
             .collect();
         Some(StabilitySummary {
             speeds: s.len(),
-            worst_max_modulus: worst.max_modulus,
-            worst_rpm: worst.rpm,
+            worst_max_modulus: worst.map_or(f64::NAN, |w| w.max_modulus),
+            worst_rpm: worst.map_or(f64::NAN, |w| w.rpm),
             unstable: unstable.len(),
             unstable_rpm: unstable.first().zip(unstable.last()).map(|(a, b)| [*a, *b]),
             skipped: self.stability_skipped.len(),
@@ -227,10 +242,7 @@ impl ModesAnswer {
                 "stable": p.max_modulus < 1.0,
             })).collect::<Vec<_>>(),
             "stability_summary": self.stability_summary(),
-            "stability_skipped": self.stability_skipped.iter().map(|(rpm, why)| json!({
-                "speed_rpm": rpm,
-                "why": why,
-            })).collect::<Vec<_>>(),
+            "stability_skipped": self.stability_skipped,
         })
     }
 

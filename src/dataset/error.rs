@@ -27,6 +27,28 @@ impl std::fmt::Display for Writer {
     }
 }
 
+/// The identities of a study and of a dataset that are not its, and the first setting in
+/// which they differ (boxed: an error stays small to pass around).
+#[derive(Debug)]
+pub struct Mismatch {
+    /// The study's identity.
+    pub expected: String,
+    /// The dataset's (or a part's).
+    pub found: String,
+    /// ": first difference ..." where the dataset's study copy tells it, else "".
+    pub difference: String,
+}
+
+impl Mismatch {
+    pub fn new(expected: &str, found: &str) -> Box<Mismatch> {
+        Box::new(Mismatch {
+            expected: expected.to_string(),
+            found: found.to_string(),
+            difference: String::new(),
+        })
+    }
+}
+
 /// A dataset or output folder refused, or an I/O failure.
 #[derive(Debug, Error)]
 #[non_exhaustive]
@@ -74,12 +96,10 @@ pub enum DatasetError {
     /// A dataset made by another study, or by this one before an edit that changes rows (of
     /// it or of a file it reads). `difference` names the first such setting where the
     /// dataset's study copy tells it ("" where it cannot).
-    #[error("{dir} was made by another study, or by this one before an edit that changes its rows{difference} (dataset {found}, study {expected}); its rows are not this study's. Comments, the name, the description, [optimize] and the output folder do not count. Run the study into another folder, or give the study it was run from")]
+    #[error("{dir} was made by another study, or by this one before an edit that changes its rows{} (dataset {}, study {}); its rows are not this study's. Comments, the name, the description, [optimize] and the output folder do not count. Run the study into another folder, or give the study it was run from", .mismatch.difference, .mismatch.found, .mismatch.expected)]
     DifferentStudy {
         dir: PathBuf,
-        expected: String,
-        found: String,
-        difference: String,
+        mismatch: Box<Mismatch>,
     },
     /// Shard folders that were never merged.
     #[error("{dir} holds {shards} shard=I folders but no merged dataset; join them first with `gearsweep merge {dir}`")]

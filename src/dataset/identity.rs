@@ -12,6 +12,9 @@
 
 use crate::util::hash::hash_words;
 
+/// Floats below this magnitude with no fraction are exactly one integer (2^53).
+const WHOLE_FLOATS: f64 = 9_007_199_254_740_992.0;
+
 /// The sections that determine rows; `study` and `output` only in part.
 const ROW_SECTIONS: [&str; 8] = [
     "study",
@@ -61,6 +64,18 @@ pub fn identity(content: &toml::Table, inputs: &[(String, String)]) -> String {
 /// Fields of `[optimize]` that say how long the Kriging loop runs, not where it goes: a loop
 /// goes on under a changed budget, batch or stopping tolerance, as Optuna's studies do.
 const OPTIMIZE_BUDGET_FIELDS: [&str; 3] = ["batch", "max_evaluations", "ei_tolerance"];
+/// Fields of `[optimize]` only the quadratic surrogate reads: a saved state is always a
+/// Kriging loop's, which they do not steer.
+const OPTIMIZE_QUADRATIC_FIELDS: [&str; 8] = [
+    "shrink",
+    "surrogate",
+    "convexity",
+    "folds",
+    "candidates",
+    "tolerance",
+    "max_rounds",
+    "refine_samples",
+];
 
 /// The identity of an optimization loop's saved state: the rows' identity `rows` and the
 /// study's `[optimize]` section but for its budget ([`OPTIMIZE_BUDGET_FIELDS`]). `None` when
@@ -71,7 +86,9 @@ pub fn loop_identity(text: &str, rows: &str) -> Option<String> {
         Some(toml::Value::Table(t)) => t.clone(),
         _ => toml::Table::new(),
     };
-    optimize.retain(|k, _| !OPTIMIZE_BUDGET_FIELDS.contains(&k));
+    optimize.retain(|k, _| {
+        !OPTIMIZE_BUDGET_FIELDS.contains(&k) && !OPTIMIZE_QUADRATIC_FIELDS.contains(&k)
+    });
     let mut content = toml::Table::new();
     content.insert("rows".into(), rows.into());
     content.insert("optimize".into(), toml::Value::Table(optimize));
@@ -99,8 +116,14 @@ fn canonical(value: &toml::Value, out: &mut String) {
         toml::Value::String(s) => {
             let _ = write!(out, "{s:?}");
         }
+        // A whole number is one number however it is spelt (`2`, `2.0`, `2e0`): integers and
+        // integral floats share a text (beyond 2^53 a float is not one integer, and keeps its
+        // own).
         toml::Value::Integer(i) => {
-            let _ = write!(out, "i{i}");
+            let _ = write!(out, "n{i}");
+        }
+        toml::Value::Float(f) if f.fract() == 0.0 && f.abs() < WHOLE_FLOATS => {
+            let _ = write!(out, "n{}", *f as i64);
         }
         toml::Value::Float(f) => {
             let _ = write!(out, "f{f:?}");
@@ -224,6 +247,8 @@ mod tests {
             STUDY.replace("name = \"a\"", "name = \"b\"\ndescription = \"new\""),
             STUDY.replace("batch = 4", "batch = 8\nmax_evaluations = 900"),
             STUDY.replace("from = 4.1e3", "from = 4100.0"),
+            STUDY.replace("from = 4.1e3", "from = 4100"),
+            STUDY.replace("t_end = 2.0", "t_end = 2"),
             STUDY.replace(
                 "t_end = 2.0\n",
                 "t_end = 2.0\n[output]\ndir = \"x\"\nchunk_size = 7\n",
@@ -280,6 +305,10 @@ mod tests {
             base
         );
         assert_eq!(with(&STUDY.replace("name = \"a\"", "name = \"b\"")), base);
+        assert_eq!(
+            with(&STUDY.replace("batch = 4", "batch = 4\nmax_rounds = 6")),
+            base
+        );
         assert_ne!(
             with(&STUDY.replace("batch = 4", "batch = 4\nmetric = \"signal_rms\"")),
             base

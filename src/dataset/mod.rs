@@ -27,7 +27,7 @@ pub mod writer;
 
 pub use arrow::ArrowStream;
 pub use atomic::{read_files, through_scratch_file, write_atomic, write_with};
-pub use error::{DatasetError, Writer};
+pub use error::{DatasetError, Mismatch, Writer};
 pub use folder::{OutputFolder, OutputKind};
 pub use manifest::Manifest;
 pub use merge::{merge_shards, MergeSummary};

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 use polars::prelude::{DataFrame, SortMultipleOptions};
 
+use super::error::Mismatch;
 use super::folder::writer;
 use super::manifest::Manifest;
 use super::parts::{self, concat_parts, part_identity};
@@ -89,9 +90,7 @@ impl Dataset {
         let manifest = manifest_of(dir)?;
         let different = |at: &Path, found: &str| DatasetError::DifferentStudy {
             dir: at.to_path_buf(),
-            expected: expected.to_string(),
-            found: found.to_string(),
-            difference: String::new(),
+            mismatch: Mismatch::new(expected, found),
         };
         if !made(&manifest.study_hash) {
             return Err(different(dir, &manifest.study_hash));
@@ -322,29 +321,19 @@ fn check_indices(
 /// study copy the dataset keeps, where there is one to read.
 pub(crate) fn with_difference(e: DatasetError, study: &StudyFile) -> DatasetError {
     match e {
-        DatasetError::DifferentStudy {
-            dir,
-            expected,
-            found,
-            ..
-        } => {
+        DatasetError::DifferentStudy { dir, mut mismatch } => {
             let root = if dir.is_file() {
                 dir.parent().and_then(Path::parent).unwrap_or(&dir)
             } else {
                 &dir
             };
             let copy = std::fs::read_to_string(root.join(STUDY_COPY)).ok();
-            let difference = match copy.as_deref().map(|c| study.difference_from(c, &[])) {
+            mismatch.difference = match copy.as_deref().map(|c| study.difference_from(c, &[])) {
                 Some(Some(d)) => format!(": first difference {d}"),
                 Some(None) => ": a file the study reads differs".to_string(),
                 None => String::new(),
             };
-            DatasetError::DifferentStudy {
-                dir,
-                expected,
-                found,
-                difference,
-            }
+            DatasetError::DifferentStudy { dir, mismatch }
         }
         e => e,
     }

@@ -157,9 +157,7 @@ impl DatasetWriter {
 fn different(dir: &Path, file: &StudyFile, found: String) -> DatasetError {
     let e = DatasetError::DifferentStudy {
         dir: dir.to_path_buf(),
-        expected: file.identity.clone(),
-        found,
-        difference: String::new(),
+        mismatch: super::error::Mismatch::new(&file.identity, &found),
     };
     super::open::with_difference(e, file)
 }

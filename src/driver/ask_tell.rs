@@ -107,8 +107,12 @@ impl AskTell {
         let spec = spec_of(file, Some(saved.batch))?;
         let truth = StudyEvaluator::new(&file.study, &spec);
         let freq = |u: &[f64]| truth.natural_frequencies(u);
-        if let Some(state) = &mut saved.state {
-            state.check_restored(&spec, &freq).map_err(refuse)?;
+        match &mut saved.state {
+            Some(state) => {
+                state.check_restored(&spec, &freq).map_err(refuse)?;
+                state.reopen(&spec);
+            }
+            None => check_round_zero(&saved.initial, &file.study).map_err(refuse)?,
         }
         Ok(AskTell { spec, saved })
     }
@@ -137,7 +141,15 @@ impl AskTell {
         file: &StudyFile,
         n: Option<usize>,
     ) -> Result<Option<Vec<GearboxParams>>, DriverError> {
+        if let Some(n) = n {
+            check_batch(n)?;
+        }
         let Some(state) = &mut self.saved.state else {
+            // Round 0 is the study's variants, all of them; `n` is the batch from round 1.
+            if let Some(n) = n {
+                self.saved.batch = n;
+                self.spec.kriging.batch = n;
+            }
             // The variants' own parameters, as `run` would simulate them (not rebuilt from
             // their scaled points, which may round a value by an ulp).
             let study = &file.study;
@@ -145,7 +157,6 @@ impl AskTell {
             return Ok(Some(designs.collect()));
         };
         if let Some(n) = n {
-            check_batch(n)?;
             if state.pending.is_some() && n != self.saved.batch {
                 return Err(DriverError::Setting(format!(
                     "a round of {} proposals is asked and not yet told; tell its values first, then ask {n}",
@@ -240,6 +251,23 @@ fn study_designs(spec: &OptimizeSpec, study: &Study) -> Vec<u64> {
     (0..study.variant_count())
         .filter(|&i| spec.scaled_of(&study.variant(i).params).is_some())
         .collect()
+}
+
+/// A restored round 0 names each of the study's variants at most once, and some.
+fn check_round_zero(initial: &[u64], study: &Study) -> Result<(), String> {
+    let count = study.variant_count();
+    if initial.is_empty() {
+        return Err("its round 0 lists no variant of the study".into());
+    }
+    if let Some(i) = initial.iter().find(|&&i| i >= count) {
+        return Err(format!(
+            "its round 0 lists variant {i}, which the study's {count} variants do not have"
+        ));
+    }
+    if initial.windows(2).any(|w| w[0] >= w[1]) {
+        return Err("its round 0 lists the study's variants out of order or twice".into());
+    }
+    Ok(())
 }
 
 fn check_batch(n: usize) -> Result<(), DriverError> {

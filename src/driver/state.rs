@@ -36,39 +36,54 @@ struct Saved {
     state: KrigingState,
 }
 
-/// Reads the saved state of `folder`, if it holds one, checked to be `file`'s.
-fn read_saved(folder: &OutputFolder, file: &StudyFile) -> Result<Option<Saved>, DriverError> {
-    let path = folder.path(STATE_FILE);
-    let state = |why: String| DriverError::State {
-        path: path.clone(),
-        why,
-    };
+/// What an optimization folder holds of a loop.
+enum Held {
+    Nothing,
+    /// This study's loop (its rows and `[optimize]` but for the budget).
+    Ours(Box<Saved>),
+    /// Another study's loop, or this one's before an edit that makes it another loop.
+    Other,
+}
+
+/// Reads the saved state of `folder`, if it holds one, and whose it is.
+fn read_held(folder: &OutputFolder, file: &StudyFile) -> Result<Held, DriverError> {
     let Some(bytes) = folder.read(STATE_FILE)? else {
-        return Ok(None);
+        return Ok(Held::Nothing);
     };
-    let saved: Saved = serde_json::from_slice(&bytes)
-        .map_err(|e| state(format!("is not an optimizer state ({e})")))?;
-    if !file.made_loop(&saved.identity) {
-        return Err(state(format!(
+    let saved: Saved = serde_json::from_slice(&bytes).map_err(|e| DriverError::State {
+        path: folder.path(STATE_FILE),
+        why: format!("is not an optimizer state ({e})"),
+    })?;
+    Ok(match file.made_loop(&saved.identity) {
+        true => Held::Ours(Box::new(saved)),
+        false => Held::Other,
+    })
+}
+
+/// The refusal of another loop's state where this one's is needed.
+fn another_loop(folder: &OutputFolder) -> DriverError {
+    DriverError::State {
+        path: folder.path(STATE_FILE),
+        why: format!(
             "belongs to another study, or to this one before an edit of its rows or of [optimize] beyond its budget (batch, max_evaluations and ei_tolerance may change); start afresh with another {}",
             frontend().name("out")
-        )));
+        ),
     }
-    Ok(Some(saved))
 }
 
 /// Applies the output-folder rule of each drive and returns the batch size the loop runs
-/// with. A fresh loop replaces a finished one's outputs whole and refuses to discard an
-/// unfinished one; `--resume` goes on with the saved state under the study's budget and
-/// batch `batch`; `--tell` with the batch of the round it tells; `--ask N` starts a loop or
-/// asks its next round of N.
+/// with. A fresh loop replaces a finished one's outputs whole (whoever's it was) and refuses
+/// to discard an unfinished one; `--resume` goes on with the saved state under the study's
+/// budget and batch `batch`; `--tell` with the batch of the round it tells; `--ask N` starts
+/// a loop or asks its next round of N.
 pub fn prepare_folder(
     folder: &OutputFolder,
     drive: &Drive,
     file: &StudyFile,
     batch: usize,
 ) -> Result<usize, DriverError> {
-    let saved = read_saved(folder, file)?;
+    let held = read_held(folder, file)?;
+    let finished = folder.has(OPTIMUM);
     let nothing = |what: &str| {
         DriverError::State {
         path: folder.path(STATE_FILE),
@@ -78,24 +93,31 @@ pub fn prepare_folder(
         },
     }
     };
-    match (drive, saved) {
-        (Drive::Local { resume: false }, saved) => {
-            if saved.is_some() && !folder.has(OPTIMUM) {
-                return Err(DatasetError::Unfinished {
-                    dir: folder.dir().to_path_buf(),
-                }
-                .into());
-            }
+    let unfinished = || -> DriverError {
+        DatasetError::Unfinished {
+            dir: folder.dir().to_path_buf(),
+        }
+        .into()
+    };
+    match (drive, held) {
+        (Drive::Local { resume: false }, Held::Ours(_) | Held::Other) if !finished => {
+            Err(unfinished())
+        }
+        (Drive::Local { resume: false }, _) => {
             folder.replace_previous()?;
             Ok(batch)
         }
-        (Drive::Local { resume: true }, s) => s.map(|_| batch).ok_or_else(|| nothing("resume")),
-        (Drive::Tell, s) => Ok(s.ok_or_else(|| nothing("tell"))?.batch),
-        (Drive::Ask(n), None) => {
+        (Drive::Local { resume: true } | Drive::Tell, Held::Other) => Err(another_loop(folder)),
+        (Drive::Local { resume: true }, Held::Ours(_)) => Ok(batch),
+        (Drive::Local { resume: true }, Held::Nothing) => Err(nothing("resume")),
+        (Drive::Tell, Held::Ours(s)) => Ok(s.batch),
+        (Drive::Tell, Held::Nothing) => Err(nothing("tell")),
+        (Drive::Ask(_), Held::Other) if !finished => Err(another_loop(folder)),
+        (Drive::Ask(n), Held::Nothing | Held::Other) => {
             folder.replace_previous()?;
             Ok(*n)
         }
-        (Drive::Ask(n), Some(s)) if s.state.pending.is_some() && *n != s.batch => {
+        (Drive::Ask(n), Held::Ours(s)) if s.state.pending.is_some() && *n != s.batch => {
             Err(DriverError::Setting(format!(
                 "{} has a round of {} proposals asked and not yet told; run it and tell its results (--tell {}), then ask {n}",
                 folder.dir().display(),
@@ -103,7 +125,7 @@ pub fn prepare_folder(
                 folder.dir().display()
             )))
         }
-        (Drive::Ask(n), Some(_)) => Ok(*n),
+        (Drive::Ask(n), Held::Ours(_)) => Ok(*n),
     }
 }
 
@@ -241,14 +263,24 @@ impl Loop<'_> {
         Ok(self.folder.write(STATE_FILE, text.as_bytes())?)
     }
 
+    /// This study's saved loop, reopened where its stop no longer holds under the study's
+    /// budget ([`KrigingState::reopen`]).
     fn load(&self) -> Result<Saved, DriverError> {
-        read_saved(self.folder, self.file)?.ok_or_else(|| DriverError::State {
-            path: self.folder.path(STATE_FILE),
-            why: format!(
-                "there is none, so nothing to resume (start without {})",
-                frontend().switch("resume")
-            ),
-        })
+        match read_held(self.folder, self.file)? {
+            Held::Ours(saved) => {
+                let mut saved = *saved;
+                saved.state.reopen(self.spec);
+                Ok(saved)
+            }
+            Held::Other => Err(another_loop(self.folder)),
+            Held::Nothing => Err(DriverError::State {
+                path: self.folder.path(STATE_FILE),
+                why: format!(
+                    "there is none, so nothing to resume (start without {})",
+                    frontend().switch("resume")
+                ),
+            }),
+        }
     }
 
     /// The keys a round's study lists ([`design_keys`]).

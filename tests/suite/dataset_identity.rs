@@ -205,3 +205,41 @@ fn a_brute_force_of_another_gearbox_is_no_comparison() {
         String::from_utf8_lossy(&o.stdout)
     );
 }
+
+#[test]
+fn a_loop_stopped_at_its_budget_goes_on_under_a_larger_one() {
+    let dir = scratch("budget");
+    let s = write(
+        &dir,
+        &study_text(&dir, "", "batch = 2\nmax_evaluations = 2"),
+    );
+    let path = s.to_str().unwrap();
+    ok(&gearsweep(&["run", path, "--quiet"]));
+    let out = dir.join("loop");
+    let out_s = out.to_str().unwrap();
+    let evaluations = || -> u64 {
+        let text = std::fs::read_to_string(out.join("optimum.json")).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        v["evaluations"].as_u64().unwrap()
+    };
+    ok(&gearsweep(&["optimize", path, "--out", out_s, "--quiet"]));
+    assert_eq!(evaluations(), 2);
+    // It stopped at max_evaluations = 2; under 6 the same loop goes on (it reported the old
+    // answer again, "stopped at max_evaluations", before).
+    write(
+        &dir,
+        &study_text(&dir, "", "batch = 2\nmax_evaluations = 6"),
+    );
+    ok(&gearsweep(&[
+        "optimize", path, "--out", out_s, "--resume", "--quiet",
+    ]));
+    assert_eq!(evaluations(), 6);
+    // A fresh loop under other settings replaces a finished one's folder (it was refused as
+    // "another study"); an unfinished one's it still keeps.
+    write(
+        &dir,
+        &study_text(&dir, "", "batch = 2\nmax_evaluations = 2").replace("0.04", "0.03"),
+    );
+    ok(&gearsweep(&["optimize", path, "--out", out_s, "--quiet"]));
+    assert_eq!(evaluations(), 2);
+}

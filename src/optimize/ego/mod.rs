@@ -139,6 +139,24 @@ impl KrigingState {
         Ok(state)
     }
 
+    /// A loop restored under `spec` goes on where its own stop no longer holds: one that
+    /// stopped at its budget while `spec` allows more evaluations, or for want of expected
+    /// improvement (asked again, it decides that afresh under `spec`'s tolerance, at the cost
+    /// of one fit). A loop with nothing feasible stays stopped.
+    pub fn reopen(&mut self, spec: &OptimizeSpec) {
+        match self.stop {
+            Some(StopReason::Budget) if self.evaluations < spec.kriging.max_evaluations => {
+                self.stop = None;
+            }
+            Some(StopReason::NoExpectedImprovement) => {
+                self.stop = None;
+                // The last round was low: it counts as the first of the two in a row.
+                self.previous_low = true;
+            }
+            _ => {}
+        }
+    }
+
     /// Checks a state restored from a file against `spec`: every point of the right
     /// dimension inside the box ([-1, 1] scaled), every value finite and one the transform
     /// takes; the feasibility of each known design is decided again, so a state edited by
