@@ -156,7 +156,7 @@ fn contact_variant(
         let why = fallback_reason.unwrap_or_else(|| {
             format!(
                 "no stable periodic orbit among the {count} found from {} starts",
-                3 + search.scattered_starts
+                search.start_count()
             )
         });
         let mut result = integrated_variant(

@@ -4,12 +4,15 @@
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
-/// A serialisable answer as Python dicts, lists, floats and strings.
+/// A serialisable answer as Python dicts, lists, floats and strings: exactly the JSON the
+/// command line prints, read by `json.loads` (through serde_json's value, so a pair is a list
+/// as in the JSON, not a tuple, and a NaN is None as the JSON's null).
 pub fn to_python<'py, T: serde::Serialize + ?Sized>(
     py: Python<'py>,
     value: &T,
 ) -> PyResult<Bound<'py, PyAny>> {
-    pythonize::pythonize(py, value).map_err(crate::error::other)
+    let json = serde_json::to_value(value).map_err(crate::error::other)?;
+    pythonize::pythonize(py, &json).map_err(crate::error::other)
 }
 
 /// `values` as a numpy array owning their buffer.

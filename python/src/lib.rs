@@ -23,6 +23,8 @@ fn _gearsweep(m: &Bound<'_, PyModule>) -> PyResult<()> {
         gearsweep::util::option_style::OptionStyle::Keyword,
     );
     error::register(m)?;
+    // GEARSWEEP_CPU as the command line takes it: a value that is no path fails the import.
+    gearsweep::command::choose_cpu_path().map_err(error::command)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(commands::keys, m)?)?;
     m.add_function(wrap_pyfunction!(commands::modes, m)?)?;

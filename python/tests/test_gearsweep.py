@@ -42,6 +42,14 @@ def test_intervals_and_modes_are_the_command_lines_json(cli):
     assert modes == cli("modes", "--stability-points", "0")
 
 
+def test_the_speed_response_is_the_command_lines_json_to_the_type(cli):
+    expected = cli("response", "--speed-range", "790:850", "--points", "8", "--search-points", "0")
+    found = gs.response(speed_range=(790, 850), points=8, search_points=0)
+    # Lists where the JSON has lists (pairs were tuples), None where it has null.
+    assert found == expected
+    assert isinstance(found["range"], (dict, list)) and type(found["branches"]) is list
+
+
 def test_bad_input_raises_bad_input_naming_the_key():
     with pytest.raises(gs.BadInput, match=r'ranges\["shaft3.stiffness"\]: the key is not among the varied keys'):
         gs.intervals(["shaft1.stiffness"], ranges={"shaft3.stiffness": (1e3, 9e4)})
@@ -389,3 +397,16 @@ def test_study_and_optimizer_counts_refuse_bools_and_negatives_by_name(optimize_
     designs = opt.ask()
     with pytest.raises(TypeError, match="True is a bool"):
         opt.tell(designs, [True] + [1.2] * (len(designs) - 1))
+
+
+def test_gearsweep_cpu_is_taken_as_the_command_line_takes_it():
+    import os
+    import subprocess
+    import sys
+
+    run = lambda value: subprocess.run(
+        [sys.executable, "-c", "import gearsweep"], env={**os.environ, "GEARSWEEP_CPU": value}, capture_output=True, text=True
+    )
+    assert run("baseline").returncode == 0
+    bad = run("garbage")
+    assert bad.returncode != 0 and "GEARSWEEP_CPU=garbage" in bad.stderr, bad.stderr

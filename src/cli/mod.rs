@@ -74,7 +74,7 @@ pub fn main() -> i32 {
             return 2;
         }
     };
-    if let Err(e) = choose_cpu_path() {
+    if let Err(e) = gearsweep::command::choose_cpu_path() {
         eprintln!("Error: {e}");
         return 2;
     }
@@ -103,22 +103,6 @@ pub fn main() -> i32 {
             e.exit_code()
         }
     }
-}
-
-/// The environment's `GEARSWEEP_CPU` (`baseline` or `avx2`): which instructions the
-/// integrators run on; the fastest the CPU has when unset. Results do not depend on it.
-const CPU_VARIABLE: &str = "GEARSWEEP_CPU";
-
-fn choose_cpu_path() -> Result<(), String> {
-    use gearsweep::solver::cpu::{choose, CpuPath};
-    use gearsweep::util::named::Named;
-    let Some(value) = std::env::var_os(CPU_VARIABLE) else {
-        return Ok(());
-    };
-    let value = value.to_string_lossy();
-    let path = CpuPath::parse_name(&value).map_err(|e| format!("{CPU_VARIABLE}={value}: {e}"))?;
-    choose(path);
-    Ok(())
 }
 
 fn print_keys() {

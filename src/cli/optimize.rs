@@ -49,13 +49,20 @@ pub fn run(args: &OptimizeArgs) -> Result<(), CliError> {
     let opt = Optimization::prepare(&file, &request)?;
     let spec = &opt.spec;
     if !args.quiet {
+        // A round told reads no dataset of the study: its samples are in the saved state.
+        let rows = match drive {
+            Drive::Tell => "the loop's saved samples".to_string(),
+            _ => format!(
+                "{} of {} variants usable",
+                opt.samples.len(),
+                opt.study_rows
+            ),
+        };
         eprintln!(
-            "gearsweep optimize: study '{}', metric {} ({}), {} of {} variants usable, {} design variables, {}",
+            "gearsweep optimize: study '{}', metric {} ({}), {rows}, {} design variables, {}",
             file.study.name,
             spec.metric.column(),
             metric_meaning(&file.study, spec),
-            opt.samples.len(),
-            opt.study_rows,
             spec.dimension(),
             resonance_line(spec),
         );

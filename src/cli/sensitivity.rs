@@ -1,11 +1,9 @@
 //! `gearsweep sensitivity STUDY`: the indices of a Saltelli or Morris study's metrics
 //! ([`gearsweep::driver::sensitivity`]), written, drawn and printed.
 
-use gearsweep::command::figures::sensitivity_charts;
-use gearsweep::dataset::{OutputFolder, OutputKind, StudyFile};
-use gearsweep::driver::sensitivity::{
-    data_dir, design_of, sensitivity, Analysis, MetricIndices, SensitivityRequest,
-};
+use gearsweep::command::sensitivity::run_and_write;
+use gearsweep::dataset::StudyFile;
+use gearsweep::driver::sensitivity::{Analysis, MetricIndices, SensitivityRequest};
 use gearsweep::sensitivity::{MorrisEffect, SobolIndices};
 use gearsweep::study::Study;
 
@@ -18,22 +16,13 @@ pub fn run(args: &SensitivityArgs) -> Result<(), CliError> {
         metrics: args.metric.clone(),
         bootstrap: args.bootstrap,
     };
-    design_of(&file)?;
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| data_dir(&file, &request).join("sensitivity"));
-    let folder = OutputFolder::claim(&out, OutputKind::Sensitivity, "--out")?;
-    let answer = sensitivity(&file, &request)?;
-    let body = serde_json::to_string_pretty(&answer).expect("serialisable");
     // Files first: a reader that closes stdout early must not lose them.
-    folder.replace_previous()?;
-    folder.write("sensitivity.json", body.as_bytes())?;
-    sensitivity_charts(&out, &args.study, &answer, &args.metric)?;
-    eprintln!("wrote {}", out.display());
+    let written = run_and_write(&file, &request, args.out.clone())?;
+    eprintln!("wrote {}", written.out.display());
     if args.json {
-        println!("{body}");
+        println!("{}", written.json);
     } else {
+        let answer = &written.answer;
         print_summary(&file.study, &answer.inputs, &answer.results);
     }
     Ok(())

@@ -186,7 +186,7 @@ fn print_orbits(found: &Attractors) {
         found.count(),
         found.periodic.orbits.len(),
         o.max_period,
-        3 + o.scattered_starts,
+        o.start_count(),
         found.worst_dynamic_factor()
     );
     for o in &found.periodic.orbits {

@@ -20,6 +20,7 @@ pub mod modes;
 pub mod optimize;
 pub mod response;
 pub mod run;
+pub mod sensitivity;
 pub mod simulate;
 pub mod slurm;
 
@@ -37,6 +38,28 @@ use crate::nonlinear::ResponseError;
 use crate::simulation::SettingsError;
 
 pub use crate::util::option_style::OptionStyle;
+
+/// The environment variable that forces the integrators' CPU path (`baseline`, `avx2`).
+pub const CPU_VARIABLE: &str = "GEARSWEEP_CPU";
+
+/// Takes the integrators' CPU path from [`CPU_VARIABLE`] when it is set, as every frontend
+/// does when it starts (the command line, the Python package): a value that is no path is
+/// refused, naming the variable.
+pub fn choose_cpu_path() -> Result<(), CommandError> {
+    use crate::solver::cpu::{choose, CpuPath};
+    use crate::util::named::Named;
+    let Some(value) = std::env::var_os(CPU_VARIABLE) else {
+        return Ok(());
+    };
+    let value = value.to_string_lossy();
+    let path = CpuPath::parse_name(&value).map_err(|e| CommandError::Environment {
+        variable: CPU_VARIABLE,
+        value: value.to_string(),
+        why: e.to_string(),
+    })?;
+    choose(path);
+    Ok(())
+}
 
 /// Why a command's request was refused or its computation failed.
 #[derive(Debug, Error)]
@@ -85,6 +108,13 @@ pub enum CommandError {
     Dataset(#[from] DatasetError),
     #[error(transparent)]
     Driver(#[from] crate::driver::DriverError),
+    /// An environment variable gearsweep reads, set to a value it cannot take.
+    #[error("{variable}={value}: {why}; unset it or give one of those")]
+    Environment {
+        variable: &'static str,
+        value: String,
+        why: String,
+    },
 }
 
 impl CommandError {
@@ -105,7 +135,8 @@ impl CommandError {
             | CommandError::SpeedRange(_)
             | CommandError::Interval(_)
             | CommandError::Range { .. }
-            | CommandError::StudyIntervals(_) => true,
+            | CommandError::StudyIntervals(_)
+            | CommandError::Environment { .. } => true,
             CommandError::Response(e) => e.kind() == ErrorKind::BadInput,
             CommandError::Dataset(e) => e.is_bad_input(),
             CommandError::Driver(e) => e.is_bad_input(),

@@ -42,9 +42,35 @@ pub fn row_content(text: &str) -> Option<toml::Table> {
     if let Some(toml::Value::Table(output)) = table.get_mut("output") {
         output.retain(|k, _| !OUTPUT_NON_ROW_FIELDS.contains(&k));
     }
-    // An empty section is all defaults, as an absent one is.
-    table.retain(|_, v| !matches!(v, toml::Value::Table(t) if t.is_empty()));
+    prune_empty(&mut table);
     Some(table)
+}
+
+/// Drops every empty table, at any depth: an empty section (`[base.set]` with nothing under
+/// it) is all defaults, as an absent one is.
+fn prune_empty(table: &mut toml::Table) {
+    for (_, value) in table.iter_mut() {
+        if let toml::Value::Table(t) = value {
+            prune_empty(t);
+        }
+    }
+    table.retain(|_, v| !matches!(v, toml::Value::Table(t) if t.is_empty()));
+}
+
+/// The part of a study's `[optimize]` that steers its Kriging loop: all of it but the
+/// budget and the quadratic surrogate's own fields (empty without the section).
+pub fn loop_content(text: &str) -> Option<toml::Table> {
+    let table: toml::Table = toml::from_str(text).ok()?;
+    let mut optimize = match table.get("optimize") {
+        Some(toml::Value::Table(t)) => t.clone(),
+        _ => toml::Table::new(),
+    };
+    optimize.retain(|k, _| {
+        !OPTIMIZE_BUDGET_FIELDS.contains(&k) && !OPTIMIZE_QUADRATIC_FIELDS.contains(&k)
+    });
+    let mut content = toml::Table::new();
+    content.insert("optimize".into(), toml::Value::Table(optimize));
+    Some(content)
 }
 
 /// 16 hex digits over the row content and the contents of the files read (in reading
@@ -81,17 +107,8 @@ const OPTIMIZE_QUADRATIC_FIELDS: [&str; 8] = [
 /// study's `[optimize]` section but for its budget ([`OPTIMIZE_BUDGET_FIELDS`]). `None` when
 /// `text` is not TOML.
 pub fn loop_identity(text: &str, rows: &str) -> Option<String> {
-    let table: toml::Table = toml::from_str(text).ok()?;
-    let mut optimize = match table.get("optimize") {
-        Some(toml::Value::Table(t)) => t.clone(),
-        _ => toml::Table::new(),
-    };
-    optimize.retain(|k, _| {
-        !OPTIMIZE_BUDGET_FIELDS.contains(&k) && !OPTIMIZE_QUADRATIC_FIELDS.contains(&k)
-    });
-    let mut content = toml::Table::new();
+    let mut content = loop_content(text)?;
     content.insert("rows".into(), rows.into());
-    content.insert("optimize".into(), toml::Value::Table(optimize));
     Some(identity(&content, &[]))
 }
 
@@ -156,24 +173,43 @@ fn canonical(value: &toml::Value, out: &mut String) {
     }
 }
 
-/// The first place two row contents differ, as a user reads it (`[simulation] t_end: 2.0 here,
-/// 3.0 there`), or `None` when they agree. `skip` names keys (dotted paths such as
-/// `sampling`) left out of the comparison.
+/// The first place two row contents differ, as a user reads it (`simulation.t_end: 2.0 in
+/// this study, 3.0 in the dataset's`), or `None` when they agree. `skip` names keys (dotted
+/// paths such as `sampling`) left out of the comparison.
 pub fn first_difference(here: &toml::Table, there: &toml::Table, skip: &[&str]) -> Option<String> {
-    let mut keys: Vec<&String> = here.keys().chain(there.keys()).collect();
-    keys.sort();
-    keys.dedup();
-    keys.into_iter()
-        .filter(|k| !skip.contains(&k.as_str()))
-        .find_map(|k| differ(k, here.get(k), there.get(k), skip))
+    first_difference_from(here, there, skip, "the dataset's")
 }
 
+/// [`first_difference`], the other side named `there_is` ("the saved loop's").
+pub fn first_difference_from(
+    here: &toml::Table,
+    there: &toml::Table,
+    skip: &[&str],
+    there_is: &str,
+) -> Option<String> {
+    let (path, a, b) = differ(
+        "",
+        Some(&here.clone().into()),
+        Some(&there.clone().into()),
+        skip,
+    )?;
+    Some(format!("{path}: {a} in this study, {b} in {there_is}"))
+}
+
+/// The first path where `here` and `there` differ, with both values as shown. A table missing
+/// on one side is compared as an empty one, so the first leaf set on the other is named.
 fn differ(
     path: &str,
     here: Option<&toml::Value>,
     there: Option<&toml::Value>,
     skip: &[&str],
-) -> Option<String> {
+) -> Option<(String, String, String)> {
+    let empty = toml::Value::Table(toml::Table::new());
+    let (here, there) = match (here, there) {
+        (Some(a @ toml::Value::Table(_)), None) => (Some(a), Some(&empty)),
+        (None, Some(b @ toml::Value::Table(_))) => (Some(&empty), Some(b)),
+        other => other,
+    };
     let shown = |v: Option<&toml::Value>| match v {
         None => "not set".to_string(),
         Some(toml::Value::Table(_)) => "set".to_string(),
@@ -184,15 +220,23 @@ fn differ(
         (Some(toml::Value::Array(a)), Some(toml::Value::Array(b)))
             if a.len() == b.len() && a.iter().chain(b).all(toml::Value::is_table) =>
         {
-            (0..a.len())
-                .find_map(|i| differ(&format!("{path}[{}]", i + 1), a.get(i), b.get(i), skip))
+            // Counted from 0, as the study's own error messages count them.
+            (0..a.len()).find_map(|i| differ(&format!("{path}[{i}]"), a.get(i), b.get(i), skip))
         }
         (Some(toml::Value::Table(a)), Some(toml::Value::Table(b))) => {
             let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
             keys.sort();
             keys.dedup();
             keys.into_iter().find_map(|k| {
-                let sub = format!("{path}.{k}");
+                // A key with a dot in it (`"mesh.kv_ratio"`) is quoted, as TOML writes it.
+                let key = match k.contains('.') {
+                    true => format!("{k:?}"),
+                    false => k.to_string(),
+                };
+                let sub = match path {
+                    "" => key,
+                    _ => format!("{path}.{key}"),
+                };
                 if skip.contains(&sub.as_str()) {
                     return None;
                 }
@@ -200,11 +244,7 @@ fn differ(
             })
         }
         (a, b) if same(a, b) => None,
-        (a, b) => Some(format!(
-            "{path}: {} in this study, {} in the dataset's",
-            shown(a),
-            shown(b)
-        )),
+        (a, b) => Some((path.to_string(), shown(a), shown(b))),
     }
 }
 
@@ -317,6 +357,29 @@ mod tests {
     }
 
     #[test]
+    fn an_empty_table_is_no_table() {
+        let plain = id(STUDY);
+        assert_eq!(
+            id(&STUDY.replace("[sampling]", "[base.set]\n[sampling]")),
+            plain
+        );
+        assert_eq!(
+            id(&STUDY.replace("[sampling]", "[base]\n[base.set]\n[sampling]")),
+            plain
+        );
+        let a = row_content(STUDY).unwrap();
+        let b = row_content(&STUDY.replace(
+            "[sampling]",
+            "[base.set]\n\"mesh.kv_ratio\" = 0.1\n[sampling]",
+        ))
+        .unwrap();
+        assert_eq!(
+            first_difference(&b, &a, &[]).as_deref(),
+            Some("base.set.\"mesh.kv_ratio\": 0.1 in this study, not set in the dataset's")
+        );
+    }
+
+    #[test]
     fn the_first_difference_is_named() {
         let a = row_content(STUDY).unwrap();
         let b = row_content(&STUDY.replace("t_end = 2.0", "t_end = 3.0")).unwrap();
@@ -328,13 +391,13 @@ mod tests {
         let d = row_content(&STUDY.replace("to = 16.4e3", "to = 1.0")).unwrap();
         assert_eq!(
             first_difference(&a, &d, &[]).as_deref(),
-            Some("axis[1].to: 16400.0 in this study, 1.0 in the dataset's")
+            Some("axis[0].to: 16400.0 in this study, 1.0 in the dataset's")
         );
         assert_eq!(first_difference(&a, &b, &["simulation.t_end"]), None);
         let c = row_content(&STUDY.replace("[simulation]\nt_end = 2.0\n", "")).unwrap();
         assert_eq!(
             first_difference(&a, &c, &[]).as_deref(),
-            Some("simulation: set in this study, not set in the dataset's")
+            Some("simulation.t_end: 2.0 in this study, not set in the dataset's")
         );
     }
 }

@@ -5,7 +5,10 @@
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 
-use super::identity::{first_difference, identity, legacy_identity, loop_identity, row_content};
+use super::identity::{
+    first_difference, first_difference_from, identity, legacy_identity, loop_content,
+    loop_identity, row_content,
+};
 use super::DatasetError;
 use crate::study::{parse_study_with, Study};
 
@@ -27,6 +30,9 @@ pub struct StudyFile {
     pub legacy_identity: String,
     /// The row sections of the study's TOML, which the identity hashes.
     pub row_content: toml::Table,
+    /// The part of `[optimize]` that steers the Kriging loop, which the loop identity hashes
+    /// beside the rows'.
+    pub loop_content: toml::Table,
 }
 
 impl StudyFile {
@@ -79,6 +85,7 @@ impl StudyFile {
             identity: rows,
             legacy_identity: legacy_identity(&text, &inputs),
             row_content: content,
+            loop_content: loop_content(&text).expect("a study that parsed is TOML"),
             text,
         })
     }
@@ -93,6 +100,14 @@ impl StudyFile {
     /// loop identity, or the one an earlier gearsweep gave the same text.
     pub fn made_loop(&self, stored: &str) -> bool {
         stored == self.loop_identity || stored == self.legacy_identity
+    }
+
+    /// The first loop setting in which this study differs from `saved`, a saved loop's
+    /// [`Self::loop_content`]; when they agree the loop's rows are another study's.
+    pub fn loop_difference(&self, saved: &toml::Table) -> String {
+        first_difference_from(&self.loop_content, saved, &[], "the saved loop's").unwrap_or_else(
+            || "the rows it was run on are another study's (its dataset differs)".to_string(),
+        )
     }
 
     /// The first row-determining setting in which this study differs from the study text

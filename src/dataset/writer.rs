@@ -55,6 +55,9 @@ impl DatasetWriter {
         if !existing.is_empty() && resume == Resume::Refuse {
             return Err(DatasetError::HasResults { dir: vdir });
         }
+        if shard.is_some() {
+            check_sibling_shards(root, &dir, file)?;
+        }
         let folder = OutputFolder::claim(&dir, OutputKind::Dataset, "--out")?;
         let manifest = Manifest::read(&dir)?;
         // The identity the folder carries: the manifest's, if this study made it (it may be
@@ -152,6 +155,27 @@ impl DatasetWriter {
         self.done.extend(results.iter().map(|r| r.row.index));
         Ok(())
     }
+}
+
+/// Refuses a shard of `file`'s study beside shards another study wrote in `root`: one
+/// sharded dataset holds one study's rows, caught when the shard starts, not at the merge.
+fn check_sibling_shards(root: &Path, own: &Path, file: &StudyFile) -> Result<(), DatasetError> {
+    let Ok(entries) = std::fs::read_dir(root) else {
+        return Ok(());
+    };
+    for entry in entries.flatten() {
+        let path = entry.path();
+        let is_shard = entry.file_name().to_string_lossy().starts_with("shard=");
+        if !is_shard || path == own || !path.is_dir() {
+            continue;
+        }
+        if let Some(m) = Manifest::read(&path)? {
+            if !file.made(&m.study_hash) {
+                return Err(different(&path, file, m.study_hash));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn different(dir: &Path, file: &StudyFile, found: String) -> DatasetError {

@@ -35,6 +35,9 @@ struct Saved {
     initial: Vec<u64>,
     /// The Kriging state (`None` until the study's own points are told).
     state: Option<KrigingState>,
+    /// The loop's settings ([`StudyFile::loop_content`]), to name what another study changed.
+    #[serde(default)]
+    settings: Option<toml::Table>,
 }
 
 /// A Kriging loop in memory.
@@ -63,6 +66,7 @@ impl AskTell {
             batch: spec.kriging.batch,
             initial: Vec::new(),
             state: None,
+            settings: Some(file.loop_content.clone()),
         };
         if from_nothing {
             let count = study.variant_count();
@@ -92,15 +96,20 @@ impl AskTell {
     /// The loop saved by [`Self::to_json`], for the same study, checked: its designs in the
     /// box, its values finite, their feasibility decided again.
     pub fn from_json(file: &StudyFile, text: &str) -> Result<AskTell, DriverError> {
-        let refuse = |why: String| DriverError::State {
-            path: file.path.clone(),
-            why,
+        let refuse = |why: String| {
+            DriverError::Setting(format!(
+                "the optimizer state restored for {}: {why}",
+                file.path.display()
+            ))
         };
         let mut saved: Saved = serde_json::from_str(text)
             .map_err(|e| refuse(format!("not a saved optimizer state: {e}")))?;
         if !file.made_loop(&saved.identity) {
+            let difference = saved.settings.as_ref().map_or(String::new(), |s| {
+                format!(": first difference {}", file.loop_difference(s))
+            });
             return Err(refuse(format!(
-                "the state was saved by another study, or by this one before an edit of its rows or of [optimize] beyond its budget (identity {}, this one {}); restore it with the study it was started from",
+                "the state was saved by another study, or by this one before an edit of its rows or of [optimize] beyond its budget{difference} (identity {}, this one {}); restore it with the study it was started from",
                 saved.identity, file.loop_identity
             )));
         }

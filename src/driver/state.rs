@@ -33,6 +33,9 @@ struct Saved {
     /// The identity of the pending round's study (`round-K.toml`) as `--ask` wrote it.
     #[serde(default)]
     round_identity: Option<String>,
+    /// The loop's settings ([`StudyFile::loop_content`]), to name what another study changed.
+    #[serde(default)]
+    settings: Option<toml::Table>,
     state: KrigingState,
 }
 
@@ -41,8 +44,9 @@ enum Held {
     Nothing,
     /// This study's loop (its rows and `[optimize]` but for the budget).
     Ours(Box<Saved>),
-    /// Another study's loop, or this one's before an edit that makes it another loop.
-    Other,
+    /// Another study's loop, or this one's before an edit that makes it another loop: what
+    /// differs, where the state tells it.
+    Other(Option<String>),
 }
 
 /// Reads the saved state of `folder`, if it holds one, and whose it is.
@@ -56,16 +60,17 @@ fn read_held(folder: &OutputFolder, file: &StudyFile) -> Result<Held, DriverErro
     })?;
     Ok(match file.made_loop(&saved.identity) {
         true => Held::Ours(Box::new(saved)),
-        false => Held::Other,
+        false => Held::Other(saved.settings.as_ref().map(|s| file.loop_difference(s))),
     })
 }
 
-/// The refusal of another loop's state where this one's is needed.
-fn another_loop(folder: &OutputFolder) -> DriverError {
+/// The refusal of another loop's state where this one's is needed, naming what differs.
+fn another_loop(folder: &OutputFolder, difference: Option<String>) -> DriverError {
+    let difference = difference.map_or(String::new(), |d| format!(" (first difference {d})"));
     DriverError::State {
         path: folder.path(STATE_FILE),
         why: format!(
-            "belongs to another study, or to this one before an edit of its rows or of [optimize] beyond its budget (batch, max_evaluations and ei_tolerance may change); start afresh with another {}",
+            "belongs to another study, or to this one before an edit of its rows or of [optimize] beyond its budget{difference}; batch, max_evaluations and ei_tolerance may change. Start afresh with another {}",
             frontend().name("out")
         ),
     }
@@ -100,20 +105,22 @@ pub fn prepare_folder(
         .into()
     };
     match (drive, held) {
-        (Drive::Local { resume: false }, Held::Ours(_) | Held::Other) if !finished => {
+        (Drive::Local { resume: false }, Held::Ours(_) | Held::Other(_)) if !finished => {
             Err(unfinished())
         }
         (Drive::Local { resume: false }, _) => {
             folder.replace_previous()?;
             Ok(batch)
         }
-        (Drive::Local { resume: true } | Drive::Tell, Held::Other) => Err(another_loop(folder)),
+        (Drive::Local { resume: true } | Drive::Tell, Held::Other(d)) => {
+            Err(another_loop(folder, d))
+        }
         (Drive::Local { resume: true }, Held::Ours(_)) => Ok(batch),
         (Drive::Local { resume: true }, Held::Nothing) => Err(nothing("resume")),
         (Drive::Tell, Held::Ours(s)) => Ok(s.batch),
         (Drive::Tell, Held::Nothing) => Err(nothing("tell")),
-        (Drive::Ask(_), Held::Other) if !finished => Err(another_loop(folder)),
-        (Drive::Ask(n), Held::Nothing | Held::Other) => {
+        (Drive::Ask(_), Held::Other(d)) if !finished => Err(another_loop(folder, d)),
+        (Drive::Ask(n), Held::Nothing | Held::Other(_)) => {
             folder.replace_previous()?;
             Ok(*n)
         }
@@ -255,6 +262,7 @@ impl Loop<'_> {
     ) -> Result<(), DriverError> {
         let saved = Saved {
             identity: self.file.loop_identity.clone(),
+            settings: Some(self.file.loop_content.clone()),
             batch: self.spec.kriging.batch,
             round_identity,
             state: state.clone(),
@@ -272,7 +280,7 @@ impl Loop<'_> {
                 saved.state.reopen(self.spec);
                 Ok(saved)
             }
-            Held::Other => Err(another_loop(self.folder)),
+            Held::Other(d) => Err(another_loop(self.folder, d)),
             Held::Nothing => Err(DriverError::State {
                 path: self.folder.path(STATE_FILE),
                 why: format!(

@@ -57,6 +57,17 @@ pub struct AttractorOptions {
     pub shooting: ShootingOptions,
 }
 
+/// The classic starts every search begins from: the linear orbit, the static state and the
+/// separated one ([`OrbitStart`]).
+pub const CLASSIC_STARTS: usize = 3;
+
+impl AttractorOptions {
+    /// Starts in all: the classic ones and the scattered ones.
+    pub fn start_count(&self) -> usize {
+        CLASSIC_STARTS + self.scattered_starts
+    }
+}
+
 impl Default for AttractorOptions {
     fn default() -> Self {
         AttractorOptions {

@@ -111,7 +111,10 @@ fn edits_that_change_no_row_keep_the_dataset_and_the_loop() {
         &edited.replace("metric = \"dynamic_factor_max\"", "metric = \"signal_rms\""),
     );
     let o = gearsweep(&["optimize", path, "--tell", out_s, "--quiet"]);
-    refused(&o, "beyond its budget");
+    refused(
+        &o,
+        "first difference optimize.metric: \"signal_rms\" in this study, \"dynamic_factor_max\" in the saved loop's",
+    );
 
     // A row-determining edit is refused, naming the setting and both values.
     write(&dir, &edited.replace("[790.0, 850.0]", "[790.0, 860.0]"));
@@ -242,4 +245,25 @@ fn a_loop_stopped_at_its_budget_goes_on_under_a_larger_one() {
     );
     ok(&gearsweep(&["optimize", path, "--out", out_s, "--quiet"]));
     assert_eq!(evaluations(), 2);
+}
+
+#[test]
+fn a_shard_is_refused_beside_the_shards_of_another_study() {
+    let dir = scratch("shards");
+    let s = write(&dir, &study_text(&dir, "", ""));
+    let path = s.to_str().unwrap();
+    ok(&gearsweep(&["run", path, "--shard", "0/2", "--quiet"]));
+    // Another speed range is other rows: its shard would have mixed into the dataset until
+    // merge refused it.
+    write(
+        &dir,
+        &study_text(&dir, "# edited", "").replace("[790.0, 850.0]", "[790.0, 860.0]"),
+    );
+    let o = gearsweep(&["run", path, "--shard", "1/2", "--quiet"]);
+    refused(&o, "analysis.speed_range_rpm: [790.0, 860.0] in this study");
+    assert!(!dir.join("data/shard=1").exists());
+    // The same rows (only a comment added) run and merge.
+    write(&dir, &study_text(&dir, "# edited", ""));
+    ok(&gearsweep(&["run", path, "--shard", "1/2", "--quiet"]));
+    ok(&gearsweep(&["merge", dir.join("data").to_str().unwrap()]));
 }
