@@ -13,6 +13,9 @@ use super::canvas::{canvas_with_footnote, padded_span, plot_nothing, PlotResult,
 const WIDTH: u32 = 1600;
 const HEIGHT: u32 = 1100;
 const MODE: RGBColor = RGBColor(20, 60, 160);
+/// A Floquet scan of fewer speeds than this draws each as a dot (a line alone would hide
+/// a lone one).
+const SPARSE_SCAN: usize = 30;
 const MESH: [RGBColor; 2] = [RGBColor(200, 30, 30), RGBColor(230, 120, 0)];
 const GREY: RGBColor = RGBColor(90, 90, 90);
 
@@ -194,7 +197,7 @@ pub fn plot_campbell(
             .map(|p| p.max_modulus)
             .fold(1.05, f64::max)
             .min(10.0);
-        let m_min = stability.iter().map(|p| p.max_modulus).fold(1.0, f64::min) * 0.98;
+        let m_min = stability.iter().map(|p| p.max_modulus).fold(1.0, f64::min) * 0.95;
         let mut chart = ChartBuilder::on(&bottom)
             .margin(20)
             .x_label_area_size(50)
@@ -216,11 +219,17 @@ pub fn plot_campbell(
             stability.iter().map(|p| (p.rpm, p.max_modulus.min(m_max))),
             MODE.stroke_width(2),
         ))?;
+        // Unstable speeds red; a sparse scan's stable speeds dots too, so that a scan of one
+        // speed (or one left between skipped ones) still shows.
+        let sparse = stability.len() < SPARSE_SCAN;
         chart.draw_series(
             stability
                 .iter()
-                .filter(|p| p.max_modulus >= 1.0)
-                .map(|p| Circle::new((p.rpm, p.max_modulus.min(m_max)), 4, RED.filled())),
+                .filter(|p| sparse || p.max_modulus >= 1.0)
+                .map(|p| {
+                    let colour = if p.max_modulus >= 1.0 { RED } else { MODE };
+                    Circle::new((p.rpm, p.max_modulus.min(m_max)), 4, colour.filled())
+                }),
         )?;
     }
     root.present()?;

@@ -265,6 +265,14 @@ impl ModesAnswer {
             100.0 * self.critical_energy,
             if low.is_empty() { String::new() } else { format!("\nunlabelled near the axis (green: shaft orders, brown: tooth repeat): {low}") }
         );
+        let foot = match self.stability_skipped.first() {
+            None => foot,
+            Some(first) => format!(
+                "{foot}\nFloquet scan: {} speed(s) not analysed, the first at {} rpm (modes.json's stability_skipped says why)",
+                self.stability_skipped.len(),
+                first.speed_rpm
+            ),
+        };
         let weights = ModeWeights::of(&self.modal, self.critical_energy);
         save(&folder.path("campbell.png"), |tmp| {
             plot_campbell(tmp, d, &weights, &self.stability, &title, &foot)

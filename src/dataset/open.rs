@@ -3,7 +3,6 @@
 //! that each variant is there once and belongs to the folder's range, and who is writing;
 //! it says whether the dataset is complete, incomplete (being written or stopped) or merged.
 
-use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use polars::prelude::{DataFrame, SortMultipleOptions};
@@ -122,11 +121,15 @@ impl Dataset {
                 writer,
             });
         };
-        let done = check_indices(dir, &manifest, &variants)?;
+        let indices = check_indices(dir, &manifest, &variants)?;
+        let done = indices.count;
         // A resumed run's parts interleave: the table is handed out in index order.
-        let variants = variants
-            .sort(["variant_index"], SortMultipleOptions::default())
-            .map_err(parts::polars_err("sorting by variant_index"))?;
+        let variants = match indices.in_order {
+            true => variants,
+            false => variants
+                .sort(["variant_index"], SortMultipleOptions::default())
+                .map_err(parts::polars_err("sorting by variant_index"))?,
+        };
         let completeness = match (done == manifest.expected(), &writer) {
             (true, Writer::Stopped) => Completeness::Complete,
             _ => Completeness::Incomplete {
@@ -284,7 +287,7 @@ fn check_indices(
     dir: &Path,
     manifest: &Manifest,
     variants: &DataFrame,
-) -> Result<u64, DatasetError> {
+) -> Result<Indices, DatasetError> {
     let column = variants
         .column("variant_index")
         .and_then(|c| c.u64().cloned())
@@ -292,29 +295,40 @@ fn check_indices(
             dir: dir.to_path_buf(),
             why: format!("no variant_index column of whole numbers ({e})"),
         })?;
+    let mixed = |why: String| DatasetError::Mixed {
+        dir: dir.to_path_buf(),
+        why,
+    };
     let [lo, hi] = manifest.variant_range;
-    let mut seen = BTreeSet::new();
+    let mut indices = Vec::with_capacity(column.len());
     for i in column.iter() {
-        let Some(i) = i else {
-            return Err(DatasetError::Mixed {
-                dir: dir.to_path_buf(),
-                why: "a row has no variant_index".into(),
-            });
-        };
+        let i = i.ok_or_else(|| mixed("a row has no variant_index".into()))?;
         if !(lo..hi).contains(&i) {
-            return Err(DatasetError::Mixed {
-                dir: dir.to_path_buf(),
-                why: format!("variant {i} is outside the folder's range {lo}..{hi}"),
-            });
+            return Err(mixed(format!(
+                "variant {i} is outside the folder's range {lo}..{hi}"
+            )));
         }
-        if !seen.insert(i) {
-            return Err(DatasetError::Mixed {
-                dir: dir.to_path_buf(),
-                why: format!("variant {i} is there twice"),
-            });
+        indices.push(i);
+    }
+    // A run that was never resumed wrote its parts in index order: strictly ascending, so
+    // without duplicates, and the table needs no sort (a copy of every column).
+    let in_order = indices.windows(2).all(|w| w[0] < w[1]);
+    if !in_order {
+        indices.sort_unstable();
+        if let Some(w) = indices.windows(2).find(|w| w[0] == w[1]) {
+            return Err(mixed(format!("variant {} is there twice", w[0])));
         }
     }
-    Ok(seen.len() as u64)
+    Ok(Indices {
+        count: indices.len() as u64,
+        in_order,
+    })
+}
+
+/// What [`check_indices`] found: how many variants, and whether the rows are in index order.
+struct Indices {
+    count: u64,
+    in_order: bool,
 }
 
 /// Adds to a `DifferentStudy` error the first row setting in which `study` differs from the
