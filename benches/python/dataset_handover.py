@@ -4,7 +4,9 @@ pyarrow.parquet.read_table on the same files, at ROWS rows of a periodic study.
     python3 benches/python/dataset_handover.py [--rows 1000000] [--rounds 5] [--dir DIR]
 
 Runs the study into DIR first if it is not there (about 2,000 variants a second on two
-cores), then times both reads interleaved, ROUNDS each, and prints their medians and ratio.
+cores), then times both reads interleaved, ROUNDS each, and prints their medians and ratio,
+and the two halves of Study.dataset(): the checked read (Study.arrow(), Dataset::open) and
+the hand-over to pyarrow (pyarrow.table of it, the Arrow C stream).
 """
 
 import argparse
@@ -15,6 +17,7 @@ import platform
 import statistics
 import time
 
+import pyarrow as pa
 import pyarrow.parquet as pq
 
 import gearsweep as gs
@@ -61,21 +64,33 @@ def main():
         study.run(resume=out.exists(), progress=True)
         print(f"ran {a.rows} variants in {time.perf_counter() - t:.0f} s")
     files = sorted(glob.glob(str(out / "variants" / "*.parquet")))
-    times = {"Study.dataset()": [], "pyarrow.parquet.read_table": []}
+    names = ["Study.dataset()", "pyarrow.parquet.read_table", "  of which Study.arrow()", "  and pyarrow.table(it)"]
+    times = {n: [] for n in names}
     for _ in range(a.rounds):
         t = time.perf_counter()
         mine = study.dataset()
-        times["Study.dataset()"].append(time.perf_counter() - t)
+        times[names[0]].append(time.perf_counter() - t)
+        del mine
         t = time.perf_counter()
         theirs = pq.read_table(files)
-        times["pyarrow.parquet.read_table"].append(time.perf_counter() - t)
+        times[names[1]].append(time.perf_counter() - t)
+        del theirs
+        t = time.perf_counter()
+        variants = study.arrow()
+        times[names[2]].append(time.perf_counter() - t)
+        t = time.perf_counter()
+        mine = pa.table(variants)
+        times[names[3]].append(time.perf_counter() - t)
+        # Each read starts with no other table held, as a user's first read does.
+        del variants, mine
+    mine, theirs = study.dataset(), pq.read_table(files)
     assert mine.num_rows == theirs.num_rows == a.rows
     assert mine.schema.remove_metadata() == theirs.schema.remove_metadata()
     print(f"{a.rows} rows x {mine.num_columns} columns, {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs")
     med = {k: statistics.median(v) for k, v in times.items()}
     for k, v in med.items():
         print(f"  {k:28} median {v:.3f} s of {a.rounds}")
-    print(f"  ratio {med['Study.dataset()'] / med['pyarrow.parquet.read_table']:.2f}")
+    print(f"  ratio {med[names[0]] / med[names[1]]:.2f}")
 
 
 if __name__ == "__main__":

@@ -13,7 +13,7 @@ use gearsweep::model::{GearboxParams, ParamKey, Preset};
 use gearsweep::study::DEFAULT_CRITICAL_ENERGY;
 
 use crate::convert::to_python;
-use crate::error::{bad, command};
+use crate::error::{bad, library};
 use crate::gearbox::{params, Count, Pair, Real};
 use crate::interrupt::interruptible;
 
@@ -72,13 +72,13 @@ fn speed_range(given: Option<Pair>, p: &GearboxParams, default: [f64; 2]) -> PyR
         Some(Pair(lo, hi)) => {
             SpeedRange::new(lo, hi).map_err(|e| bad(format!("speed_range=: {e}")))
         }
-        None => default_speed_range(p.speed_rpm, default).map_err(command),
+        None => default_speed_range(p.speed_rpm, default).map_err(library),
     }
 }
 
 /// Mesh harmonics 1..`harmonics` of both meshes as the excitations.
 fn orders(harmonics: Option<Count>) -> PyResult<ExcitationOrders> {
-    ExcitationOrders::mesh(harmonics.map_or(DEFAULT_MESH_HARMONICS, Count::get))
+    ExcitationOrders::mesh(harmonics.map_or(DEFAULT_MESH_HARMONICS, Count::u32))
         .checked()
         .map_err(|e| bad(format!("harmonics=: {e}")))
 }
@@ -102,9 +102,10 @@ pub fn modes<'py>(
         range: self::speed_range(speed_range, &p, modes_cmd::DEFAULT_RANGE)?,
         orders: orders(harmonics)?,
         critical_energy: critical_energy.map_or(DEFAULT_CRITICAL_ENERGY, |r| r.0),
-        stability_points: stability_points.map_or(modes_cmd::DEFAULT_STABILITY_POINTS, Count::get),
+        stability_points: stability_points
+            .map_or(modes_cmd::DEFAULT_STABILITY_POINTS, Count::usize),
     };
-    let answer = interruptible(py, || modes_cmd::modes(&p, &request))?.map_err(command)?;
+    let answer = interruptible(py, || modes_cmd::modes(&p, &request))?.map_err(library)?;
     to_python(py, &answer.to_json())
 }
 
@@ -152,15 +153,15 @@ pub fn intervals<'py>(
         })
         .collect::<PyResult<Vec<_>>>()?;
     let spec = IntervalSpec {
-        keys: intervals_cmd::varied_keys(&p, &keys, &ranges).map_err(command)?,
+        keys: intervals_cmd::varied_keys(&p, &keys, &ranges).map_err(library)?,
         speed_range: self::speed_range(speed_range, &p, modes_cmd::DEFAULT_RANGE)?,
         margin: margin.map_or(safe::DEFAULT_MARGIN, |r| r.0),
         orders: orders(harmonics)?,
         critical_energy: critical_energy.map_or(DEFAULT_CRITICAL_ENERGY, |r| r.0),
         tolerance: tolerance.map_or(safe::DEFAULT_TOLERANCE, |r| r.0),
-        map_points: map_points.map_or(safe::DEFAULT_MAP_POINTS, Count::get),
+        map_points: map_points.map_or(safe::DEFAULT_MAP_POINTS, Count::usize),
     };
-    intervals_cmd::check(&spec).map_err(command)?;
+    intervals_cmd::check(&spec).map_err(library)?;
     let found = interruptible(py, || safe::answer(&p, &spec))?.map_err(|e| bad(e.to_string()))?;
     to_python(
         py,
@@ -187,13 +188,13 @@ pub fn response<'py>(
     let gearbox = p.validate().map_err(|e| bad(e.to_string()))?;
     let request = ResponseRequest {
         range: self::speed_range(speed_range, &p, response_cmd::DEFAULT_RANGE)?,
-        points: points.map_or(response_cmd::DEFAULT_POINTS, Count::get),
+        points: points.map_or(response_cmd::DEFAULT_POINTS, Count::usize),
         sweep_time_s: sweep_time.map_or(response_cmd::DEFAULT_SWEEP_TIME, |r| r.0),
-        max_period: max_period.map_or(response_cmd::DEFAULT_MAX_PERIOD, Count::get),
-        search_points: search_points.map_or(response_cmd::DEFAULT_SEARCH_POINTS, Count::get),
+        max_period: max_period.map_or(response_cmd::DEFAULT_MAX_PERIOD, Count::usize),
+        search_points: search_points.map_or(response_cmd::DEFAULT_SEARCH_POINTS, Count::usize),
     };
-    response_cmd::check(&request).map_err(command)?;
+    response_cmd::check(&request).map_err(library)?;
     let found =
-        interruptible(py, || response_cmd::response(&gearbox, &request))?.map_err(command)?;
+        interruptible(py, || response_cmd::response(&gearbox, &request))?.map_err(library)?;
     to_python(py, &found)
 }

@@ -6,9 +6,6 @@ use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 
-use gearsweep::command::CommandError;
-use gearsweep::dataset::DatasetError;
-use gearsweep::driver::DriverError;
 use gearsweep::error::{ErrorKind, OptionStyle};
 
 create_exception!(
@@ -45,21 +42,6 @@ pub fn library(e: impl Into<gearsweep::Error>) -> PyErr {
         ErrorKind::BadInput => BadInput::new_err(message),
         _ => GearsweepError::new_err(message),
     }
-}
-
-/// A command's error ([`library`]).
-pub fn command(e: CommandError) -> PyErr {
-    library(e)
-}
-
-/// A dataset's or study file's error ([`library`]).
-pub fn dataset(e: DatasetError) -> PyErr {
-    library(e)
-}
-
-/// The optimization driver's error ([`library`]).
-pub fn driver(e: DriverError) -> PyErr {
-    library(e)
 }
 
 /// Any other error of the library, as a `GearsweepError`.

@@ -12,7 +12,7 @@ use gearsweep::util::named::Named;
 
 use gearsweep::util::spelling::{did_you_mean, nearest};
 
-use crate::error::{bad, command};
+use crate::error::{bad, library};
 
 /// What a value given for a number is instead, if it is not one: a bool (an int to Python,
 /// and so a number to a plain extraction) or a string.
@@ -71,24 +71,15 @@ impl<'py> FromPyObject<'_, 'py> for Count {
 }
 
 impl Count {
-    /// The count as a `usize` or `u32` (a value past the type is out of every command's
-    /// range, which the command then refuses by name).
-    pub fn get<T: TryFrom<u64> + num_max::Max>(self) -> T {
-        T::try_from(self.0).unwrap_or(T::MAX)
+    /// The count as a `usize`; one past it is out of every command's range, which the command
+    /// then refuses by name.
+    pub fn usize(self) -> usize {
+        usize::try_from(self.0).unwrap_or(usize::MAX)
     }
-}
 
-/// Types a [`Count`] is taken as.
-pub mod num_max {
-    /// The type's largest value.
-    pub trait Max {
-        const MAX: Self;
-    }
-    impl Max for usize {
-        const MAX: usize = usize::MAX;
-    }
-    impl Max for u32 {
-        const MAX: u32 = u32::MAX;
+    /// The count as a `u32`, likewise.
+    pub fn u32(self) -> u32 {
+        u32::try_from(self.0).unwrap_or(u32::MAX)
     }
 }
 
@@ -185,6 +176,6 @@ pub fn params(
                 .map_err(|e| bad(format!("{name}=: {e}")))?,
         );
     }
-    let params = gearbox_params(preset, sets, choices).map_err(command)?;
+    let params = gearbox_params(preset, sets, choices).map_err(library)?;
     Ok((preset, params))
 }

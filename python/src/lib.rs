@@ -24,7 +24,7 @@ fn _gearsweep(m: &Bound<'_, PyModule>) -> PyResult<()> {
     );
     error::register(m)?;
     // GEARSWEEP_CPU as the command line takes it: a value that is no path fails the import.
-    gearsweep::command::choose_cpu_path().map_err(error::command)?;
+    gearsweep::command::choose_cpu_path().map_err(error::library)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(commands::keys, m)?)?;
     m.add_function(wrap_pyfunction!(commands::modes, m)?)?;

@@ -14,7 +14,7 @@ use gearsweep::model::{GearboxParams, ParamKey};
 
 use crate::convert::to_python;
 use crate::error::bad;
-use crate::error::driver;
+use crate::error::library;
 use crate::gearbox::{Count, Real};
 use crate::interrupt::interruptible;
 use crate::study::Study;
@@ -44,10 +44,10 @@ impl Optimizer {
         batch: Option<Count>,
     ) -> PyResult<Optimizer> {
         let file = study.file().clone();
-        let batch = batch.map(Count::get::<usize>);
+        let batch = batch.map(Count::usize);
         let inner = py
             .detach(|| AskTell::start(&file, data.as_deref(), batch))
-            .map_err(driver)?;
+            .map_err(library)?;
         Ok(Optimizer {
             file,
             inner,
@@ -59,7 +59,7 @@ impl Optimizer {
     #[staticmethod]
     fn from_state(study: PyRef<'_, Study>, state: &str) -> PyResult<Optimizer> {
         let file = study.file().clone();
-        let inner = AskTell::from_json(&file, state).map_err(driver)?;
+        let inner = AskTell::from_json(&file, state).map_err(library)?;
         Ok(Optimizer {
             file,
             inner,
@@ -90,11 +90,11 @@ impl Optimizer {
     /// them, in round 0 of a loop started from nothing.
     #[pyo3(signature = (n=None))]
     fn ask<'py>(&mut self, py: Python<'py>, n: Option<Count>) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        let n = n.map(Count::get::<usize>);
+        let n = n.map(Count::usize);
         let (inner, file) = (&mut self.inner, &self.file);
         let designs = py
             .detach(|| inner.ask(file, n))
-            .map_err(driver)?
+            .map_err(library)?
             .unwrap_or_default();
         let keys = self.inner.keys();
         let dicts = designs
@@ -123,7 +123,7 @@ impl Optimizer {
             )));
         }
         let (inner, file) = (&mut self.inner, &self.file);
-        py.detach(|| inner.tell(file, &values)).map_err(driver)?;
+        py.detach(|| inner.tell(file, &values)).map_err(library)?;
         self.pending = None;
         Ok(())
     }
@@ -144,7 +144,7 @@ impl Optimizer {
     /// The loop's result so far: its rounds, the best design (`best`), why it stopped
     /// (`stop`, None while it goes on), the evaluations made.
     fn outcome<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let outcome = self.inner.outcome(&self.file).map_err(driver)?;
+        let outcome = self.inner.outcome(&self.file).map_err(library)?;
         let d = to_python(py, &outcome)?;
         if let Some(best) = &outcome.best {
             let design = self.inner.design_at(&self.file, &best.u);

@@ -12,7 +12,7 @@ use gearsweep::solver::Method;
 use gearsweep::util::named::Named;
 
 use crate::convert::{array, to_python};
-use crate::error::{bad, command};
+use crate::error::{bad, library};
 use crate::gearbox::{params, Real};
 use crate::interrupt::interruptible;
 
@@ -44,8 +44,8 @@ pub fn simulate<'py>(
             .parse::<Signal>()
             .map_err(|e| bad(format!("signal=: {e}")))?;
     }
-    let job = SimulateJob::new(preset, p, o, AmplitudeScale::Log, orbits).map_err(command)?;
-    let answer = interruptible(py, || job.run())?.map_err(command)?;
+    let job = SimulateJob::new(preset, p, o, AmplitudeScale::Log, orbits).map_err(library)?;
+    let answer = interruptible(py, || job.run())?.map_err(library)?;
     Ok(Simulation { answer })
 }
 

@@ -21,7 +21,7 @@ use gearsweep::runner::{thread_pool, Observer, Silent};
 use gearsweep::util::named::Named;
 
 use crate::arrow::Variants;
-use crate::error::{bad, command, dataset, driver, library, other};
+use crate::error::{bad, library, other};
 use crate::gearbox::Count;
 use crate::interrupt::interruptible;
 
@@ -67,7 +67,7 @@ impl Study {
     fn load(path: PathBuf) -> PyResult<Study> {
         StudyFile::load(&path)
             .map(|file| Study { file })
-            .map_err(dataset)
+            .map_err(library)
     }
 
     /// The number of variants the study describes.
@@ -116,7 +116,7 @@ impl Study {
         } else {
             Resume::Refuse
         };
-        let mut run = StudyRun::open(&self.file, &root, None, resume).map_err(command)?;
+        let mut run = StudyRun::open(&self.file, &root, None, resume).map_err(library)?;
         let total = run.remaining();
         let stop = Arc::new(AtomicBool::new(false));
         let mut shown: Option<Progress> = None;
@@ -150,7 +150,7 @@ impl Study {
         if let Some(p) = &shown {
             p.finish();
         }
-        outcome?.map_err(command)?;
+        outcome?.map_err(library)?;
         if let Some(e) = callback.and_then(|c| c.raised) {
             return Err(e);
         }
@@ -188,7 +188,7 @@ impl Study {
         };
         let found = py
             .detach(|| Dataset::open(&dir, &self.file, policy))
-            .map_err(dataset)?;
+            .map_err(library)?;
         Ok(Variants::new(found))
     }
 
@@ -220,15 +220,15 @@ impl Study {
             compare: None,
         };
         let pool = pool(threads)?;
-        let opt = Optimization::prepare(&self.file, &request).map_err(driver)?;
+        let opt = Optimization::prepare(&self.file, &request).map_err(library)?;
         let finished = interruptible(py, || pool.install(|| run_and_write(&opt, &mut |_| {})))?
-            .map_err(command)?;
+            .map_err(library)?;
         let Finished::Answered(answer) = finished else {
             return Err(other("the loop asked for proposals without being asked to"));
         };
         // Written either way; no feasible design is the same GearsweepError as the command
         // line's exit 3.
-        opt.verdict(&answer).map_err(driver)?;
+        opt.verdict(&answer).map_err(library)?;
         crate::convert::to_python(py, &answer.optimum)
     }
 
@@ -244,5 +244,5 @@ impl Study {
 
 /// A pool of `threads` workers (default every logical CPU).
 fn pool(threads: Option<Count>) -> PyResult<rayon::ThreadPool> {
-    thread_pool(threads.map(Count::get::<usize>)).map_err(library)
+    thread_pool(threads.map(Count::usize)).map_err(library)
 }

@@ -34,7 +34,12 @@ const OUTPUT_NON_ROW_FIELDS: [&str; 2] = ["dir", "chunk_size"];
 /// The part of a study's TOML that determines its rows, or `None` when it does not parse
 /// (the study's own parser has said why by then).
 pub fn row_content(text: &str) -> Option<toml::Table> {
-    let mut table: toml::Table = toml::from_str(text).ok()?;
+    Some(rows_of(&toml::from_str(text).ok()?))
+}
+
+/// [`row_content`] of a study already parsed as TOML.
+pub fn rows_of(parsed: &toml::Table) -> toml::Table {
+    let mut table = parsed.clone();
     table.retain(|k, _| ROW_SECTIONS.contains(&k));
     if let Some(toml::Value::Table(study)) = table.get_mut("study") {
         study.retain(|k, _| STUDY_ROW_FIELDS.contains(&k));
@@ -43,7 +48,7 @@ pub fn row_content(text: &str) -> Option<toml::Table> {
         output.retain(|k, _| !OUTPUT_NON_ROW_FIELDS.contains(&k));
     }
     prune_empty(&mut table);
-    Some(table)
+    table
 }
 
 /// Drops every empty table, at any depth: an empty section (`[base.set]` with nothing under
@@ -57,11 +62,10 @@ fn prune_empty(table: &mut toml::Table) {
     table.retain(|_, v| !matches!(v, toml::Value::Table(t) if t.is_empty()));
 }
 
-/// The part of a study's `[optimize]` that steers its Kriging loop: all of it but the
-/// budget and the quadratic surrogate's own fields (empty without the section).
-pub fn loop_content(text: &str) -> Option<toml::Table> {
-    let table: toml::Table = toml::from_str(text).ok()?;
-    let mut optimize = match table.get("optimize") {
+/// The part of a parsed study's `[optimize]` that steers its Kriging loop: all of it but
+/// the budget and the quadratic surrogate's own fields (empty without the section).
+pub fn loop_of(parsed: &toml::Table) -> toml::Table {
+    let mut optimize = match parsed.get("optimize") {
         Some(toml::Value::Table(t)) => t.clone(),
         _ => toml::Table::new(),
     };
@@ -70,14 +74,14 @@ pub fn loop_content(text: &str) -> Option<toml::Table> {
     });
     let mut content = toml::Table::new();
     content.insert("optimize".into(), toml::Value::Table(optimize));
-    Some(content)
+    content
 }
 
 /// 16 hex digits over the row content and the contents of the files read (in reading
 /// order; their names are in the content already, as the axes' `path`).
 pub fn identity(content: &toml::Table, inputs: &[(String, String)]) -> String {
     let mut text = String::new();
-    canonical(&toml::Value::Table(content.clone()), &mut text);
+    canonical_table(content, &mut text);
     let mut words: Vec<u64> = text.bytes().map(u64::from).collect();
     for (_, input) in inputs {
         // A separator no text byte can be, then the input's content.
@@ -104,12 +108,11 @@ const OPTIMIZE_QUADRATIC_FIELDS: [&str; 8] = [
 ];
 
 /// The identity of an optimization loop's saved state: the rows' identity `rows` and the
-/// study's `[optimize]` section but for its budget ([`OPTIMIZE_BUDGET_FIELDS`]). `None` when
-/// `text` is not TOML.
-pub fn loop_identity(text: &str, rows: &str) -> Option<String> {
-    let mut content = loop_content(text)?;
+/// loop's settings `settings` ([`loop_of`]).
+pub fn loop_identity(settings: &toml::Table, rows: &str) -> String {
+    let mut content = settings.clone();
     content.insert("rows".into(), rows.into());
-    Some(identity(&content, &[]))
+    identity(&content, &[])
 }
 
 /// The identity gearsweep 0.1 gave before this rule: the study's raw text and its inputs
@@ -159,18 +162,22 @@ fn canonical(value: &toml::Value, out: &mut String) {
             }
             out.push(']');
         }
-        toml::Value::Table(table) => {
-            let mut keys: Vec<&String> = table.keys().collect();
-            keys.sort();
-            out.push('{');
-            for key in keys {
-                let _ = write!(out, "{key:?}=");
-                canonical(&table[key], out);
-                out.push(',');
-            }
-            out.push('}');
-        }
+        toml::Value::Table(table) => canonical_table(table, out),
     }
+}
+
+/// [`canonical`] of a table: its keys sorted.
+fn canonical_table(table: &toml::Table, out: &mut String) {
+    use std::fmt::Write;
+    let mut keys: Vec<&String> = table.keys().collect();
+    keys.sort();
+    out.push('{');
+    for key in keys {
+        let _ = write!(out, "{key:?}=");
+        canonical(&table[key], out);
+        out.push(',');
+    }
+    out.push('}');
 }
 
 /// The first place two row contents differ, as a user reads it (`simulation.t_end: 2.0 in
@@ -335,7 +342,10 @@ mod tests {
 
     #[test]
     fn a_loop_survives_a_budget_change_but_not_a_metric_change() {
-        let with = |text: &str| loop_identity(text, &id(text)).unwrap();
+        let with = |text: &str| {
+            let parsed: toml::Table = toml::from_str(text).unwrap();
+            loop_identity(&loop_of(&parsed), &id(text))
+        };
         let base = with(STUDY);
         assert_eq!(
             with(&STUDY.replace(

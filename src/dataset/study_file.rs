@@ -6,8 +6,8 @@ use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 
 use super::identity::{
-    first_difference, first_difference_from, identity, legacy_identity, loop_content,
-    loop_identity, row_content,
+    first_difference, first_difference_from, identity, legacy_identity, loop_identity, loop_of,
+    row_content, rows_of,
 };
 use super::DatasetError;
 use crate::study::{parse_study_with, Study};
@@ -76,16 +76,17 @@ impl StudyFile {
             message: e.to_string(),
         })?;
         let inputs = inputs.into_inner();
-        let content = row_content(&text).expect("a study that parsed is TOML");
+        let parsed: toml::Table = toml::from_str(&text).expect("a study that parsed is TOML");
+        let (content, settings) = (rows_of(&parsed), loop_of(&parsed));
         let rows = identity(&content, &inputs);
         Ok(StudyFile {
             study,
             path: path.to_path_buf(),
-            loop_identity: loop_identity(&text, &rows).expect("a study that parsed is TOML"),
+            loop_identity: loop_identity(&settings, &rows),
             identity: rows,
             legacy_identity: legacy_identity(&text, &inputs),
             row_content: content,
-            loop_content: loop_content(&text).expect("a study that parsed is TOML"),
+            loop_content: settings,
             text,
         })
     }

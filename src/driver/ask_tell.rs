@@ -117,10 +117,7 @@ impl AskTell {
         let truth = StudyEvaluator::new(&file.study, &spec);
         let freq = |u: &[f64]| truth.natural_frequencies(u);
         match &mut saved.state {
-            Some(state) => {
-                state.check_restored(&spec, &freq).map_err(refuse)?;
-                state.reopen(&spec);
-            }
+            Some(state) => state.restore(&spec, &freq).map_err(refuse)?,
             None => check_round_zero(&saved.initial, &file.study).map_err(refuse)?,
         }
         Ok(AskTell { spec, saved })

@@ -213,6 +213,7 @@ pub fn design_rows(
     }
     Ok((rows, df.height()))
 }
+
 /// The level of a discrete variable in each row (None: a value not among its levels).
 fn discrete_levels(
     df: &polars::prelude::DataFrame,

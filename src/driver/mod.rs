@@ -279,14 +279,6 @@ impl<'a> Optimization<'a> {
     }
 }
 
-/// The choice of the Kriging surrogate as the frontend spells it.
-fn kriging_choice() -> String {
-    match frontend() {
-        OptionStyle::Flag => "--surrogate kriging".into(),
-        OptionStyle::Keyword => "surrogate=\"kriging\"".into(),
-    }
-}
-
 /// Refuses a drive the settings cannot take.
 fn check_drive(spec: &OptimizeSpec, drive: Drive) -> Result<(), DriverError> {
     if let Drive::Ask(n) = drive {
@@ -300,7 +292,7 @@ fn check_drive(spec: &OptimizeSpec, drive: Drive) -> Result<(), DriverError> {
         if let Some(what) = spec.needs_kriging() {
             return Err(DriverError::Setting(format!(
                 "{what} need {}",
-                kriging_choice()
+                frontend().choice("surrogate", "kriging")
             )));
         }
         if drive.is_stepwise() {
@@ -310,7 +302,7 @@ fn check_drive(spec: &OptimizeSpec, drive: Drive) -> Result<(), DriverError> {
             };
             return Err(DriverError::Setting(format!(
                 "{stepwise} the Kriging loop; add {} (or set optimize.surrogate)",
-                kriging_choice()
+                frontend().choice("surrogate", "kriging")
             )));
         }
     }

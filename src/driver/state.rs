@@ -271,13 +271,19 @@ impl Loop<'_> {
         Ok(self.folder.write(STATE_FILE, text.as_bytes())?)
     }
 
-    /// This study's saved loop, reopened where its stop no longer holds under the study's
-    /// budget ([`KrigingState::reopen`]).
+    /// This study's saved loop, checked and reopened where its stop no longer holds under
+    /// the study's budget ([`KrigingState::restore`]).
     fn load(&self) -> Result<Saved, DriverError> {
         match read_held(self.folder, self.file)? {
             Held::Ours(saved) => {
                 let mut saved = *saved;
-                saved.state.reopen(self.spec);
+                saved
+                    .state
+                    .restore(self.spec, self.freq)
+                    .map_err(|why| DriverError::State {
+                        path: self.folder.path(STATE_FILE),
+                        why,
+                    })?;
                 Ok(saved)
             }
             Held::Other(d) => Err(another_loop(self.folder, d)),

@@ -484,10 +484,15 @@ pub fn base_modes(page: &mut Page, d: &Data) -> Result<(), ReportError> {
         ],
         &rows,
     );
+    let over = match s.analysis.speed_range {
+        Some(_) => format!("over {:.0}-{:.0} rpm", range.min_rpm, range.max_rpm),
+        None => format!(
+            "at the base speed, {:.0} rpm (the study sets no analysis.speed_range_rpm)",
+            range.min_rpm
+        ),
+    };
     page.paragraph(&format!(
-        "API 684 torsional rule over {:.0}-{:.0} rpm: {}. Every mode with at least {:.0} % of its strain energy in the meshes must keep 10 % from the mesh harmonics and the shafts' 1x and 2x; gearsweep modes gives the forced response at a failing mode's resonance.",
-        range.min_rpm,
-        range.max_rpm,
+        "API 684 torsional rule {over}: {}. Every mode with at least {:.0} % of its strain energy in the meshes must keep 10 % from the mesh harmonics and the shafts' 1x and 2x; gearsweep modes gives the forced response at a failing mode's resonance.",
         if check.pass { "pass" } else { "FAIL" },
         100.0 * s.analysis.critical_energy
     ));

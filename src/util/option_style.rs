@@ -48,6 +48,15 @@ impl OptionStyle {
         }
     }
 
+    /// Option `option` set to the named value `value`: `--surrogate kriging` or
+    /// `surrogate="kriging"`.
+    pub fn choice(self, option: &str, value: &str) -> String {
+        match self {
+            OptionStyle::Flag => format!("{} {value}", self.name(option)),
+            OptionStyle::Keyword => format!("{option}={value:?}"),
+        }
+    }
+
     /// The range given for varied key `key` in this style: `--range KEY` or `ranges["KEY"]`.
     pub fn range_for(self, key: &str) -> String {
         match self {
@@ -112,6 +121,8 @@ mod tests {
         assert_eq!(k.name("speed_range"), "speed_range=");
         assert_eq!(f.switch("resume"), "--resume");
         assert_eq!(k.switch("resume"), "resume=True");
+        assert_eq!(f.choice("surrogate", "kriging"), "--surrogate kriging");
+        assert_eq!(k.choice("surrogate", "kriging"), "surrogate=\"kriging\"");
         assert_eq!(
             f.run_study(true, Some("d")),
             "gearsweep run STUDY --resume --out d"

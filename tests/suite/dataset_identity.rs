@@ -267,3 +267,77 @@ fn a_shard_is_refused_beside_the_shards_of_another_study() {
     ok(&gearsweep(&["run", path, "--shard", "1/2", "--quiet"]));
     ok(&gearsweep(&["merge", dir.join("data").to_str().unwrap()]));
 }
+
+#[test]
+fn a_hand_edited_state_json_is_checked_on_resume_as_from_state_is() {
+    let dir = scratch("edited-state");
+    let s = write(
+        &dir,
+        &study_text(&dir, "", "batch = 2\nmax_evaluations = 2"),
+    );
+    let path = s.to_str().unwrap();
+    ok(&gearsweep(&["run", path, "--quiet"]));
+    let out = dir.join("loop");
+    let out_s = out.to_str().unwrap();
+    ok(&gearsweep(&["optimize", path, "--out", out_s, "--quiet"]));
+    let state = out.join("state.json");
+    let mut saved: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&state).unwrap()).unwrap();
+    saved["state"]["known"][0]["sample"]["u"][0] = serde_json::json!(-7.5);
+    std::fs::write(&state, saved.to_string()).unwrap();
+    // Only Optimizer.from_state checked a restored state; --resume took it as it was.
+    write(
+        &dir,
+        &study_text(&dir, "", "batch = 2\nmax_evaluations = 4"),
+    );
+    let o = gearsweep(&["optimize", path, "--out", out_s, "--resume", "--quiet"]);
+    refused(&o, "outside the study's box");
+}
+
+#[test]
+fn a_dataset_under_the_raw_text_identity_opens_and_resumes_under_it() {
+    use gearsweep::dataset::{Dataset, DatasetWriter, ReadPolicy, Resume};
+    use gearsweep::runner::{run_study, Silent};
+    let dir = scratch("legacy-dataset");
+    let s = write(
+        &dir,
+        &study_text(&dir, "", "").replace("[output]", "[output]\nchunk_size = 8"),
+    );
+    // A dataset as an earlier gearsweep wrote it: every part and the manifest under the hash
+    // of the raw text.
+    let mut old = StudyFile::load(&s).unwrap();
+    old.identity = old.legacy_identity.clone();
+    let data = dir.join("data");
+    let mut w = DatasetWriter::open(&old, &data, None, Resume::Refuse).unwrap();
+    run_study(&old.study, (0, 8), &mut w, &mut Silent).unwrap();
+    drop(w);
+    // This gearsweep's study file opens it, and a resume writes the rest under the same
+    // identity, so that the dataset stays one study's.
+    let now = StudyFile::load(&s).unwrap();
+    assert_ne!(now.identity, now.legacy_identity);
+    let partial = Dataset::open(&data, &now, ReadPolicy::AllowIncomplete).unwrap();
+    assert_eq!(partial.rows(), 8);
+    let mut w = DatasetWriter::open(&now, &data, None, Resume::Continue).unwrap();
+    let range = w.range();
+    run_study(&now.study, range, &mut w, &mut Silent).unwrap();
+    drop(w);
+    let whole = Dataset::open(&data, &now, ReadPolicy::Complete).unwrap();
+    assert_eq!(whole.rows(), 24);
+    assert_eq!(whole.manifest().study_hash, now.legacy_identity);
+    // A study whose rows differ is still refused.
+    let other = write(
+        &dir,
+        &study_text(&dir, "", "").replace("seed = 3", "seed = 4"),
+    );
+    let e = Dataset::open(
+        &data,
+        &StudyFile::load(&other).unwrap(),
+        ReadPolicy::Complete,
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("first difference study.seed: 4 in this study, 3 in the dataset's"),
+        "{e}"
+    );
+}

@@ -169,3 +169,27 @@ fn a_study_with_input_files_is_reported_from_its_own_file_and_only_that() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("is not the study"), "{}", stderr(&o));
 }
+
+#[test]
+fn the_api_684_table_takes_the_datasets_own_speed_range() {
+    // Without analysis.speed_range_rpm a variant's margins and api684_separation are taken at
+    // its own speed; the report's table took 90-110 % of the base speed, so the page and the
+    // column could disagree (issue 40).
+    let dir = scratch("api684-range");
+    let study = write_study(&dir, GRID, "");
+    let text = std::fs::read_to_string(&study).unwrap();
+    let without = text.replace("speed_range_rpm = [780.0, 860.0]\n", "");
+    assert_ne!(without, text);
+    std::fs::write(&study, without).unwrap();
+    let o = gearsweep(&["run", study.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let data = dir.join("data");
+    let o = gearsweep(&["report", data.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let html = std::fs::read_to_string(data.join("report/index.html")).unwrap();
+    assert!(
+        html.contains("API 684 torsional rule at the base speed, 820 rpm"),
+        "{}",
+        &html[html.find("API 684 torsional rule").unwrap_or(0)..][..120]
+    );
+}

@@ -143,7 +143,7 @@ impl KrigingState {
     /// stopped at its budget while `spec` allows more evaluations, or for want of expected
     /// improvement (asked again, it decides that afresh under `spec`'s tolerance, at the cost
     /// of one fit). A loop with nothing feasible stays stopped.
-    pub fn reopen(&mut self, spec: &OptimizeSpec) {
+    fn reopen(&mut self, spec: &OptimizeSpec) {
         match self.stop {
             Some(StopReason::Budget) if self.evaluations < spec.kriging.max_evaluations => {
                 self.stop = None;
@@ -161,11 +161,17 @@ impl KrigingState {
     /// dimension inside the box ([-1, 1] scaled), every value finite and one the transform
     /// takes; the feasibility of each known design is decided again, so a state edited by
     /// hand cannot recommend a design outside the box or the margin.
-    pub fn check_restored(
-        &mut self,
-        spec: &OptimizeSpec,
-        freq: &FrequencyModel,
-    ) -> Result<(), String> {
+    /// A loop read back from a saved state, made ready to go on under `spec`: checked
+    /// ([`Self::check_restored`]), then reopened where its stop no longer holds
+    /// ([`Self::reopen`]). Every reader of a saved state (`--resume`, `--ask`, `--tell`,
+    /// `Optimizer.from_state`) restores it this way.
+    pub fn restore(&mut self, spec: &OptimizeSpec, freq: &FrequencyModel) -> Result<(), String> {
+        self.check_restored(spec, freq)?;
+        self.reopen(spec);
+        Ok(())
+    }
+
+    fn check_restored(&mut self, spec: &OptimizeSpec, freq: &FrequencyModel) -> Result<(), String> {
         let d = spec.dimension();
         let inside = |u: &[f64]| u.len() == d && u.iter().all(|x| x.abs() <= 1.0 + BOX_SLACK);
         let pending = self
