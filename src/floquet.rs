@@ -12,7 +12,7 @@ use serde::Serialize;
 
 use crate::model::{Gearbox, State, StateMatrix, N_DOF, N_STATE};
 use crate::simulation::{ForceExtremes, Signal, SignalProbe};
-use crate::solver::{integrate_observing_steps, Dop853, SampleGrid, StepperOptions};
+use crate::solver::{integrate_observing_steps, Dop853, SampleGrid, StepperOptions, Termination};
 use crate::transition::{PeriodMap, TransitionError};
 
 pub use crate::orbit::SCHUR_MAX_ITERATIONS;
@@ -35,7 +35,7 @@ pub enum FloquetError {
     #[error("the monodromy matrix's Schur or singular value decomposition did not converge in {0} iterations")]
     NoConvergence(usize),
     #[error("a one-period solve failed: {0}")]
-    Solve(String),
+    Solve(Termination),
 }
 
 fn opts() -> StepperOptions {
@@ -80,7 +80,7 @@ pub fn monodromy(gearbox: &Gearbox) -> Result<PeriodMap, FloquetError> {
     };
     PeriodMap::compute(gearbox, (PERIOD_RTOL, PERIOD_ATOL)).map_err(|e| match e {
         TransitionError::NotLinearPeriodic => FloquetError::NotPeriodic,
-        TransitionError::Integration(t) => FloquetError::Solve(t.to_string()),
+        TransitionError::Integration(t) => FloquetError::Solve(t),
     })
 }
 
@@ -247,7 +247,7 @@ pub fn orbit(
     );
     rhs_evals += out.stats.rhs_evals;
     if !out.termination.is_completed() || values.len() != samples_per_period {
-        return Err(FloquetError::Solve(out.termination.to_string()));
+        return Err(FloquetError::Solve(out.termination));
     }
     Ok(PeriodicSteadyState::from_samples(
         gearbox,

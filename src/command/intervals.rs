@@ -9,7 +9,7 @@ use serde_json::json;
 use crate::chart::margin_map::plot_margin_map;
 use crate::chart::save;
 use crate::dataset::shard::Shard;
-use crate::dataset::{OutputFolder, OutputKind};
+use crate::dataset::{OutputFolder, OutputKind, Staging};
 use crate::intervals::{answer, default_range, IntervalAnswer, IntervalSpec, MAX_MAP_POINTS};
 use crate::model::{GearboxParams, ParamKey};
 use crate::study::Study;
@@ -86,9 +86,13 @@ pub fn write(
     design: &str,
     found: &IntervalAnswer,
 ) -> Result<(), CommandError> {
-    folder.replace_previous()?;
+    folder.replace_whole(|out| write_set(out, design, found))
+}
+
+/// The set [`write`] swaps in.
+fn write_set(out: &Staging, design: &str, found: &IntervalAnswer) -> Result<(), CommandError> {
     let body = serde_json::to_string_pretty(&to_json(design, found)).expect("serialisable");
-    folder.write("intervals.json", body.as_bytes())?;
+    out.write("intervals.json", body.as_bytes())?;
     let Some(map) = &found.map else {
         return Ok(());
     };
@@ -110,7 +114,7 @@ pub fn write(
         r.tolerance,
         map.evaluations
     );
-    save(&folder.path("margin_map.png"), |tmp| {
+    save(&out.path("margin_map.png"), |tmp| {
         plot_margin_map(tmp, map, &title, &foot)
     })?;
     Ok(())

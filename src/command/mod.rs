@@ -108,6 +108,9 @@ pub enum CommandError {
     Dataset(#[from] DatasetError),
     #[error(transparent)]
     Driver(#[from] crate::driver::DriverError),
+    /// A benchmark run that failed (the seed's own runs: a defect, not the request's).
+    #[error("the benchmark's {what} failed: {why}")]
+    Bench { what: &'static str, why: String },
     /// An environment variable gearsweep reads, set to a value it cannot take.
     #[error("{variable}={value}: {why}; unset it or give one of those")]
     Environment {

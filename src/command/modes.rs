@@ -12,7 +12,7 @@ use crate::campbell::{
 };
 use crate::chart::campbell::{campbell_axes, plot_campbell, ModeWeights, StabilityPoint, LOW_RAY};
 use crate::chart::save;
-use crate::dataset::OutputFolder;
+use crate::dataset::{OutputFolder, Staging};
 use crate::floquet;
 use crate::modal::{self, ModalAnalysis};
 use crate::model::{Dof, FrequencyKind, GearboxParams, ParamKey};
@@ -249,9 +249,13 @@ impl ModesAnswer {
     /// Writes modes.json and campbell.png into `folder` in place of its earlier outputs;
     /// `design` names the gearbox in the chart's title ("preset seed").
     pub fn write(&self, folder: &OutputFolder, design: &str) -> Result<(), CommandError> {
-        folder.replace_previous()?;
+        folder.replace_whole(|out| self.write_set(out, design))
+    }
+
+    /// The set [`ModesAnswer::write`] swaps in.
+    fn write_set(&self, out: &Staging, design: &str) -> Result<(), CommandError> {
         let body = serde_json::to_string_pretty(&self.to_json()).expect("serialisable");
-        folder.write("modes.json", body.as_bytes())?;
+        out.write("modes.json", body.as_bytes())?;
         let d = &self.diagram;
         let title = format!(
             "Campbell diagram, {design}: modes against {}",
@@ -274,7 +278,7 @@ impl ModesAnswer {
             ),
         };
         let weights = ModeWeights::of(&self.modal, self.critical_energy);
-        save(&folder.path("campbell.png"), |tmp| {
+        save(&out.path("campbell.png"), |tmp| {
             plot_campbell(tmp, d, &weights, &self.stability, &title, &foot)
         })?;
         Ok(())

@@ -5,7 +5,7 @@
 use crate::campbell::SpeedRange;
 use crate::chart::response::plot_response;
 use crate::chart::save;
-use crate::dataset::OutputFolder;
+use crate::dataset::{OutputFolder, Staging};
 use crate::model::Gearbox;
 use crate::nonlinear::{speed_response, ResponseOptions, SpeedResponse};
 pub use crate::nonlinear::{DEFAULT_MAX_PERIOD, MAX_SEARCH_POINTS};
@@ -119,9 +119,13 @@ pub fn response(gearbox: &Gearbox, req: &ResponseRequest) -> Result<SpeedRespons
 /// Writes response.json and response.png into `folder` in place of its earlier outputs;
 /// `design` names the gearbox in the chart's title ("preset seed").
 pub fn write(folder: &OutputFolder, design: &str, r: &SpeedResponse) -> Result<(), CommandError> {
-    folder.replace_previous()?;
+    folder.replace_whole(|out| write_set(out, design, r))
+}
+
+/// The set [`write`] swaps in.
+fn write_set(out: &Staging, design: &str, r: &SpeedResponse) -> Result<(), CommandError> {
     let body = serde_json::to_string_pretty(r).expect("serialisable");
-    folder.write("response.json", body.as_bytes())?;
+    out.write("response.json", body.as_bytes())?;
     let b = r.backlash_m;
     let title = format!(
         "Speed response, {design}, backlash {:.0} / {:.0} um, torque held at its operating value",
@@ -129,7 +133,7 @@ pub fn write(folder: &OutputFolder, design: &str, r: &SpeedResponse) -> Result<(
         b[1] * 1e6
     );
     let foot = "gearsweep response; orbits by period: blue 1, orange 2, teal 3, brown 4 (solid stable, dashed unstable); dots: folds (purple), period doublings, tori (black); red/green: run-up/down; grey: Campbell crossings";
-    save(&folder.path("response.png"), |tmp| {
+    save(&out.path("response.png"), |tmp| {
         plot_response(tmp, r, &title, foot)
     })?;
     Ok(())

@@ -31,8 +31,9 @@ pub fn run_and_write(
     let folder = OutputFolder::claim(&out, OutputKind::Sensitivity, "--out")?;
     let answer = sensitivity(file, req)?;
     let json = serde_json::to_string_pretty(&answer).expect("serialisable");
-    folder.replace_previous()?;
-    folder.write("sensitivity.json", json.as_bytes())?;
-    sensitivity_charts(&out, &file.path, &answer, &req.metrics)?;
+    folder.replace_whole(|staged| {
+        staged.write("sensitivity.json", json.as_bytes())?;
+        sensitivity_charts(staged.dir(), &file.path, &answer, &req.metrics)
+    })?;
     Ok(Written { answer, json, out })
 }

@@ -175,15 +175,16 @@ fn write_outputs(
     r: &SimulationReport,
     json: &Value,
 ) -> Result<(), CommandError> {
-    folder.replace_previous()?;
-    let pretty = serde_json::to_string_pretty(json).expect("report serialises");
-    folder.write("report.json", pretty.as_bytes())?;
-    folder.write("timeseries.csv", timeseries_csv(job, r).as_bytes())?;
-    let Some(spectrum) = &r.spectrum else {
-        return Ok(());
-    };
-    folder.write("spectrum.csv", spectrum_csv(spectrum).as_bytes())?;
-    write_plots(folder.dir(), job, r, spectrum)
+    folder.replace_whole(|out| {
+        let pretty = serde_json::to_string_pretty(json).expect("report serialises");
+        out.write("report.json", pretty.as_bytes())?;
+        out.write("timeseries.csv", timeseries_csv(job, r).as_bytes())?;
+        let Some(spectrum) = &r.spectrum else {
+            return Ok(());
+        };
+        out.write("spectrum.csv", spectrum_csv(spectrum).as_bytes())?;
+        write_plots(out.dir(), job, r, spectrum)
+    })
 }
 
 /// `t_s,<signal>_<unit>` rows of the recorded series.

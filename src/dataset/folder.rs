@@ -11,6 +11,7 @@ use std::os::unix::fs::OpenOptionsExt as _;
 use std::path::{Path, PathBuf};
 
 use super::atomic::{remove_partials, write_atomic, PARTIAL_PREFIX};
+use super::replace::{recover, COMMITTING, STAGING};
 use super::{DatasetError, Writer, MANIFEST, SPECTRA, STUDY_COPY, VARIANTS};
 
 /// The lock file inside every folder gearsweep writes.
@@ -45,7 +46,7 @@ pub enum OutputKind ("output kind") {
 
 impl OutputKind {
     /// Whether `name` (an entry of the folder) is an output of this kind.
-    fn writes(self, name: &str) -> bool {
+    pub(super) fn writes(self, name: &str) -> bool {
         let png = name.ends_with(".png");
         let round = |n: &str| {
             n.strip_prefix("round-")
@@ -91,7 +92,9 @@ impl OutputKind {
 
     /// Whether `name` belongs in a folder of this kind (its outputs, the lock, temporaries).
     pub fn owns(self, name: &str) -> bool {
-        name == LOCK || name.starts_with(PARTIAL_PREFIX) || self.writes(name)
+        [LOCK, STAGING, COMMITTING].contains(&name)
+            || name.starts_with(PARTIAL_PREFIX)
+            || self.writes(name)
     }
 }
 
@@ -194,6 +197,9 @@ impl OutputFolder {
         fs::create_dir_all(dir).map_err(unwritable)?;
         let lock = take_lock(dir)?;
         remove_partials(dir)?;
+        if kind != OutputKind::Dataset {
+            recover(dir, kind)?;
+        }
         Ok(OutputFolder {
             dir: dir.to_path_buf(),
             kind,
@@ -204,6 +210,11 @@ impl OutputFolder {
 
     pub fn dir(&self) -> &Path {
         &self.dir
+    }
+
+    /// The kind of output the folder was claimed for.
+    pub fn kind(&self) -> OutputKind {
+        self.kind
     }
 
     /// `dir/name`.

@@ -6,6 +6,8 @@
 //! - [`atomic`]: every file written under a temporary name and renamed, honouring the umask;
 //! - [`folder`]: the output-folder policy (ours only, no links, one writer, earlier outputs
 //!   replaced whole) for every kind of output;
+//! - [`replace`]: an output folder's set of outputs replaced whole (staged, then swapped in
+//!   by a journalled commit that a later claim finishes);
 //! - [`manifest`], [`parts`]: a dataset's manifest and Parquet parts;
 //! - [`open`]: [`Dataset::open`], the one way a dataset is read, identity and completeness
 //!   checked;
@@ -21,6 +23,7 @@ pub mod manifest;
 pub mod merge;
 pub mod open;
 pub mod parts;
+pub mod replace;
 pub mod shard;
 pub mod study_file;
 pub mod writer;
@@ -32,6 +35,7 @@ pub use folder::{OutputFolder, OutputKind};
 pub use manifest::Manifest;
 pub use merge::{merge_shards, MergeSummary};
 pub use open::{Completeness, Dataset, ReadPolicy, Usable};
+pub use replace::Staging;
 pub use shard::{Shard, ShardSource};
 pub use study_file::StudyFile;
 pub use writer::{DatasetWriter, Resume};

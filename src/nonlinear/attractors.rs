@@ -164,9 +164,12 @@ pub fn attractors(
             periodic.rhs_evals += s.stats.rhs_evals;
         }
         match settled {
-            Err(why) => periodic
-                .attempts
-                .push(attempt(start, number, ShootingStatus::Failed, why)),
+            Err(why) => periodic.attempts.push(attempt(
+                start,
+                number,
+                ShootingStatus::Failed,
+                why.to_string(),
+            )),
             Ok(Settled {
                 joined: Some(k), ..
             }) => {
@@ -360,7 +363,9 @@ fn non_periodic(
         let mut points = vec![*x];
         let mut y = *x;
         for _ in 0..opts.max_period {
-            y = flow(sys, &y, &loose).map_err(FloquetError::Solve)?.0;
+            y = flow(sys, &y, &loose)
+                .map_err(|e| FloquetError::Solve(e.0))?
+                .0;
             points.push(y);
         }
         (1..=opts.max_period)
@@ -388,7 +393,7 @@ fn non_periodic(
     );
     *rhs_evals += out.stats.rhs_evals;
     if !out.termination.is_completed() {
-        return Err(FloquetError::Solve(out.termination.to_string()));
+        return Err(FloquetError::Solve(out.termination));
     }
     let stat = gearbox.static_loads().mesh_force;
     Ok(NonPeriodicMotion {

@@ -114,7 +114,7 @@ pub(super) fn starts(
         warm = warm.and_then(|x| {
             flow(&sys, &x, &loose)
                 .map(|(x, _)| x)
-                .map_err(FloquetError::Solve)
+                .map_err(|e| FloquetError::Solve(e.0))
         });
     }
     let stretch = gearbox.stretch(0, 0.0, &rest.as_slice()[..6]);
@@ -273,7 +273,7 @@ pub fn sample_orbit(
         &mut forces,
     );
     if !out.termination.is_completed() || values.len() != samples {
-        return Err(FloquetError::Solve(out.termination.to_string()));
+        return Err(FloquetError::Solve(out.termination));
     }
     let forces = [forces.max, forces.min];
     let steady = PeriodicSteadyState::from_samples(

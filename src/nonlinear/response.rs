@@ -7,6 +7,7 @@
 //! power scales with the speed), as in a frequency response at constant mean load (Kahraman
 //! and Singh, J. Sound Vib. 142, 1990).
 
+use crate::util::option_style::spelled;
 use crate::util::shown::Shown;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -59,6 +60,11 @@ pub struct ResponseOptions {
     pub shooting: ShootingOptions,
 }
 
+/// Lowest speed of a response, a share of the gearbox's nominal speed. A period-1 orbit's
+/// shooting integrates one mesh period, so its cost grows as 1/speed: 4 s at 2 rpm for the
+/// seed (0.25 %), a search that never ends at 0.01 rpm; 1 % keeps each orbit near a second.
+pub const MIN_SPEED_FRACTION: f64 = 0.01;
+
 /// Why a speed response cannot be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ResponseError {
@@ -66,8 +72,14 @@ pub enum ResponseError {
     Invalid { rpm: f64, source: ParamError },
     #[error("{0}; the speed response needs a periodic system (time-phased meshes, constant torques, torque driver and load, no gear errors)")]
     NotPeriodic(FloquetError),
-    #[error("no periodic orbit at the start speed {rpm} rpm from any start; the motion there is not periodic (try another --speed-range)")]
+    #[error("no periodic orbit at the start speed {rpm} rpm from any start; the motion there is not periodic (try another {})", spelled("--speed-range"))]
     NoStartOrbit { rpm: f64 },
+    #[error("the speed range starts at {} rpm, below {} rpm ({} % of the gearbox's {} rpm), where shooting a mesh period costs too long (the cost grows as 1/speed); give {} from {} rpm up", Shown(*rpm), Shown(*floor_rpm), 100.0 * MIN_SPEED_FRACTION, Shown(*nominal_rpm), spelled("--speed-range"), Shown(*floor_rpm))]
+    TooSlow {
+        rpm: f64,
+        floor_rpm: f64,
+        nominal_rpm: f64,
+    },
     #[error(transparent)]
     Modal(#[from] ModalError),
     #[error("sampling an orbit failed: {0}")]
@@ -80,7 +92,9 @@ impl ResponseError {
     pub fn kind(&self) -> crate::util::error_kind::ErrorKind {
         use crate::util::error_kind::ErrorKind;
         match self {
-            ResponseError::Invalid { .. } | ResponseError::NotPeriodic(_) => ErrorKind::BadInput,
+            ResponseError::Invalid { .. }
+            | ResponseError::NotPeriodic(_)
+            | ResponseError::TooSlow { .. } => ErrorKind::BadInput,
             ResponseError::NoStartOrbit { .. } => ErrorKind::NoAnswer,
             ResponseError::Modal(_) | ResponseError::Sample(_) => ErrorKind::Internal,
         }
@@ -165,6 +179,14 @@ pub fn speed_response(
 ) -> Result<SpeedResponse, ResponseError> {
     let base = gearbox.params().clone();
     let (lo, hi) = (opts.range.min_rpm, opts.range.max_rpm);
+    let floor_rpm = MIN_SPEED_FRACTION * base.speed_rpm;
+    if lo < floor_rpm {
+        return Err(ResponseError::TooSlow {
+            rpm: lo,
+            floor_rpm,
+            nominal_rpm: base.speed_rpm,
+        });
+    }
     let build =
         |rpm: f64| at_speed(&base, rpm).map_err(|source| ResponseError::Invalid { rpm, source });
     let start_box = build(lo)?;

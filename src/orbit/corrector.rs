@@ -96,8 +96,14 @@ where
         // the rayon pool (the continuation's points are not: this is its one parallel part).
         let (family, opts) = (self.family, self.opts);
         let (monodromy, moved) = rayon::join(
-            || flow_with_monodromy::<S, N, M>(&family(p)?, &x0, &opts.for_monodromy()),
-            || flow(&family(p + dp)?, &x0, &opts),
+            || -> Result<_, String> {
+                Ok(flow_with_monodromy::<S, N, M>(
+                    &family(p)?,
+                    &x0,
+                    &opts.for_monodromy(),
+                )?)
+            },
+            || -> Result<_, String> { Ok(flow(&family(p + dp)?, &x0, &opts)?) },
         );
         let ((_, phi, s), (up, s1)) = (monodromy?, moved?);
         self.stats += s;

@@ -24,7 +24,8 @@ pub use multipliers::{floquet_multipliers, Multipliers, SCHUR_MAX_ITERATIONS};
 pub use repeated::{settle, shoot_period, Repeated, Settled, REPEATS};
 pub use shooting::scaled_rms;
 pub use shooting::{
-    flow, flow_with_monodromy, shoot, Orbit, ShootingError, ShootingOptions, ShootingStatus,
+    flow, flow_with_monodromy, shoot, FlowError, Orbit, ShootingError, ShootingOptions,
+    ShootingStatus,
 };
 pub use variational::Variational;
 

@@ -6,7 +6,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use super::shooting::{flow, scaled_rms, shoot, Orbit, ShootingError, ShootingOptions};
+use super::shooting::{flow, scaled_rms, shoot, FlowError, Orbit, ShootingError, ShootingOptions};
 use super::PeriodicSystem;
 use crate::solver::{OdeSystem, SolverStats, Switched};
 
@@ -38,7 +38,7 @@ pub fn settle<S: PeriodicSystem<N>, const N: usize>(
     max_period: usize,
     opts: &ShootingOptions,
     known: &[SVector<f64, N>],
-) -> Result<Settled<N>, String> {
+) -> Result<Settled<N>, FlowError> {
     let scale = sys.scale();
     let mut points = vec![*x0];
     let mut stats = SolverStats::default();

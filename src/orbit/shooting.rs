@@ -12,7 +12,9 @@ use serde::Serialize;
 use super::multipliers::{floquet_multipliers, Multipliers};
 use super::variational::Variational;
 use super::PeriodicSystem;
-use crate::solver::{integrate_switched, Rk45, SampleGrid, SolverStats, Stepper, StepperOptions};
+use crate::solver::{
+    integrate_switched, Rk45, SampleGrid, SolverStats, Stepper, StepperOptions, Termination,
+};
 
 /// Singular values of the Newton matrix below this fraction of the largest are dropped (the
 /// directions the gauges leave undetermined to rounding).
@@ -128,12 +130,25 @@ fn one_point() -> SampleGrid {
     SampleGrid::new(0.0, 1.0, 1)
 }
 
+/// Why a flow over one period failed: its integration ended before the period did (the
+/// solver's own typed termination, with the time it stopped at).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct FlowError(pub Termination);
+
+/// The corrector chain (families, linearisations) carries its reasons as text.
+impl From<FlowError> for String {
+    fn from(e: FlowError) -> String {
+        e.to_string()
+    }
+}
+
 /// x(T) from x0 with every switch located, starting on the piece x0 lies in.
 pub fn flow<S: PeriodicSystem<N>, const N: usize>(
     sys: &S,
     x0: &SVector<f64, N>,
     opts: &ShootingOptions,
-) -> Result<(SVector<f64, N>, SolverStats), String> {
+) -> Result<(SVector<f64, N>, SolverStats), FlowError> {
     sys.enter(0.0, x0);
     let mut st = Rk45::new(sys, 0.0, *x0, opts.stepper());
     let out = integrate_switched(
@@ -145,7 +160,7 @@ pub fn flow<S: PeriodicSystem<N>, const N: usize>(
         |_, _, _| std::ops::ControlFlow::Continue(()),
     );
     if !out.termination.is_completed() {
-        return Err(out.termination.to_string());
+        return Err(FlowError(out.termination));
     }
     Ok((*st.y(), out.stats))
 }
@@ -156,7 +171,7 @@ pub fn flow_with_monodromy<S: PeriodicSystem<N>, const N: usize, const M: usize>
     sys: &S,
     x0: &SVector<f64, N>,
     opts: &ShootingOptions,
-) -> Result<(SVector<f64, N>, SMatrix<f64, N, N>, SolverStats), String> {
+) -> Result<(SVector<f64, N>, SMatrix<f64, N, N>, SolverStats), FlowError> {
     sys.enter(0.0, x0);
     let var = Variational::<S, N, M>::new(sys, sys.period());
     let y0 = var.start(x0);
@@ -174,7 +189,7 @@ pub fn flow_with_monodromy<S: PeriodicSystem<N>, const N: usize, const M: usize>
         |_, _, _| std::ops::ControlFlow::Continue(()),
     );
     if !out.termination.is_completed() {
-        return Err(out.termination.to_string());
+        return Err(FlowError(out.termination));
     }
     let (x, phi) = var.unpack(st.y());
     Ok((x, phi, out.stats))
@@ -292,7 +307,14 @@ pub fn shoot<S: PeriodicSystem<N>, const N: usize, const M: usize>(
                     stats += s;
                     (xt, s.events)
                 }
-                Err(e) => return Err(fail(ShootingStatus::Failed, residuals, e, stats)),
+                Err(e) => {
+                    return Err(fail(
+                        ShootingStatus::Failed,
+                        residuals,
+                        e.to_string(),
+                        stats,
+                    ))
+                }
             },
         };
         let r = xt - x0;
@@ -318,7 +340,14 @@ pub fn shoot<S: PeriodicSystem<N>, const N: usize, const M: usize>(
                 stats += s;
                 phi
             }
-            Err(e) => return Err(fail(ShootingStatus::Failed, residuals, e, stats)),
+            Err(e) => {
+                return Err(fail(
+                    ShootingStatus::Failed,
+                    residuals,
+                    e.to_string(),
+                    stats,
+                ))
+            }
         };
         if converged {
             let multipliers =

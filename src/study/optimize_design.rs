@@ -160,6 +160,7 @@ pub(super) fn tolerances(
     raw: Option<&Spanned<RawTolerances>>,
     seed: u64,
     unused: &dyn Fn(ParamKey) -> Option<String>,
+    fixed_at_zero: &dyn Fn(ParamKey) -> bool,
 ) -> Result<Option<Tolerances>, StudyError> {
     let Some(raw) = raw else { return Ok(None) };
     let r = raw.get_ref();
@@ -178,6 +179,12 @@ pub(super) fn tolerances(
             return Err(err(
                 "spread",
                 format!("{key} has no effect in this study ({why}); scattering it would change nothing: remove it or choose the model that uses it"),
+            ));
+        }
+        if fixed_at_zero(key) {
+            return Err(err(
+                "spread",
+                format!("{key} is 0 in this study's base and no design variable moves it; a spread relative to the value scatters nothing: remove it, or give the key a value in [base.set]"),
             ));
         }
         let spread = match (s.normal, s.uniform) {

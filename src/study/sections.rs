@@ -191,7 +191,10 @@ pub(super) fn optimize(
     let costs = costs(src, r, &metric, &is_variable)?;
     let model_axes = super::axes::model_axes(axes);
     let unused = |k: ParamKey| crate::model::unused_by_all(k, base.models, &model_axes);
-    let tolerances = tolerances(src, r.tolerances.as_ref(), seed, &unused)?;
+    // A spread is relative to the value: a key held at 0 has none to scatter.
+    let fixed_at_zero =
+        |k: ParamKey| !is_variable(k) && k.targets().iter().all(|t| t.get(base) == Some(0.0));
+    let tolerances = tolerances(src, r.tolerances.as_ref(), seed, &unused, &fixed_at_zero)?;
     let constraints = r
         .constraint
         .iter()

@@ -672,6 +672,14 @@ fn check_refuses_settings_run_would_refuse_or_ignore() {
         &gearsweep(&["check", s.to_str().unwrap()]),
         "driver.rated_slip has no effect in this study",
     );
+    // A spread is relative to the value: the seed's backlash is 0, so scattering it changed
+    // nothing, and check passed it (issue 40).
+    let zero = "[optimize.tolerances]\nsamples = 4\nspread.\"mesh1.backlash\" = { normal = 0.05 }";
+    let s = study(&dir, 0.2, 0.04, zero);
+    refused(
+        &gearsweep(&["check", s.to_str().unwrap()]),
+        "mesh1.backlash is 0 in this study's base and no design variable moves it",
+    );
 }
 
 #[test]
@@ -727,6 +735,28 @@ fn a_response_with_no_stable_orbit_says_so_in_words() {
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("no stable orbit on any branch"), "{text}");
     assert!(!text.contains("NaN"), "{text}");
+}
+
+#[test]
+fn a_response_range_too_slow_to_shoot_is_refused_up_front() {
+    // At 0.01 rpm one mesh period is minutes long: the start orbit was searched for seconds
+    // and the run exited 3 ("no answer") for what is the request's range (issue 40).
+    let o = gearsweep(&["response", "--speed-range", "0.01:100000"]);
+    refused(&o, "below 8.2 rpm (1 % of the gearbox's 820 rpm)");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--speed-range from 8.2 rpm up"));
+    // The floor itself is a range that runs.
+    let o = gearsweep(&[
+        "response",
+        "--speed-range",
+        "8.2:9",
+        "--points",
+        "4",
+        "--sweep-time",
+        "0",
+        "--search-points",
+        "0",
+    ]);
+    ok(&o);
 }
 
 #[test]

@@ -239,3 +239,96 @@ fn an_output_folder_is_ours_real_locked_and_replaced_whole() {
         assert!(e.is_bad_input());
     }
 }
+
+/// The names in `dir`, sorted, with the lock left out.
+fn names(dir: &Path) -> Vec<String> {
+    let mut n: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .filter(|n| n != ".gearsweep.lock")
+        .collect();
+    n.sort();
+    n
+}
+
+#[test]
+fn a_replacement_cut_short_before_its_commit_leaves_the_earlier_set_whole() {
+    // Before, the earlier outputs were removed first: a rewrite killed or failed between its
+    // files left the new report beside none of the old spectrum and plots.
+    let dir = scratch("replace-cut");
+    let f = OutputFolder::claim(&dir, OutputKind::Simulation, "--out").unwrap();
+    f.replace_whole(|out| -> Result<(), DatasetError> {
+        out.write("report.json", b"old report")?;
+        out.write("spectrum.csv", b"old spectrum")?;
+        out.write("spectrum_fft.png", b"old plot")
+    })
+    .unwrap();
+    let failed = f.replace_whole(|out| -> Result<(), DatasetError> {
+        out.write("report.json", b"new report")?;
+        Err(DatasetError::io("the plot failed")(std::io::Error::other(
+            "x",
+        )))
+    });
+    assert!(failed.is_err());
+    assert_eq!(
+        names(&dir),
+        ["report.json", "spectrum.csv", "spectrum_fft.png"]
+    );
+    assert_eq!(
+        std::fs::read(dir.join("report.json")).unwrap(),
+        b"old report"
+    );
+    // A killed writer's staging folder (no journal) is dropped by the next claim.
+    drop(f);
+    std::fs::create_dir(dir.join(".gearsweep-staging")).unwrap();
+    std::fs::write(dir.join(".gearsweep-staging/report.json"), "half").unwrap();
+    let f = OutputFolder::claim(&dir, OutputKind::Simulation, "--out").unwrap();
+    assert_eq!(
+        names(&dir),
+        ["report.json", "spectrum.csv", "spectrum_fft.png"]
+    );
+    // A full replacement leaves exactly the new set.
+    f.replace_whole(|out| -> Result<(), DatasetError> {
+        out.write("report.json", b"new report")?;
+        out.write("timeseries.csv", b"new series")
+    })
+    .unwrap();
+    assert_eq!(names(&dir), ["report.json", "timeseries.csv"]);
+    assert_eq!(
+        std::fs::read(dir.join("report.json")).unwrap(),
+        b"new report"
+    );
+}
+
+#[test]
+fn a_replacement_killed_inside_its_swap_is_marked_and_finished_by_the_next_claim() {
+    let dir = scratch("replace-swap");
+    std::fs::create_dir_all(dir.join(".gearsweep-staging")).unwrap();
+    // The state a kill leaves mid-swap: the journal names the new set, the old spectrum is
+    // still there, the new report already moved in, the new series still staged.
+    std::fs::write(dir.join("spectrum.csv"), "old").unwrap();
+    std::fs::write(dir.join("report.json"), "new").unwrap();
+    std::fs::write(dir.join(".gearsweep-staging/timeseries.csv"), "new").unwrap();
+    std::fs::write(
+        dir.join(".gearsweep-committing"),
+        "report.json\ntimeseries.csv\n",
+    )
+    .unwrap();
+    // The journal marks the folder; a claim finishes the swap.
+    let f = OutputFolder::claim(&dir, OutputKind::Simulation, "--out").unwrap();
+    assert_eq!(names(&dir), ["report.json", "timeseries.csv"]);
+    assert_eq!(
+        std::fs::read_to_string(dir.join("timeseries.csv")).unwrap(),
+        "new"
+    );
+    drop(f);
+    // A staging folder planted as a link is refused, not followed.
+    let elsewhere = scratch("replace-elsewhere");
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    std::fs::write(elsewhere.join("keep"), "foreign").unwrap();
+    std::os::unix::fs::symlink(&elsewhere, dir.join(".gearsweep-staging")).unwrap();
+    let e = OutputFolder::claim(&dir, OutputKind::Simulation, "--out").unwrap_err();
+    assert!(matches!(e, DatasetError::Link { .. }), "{e}");
+    assert!(elsewhere.join("keep").exists());
+}
