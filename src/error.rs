@@ -10,7 +10,7 @@ pub use crate::campbell::{OrdersError, SpeedRangeError};
 pub use crate::chart::ChartError;
 pub use crate::command::CommandError;
 pub use crate::dataset::DatasetError;
-pub use crate::driver::DriverError;
+pub use crate::design_loop::DesignLoopError;
 pub use crate::floquet::FloquetError;
 pub use crate::intervals::IntervalError;
 pub use crate::modal::ModalError;
@@ -75,7 +75,7 @@ pub enum Error {
     #[error(transparent)]
     Dataset(#[from] DatasetError),
     #[error(transparent)]
-    Driver(#[from] DriverError),
+    DesignLoop(#[from] DesignLoopError),
     #[error(transparent)]
     Chart(#[from] ChartError),
     #[error(transparent)]
@@ -98,7 +98,7 @@ impl Error {
     pub fn kind(&self) -> ErrorKind {
         match self {
             Error::Dataset(e) => e.kind(),
-            Error::Driver(e) => e.kind(),
+            Error::DesignLoop(e) => e.kind(),
             Error::Command(e) => e.kind(),
             Error::Report(e) => e.kind(),
             Error::Chart(e) => e.kind(),

@@ -7,7 +7,8 @@
 //! to top, as `tests/suite/architecture.rs` checks them (a module uses only those below it;
 //! `docs/architecture.md` draws them):
 //! - [`util`]: hashing, random-access sampling, spelling suggestions, named enums;
-//! - [`solver`]: RK45, DOP853 and BDF steppers with dense output, a sampling driver, and
+//! - [`solver`]: RK45, DOP853 and BDF steppers with dense output, the integration loop that samples them
+//!   (`solver::integration`), and
 //!   switch location for piecewise fields;
 //! - [`orbit`]: periodic orbits of piecewise time-periodic systems by shooting, their Floquet
 //!   multipliers, pseudo-arclength continuation with bifurcations;
@@ -30,7 +31,7 @@
 //! - [`dataset`]: the one layer that touches files: study files and their identity, the
 //!   output-folder policy, datasets written and read with their guarantees, shards, merge;
 //! - [`runner`]: a study's variants across threads into a dataset or memory;
-//! - [`driver`]: a study's optimization from its dataset to its answer: the true model, the
+//! - [`design_loop`]: a study's optimization from its dataset to its answer: the true model, the
 //!   saved state, ask/tell rounds checked against their own study and proposals;
 //! - [`chart`]: the PNG charts every frontend draws the same way;
 //! - [`command`]: each command's computation as a frontend calls it: a typed request, its
@@ -61,7 +62,7 @@ pub mod campbell;
 pub mod chart;
 pub mod command;
 pub mod dataset;
-pub mod driver;
+pub mod design_loop;
 pub mod error;
 pub mod floquet;
 pub mod intervals;

@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use gearsweep::dataset::StudyFile;
-use gearsweep::driver::AskTell;
+use gearsweep::design_loop::AskTell;
 use gearsweep::model::{GearboxParams, ParamKey};
 
 use crate::convert::to_python;

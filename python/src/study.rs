@@ -14,7 +14,7 @@ use gearsweep::command::describe::describe;
 use gearsweep::command::optimize::run_and_write;
 use gearsweep::command::run::StudyRun;
 use gearsweep::dataset::{Dataset, ReadPolicy, Resume, StudyFile};
-use gearsweep::driver::{Drive, Finished, Optimization, Request};
+use gearsweep::design_loop::{Drive, Finished, Optimization, Request};
 use gearsweep::optimize::SurrogateKind;
 use gearsweep::runner::progress::Progress;
 use gearsweep::runner::{thread_pool, Observer, Silent};

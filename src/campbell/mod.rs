@@ -122,15 +122,17 @@ pub fn critical_margin(
     margin_of(critical, excitations, range)
 }
 
-/// `critical_energy` when it is a share of the strain energy, [0, 1]; else what to do.
-pub fn check_critical_energy(share: f64) -> Result<f64, String> {
+/// A critical-energy value that is no share of the strain energy.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("{} is not a share of the strain energy: give a value in [0, 1] (0 counts every mode)", crate::util::shown::Shown(*.0))]
+pub struct NotAShare(pub f64);
+
+/// `critical_energy` when it is a share of the strain energy, [0, 1].
+pub fn check_critical_energy(share: f64) -> Result<f64, NotAShare> {
     if (0.0..=1.0).contains(&share) {
         Ok(share)
     } else {
-        Err(format!(
-            "{} is not a share of the strain energy: give a value in [0, 1] (0 counts every mode)",
-            crate::util::shown::Shown(share)
-        ))
+        Err(NotAShare(share))
     }
 }
 

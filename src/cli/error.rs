@@ -55,7 +55,7 @@ macro_rules! through_library {
 through_library!(
     gearsweep::Error,
     gearsweep::dataset::DatasetError,
-    gearsweep::driver::DriverError,
+    gearsweep::design_loop::DesignLoopError,
     gearsweep::command::CommandError,
     gearsweep::chart::ChartError,
     gearsweep::report::ReportError,

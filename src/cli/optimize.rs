@@ -1,14 +1,14 @@
 //! `gearsweep optimize STUDY`: the study's optimization by the library's driver
-//! ([`gearsweep::driver`]), its progress, answer and charts printed and drawn here.
+//! ([`gearsweep::design_loop`]), its progress, answer and charts printed and drawn here.
 
 use gearsweep::dataset::StudyFile;
-use gearsweep::driver::{Answer, BruteForce, Drive, Event, Finished, Optimization, Request};
+use gearsweep::design_loop::{Answer, BruteForce, Drive, Event, Finished, Optimization, Request};
 use gearsweep::floquet;
 use gearsweep::optimize::{OptimizeSpec, Outcome, StopReason, SurrogateKind};
 use gearsweep::row::VariantRow;
 use gearsweep::util::named::Named;
 
-use gearsweep::driver::answer::{base_margin, metric_meaning};
+use gearsweep::design_loop::answer::{base_margin, metric_meaning};
 
 use super::{CliError, OptimizeArgs};
 use gearsweep::command::optimize::run_and_write;

@@ -1,9 +1,9 @@
 //! `gearsweep sensitivity STUDY`: the indices of a Saltelli or Morris study's metrics
-//! ([`gearsweep::driver::sensitivity`]), written, drawn and printed.
+//! ([`gearsweep::design_loop::sensitivity`]), written, drawn and printed.
 
 use gearsweep::command::sensitivity::run_and_write;
 use gearsweep::dataset::StudyFile;
-use gearsweep::driver::sensitivity::{Analysis, MetricIndices, SensitivityRequest};
+use gearsweep::design_loop::sensitivity::{Analysis, MetricIndices, SensitivityRequest};
 use gearsweep::sensitivity::{MorrisEffect, SobolIndices};
 use gearsweep::study::Study;
 

@@ -9,8 +9,8 @@ use crate::chart::optimize::{plot_history, History};
 use crate::chart::pareto::{plot_front, FrontPlot};
 use crate::chart::save;
 use crate::chart::sensitivity::{plot_effects, plot_family, plot_indices, FamilySeries};
-use crate::driver::sensitivity::{Analysis, MetricIndices, SensitivityAnswer};
-use crate::driver::BruteForce;
+use crate::design_loop::sensitivity::{Analysis, MetricIndices, SensitivityAnswer};
+use crate::design_loop::BruteForce;
 use crate::optimize::{OptimizeSpec, Outcome, StopReason};
 
 use super::CommandError;

@@ -107,7 +107,7 @@ pub enum CommandError {
     #[error(transparent)]
     Dataset(#[from] DatasetError),
     #[error(transparent)]
-    Driver(#[from] crate::driver::DriverError),
+    DesignLoop(#[from] crate::design_loop::DesignLoopError),
     /// A benchmark run that failed (the seed's own runs: a defect, not the request's).
     #[error("the benchmark's {what} failed: {why}")]
     Bench { what: &'static str, why: String },
@@ -142,7 +142,7 @@ impl CommandError {
             | CommandError::Environment { .. } => true,
             CommandError::Response(e) => e.kind() == ErrorKind::BadInput,
             CommandError::Dataset(e) => e.is_bad_input(),
-            CommandError::Driver(e) => e.is_bad_input(),
+            CommandError::DesignLoop(e) => e.is_bad_input(),
             CommandError::Chart(e) => e.kind() == ErrorKind::BadInput,
             _ => false,
         }
@@ -157,7 +157,7 @@ impl CommandError {
     pub fn kind(&self) -> ErrorKind {
         match self {
             CommandError::Dataset(e) => e.kind(),
-            CommandError::Driver(e) => e.kind(),
+            CommandError::DesignLoop(e) => e.kind(),
             CommandError::Chart(e) => e.kind(),
             CommandError::Response(e) => e.kind(),
             e if e.is_bad_input() => ErrorKind::BadInput,
@@ -229,5 +229,5 @@ pub fn default_speed_range(
 fn check_share(option: &'static str, share: f64) -> Result<(), CommandError> {
     crate::campbell::check_critical_energy(share)
         .map(|_| ())
-        .map_err(|why| CommandError::option(option, why))
+        .map_err(|why| CommandError::option(option, why.to_string()))
 }

@@ -2,7 +2,7 @@
 //! then its answer written whole (tables, optimum.json, charts). The verdict on the answer
 //! is [`Optimization::verdict`], which a frontend asks after showing the answer.
 
-use crate::driver::{Event, Finished, Optimization};
+use crate::design_loop::{Event, Finished, Optimization};
 
 use super::figures::optimize_charts;
 use super::CommandError;

@@ -1,13 +1,13 @@
 //! The sensitivity indices of a study as every frontend asks for them: the output folder
 //! (default `DATA/sensitivity`) claimed before anything is computed, the indices
-//! ([`crate::driver::sensitivity`]), then sensitivity.json and the charts written in place
+//! ([`crate::design_loop::sensitivity`]), then sensitivity.json and the charts written in place
 //! of the folder's earlier outputs.
 
 use std::path::PathBuf;
 
 use crate::dataset::{OutputFolder, OutputKind, StudyFile};
-use crate::driver::sensitivity::SensitivityRequest;
-use crate::driver::sensitivity::{data_dir, design_of, sensitivity, SensitivityAnswer};
+use crate::design_loop::sensitivity::SensitivityRequest;
+use crate::design_loop::sensitivity::{data_dir, design_of, sensitivity, SensitivityAnswer};
 
 use super::figures::sensitivity_charts;
 use super::CommandError;

@@ -11,95 +11,12 @@ use std::os::unix::fs::OpenOptionsExt as _;
 use std::path::{Path, PathBuf};
 
 use super::atomic::{remove_partials, write_atomic, PARTIAL_PREFIX};
-use super::replace::{recover, COMMITTING, STAGING};
-use super::{DatasetError, Writer, MANIFEST, SPECTRA, STUDY_COPY, VARIANTS};
-
-/// The lock file inside every folder gearsweep writes.
-pub const LOCK: &str = ".gearsweep.lock";
+pub use super::kind::{OutputKind, LOCK, STATE_FILE};
+use super::replace::{recover, replace_whole, Staging};
+use super::{DatasetError, Writer, MANIFEST, STUDY_COPY, VARIANTS};
 
 /// `open(2)`'s O_NOFOLLOW on Linux: the lock file is never opened through a planted link.
 const O_NOFOLLOW: i32 = 0o400000;
-
-crate::named_enum! {
-/// What a folder holds, and so which names in it are gearsweep's.
-pub enum OutputKind ("output kind") {
-    /// A study's dataset (`gearsweep run`, `merge`).
-    Dataset = "dataset",
-    /// One simulation's report, series, spectrum and plots (`simulate --out`).
-    Simulation = "simulation",
-    /// Modes, Campbell diagram (`modes --out`).
-    Modes = "modes",
-    /// Safe intervals and the margin map (`intervals --out`, a study's `intervals/`).
-    Intervals = "intervals",
-    /// The speed response (`response --out`).
-    Response = "response",
-    /// Sensitivity indices and their charts (`sensitivity`).
-    Sensitivity = "sensitivity",
-    /// An optimization's answer, state and rounds (`optimize`).
-    Optimize = "optimize",
-    /// The study report page (`report`).
-    Report = "report",
-    /// Slurm scripts and logs (`slurm`).
-    Slurm = "slurm",
-}
-}
-
-impl OutputKind {
-    /// Whether `name` (an entry of the folder) is an output of this kind.
-    pub(super) fn writes(self, name: &str) -> bool {
-        let png = name.ends_with(".png");
-        let round = |n: &str| {
-            n.strip_prefix("round-")
-                .map(|r| r.strip_suffix(".toml").unwrap_or(r))
-                .is_some_and(|r| !r.is_empty() && r.bytes().all(|b| b.is_ascii_digit()))
-        };
-        match self {
-            OutputKind::Dataset => {
-                [MANIFEST, STUDY_COPY, VARIANTS, SPECTRA].contains(&name)
-                    || ["slurm", "optimize", "sensitivity", "intervals", "report"].contains(&name)
-                    || name.starts_with("shard=")
-            }
-            OutputKind::Simulation => {
-                ["report.json", "timeseries.csv", "spectrum.csv"].contains(&name)
-                    || (png && name.starts_with("spectrum_"))
-            }
-            OutputKind::Modes => ["modes.json", "campbell.png"].contains(&name),
-            OutputKind::Intervals => ["intervals.json", "margin_map.png"].contains(&name),
-            OutputKind::Response => ["response.json", "response.png"].contains(&name),
-            OutputKind::Sensitivity => {
-                name == "sensitivity.json"
-                    || (png && (name.starts_with("sobol_") || name.starts_with("morris_")))
-            }
-            OutputKind::Optimize => {
-                [
-                    "optimum.json",
-                    "candidates.parquet",
-                    "parity.png",
-                    "history.png",
-                    STATE_FILE,
-                    "front.parquet",
-                    "front.png",
-                ]
-                .contains(&name)
-                    || round(name)
-            }
-            OutputKind::Report => name == "index.html",
-            OutputKind::Slurm => {
-                ["array.sbatch", "merge.sbatch", "logs", "jobs.json"].contains(&name)
-            }
-        }
-    }
-
-    /// Whether `name` belongs in a folder of this kind (its outputs, the lock, temporaries).
-    pub fn owns(self, name: &str) -> bool {
-        [LOCK, STAGING, COMMITTING].contains(&name)
-            || name.starts_with(PARTIAL_PREFIX)
-            || self.writes(name)
-    }
-}
-
-/// The optimizer's saved state inside an optimization folder.
-pub const STATE_FILE: &str = "state.json";
 
 /// Refuses `dir` unless it is missing, or a real folder of `kind`'s outputs. `flag` names
 /// the option the user gave it with, for the message.
@@ -215,6 +132,16 @@ impl OutputFolder {
     /// The kind of output the folder was claimed for.
     pub fn kind(&self) -> OutputKind {
         self.kind
+    }
+
+    /// Replaces the folder's outputs with the set `write` puts into the staging folder, whole:
+    /// a failed `write` (or a killed process) leaves the earlier set as it was
+    /// ([`super::replace`]).
+    pub fn replace_whole<E: From<DatasetError>>(
+        &self,
+        write: impl FnOnce(&Staging) -> Result<(), E>,
+    ) -> Result<(), E> {
+        replace_whole(&self.dir, self.kind, write)
     }
 
     /// `dir/name`.

@@ -19,6 +19,7 @@ pub mod atomic;
 mod error;
 pub mod folder;
 pub mod identity;
+mod kind;
 pub mod manifest;
 pub mod merge;
 pub mod open;

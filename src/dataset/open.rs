@@ -242,7 +242,7 @@ impl Dataset {
     pub fn numeric(&self, name: &str) -> Result<Vec<Option<f64>>, DatasetError> {
         parts::f64_column(&self.variants, name).map_err(|why| DatasetError::Column {
             dir: self.dir.clone(),
-            why,
+            why: why.to_string(),
         })
     }
 }

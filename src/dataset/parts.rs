@@ -254,20 +254,35 @@ pub fn done_indices(dir: &Path) -> Result<Vec<u64>, DatasetError> {
     Ok(done)
 }
 
+/// Why a column cannot be read as numbers.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ColumnError {
+    #[error("the dataset has no column '{name}'")]
+    Missing { name: String },
+    #[error("column '{name}' holds {dtype}, not numbers")]
+    NotNumeric { name: String, dtype: String },
+    #[error("column '{name}': {message}")]
+    Cast { name: String, message: String },
+}
+
 /// A numeric column (integers and booleans cast) as f64 values, or why it cannot be.
-pub fn f64_column(df: &DataFrame, name: &str) -> Result<Vec<Option<f64>>, String> {
+pub fn f64_column(df: &DataFrame, name: &str) -> Result<Vec<Option<f64>>, ColumnError> {
+    let named = || name.to_string();
     let column = df
         .column(name)
-        .map_err(|_| format!("the dataset has no column '{name}'"))?;
+        .map_err(|_| ColumnError::Missing { name: named() })?;
     if !(column.dtype().is_primitive_numeric() || column.dtype().is_bool()) {
-        return Err(format!(
-            "column '{name}' holds {}, not numbers",
-            column.dtype()
-        ));
+        return Err(ColumnError::NotNumeric {
+            name: named(),
+            dtype: column.dtype().to_string(),
+        });
     }
     let values = column
         .cast(&DataType::Float64)
-        .map_err(|e| format!("column '{name}': {e}"))?;
+        .map_err(|e| ColumnError::Cast {
+            name: named(),
+            message: e.to_string(),
+        })?;
     Ok(values.f64().expect("cast to f64").iter().collect())
 }
 

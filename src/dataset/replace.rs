@@ -11,13 +11,9 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use super::atomic::write_atomic;
-use super::folder::{OutputFolder, OutputKind};
+use super::kind::OutputKind;
+pub use super::kind::{COMMITTING, STAGING};
 use super::DatasetError;
-
-/// The folder a new set of outputs is written into before the swap.
-pub const STAGING: &str = ".gearsweep-staging";
-/// The commit journal: present from the start of a swap to its end, naming the new set.
-pub const COMMITTING: &str = ".gearsweep-committing";
 
 /// Where a replacement's outputs are written: the staging folder.
 pub struct Staging {
@@ -47,32 +43,28 @@ impl Staging {
     }
 }
 
-impl OutputFolder {
-    /// Replaces the folder's outputs with the set `write` puts into the staging folder, whole:
-    /// a failed `write` (or a killed process) leaves the earlier set as it was.
-    pub fn replace_whole<E: From<DatasetError>>(
-        &self,
-        write: impl FnOnce(&Staging) -> Result<(), E>,
-    ) -> Result<(), E> {
-        let staging = self.path(STAGING);
-        remove_staging(&staging)?;
-        fs::create_dir(&staging).map_err(DatasetError::io(format!(
-            "cannot create {}",
-            staging.display()
-        )))?;
-        let out = Staging {
-            dir: staging,
-            kind: self.kind(),
-        };
-        if let Err(e) = write(&out) {
-            let _ = fs::remove_dir_all(&out.dir);
-            return Err(e);
-        }
-        let names = listed(&out.dir)?;
-        let journal: String = names.iter().map(|n| format!("{n}\n")).collect();
-        write_atomic(&self.path(COMMITTING), journal.as_bytes())?;
-        Ok(finish_swap(self.dir(), self.kind())?)
+/// Replaces the outputs of `kind` in `dir` with the set `write` puts into the staging
+/// folder, whole: a failed `write` (or a killed process) leaves the earlier set as it was.
+pub(super) fn replace_whole<E: From<DatasetError>>(
+    dir: &Path,
+    kind: OutputKind,
+    write: impl FnOnce(&Staging) -> Result<(), E>,
+) -> Result<(), E> {
+    let staging = dir.join(STAGING);
+    remove_staging(&staging)?;
+    fs::create_dir(&staging).map_err(DatasetError::io(format!(
+        "cannot create {}",
+        staging.display()
+    )))?;
+    let out = Staging { dir: staging, kind };
+    if let Err(e) = write(&out) {
+        let _ = fs::remove_dir_all(&out.dir);
+        return Err(e);
     }
+    let names = listed(&out.dir)?;
+    let journal: String = names.iter().map(|n| format!("{n}\n")).collect();
+    write_atomic(&dir.join(COMMITTING), journal.as_bytes())?;
+    Ok(finish_swap(dir, kind)?)
 }
 
 /// What a killed replacement left in `dir`, made whole: a swap begun is finished, a staging

@@ -11,8 +11,8 @@ use nalgebra::{SMatrix, SVector};
 use serde::Serialize;
 
 use super::dof::Dof;
-use super::errors::GearErrors;
 use super::flank::{Contact, ContactPattern};
+use super::gear_errors::GearErrors;
 use super::iso6336::IsoStiffness;
 use super::loads::{DriverModel, LoadModel, Loading, MeshPhase};
 use super::mesh_shape::{MeshShape, ShapeContact};

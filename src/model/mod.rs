@@ -11,9 +11,9 @@ mod choices;
 mod contact;
 mod cycles;
 mod dof;
-mod errors;
 mod flank;
 mod frequencies;
+mod gear_errors;
 mod gearbox;
 mod iso6336;
 mod keys;
@@ -36,11 +36,11 @@ pub use choices::{model_combinations, ModelChoice, Models, Policy};
 pub use contact::{ContactShare, ContactSystem, ContactTally, Impact};
 pub use cycles::cos_cycles;
 pub use dof::{Dof, ToothedGear};
-pub use errors::{GearErrors, MeshErrors};
 pub use flank::{Contact, ContactPattern, IN_CONTACT};
 pub use frequencies::{
     harmonic_name, CharacteristicFrequencies, FrequencyKind, NamedFrequency, SIDEBAND_ORDERS,
 };
+pub use gear_errors::{GearErrors, MeshErrors};
 pub use gearbox::{
     gcd, DofMatrix, DofVector, Gearbox, Mesh, Shaft, State, StateMatrix, N_DOF, N_STATE,
 };

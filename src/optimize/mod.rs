@@ -170,6 +170,22 @@ impl ResonanceAvoidance {
     }
 }
 
+/// Why the modes of a design box's centre or corner could not be found (`point` in the
+/// scaled coordinates, -1 to 1 across each variable's range).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CornerError {
+    #[error("the design at scaled point {point:?}: {source}")]
+    Invalid {
+        point: Vec<f64>,
+        source: crate::model::ParamError,
+    },
+    #[error("the design at scaled point {point:?}: {source}")]
+    Modal {
+        point: Vec<f64>,
+        source: crate::modal::ModalError,
+    },
+}
+
 /// Which modes the resonance constraint holds: a mode counts when its mesh strain-energy
 /// share reaches `critical_energy` at the centre of the design box or at any corner (all
 /// corners up to [`search::MAX_CORNER_DIM`] variables, else the two ends of each axis). The
@@ -179,7 +195,7 @@ pub fn critical_modes(
     d: usize,
     design: &dyn Fn(&[f64]) -> GearboxParams,
     critical_energy: f64,
-) -> Result<Vec<bool>, String> {
+) -> Result<Vec<bool>, CornerError> {
     let mut points: Vec<Vec<f64>> = vec![vec![0.0; d]];
     if d <= search::MAX_CORNER_DIM {
         points.extend((0..1usize << d).map(|mask| {
@@ -199,9 +215,14 @@ pub fn critical_modes(
     let mut critical = vec![false; crate::modal::MODE_COUNT];
     for u in &points {
         let p = design(u);
-        let at = |e: String| format!("the design at scaled point {u:?}: {e}");
-        let gearbox = p.validate().map_err(|e| at(e.to_string()))?;
-        let modal = crate::modal::analyse(&gearbox).map_err(|e| at(e.to_string()))?;
+        let gearbox = p.validate().map_err(|source| CornerError::Invalid {
+            point: u.clone(),
+            source,
+        })?;
+        let modal = crate::modal::analyse(&gearbox).map_err(|source| CornerError::Modal {
+            point: u.clone(),
+            source,
+        })?;
         for (c, m) in critical.iter_mut().zip(&modal.modes) {
             *c |= m.strain_energy.mesh_total() >= critical_energy;
         }

@@ -7,7 +7,9 @@ use polars::prelude::*;
 
 use crate::study::{AxisDomain, Study};
 
-use crate::dataset::{parts::f64_column, Dataset, DatasetError, ReadPolicy, StudyFile};
+use crate::dataset::{
+    parts::f64_column, parts::ColumnError, Dataset, DatasetError, ReadPolicy, StudyFile,
+};
 
 use super::error::ReportError;
 use super::svg::Outcome;
@@ -86,7 +88,7 @@ impl Data {
     }
 
     /// A numeric column's values.
-    pub fn numeric(&self, name: &str) -> Result<Vec<Option<f64>>, String> {
+    pub fn numeric(&self, name: &str) -> Result<Vec<Option<f64>>, ColumnError> {
         f64_column(self.df(), name)
     }
 

@@ -86,7 +86,7 @@ fn choose_metrics(data: &Data, given: &[String]) -> Result<Vec<String>, ReportEr
         for m in given {
             data.numeric(m).map_err(|why| ReportError::Metric {
                 metric: m.clone(),
-                why,
+                why: why.to_string(),
                 dir: data.dir.clone(),
             })?;
         }

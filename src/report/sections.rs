@@ -222,7 +222,7 @@ pub fn metrics(page: &mut Page, d: &Data, metrics: &[String]) -> Result<(), Repo
     for m in metrics {
         let values = d.numeric(m).map_err(|why| ReportError::Metric {
             metric: m.clone(),
-            why,
+            why: why.to_string(),
             dir: d.dir.clone(),
         })?;
         page.heading(2, m);

@@ -9,9 +9,9 @@
 use std::ops::ControlFlow;
 
 use super::settings::MIN_RTOL;
-use crate::model::{Gearbox, State};
+use crate::model::{Gearbox, State, N_STATE};
 use crate::solver::extremes::{probe_times, refine_max, PROBES, REFINE_SHARE};
-use crate::solver::{SampleGrid, SolveOutcome, StepperOptions, Termination};
+use crate::solver::{OnSample, SampleGrid, SolveOutcome, StepperOptions, Termination};
 use crate::transition::{PeriodFlow, TransitionError, RUN_TOLERANCE_FACTOR};
 
 /// Probe intervals per cycle of the faster mesh when the window's peak forces are read
@@ -41,7 +41,7 @@ pub(super) fn propagate<F>(
     mut observe: F,
 ) -> Result<Propagated, TransitionError>
 where
-    F: FnMut(usize, f64, &State) -> ControlFlow<String>,
+    F: OnSample<N_STATE>,
 {
     let rtol = (options.rtol * RUN_TOLERANCE_FACTOR).max(MIN_RTOL);
     let atol = options.atol * RUN_TOLERANCE_FACTOR;

@@ -17,8 +17,8 @@ use crate::model::{
     CharacteristicFrequencies, ContactSystem, ContactTally, Gearbox, State, StaticLoads, N_STATE,
 };
 use crate::solver::{
-    cpu, integrate_observing_steps, integrate_switched_observing_steps, Bdf, Dop853, Method, Rk45,
-    SampleGrid, SolveOutcome, Stepper, Termination,
+    cpu, integrate_observing_steps, integrate_switched_observing_steps, Bdf, Dop853, Method,
+    OnSample, Rk45, SampleGrid, SolveOutcome, Stepper, Termination,
 };
 use crate::spectrum::{find_peaks, label_peaks, leakage, presence, LabelSet, SpectrumAnalyzer};
 use crate::transition::{PeriodMap, TransitionError};
@@ -80,7 +80,7 @@ fn run_stepper<St: Stepper<N_STATE>>(
     t_end: f64,
     grid: &SampleGrid,
     max_steps: u64,
-    mut observe: impl FnMut(usize, f64, &State) -> ControlFlow<String>,
+    mut observe: impl OnSample<N_STATE>,
     steps: &mut StepWatch<'_>,
 ) -> SolveOutcome {
     integrate_observing_steps(&mut stepper, t_end, grid, max_steps, &mut observe, steps)
@@ -170,12 +170,7 @@ impl<'g> Run<'g> {
     }
 
     /// The observer of the grid's samples and the observer of the steps, as a lane takes them.
-    pub fn observers(
-        &mut self,
-    ) -> (
-        impl FnMut(usize, f64, &State) -> ControlFlow<String> + '_,
-        &mut StepWatch<'g>,
-    ) {
+    pub fn observers(&mut self) -> (impl OnSample<N_STATE> + '_, &mut StepWatch<'g>) {
         let Run {
             gearbox,
             probe,

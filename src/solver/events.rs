@@ -9,13 +9,11 @@
 //! piece there, and the stepper restarts. The method keeps its order across switches, as each
 //! step integrates a smooth field.
 
-use std::ops::ControlFlow;
-
 use nalgebra::SVector;
 
 use super::cpu;
-use super::driver::{termination_of, GridCursor, SampleGrid, SolveOutcome};
-use super::{DenseOutput, OdeSystem, OnStep, Stepper};
+use super::integration::{termination_of, GridCursor, SampleGrid, SolveOutcome};
+use super::{DenseOutput, OdeSystem, OnSample, OnStep, Stepper};
 
 /// Root-finding tolerance on t, in units of the time's spacing (SciPy's brentq `xtol = 4 eps`).
 const ROOT_ULPS: f64 = 4.0;
@@ -161,7 +159,7 @@ pub fn integrate_switched<const N: usize, Sys, St, F>(
 where
     Sys: Switched<N>,
     St: Restart<N>,
-    F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
+    F: OnSample<N>,
 {
     integrate_switched_observing_steps(sys, stepper, t_end, grid, max_steps, observe, &mut ())
 }
@@ -180,7 +178,7 @@ pub fn integrate_switched_observing_steps<const N: usize, Sys, St, F, O>(
 where
     Sys: Switched<N>,
     St: Restart<N>,
-    F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
+    F: OnSample<N>,
     O: OnStep<N>,
 {
     cpu::run_loop(
@@ -203,7 +201,7 @@ fn switched_loop<const N: usize, Sys, St, F, O>(
 where
     Sys: Switched<N>,
     St: Restart<N>,
-    F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
+    F: OnSample<N>,
     O: OnStep<N>,
 {
     assert!(

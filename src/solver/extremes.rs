@@ -1,14 +1,7 @@
-//! What a run sees between its output samples: every accepted step handed to an [`OnStep`]
-//! observer with its interpolant, and the largest value of a smooth function of the state on
-//! a step ([`step_max`]). A peak tooth force read from samples is low by the share of the
+//! The largest value of a smooth function of the state on a step ([`step_max`]), read from
+//! the step's interpolant that an [`super::OnStep`] observer is handed. A peak tooth force read from samples is low by the share of the
 //! peak that falls between them; read from each step's interpolant it is the solution's own
 //! to the interpolant's accuracy.
-
-use std::ops::ControlFlow;
-
-use nalgebra::SVector;
-
-use super::DenseOutput;
 
 /// Evenly spaced probes of one step, ends included.
 pub const PROBES: usize = 9;
@@ -24,51 +17,6 @@ const REFINE_MAX_EVALS: usize = 60;
 /// given scale, when larger) below it is not refined (a peak between two probes exceeds
 /// them by far less).
 pub const REFINE_SHARE: f64 = 0.01;
-
-/// Sees every accepted step: the state that ends it, then (if it wants the step) its
-/// interval [t0, t1] (cut at a switch, so one smooth piece) and its interpolant.
-pub trait OnStep<const N: usize> {
-    /// The state at the end of an accepted step (before any switch), t in s; `Break` stops
-    /// the run there with the reason given. The default sees nothing.
-    #[inline]
-    fn end(&mut self, _t: f64, _y: &SVector<f64, N>) -> ControlFlow<String> {
-        ControlFlow::Continue(())
-    }
-
-    /// Whether [`Self::step`] wants the step [t0, t1]: a step not wanted is not handed over,
-    /// so a stepper that builds its interpolant on demand (DOP853's three extra stages)
-    /// builds none for it.
-    fn wants(&self, t0: f64, t1: f64) -> bool;
-
-    fn step<D: DenseOutput<N>>(&mut self, t0: f64, t1: f64, dense: &D);
-}
-
-/// No step observer.
-impl<const N: usize> OnStep<N> for () {
-    #[inline]
-    fn wants(&self, _: f64, _: f64) -> bool {
-        false
-    }
-
-    fn step<D: DenseOutput<N>>(&mut self, _: f64, _: f64, _: &D) {}
-}
-
-impl<const N: usize, T: OnStep<N>> OnStep<N> for &mut T {
-    #[inline]
-    fn end(&mut self, t: f64, y: &SVector<f64, N>) -> ControlFlow<String> {
-        (**self).end(t, y)
-    }
-
-    #[inline]
-    fn wants(&self, t0: f64, t1: f64) -> bool {
-        (**self).wants(t0, t1)
-    }
-
-    #[inline]
-    fn step<D: DenseOutput<N>>(&mut self, t0: f64, t1: f64, dense: &D) {
-        (**self).step(t0, t1, dense);
-    }
-}
 
 /// The probe times of a step [t0, t1], ends included.
 pub fn probe_times(t0: f64, t1: f64) -> [f64; PROBES] {

@@ -14,15 +14,13 @@
 //!
 //! [`integrate_observing_steps`]: super::integrate_observing_steps
 
-use std::ops::ControlFlow;
-
 use nalgebra::SVector;
 
 use super::control::{accepted_factor, rejected_factor, Rejection};
-use super::driver::{termination_of, GridCursor, SampleGrid, SolveOutcome};
+use super::integration::{termination_of, GridCursor, SampleGrid, SolveOutcome};
 use super::rk45::{step_factor_power, Rk45, Rk45Interpolant, K_ROWS, STAGES};
 use super::tableau::DORMAND_PRINCE_54 as TABLEAU;
-use super::{cpu, min_step, OdeSystem, OnStep, SolverStats, StepperOptions};
+use super::{cpu, min_step, OdeSystem, OnSample, OnStep, SolverStats, StepperOptions};
 use crate::solver::Termination;
 
 /// Lanes per group: one AVX2 register of f64.
@@ -76,7 +74,7 @@ pub fn integrate_lanes<const N: usize, const L: usize, S, Sys, F, O>(
 where
     S: LaneSystem<N, L>,
     Sys: OdeSystem<N>,
-    F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
+    F: OnSample<N>,
     O: OnStep<N>,
 {
     assert!(
@@ -109,7 +107,7 @@ fn lanes_loop<const N: usize, const L: usize, S, Sys, F, O>(
 where
     S: LaneSystem<N, L>,
     Sys: OdeSystem<N>,
-    F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
+    F: OnSample<N>,
     O: OnStep<N>,
 {
     let mut lane: [Lane<N>; L] = std::array::from_fn(|l| {
@@ -280,7 +278,7 @@ fn deliver<const N: usize, const L: usize, F, O>(
     observe: &mut F,
     on_step: &mut O,
 ) where
-    F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
+    F: OnSample<N>,
     O: OnStep<N>,
 {
     let t_new = ln.t;

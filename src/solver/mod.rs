@@ -19,12 +19,13 @@ mod control;
 pub mod cpu;
 mod dop853;
 pub mod dop853_tableau;
-mod driver;
 mod events;
 pub mod extremes;
+mod integration;
 pub mod lanes;
 mod linalg;
 mod norm;
+mod observer;
 mod rk45;
 pub mod tableau;
 
@@ -33,13 +34,16 @@ use serde::{Deserialize, Serialize};
 
 pub use bdf::{Bdf, BdfInterpolant, BDF_MAX_ORDER};
 pub use dop853::{Dop853, Dop853Interpolant};
-pub use driver::{integrate, integrate_observing_steps, SampleGrid, SolveOutcome, Termination};
 pub use events::{
     integrate_switched, integrate_switched_observing_steps, Restart, Switched, MAX_GUARDS,
 };
-pub use extremes::{step_max, OnStep};
+pub use extremes::step_max;
+pub use integration::{
+    integrate, integrate_observing_steps, SampleGrid, SolveOutcome, Termination,
+};
 pub use linalg::DenseLu;
 pub use norm::{rms_norm, scaled_rms, select_initial_step};
+pub use observer::{OnSample, OnStep};
 pub use rk45::{rk_step, Rk45, Rk45Interpolant};
 
 /// A first-order system y' = f(t, y) of fixed size N.

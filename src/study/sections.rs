@@ -134,7 +134,7 @@ pub(super) fn analysis(
     }
     if let Some(e) = &r.critical_energy {
         a.critical_energy = crate::campbell::check_critical_energy(*e.get_ref())
-            .map_err(|why| src.err(Some(e.span()), "analysis.critical_energy", why))?;
+            .map_err(|why| src.err(Some(e.span()), "analysis.critical_energy", why.to_string()))?;
     }
     let count = |raw: Option<&Spanned<u32>>, key: &str| -> Result<u32, StudyError> {
         let Some(n) = raw else { return Ok(0) };
@@ -279,7 +279,7 @@ pub(super) fn optimize(
         &|u: &[f64]| spec.design(u),
         analysis.critical_energy,
     )
-    .map_err(|why| at.err("variables", why))?;
+    .map_err(|why| at.err("variables", why.to_string()))?;
     Ok(Some(spec))
 }
 

@@ -24,7 +24,7 @@ const LAYERS: &[&[&str]] = &[
     &["variant_run"],
     &["dataset"],
     &["runner"],
-    &["driver"],
+    &["design_loop"],
     &["chart"],
     &["command"],
     &["report"],

@@ -11,7 +11,7 @@ use crate::dataset::{Dataset, DatasetError, ReadPolicy, StudyFile};
 use crate::sensitivity::{morris_effects, sobol_indices, MorrisEffect, SobolIndices};
 use crate::study::Sampling;
 
-use super::DriverError;
+use super::DesignLoopError;
 
 /// Metrics analysed when none is named.
 pub const DEFAULT_METRICS: [&str; 2] = ["dynamic_factor_max", "critical_margin"];
@@ -85,11 +85,11 @@ impl Design {
 }
 
 /// The design of a study's sampling, or why it has none the indices can be computed from.
-pub fn design_of(file: &StudyFile) -> Result<Design, DriverError> {
+pub fn design_of(file: &StudyFile) -> Result<Design, DesignLoopError> {
     match file.study.sampling {
         Sampling::Saltelli { seed, .. } => Ok(Design::Saltelli { seed }),
         Sampling::Morris { levels, seed, .. } => Ok(Design::Morris { levels, seed }),
-        _ => Err(DriverError::Setting(format!(
+        _ => Err(DesignLoopError::Setting(format!(
             "{}: sensitivity needs the Saltelli or the Morris design; set [sampling] method = \"saltelli\" (Sobol indices) or \"morris\" (elementary effects) with samples = N, then run it",
             file.path.display()
         ))),
@@ -107,10 +107,10 @@ pub fn data_dir(file: &StudyFile, req: &SensitivityRequest) -> PathBuf {
 pub fn sensitivity(
     file: &StudyFile,
     req: &SensitivityRequest,
-) -> Result<SensitivityAnswer, DriverError> {
+) -> Result<SensitivityAnswer, DesignLoopError> {
     let design = design_of(file)?;
     if !(BOOTSTRAP[0]..=BOOTSTRAP[1]).contains(&req.bootstrap) {
-        return Err(DriverError::Setting(format!(
+        return Err(DesignLoopError::Setting(format!(
             "--bootstrap must be {} to {} resamples",
             BOOTSTRAP[0], BOOTSTRAP[1]
         )));
@@ -121,20 +121,20 @@ pub fn sensitivity(
         .enumerate()
         .find(|(i, m)| req.metrics[..*i].contains(m))
     {
-        return Err(DriverError::Setting(format!(
+        return Err(DesignLoopError::Setting(format!(
             "--metric {m} is given twice; name each metric once"
         )));
     }
     let data = data_dir(file, req);
     let dataset = Dataset::open(&data, file, ReadPolicy::Complete).map_err(|e| match e {
-        DatasetError::Incomplete { .. } => DriverError::Setting(format!(
+        DatasetError::Incomplete { .. } => DesignLoopError::Setting(format!(
             "{e}; the {} estimators need every run",
             design.name()
         )),
         e => e.into(),
     })?;
     if let Some(s) = dataset.manifest().shard {
-        return Err(DriverError::Setting(format!(
+        return Err(DesignLoopError::Setting(format!(
             "{} is shard {} of {}; the indices need every variant: merge the shards with `gearsweep merge` and give the merged folder",
             data.display(),
             s.index,
@@ -172,7 +172,9 @@ pub fn sensitivity(
                 usable.rows.iter().filter(|u| **u).count()
             );
             if !req.metrics.is_empty() && family.is_none() {
-                return Err(DriverError::Setting(format!("{why}; name another metric")));
+                return Err(DesignLoopError::Setting(format!(
+                    "{why}; name another metric"
+                )));
             }
             results.push(MetricIndices {
                 metric,
@@ -188,7 +190,7 @@ pub fn sensitivity(
                 Ok(i) => Analysis::Sobol(i),
                 // One element of a vector may have no variance; a named metric must.
                 Err(e) if family.is_some() => Analysis::Undefined(e.to_string()),
-                Err(e) => return Err(DriverError::Setting(format!("{metric}: {e}"))),
+                Err(e) => return Err(DesignLoopError::Setting(format!("{metric}: {e}"))),
             },
             Design::Morris { levels, seed } => {
                 Analysis::Morris(morris_effects(&values, d, levels, seed))
@@ -215,7 +217,7 @@ pub fn sensitivity(
 fn expand_metrics(
     frame: &DataFrame,
     requested: &[String],
-) -> Result<Vec<(String, Option<String>)>, DriverError> {
+) -> Result<Vec<(String, Option<String>)>, DesignLoopError> {
     let mut out = Vec::new();
     for name in requested {
         if !name.contains('*') {
@@ -229,7 +231,7 @@ fn expand_metrics(
             .map(|c| c.name().to_string())
             .collect();
         if matched.is_empty() {
-            return Err(DriverError::Setting(format!("--metric '{name}' matches no numeric column of the dataset; a * stands for any characters (for example amp_*, mode*_hz, mode*_energy_mesh1)")));
+            return Err(DesignLoopError::Setting(format!("--metric '{name}' matches no numeric column of the dataset; a * stands for any characters (for example amp_*, mode*_hz, mode*_energy_mesh1)")));
         }
         out.extend(matched.into_iter().map(|m| (m, Some(name.clone()))));
     }
@@ -258,9 +260,9 @@ fn metric_values(
     dataset: &Dataset,
     metric: &str,
     usable: &[bool],
-) -> Result<Vec<f64>, DriverError> {
+) -> Result<Vec<f64>, DesignLoopError> {
     let values = dataset.numeric(metric).map_err(|why| {
-        DriverError::Setting(format!("{why}; name a numeric metric column (for example dynamic_factor_max, critical_margin, signal_rms, amp_f_m1)"))
+        DesignLoopError::Setting(format!("{why}; name a numeric metric column (for example dynamic_factor_max, critical_margin, signal_rms, amp_f_m1)"))
     })?;
     Ok(values
         .iter()

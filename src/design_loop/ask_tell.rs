@@ -17,7 +17,7 @@ use crate::study::Study;
 
 use super::evaluator::StudyEvaluator;
 use super::state::design_keys;
-use super::{data, DriverError, MAX_ASK};
+use super::{data, DesignLoopError, MAX_ASK};
 
 /// Most variants a loop started from nothing asks as its round 0 (the study's sampling).
 const MAX_ROUND_ZERO: u64 = 100_000;
@@ -56,7 +56,7 @@ impl AskTell {
         file: &StudyFile,
         data: Option<&Path>,
         batch: Option<usize>,
-    ) -> Result<AskTell, DriverError> {
+    ) -> Result<AskTell, DesignLoopError> {
         let study = &file.study;
         let spec = spec_of(file, batch)?;
         let dir = data.map_or_else(|| PathBuf::from(&study.output.dir), Path::to_path_buf);
@@ -71,13 +71,13 @@ impl AskTell {
         if from_nothing {
             let count = study.variant_count();
             if count > MAX_ROUND_ZERO {
-                return Err(DriverError::Setting(format!(
+                return Err(DesignLoopError::Setting(format!(
                     "a loop started with no dataset asks the study's {count} variants as its first round, more than {MAX_ROUND_ZERO}; sample fewer, or run the study and start from its dataset"
                 )));
             }
             saved.initial = study_designs(&spec, study);
             if saved.initial.is_empty() {
-                return Err(DriverError::Setting(
+                return Err(DesignLoopError::Setting(
                     "none of the study's variants is a design of its [optimize] variables; give the study's dataset instead".into(),
                 ));
             }
@@ -95,9 +95,9 @@ impl AskTell {
 
     /// The loop saved by [`Self::to_json`], for the same study, checked: its designs in the
     /// box, its values finite, their feasibility decided again.
-    pub fn from_json(file: &StudyFile, text: &str) -> Result<AskTell, DriverError> {
+    pub fn from_json(file: &StudyFile, text: &str) -> Result<AskTell, DesignLoopError> {
         let refuse = |why: String| {
-            DriverError::Setting(format!(
+            DesignLoopError::Setting(format!(
                 "the optimizer state restored for {}: {why}",
                 file.path.display()
             ))
@@ -146,7 +146,7 @@ impl AskTell {
         &mut self,
         file: &StudyFile,
         n: Option<usize>,
-    ) -> Result<Option<Vec<GearboxParams>>, DriverError> {
+    ) -> Result<Option<Vec<GearboxParams>>, DesignLoopError> {
         if let Some(n) = n {
             check_batch(n)?;
         }
@@ -164,7 +164,7 @@ impl AskTell {
         };
         if let Some(n) = n {
             if state.pending.is_some() && n != self.saved.batch {
-                return Err(DriverError::Setting(format!(
+                return Err(DesignLoopError::Setting(format!(
                     "a round of {} proposals is asked and not yet told; tell its values first, then ask {n}",
                     self.saved.batch
                 )));
@@ -183,10 +183,14 @@ impl AskTell {
     /// The true values of the designs asked (in their order; None for a failed run). A value
     /// the metric cannot take (NaN, infinite, or not positive under the log transform) is
     /// refused: None is how a failed run is told.
-    pub fn tell(&mut self, file: &StudyFile, values: &[Option<f64>]) -> Result<(), DriverError> {
+    pub fn tell(
+        &mut self,
+        file: &StudyFile,
+        values: &[Option<f64>],
+    ) -> Result<(), DesignLoopError> {
         for (index, v) in values.iter().enumerate() {
             if let Some(value) = v.filter(|y| !self.spec.transform.forward(*y).is_finite()) {
-                return Err(DriverError::ToldValue { index, value });
+                return Err(DesignLoopError::ToldValue { index, value });
             }
         }
         match &mut self.saved.state {
@@ -229,7 +233,7 @@ impl AskTell {
 
     /// The loop's result so far: its rounds, the best design, why it stopped (nothing yet
     /// before the study's own points are told).
-    pub fn outcome(&self, file: &StudyFile) -> Result<Outcome, DriverError> {
+    pub fn outcome(&self, file: &StudyFile) -> Result<Outcome, DesignLoopError> {
         let truth = StudyEvaluator::new(&file.study, &self.spec);
         let freq = |u: &[f64]| truth.natural_frequencies(u);
         let state = match &self.saved.state {
@@ -245,7 +249,7 @@ fn start_state(
     file: &StudyFile,
     spec: &OptimizeSpec,
     samples: Vec<Sample>,
-) -> Result<KrigingState, DriverError> {
+) -> Result<KrigingState, DesignLoopError> {
     let truth = StudyEvaluator::new(&file.study, spec);
     let freq = |u: &[f64]| truth.natural_frequencies(u);
     Ok(KrigingState::start(spec, samples, &freq, file.study.seed)?)
@@ -276,9 +280,9 @@ fn check_round_zero(initial: &[u64], study: &Study) -> Result<(), String> {
     Ok(())
 }
 
-fn check_batch(n: usize) -> Result<(), DriverError> {
+fn check_batch(n: usize) -> Result<(), DesignLoopError> {
     if !(1..=MAX_ASK).contains(&n) {
-        return Err(DriverError::Setting(format!(
+        return Err(DesignLoopError::Setting(format!(
             "batch {n}: give 1 to {MAX_ASK} proposals a round"
         )));
     }
@@ -286,12 +290,12 @@ fn check_batch(n: usize) -> Result<(), DriverError> {
 }
 
 /// The study's optimization settings for a Kriging loop of `batch` proposals a round.
-fn spec_of(file: &StudyFile, batch: Option<usize>) -> Result<OptimizeSpec, DriverError> {
+fn spec_of(file: &StudyFile, batch: Option<usize>) -> Result<OptimizeSpec, DesignLoopError> {
     let mut spec = file
         .study
         .optimize
         .clone()
-        .ok_or_else(|| DriverError::NoSection {
+        .ok_or_else(|| DesignLoopError::NoSection {
             path: file.path.clone(),
         })?;
     spec.surrogate = SurrogateKind::Kriging;

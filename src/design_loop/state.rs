@@ -15,7 +15,7 @@ use crate::optimize::ego::{Ask, KrigingState};
 use crate::optimize::search::FrequencyModel;
 use crate::optimize::{OptimizeSpec, Outcome, Sample};
 
-use super::DriverError;
+use super::DesignLoopError;
 use crate::util::option_style::{frontend, OptionStyle};
 
 /// The answer's file; its presence says an optimization finished.
@@ -50,11 +50,11 @@ enum Held {
 }
 
 /// Reads the saved state of `folder`, if it holds one, and whose it is.
-fn read_held(folder: &OutputFolder, file: &StudyFile) -> Result<Held, DriverError> {
+fn read_held(folder: &OutputFolder, file: &StudyFile) -> Result<Held, DesignLoopError> {
     let Some(bytes) = folder.read(STATE_FILE)? else {
         return Ok(Held::Nothing);
     };
-    let saved: Saved = serde_json::from_slice(&bytes).map_err(|e| DriverError::State {
+    let saved: Saved = serde_json::from_slice(&bytes).map_err(|e| DesignLoopError::State {
         path: folder.path(STATE_FILE),
         why: format!("is not an optimizer state ({e})"),
     })?;
@@ -65,9 +65,9 @@ fn read_held(folder: &OutputFolder, file: &StudyFile) -> Result<Held, DriverErro
 }
 
 /// The refusal of another loop's state where this one's is needed, naming what differs.
-fn another_loop(folder: &OutputFolder, difference: Option<String>) -> DriverError {
+fn another_loop(folder: &OutputFolder, difference: Option<String>) -> DesignLoopError {
     let difference = difference.map_or(String::new(), |d| format!(" (first difference {d})"));
-    DriverError::State {
+    DesignLoopError::State {
         path: folder.path(STATE_FILE),
         why: format!(
             "belongs to another study, or to this one before an edit of its rows or of [optimize] beyond its budget{difference}; batch, max_evaluations and ei_tolerance may change. Start afresh with another {}",
@@ -86,11 +86,11 @@ pub fn prepare_folder(
     drive: &Drive,
     file: &StudyFile,
     batch: usize,
-) -> Result<usize, DriverError> {
+) -> Result<usize, DesignLoopError> {
     let held = read_held(folder, file)?;
     let finished = folder.has(OPTIMUM);
     let nothing = |what: &str| {
-        DriverError::State {
+        DesignLoopError::State {
         path: folder.path(STATE_FILE),
         why: match frontend() {
             OptionStyle::Flag => format!("there is none, so nothing to {what}: start without --resume or --tell (--ask N --out DIR starts an ask/tell loop)"),
@@ -98,7 +98,7 @@ pub fn prepare_folder(
         },
     }
     };
-    let unfinished = || -> DriverError {
+    let unfinished = || -> DesignLoopError {
         DatasetError::Unfinished {
             dir: folder.dir().to_path_buf(),
         }
@@ -125,7 +125,7 @@ pub fn prepare_folder(
             Ok(*n)
         }
         (Drive::Ask(n), Held::Ours(s)) if s.state.pending.is_some() && *n != s.batch => {
-            Err(DriverError::Setting(format!(
+            Err(DesignLoopError::Setting(format!(
                 "{} has a round of {} proposals asked and not yet told; run it and tell its results (--tell {}), then ask {n}",
                 folder.dir().display(),
                 s.batch,
@@ -183,7 +183,7 @@ impl Loop<'_> {
         samples: Vec<Sample>,
         seed: u64,
         evaluate: &mut crate::optimize::TrueModel,
-    ) -> Result<Driven, DriverError> {
+    ) -> Result<Driven, DesignLoopError> {
         let start = |samples| KrigingState::start(self.spec, samples, self.freq, seed);
         match drive {
             Drive::Local { resume } => {
@@ -218,7 +218,7 @@ impl Loop<'_> {
                     )
                 }) else {
                     let dir = self.folder.dir();
-                    return Err(DriverError::State {
+                    return Err(DesignLoopError::State {
                         path: self.folder.path(STATE_FILE),
                         why: format!(
                             "no round is waiting for results; ask for one with --ask N --out {}",
@@ -235,7 +235,7 @@ impl Loop<'_> {
     }
 
     /// Asks the next round and writes it as a study, or ends the loop.
-    fn next(&self, mut state: KrigingState) -> Result<Driven, DriverError> {
+    fn next(&self, mut state: KrigingState) -> Result<Driven, DesignLoopError> {
         let ask = state.ask(self.spec, self.freq)?;
         match ask {
             Ask::Stopped(_) => {
@@ -259,7 +259,7 @@ impl Loop<'_> {
         &self,
         state: &KrigingState,
         round_identity: Option<String>,
-    ) -> Result<(), DriverError> {
+    ) -> Result<(), DesignLoopError> {
         let saved = Saved {
             identity: self.file.loop_identity.clone(),
             settings: Some(self.file.loop_content.clone()),
@@ -273,21 +273,20 @@ impl Loop<'_> {
 
     /// This study's saved loop, checked and reopened where its stop no longer holds under
     /// the study's budget ([`KrigingState::restore`]).
-    fn load(&self) -> Result<Saved, DriverError> {
+    fn load(&self) -> Result<Saved, DesignLoopError> {
         match read_held(self.folder, self.file)? {
             Held::Ours(saved) => {
                 let mut saved = *saved;
-                saved
-                    .state
-                    .restore(self.spec, self.freq)
-                    .map_err(|why| DriverError::State {
+                saved.state.restore(self.spec, self.freq).map_err(|why| {
+                    DesignLoopError::State {
                         path: self.folder.path(STATE_FILE),
                         why,
-                    })?;
+                    }
+                })?;
                 Ok(saved)
             }
             Held::Other(d) => Err(another_loop(self.folder, d)),
-            Held::Nothing => Err(DriverError::State {
+            Held::Nothing => Err(DesignLoopError::State {
                 path: self.folder.path(STATE_FILE),
                 why: format!(
                     "there is none, so nothing to resume (start without {})",
@@ -309,16 +308,16 @@ impl Loop<'_> {
         &self,
         round: usize,
         points: &[Vec<f64>],
-    ) -> Result<(PathBuf, String), DriverError> {
+    ) -> Result<(PathBuf, String), DesignLoopError> {
         if !self.spec.discrete.iter().all(|d| !d.keys.is_empty()) {
-            return Err(DriverError::Setting(
+            return Err(DesignLoopError::Setting(
                 "--ask writes designs as a study of listed key values, which a model choice is not; run the loop here (without --ask)".into(),
             ));
         }
         let designs = KrigingState::designs(self.spec, points);
         let keys = self.round_keys();
         let mut table: toml::Table = toml::from_str(&self.file.text)
-            .map_err(|e| DriverError::Setting(format!("the study no longer parses: {e}")))?;
+            .map_err(|e| DesignLoopError::Setting(format!("the study no longer parses: {e}")))?;
         for section in ["axis", "sampling", "optimize", "intervals"] {
             table.remove(section);
         }
@@ -371,16 +370,16 @@ impl Loop<'_> {
         round: usize,
         points: &[Vec<f64>],
         asked: Option<&str>,
-    ) -> Result<Vec<Option<f64>>, DriverError> {
+    ) -> Result<Vec<Option<f64>>, DesignLoopError> {
         let toml = self.folder.path(&format!("round-{round}.toml"));
         let file = StudyFile::load(&toml)?;
         if asked.is_some_and(|id| !file.made(id)) {
-            return Err(DriverError::RoundEdited { path: toml, round });
+            return Err(DesignLoopError::RoundEdited { path: toml, round });
         }
         let data = self.round_dir(round);
         let dataset = Dataset::open(&data, &file, ReadPolicy::Complete).map_err(|e| match e {
             DatasetError::NotADataset { .. } | DatasetError::Incomplete { .. } => {
-                DriverError::RoundNotRun {
+                DesignLoopError::RoundNotRun {
                     why: e.to_string(),
                     round,
                     study: toml.clone(),
@@ -390,7 +389,7 @@ impl Loop<'_> {
         })?;
         let designs = KrigingState::designs(self.spec, points);
         let expected = designs.len();
-        let not_the_round = |why: String| DriverError::NotTheRound {
+        let not_the_round = |why: String| DesignLoopError::NotTheRound {
             dir: data.clone(),
             why,
         };

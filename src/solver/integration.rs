@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use crate::util::interrupt;
 
-use super::{cpu, DenseOutput, OnStep, SolverStats, StepError, Stepper};
+use super::{cpu, DenseOutput, OnSample, OnStep, SolverStats, StepError, Stepper};
 
 /// Output times t0 + k / rate, k = 0..count, of which those from `first` on are delivered.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -127,7 +127,7 @@ pub fn integrate<const N: usize, St, F>(
 ) -> SolveOutcome
 where
     St: Stepper<N>,
-    F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
+    F: OnSample<N>,
 {
     integrate_observing_steps(stepper, t_end, grid, max_steps, observe, &mut ())
 }
@@ -143,7 +143,7 @@ pub fn integrate_observing_steps<const N: usize, St, F, O>(
 ) -> SolveOutcome
 where
     St: Stepper<N>,
-    F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
+    F: OnSample<N>,
     O: OnStep<N>,
 {
     cpu::run_loop(
@@ -164,7 +164,7 @@ fn loop_body<const N: usize, St, F, O>(
 ) -> SolveOutcome
 where
     St: Stepper<N>,
-    F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
+    F: OnSample<N>,
     O: OnStep<N>,
 {
     let mut cursor = GridCursor::start(grid, stepper.t(), stepper.y(), &mut observe);
@@ -213,7 +213,7 @@ impl GridCursor {
         observe: &mut F,
     ) -> GridCursor
     where
-        F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
+        F: OnSample<N>,
     {
         let mut c = GridCursor {
             k: grid.first,
@@ -261,7 +261,7 @@ impl GridCursor {
         observe: &mut F,
     ) where
         D: DenseOutput<N>,
-        F: FnMut(usize, f64, &SVector<f64, N>) -> ControlFlow<String>,
+        F: OnSample<N>,
     {
         while self.k < grid.count && grid.time(self.k) <= t_last {
             let ts = grid.time(self.k);

@@ -17,7 +17,7 @@ use crate::study::AxisDomain;
 use super::state::design_keys;
 
 use super::error::NoRowCause;
-use super::DriverError;
+use super::DesignLoopError;
 
 /// The brute force's best feasible design.
 #[derive(Debug, Clone, Serialize)]
@@ -41,15 +41,16 @@ pub fn brute_force_best(
     spec: &OptimizeSpec,
     file: &StudyFile,
     dir: &Path,
-) -> Result<BruteForce, DriverError> {
+) -> Result<BruteForce, DesignLoopError> {
     let what = format!("--compare {}", dir.display());
-    let (dataset, other) =
-        Dataset::open_own(dir, ReadPolicy::Complete).map_err(|source| DriverError::Compare {
+    let (dataset, other) = Dataset::open_own(dir, ReadPolicy::Complete).map_err(|source| {
+        DesignLoopError::Compare {
             what: what.clone(),
             source,
-        })?;
+        }
+    })?;
     if let Some(differs) = other_settings(spec, file, &other) {
-        return Err(DriverError::OtherGearbox {
+        return Err(DesignLoopError::OtherGearbox {
             what,
             other: other.study.name.clone(),
             study: file.study.name.clone(),
@@ -65,7 +66,7 @@ pub fn brute_force_best(
         })
         .collect();
     let Some(best) = feasible.iter().min_by(|a, b| a.y.total_cmp(&b.y)) else {
-        return Err(DriverError::NoFeasibleRow { what });
+        return Err(DesignLoopError::NoFeasibleRow { what });
     };
     Ok(BruteForce {
         dataset: dir.display().to_string(),
@@ -139,12 +140,12 @@ pub fn design_rows(
     spec: &OptimizeSpec,
     dataset: &Dataset,
     what: &str,
-) -> Result<(Vec<DesignRow>, usize), DriverError> {
+) -> Result<(Vec<DesignRow>, usize), DesignLoopError> {
     let df = dataset.variants();
     let col = |name: &str| {
-        f64_column(df, name).map_err(|why| DriverError::Column {
+        f64_column(df, name).map_err(|why| DesignLoopError::Column {
             what: what.to_string(),
-            why,
+            why: why.to_string(),
         })
     };
     let y = col(&spec.metric.column())?;
@@ -157,7 +158,7 @@ pub fn design_rows(
         .discrete
         .iter()
         .map(|d| {
-            discrete_levels(df, d).map_err(|why| DriverError::Column {
+            discrete_levels(df, d).map_err(|why| DesignLoopError::Column {
                 what: what.to_string(),
                 why,
             })
@@ -205,7 +206,7 @@ pub fn design_rows(
             }
             _ => NoRowCause::MissingValues,
         };
-        return Err(DriverError::NoUsableRow {
+        return Err(DesignLoopError::NoUsableRow {
             what: what.to_string(),
             rows: df.height(),
             why,
@@ -223,7 +224,7 @@ fn discrete_levels(
     let mut out: Vec<Option<usize>> = (0..n).map(|_| Some(0)).collect();
     let mut candidates: Vec<Vec<usize>> = vec![(0..d.levels.len()).collect(); n];
     for (j, key) in d.keys.iter().enumerate() {
-        let col = f64_column(df, &key.value_key().name())?;
+        let col = f64_column(df, &key.value_key().name()).map_err(|e| e.to_string())?;
         for (r, c) in candidates.iter_mut().enumerate() {
             c.retain(|&i| matches!(&d.levels[i], Level::Values(v) if col[r] == Some(v[j])));
         }

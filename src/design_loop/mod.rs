@@ -1,5 +1,7 @@
-//! The analyses of a study from its dataset, the same for every frontend: the optimization
-//! driver (a study's optimization from its dataset to its answer) and the sensitivity indices. [`Optimization::prepare`] reads the study's dataset through
+//! The design loop: the analyses of a study from its dataset, the same for every frontend (a
+//! study's optimization from its dataset to its answer, and the sensitivity indices). Named
+//! apart from the integration loop (`solver::integration`) and the driver motor (a model
+//! policy). [`Optimization::prepare`] reads the study's dataset through
 //! [`Dataset::open`] (identity and completeness checked), claims the output folder under its
 //! policy and settles a saved state; [`Optimization::run`] drives the quadratic loop or the
 //! Kriging state machine (here, resumed, or a round at a time by ask/tell) against the
@@ -36,7 +38,7 @@ use crate::variant_run::run_params;
 
 pub use ask_tell::AskTell;
 pub use data::BruteForce;
-pub use error::{DriverError, NoRowCause};
+pub use error::{DesignLoopError, NoRowCause};
 pub use evaluator::{StudyEvaluator, LOOP_INDEX_BASE};
 pub use state::{Drive, Driven};
 
@@ -59,7 +61,7 @@ pub struct Request {
     pub compare: Option<PathBuf>,
 }
 
-/// Something the driver tells its frontend while it works.
+/// Something the design loop tells its frontend while it works.
 #[derive(Debug, Clone, Copy)]
 pub enum Event {
     /// A batch of designs ran with the true model.
@@ -106,12 +108,15 @@ pub struct Answer {
 
 impl<'a> Optimization<'a> {
     /// Validates the request against the study, reads its dataset, claims the folder.
-    pub fn prepare(file: &'a StudyFile, req: &Request) -> Result<Optimization<'a>, DriverError> {
+    pub fn prepare(
+        file: &'a StudyFile,
+        req: &Request,
+    ) -> Result<Optimization<'a>, DesignLoopError> {
         let study = &file.study;
         let mut spec = study
             .optimize
             .clone()
-            .ok_or_else(|| DriverError::NoSection {
+            .ok_or_else(|| DesignLoopError::NoSection {
                 path: file.path.clone(),
             })?;
         if let Some(kind) = req.surrogate {
@@ -162,7 +167,7 @@ impl<'a> Optimization<'a> {
     }
 
     /// Runs the loop on the current rayon pool, telling `on` of its progress.
-    pub fn run(&self, on: &mut dyn FnMut(Event)) -> Result<Finished, DriverError> {
+    pub fn run(&self, on: &mut dyn FnMut(Event)) -> Result<Finished, DesignLoopError> {
         let started = Instant::now();
         let (study, spec) = (&self.file.study, &self.spec);
         let truth = StudyEvaluator::new(study, spec);
@@ -239,9 +244,9 @@ impl<'a> Optimization<'a> {
     }
 
     /// The one verdict of every frontend on a written answer: `Ok` when it recommends a
-    /// design with a true run, else [`DriverError::NoFeasibleDesign`] (exit 3,
+    /// design with a true run, else [`DesignLoopError::NoFeasibleDesign`] (exit 3,
     /// `GearsweepError`) with advice that fits the study's resonance criterion.
-    pub fn verdict(&self, answer: &Answer) -> Result<(), DriverError> {
+    pub fn verdict(&self, answer: &Answer) -> Result<(), DesignLoopError> {
         if answer.outcome.best.is_some() && answer.best_row.is_some() {
             return Ok(());
         }
@@ -249,7 +254,7 @@ impl<'a> Optimization<'a> {
             ResonanceCriterion::Api684 => "widen the variable ranges or narrow the speed range (API 684's separation margins are fixed, so there is no resonance_margin to lower), or raise max_evaluations",
             ResonanceCriterion::ResonanceMargin => "widen the variable ranges, lower resonance_margin, narrow the speed range or raise max_evaluations",
         };
-        Err(DriverError::NoFeasibleDesign {
+        Err(DesignLoopError::NoFeasibleDesign {
             out: self.out().to_path_buf(),
             stop: answer
                 .outcome
@@ -267,7 +272,7 @@ impl<'a> Optimization<'a> {
 
     /// Writes the answer's tables and, last, optimum.json (whose presence says the loop
     /// finished).
-    pub fn write(&self, answer: &Answer) -> Result<(), DriverError> {
+    pub fn write(&self, answer: &Answer) -> Result<(), DesignLoopError> {
         let (out, id) = (self.folder.dir(), &self.file.identity);
         let mut table = answer::candidates_frame(&self.spec, &answer.outcome)?;
         write_part(out, "candidates.parquet", &mut table, id)?;
@@ -280,17 +285,17 @@ impl<'a> Optimization<'a> {
 }
 
 /// Refuses a drive the settings cannot take.
-fn check_drive(spec: &OptimizeSpec, drive: Drive) -> Result<(), DriverError> {
+fn check_drive(spec: &OptimizeSpec, drive: Drive) -> Result<(), DesignLoopError> {
     if let Drive::Ask(n) = drive {
         if !(1..=MAX_ASK).contains(&n) {
-            return Err(DriverError::Setting(format!(
+            return Err(DesignLoopError::Setting(format!(
                 "--ask {n}: give 1 to {MAX_ASK} proposals"
             )));
         }
     }
     if spec.surrogate == SurrogateKind::Quadratic {
         if let Some(what) = spec.needs_kriging() {
-            return Err(DriverError::Setting(format!(
+            return Err(DesignLoopError::Setting(format!(
                 "{what} need {}",
                 frontend().choice("surrogate", "kriging")
             )));
@@ -300,7 +305,7 @@ fn check_drive(spec: &OptimizeSpec, drive: Drive) -> Result<(), DriverError> {
                 OptionStyle::Flag => "--ask, --tell and --resume drive",
                 OptionStyle::Keyword => "resume=True drives",
             };
-            return Err(DriverError::Setting(format!(
+            return Err(DesignLoopError::Setting(format!(
                 "{stepwise} the Kriging loop; add {} (or set optimize.surrogate)",
                 frontend().choice("surrogate", "kriging")
             )));

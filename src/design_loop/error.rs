@@ -1,4 +1,4 @@
-//! Why a study's optimization could not be driven, or found no design: [`DriverError::kind`]
+//! Why a study's optimization could not be driven, or found no design: [`DesignLoopError::kind`]
 //! says which.
 
 use std::path::PathBuf;
@@ -13,7 +13,7 @@ use crate::util::error_kind::ErrorKind;
 /// An optimization refused or failed.
 #[derive(Debug, Error)]
 #[non_exhaustive]
-pub enum DriverError {
+pub enum DesignLoopError {
     #[error(transparent)]
     Dataset(#[from] DatasetError),
     /// A brute-force dataset that cannot be read.
@@ -84,7 +84,7 @@ pub enum DriverError {
     Optimize(#[from] OptimizeError),
 }
 
-impl DriverError {
+impl DesignLoopError {
     /// Whether the error is the input's (exit 2), not the machine's.
     pub fn is_bad_input(&self) -> bool {
         self.kind() == ErrorKind::BadInput
@@ -95,12 +95,12 @@ impl DriverError {
     /// refusal of a setting, state or round is the request's.
     pub fn kind(&self) -> ErrorKind {
         match self {
-            DriverError::Dataset(e) | DriverError::Compare { source: e, .. } => e.kind(),
-            DriverError::Kriging(e) => e.kind(),
-            DriverError::Optimize(e) => e.kind(),
-            DriverError::NoFeasibleDesign { .. } => ErrorKind::NoAnswer,
+            DesignLoopError::Dataset(e) | DesignLoopError::Compare { source: e, .. } => e.kind(),
+            DesignLoopError::Kriging(e) => e.kind(),
+            DesignLoopError::Optimize(e) => e.kind(),
+            DesignLoopError::NoFeasibleDesign { .. } => ErrorKind::NoAnswer,
             // The design space's own answer: nothing there runs.
-            DriverError::NoUsableRow {
+            DesignLoopError::NoUsableRow {
                 why: NoRowCause::NoneCompleted { .. },
                 ..
             } => ErrorKind::NoAnswer,
