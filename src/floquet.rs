@@ -263,7 +263,7 @@ pub fn orbit(
 impl PeriodicSteadyState {
     /// The steady state from one period's even samples of `signal` and the mesh forces'
     /// extremes over it ([max, min] per mesh, N), starting at `x0`.
-    pub fn from_samples(
+    pub(crate) fn from_samples(
         gearbox: &Gearbox,
         x0: &State,
         period: f64,

@@ -84,3 +84,20 @@ pub mod util;
 pub mod variant_run;
 
 pub use error::{Error, ModalError, ParamError, SettingsError, UnknownName};
+
+// The face docs/library.md lists, at the crate root: `gearsweep::Preset`, `gearsweep::simulate`
+// and the rest need no module path.
+pub use command::OptionStyle;
+pub use dataset::{
+    merge_shards, Dataset, DatasetError, DatasetWriter, OutputFolder, OutputKind, ReadPolicy,
+    Resume, StudyFile,
+};
+pub use design_loop::{AskTell, DesignLoopError, Optimization};
+pub use intervals::IntervalSpec;
+pub use modal::{analyse, ModalAnalysis};
+pub use model::{Gearbox, GearboxParams, ParamKey, Preset};
+pub use nonlinear::{speed_response, ResponseOptions, SpeedResponse};
+pub use report::{write_report, ReportRequest};
+pub use runner::{run_study, thread_pool, MemorySink};
+pub use simulation::{simulate, SimulationOptions, SimulationReport};
+pub use util::error_kind::ErrorKind;

@@ -2,14 +2,14 @@
 //! Defaults are the library's (those of the command line's flags); `None` means the default.
 
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::PyDict;
 
 use gearsweep::campbell::{ExcitationOrders, SpeedRange, DEFAULT_MESH_HARMONICS};
 use gearsweep::command::modes::{self as modes_cmd, ModesRequest};
 use gearsweep::command::response::{self as response_cmd, ResponseRequest};
 use gearsweep::command::{default_speed_range, intervals as intervals_cmd};
 use gearsweep::intervals::{self as safe, IntervalSpec};
-use gearsweep::model::{GearboxParams, ParamKey, Preset};
+use gearsweep::model::{GearboxParams, ParamKey};
 use gearsweep::study::DEFAULT_CRITICAL_ENERGY;
 
 use crate::convert::to_python;
@@ -51,19 +51,8 @@ const RESPONSE_KEYWORDS: &[&str] = &[
 
 /// Every parameter key: name, unit, the seed's value, its valid range and what it means.
 #[pyfunction]
-pub fn keys(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
-    let seed = Preset::Seed.params();
-    let rows = ParamKey::all().iter().map(|k| {
-        let d = PyDict::new(py);
-        let (lo, hi) = k.range();
-        d.set_item("name", k.name())?;
-        d.set_item("unit", k.unit())?;
-        d.set_item("seed", k.get(&seed))?;
-        d.set_item("range", (lo, hi))?;
-        d.set_item("description", k.description())?;
-        Ok(d)
-    });
-    PyList::new(py, rows.collect::<PyResult<Vec<_>>>()?)
+pub fn keys(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    to_python(py, &gearsweep::command::keys::keys())
 }
 
 /// `speed_range=(min, max)`, or the default multiples of the nominal speed.

@@ -410,3 +410,49 @@ def test_gearsweep_cpu_is_taken_as_the_command_line_takes_it():
     assert run("baseline").returncode == 0
     bad = run("garbage")
     assert bad.returncode != 0 and "GEARSWEEP_CPU=garbage" in bad.stderr, bad.stderr
+
+
+def _without_wall_time(answer):
+    """An answer with its wall-clock times zeroed (the one thing two runs differ in)."""
+    if isinstance(answer, dict):
+        return {k: (0.0 if k == "wall_s" else _without_wall_time(v)) for k, v in answer.items()}
+    if isinstance(answer, list):
+        return [_without_wall_time(v) for v in answer]
+    return answer
+
+
+EVERY_COMMAND = {
+    "keys": (lambda: gs.keys(), ["keys"]),
+    "simulate": (
+        lambda: gs.simulate(t_end=2.0, set={"shaft1.stiffness": 9000}).to_dict(),
+        ["simulate", "--t-end", "2", "--set", "shaft1.stiffness=9000"],
+    ),
+    "modes": (lambda: gs.modes(stability_points=3), ["modes", "--stability-points", "3"]),
+    "intervals": (
+        lambda: gs.intervals(["shaft2.stiffness"], speed_range=(700, 900)),
+        ["intervals", "--vary", "shaft2.stiffness", "--speed-range", "700:900"],
+    ),
+    "response": (
+        lambda: gs.response(speed_range=(790, 850), points=6, search_points=0, sweep_time=0),
+        ["response", "--speed-range", "790:850", "--points", "6", "--search-points", "0", "--sweep-time", "0"],
+    ),
+}
+
+
+@pytest.mark.parametrize("command", sorted(EVERY_COMMAND))
+def test_every_command_gives_the_command_lines_json(cli, command):
+    # One request through the library twice, by Python and by the binary: the same JSON,
+    # value for value and type for type (issue 40). A rule kept by one frontend differs here.
+    python_call, argv = EVERY_COMMAND[command]
+    found, expected = _without_wall_time(python_call()), _without_wall_time(cli(*argv))
+    assert found == expected
+    assert found, "an empty answer compares equal to anything empty"
+
+
+def test_check_prints_what_study_check_returns(binary, small_study):
+    import subprocess
+
+    path, _ = small_study()
+    out = subprocess.run([binary, "check", str(path)], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.splitlines() == gs.Study.load(str(path)).check()

@@ -130,7 +130,7 @@ pub fn check(
 
 /// The rule for `gearbox` with `mesh_harmonics` mesh harmonics among its excitations: the
 /// one entry the commands, the report and the study rows use.
-pub fn check_gearbox(
+pub(crate) fn check_gearbox(
     gearbox: &Gearbox,
     modal: &ModalAnalysis,
     mesh_harmonics: u32,

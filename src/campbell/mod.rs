@@ -128,7 +128,7 @@ pub fn critical_margin(
 pub struct NotAShare(pub f64);
 
 /// `critical_energy` when it is a share of the strain energy, [0, 1].
-pub fn check_critical_energy(share: f64) -> Result<f64, NotAShare> {
+pub(crate) fn check_critical_energy(share: f64) -> Result<f64, NotAShare> {
     if (0.0..=1.0).contains(&share) {
         Ok(share)
     } else {
@@ -137,7 +137,7 @@ pub fn check_critical_energy(share: f64) -> Result<f64, NotAShare> {
 }
 
 /// The frequencies [lo, hi] an excitation sweeps over `range`, Hz.
-pub fn swept(excitation: &Excitation, range: SpeedRange) -> [f64; 2] {
+pub(crate) fn swept(excitation: &Excitation, range: SpeedRange) -> [f64; 2] {
     [
         excitation.hz_per_rpm * range.min_rpm,
         excitation.hz_per_rpm * range.max_rpm,
@@ -176,7 +176,7 @@ pub fn margin_of(
 /// The frequencies (Hz) a natural frequency must stay out of to keep `margin` from an
 /// excitation over `range`: ((1 - margin) f(min rpm), (1 + margin) f(max rpm)), the margin's
 /// own definition.
-pub fn forbidden_band(excitation: &Excitation, range: SpeedRange, margin: f64) -> [f64; 2] {
+pub(crate) fn forbidden_band(excitation: &Excitation, range: SpeedRange, margin: f64) -> [f64; 2] {
     let [lo, hi] = swept(excitation, range);
     [((1.0 - margin) * lo).max(0.0), (1.0 + margin) * hi]
 }

@@ -52,7 +52,7 @@ impl ModeWeights {
 const MESH_SHARE_WIDTH: f64 = 7.0;
 
 /// The Campbell chart's speed and frequency axis ends: 15 % beyond the range and the top mode.
-pub fn campbell_axes(d: &CampbellDiagram) -> (f64, f64) {
+pub(crate) fn campbell_axes(d: &CampbellDiagram) -> (f64, f64) {
     let f_top = d.natural_hz.iter().copied().fold(0.0, f64::max) * 1.15;
     (d.range.max_rpm * 1.15, f_top)
 }
@@ -72,7 +72,7 @@ fn ray_colour(e: &Excitation) -> RGBColor {
 }
 
 /// The Campbell diagram (top) and, when given, max |mu| against speed (bottom).
-pub fn plot_campbell(
+pub(crate) fn plot_campbell(
     path: &Path,
     d: &CampbellDiagram,
     weights: &ModeWeights,
@@ -237,7 +237,7 @@ pub fn plot_campbell(
 }
 
 /// Predicted against true metric: fitting samples (grey) and candidates (by round, coloured).
-pub fn plot_parity(
+pub(crate) fn plot_parity(
     path: &Path,
     samples: &[(f64, f64)],
     candidates: &[(f64, f64, usize)],

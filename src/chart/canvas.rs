@@ -11,7 +11,7 @@ use plotters::style::FontStyle;
 /// The font family every chart draws with (embedded DejaVu Sans).
 pub const FONT: &str = "sans-serif";
 
-pub fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // Embedded DejaVu Sans: readable text without system font libraries.
@@ -23,7 +23,7 @@ pub type PlotResult = Result<(), Box<dyn std::error::Error>>;
 
 /// A white PNG canvas of `size` pixels at `path`, with `footnote` in grey at its foot (one
 /// line per '\n'); returns the drawing area above the footnote. Every chart starts here.
-pub fn canvas_with_footnote<'a>(
+pub(crate) fn canvas_with_footnote<'a>(
     path: &'a Path,
     size: (u32, u32),
     footnote: &str,
@@ -45,7 +45,7 @@ pub fn canvas_with_footnote<'a>(
 /// The span of the finite `values`, padded by `pad` of its width on each side (a single
 /// value gets a small span), or `None` when no value is finite: a chart built on an empty or
 /// infinite range would hang plotters.
-pub fn padded_span(values: impl IntoIterator<Item = f64>, pad: f64) -> Option<(f64, f64)> {
+pub(crate) fn padded_span(values: impl IntoIterator<Item = f64>, pad: f64) -> Option<(f64, f64)> {
     let (lo, hi) = values
         .into_iter()
         .filter(|v| v.is_finite())
@@ -60,7 +60,7 @@ pub fn padded_span(values: impl IntoIterator<Item = f64>, pad: f64) -> Option<(f
 }
 
 /// A chart with nothing to draw: its title and why, where the figure would have been.
-pub fn plot_nothing(
+pub(crate) fn plot_nothing(
     path: &Path,
     size: (u32, u32),
     title: &str,

@@ -32,7 +32,12 @@ const LABEL_MIN_CELLS: usize = 6;
 const LABEL_HALF_WIDTH: usize = 4;
 
 /// The map as a PNG.
-pub fn plot_margin_map(path: &Path, map: &MarginMap, title: &str, footnote: &str) -> PlotResult {
+pub(crate) fn plot_margin_map(
+    path: &Path,
+    map: &MarginMap,
+    title: &str,
+    footnote: &str,
+) -> PlotResult {
     let root = canvas_with_footnote(path, (WIDTH, HEIGHT), footnote)?;
     let r = &map.request;
     let [xr, yr] = r.ranges;

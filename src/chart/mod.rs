@@ -19,9 +19,8 @@ use thiserror::Error;
 
 use crate::dataset::{write_with, DatasetError};
 
-pub use canvas::{
-    canvas_with_footnote, padded_span, plot_nothing, register_font, PlotResult, FONT,
-};
+pub(crate) use canvas::register_font;
+pub use canvas::{PlotResult, FONT};
 
 /// A chart that could not be drawn or written.
 #[derive(Debug, Error)]
@@ -47,7 +46,7 @@ impl ChartError {
 }
 
 /// Draws a chart into `path` atomically: `draw` gets a temporary path beside it.
-pub fn save(path: &Path, draw: impl FnOnce(&Path) -> PlotResult) -> Result<(), ChartError> {
+pub(crate) fn save(path: &Path, draw: impl FnOnce(&Path) -> PlotResult) -> Result<(), ChartError> {
     write_with(path, |tmp| {
         draw(tmp).map_err(|e| ChartError::Draw {
             path: path.to_path_buf(),
@@ -57,7 +56,7 @@ pub fn save(path: &Path, draw: impl FnOnce(&Path) -> PlotResult) -> Result<(), C
 }
 
 /// A chart drawn into PNG bytes (for a page that embeds it).
-pub fn render_png(draw: impl FnOnce(&Path) -> PlotResult) -> Result<Vec<u8>, ChartError> {
+pub(crate) fn render_png(draw: impl FnOnce(&Path) -> PlotResult) -> Result<Vec<u8>, ChartError> {
     crate::dataset::through_scratch_file(".png", |tmp| {
         draw(tmp).map_err(|e| ChartError::Draw {
             path: PathBuf::from("(a page's chart)"),

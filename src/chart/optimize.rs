@@ -26,7 +26,7 @@ pub struct History<'a> {
 }
 
 /// The history as a PNG.
-pub fn plot_history(path: &Path, h: &History, title: &str, footnote: &str) -> PlotResult {
+pub(crate) fn plot_history(path: &Path, h: &History, title: &str, footnote: &str) -> PlotResult {
     let n = h.best.last().map_or(1, |b| b.0).max(1);
     let values = h
         .proposals

@@ -20,7 +20,7 @@ pub struct FrontPlot<'a> {
     pub metric: &'a str,
 }
 
-pub fn plot_front(path: &Path, p: &FrontPlot, title: &str, footnote: &str) -> PlotResult {
+pub(crate) fn plot_front(path: &Path, p: &FrontPlot, title: &str, footnote: &str) -> PlotResult {
     if p.front
         .iter()
         .all(|q| !(q.0.is_finite() && q.1.is_finite()))

@@ -39,7 +39,12 @@ struct Panel<'a> {
 }
 
 /// Draws the four panels into `path`.
-pub fn plot_response(path: &Path, r: &SpeedResponse, title: &str, footnote: &str) -> PlotResult {
+pub(crate) fn plot_response(
+    path: &Path,
+    r: &SpeedResponse,
+    title: &str,
+    footnote: &str,
+) -> PlotResult {
     let root = canvas_with_footnote(path, (WIDTH, HEIGHT), footnote)?;
     let (head, body) = root.split_vertically(50);
     head.draw(&Text::new(

@@ -17,7 +17,7 @@ const GREY: RGBColor = RGBColor(90, 90, 90);
 const BAR: f64 = 0.35;
 
 /// The Sobol indices of `metric`.
-pub fn plot_indices(
+pub(crate) fn plot_indices(
     path: &Path,
     inputs: &[String],
     indices: &SobolIndices,
@@ -43,7 +43,7 @@ pub fn plot_indices(
 }
 
 /// Morris's mu* and sigma of `metric` (no intervals).
-pub fn plot_effects(
+pub(crate) fn plot_effects(
     path: &Path,
     inputs: &[String],
     effects: &[MorrisEffect],
@@ -179,7 +179,12 @@ pub struct FamilySeries<'a> {
 
 /// Lines across the elements, one colour per input: solid the total index (mu*), dashed the
 /// first-order one (mu).
-pub fn plot_family(path: &Path, f: &FamilySeries, pattern: &str, footnote: &str) -> PlotResult {
+pub(crate) fn plot_family(
+    path: &Path,
+    f: &FamilySeries,
+    pattern: &str,
+    footnote: &str,
+) -> PlotResult {
     let (w, h) = (1700u32, 950u32);
     let root = canvas_with_footnote(path, (w, h), footnote)?;
     let values = || {

@@ -64,7 +64,7 @@ fn colour(kind: FrequencyKind) -> RGBColor {
 }
 
 /// Draws `plot` to a PNG at `path`.
-pub fn plot_spectrum(path: &Path, plot: &SpectrumPlot) -> PlotResult {
+pub(crate) fn plot_spectrum(path: &Path, plot: &SpectrumPlot) -> PlotResult {
     let root = canvas_with_footnote(path, (WIDTH, HEIGHT), &plot.footnote)?;
     match plot.scale {
         AmplitudeScale::Log => {

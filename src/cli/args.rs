@@ -30,7 +30,11 @@ pub enum Command {
     /// Simulate one gearbox and analyse its spectrum (seed sections 4-5).
     Simulate(Box<SimulateArgs>),
     /// List the canonical parameter keys with their units and the seed preset's values.
-    Keys,
+    Keys {
+        /// Print the keys as JSON (name, unit, seed, range, description) instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Time the seed's 100 s run with each solver and print medians.
     Bench(BenchArgs),
     /// Validate a study file and print its variants and axes.

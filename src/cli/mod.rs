@@ -21,8 +21,6 @@ mod sweep;
 
 use clap::Parser;
 
-use gearsweep::model::{ParamKey, Preset};
-
 pub use args::{
     BenchArgs, IntervalsArgs, MergeArgs, ModelArgs, ModesArgs, OptimizeArgs, ReportArgs,
     ResponseArgs, RunArgs, SensitivityArgs, SimulateArgs, SlurmArgs,
@@ -80,8 +78,15 @@ pub fn main() -> i32 {
     }
     let result = match cli.command {
         Command::Simulate(args) => simulate::run(&args),
-        Command::Keys => {
-            print_keys();
+        Command::Keys { json } => {
+            let keys = gearsweep::command::keys::keys();
+            match json {
+                true => println!(
+                    "{}",
+                    serde_json::to_string_pretty(&keys).expect("serialisable")
+                ),
+                false => print!("{}", gearsweep::command::keys::table(&keys)),
+            }
             Ok(())
         }
         Command::Bench(args) => bench::run(&args),
@@ -102,22 +107,5 @@ pub fn main() -> i32 {
             eprintln!("Error: {e}");
             e.exit_code()
         }
-    }
-}
-
-fn print_keys() {
-    let seed = Preset::Seed.params();
-    println!("{:<32} {:>12}  {:<10} meaning", "key", "seed", "unit");
-    for key in ParamKey::all() {
-        let value = key
-            .get(&seed)
-            .map_or_else(|| "-".to_string(), |v| format!("{v}"));
-        println!(
-            "{:<32} {:>12}  {:<10} {}",
-            key.name(),
-            value,
-            key.unit(),
-            key.description()
-        );
     }
 }

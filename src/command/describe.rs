@@ -155,7 +155,7 @@ pub fn duration(s: f64) -> String {
 }
 
 /// One line on an axis's values.
-pub fn domain(domain: &AxisDomain) -> String {
+pub(crate) fn domain(domain: &AxisDomain) -> String {
     match domain {
         AxisDomain::Points(p) if p.len() <= 6 => format!("{} values {:?}", p.len(), p),
         AxisDomain::Points(p) => {

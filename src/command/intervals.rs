@@ -122,7 +122,7 @@ fn write_set(out: &Staging, design: &str, found: &IntervalAnswer) -> Result<(), 
 
 /// A study's `[intervals]` answer for its base design, written into `root`/intervals by the
 /// study's first shard (it is one answer per study); the folder written, if any.
-pub fn write_study_intervals(
+pub(crate) fn write_study_intervals(
     study: &Study,
     root: &Path,
     shard: Option<Shard>,

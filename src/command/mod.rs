@@ -16,6 +16,7 @@ pub mod bench;
 pub mod describe;
 pub mod figures;
 pub mod intervals;
+pub mod keys;
 pub mod modes;
 pub mod optimize;
 pub mod response;
@@ -146,11 +147,6 @@ impl CommandError {
             CommandError::Chart(e) => e.kind() == ErrorKind::BadInput,
             _ => false,
         }
-    }
-
-    /// Whether the computation ran and found no answer (no periodic orbit to start from).
-    pub fn found_nothing(&self) -> bool {
-        self.kind() == ErrorKind::NoAnswer
     }
 
     /// The kind of failure ([`ErrorKind`]).

@@ -62,7 +62,7 @@ impl Staged {
     }
 
     /// Flushes the temporary to disk and renames it over the target.
-    pub fn commit(self) -> Result<(), DatasetError> {
+    pub(crate) fn commit(self) -> Result<(), DatasetError> {
         let path = self.file.path().display().to_string();
         self.file
             .as_file()
@@ -90,7 +90,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), DatasetError> {
 
 /// Writes `path` atomically with `write`, which is given the temporary's path. A failed
 /// `write` leaves nothing behind (the temporary is removed).
-pub fn write_with<E: From<DatasetError>>(
+pub(crate) fn write_with<E: From<DatasetError>>(
     path: &Path,
     write: impl FnOnce(&Path) -> Result<(), E>,
 ) -> Result<(), E> {
@@ -100,7 +100,7 @@ pub fn write_with<E: From<DatasetError>>(
 }
 
 /// Removes the temporaries a killed writer left in `dir`; how many.
-pub fn remove_partials(dir: &Path) -> Result<usize, DatasetError> {
+pub(crate) fn remove_partials(dir: &Path) -> Result<usize, DatasetError> {
     if !dir.is_dir() {
         return Ok(0);
     }
@@ -121,7 +121,7 @@ pub fn remove_partials(dir: &Path) -> Result<usize, DatasetError> {
 
 /// The bytes `write` puts into a scratch file with `suffix` (an encoder may go by it), read
 /// back; the file is removed. For encoders that write only to a path.
-pub fn through_scratch_file<E: From<DatasetError>>(
+pub(crate) fn through_scratch_file<E: From<DatasetError>>(
     suffix: &str,
     write: impl FnOnce(&Path) -> Result<(), E>,
 ) -> Result<Vec<u8>, E> {
@@ -140,7 +140,7 @@ pub fn through_scratch_file<E: From<DatasetError>>(
 
 /// The files `*.<ext>` directly in `dir`, by name, each read whole; none when `dir` is not a
 /// folder. How a page embeds an output folder's charts.
-pub fn read_files(dir: &Path, ext: &str) -> Result<Vec<(String, Vec<u8>)>, DatasetError> {
+pub(crate) fn read_files(dir: &Path, ext: &str) -> Result<Vec<(String, Vec<u8>)>, DatasetError> {
     if !dir.is_dir() {
         return Ok(Vec::new());
     }

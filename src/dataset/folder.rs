@@ -20,7 +20,11 @@ const O_NOFOLLOW: i32 = 0o400000;
 
 /// Refuses `dir` unless it is missing, or a real folder of `kind`'s outputs. `flag` names
 /// the option the user gave it with, for the message.
-pub fn check_folder(dir: &Path, kind: OutputKind, flag: &'static str) -> Result<(), DatasetError> {
+pub(crate) fn check_folder(
+    dir: &Path,
+    kind: OutputKind,
+    flag: &'static str,
+) -> Result<(), DatasetError> {
     let Ok(meta) = fs::symlink_metadata(dir) else {
         return Ok(());
     };
@@ -201,7 +205,7 @@ impl OutputFolder {
 
     /// Creates the subfolder `dir/name` (kept if it is there), for files others write into
     /// it (a cluster's task logs).
-    pub fn create_subfolder(&self, name: &str) -> Result<PathBuf, DatasetError> {
+    pub(crate) fn create_subfolder(&self, name: &str) -> Result<PathBuf, DatasetError> {
         debug_assert!(
             self.kind.owns(name),
             "{name} is no output of a {} folder",

@@ -33,12 +33,12 @@ const OUTPUT_NON_ROW_FIELDS: [&str; 2] = ["dir", "chunk_size"];
 
 /// The part of a study's TOML that determines its rows, or `None` when it does not parse
 /// (the study's own parser has said why by then).
-pub fn row_content(text: &str) -> Option<toml::Table> {
+pub(crate) fn row_content(text: &str) -> Option<toml::Table> {
     Some(rows_of(&toml::from_str(text).ok()?))
 }
 
 /// [`row_content`] of a study already parsed as TOML.
-pub fn rows_of(parsed: &toml::Table) -> toml::Table {
+pub(crate) fn rows_of(parsed: &toml::Table) -> toml::Table {
     let mut table = parsed.clone();
     table.retain(|k, _| ROW_SECTIONS.contains(&k));
     if let Some(toml::Value::Table(study)) = table.get_mut("study") {
@@ -64,7 +64,7 @@ fn prune_empty(table: &mut toml::Table) {
 
 /// The part of a parsed study's `[optimize]` that steers its Kriging loop: all of it but
 /// the budget and the quadratic surrogate's own fields (empty without the section).
-pub fn loop_of(parsed: &toml::Table) -> toml::Table {
+pub(crate) fn loop_of(parsed: &toml::Table) -> toml::Table {
     let mut optimize = match parsed.get("optimize") {
         Some(toml::Value::Table(t)) => t.clone(),
         _ => toml::Table::new(),
@@ -109,7 +109,7 @@ const OPTIMIZE_QUADRATIC_FIELDS: [&str; 8] = [
 
 /// The identity of an optimization loop's saved state: the rows' identity `rows` and the
 /// loop's settings `settings` ([`loop_of`]).
-pub fn loop_identity(settings: &toml::Table, rows: &str) -> String {
+pub(crate) fn loop_identity(settings: &toml::Table, rows: &str) -> String {
     let mut content = settings.clone();
     content.insert("rows".into(), rows.into());
     identity(&content, &[])
@@ -183,12 +183,16 @@ fn canonical_table(table: &toml::Table, out: &mut String) {
 /// The first place two row contents differ, as a user reads it (`simulation.t_end: 2.0 in
 /// this study, 3.0 in the dataset's`), or `None` when they agree. `skip` names keys (dotted
 /// paths such as `sampling`) left out of the comparison.
-pub fn first_difference(here: &toml::Table, there: &toml::Table, skip: &[&str]) -> Option<String> {
+pub(crate) fn first_difference(
+    here: &toml::Table,
+    there: &toml::Table,
+    skip: &[&str],
+) -> Option<String> {
     first_difference_from(here, there, skip, "the dataset's")
 }
 
 /// [`first_difference`], the other side named `there_is` ("the saved loop's").
-pub fn first_difference_from(
+pub(crate) fn first_difference_from(
     here: &toml::Table,
     there: &toml::Table,
     skip: &[&str],

@@ -83,7 +83,7 @@ impl OutputKind {
     }
 
     /// Whether `name` belongs in a folder of this kind (its outputs, the lock, temporaries).
-    pub fn owns(self, name: &str) -> bool {
+    pub(crate) fn owns(self, name: &str) -> bool {
         [LOCK, STAGING, COMMITTING].contains(&name)
             || name.starts_with(PARTIAL_PREFIX)
             || self.writes(name)

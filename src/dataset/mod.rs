@@ -30,7 +30,8 @@ pub mod study_file;
 pub mod writer;
 
 pub use arrow::ArrowStream;
-pub use atomic::{read_files, through_scratch_file, write_atomic, write_with};
+pub use atomic::write_atomic;
+pub(crate) use atomic::{read_files, through_scratch_file, write_with};
 pub use error::{DatasetError, Mismatch, Writer};
 pub use folder::{OutputFolder, OutputKind};
 pub use manifest::Manifest;

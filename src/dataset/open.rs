@@ -70,7 +70,7 @@ impl Dataset {
     }
 
     /// Opens the dataset in `dir` made by the study of identity `identity`.
-    pub fn open_identity(
+    pub(crate) fn open_identity(
         dir: &Path,
         identity: &str,
         policy: ReadPolicy,
@@ -201,7 +201,7 @@ impl Dataset {
     }
 
     /// The variants table, one row per variant, in variant-index order.
-    pub fn variants(&self) -> &DataFrame {
+    pub(crate) fn variants(&self) -> &DataFrame {
         &self.variants
     }
 

@@ -20,14 +20,14 @@ fn io(context: impl Into<String>) -> impl FnOnce(std::io::Error) -> DatasetError
 }
 
 /// A polars failure while building or writing a table: gearsweep's, not the input's.
-pub fn polars_err(context: impl Into<String>) -> impl FnOnce(PolarsError) -> DatasetError {
+pub(crate) fn polars_err(context: impl Into<String>) -> impl FnOnce(PolarsError) -> DatasetError {
     let context = context.into();
     move |e| DatasetError::Internal(format!("{context}: {e}"))
 }
 
 /// The variants table of a chunk of results (in the order given), column by column as
 /// [`variant_columns`] declares them.
-pub fn variants_frame(
+pub(crate) fn variants_frame(
     results: &[VariantResult],
     amplitude_names: &[String],
     aliases: &[ParamKey],
@@ -51,7 +51,7 @@ pub fn variants_frame(
 }
 
 /// The spectra table of a chunk (long format), or `None` when no variant kept one.
-pub fn spectra_frame(results: &[VariantResult]) -> Result<Option<DataFrame>, DatasetError> {
+pub(crate) fn spectra_frame(results: &[VariantResult]) -> Result<Option<DataFrame>, DatasetError> {
     let (mut ids, mut freq, mut amp, mut label) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut any_labels = false;
     for r in results {
@@ -86,7 +86,7 @@ pub fn spectra_frame(results: &[VariantResult]) -> Result<Option<DataFrame>, Dat
 }
 
 /// `part-<first index, 12 digits>.parquet`.
-pub fn part_name(first_index: u64) -> String {
+pub(crate) fn part_name(first_index: u64) -> String {
     format!("part-{first_index:012}.parquet")
 }
 
@@ -101,7 +101,7 @@ const PENDING: &str = ".pending";
 /// Writes `df` to `dir/name` atomically, tagged with the study identity. Strings are
 /// declared as plain (large) UTF-8 in the Arrow schema the file carries, not as Arrow's
 /// `string_view`, so pyarrow compute, pandas, DuckDB and Spark read them without a cast.
-pub fn write_part(
+pub(crate) fn write_part(
     dir: &Path,
     name: &str,
     df: &mut DataFrame,
@@ -133,7 +133,7 @@ pub fn write_part(
 
 /// The study identity a part was written with (`None` for parts from before parts carried
 /// it).
-pub fn part_identity(path: &Path) -> Result<Option<String>, DatasetError> {
+pub(crate) fn part_identity(path: &Path) -> Result<Option<String>, DatasetError> {
     let file = fs::File::open(path).map_err(io(format!("cannot open {}", path.display())))?;
     let mut reader = ParquetReader::new(file);
     let metadata = reader.get_metadata().map_err(|e| DatasetError::BadPart {
@@ -151,7 +151,7 @@ pub fn part_identity(path: &Path) -> Result<Option<String>, DatasetError> {
 /// spectra part is written under a pending name that no reader globs (`*.parquet`), the
 /// variants part is written, and only then is the spectra part renamed into place. A kill
 /// in between leaves a pending file that the next resume completes or removes.
-pub fn write_chunk(
+pub(crate) fn write_chunk(
     vdir: &Path,
     sdir: &Path,
     first_index: u64,
@@ -183,7 +183,7 @@ pub fn write_chunk(
 /// Completes or removes what a killed run left in `sdir`: a pending spectra part whose
 /// variants part exists is moved into place; one without it, or a spectra part without its
 /// variants part, is removed (its chunk will be run again).
-pub fn settle_spectra(vdir: &Path, sdir: &Path) -> Result<(), DatasetError> {
+pub(crate) fn settle_spectra(vdir: &Path, sdir: &Path) -> Result<(), DatasetError> {
     if !sdir.exists() {
         return Ok(());
     }
@@ -227,7 +227,7 @@ pub fn parts(dir: &Path) -> Result<Vec<PathBuf>, DatasetError> {
 }
 
 /// A whole part; one polars cannot read is a bad part (truncated, or not a table at all).
-pub fn read_parquet(path: &Path) -> Result<DataFrame, DatasetError> {
+pub(crate) fn read_parquet(path: &Path) -> Result<DataFrame, DatasetError> {
     let file = fs::File::open(path).map_err(io(format!("cannot open {}", path.display())))?;
     ParquetReader::new(file)
         .finish()
@@ -238,7 +238,7 @@ pub fn read_parquet(path: &Path) -> Result<DataFrame, DatasetError> {
 }
 
 /// Variant indices already present in a variants folder.
-pub fn done_indices(dir: &Path) -> Result<Vec<u64>, DatasetError> {
+pub(crate) fn done_indices(dir: &Path) -> Result<Vec<u64>, DatasetError> {
     let mut done = Vec::new();
     for p in parts(dir)? {
         let df = read_parquet(&p)?;
@@ -266,7 +266,7 @@ pub enum ColumnError {
 }
 
 /// A numeric column (integers and booleans cast) as f64 values, or why it cannot be.
-pub fn f64_column(df: &DataFrame, name: &str) -> Result<Vec<Option<f64>>, ColumnError> {
+pub(crate) fn f64_column(df: &DataFrame, name: &str) -> Result<Vec<Option<f64>>, ColumnError> {
     let named = || name.to_string();
     let column = df
         .column(name)
@@ -320,7 +320,7 @@ pub(super) fn usable_rows(df: &DataFrame) -> Result<(Vec<bool>, usize, usize), D
 
 /// Reads and concatenates every part of a folder. A part whose columns differ from the
 /// first's is a bad part (another version's, or another table's).
-pub fn concat_parts(paths: &[PathBuf]) -> Result<Option<DataFrame>, DatasetError> {
+pub(crate) fn concat_parts(paths: &[PathBuf]) -> Result<Option<DataFrame>, DatasetError> {
     stack(paths.iter().map(|p| Ok((p.clone(), read_parquet(p)?))))
 }
 

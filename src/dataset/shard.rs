@@ -121,7 +121,7 @@ pub fn resolve(
 }
 
 /// Variant indices [lo, hi) of `shard` of a study of `total` variants.
-pub fn slice(total: u64, shard: Option<Shard>) -> (u64, u64) {
+pub(crate) fn slice(total: u64, shard: Option<Shard>) -> (u64, u64) {
     match shard {
         None => (0, total),
         Some(s) => {

@@ -99,13 +99,13 @@ impl StudyFile {
 
     /// Whether an optimization state of identity `stored` belongs to this study's loop: its
     /// loop identity, or the one an earlier gearsweep gave the same text.
-    pub fn made_loop(&self, stored: &str) -> bool {
+    pub(crate) fn made_loop(&self, stored: &str) -> bool {
         stored == self.loop_identity || stored == self.legacy_identity
     }
 
     /// The first loop setting in which this study differs from `saved`, a saved loop's
     /// [`Self::loop_content`]; when they agree the loop's rows are another study's.
-    pub fn loop_difference(&self, saved: &toml::Table) -> String {
+    pub(crate) fn loop_difference(&self, saved: &toml::Table) -> String {
         first_difference_from(&self.loop_content, saved, &[], "the saved loop's").unwrap_or_else(
             || "the rows it was run on are another study's (its dataset differs)".to_string(),
         )
@@ -114,7 +114,7 @@ impl StudyFile {
     /// The first row-determining setting in which this study differs from the study text
     /// `other` (a dataset's copy), as `simulation.t_end: 2.0 in this study, 3.0 in the dataset's`; `skip` leaves
     /// dotted paths out. `None` when they agree or `other` is not TOML.
-    pub fn difference_from(&self, other: &str, skip: &[&str]) -> Option<String> {
+    pub(crate) fn difference_from(&self, other: &str, skip: &[&str]) -> Option<String> {
         first_difference(&self.row_content, &row_content(other)?, skip)
     }
 }

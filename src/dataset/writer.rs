@@ -129,12 +129,12 @@ impl DatasetWriter {
     }
 
     /// How many variants of the range are already written.
-    pub fn done_count(&self) -> u64 {
+    pub(crate) fn done_count(&self) -> u64 {
         self.done.len() as u64
     }
 
     /// Whether variant `index` is written.
-    pub fn is_done(&self, index: u64) -> bool {
+    pub(crate) fn is_done(&self, index: u64) -> bool {
         self.done.contains(&index)
     }
 

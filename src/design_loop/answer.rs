@@ -35,7 +35,7 @@ pub fn base_margin(spec: &OptimizeSpec, row: &VariantRow) -> f64 {
 }
 
 /// optimum.json: the answer, the baseline, every round and what the metric means.
-pub fn optimum_json(
+pub(crate) fn optimum_json(
     study: &Study,
     spec: &OptimizeSpec,
     o: &Outcome,
@@ -119,7 +119,10 @@ fn surrogate_note(spec: &OptimizeSpec) -> &'static str {
 }
 
 /// One row per candidate of every round, as candidates.parquet holds them.
-pub fn candidates_frame(spec: &OptimizeSpec, o: &Outcome) -> Result<DataFrame, DatasetError> {
+pub(crate) fn candidates_frame(
+    spec: &OptimizeSpec,
+    o: &Outcome,
+) -> Result<DataFrame, DatasetError> {
     let c = o.candidates();
     let mut cols = vec![
         Column::new(
@@ -209,7 +212,7 @@ pub fn candidates_frame(spec: &OptimizeSpec, o: &Outcome) -> Result<DataFrame, D
 
 /// The Pareto front (one row per design, by ascending cost, the knee marked), as
 /// front.parquet holds it; `None` without a cost objective.
-pub fn front_frame(
+pub(crate) fn front_frame(
     spec: &OptimizeSpec,
     outcome: &Outcome,
 ) -> Result<Option<DataFrame>, DatasetError> {
@@ -220,7 +223,7 @@ pub fn front_frame(
     let metric = spec.metric.column();
     let mut cols = Vec::new();
     for (j, v) in spec.variables.iter().enumerate() {
-        let values: Vec<f64> = f.iter().map(|p| v.from_scaled(p.u[j])).collect();
+        let values: Vec<f64> = f.iter().map(|p| v.physical(p.u[j])).collect();
         cols.push(Column::new(v.key.name().into(), values));
     }
     for (j, d) in spec.discrete.iter().enumerate() {
@@ -246,7 +249,11 @@ pub fn front_frame(
 }
 
 /// The brute force's best beside the answer, as optimum.json's `brute_force`.
-pub fn comparison_json(b: &BruteForce, outcome: &Outcome, study_runs: usize) -> serde_json::Value {
+pub(crate) fn comparison_json(
+    b: &BruteForce,
+    outcome: &Outcome,
+    study_runs: usize,
+) -> serde_json::Value {
     let answer = outcome.best.as_ref().and_then(|c| c.true_value);
     json!({
         "comparison": b,

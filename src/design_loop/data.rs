@@ -37,7 +37,7 @@ pub struct BruteForce {
 /// same gearbox, simulation and analysis as `file`'s and vary nothing but the optimization's
 /// design variables: otherwise its rows are other gearboxes' and the comparison is refused,
 /// naming the first difference.
-pub fn brute_force_best(
+pub(crate) fn brute_force_best(
     spec: &OptimizeSpec,
     file: &StudyFile,
     dir: &Path,
@@ -136,7 +136,7 @@ pub struct DesignRow {
 
 /// The dataset's rows that completed, are not unstable and have a finite metric and every
 /// variable; and the number of rows read. `what` names the dataset in errors.
-pub fn design_rows(
+pub(crate) fn design_rows(
     spec: &OptimizeSpec,
     dataset: &Dataset,
     what: &str,
@@ -178,7 +178,7 @@ pub fn design_rows(
                 .variables
                 .iter()
                 .zip(&values)
-                .map(|(var, x)| var.to_scaled(*x))
+                .map(|(var, x)| var.scaled(*x))
                 .collect();
             for (d, l) in spec.discrete.iter().zip(&levels) {
                 u.push(d.coordinate(l[r]?));

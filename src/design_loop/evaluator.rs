@@ -17,7 +17,7 @@ use crate::variant_run::run_params;
 pub const LOOP_INDEX_BASE: u64 = 1 << 48;
 
 /// A true evaluation's metric: None unless it completed and is not unstable.
-pub fn metric_of(spec: &OptimizeSpec, row: &VariantRow) -> Option<f64> {
+pub(crate) fn metric_of(spec: &OptimizeSpec, row: &VariantRow) -> Option<f64> {
     let v = spec.metric.of_row(row);
     (row.status == RowStatus::OK && row.stable != Some(false) && v.is_finite()).then_some(v)
 }
@@ -41,7 +41,7 @@ impl<'a> StudyEvaluator<'a> {
     }
 
     /// Natural frequencies at scaled point `u` (None when the design is not physical).
-    pub fn natural_frequencies(&self, u: &[f64]) -> Option<Vec<f64>> {
+    pub(crate) fn natural_frequencies(&self, u: &[f64]) -> Option<Vec<f64>> {
         let g = self.spec.params_at(&self.study.base, u).validate().ok()?;
         modal::analyse(&g).ok().map(|m| m.natural_frequencies_hz())
     }
@@ -64,7 +64,7 @@ impl<'a> StudyEvaluator<'a> {
     }
 
     /// The row of `design`: the one evaluated, or a new run at `index`.
-    pub fn row_at(&self, design: &GearboxParams, index: u64) -> VariantRow {
+    pub(crate) fn row_at(&self, design: &GearboxParams, index: u64) -> VariantRow {
         let evaluated = self.evaluated.lock().expect("not poisoned");
         evaluated
             .iter()

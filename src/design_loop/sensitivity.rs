@@ -85,7 +85,7 @@ impl Design {
 }
 
 /// The design of a study's sampling, or why it has none the indices can be computed from.
-pub fn design_of(file: &StudyFile) -> Result<Design, DesignLoopError> {
+pub(crate) fn design_of(file: &StudyFile) -> Result<Design, DesignLoopError> {
     match file.study.sampling {
         Sampling::Saltelli { seed, .. } => Ok(Design::Saltelli { seed }),
         Sampling::Morris { levels, seed, .. } => Ok(Design::Morris { levels, seed }),
@@ -97,7 +97,7 @@ pub fn design_of(file: &StudyFile) -> Result<Design, DesignLoopError> {
 }
 
 /// The study's dataset folder for `req`.
-pub fn data_dir(file: &StudyFile, req: &SensitivityRequest) -> PathBuf {
+pub(crate) fn data_dir(file: &StudyFile, req: &SensitivityRequest) -> PathBuf {
     req.data
         .clone()
         .unwrap_or_else(|| PathBuf::from(&file.study.output.dir))

@@ -81,7 +81,7 @@ fn another_loop(folder: &OutputFolder, difference: Option<String>) -> DesignLoop
 /// to discard an unfinished one; `--resume` goes on with the saved state under the study's
 /// budget and batch `batch`; `--tell` with the batch of the round it tells; `--ask N` starts
 /// a loop or asks its next round of N.
-pub fn prepare_folder(
+pub(crate) fn prepare_folder(
     folder: &OutputFolder,
     drive: &Drive,
     file: &StudyFile,
@@ -150,7 +150,7 @@ pub enum Drive {
 impl Drive {
     /// Whether this drive is a step of ask/tell or a resume (which the quadratic path has
     /// not).
-    pub fn is_stepwise(&self) -> bool {
+    pub(crate) fn is_stepwise(&self) -> bool {
         !matches!(self, Drive::Local { resume: false })
     }
 }
@@ -436,7 +436,7 @@ impl Loop<'_> {
 /// discrete variables' keys, the tolerances' keys (a tolerance is often on a design
 /// variable). Overlapping keys are all kept: an alias then a key it sets gives each mesh its
 /// own value.
-pub fn design_keys(spec: &OptimizeSpec) -> Vec<ParamKey> {
+pub(crate) fn design_keys(spec: &OptimizeSpec) -> Vec<ParamKey> {
     let every = spec
         .variables
         .iter()

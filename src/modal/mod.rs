@@ -61,7 +61,7 @@ impl ModalAnalysis {
         self.modes.iter().map(|m| m.damping_ratio).collect()
     }
 
-    pub fn damped_frequencies_hz(&self) -> Vec<f64> {
+    pub(crate) fn damped_frequencies_hz(&self) -> Vec<f64> {
         self.modes.iter().map(|m| m.damped_frequency_hz).collect()
     }
 
@@ -101,7 +101,7 @@ pub fn analyse(gearbox: &Gearbox) -> Result<ModalAnalysis, ModalError> {
 }
 
 /// Elastic eigenvalues w^2 (ascending) and shapes of K phi = w^2 diag(inertia) phi.
-pub fn undamped_modes(
+pub(crate) fn undamped_modes(
     k: &DofMatrix,
     inertia: &[f64; N_DOF],
 ) -> Result<(Vec<f64>, Vec<[f64; N_DOF]>), ModalError> {

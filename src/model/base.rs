@@ -50,7 +50,10 @@ impl BaseSpec {
 
     /// [`Self::build`] without the final validation, for a caller that validates the base
     /// with more applied (a study: the first point of every axis).
-    pub fn assemble(&self, model_axes: &[&[ModelChoice]]) -> Result<GearboxParams, BaseError> {
+    pub(crate) fn assemble(
+        &self,
+        model_axes: &[&[ModelChoice]],
+    ) -> Result<GearboxParams, BaseError> {
         for (j, (second, _)) in self.sets.iter().enumerate() {
             if let Some((first, _)) = self.sets[..j].iter().find(|(k, _)| k.overlaps(*second)) {
                 return Err(BaseError::Conflict {
@@ -82,7 +85,11 @@ impl BaseSpec {
 
 /// Why `key` has no effect in any of the models `base` and `model_axes` make, or `None` when
 /// one of them uses it.
-pub fn unused_by_all(key: ParamKey, base: Models, model_axes: &[&[ModelChoice]]) -> Option<String> {
+pub(crate) fn unused_by_all(
+    key: ParamKey,
+    base: Models,
+    model_axes: &[&[ModelChoice]],
+) -> Option<String> {
     let mut reasons = model_combinations(base, model_axes)
         .into_iter()
         .map(|m| key.unused_because(&m));

@@ -125,7 +125,7 @@ impl Models {
 
     /// The policies that differ from the default, in variant-id order, as `policy=value`
     /// (what a variant id hashes, so a default model leaves the id unchanged).
-    pub fn id_tags(&self) -> Vec<String> {
+    pub(crate) fn id_tags(&self) -> Vec<String> {
         let mut policies: Vec<Policy> = Policy::ALL
             .iter()
             .copied()
@@ -146,7 +146,7 @@ impl Models {
 
 /// Every combination of the given choices applied to `base` (just `base` with none): the
 /// models a study's variants can have, for checking that a key is used by some.
-pub fn model_combinations(base: Models, axes: &[&[ModelChoice]]) -> Vec<Models> {
+pub(crate) fn model_combinations(base: Models, axes: &[&[ModelChoice]]) -> Vec<Models> {
     let mut out = vec![base];
     for choices in axes {
         out = out

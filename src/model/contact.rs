@@ -31,7 +31,7 @@ impl Gearbox {
 
     /// The same gearbox with every mesh held in contact (backlash 0): the linear model the
     /// modal, Campbell and resonance-margin analyses use.
-    pub fn linear_mesh(&self) -> Gearbox {
+    pub(crate) fn linear_mesh(&self) -> Gearbox {
         let mut g = self.clone();
         g.has_backlash = false;
         for m in &mut g.meshes {
@@ -211,7 +211,7 @@ impl<'a> ContactSystem<'a> {
     /// Guard `index` (mesh index / 2; s, then s + b) at (t, q); constant for a mesh
     /// without backlash, which never switches.
     #[inline]
-    pub fn guard_of(&self, index: usize, t: f64, q: &[f64]) -> f64 {
+    pub(crate) fn guard_of(&self, index: usize, t: f64, q: &[f64]) -> f64 {
         let mesh = index / GUARDS_PER_MESH;
         let b = self.gearbox.meshes()[mesh].backlash;
         if b == 0.0 {
@@ -226,7 +226,7 @@ impl<'a> ContactSystem<'a> {
     }
 
     /// The piece after guard `index` crossed zero (upward when `rising`).
-    pub fn after_crossing(&self, index: usize, rising: bool) -> ContactPattern {
+    pub(crate) fn after_crossing(&self, index: usize, rising: bool) -> ContactPattern {
         let mut c = self.contact.get();
         c[index / GUARDS_PER_MESH] = match (index % GUARDS_PER_MESH, rising) {
             (0, true) => Contact::Drive,
@@ -237,7 +237,7 @@ impl<'a> ContactSystem<'a> {
     }
 
     /// Makes `contact` the active piece.
-    pub fn set_contact(&self, contact: ContactPattern) {
+    pub(crate) fn set_contact(&self, contact: ContactPattern) {
         self.contact.set(contact);
     }
 }

@@ -46,7 +46,7 @@ fn sin_half_period(x: f64) -> f64 {
 
 /// cos(2 pi x), x in cycles.
 #[inline(always)]
-pub fn cos_cycles(x: f64) -> f64 {
+pub(crate) fn cos_cycles(x: f64) -> f64 {
     // cos is even and 1-periodic: a = |x - round(x)| in [0, 1/2]. Rounding by adding and
     // subtracting 1.5 * 2^52 (exact for |x| < 2^51; f64::round is a library call on
     // baseline x86-64, and a cast to an integer does not vectorise), so that a loop over

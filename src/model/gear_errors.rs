@@ -105,7 +105,7 @@ impl MeshErrors {
     /// and the gear's while their faulty tooth (tooth 0, whose cycle starts at angle 0) is in
     /// contact.
     #[inline]
-    pub fn fault_factor(&self, t: f64, q_pinion: f64, q_gear: f64) -> f64 {
+    pub(crate) fn fault_factor(&self, t: f64, q_pinion: f64, q_gear: f64) -> f64 {
         let on = |theta: f64, z: u32| {
             let c = theta * f64::from(z) / std::f64::consts::TAU;
             (c.floor() as i64).rem_euclid(i64::from(z)) == 0
@@ -138,7 +138,7 @@ pub struct GearErrors {
 
 impl GearErrors {
     /// None when every error is zero (the seed's perfect gears).
-    pub fn from_params(
+    pub(crate) fn from_params(
         p: &GearErrorParams,
         teeth: [u32; 4],
         speeds: [f64; 4],
@@ -168,7 +168,7 @@ impl GearErrors {
 
 /// `teeth` pitch errors of RMS `rms` (zero mean, scaled to exactly that RMS), seeded by
 /// (seed, gear): uniform draws, centred and rescaled. Empty when rms is 0.
-pub fn pitch_errors(rms: f64, teeth: u32, seed: u64, gear: u64) -> Vec<f64> {
+pub(crate) fn pitch_errors(rms: f64, teeth: u32, seed: u64, gear: u64) -> Vec<f64> {
     if rms == 0.0 {
         return Vec::new();
     }

@@ -143,7 +143,7 @@ impl Mesh {
     }
 
     /// Unit-deflection vector g with delta = g . q; the mesh adds k g g^T to K.
-    pub fn deflection_vector(&self) -> DofVector {
+    pub(crate) fn deflection_vector(&self) -> DofVector {
         let mut g = DofVector::zeros();
         g[self.pinion.index()] = self.radius_pinion;
         g[self.gear.index()] = -self.radius_gear;
@@ -417,7 +417,7 @@ impl Gearbox {
     }
 
     /// State matrix of the mean-stiffness (time-invariant) system.
-    pub fn mean_state_matrix(&self) -> StateMatrix {
+    pub(crate) fn mean_state_matrix(&self) -> StateMatrix {
         self.state_matrix_for(&self.mean_stiffness_matrix())
     }
 
@@ -497,7 +497,7 @@ impl Gearbox {
 
     /// Transmission error e_i of mesh `index` from the gear errors, m (0 without errors).
     #[inline]
-    pub fn transmission_error(&self, index: usize, t: f64, q: &[f64]) -> f64 {
+    pub(crate) fn transmission_error(&self, index: usize, t: f64, q: &[f64]) -> f64 {
         match &self.errors {
             None => 0.0,
             Some(e) => {
@@ -514,7 +514,7 @@ impl Gearbox {
 
     /// True when the mesh forces are smooth: sinusoidal stiffness, no backlash, no gear
     /// errors (what SIMD lanes take, and where the forces' content is set by the meshes).
-    pub fn has_smooth_meshes(&self) -> bool {
+    pub(crate) fn has_smooth_meshes(&self) -> bool {
         !self.has_backlash()
             && !self.has_errors()
             && self.meshes.iter().all(|m| m.shape == MeshShape::Sinusoid)
@@ -522,7 +522,7 @@ impl Gearbox {
 
     /// Driver and load torque at time t, N m.
     #[inline]
-    pub fn torques_at(&self, t: f64) -> (f64, f64) {
+    pub(crate) fn torques_at(&self, t: f64) -> (f64, f64) {
         (
             self.driver_torque * self.loading.driver.factor(t),
             self.load_torque * self.loading.load.factor(t),
@@ -567,7 +567,7 @@ impl Gearbox {
     }
 
     /// Exact Jacobian of [`Self::derivative`] at (t, x), on the contact piece the state is in.
-    pub fn jacobian_at(&self, t: f64, x: &State) -> StateMatrix {
+    pub(crate) fn jacobian_at(&self, t: f64, x: &State) -> StateMatrix {
         self.jacobian_in(t, x, self.contact_at(t, x))
     }
 
@@ -575,7 +575,7 @@ impl Gearbox {
     /// matrix with the engaged meshes' stiffness at their phase (a mesh apart adds neither
     /// stiffness nor damping), plus, when the phase follows the rotation, the term
     /// (stretch) dk/dq_p from the stiffness moving with the pinion angle.
-    pub fn jacobian_in(&self, t: f64, x: &State, contact: ContactPattern) -> StateMatrix {
+    pub(crate) fn jacobian_in(&self, t: f64, x: &State, contact: ContactPattern) -> StateMatrix {
         let q = &x.as_slice()[..N_DOF];
         let mut k = self.assemble_shafts(|s| s.stiffness);
         let mut c = self.assemble_shafts(|s| s.damping);
@@ -681,7 +681,12 @@ impl Gearbox {
 
     /// Equations (5)-(10) for given tooth forces W_1, W_2 (N) and external torques (N m).
     #[inline(always)]
-    pub fn derivative_from_forces(&self, x: &State, w: [f64; 2], torques: (f64, f64)) -> State {
+    pub(crate) fn derivative_from_forces(
+        &self,
+        x: &State,
+        w: [f64; 2],
+        torques: (f64, f64),
+    ) -> State {
         State::from(self.chain_derivative(&x.data.0[0], w, torques))
     }
 }

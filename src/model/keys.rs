@@ -297,12 +297,12 @@ impl ParamKey {
     }
 
     /// The physical requirement a value of this key must meet.
-    pub fn requirement(self) -> Requirement {
+    pub(crate) fn requirement(self) -> Requirement {
         self.value_decl().requirement
     }
 
     /// True for the keys that set both meshes and have no column of their own.
-    pub fn is_alias(self) -> bool {
+    pub(crate) fn is_alias(self) -> bool {
         self.decl().alias_of.is_some()
     }
 
@@ -328,12 +328,12 @@ impl ParamKey {
 
     /// The key that holds this key's value: itself, or mesh 1's for an alias (a variant set
     /// through an alias has both meshes equal).
-    pub fn value_key(self) -> ParamKey {
+    pub(crate) fn value_key(self) -> ParamKey {
         self.targets()[0]
     }
 
     /// The seed preset's value (`None` for the aliases).
-    pub fn seed_value(self) -> Option<f64> {
+    pub(crate) fn seed_value(self) -> Option<f64> {
         let (_, i, _) = self.locate();
         let seed = self.decl().seed;
         (!self.is_alias()).then(|| if seed.len() == 1 { seed[0] } else { seed[i] })
@@ -368,12 +368,12 @@ impl ParamKey {
     }
 
     /// The value at which the key is left out of variant ids.
-    pub fn id_neutral(self) -> Option<f64> {
+    pub(crate) fn id_neutral(self) -> Option<f64> {
         self.value_decl().id_neutral
     }
 
     /// Why this key has no effect with `models`, or `None` when it is used.
-    pub fn unused_because(self, models: &Models) -> Option<String> {
+    pub(crate) fn unused_because(self, models: &Models) -> Option<String> {
         let decl = self.value_decl();
         if decl.used_with.is_empty() || decl.used_with.iter().any(|c| models.has(*c)) {
             return None;
@@ -465,7 +465,7 @@ pub fn parse_assignment(text: &str) -> Result<(ParamKey, f64), ParamError> {
 }
 
 /// Parses a number for `key`, rejecting text, NaN and infinities.
-pub fn parse_number(key: ParamKey, text: &str) -> Result<f64, ParamError> {
+pub(crate) fn parse_number(key: ParamKey, text: &str) -> Result<f64, ParamError> {
     match text.trim().parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
         _ => Err(ParamError::NotANumber {

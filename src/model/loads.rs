@@ -212,7 +212,7 @@ impl TorqueProfile {
         }
     }
 
-    pub fn is_constant(&self) -> bool {
+    pub(crate) fn is_constant(&self) -> bool {
         matches!(self, TorqueProfile::Constant)
     }
 }

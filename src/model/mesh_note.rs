@@ -7,7 +7,7 @@ use super::mesh_shape::MeshShape;
 impl Mesh {
     /// How this mesh's stiffness is modelled, `None` for the seed's own form (sinusoid, km as
     /// given), whose kv assumption is stated separately.
-    pub fn model_note(&self, index: usize) -> Option<String> {
+    pub(crate) fn model_note(&self, index: usize) -> Option<String> {
         let n = index + 1;
         let shape = match self.shape {
             MeshShape::Sinusoid if self.iso.is_none() => return None,
@@ -53,7 +53,7 @@ fn iso_note(iso: &IsoStiffness) -> String {
 
 impl Gearbox {
     /// Notes on the mesh stiffness models in use (empty for the seed's form).
-    pub fn mesh_model_notes(&self) -> Vec<String> {
+    pub(crate) fn mesh_model_notes(&self) -> Vec<String> {
         self.meshes
             .iter()
             .enumerate()

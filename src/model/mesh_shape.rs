@@ -40,7 +40,7 @@ pub struct ShapeContact {
 
 impl MeshShape {
     /// True when the variation is kv (the contact-length shape takes it from the geometry).
-    pub fn uses_kv(self) -> bool {
+    pub(crate) fn uses_kv(self) -> bool {
         self != MeshShape::ContactLength
     }
 

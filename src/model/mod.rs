@@ -30,11 +30,11 @@ mod stage;
 mod tooth_geometry;
 mod validate;
 
-pub use base::{unused_by_all, BaseError, BaseSpec};
+pub(crate) use base::unused_by_all;
+pub use base::{BaseError, BaseSpec};
 pub use chain::ChainValue;
-pub use choices::{model_combinations, ModelChoice, Models, Policy};
+pub use choices::{ModelChoice, Models, Policy};
 pub use contact::{ContactShare, ContactSystem, ContactTally, Impact};
-pub use cycles::cos_cycles;
 pub use dof::{Dof, ToothedGear};
 pub use flank::{Contact, ContactPattern, IN_CONTACT};
 pub use frequencies::{
@@ -45,7 +45,7 @@ pub use gearbox::{
     gcd, DofMatrix, DofVector, Gearbox, Mesh, Shaft, State, StateMatrix, N_DOF, N_STATE,
 };
 pub use iso6336::{iso_stiffness, IsoStiffness, MeshStiffnessSource, Q_COEFFICIENTS};
-pub use keys::{parse_assignment, parse_number, MeshIndex, ParamKey, ShaftIndex, DEFAULT_KV_RATIO};
+pub use keys::{parse_assignment, MeshIndex, ParamKey, ShaftIndex, DEFAULT_KV_RATIO};
 pub use loads::{DriverModel, LoadModel, Loading, MeshPhase, TorqueProfile};
 pub use mesh_shape::{contact_length_coefficient, MeshShape, ShapeContact, MAX_FOURIER_TERMS};
 pub use operating_point::StaticLoads;

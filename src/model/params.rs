@@ -120,7 +120,7 @@ pub struct GearboxParams {
 impl GearboxParams {
     /// True when the shape or the stiffness source needs the tooth geometry (pressure angle,
     /// addendum, profile shifts); the seed's sinusoid with km as given does not.
-    pub fn uses_tooth_geometry(&self) -> bool {
+    pub(crate) fn uses_tooth_geometry(&self) -> bool {
         TOOTH_GEOMETRY_USERS.iter().any(|c| self.models.has(*c))
     }
 

@@ -27,7 +27,7 @@ pub enum Requirement {
 
 impl Requirement {
     /// True for the whole-number requirements (their dataset columns are integers).
-    pub fn is_whole(self) -> bool {
+    pub(crate) fn is_whole(self) -> bool {
         matches!(self, Requirement::TeethCount | Requirement::WholeNumber)
     }
 

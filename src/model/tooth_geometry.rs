@@ -68,27 +68,27 @@ pub struct StageContact {
 
 impl StageGeometry {
     /// Reference pitch radii [pinion, gear], m.
-    pub fn pitch_radii(&self) -> [f64; 2] {
+    pub(crate) fn pitch_radii(&self) -> [f64; 2] {
         self.teeth.map(|z| self.module * f64::from(z) / 2.0)
     }
 
     /// Normal module m_n = m_t cos beta, m.
-    pub fn normal_module(&self) -> f64 {
+    pub(crate) fn normal_module(&self) -> f64 {
         self.module * self.helix_angle.cos()
     }
 
     /// Normal pressure angle, tan a_n = tan a_t cos beta, rad.
-    pub fn normal_pressure_angle(&self) -> f64 {
+    pub(crate) fn normal_pressure_angle(&self) -> f64 {
         (self.pressure_angle.tan() * self.helix_angle.cos()).atan()
     }
 
     /// Base helix angle, tan beta_b = tan beta cos a_t, rad.
-    pub fn base_helix_angle(&self) -> f64 {
+    pub(crate) fn base_helix_angle(&self) -> f64 {
         (self.helix_angle.tan() * self.pressure_angle.cos()).atan()
     }
 
     /// Virtual tooth counts z_n = z / (cos^2 beta_b cos beta) (ISO 6336-1, the c' regression).
-    pub fn virtual_teeth(&self) -> [f64; 2] {
+    pub(crate) fn virtual_teeth(&self) -> [f64; 2] {
         let cb = self.base_helix_angle().cos();
         self.teeth
             .map(|z| f64::from(z) / (cb * cb * self.helix_angle.cos()))

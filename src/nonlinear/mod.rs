@@ -17,7 +17,7 @@ pub use orbits::{
     contact_orbits, sample_orbit, ContactOrbit, OrbitStart, PeriodicOrbits, StartAttempt,
     VARIATIONAL,
 };
-pub use ramp::{speed_sweep, SpeedSweep, SweepDirection, SweepPoint};
+pub use ramp::{SpeedSweep, SweepDirection, SweepPoint};
 pub use response::{
     speed_response, ResponseBranch, ResponseError, ResponseOptions, ResponsePoint, SpeedResponse,
     MAX_SEARCH_POINTS, RESPONSE_POINTS,

@@ -174,7 +174,7 @@ pub struct SpeedSweep {
 /// Sweeps `gearbox` (its torques held) from `from_rpm` to `to_rpm` over `duration` s, after
 /// `settle` s at the start speed from the static state (not recorded), and bins the envelope
 /// into `bins` speed bins.
-pub fn speed_sweep(
+pub(crate) fn speed_sweep(
     gearbox: &Gearbox,
     (from_rpm, to_rpm): (f64, f64),
     duration: f64,

@@ -84,18 +84,6 @@ impl DiscreteVariable {
         }
     }
 
-    /// The level `params` hold, if it is one of the list.
-    pub fn level_in(&self, params: &GearboxParams) -> Option<usize> {
-        self.levels.iter().position(|l| match l {
-            Level::Values(values) => self
-                .keys
-                .iter()
-                .zip(values)
-                .all(|(k, v)| k.value_key().get(params) == Some(*v)),
-            Level::Model(choice) => params.models.get(choice.policy()) == *choice,
-        })
-    }
-
     /// Level `i` as written in a report: `28/70` or `contact_length`.
     pub fn label(&self, i: usize) -> String {
         match &self.levels[i] {
@@ -109,7 +97,7 @@ impl DiscreteVariable {
     }
 
     /// Whether a level changes a tooth count (and with it the mesh frequencies).
-    pub fn moves_teeth(&self) -> bool {
+    pub(crate) fn moves_teeth(&self) -> bool {
         self.keys
             .iter()
             .any(|k| k.requirement() == crate::model::Requirement::TeethCount)
@@ -117,7 +105,7 @@ impl DiscreteVariable {
 
     /// Its coordinates in the surrogate's inputs: the level's coordinate (ordinal) or one
     /// 0/1 indicator per level (categorical).
-    pub fn features(&self, u: f64, out: &mut Vec<f64>) {
+    pub(crate) fn features(&self, u: f64, out: &mut Vec<f64>) {
         match self.kind {
             DiscreteKind::Ordinal => out.push(self.snap(u)),
             DiscreteKind::Categorical => {

@@ -23,7 +23,7 @@ impl<'a> Constraints<'a> {
     }
 
     /// Inside the box and within every budget.
-    pub fn within_budgets(&self, u: &[f64]) -> bool {
+    pub(crate) fn within_budgets(&self, u: &[f64]) -> bool {
         let in_box = u.iter().all(|x| (-1.0 - SLACK..=1.0 + SLACK).contains(x));
         in_box
             && self.linear.iter().all(|(row, b)| {
@@ -34,7 +34,7 @@ impl<'a> Constraints<'a> {
 
     /// Every held mode of the design at `u` at least the margin from every excitation (NaN
     /// frequencies: not).
-    pub fn clear_of_resonance(&self, u: &[f64], natural_hz: &[f64]) -> bool {
+    pub(crate) fn clear_of_resonance(&self, u: &[f64], natural_hz: &[f64]) -> bool {
         self.spec.margin_at(u, natural_hz).margin >= self.spec.resonance.margin
     }
 }

@@ -50,11 +50,12 @@ pub struct DesignVariable {
 
 impl DesignVariable {
     /// The scaled coordinate in [-1, 1] of a physical value.
-    pub fn to_scaled(&self, value: f64) -> f64 {
+    pub(crate) fn scaled(&self, value: f64) -> f64 {
         2.0 * (value - self.min) / (self.max - self.min) - 1.0
     }
 
-    pub fn from_scaled(&self, u: f64) -> f64 {
+    /// The physical value at the scaled coordinate `u` in [-1, 1].
+    pub(crate) fn physical(&self, u: f64) -> f64 {
         self.min + 0.5 * (u + 1.0) * (self.max - self.min)
     }
 }
@@ -160,7 +161,11 @@ impl ResonanceAvoidance {
 
     /// The margin of the constrained modes among `natural_hz` from `excitations` (a design's
     /// own when it changes tooth counts).
-    pub fn margin_with(&self, natural_hz: &[f64], excitations: &[Excitation]) -> ResonanceMargin {
+    pub(crate) fn margin_with(
+        &self,
+        natural_hz: &[f64],
+        excitations: &[Excitation],
+    ) -> ResonanceMargin {
         let counted = natural_hz
             .iter()
             .copied()
@@ -311,7 +316,7 @@ pub enum Transform ("transform") {
 }
 
 impl Transform {
-    pub fn forward(self, y: f64) -> f64 {
+    pub(crate) fn forward(self, y: f64) -> f64 {
         match self {
             Transform::None => y,
             Transform::Log => y.ln(),
@@ -372,7 +377,7 @@ impl OptimizeSpec {
     pub fn params_at(&self, base: &GearboxParams, u: &[f64]) -> GearboxParams {
         let mut p = base.clone();
         for (v, x) in self.variables.iter().zip(u) {
-            p.set(v.key, v.from_scaled(*x));
+            p.set(v.key, v.physical(*x));
         }
         let rest = u.get(self.variables.len()..).unwrap_or(&[]);
         for (v, x) in self.discrete.iter().zip(rest) {
@@ -389,11 +394,11 @@ impl OptimizeSpec {
     /// The scaled point of design `params`: its variables inside their ranges, its discrete
     /// variables at one of their levels (`None` otherwise). The inverse of [`Self::design`]
     /// on the design keys.
-    pub fn scaled_of(&self, params: &GearboxParams) -> Option<Vec<f64>> {
+    pub(crate) fn scaled_of(&self, params: &GearboxParams) -> Option<Vec<f64>> {
         let mut u = Vec::with_capacity(self.dimension());
         for v in &self.variables {
             let x = v.key.value_key().get(params)?;
-            let s = v.to_scaled(x);
+            let s = v.scaled(x);
             (s.abs() <= 1.0 + 1e-12).then_some(())?;
             u.push(s.clamp(-1.0, 1.0));
         }
@@ -410,7 +415,7 @@ impl OptimizeSpec {
 
     /// What of the section only the Kriging loop does (discrete variables, objectives,
     /// tolerances), if any.
-    pub fn needs_kriging(&self) -> Option<&'static str> {
+    pub(crate) fn needs_kriging(&self) -> Option<&'static str> {
         if !self.discrete.is_empty() {
             Some("discrete design variables (listed values or model choices)")
         } else if !self.costs.is_empty() {
@@ -437,7 +442,7 @@ impl OptimizeSpec {
 
     /// The surrogate's inputs at `u`: the continuous coordinates, then each discrete
     /// variable's ([`DiscreteVariable::features`]).
-    pub fn features(&self, u: &[f64]) -> Vec<f64> {
+    pub(crate) fn features(&self, u: &[f64]) -> Vec<f64> {
         let nc = self.variables.len();
         let mut out = u[..nc].to_vec();
         for (v, x) in self.discrete.iter().zip(&u[nc..]) {
@@ -447,7 +452,7 @@ impl OptimizeSpec {
     }
 
     /// The level labels of `u`'s discrete coordinates (`28/70`, `contact_length`).
-    pub fn level_labels(&self, u: &[f64]) -> Vec<String> {
+    pub(crate) fn level_labels(&self, u: &[f64]) -> Vec<String> {
         let nc = self.variables.len();
         self.discrete
             .iter()
@@ -485,13 +490,13 @@ impl OptimizeSpec {
                     .value_key()
                     .get(params)
                     .expect("value keys have values");
-                v.to_scaled(value)
+                v.scaled(value)
             })
             .collect()
     }
 
     /// The linear constraints as rows a . u <= b in scaled coordinates.
-    pub fn scaled_constraints(&self) -> Vec<(Vec<f64>, f64)> {
+    pub(crate) fn scaled_constraints(&self) -> Vec<(Vec<f64>, f64)> {
         let mut rows = Vec::new();
         for c in &self.constraints {
             // sum a_k (mid_k + half_k u_k) = sum a_k mid_k + sum a_k half_k u_k.

@@ -71,7 +71,7 @@ impl CandidateReport {
                 .variables
                 .iter()
                 .zip(u)
-                .map(|(v, x)| v.from_scaled(*x))
+                .map(|(v, x)| v.physical(*x))
                 .collect(),
             levels: spec.level_labels(u),
             cost: spec.costs.first().map(|c| c.at(spec, u)),
@@ -208,7 +208,7 @@ pub struct KrigingRound<P = CandidateReport> {
 
 impl<P> KrigingRound<P> {
     /// The same round with each proposal (and its 0-based rank) mapped.
-    pub fn with_proposals<Q>(&self, mut f: impl FnMut(usize, &P) -> Q) -> KrigingRound<Q> {
+    pub(crate) fn with_proposals<Q>(&self, mut f: impl FnMut(usize, &P) -> Q) -> KrigingRound<Q> {
         KrigingRound {
             round: self.round,
             fit: self.fit.clone(),

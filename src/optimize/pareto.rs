@@ -78,7 +78,7 @@ pub fn knee(front: &[(f64, f64)]) -> Option<usize> {
 
 /// The caps of a batch of `q`: evenly spread over [lo, hi] (the front's cost range, or the
 /// box's), shifted each round so successive batches fill in between.
-pub fn caps(lo: f64, hi: f64, q: usize, round: usize) -> Vec<f64> {
+pub(crate) fn caps(lo: f64, hi: f64, q: usize, round: usize) -> Vec<f64> {
     const GOLDEN: f64 = 0.618_033_988_749_895;
     let shift = (round as f64 * GOLDEN).fract();
     (0..q)

@@ -69,7 +69,7 @@ impl QuadraticProgram {
         }
     }
 
-    pub fn dim(&self) -> usize {
+    pub(crate) fn dim(&self) -> usize {
         self.q.len()
     }
 

@@ -46,7 +46,7 @@ impl OptimizeError {
 /// Runs the loop. `evaluate` maps scaled points to their true metric (None for a run that did
 /// not complete or is unstable); the caller may run them in parallel. `seed` fixes the
 /// refinement samples and the cross-validation folds.
-pub fn optimize_quadratic(
+pub(crate) fn optimize_quadratic(
     spec: &OptimizeSpec,
     mut samples: Vec<Sample>,
     freq: &FrequencyModel,

@@ -117,7 +117,7 @@ impl Tolerances {
 
     /// P[margin < required] from the scenarios' margins (NaN: the scenario failed, counted
     /// as a violation), with its Wilson score interval.
-    pub fn violation_probability(&self, margins: &[f64], required: f64) -> Estimate {
+    pub(crate) fn violation_probability(&self, margins: &[f64], required: f64) -> Estimate {
         let n = margins.len();
         let failed = margins.iter().filter(|m| m.is_nan()).count();
         let k = margins

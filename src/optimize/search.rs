@@ -68,7 +68,11 @@ fn violation(f: &[f64], bands: &[[f64; 2]]) -> f64 {
 }
 
 /// Minimises the surrogate in one piece from `start`; None when no point of the piece is found.
-pub fn solve_piece(piece: &Piece, start: &[f64], freq: &FrequencyModel) -> Option<Candidate> {
+pub(crate) fn solve_piece(
+    piece: &Piece,
+    start: &[f64],
+    freq: &FrequencyModel,
+) -> Option<Candidate> {
     let mut u = start.to_vec();
     let mut f = freq(&u)?;
     let mut viol = violation(&f, &piece.bands);
@@ -182,7 +186,7 @@ fn frequency_jacobian(
 
 /// Range of each mode's frequency over the box: the extremes over its corners and centre
 /// (exact for stiffness and inertia variables, on which frequencies are monotone).
-pub fn frequency_ranges(
+pub(crate) fn frequency_ranges(
     lower: &[f64],
     upper: &[f64],
     freq: &FrequencyModel,
@@ -217,7 +221,7 @@ pub fn frequency_ranges(
 /// mode order among the critical modes (frequencies are ascending and bands disjoint);
 /// `None` for a mode that is not critical. None when there are more than
 /// [`MAX_BAND_COMBINATIONS`].
-pub fn band_assignments(
+pub(crate) fn band_assignments(
     ranges: &[[f64; 2]],
     bands: &[[f64; 2]],
     critical: &[bool],

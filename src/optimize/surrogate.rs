@@ -36,7 +36,7 @@ pub struct Quadratic {
 }
 
 impl Quadratic {
-    pub fn dim(&self) -> usize {
+    pub(crate) fn dim(&self) -> usize {
         self.gradient.len()
     }
 
@@ -52,7 +52,7 @@ impl Quadratic {
         y
     }
 
-    pub fn hessian_matrix(&self) -> DMatrix<f64> {
+    pub(crate) fn hessian_matrix(&self) -> DMatrix<f64> {
         let d = self.dim();
         DMatrix::from_fn(d, d, |i, j| self.hessian[i][j])
     }
@@ -88,7 +88,7 @@ impl Quadratic {
 }
 
 /// Number of coefficients of a full quadratic in d variables.
-pub fn coefficient_count(d: usize) -> usize {
+pub(crate) fn coefficient_count(d: usize) -> usize {
     1 + d + d * (d + 1) / 2
 }
 

@@ -178,7 +178,7 @@ where
 
 /// [`continue_orbit`], ending with [`BranchEnd::Collapsed`] before the first point (x0, p)
 /// at which `collapsed` holds (the orbit became one of a shorter period).
-pub fn continue_orbit_until<F, S, const N: usize, const M: usize>(
+pub(crate) fn continue_orbit_until<F, S, const N: usize, const M: usize>(
     family: &F,
     start: &Orbit<N>,
     p0: f64,
@@ -348,7 +348,7 @@ where
 /// direction of arclength. Its end is the more serious of the two halves' (a failure before a
 /// collapse before leaving the range). Each half ends where `collapsed` holds (see
 /// [`continue_orbit_until`]).
-pub fn continue_both_ways<F, S, const N: usize, const M: usize>(
+pub(crate) fn continue_both_ways<F, S, const N: usize, const M: usize>(
     family: &F,
     start: &Orbit<N>,
     p0: f64,

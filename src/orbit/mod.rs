@@ -16,11 +16,13 @@ use nalgebra::SVector;
 
 use crate::solver::Switched;
 
+pub(crate) use continuation::continue_both_ways;
 pub use continuation::{
-    continue_both_ways, continue_orbit, continue_orbit_until, Bifurcation, BifurcationKind, Branch,
-    BranchEnd, BranchPoint, ContinuationOptions,
+    continue_orbit, Bifurcation, BifurcationKind, Branch, BranchEnd, BranchPoint,
+    ContinuationOptions,
 };
-pub use multipliers::{floquet_multipliers, Multipliers, SCHUR_MAX_ITERATIONS};
+pub(crate) use multipliers::floquet_multipliers;
+pub use multipliers::{Multipliers, SCHUR_MAX_ITERATIONS};
 pub use repeated::{settle, shoot_period, Repeated, Settled, REPEATS};
 pub use shooting::scaled_rms;
 pub use shooting::{

@@ -22,7 +22,7 @@ pub struct Multipliers {
 
 /// Eigenvalues of `phi`, the `neutral` ones closest to 1 left out of the verdict; `None` when
 /// the Schur decomposition does not converge.
-pub fn floquet_multipliers<const N: usize>(
+pub(crate) fn floquet_multipliers<const N: usize>(
     phi: &SMatrix<f64, N, N>,
     neutral: usize,
 ) -> Option<Multipliers> {
@@ -95,7 +95,7 @@ impl Multipliers {
     }
 
     /// The modulus of the multiplier of this kind nearest the unit circle, if any.
-    pub fn nearest_circle(&self, kind: Crossing) -> Option<f64> {
+    pub(crate) fn nearest_circle(&self, kind: Crossing) -> Option<f64> {
         self.classified()
             .filter(|(_, k)| *k == kind)
             .map(|(m, _)| m)
@@ -106,7 +106,7 @@ impl Multipliers {
 /// Where between two points (0 at `before`, 1 at `after`) a multiplier of `kind` crosses the
 /// unit circle: its modulus interpolated linearly to 1, or the midpoint where a side has no
 /// multiplier of that kind or the moduli do not bracket 1.
-pub fn crossing_share(before: &Multipliers, after: &Multipliers, kind: Crossing) -> f64 {
+pub(crate) fn crossing_share(before: &Multipliers, after: &Multipliers, kind: Crossing) -> f64 {
     match (before.nearest_circle(kind), after.nearest_circle(kind)) {
         (Some(a), Some(b)) if (a - 1.0) * (b - 1.0) < 0.0 => (a - 1.0) / (a - b),
         _ => 0.5,

@@ -96,7 +96,7 @@ impl<'a, S: PeriodicSystem<N>, const N: usize, const M: usize> Variational<'a, S
     }
 
     /// (x, X) of a packed state: X = [X d_j, images] [d_j, known]^-1.
-    pub fn unpack(&self, y: &SVector<f64, M>) -> (SVector<f64, N>, SMatrix<f64, N, N>) {
+    pub(crate) fn unpack(&self, y: &SVector<f64, M>) -> (SVector<f64, N>, SMatrix<f64, N, N>) {
         let x = SVector::from_column_slice(&y.as_slice()[..N]);
         if self.known.is_empty() {
             return (x, SMatrix::from_column_slice(&y.as_slice()[N..]));

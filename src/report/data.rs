@@ -105,7 +105,7 @@ impl Data {
 
     /// The study's axes that have one column to plot against: (axis name with its unit,
     /// column, numeric).
-    pub fn axis_columns(&self) -> Vec<(String, String, bool)> {
+    pub(crate) fn axis_columns(&self) -> Vec<(String, String, bool)> {
         self.study
             .axes
             .iter()

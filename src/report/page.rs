@@ -24,7 +24,7 @@ code { background: #f3f3f3; padding: 0 0.25em; }
 ";
 
 /// Text made safe inside HTML.
-pub fn escape(text: &str) -> String {
+pub(crate) fn escape(text: &str) -> String {
     text.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -45,13 +45,13 @@ impl Page {
         }
     }
 
-    pub fn heading(&mut self, level: u8, text: &str) {
+    pub(crate) fn heading(&mut self, level: u8, text: &str) {
         self.body
             .push_str(&format!("<h{level}>{}</h{level}>\n", escape(text)));
     }
 
     /// A paragraph of plain text.
-    pub fn paragraph(&mut self, text: &str) {
+    pub(crate) fn paragraph(&mut self, text: &str) {
         self.body.push_str(&format!("<p>{}</p>\n", escape(text)));
     }
 
@@ -85,16 +85,16 @@ impl Page {
     }
 
     /// Opens and closes a two-column grid of figures (one column when printed).
-    pub fn grid_start(&mut self) {
+    pub(crate) fn grid_start(&mut self) {
         self.body.push_str("<div class=\"grid\">\n");
     }
 
-    pub fn grid_end(&mut self) {
+    pub(crate) fn grid_end(&mut self) {
         self.body.push_str("</div>\n");
     }
 
     /// An inline SVG figure with its caption.
-    pub fn svg_figure(&mut self, svg: &str, caption: &str) {
+    pub(crate) fn svg_figure(&mut self, svg: &str, caption: &str) {
         // plotters writes an XML declaration-free <svg>; give it a role and a title.
         let svg = svg.replacen("<svg ", "<svg role=\"img\" ", 1);
         self.body.push_str(&format!(
@@ -104,7 +104,7 @@ impl Page {
     }
 
     /// A PNG figure, embedded as a data: URI.
-    pub fn png_figure(&mut self, png: &[u8], alt: &str, caption: &str) {
+    pub(crate) fn png_figure(&mut self, png: &[u8], alt: &str, caption: &str) {
         let data = base64::engine::general_purpose::STANDARD.encode(png);
         self.body.push_str(&format!(
             "<figure><img alt=\"{}\" src=\"data:image/png;base64,{data}\"><figcaption>{}</figcaption></figure>\n",

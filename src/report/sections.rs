@@ -422,7 +422,7 @@ pub fn tables(page: &mut Page, d: &Data, metrics: &[String]) {
 }
 
 /// The base gearbox's modes and its Campbell diagram over the study's speed range.
-pub fn base_modes(page: &mut Page, d: &Data) -> Result<(), ReportError> {
+pub(crate) fn base_modes(page: &mut Page, d: &Data) -> Result<(), ReportError> {
     let s = &d.study;
     page.heading(2, "The base design's modes");
     let Ok(gearbox) = s.base.validate() else {

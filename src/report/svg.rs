@@ -35,7 +35,7 @@ fn span(values: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
 }
 
 /// A short number for a tick.
-pub fn tick(v: f64) -> String {
+pub(crate) fn tick(v: f64) -> String {
     let a = v.abs();
     if a != 0.0 && !(1e-2..1e4).contains(&a) {
         format!("{v:.2e}")
@@ -96,7 +96,7 @@ impl Scale {
 
 /// Counts of `values` in `bins` equal bins over their range (of log10 values when they
 /// span more than [`LOG_SPAN`]).
-pub fn histogram(values: &[f64], bins: usize, label: &str) -> Svg {
+pub(crate) fn histogram(values: &[f64], bins: usize, label: &str) -> Svg {
     register_font();
     let scale = Scale::of(values.iter().copied());
     let values: Vec<f64> = values.iter().map(|v| scale.map(*v)).collect();
@@ -233,7 +233,7 @@ fn viridis(t: f64) -> RGBColor {
 
 /// The heat map on cell indices, tick labels the grid values, a colour bar, and white
 /// (black-edged) lines on the cell edges between crossing and clear cells.
-pub fn heatmap(h: &Heat, metric: &str) -> Svg {
+pub(crate) fn heatmap(h: &Heat, metric: &str) -> Svg {
     register_font();
     let values = h.cells.iter().flatten().filter_map(|v| *v);
     let lo = values.clone().fold(f64::INFINITY, f64::min);

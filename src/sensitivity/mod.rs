@@ -44,7 +44,7 @@ impl SaltelliRun {
 }
 
 /// Variant `index` of a Saltelli design over `d` inputs: its block (base row) and run.
-pub fn saltelli_run(index: u64, d: usize) -> (u64, SaltelliRun) {
+pub(crate) fn saltelli_run(index: u64, d: usize) -> (u64, SaltelliRun) {
     let width = d as u64 + 2;
     let (row, k) = (index / width, (index % width) as usize);
     let run = match k {

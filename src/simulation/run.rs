@@ -170,7 +170,7 @@ impl<'g> Run<'g> {
     }
 
     /// The observer of the grid's samples and the observer of the steps, as a lane takes them.
-    pub fn observers(&mut self) -> (impl OnSample<N_STATE> + '_, &mut StepWatch<'g>) {
+    pub(crate) fn observers(&mut self) -> (impl OnSample<N_STATE> + '_, &mut StepWatch<'g>) {
         let Run {
             gearbox,
             probe,

@@ -233,7 +233,7 @@ impl SimulationSettings {
     }
 
     /// Stepper options derived from these settings.
-    pub fn stepper_options(&self) -> StepperOptions {
+    pub(crate) fn stepper_options(&self) -> StepperOptions {
         StepperOptions {
             rtol: self.0.rtol,
             atol: self.0.atol,

@@ -33,7 +33,7 @@ pub fn detected() -> CpuPath {
 
 /// The path the loops take: [`detected`] unless [`choose`] asked for the baseline.
 #[inline]
-pub fn in_use() -> CpuPath {
+pub(crate) fn in_use() -> CpuPath {
     match CHOSEN.load(Ordering::Relaxed) {
         1 => CpuPath::Baseline,
         2 => CpuPath::Avx2,
@@ -61,7 +61,7 @@ pub fn choose(path: CpuPath) -> CpuPath {
 /// calling an `#[inline(always)]` loop: a closure left out of line is compiled for the
 /// baseline, whatever calls it.
 #[inline(always)]
-pub fn run_loop<R>(body: impl FnOnce() -> R) -> R {
+pub(crate) fn run_loop<R>(body: impl FnOnce() -> R) -> R {
     #[cfg(target_arch = "x86_64")]
     if in_use() == CpuPath::Avx2 {
         // SAFETY: AVX2 was detected on this CPU (`in_use` never gives it otherwise).
@@ -83,7 +83,7 @@ unsafe fn on_avx2<R>(body: impl FnOnce() -> R) -> R {
 /// 1.0x of single runs on a change to the spectrum analysis); out of line it is vectorised
 /// on its own terms.
 #[inline(always)]
-pub fn run_kernel<R>(body: impl FnOnce() -> R) -> R {
+pub(crate) fn run_kernel<R>(body: impl FnOnce() -> R) -> R {
     #[cfg(target_arch = "x86_64")]
     if in_use() == CpuPath::Avx2 {
         // SAFETY: AVX2 was detected on this CPU (`in_use` never gives it otherwise).

@@ -36,16 +36,6 @@ impl<const N: usize> Dop853Interpolant<N> {
     pub fn t_end(&self) -> f64 {
         self.t_old + self.h
     }
-
-    /// out += weight y(t), without forming y(t) apart (the inner loop of reading a
-    /// one-period solution at thousands of phases).
-    #[inline(always)]
-    pub fn add_scaled(&self, t: f64, weight: f64, out: &mut SVector<f64, N>) {
-        let y = self.eval(t);
-        for (o, v) in out.as_mut_slice().iter_mut().zip(y.as_slice()) {
-            *o += weight * v;
-        }
-    }
 }
 
 impl<const N: usize> DenseOutput<N> for Dop853Interpolant<N> {

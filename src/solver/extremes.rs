@@ -1,4 +1,4 @@
-//! The largest value of a smooth function of the state on a step ([`step_max`]), read from
+//! The largest value of a smooth function of the state on a step ([`refine_max`]), read from
 //! the step's interpolant that an [`super::OnStep`] observer is handed. A peak tooth force read from samples is low by the share of the
 //! peak that falls between them; read from each step's interpolant it is the solution's own
 //! to the interpolant's accuracy.
@@ -19,13 +19,13 @@ const REFINE_MAX_EVALS: usize = 60;
 pub const REFINE_SHARE: f64 = 0.01;
 
 /// The probe times of a step [t0, t1], ends included.
-pub fn probe_times(t0: f64, t1: f64) -> [f64; PROBES] {
+pub(crate) fn probe_times(t0: f64, t1: f64) -> [f64; PROBES] {
     probe_times_in(t0, t1, PROBES - 1)
 }
 
 /// `intervals` + 1 evenly spaced probe times of a step [t0, t1] (1 <= intervals < PROBES),
 /// ends included, in the first `intervals + 1` entries (the rest repeat t1).
-pub fn probe_times_in(t0: f64, t1: f64, intervals: usize) -> [f64; PROBES] {
+pub(crate) fn probe_times_in(t0: f64, t1: f64, intervals: usize) -> [f64; PROBES] {
     debug_assert!((1..PROBES).contains(&intervals));
     let h = (t1 - t0) / intervals as f64;
     std::array::from_fn(|k| {
@@ -40,18 +40,19 @@ pub fn probe_times_in(t0: f64, t1: f64, intervals: usize) -> [f64; PROBES] {
 /// The largest value of `f` on [t0, t1], `f` smooth there: probed at [`PROBES`] points, the
 /// bracket around the largest probe refined by Brent's method unless that probe is more
 /// than [`REFINE_SHARE`] of its size below `running` (the largest value seen so far).
-pub fn step_max(f: impl Fn(f64) -> f64, t0: f64, t1: f64, running: f64) -> f64 {
+#[cfg(test)]
+pub(crate) fn step_max(f: impl Fn(f64) -> f64, t0: f64, t1: f64, running: f64) -> f64 {
     let times = probe_times(t0, t1);
     let values = times.map(&f);
     refine_max(f, &times, &values, running, 0.0)
 }
 
-/// [`step_max`] from values already probed at `times` (several functions of one step's
+/// The largest value of `f` on a step from values already probed at `times` (several functions of one step's
 /// state then share its interpolant's evaluations).
 /// The bracket is left unrefined when its best probe is more than [`REFINE_SHARE`] of
 /// max(|running|, `scale`) below `running`: a scale (the size of the values' swing) keeps
 /// the margin from vanishing where the extreme itself is near zero.
-pub fn refine_max(
+pub(crate) fn refine_max(
     f: impl Fn(f64) -> f64,
     times: &[f64],
     values: &[f64],

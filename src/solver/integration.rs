@@ -42,7 +42,7 @@ impl SampleGrid {
     }
 
     /// The same grid, delivering only the samples from index `first` on.
-    pub fn delivering_from(self, first: usize) -> SampleGrid {
+    pub(crate) fn delivering_from(self, first: usize) -> SampleGrid {
         SampleGrid { first, ..self }
     }
 
@@ -133,7 +133,7 @@ where
 }
 
 /// [`integrate`], with every accepted step also handed to `on_step` with its interpolant.
-pub fn integrate_observing_steps<const N: usize, St, F, O>(
+pub(crate) fn integrate_observing_steps<const N: usize, St, F, O>(
     stepper: &mut St,
     t_end: f64,
     grid: &SampleGrid,

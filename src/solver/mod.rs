@@ -18,16 +18,16 @@ mod bdf;
 mod control;
 pub mod cpu;
 mod dop853;
-pub mod dop853_tableau;
+pub(crate) mod dop853_tableau;
 mod events;
-pub mod extremes;
+pub(crate) mod extremes;
 mod integration;
 pub mod lanes;
 mod linalg;
 mod norm;
 mod observer;
 mod rk45;
-pub mod tableau;
+pub(crate) mod tableau;
 
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
@@ -37,12 +37,10 @@ pub use dop853::{Dop853, Dop853Interpolant};
 pub use events::{
     integrate_switched, integrate_switched_observing_steps, Restart, Switched, MAX_GUARDS,
 };
-pub use extremes::step_max;
-pub use integration::{
-    integrate, integrate_observing_steps, SampleGrid, SolveOutcome, Termination,
-};
+pub(crate) use integration::integrate_observing_steps;
+pub use integration::{integrate, SampleGrid, SolveOutcome, Termination};
 pub use linalg::DenseLu;
-pub use norm::{rms_norm, scaled_rms, select_initial_step};
+pub use norm::{scaled_rms, select_initial_step};
 pub use observer::{OnSample, OnStep};
 pub use rk45::{rk_step, Rk45, Rk45Interpolant};
 

@@ -4,7 +4,7 @@ use nalgebra::SVector;
 
 /// Root-mean-square norm of `x ./ scale`.
 #[inline]
-pub fn rms_norm<const N: usize>(x: &SVector<f64, N>, scale: &SVector<f64, N>) -> f64 {
+pub(crate) fn rms_norm<const N: usize>(x: &SVector<f64, N>, scale: &SVector<f64, N>) -> f64 {
     let sum: f64 = x
         .iter()
         .zip(scale.iter())
@@ -15,7 +15,7 @@ pub fn rms_norm<const N: usize>(x: &SVector<f64, N>, scale: &SVector<f64, N>) ->
 
 /// Error scale atol + rtol * max(|a|, |b|), elementwise.
 #[inline]
-pub fn error_scale<const N: usize>(
+pub(crate) fn error_scale<const N: usize>(
     a: &SVector<f64, N>,
     b: &SVector<f64, N>,
     rtol: f64,

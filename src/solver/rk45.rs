@@ -37,7 +37,7 @@ pub fn rk_step<const N: usize, S: OdeSystem<N>>(
 /// The stages are spelled out with constant indices so that, with the tableau a constant,
 /// every stage sum has a fixed length and fixed weights, unrolled with its zeros dropped.
 #[inline(always)]
-pub fn rk_solution<const N: usize, S: OdeSystem<N>>(
+pub(crate) fn rk_solution<const N: usize, S: OdeSystem<N>>(
     sys: &S,
     tableau: &RkTableau<STAGES, K_ROWS, DENSE_TERMS>,
     t: f64,

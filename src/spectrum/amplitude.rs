@@ -31,7 +31,7 @@ impl AmplitudeSpectrum {
     }
 
     /// Largest amplitude (the reference of relative amplitudes).
-    pub fn max_amplitude(&self) -> f64 {
+    pub(crate) fn max_amplitude(&self) -> f64 {
         self.amplitude.iter().copied().fold(0.0, f64::max)
     }
 

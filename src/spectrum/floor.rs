@@ -42,7 +42,7 @@ pub fn leakage(kind: WindowKind, tones: &[(f64, f64)], freq_hz: f64, resolution_
 /// Median of the bins within [`FLOOR_HALF_WIDTH_BINS`] of `freq_hz`, without the
 /// [`FLOOR_EXCLUDED_BINS`] nearest each side (and without DC). A median, so the other tones
 /// inside the band do not raise it.
-pub fn local_floor(spectrum: &AmplitudeSpectrum, freq_hz: f64) -> f64 {
+pub(crate) fn local_floor(spectrum: &AmplitudeSpectrum, freq_hz: f64) -> f64 {
     let n = spectrum.amplitude.len();
     let centre = (freq_hz / spectrum.resolution_hz()).round().max(0.0) as usize;
     let lo = centre.saturating_sub(FLOOR_HALF_WIDTH_BINS).max(1);

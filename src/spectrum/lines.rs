@@ -46,7 +46,11 @@ pub fn resolution_bins(kind: WindowKind) -> f64 {
 /// leak into the other lines' fits); that member carries the fitted amplitude, the others get
 /// NaN: the window cannot tell them from it. A cluster within [`resolution_bins`] of 0 Hz or
 /// Nyquist (or beyond) is all NaN.
-pub fn fit_line_amplitudes(window: &Window, omega: &[f64], dtft: &[Complex<f64>]) -> Vec<f64> {
+pub(crate) fn fit_line_amplitudes(
+    window: &Window,
+    omega: &[f64],
+    dtft: &[Complex<f64>],
+) -> Vec<f64> {
     let n = window.len();
     let bin = std::f64::consts::TAU / n as f64;
     let reach = resolution_bins(window.kind) * bin;
@@ -160,7 +164,7 @@ fn solve(g: &DMatrix<f64>, r: &DVector<f64>) -> DVector<f64> {
 /// window 1/2 - 1/2 cos(2 pi n / N) is 1/2 D(nu) - 1/4 D(nu - 2 pi / N) - 1/4 D(nu + 2 pi / N)
 /// with the Dirichlet sum D (Harris, "On the use of windows for harmonic analysis with the
 /// discrete Fourier transform", Proc. IEEE 66, 1978).
-pub fn window_transform(kind: WindowKind, n: usize, nu: f64) -> Complex<f64> {
+pub(crate) fn window_transform(kind: WindowKind, n: usize, nu: f64) -> Complex<f64> {
     let bin = std::f64::consts::TAU / n as f64;
     match kind {
         WindowKind::Rectangular => dirichlet(n, nu),

@@ -10,10 +10,9 @@ mod window;
 
 pub use amplitude::{AmplitudeSpectrum, LineAmplitudes, SpectrumAnalyzer};
 pub use floor::{
-    leakage, local_floor, presence, Presence, FLOOR_EXCLUDED_BINS, FLOOR_HALF_WIDTH_BINS,
-    LEAKAGE_MARGIN,
+    leakage, presence, Presence, FLOOR_EXCLUDED_BINS, FLOOR_HALF_WIDTH_BINS, LEAKAGE_MARGIN,
 };
 pub use labels::{label_peaks, FrequencyCandidate, LabelSet};
-pub use lines::{fit_line_amplitudes, resolution_bins, window_transform};
+pub use lines::resolution_bins;
 pub use peaks::{find_peaks, Peak};
 pub use window::{Window, WindowKind};

@@ -15,7 +15,7 @@ pub enum WindowKind {
 impl WindowKind {
     /// Normalised magnitude of the window's spectrum at `offset` bins from a tone, relative
     /// to its value at zero offset (the scalloping curve used to correct peak amplitudes).
-    pub fn relative_response(self, offset: f64) -> f64 {
+    pub(crate) fn relative_response(self, offset: f64) -> f64 {
         let x = offset.abs();
         if x < 1e-12 {
             return 1.0;
@@ -57,10 +57,5 @@ impl Window {
 
     pub fn is_empty(&self) -> bool {
         self.coeffs.is_empty()
-    }
-
-    /// Amplitude correction factor N / sum(w) (2 for Hann): restores a sinusoid's amplitude.
-    pub fn amplitude_correction(&self) -> f64 {
-        self.len() as f64 / self.sum
     }
 }

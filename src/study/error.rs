@@ -15,7 +15,7 @@ pub struct StudyError {
 
 impl StudyError {
     /// The same error with `; hint` appended to its message.
-    pub fn with_hint(mut self, hint: &str) -> StudyError {
+    pub(crate) fn with_hint(mut self, hint: &str) -> StudyError {
         self.message = format!("{}; {hint}", self.message);
         self
     }

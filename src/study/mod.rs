@@ -91,7 +91,7 @@ impl Axis {
     }
 
     /// Number of grid points (the range's count for a range).
-    pub fn grid_len(&self) -> Option<u64> {
+    pub(crate) fn grid_len(&self) -> Option<u64> {
         match &self.domain {
             AxisDomain::Points(p) => Some(p.len() as u64),
             AxisDomain::Range { count, .. } => *count,
@@ -101,7 +101,7 @@ impl Axis {
     }
 
     /// Sets grid point `i` of the axis in `params`.
-    pub fn apply_grid_point(&self, i: u64, params: &mut GearboxParams) {
+    pub(crate) fn apply_grid_point(&self, i: u64, params: &mut GearboxParams) {
         match &self.domain {
             AxisDomain::Points(p) => self.set(params, &p[i as usize]),
             AxisDomain::Range { count, .. } => {
@@ -121,7 +121,7 @@ impl Axis {
     }
 
     /// Sets the point at fraction u in [0, 1) of the axis (a sampled coordinate).
-    pub fn apply_sampled_point(&self, u: f64, params: &mut GearboxParams) {
+    pub(crate) fn apply_sampled_point(&self, u: f64, params: &mut GearboxParams) {
         let pick = |n: usize| ((u * n as f64) as usize).min(n - 1);
         match &self.domain {
             AxisDomain::Points(p) => self.set(params, &p[pick(p.len())]),
@@ -261,7 +261,7 @@ impl AnalysisSettings {
     /// The speed range of a design's resonance margins and API 684 check: `speed_range`,
     /// else the design's own speed `speed_rpm` alone (the one rule of the dataset's columns
     /// and the report's tables).
-    pub fn margin_range(&self, speed_rpm: f64) -> Option<SpeedRange> {
+    pub(crate) fn margin_range(&self, speed_rpm: f64) -> Option<SpeedRange> {
         self.speed_range.or_else(|| SpeedRange::at(speed_rpm).ok())
     }
 }
@@ -309,7 +309,7 @@ pub struct Study {
 impl Study {
     /// The alias keys (`mesh.kv_ratio`) the axes vary, in axis order: the dataset gives each
     /// a column under that name.
-    pub fn alias_axes(&self) -> Vec<ParamKey> {
+    pub(crate) fn alias_axes(&self) -> Vec<ParamKey> {
         self.axes
             .iter()
             .flat_map(|a| a.keys.iter().copied())

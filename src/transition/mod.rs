@@ -211,7 +211,7 @@ impl PeriodFlow {
     /// [`Self::state_at`] for many queries at once, into `out`: query (tau, p) is phase tau of
     /// the period that started at `starts[p]`. The queries are visited in phase order, so the
     /// steps are walked once.
-    pub fn states_at(&self, starts: &[State], queries: &[(f64, usize)], out: &mut [State]) {
+    pub(crate) fn states_at(&self, starts: &[State], queries: &[(f64, usize)], out: &mut [State]) {
         assert_eq!(queries.len(), out.len(), "one output per query");
         let period = self.map.period_s;
         let mut order: Vec<usize> = (0..queries.len()).collect();

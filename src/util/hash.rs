@@ -3,7 +3,7 @@
 
 /// SplitMix64 finaliser (Steele, Lea and Flood, OOPSLA 2014): a portable 64-bit mixer.
 #[inline]
-pub fn mix64(mut z: u64) -> u64 {
+pub(crate) fn mix64(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
@@ -12,7 +12,7 @@ pub fn mix64(mut z: u64) -> u64 {
 
 /// A hash of several words, order-sensitive.
 #[inline]
-pub fn hash_words(words: &[u64]) -> u64 {
+pub(crate) fn hash_words(words: &[u64]) -> u64 {
     words
         .iter()
         .fold(0x243F_6A88_85A3_08D3, |h, w| mix64(h ^ mix64(*w)))
@@ -30,7 +30,7 @@ impl Fnv1a {
         Fnv1a(Self::OFFSET)
     }
 
-    pub fn feed(&mut self, bytes: &[u8]) {
+    pub(crate) fn feed(&mut self, bytes: &[u8]) {
         for b in bytes {
             self.0 = (self.0 ^ u64::from(*b)).wrapping_mul(Self::PRIME);
         }

@@ -11,7 +11,7 @@ enum Repr {
     Text(String),
 }
 
-pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+pub(crate) fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
     match *x {
         v if v.is_finite() => s.serialize_f64(v),
         v if v.is_nan() => s.serialize_str("nan"),
@@ -20,7 +20,7 @@ pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
     }
 }
 
-pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+pub(crate) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     match Repr::deserialize(d)? {
         Repr::Number(v) => Ok(v),
         Repr::Text(t) => match t.as_str() {
@@ -42,11 +42,11 @@ pub mod vec {
     #[serde(transparent)]
     struct Item(#[serde(with = "super")] f64);
 
-    pub fn serialize<S: Serializer>(x: &[f64], s: S) -> Result<S::Ok, S::Error> {
+    pub(crate) fn serialize<S: Serializer>(x: &[f64], s: S) -> Result<S::Ok, S::Error> {
         s.collect_seq(x.iter().map(|&v| Item(v)))
     }
 
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
         Ok(Vec::<Item>::deserialize(d)?
             .into_iter()
             .map(|i| i.0)
@@ -62,11 +62,11 @@ pub mod option {
     #[serde(transparent)]
     struct Item(#[serde(with = "super")] f64);
 
-    pub fn serialize<S: Serializer>(x: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+    pub(crate) fn serialize<S: Serializer>(x: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
         x.map(Item).serialize(s)
     }
 
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
         Ok(Option::<Item>::deserialize(d)?.map(|i| i.0))
     }
 }

@@ -58,7 +58,7 @@ impl OptionStyle {
     }
 
     /// The range given for varied key `key` in this style: `--range KEY` or `ranges["KEY"]`.
-    pub fn range_for(self, key: &str) -> String {
+    pub(crate) fn range_for(self, key: &str) -> String {
         match self {
             OptionStyle::Flag => format!("--range {key}"),
             OptionStyle::Keyword => format!("ranges[\"{key}\"]"),
@@ -103,7 +103,7 @@ impl OptionStyle {
 
 /// A flag as the frontend spells it: `--out` stays itself on the command line and becomes
 /// `out=` in Python; anything that is not a flag (`DIR`) is left as it is.
-pub fn spelled(flag: &str) -> String {
+pub(crate) fn spelled(flag: &str) -> String {
     match (frontend(), flag.strip_prefix("--")) {
         (OptionStyle::Keyword, Some(name)) => OptionStyle::Keyword.name(&name.replace('-', "_")),
         _ => flag.to_string(),

@@ -17,7 +17,7 @@ pub fn did_you_mean(suggestion: Option<&str>) -> String {
 }
 
 /// Levenshtein distance between two strings (characters, not bytes).
-pub fn edit_distance(a: &str, b: &str) -> usize {
+pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
     let b: Vec<char> = b.chars().collect();
     let mut row: Vec<usize> = (0..=b.len()).collect();
     for (i, ca) in a.chars().enumerate() {

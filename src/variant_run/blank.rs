@@ -81,7 +81,7 @@ pub(super) fn failed(mut row: VariantRow, status: RowStatus, reason: String) -> 
 
 #[cfg(test)]
 mod tests {
-    use super::append_reason;
+    use crate::variant_run::blank::append_reason;
 
     #[test]
     fn a_reason_gets_a_separator_only_between_parts() {

@@ -28,7 +28,7 @@ pub fn run_variant(study: &Study, index: u64) -> VariantResult {
 
 /// Runs variants `indices` of `study`, in their order: those integrated by RK45 four at a
 /// time in SIMD lanes (`simulation::simulate_lanes`), with the rows each gives alone.
-pub fn run_variants(study: &Study, indices: &[u64]) -> Vec<VariantResult> {
+pub(crate) fn run_variants(study: &Study, indices: &[u64]) -> Vec<VariantResult> {
     let variants: Vec<_> = indices.iter().map(|&i| (i, study.variant(i))).collect();
     let validated: Vec<_> = variants.iter().map(|(_, v)| v.params.validate()).collect();
     let mut reports: Vec<Option<Integrated>> = variants.iter().map(|_| None).collect();

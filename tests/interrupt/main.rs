@@ -189,7 +189,7 @@ fn a_study_run_keeps_what_finished_drops_what_was_cut_short_and_resumes_to_the_s
         summary.statuses
     );
     let partial = Dataset::open(&out, &file, ReadPolicy::AllowIncomplete).unwrap();
-    assert_eq!(partial.variants().height() as u64, summary.ran);
+    assert_eq!(partial.rows() as u64, summary.ran);
 
     // The resumed run does the rest; every row is the uninterrupted run's.
     let mut writer = DatasetWriter::open(&file, &out, None, Resume::Continue).unwrap();

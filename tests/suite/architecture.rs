@@ -125,7 +125,7 @@ fn use_trees(text: &str) -> Vec<(bool, String)> {
         let after = &rest[i + 4..];
         let end = after.find(';').unwrap_or(after.len());
         if boundary || public {
-            let public = public && !before.ends_with("(super)") && !before.ends_with("(crate)");
+            // `pub(crate) use` and `pub(super) use` re-export as `pub use` does, to fewer.
             out.push((public, after[..end].to_string()));
         }
         rest = &after[end.min(after.len())..];
@@ -453,4 +453,45 @@ fn only_the_dataset_layer_touches_files() {
     // The check reads what it should: the dataset's atomic writes do touch files.
     let atomic = &tree.files[&vec!["dataset".to_string(), "atomic".to_string()]];
     assert!(touches_files(atomic));
+}
+
+#[test]
+fn the_library_face_is_what_docs_library_md_lists() {
+    // About 680 functions were public (the DOP853 tableau, write_with, cos_cycles among them);
+    // what no frontend, test or example calls is crate-private now (issue 40). A new public
+    // function raises this count on purpose, never by accident.
+    const MAX_PUBLIC_FNS: usize = 480;
+    let tree = Tree::load(&src());
+    let library = tree
+        .files
+        .iter()
+        .filter(|(m, _)| m.first().is_none_or(|f| f != "cli"));
+    let public: usize = library
+        .clone()
+        .map(|(_, text)| text.matches("pub fn ").count())
+        .sum();
+    assert!(
+        public <= MAX_PUBLIC_FNS,
+        "{public} public functions in the library, above {MAX_PUBLIC_FNS}: make what no frontend needs pub(crate), or list it in docs/library.md and raise the bound"
+    );
+    let text = |m: &[&str]| {
+        let key: Module = m.iter().map(|s| s.to_string()).collect();
+        tree.files[&key].clone()
+    };
+    assert!(text(&["solver"]).contains("pub(crate) mod dop853_tableau;"));
+    assert!(text(&["dataset", "atomic"]).contains("pub(crate) fn write_with"));
+    assert!(text(&["model", "cycles"]).contains("pub(crate) fn cos_cycles"));
+    // The face is at the crate root: a program needs no module path for it.
+    let root = text(&[]);
+    for item in [
+        "Preset",
+        "simulate",
+        "StudyFile",
+        "Dataset",
+        "run_study",
+        "AskTell",
+    ] {
+        assert!(root.contains(item), "lib.rs re-exports no {item}");
+    }
+    let _: fn() -> gearsweep::GearboxParams = || gearsweep::Preset::Seed.params();
 }

@@ -37,7 +37,7 @@ impl<'a> Believer<'a> {
 
     /// One proposal per target (best value to improve on, fitted scale, and cost cap), and
     /// the expected improvement of the first.
-    pub fn propose(
+    pub(crate) fn propose(
         mut self,
         set: &FeasibleSet,
         mut pool: Vec<Feasible>,

@@ -165,7 +165,11 @@ impl KrigingState {
     /// ([`Self::check_restored`]), then reopened where its stop no longer holds
     /// ([`Self::reopen`]). Every reader of a saved state (`--resume`, `--ask`, `--tell`,
     /// `Optimizer.from_state`) restores it this way.
-    pub fn restore(&mut self, spec: &OptimizeSpec, freq: &FrequencyModel) -> Result<(), String> {
+    pub(crate) fn restore(
+        &mut self,
+        spec: &OptimizeSpec,
+        freq: &FrequencyModel,
+    ) -> Result<(), String> {
         self.check_restored(spec, freq)?;
         self.reopen(spec);
         Ok(())

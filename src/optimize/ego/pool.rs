@@ -51,7 +51,7 @@ impl<'a> FeasibleSet<'a> {
     }
 
     /// How `u` stands (None: not physical, no modal analysis).
-    pub fn assess(&self, u: &[f64]) -> Option<Assessment> {
+    pub(crate) fn assess(&self, u: &[f64]) -> Option<Assessment> {
         let natural_hz = (self.freq)(u)?;
         let in_budget = self.constraints.within_budgets(u);
         let nominal = self.constraints.clear_of_resonance(u, &natural_hz);
@@ -105,7 +105,7 @@ impl<'a> FeasibleSet<'a> {
     }
 
     /// Whether a cost cap admits `u`.
-    pub fn under_cap(&self, u: &[f64], cap: Option<f64>) -> bool {
+    pub(crate) fn under_cap(&self, u: &[f64], cap: Option<f64>) -> bool {
         match (cap, self.spec.costs.first()) {
             (Some(c), Some(cost)) => cost.at(self.spec, u) <= c,
             _ => true,
@@ -116,7 +116,7 @@ impl<'a> FeasibleSet<'a> {
 /// Candidates, on the discrete levels: a Latin hypercube over the box, and points around
 /// the best designs (continuous coordinates within a box, discrete ones a level away now
 /// and then).
-pub fn candidate_pool(
+pub(crate) fn candidate_pool(
     centres: &[Vec<f64>],
     spec: &OptimizeSpec,
     seed: u64,
@@ -163,7 +163,7 @@ pub fn candidate_pool(
 }
 
 /// Whether `u` is at least [`MIN_SEPARATION`] from every point of `points`.
-pub fn far_from(u: &[f64], points: &[Vec<f64>]) -> bool {
+pub(crate) fn far_from(u: &[f64], points: &[Vec<f64>]) -> bool {
     points.iter().all(|p| {
         p.iter()
             .zip(u)
