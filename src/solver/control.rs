@@ -55,6 +55,65 @@ impl Rejection {
     }
 }
 
+/// A stepper's attempt of one step from its current state. A trait method, not a closure, so
+/// that it inlines into the CPU path's compiled loop ([`super::cpu`]) with the rest.
+pub(super) trait Attempt {
+    /// One attempt of signed size `h`, its new state kept by the stepper: its error norm.
+    fn attempt(&mut self, h: f64) -> f64;
+}
+
+/// An attempt accepted by [`step_until_accepted`].
+pub(super) struct Accepted {
+    /// The step's end, s, and its signed size.
+    pub t_new: f64,
+    pub h: f64,
+    /// The size proposed for the next step.
+    pub h_abs_next: f64,
+}
+
+/// The step-size loop every explicit stepper runs (SciPy's `RungeKutta._step_impl`): the
+/// size clamped to [floor, max_step], an attempt of each size ([`Attempt::attempt`] keeps its
+/// state and gives its error norm), an accepted one (norm below 1) growing the next size, a
+/// rejected one shrinking this one, a size below the floor refused. `power(e)` is
+/// e^(-1 / (error order + 1)), as each method computes it. Returns the accepted attempt, or
+/// why none could be, and the attempts rejected on the way.
+#[inline(always)]
+pub(super) fn step_until_accepted<A: Attempt>(
+    t: f64,
+    t_bound: f64,
+    h_abs: f64,
+    max_step: f64,
+    power: impl Fn(f64) -> f64,
+    stepper: &mut A,
+) -> (Result<Accepted, StepError>, u64) {
+    let floor = super::min_step(t);
+    let mut h_abs = h_abs.clamp(floor, max_step.max(floor));
+    let mut rejection = Rejection::None;
+    let mut rejected = 0;
+    loop {
+        if h_abs < floor {
+            return (Err(rejection.below_floor(t, h_abs)), rejected);
+        }
+        let t_new = (t + h_abs).min(t_bound);
+        let h = t_new - t;
+        h_abs = h.abs();
+        let error_norm = stepper.attempt(h);
+        if error_norm < 1.0 {
+            let factor = accepted_factor(error_norm, rejection.any(), &power);
+            let accepted = Accepted {
+                t_new,
+                h,
+                h_abs_next: h_abs * factor,
+            };
+            return (Ok(accepted), rejected);
+        }
+        h_abs *= rejected_factor(error_norm, &power);
+        // A non-finite norm is rejected too (it is not below 1), with the least factor.
+        rejection = Rejection::of(error_norm);
+        rejected += 1;
+    }
+}
+
 /// The factor the next step grows by after an accepted attempt with `error_norm` (< 1);
 /// `power(e)` is e^(-1 / (error order + 1)). Never above 1 right after a rejection.
 #[inline]

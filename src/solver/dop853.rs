@@ -7,12 +7,10 @@
 
 use nalgebra::SVector;
 
-use super::control::{accepted_factor, combine, offset_combine, rejected_factor, Rejection};
+use super::control::{combine, offset_combine, step_until_accepted, Attempt};
 use super::dop853_tableau::{A, B, C, D, E3, E5, INTERPOLATOR_POWER, STAGES, STAGES_EXTENDED};
 use super::norm::select_initial_step;
-use super::{
-    min_step, DenseOutput, ErrorNorm, OdeSystem, SolverStats, StepError, Stepper, StepperOptions,
-};
+use super::{DenseOutput, ErrorNorm, OdeSystem, SolverStats, StepError, Stepper, StepperOptions};
 
 /// Order of the error estimator (SciPy's `error_estimator_order`).
 const ERROR_ESTIMATOR_ORDER: u32 = 7;
@@ -59,6 +57,8 @@ pub struct Dop853<'a, S, const N: usize> {
     opts: StepperOptions,
     t: f64,
     y: SVector<f64, N>,
+    /// The last attempt's new state.
+    y_trial: SVector<f64, N>,
     /// f(t, y) (first same as last).
     f: SVector<f64, N>,
     h_abs: f64,
@@ -101,6 +101,7 @@ impl<'a, S: OdeSystem<N>, const N: usize> Dop853<'a, S, N> {
             opts,
             t: t0,
             y: y0,
+            y_trial: y0,
             f,
             h_abs: h_abs.min(opts.max_step),
             k: Box::new([SVector::zeros(); STAGES_EXTENDED]),
@@ -117,13 +118,15 @@ impl<'a, S: OdeSystem<N>, const N: usize> Dop853<'a, S, N> {
             stats,
         }
     }
+}
 
+impl<S: OdeSystem<N>, const N: usize> Attempt for Dop853<'_, S, N> {
     /// One attempt of size h from (t, y) into `trial`: the new state and the error norm.
     /// The stages are spelled out one by one so that each stage sum has a constant length
     /// and constant weights: the compiler unrolls it and drops the tableau's zeros. Inlined
     /// into the caller's loop, so that the loop's CPU path ([`super::cpu`]) compiles it.
     #[inline(always)]
-    fn attempt(&mut self, h: f64) -> (SVector<f64, N>, f64) {
+    fn attempt(&mut self, h: f64) -> f64 {
         let (t, y) = (self.t, self.y);
         let k = &mut *self.trial;
         k[0] = self.f;
@@ -142,9 +145,12 @@ impl<'a, S: OdeSystem<N>, const N: usize> Dop853<'a, S, N> {
         let y_new = offset_combine(&y, &k[..STAGES], &B, h);
         k[STAGES] = sys.rhs(t + h, &y_new);
         self.stats.rhs_evals += STAGES as u64;
-        (y_new, self.error_norm(h, &y_new))
+        self.y_trial = y_new;
+        self.error_norm(h, &y_new)
     }
+}
 
+impl<S: OdeSystem<N>, const N: usize> Dop853<'_, S, N> {
     /// SciPy's DOP853 error norm: the fifth-order estimate, damped by the third-order one;
     /// under [`ErrorNorm::Interleaved`] the largest of the solutions' norms (NaN if any is).
     #[inline(always)]
@@ -301,37 +307,22 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Dop853<'_, S, N> {
     #[inline(always)]
     fn step(&mut self, t_bound: f64) -> Result<(), StepError> {
         let t = self.t;
-        let floor = min_step(t);
         let exponent = -1.0 / f64::from(ERROR_ESTIMATOR_ORDER + 1);
-        let mut h_abs = self.h_abs.clamp(floor, self.opts.max_step.max(floor));
-        let mut rejection = Rejection::None;
-        loop {
-            if h_abs < floor {
-                return Err(rejection.below_floor(t, h_abs));
-            }
-            let t_new = (t + h_abs).min(t_bound);
-            let h = t_new - t;
-            h_abs = h.abs();
-            let (y_new, error_norm) = self.attempt(h);
-            if error_norm < 1.0 {
-                let factor =
-                    accepted_factor(error_norm, rejection.any(), |e: f64| e.powf(exponent));
-                std::mem::swap(&mut self.k, &mut self.trial);
-                self.f = self.k[STAGES];
-                self.t_old = t;
-                self.y_old = self.y;
-                self.t = t_new;
-                self.y = y_new;
-                self.step_end = (t_new, y_new, self.f);
-                self.dense = None;
-                self.h_abs = h_abs * factor;
-                self.stats.steps += 1;
-                return Ok(());
-            }
-            h_abs *= rejected_factor(error_norm, |e: f64| e.powf(exponent));
-            // A non-finite norm is rejected too (it is not below 1), with the least factor.
-            rejection = Rejection::of(error_norm);
-            self.stats.rejected_steps += 1;
-        }
+        let (h_abs, max_step) = (self.h_abs, self.opts.max_step);
+        let (found, rejected) =
+            step_until_accepted(t, t_bound, h_abs, max_step, |e: f64| e.powf(exponent), self);
+        self.stats.rejected_steps += rejected;
+        let step = found?;
+        std::mem::swap(&mut self.k, &mut self.trial);
+        self.f = self.k[STAGES];
+        self.t_old = t;
+        self.y_old = self.y;
+        self.t = step.t_new;
+        self.y = self.y_trial;
+        self.step_end = (step.t_new, self.y_trial, self.f);
+        self.dense = None;
+        self.h_abs = step.h_abs_next;
+        self.stats.steps += 1;
+        Ok(())
     }
 }

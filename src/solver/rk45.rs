@@ -2,14 +2,10 @@
 
 use nalgebra::SVector;
 
-use super::control::{
-    accepted_factor, combine, combine_leading, offset_combine, rejected_factor, Rejection,
-};
+use super::control::{combine, combine_leading, offset_combine, step_until_accepted, Attempt};
 use super::norm::{scaled_rms, select_initial_step};
 use super::tableau::{RkTableau, DORMAND_PRINCE_54};
-use super::{
-    min_step, DenseOutput, ErrorNorm, OdeSystem, SolverStats, StepError, Stepper, StepperOptions,
-};
+use super::{DenseOutput, ErrorNorm, OdeSystem, SolverStats, StepError, Stepper, StepperOptions};
 
 pub(super) const STAGES: usize = 6;
 pub(super) const K_ROWS: usize = 7;
@@ -148,6 +144,8 @@ pub struct Rk45<'a, S, const N: usize> {
     opts: StepperOptions,
     t: f64,
     y: SVector<f64, N>,
+    /// The last attempt's new state.
+    y_trial: SVector<f64, N>,
     /// f(t, y), carried over from the last stage (first same as last).
     f: SVector<f64, N>,
     /// Proposed size of the next step.
@@ -188,6 +186,7 @@ impl<'a, S: OdeSystem<N>, const N: usize> Rk45<'a, S, N> {
             opts,
             t: t0,
             y: y0,
+            y_trial: y0,
             f,
             h_abs: h_abs.min(opts.max_step),
             buffers: [empty.clone(), empty],
@@ -215,6 +214,31 @@ impl<S: OdeSystem<N>, const N: usize> super::Restart<N> for Rk45<'_, S, N> {
     }
 }
 
+impl<S: OdeSystem<N>, const N: usize> Attempt for Rk45<'_, S, N> {
+    /// One attempt into the spare interpolant buffer and `y_trial`: the error norm.
+    #[inline(always)]
+    fn attempt(&mut self, h: f64) -> f64 {
+        let k = &mut self.buffers[1 - self.current].k;
+        k[0] = self.f;
+        let y_new = rk_solution(self.sys, &Self::TABLEAU, self.t, &self.y, h, k);
+        // Only the components the norm reads (the variational equations' sensitivities are
+        // carried, not controlled: nine tenths of their error sums would be wasted).
+        let error = combine_leading(&k[..], &Self::TABLEAU.e, h, self.opts.error_components);
+        self.stats.rhs_evals += STAGES as u64;
+        let (rtol, atol) = (self.opts.rtol, self.opts.atol);
+        let norm = scaled_rms(
+            &error,
+            &self.y,
+            &y_new,
+            rtol,
+            atol,
+            self.opts.error_components,
+        );
+        self.y_trial = y_new;
+        norm
+    }
+}
+
 impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Rk45<'_, S, N> {
     type Interpolant = Rk45Interpolant<N>;
 
@@ -237,54 +261,29 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Rk45<'_, S, N> {
     #[inline(always)]
     fn step(&mut self, t_bound: f64) -> Result<(), StepError> {
         let t = self.t;
-        let floor = min_step(t);
         let exponent = -1.0 / f64::from(Self::TABLEAU.error_estimator_order + 1);
-        let mut h_abs = self.h_abs.clamp(floor, self.opts.max_step.max(floor));
-        let mut rejection = Rejection::None;
         let spare = 1 - self.current;
-        loop {
-            if h_abs < floor {
-                return Err(rejection.below_floor(t, h_abs));
-            }
-            let t_new = (t + h_abs).min(t_bound);
-            let h = t_new - t;
-            h_abs = h.abs();
-            let k = &mut self.buffers[spare].k;
-            k[0] = self.f;
-            let y_new = rk_solution(self.sys, &Self::TABLEAU, t, &self.y, h, k);
-            // Only the components the norm reads (the variational equations' sensitivities
-            // are carried, not controlled: nine tenths of their error sums would be wasted).
-            let error = combine_leading(&k[..], &Self::TABLEAU.e, h, self.opts.error_components);
-            self.stats.rhs_evals += STAGES as u64;
-            let (rtol, atol) = (self.opts.rtol, self.opts.atol);
-            let error_norm = scaled_rms(
-                &error,
-                &self.y,
-                &y_new,
-                rtol,
-                atol,
-                self.opts.error_components,
-            );
-            if error_norm < 1.0 {
-                let factor = accepted_factor(error_norm, rejection.any(), |e| {
-                    step_factor_power(e, exponent)
-                });
-                let dense = &mut self.buffers[spare];
-                dense.t_old = t;
-                dense.h = h;
-                dense.y_old = self.y;
-                self.f = dense.k[STAGES];
-                self.current = spare;
-                self.t = t_new;
-                self.y = y_new;
-                self.h_abs = h_abs * factor;
-                self.stats.steps += 1;
-                return Ok(());
-            }
-            h_abs *= rejected_factor(error_norm, |e| step_factor_power(e, exponent));
-            // A non-finite norm is rejected too (it is not below 1), with the least factor.
-            rejection = Rejection::of(error_norm);
-            self.stats.rejected_steps += 1;
-        }
+        let (h_abs, max_step) = (self.h_abs, self.opts.max_step);
+        let (found, rejected) = step_until_accepted(
+            t,
+            t_bound,
+            h_abs,
+            max_step,
+            |e| step_factor_power(e, exponent),
+            self,
+        );
+        self.stats.rejected_steps += rejected;
+        let step = found?;
+        let dense = &mut self.buffers[spare];
+        dense.t_old = t;
+        dense.h = step.h;
+        dense.y_old = self.y;
+        self.f = dense.k[STAGES];
+        self.current = spare;
+        self.t = step.t_new;
+        self.y = self.y_trial;
+        self.h_abs = step.h_abs_next;
+        self.stats.steps += 1;
+        Ok(())
     }
 }
