@@ -124,7 +124,7 @@ where
             attempt: None,
             t_new: 0.0,
             h_abs_now: 0.0,
-            dense: Rk45Interpolant::from_parts(0.0, 1.0, y0[l], [SVector::zeros(); K_ROWS]),
+            dense: Rk45Interpolant::from_parts(0.0, 1.0, y0[l], y0[l], [SVector::zeros(); K_ROWS]),
             end: None,
         }
     });
@@ -293,7 +293,7 @@ fn deliver<const N: usize, const L: usize, F, O>(
     for (kr, lanes_r) in lane_k.iter_mut().zip(step.k) {
         *kr = column(lanes_r, step.lane);
     }
-    ln.dense = Rk45Interpolant::from_parts(step.t_prev, step.h, step.y_prev, lane_k);
+    ln.dense = Rk45Interpolant::from_parts(step.t_prev, step.h, step.y_prev, ln.y, lane_k);
     if wanted {
         on_step.step(step.t_prev, t_new, &ln.dense);
     }

@@ -81,6 +81,9 @@ pub struct Rk45Interpolant<const N: usize> {
     t_old: f64,
     h: f64,
     y_old: SVector<f64, N>,
+    /// The state at the step's end (for the stepper's current buffer, its state: an accepted
+    /// attempt's state is written once, where it stays).
+    y_end: SVector<f64, N>,
     /// Stage derivatives of the step.
     k: [SVector<f64, N>; K_ROWS],
 }
@@ -91,9 +94,16 @@ impl<const N: usize> Rk45Interpolant<N> {
         t_old: f64,
         h: f64,
         y_old: SVector<f64, N>,
+        y_end: SVector<f64, N>,
         k: [SVector<f64, N>; K_ROWS],
     ) -> Self {
-        Rk45Interpolant { t_old, h, y_old, k }
+        Rk45Interpolant {
+            t_old,
+            h,
+            y_old,
+            y_end,
+            k,
+        }
     }
 }
 
@@ -143,9 +153,6 @@ pub struct Rk45<'a, S, const N: usize> {
     sys: &'a S,
     opts: StepperOptions,
     t: f64,
-    y: SVector<f64, N>,
-    /// The last attempt's new state.
-    y_trial: SVector<f64, N>,
     /// f(t, y), carried over from the last stage (first same as last).
     f: SVector<f64, N>,
     /// Proposed size of the next step.
@@ -179,14 +186,13 @@ impl<'a, S: OdeSystem<N>, const N: usize> Rk45<'a, S, N> {
             t_old: t0,
             h: 1.0,
             y_old: y0,
+            y_end: y0,
             k: [SVector::zeros(); K_ROWS],
         };
         Rk45 {
             sys,
             opts,
             t: t0,
-            y: y0,
-            y_trial: y0,
             f,
             h_abs: h_abs.min(opts.max_step),
             buffers: [empty.clone(), empty],
@@ -208,7 +214,7 @@ impl<S: OdeSystem<N>, const N: usize> super::Restart<N> for Rk45<'_, S, N> {
     /// The step size carries over: a switch changes the field, not its time scale.
     fn restart(&mut self, t: f64, y: SVector<f64, N>) {
         self.t = t;
-        self.y = y;
+        self.buffers[self.current].y_end = y;
         self.f = self.sys.rhs(t, &y);
         self.stats.rhs_evals += 1;
     }
@@ -218,23 +224,18 @@ impl<S: OdeSystem<N>, const N: usize> Attempt for Rk45<'_, S, N> {
     /// One attempt into the spare interpolant buffer and `y_trial`: the error norm.
     #[inline(always)]
     fn attempt(&mut self, h: f64) -> f64 {
-        let k = &mut self.buffers[1 - self.current].k;
+        let [a, b] = &mut self.buffers;
+        let (now, spare) = if self.current == 0 { (a, b) } else { (b, a) };
+        let (y, k) = (&now.y_end, &mut spare.k);
         k[0] = self.f;
-        let y_new = rk_solution(self.sys, &Self::TABLEAU, self.t, &self.y, h, k);
+        let y_new = rk_solution(self.sys, &Self::TABLEAU, self.t, y, h, k);
         // Only the components the norm reads (the variational equations' sensitivities are
         // carried, not controlled: nine tenths of their error sums would be wasted).
         let error = combine_leading(&k[..], &Self::TABLEAU.e, h, self.opts.error_components);
         self.stats.rhs_evals += STAGES as u64;
         let (rtol, atol) = (self.opts.rtol, self.opts.atol);
-        let norm = scaled_rms(
-            &error,
-            &self.y,
-            &y_new,
-            rtol,
-            atol,
-            self.opts.error_components,
-        );
-        self.y_trial = y_new;
+        let norm = scaled_rms(&error, y, &y_new, rtol, atol, self.opts.error_components);
+        spare.y_end = y_new;
         norm
     }
 }
@@ -246,7 +247,7 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Rk45<'_, S, N> {
         self.t
     }
     fn y(&self) -> &SVector<f64, N> {
-        &self.y
+        &self.buffers[self.current].y_end
     }
     fn t_prev(&self) -> f64 {
         self.buffers[self.current].t_old
@@ -274,14 +275,14 @@ impl<S: OdeSystem<N>, const N: usize> Stepper<N> for Rk45<'_, S, N> {
         );
         self.stats.rejected_steps += rejected;
         let step = found?;
+        let y_old = self.buffers[self.current].y_end;
         let dense = &mut self.buffers[spare];
         dense.t_old = t;
         dense.h = step.h;
-        dense.y_old = self.y;
+        dense.y_old = y_old;
         self.f = dense.k[STAGES];
         self.current = spare;
         self.t = step.t_new;
-        self.y = self.y_trial;
         self.h_abs = step.h_abs_next;
         self.stats.steps += 1;
         Ok(())
