@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use super::atomic::{remove_partials, write_atomic, PARTIAL_PREFIX};
 pub use super::kind::{OutputKind, LOCK, STATE_FILE};
-use super::replace::{recover, replace_whole, Staging};
+use super::replace::{recover, remove_entry, replace_whole, Staging};
 use super::{DatasetError, Writer, MANIFEST, STUDY_COPY, VARIANTS};
 
 /// `open(2)`'s O_NOFOLLOW on Linux: the lock file is never opened through a planted link.
@@ -176,16 +176,7 @@ impl OutputFolder {
             if !self.kind.writes(&name) {
                 continue;
             }
-            let path = e.path();
-            let gone = if e.file_type().is_ok_and(|t| t.is_dir()) {
-                fs::remove_dir_all(&path)
-            } else {
-                fs::remove_file(&path)
-            };
-            gone.map_err(DatasetError::io(format!(
-                "cannot remove {}",
-                path.display()
-            )))?;
+            remove_entry(&e.path())?;
             removed += 1;
         }
         Ok(removed)

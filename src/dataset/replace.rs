@@ -88,16 +88,7 @@ fn finish_swap(dir: &Path, kind: OutputKind) -> Result<(), DatasetError> {
     let new: BTreeSet<&str> = text.lines().filter(|l| !l.is_empty()).collect();
     for name in listed(dir)? {
         if kind.writes(&name) && !new.contains(name.as_str()) {
-            let path = dir.join(&name);
-            let gone = if path.is_dir() {
-                fs::remove_dir_all(&path)
-            } else {
-                fs::remove_file(&path)
-            };
-            gone.map_err(DatasetError::io(format!(
-                "cannot remove {}",
-                path.display()
-            )))?;
+            remove_entry(&dir.join(&name))?;
         }
     }
     let staging = dir.join(STAGING);
@@ -117,19 +108,25 @@ fn finish_swap(dir: &Path, kind: OutputKind) -> Result<(), DatasetError> {
     )))
 }
 
-/// Removes a staging folder, if there is one (never following a link planted in its place).
+/// Removes a staging folder, if there is one.
 fn remove_staging(staging: &Path) -> Result<(), DatasetError> {
-    let Ok(meta) = fs::symlink_metadata(staging) else {
-        return Ok(());
-    };
-    let gone = if meta.is_dir() {
-        fs::remove_dir_all(staging)
+    match fs::symlink_metadata(staging) {
+        Ok(_) => remove_entry(staging),
+        Err(_) => Ok(()),
+    }
+}
+
+/// Removes a file or a folder with everything in it; a link is removed, never followed.
+pub(super) fn remove_entry(path: &Path) -> Result<(), DatasetError> {
+    let is_dir = fs::symlink_metadata(path).is_ok_and(|m| m.is_dir());
+    let gone = if is_dir {
+        fs::remove_dir_all(path)
     } else {
-        fs::remove_file(staging)
+        fs::remove_file(path)
     };
     gone.map_err(DatasetError::io(format!(
         "cannot remove {}",
-        staging.display()
+        path.display()
     )))
 }
 
