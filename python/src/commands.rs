@@ -17,38 +17,6 @@ use crate::error::{bad, library};
 use crate::gearbox::{params, Count, Pair, Real};
 use crate::interrupt::interruptible;
 
-/// Each function's own keyword arguments, suggested beside the model keywords for a
-/// misspelt one.
-const MODES_KEYWORDS: &[&str] = &[
-    "preset",
-    "set",
-    "speed_range",
-    "critical_energy",
-    "harmonics",
-    "stability_points",
-];
-const INTERVALS_KEYWORDS: &[&str] = &[
-    "vary",
-    "preset",
-    "set",
-    "speed_range",
-    "harmonics",
-    "margin",
-    "critical_energy",
-    "tolerance",
-    "ranges",
-    "map_points",
-];
-const RESPONSE_KEYWORDS: &[&str] = &[
-    "preset",
-    "set",
-    "speed_range",
-    "points",
-    "sweep_time",
-    "max_period",
-    "search_points",
-];
-
 /// Every parameter key: name, unit, the seed's value, its valid range and what it means.
 #[pyfunction]
 pub fn keys(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
@@ -86,7 +54,7 @@ pub fn modes<'py>(
     stability_points: Option<Count>,
     models: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (_, p) = params(preset, set, models, MODES_KEYWORDS)?;
+    let (_, p) = params(preset, set, models, "modes")?;
     let request = ModesRequest {
         range: self::speed_range(speed_range, &p, modes_cmd::DEFAULT_RANGE)?,
         orders: orders(harmonics)?,
@@ -116,7 +84,7 @@ pub fn intervals<'py>(
     map_points: Option<Count>,
     models: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (preset, p) = params(preset, set, models, INTERVALS_KEYWORDS)?;
+    let (preset, p) = params(preset, set, models, "intervals")?;
     // "a,b" as the command line's --vary, or a list of keys.
     let vary: Vec<String> = match vary.extract::<String>() {
         Ok(text) => text.split(',').map(|k| k.trim().to_string()).collect(),
@@ -173,7 +141,7 @@ pub fn response<'py>(
     search_points: Option<Count>,
     models: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (_, p) = params(preset, set, models, RESPONSE_KEYWORDS)?;
+    let (_, p) = params(preset, set, models, "response")?;
     let gearbox = p.validate().map_err(|e| bad(e.to_string()))?;
     let request = ResponseRequest {
         range: self::speed_range(speed_range, &p, response_cmd::DEFAULT_RANGE)?,

@@ -115,13 +115,13 @@ impl<'py> FromPyObject<'_, 'py> for Pair {
 }
 
 /// `preset`, `set` and the model keywords `models` as validated parameters; `keywords` are
-/// the calling function's own keyword arguments, suggested beside the model keywords when a
-/// keyword is neither.
+/// the calling function's own keyword arguments (`function`, its name in this module),
+/// suggested beside the model keywords when a keyword is neither.
 pub fn params(
     preset: &str,
     set: Option<&Bound<'_, PyDict>>,
     models: Option<&Bound<'_, PyDict>>,
-    keywords: &[&str],
+    function: &str,
 ) -> PyResult<(Preset, GearboxParams)> {
     let preset = Preset::parse_name(preset).map_err(|e| bad(format!("preset=: {e}")))?;
     let mut sets = Vec::new();
@@ -155,9 +155,8 @@ pub fn params(
     for (k, v) in models.into_iter().flat_map(|d| d.iter()) {
         let name: String = k.extract()?;
         let policy = Policy::parse_name(&name).map_err(|_| {
-            let every: Vec<String> = keywords
-                .iter()
-                .map(|k| k.to_string())
+            let every: Vec<String> = own_keywords(k.py(), function)
+                .into_iter()
                 .chain(Policy::names().iter().map(|p| p.to_string()))
                 .collect();
             let suggestion = nearest(&name, &every).map(|k| format!("{k}="));
@@ -178,4 +177,26 @@ pub fn params(
     }
     let params = gearbox_params(preset, sets, choices).map_err(library)?;
     Ok((preset, params))
+}
+
+/// The keyword arguments of `function`, one of this module's, read from the signature PyO3
+/// derives from its `#[pyo3(signature = ...)]`: the one place they are written (none when it
+/// cannot be read).
+fn own_keywords(py: Python<'_>, function: &str) -> Vec<String> {
+    let signature = py
+        .import("gearsweep._gearsweep")
+        .and_then(|m| m.getattr(function))
+        .and_then(|f| f.getattr("__text_signature__"))
+        .and_then(|s| s.extract::<String>());
+    let Ok(signature) = signature else {
+        return Vec::new();
+    };
+    signature
+        .trim_start_matches('(')
+        .trim_end_matches(')')
+        .split(',')
+        .map(|p| p.split('=').next().unwrap_or("").trim())
+        .filter(|p| !p.is_empty() && !p.starts_with(['*', '/', '$']))
+        .map(str::to_string)
+        .collect()
 }

@@ -30,12 +30,7 @@ pub fn simulate<'py>(
     orbits: bool,
     models: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Simulation> {
-    let (preset, p) = params(
-        preset,
-        set,
-        models,
-        &["preset", "set", "t_end", "method", "signal", "orbits"],
-    )?;
+    let (preset, p) = params(preset, set, models, "simulate")?;
     let mut o = SimulationOptions::default();
     o.t_end = t_end.map_or(o.t_end, |r| r.0);
     o.method = Method::parse_name(method).map_err(|e| bad(format!("method=: {e}")))?;

@@ -456,3 +456,19 @@ def test_check_prints_what_study_check_returns(binary, small_study):
     out = subprocess.run([binary, "check", str(path)], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert out.stdout.splitlines() == gs.Study.load(str(path)).check()
+
+
+@pytest.mark.parametrize(
+    "call, wrong, right",
+    [
+        (lambda: gs.modes(stabilty_points=2), "stabilty_points", "stability_points"),
+        (lambda: gs.intervals(["shaft1.stiffness"], tolerence=1e-6), "tolerence", "tolerance"),
+        (lambda: gs.response(serch_points=0), "serch_points", "search_points"),
+        (lambda: gs.simulate(orbit=True), "orbit", "orbits"),
+    ],
+)
+def test_a_misspelt_keyword_is_named_with_the_functions_own_spelling(call, wrong, right):
+    # The suggestions come from each function's own signature, the one place its keywords
+    # are written (they were a second list beside it).
+    with pytest.raises(gs.BadInput, match=f"{wrong}=.*did you mean '{right}='"):
+        call()
