@@ -150,7 +150,7 @@ pub fn response<'py>(
         max_period: max_period.map_or(response_cmd::DEFAULT_MAX_PERIOD, Count::usize),
         search_points: search_points.map_or(response_cmd::DEFAULT_SEARCH_POINTS, Count::usize),
     };
-    response_cmd::check(&request).map_err(library)?;
+    request.validate().map_err(library)?;
     let found =
         interruptible(py, || response_cmd::response(&gearbox, &request))?.map_err(library)?;
     to_python(py, &found)

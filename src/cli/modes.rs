@@ -17,6 +17,7 @@ pub fn run(args: &ModesArgs) -> Result<(), CliError> {
         critical_energy: args.critical_energy,
         stability_points: args.stability_points,
     };
+    request.validate()?;
     let out = args
         .out
         .as_deref()

@@ -2,7 +2,7 @@
 //! periodic orbit continued in speed with stability and bifurcations, and a run-up and a
 //! run-down in time with their jumps ([`gearsweep::command::response`]).
 
-use gearsweep::command::response::{check, response, write, ResponseRequest, DEFAULT_RANGE};
+use gearsweep::command::response::{response, write, ResponseRequest, DEFAULT_RANGE};
 use gearsweep::dataset::{OutputFolder, OutputKind};
 use gearsweep::model::Preset;
 use gearsweep::nonlinear::SpeedResponse;
@@ -20,7 +20,7 @@ pub fn run(args: &ResponseArgs) -> Result<(), CliError> {
         max_period: args.max_period,
         search_points: args.search_points,
     };
-    check(&request)?;
+    request.validate()?;
     let out = args
         .out
         .as_deref()

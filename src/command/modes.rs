@@ -72,15 +72,24 @@ pub struct SkippedSpeed {
 /// Said beside the answer of a gearbox with backlash.
 pub const BACKLASH_NOTE: &str = "with backlash, the modes, Campbell crossings and Floquet scan are the linear model's (both flanks held in contact); the nonlinear orbits, their stability and the speed response come from `gearsweep response`";
 
+impl ModesRequest {
+    /// Refuses a request outside its bounds, naming the option, before anything is computed.
+    pub fn validate(&self) -> Result<(), CommandError> {
+        let req = self;
+        if req.stability_points > MAX_STABILITY_POINTS {
+            return Err(CommandError::option(
+                "stability_points",
+                format!("must be at most {MAX_STABILITY_POINTS} (each point is a Floquet analysis of a few ms)"),
+            ));
+        }
+        check_share("critical_energy", req.critical_energy)?;
+        Ok(())
+    }
+}
+
 /// Computes the answer for `params`.
 pub fn modes(params: &GearboxParams, req: &ModesRequest) -> Result<ModesAnswer, CommandError> {
-    if req.stability_points > MAX_STABILITY_POINTS {
-        return Err(CommandError::option(
-            "stability_points",
-            format!("must be at most {MAX_STABILITY_POINTS} (each point is a Floquet analysis of a few ms)"),
-        ));
-    }
-    check_share("critical_energy", req.critical_energy)?;
+    req.validate()?;
     let gearbox = params.validate()?;
     let modal = modal::analyse(&gearbox)?;
     let critical_margin = critical_margin(

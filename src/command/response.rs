@@ -106,9 +106,12 @@ impl ResponseRequest {
     }
 }
 
-/// Checks `req` without computing (a frontend claims its output folder in between).
-pub fn check(req: &ResponseRequest) -> Result<(), CommandError> {
-    req.options().map(|_| ())
+impl ResponseRequest {
+    /// Refuses a request outside its bounds, naming the option, without computing (a
+    /// frontend claims its output folder in between).
+    pub fn validate(&self) -> Result<(), CommandError> {
+        self.options().map(|_| ())
+    }
 }
 
 /// The speed response of `gearbox`.
