@@ -17,7 +17,7 @@ use super::CommandError;
 
 /// Every chart of a sensitivity answer into `out`: one per metric, `<sobol|morris>_<metric>.png`,
 /// and one per vector-metric `pattern` (`*` in a metric name). `study` is named in footnotes.
-pub(crate) fn sensitivity_charts(
+pub fn sensitivity_charts(
     out: &Path,
     study: &Path,
     answer: &SensitivityAnswer,
@@ -128,7 +128,7 @@ fn family_chart(
 }
 
 /// history.png (Kriging), front.png (several objectives) and parity.png into `out`.
-pub(crate) fn optimize_charts(
+pub fn optimize_charts(
     out: &Path,
     spec: &OptimizeSpec,
     outcome: &Outcome,

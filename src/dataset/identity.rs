@@ -109,7 +109,7 @@ const OPTIMIZE_QUADRATIC_FIELDS: [&str; 8] = [
 
 /// The identity of an optimization loop's saved state: the rows' identity `rows` and the
 /// loop's settings `settings` ([`loop_of`]).
-pub(crate) fn loop_identity(settings: &toml::Table, rows: &str) -> String {
+pub fn loop_identity(settings: &toml::Table, rows: &str) -> String {
     let mut content = settings.clone();
     content.insert("rows".into(), rows.into());
     identity(&content, &[])

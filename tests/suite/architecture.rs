@@ -481,6 +481,29 @@ fn the_library_face_is_what_docs_library_md_lists() {
     assert!(text(&["solver"]).contains("pub(crate) mod dop853_tableau;"));
     assert!(text(&["dataset", "atomic"]).contains("pub(crate) fn write_with"));
     assert!(text(&["model", "cycles"]).contains("pub(crate) fn cos_cycles"));
+    // Every function the face's table names is public (two chart functions it lists were
+    // made crate-private with the rest).
+    let doc = std::fs::read_to_string(src().join("../docs/library.md")).unwrap();
+    let named: BTreeSet<&str> = doc
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .flat_map(|code| code.split(|c: char| !(c.is_alphanumeric() || c == '_')))
+        .filter(|w| !w.is_empty())
+        .collect();
+    let all: String = library.map(|(_, text)| text.as_str()).collect();
+    let hidden: Vec<&&str> = named
+        .iter()
+        .filter(|w| {
+            all.contains(&format!("pub(crate) fn {w}("))
+                && !all.contains(&format!("pub fn {w}("))
+                && !all.contains(&format!("pub fn {w}<"))
+        })
+        .collect();
+    assert!(
+        hidden.is_empty(),
+        "docs/library.md names functions that are crate-private: {hidden:?}"
+    );
     // The face is at the crate root: a program needs no module path for it.
     let root = text(&[]);
     for item in [
