@@ -10,7 +10,7 @@ use std::io::Write as _;
 use std::os::unix::fs::OpenOptionsExt as _;
 use std::path::{Path, PathBuf};
 
-use super::atomic::{remove_partials, write_atomic, PARTIAL_PREFIX};
+use super::atomic::{remove_partials, PARTIAL_PREFIX};
 pub use super::kind::{OutputKind, LOCK, STATE_FILE};
 use super::replace::{recover, remove_entry, replace_whole, Staging};
 use super::{DatasetError, Writer, MANIFEST, STUDY_COPY, VARIANTS};
@@ -212,12 +212,7 @@ impl OutputFolder {
 
     /// Writes `dir/name` atomically.
     pub fn write(&self, name: &str, bytes: &[u8]) -> Result<(), DatasetError> {
-        debug_assert!(
-            self.kind.owns(name),
-            "{name} is no output of a {} folder",
-            self.kind.name()
-        );
-        write_atomic(&self.path(name), bytes)
+        self.kind.write_into(&self.dir, name, bytes)
     }
 }
 

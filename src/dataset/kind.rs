@@ -82,6 +82,21 @@ impl OutputKind {
         }
     }
 
+    /// Writes `dir/name`, one of this kind's outputs, atomically.
+    pub(super) fn write_into(
+        self,
+        dir: &std::path::Path,
+        name: &str,
+        bytes: &[u8],
+    ) -> Result<(), super::DatasetError> {
+        debug_assert!(
+            self.owns(name),
+            "{name} is no output of a {} folder",
+            self.name()
+        );
+        super::atomic::write_atomic(&dir.join(name), bytes)
+    }
+
     /// Whether `name` belongs in a folder of this kind (its outputs, the lock, temporaries).
     pub(crate) fn owns(self, name: &str) -> bool {
         [LOCK, STAGING, COMMITTING].contains(&name)

@@ -34,12 +34,7 @@ impl Staging {
 
     /// Writes `staging/name` atomically.
     pub fn write(&self, name: &str, bytes: &[u8]) -> Result<(), DatasetError> {
-        debug_assert!(
-            self.kind.owns(name),
-            "{name} is no output of a {} folder",
-            self.kind.name()
-        );
-        write_atomic(&self.path(name), bytes)
+        self.kind.write_into(&self.dir, name, bytes)
     }
 }
 

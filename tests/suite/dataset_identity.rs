@@ -209,17 +209,23 @@ fn a_brute_force_of_another_gearbox_is_no_comparison() {
     );
 }
 
-#[test]
-fn a_loop_stopped_at_its_budget_goes_on_under_a_larger_one() {
-    let dir = scratch("budget");
+/// A study whose loop takes batches of 2 up to 2 runs, written into `scratch(name)` and run:
+/// (the folder, the study file, the loop's output folder).
+fn run_a_two_run_loop_study(name: &str) -> (PathBuf, PathBuf, PathBuf) {
+    let dir = scratch(name);
     let s = write(
         &dir,
         &study_text(&dir, "", "batch = 2\nmax_evaluations = 2"),
     );
-    let path = s.to_str().unwrap();
-    ok(&gearsweep(&["run", path, "--quiet"]));
+    ok(&gearsweep(&["run", s.to_str().unwrap(), "--quiet"]));
     let out = dir.join("loop");
-    let out_s = out.to_str().unwrap();
+    (dir, s, out)
+}
+
+#[test]
+fn a_loop_stopped_at_its_budget_goes_on_under_a_larger_one() {
+    let (dir, s, out) = run_a_two_run_loop_study("budget");
+    let (path, out_s) = (s.to_str().unwrap(), out.to_str().unwrap());
     let evaluations = || -> u64 {
         let text = std::fs::read_to_string(out.join("optimum.json")).unwrap();
         let v: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -270,15 +276,8 @@ fn a_shard_is_refused_beside_the_shards_of_another_study() {
 
 #[test]
 fn a_hand_edited_state_json_is_checked_on_resume_as_from_state_is() {
-    let dir = scratch("edited-state");
-    let s = write(
-        &dir,
-        &study_text(&dir, "", "batch = 2\nmax_evaluations = 2"),
-    );
-    let path = s.to_str().unwrap();
-    ok(&gearsweep(&["run", path, "--quiet"]));
-    let out = dir.join("loop");
-    let out_s = out.to_str().unwrap();
+    let (dir, s, out) = run_a_two_run_loop_study("edited-state");
+    let (path, out_s) = (s.to_str().unwrap(), out.to_str().unwrap());
     ok(&gearsweep(&["optimize", path, "--out", out_s, "--quiet"]));
     let state = out.join("state.json");
     let mut saved: serde_json::Value =
